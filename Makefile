@@ -1,0 +1,191 @@
+# ATmega128 fuzzy obstacle-avoidance robot: firmware, host tools, simulator and tests.
+#
+#   make            firmware (build/avr/robot.elf/.hex, prints flash/RAM use) and host tools
+#   make demo       closed-loop run of the firmware in simavr (installs the toolchain if missing)
+#   make test       every host and simavr test; ends with "N passed, N failed"
+#   make bench      benchmark figures as key=value lines
+#   make flash      program a board with avrdude        (PROGRAMMER=, PORT=)
+#   make fuses      write the fuses (16 MHz crystal, JTAG off, brown-out on)
+#   make size | clean | help
+#
+# Source layout conventions (the rules below find files by them; no list to edit):
+#   src/<module>/*.c       portable logic, built for the AVR and for the host
+#   src/<module>/*_avr.c   hardware drivers, AVR only
+#   firmware/*.c           the robot's main program (AVR only)
+#   tools/*.c              host command-line tools -> build/host/<name>
+#   sim/**/*.c             simulator library; sim/robotsim.c is its main -> build/sim/robotsim
+#   test/host/test_*.c     host unit tests -> build/host/test_*
+#   test/sim/<name>/       simavr tests: harness*.c -> build/sim/test_<name>; optional fw*.c ->
+#                          build/avr/test_<name>.elf (a test firmware). Without fw*.c the
+#                          harness runs the real firmware build/avr/robot.elf.
+
+MCU        ?= atmega128
+F_CPU      ?= 16000000
+PROGRAMMER ?= usbasp
+PORT       ?= usb
+# Fuses: 16 MHz external crystal, slow rising power, JTAG off, SPI programming on,
+# brown-out detection at 4.0 V, ATmega103 compatibility off, watchdog under software control.
+# Each bit is explained in README.md ("Fuses").
+LFUSE      ?= 0x3F
+HFUSE      ?= 0xC9
+EFUSE      ?= 0xFF
+
+BUILD   := build
+AVR_DIR := $(BUILD)/avr
+HOST_DIR:= $(BUILD)/host
+SIM_DIR := $(BUILD)/sim
+
+# ---------------------------------------------------------------- tools and flags
+AVR_CC      := avr-gcc
+AVR_AR      := avr-ar
+AVR_OBJCOPY := avr-objcopy
+AVR_SIZE    := avr-size
+AVRDUDE     := avrdude
+HOST_CC     ?= cc
+
+WARN      := -Wall -Wextra -Werror -Wstrict-prototypes -Wshadow -Wpointer-arith -Wundef
+COMMON    := -std=gnu99 $(WARN) -Iinclude -MMD -MP
+AVR_FLAGS := -mmcu=$(MCU) -DF_CPU=$(F_CPU)UL -Os -g -ffunction-sections -fdata-sections \
+             -fshort-enums -fno-common $(COMMON)
+AVR_LDFL  := -mmcu=$(MCU) -Wl,--gc-sections
+HOST_FLAGS:= -O2 -g -fno-common $(COMMON) -Itest/host -Isim -isystem /usr/include/simavr
+SIMAVR_LIBS := -lsimavr -lelf -lm
+
+# ---------------------------------------------------------------- source sets
+LIB_SRCS      := $(sort $(wildcard src/*/*.c))
+PORTABLE_SRCS := $(filter-out %_avr.c,$(LIB_SRCS))
+FW_SRCS       := $(sort $(wildcard firmware/*.c))
+TOOL_SRCS     := $(sort $(wildcard tools/*.c))
+SIM_MAIN      := sim/robotsim.c
+SIM_LIB_SRCS  := $(filter-out $(SIM_MAIN),$(sort $(wildcard sim/*.c sim/*/*.c)))
+HOST_TEST_SRCS:= $(sort $(wildcard test/host/test_*.c))
+# testlib and shared test helpers (references, fixtures): every test/host/*.c not a test_*.c
+TESTLIB_SRCS  := $(filter-out $(HOST_TEST_SRCS),$(sort $(wildcard test/host/*.c)))
+SIM_TESTS     := $(sort $(notdir $(patsubst %/,%,$(dir $(wildcard test/sim/*/harness*.c)))))
+SIM_TEST_FWS  := $(sort $(notdir $(patsubst %/,%,$(dir $(wildcard test/sim/*/fw*.c)))))
+
+avr_obj  = $(patsubst %.c,$(AVR_DIR)/obj/%.o,$(1))
+host_obj = $(patsubst %.c,$(HOST_DIR)/obj/%.o,$(1))
+
+AVR_LIB      := $(AVR_DIR)/librobot.a
+HOST_LIB     := $(HOST_DIR)/librobot.a
+SIM_LIB      := $(SIM_DIR)/libsim.a
+TESTLIB      := $(HOST_DIR)/libtest.a
+FIRMWARE     := $(AVR_DIR)/robot.elf
+TOOLS        := $(patsubst tools/%.c,$(HOST_DIR)/%,$(TOOL_SRCS))
+HOST_TESTS   := $(patsubst test/host/%.c,$(HOST_DIR)/%,$(HOST_TEST_SRCS))
+SIM_TEST_BINS:= $(addprefix $(SIM_DIR)/test_,$(SIM_TESTS))
+SIM_TEST_ELFS:= $(patsubst %,$(AVR_DIR)/test_%.elf,$(SIM_TEST_FWS))
+ROBOTSIM     := $(SIM_DIR)/robotsim
+HOST_ALL     := $(TOOLS) $(if $(wildcard $(SIM_MAIN)),$(ROBOTSIM))
+
+.DEFAULT_GOAL := all
+.SECONDEXPANSION:
+.SECONDARY:
+.PHONY: all deps firmware host tests demo test bench bench-fuzzy flash fuses size clean help \
+        _all _test _demo _bench _bench_fuzzy
+
+# Targets a newcomer types first check the toolchain, then build in a fresh make so that
+# freshly installed tools are found.
+all: deps
+	@$(MAKE) --no-print-directory _all
+test: deps
+	@$(MAKE) --no-print-directory _test
+demo: deps
+	@$(MAKE) --no-print-directory _demo
+bench: deps
+	@$(MAKE) --no-print-directory _bench
+bench-fuzzy: deps
+	@$(MAKE) --no-print-directory _bench_fuzzy
+
+deps:
+	@tools/ensure-deps.sh
+
+_all: firmware host
+	@$(MAKE) --no-print-directory size
+
+firmware: $(FIRMWARE) $(FIRMWARE:.elf=.hex)
+host: $(HOST_ALL)
+tests: $(HOST_TESTS) $(SIM_TEST_BINS) $(SIM_TEST_ELFS) $(FIRMWARE) $(HOST_ALL)
+
+_test: tests
+	@tools/run-tests.sh $(HOST_TESTS) $(SIM_TEST_BINS)
+
+# Until the closed-loop simulator exists the demo shows the controller's control surface.
+_demo: $(HOST_DIR)/fuzzy_eval $(FIRMWARE)
+	@$(HOST_DIR)/fuzzy_eval --surface
+
+_bench: _bench_fuzzy
+
+# Cycles per inference on the simulated ATmega128, and the engine's flash (code + tables).
+_bench_fuzzy: $(SIM_DIR)/test_fuzzy_avr $(AVR_DIR)/test_fuzzy_avr.elf $(call avr_obj,$(wildcard src/fuzzy/*.c))
+	@$(SIM_DIR)/test_fuzzy_avr --bench -k bench $(AVR_DIR)/test_fuzzy_avr.elf | grep -E '^[a-z_]+=' \
+	  || { echo "bench-fuzzy: failed" >&2; exit 1; }
+	@$(AVR_SIZE) -t $(call avr_obj,$(wildcard src/fuzzy/*.c)) | awk 'END { print "fuzzy_flash_bytes=" $$1 + $$2 }'
+
+size: $(FIRMWARE)
+	@$(AVR_SIZE) -C --mcu=$(MCU) $(FIRMWARE) | grep -E 'Program|Data'
+
+flash: deps $(FIRMWARE:.elf=.hex)
+	$(AVRDUDE) -p m128 -c $(PROGRAMMER) -P $(PORT) -U flash:w:$(FIRMWARE:.elf=.hex):i
+
+fuses: deps
+	$(AVRDUDE) -p m128 -c $(PROGRAMMER) -P $(PORT) \
+	  -U lfuse:w:$(LFUSE):m -U hfuse:w:$(HFUSE):m -U efuse:w:$(EFUSE):m
+
+clean:
+	rm -rf $(BUILD)
+
+help:
+	@sed -n '2,10p' Makefile | sed 's/^# \{0,1\}//'
+
+# ---------------------------------------------------------------- AVR build
+$(AVR_DIR)/obj/%.o: %.c
+	@mkdir -p $(@D)
+	$(AVR_CC) $(AVR_FLAGS) -c $< -o $@
+
+$(AVR_LIB): $(call avr_obj,$(LIB_SRCS))
+	@mkdir -p $(@D)
+	rm -f $@ && $(AVR_AR) rcs $@ $^
+
+$(FIRMWARE): $(call avr_obj,$(FW_SRCS)) $(AVR_LIB)
+	$(AVR_CC) $(AVR_LDFL) -Wl,-Map=$(@:.elf=.map) $^ -o $@
+
+$(AVR_DIR)/test_%.elf: $$(call avr_obj,$$(wildcard test/sim/$$*/fw*.c)) $(AVR_LIB)
+	$(AVR_CC) $(AVR_LDFL) -Wl,-Map=$(@:.elf=.map) $^ -o $@
+
+%.hex: %.elf
+	$(AVR_OBJCOPY) -O ihex -R .eeprom $< $@
+
+# ---------------------------------------------------------------- host build
+$(HOST_DIR)/obj/%.o: %.c
+	@mkdir -p $(@D)
+	$(HOST_CC) $(HOST_FLAGS) -c $< -o $@
+
+$(HOST_LIB): $(call host_obj,$(PORTABLE_SRCS))
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+
+$(TESTLIB): $(call host_obj,$(TESTLIB_SRCS))
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+
+$(SIM_LIB): $(call host_obj,$(SIM_LIB_SRCS))
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+
+$(HOST_DIR)/%: $(HOST_DIR)/obj/tools/%.o $(HOST_LIB)
+	$(HOST_CC) $^ -lm -o $@
+
+$(HOST_DIR)/test_%: $(HOST_DIR)/obj/test/host/test_%.o $(TESTLIB) $(SIM_LIB) $(HOST_LIB)
+	$(HOST_CC) $^ $(SIMAVR_LIBS) -o $@
+
+$(SIM_DIR)/test_%: $$(call host_obj,$$(wildcard test/sim/$$*/harness*.c)) $(TESTLIB) $(SIM_LIB) $(HOST_LIB)
+	@mkdir -p $(@D)
+	$(HOST_CC) $^ $(SIMAVR_LIBS) -o $@
+
+$(ROBOTSIM): $(call host_obj,$(SIM_MAIN)) $(SIM_LIB) $(HOST_LIB)
+	@mkdir -p $(@D)
+	$(HOST_CC) $^ $(SIMAVR_LIBS) -o $@
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

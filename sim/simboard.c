@@ -1,0 +1,193 @@
+/* simboard: see simboard.h. */
+#include "simboard.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <avr_extint.h>
+#include <avr_ioport.h>
+#include <avr_uart.h>
+#include <sim_elf.h>
+#include <sim_cycle_timers.h>
+
+#include "pins.h"
+
+#define LINK_UART_NAME ('0' + LINK_USART_NUM)
+
+/* simavr 1.6 sleeps wall-clock time while the MCU sleeps; we want to run ahead of it. */
+static void no_wall_clock_sleep(avr_t *avr, avr_cycle_count_t how_long)
+{
+	(void)avr;
+	(void)how_long;
+}
+
+int simboard_load(simboard_t *b, const char *elf_path)
+{
+	memset(b, 0, sizeof *b);
+	elf_firmware_t *fw = calloc(1, sizeof *fw);
+	if (!fw) {
+		fprintf(stderr, "simboard: out of memory\n");
+		return -1;
+	}
+	if (elf_read_firmware(elf_path, fw) != 0 || fw->flashsize == 0) {
+		fprintf(stderr, "simboard: cannot read firmware ELF '%s'\n", elf_path);
+		free(fw);
+		return -1;
+	}
+	b->avr = avr_make_mcu_by_name("atmega128");
+	if (!b->avr) {
+		fprintf(stderr, "simboard: simavr has no atmega128 core\n");
+		free(fw);
+		return -1;
+	}
+	avr_init(b->avr);
+	b->avr->log = LOG_ERROR;
+	avr_load_firmware(b->avr, fw);
+	/* The ELF carries no AVR_MCU() tag (trap 2): set the clock here (trap 9). */
+	b->avr->frequency = SIMBOARD_F_CPU;
+	b->avr->sleep = no_wall_clock_sleep;                       /* trap 6 */
+	uint32_t no_flags = 0;                                     /* trap 5 */
+	avr_ioctl(b->avr, AVR_IOCTL_UART_SET_FLAGS('0'), &no_flags);
+	avr_ioctl(b->avr, AVR_IOCTL_UART_SET_FLAGS('1'), &no_flags);
+	for (int i = 0; i < 8; i++)                                /* trap 3 */
+		avr_extint_set_strict_lvl_trig(b->avr, i, 0);
+	b->data_end = fw->datasize + fw->bsssize + 0x100;          /* SRAM starts at 0x100 */
+	b->symbols_elf = fw;
+	return 0;
+}
+
+void simboard_free(simboard_t *b)
+{
+	if (b->avr)
+		avr_terminate(b->avr);
+	/* The ELF image is owned by simavr's loader once loaded; keep it until exit. */
+	b->avr = NULL;
+}
+
+long simboard_symbol(const simboard_t *b, const char *name)
+{
+	const elf_firmware_t *fw = b->symbols_elf;
+	if (!fw)
+		return -1;
+	for (uint32_t i = 0; i < fw->symbolcount; i++) {
+		const avr_symbol_t *s = fw->symbol[i];
+		if (s && strcmp(s->symbol, name) == 0) {
+			/* The GNU linker puts SRAM at 0x800000 in the ELF's flat address space. */
+			return (s->addr >= 0x800000u) ? (long)(s->addr - 0x800000u) : (long)s->addr;
+		}
+	}
+	return -1;
+}
+
+#define STACK_PAINT 0xA5
+
+void simboard_paint_stack(simboard_t *b)
+{
+	for (uint32_t a = b->data_end; a <= b->avr->ramend; a++)
+		b->avr->data[a] = STACK_PAINT;
+}
+
+unsigned simboard_stack_peak(const simboard_t *b)
+{
+	uint32_t a = b->data_end;
+	while (a <= b->avr->ramend && b->avr->data[a] == STACK_PAINT)
+		a++;
+	return (unsigned)(b->avr->ramend + 1 - a);
+}
+
+double simboard_time_s(const simboard_t *b)
+{
+	return (double)b->avr->cycle / (double)b->avr->frequency;
+}
+
+avr_irq_t *simboard_pin(simboard_t *b, char port, int bit)
+{
+	return avr_io_getirq(b->avr, AVR_IOCTL_IOPORT_GETIRQ(port), bit);
+}
+
+void simboard_set_pin(simboard_t *b, char port, int bit, int level)
+{
+	avr_raise_irq(simboard_pin(b, port, bit), level ? 1 : 0);
+}
+
+int simboard_get_pin(simboard_t *b, char port, int bit)
+{
+	avr_ioport_state_t st;
+	if (avr_ioctl(b->avr, AVR_IOCTL_IOPORT_GETSTATE(port), &st) != 0)
+		return 0;
+	/* Outputs read back what PORT drives; inputs what the pin is driven to. */
+	return ((st.ddr >> bit) & 1) ? ((st.port >> bit) & 1) : ((st.pin >> bit) & 1);
+}
+
+static void uart_output_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq;
+	simboard_t *b = param;
+	char c = (char)value;
+	if (c == '\r')
+		return;
+	if (c == '\n') {
+		b->uart_line[b->uart_len] = '\0';
+		if (b->on_line)
+			b->on_line(b->on_line_ctx, b->uart_line);
+		b->uart_len = 0;
+		return;
+	}
+	if (b->uart_len < SIMBOARD_UART_LINE_MAX - 1)
+		b->uart_line[b->uart_len++] = c;
+}
+
+void simboard_uart_listen(simboard_t *b, simboard_line_fn fn, void *ctx)
+{
+	b->on_line = fn;
+	b->on_line_ctx = ctx;
+	avr_irq_register_notify(avr_io_getirq(b->avr, AVR_IOCTL_UART_GETIRQ(LINK_UART_NAME),
+	                                      UART_IRQ_OUTPUT),
+	                        uart_output_hook, b);
+}
+
+/* One byte every 10 bit times (8N1), as a real serial line would deliver them. */
+static avr_cycle_count_t uart_tx_tick(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+	simboard_t *b = param;
+	if (b->tx_head == b->tx_tail) {
+		b->tx_timer_armed = 0;
+		return 0;
+	}
+	uint8_t byte = b->tx_queue[b->tx_tail];
+	b->tx_tail = (b->tx_tail + 1) % sizeof b->tx_queue;
+	avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ(LINK_UART_NAME), UART_IRQ_INPUT),
+	              byte);
+	return when + (avr->frequency * 10u) / LINK_BAUD;
+}
+
+void simboard_uart_send(simboard_t *b, const char *bytes, size_t len)
+{
+	for (size_t i = 0; i < len; i++) {
+		size_t next = (b->tx_head + 1) % sizeof b->tx_queue;
+		if (next == b->tx_tail) {
+			fprintf(stderr, "simboard: UART send queue full, bytes dropped\n");
+			break;
+		}
+		b->tx_queue[b->tx_head] = (uint8_t)bytes[i];
+		b->tx_head = next;
+	}
+	if (!b->tx_timer_armed && b->tx_head != b->tx_tail) {
+		b->tx_timer_armed = 1;
+		avr_cycle_timer_register(b->avr, (b->avr->frequency * 10u) / LINK_BAUD,
+		                         uart_tx_tick, b);
+	}
+}
+
+int simboard_run(simboard_t *b, double seconds, const volatile int *stop)
+{
+	avr_cycle_count_t deadline = b->avr->cycle + (avr_cycle_count_t)(seconds * b->avr->frequency);
+	int state = cpu_Running;
+	while (b->avr->cycle < deadline && !(stop && *stop)) {
+		state = avr_run(b->avr);
+		if (state == cpu_Done || state == cpu_Crashed)
+			break;
+	}
+	return state;
+}

@@ -1,0 +1,63 @@
+/*
+ * simboard: an ATmega128 in simavr 1.6, set up the way every harness of this project needs
+ * it (../shared/notes/simavr-1.6.md): 16 MHz, no wall-clock sleeping, no UART throttling,
+ * no level-triggered external-interrupt polling, and lookup of the firmware's symbols.
+ *
+ * A harness loads the ELF, wires its parts to the pins (pins.h), then runs to a deadline.
+ */
+#ifndef SIMBOARD_H
+#define SIMBOARD_H
+
+#include <stdint.h>
+#include <stddef.h>
+#include <sim_avr.h>
+#include <sim_irq.h>
+
+#define SIMBOARD_F_CPU 16000000u
+#define SIMBOARD_UART_LINE_MAX 256
+
+typedef void (*simboard_line_fn)(void *ctx, const char *line);
+
+typedef struct simboard {
+	avr_t *avr;
+	uint32_t data_end;          /* end of .data + .bss in SRAM (first stack-free byte) */
+	/* Bytes the firmware sent on the link USART, assembled into lines. */
+	char uart_line[SIMBOARD_UART_LINE_MAX];
+	size_t uart_len;
+	simboard_line_fn on_line;   /* called for each complete line (without "\r\n") */
+	void *on_line_ctx;
+	/* Bytes queued for the firmware's link USART, sent at the line's byte rate. */
+	uint8_t tx_queue[4096];
+	size_t tx_head, tx_tail;
+	int tx_timer_armed;
+	void *symbols_elf;          /* private: the ELF kept for symbol lookup */
+} simboard_t;
+
+/* Loads ELF into a fresh ATmega128; returns 0, or -1 with a message on stderr. */
+int simboard_load(simboard_t *b, const char *elf_path);
+/* Frees the simulated MCU. */
+void simboard_free(simboard_t *b);
+/* SRAM address of a firmware variable by its symbol name, or -1 when absent. */
+long simboard_symbol(const simboard_t *b, const char *name);
+/* Fills the free SRAM between the firmware's data and the stack's top with a pattern;
+ * call after simboard_load() and before running. */
+void simboard_paint_stack(simboard_t *b);
+/* Deepest stack use since simboard_paint_stack(), in bytes (the unpainted top of SRAM). */
+unsigned simboard_stack_peak(const simboard_t *b);
+/* Simulated time in seconds / cycles. */
+double simboard_time_s(const simboard_t *b);
+/* The IRQ of a port pin, e.g. simboard_pin(b, PINS_PORT_CHAR(PIN_ECHO_PORT), PIN_ECHO_BIT). */
+avr_irq_t *simboard_pin(simboard_t *b, char port, int bit);
+/* Drives an input pin to 0/1 now. */
+void simboard_set_pin(simboard_t *b, char port, int bit, int level);
+/* Reads a pin's current output/input level as the MCU sees it. */
+int simboard_get_pin(simboard_t *b, char port, int bit);
+/* Listens to the link USART (pins.h LINK_USART_NUM): fn is called for each line. */
+void simboard_uart_listen(simboard_t *b, simboard_line_fn fn, void *ctx);
+/* Queues bytes to the firmware's link USART, paced at the configured baud rate. */
+void simboard_uart_send(simboard_t *b, const char *bytes, size_t len);
+/* Runs until the firmware finishes (cli; sleep), crashes, or `seconds` of simulated time
+ * pass, or *stop becomes non-zero (stop may be NULL). Returns the final cpu state. */
+int simboard_run(simboard_t *b, double seconds, const volatile int *stop);
+
+#endif

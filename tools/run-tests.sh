@@ -1,0 +1,54 @@
+#!/bin/sh
+# Runs every test binary given on the command line and ends with the total line
+# "N passed, N failed" (tests, summed over all binaries).
+#
+# A simavr harness build/sim/test_NAME is given its firmware: build/avr/test_NAME.elf when
+# the test has one, else the robot's own build/avr/robot.elf. A binary that crashes or prints
+# no summary counts as one failed test. Each binary's output is kept in build/test-logs/.
+set -u
+logs=build/test-logs
+mkdir -p "$logs"
+total_pass=0
+total_fail=0
+status=0
+
+for bin in "$@"; do
+	name=$(basename "$bin")
+	args=""
+	case "$bin" in
+	*/sim/test_*)
+		elf="build/avr/${name}.elf"
+		[ -f "$elf" ] || elf="build/avr/robot.elf"
+		args="$elf" ;;
+	esac
+	log="$logs/$name.log"
+	start=$(date +%s)
+	# shellcheck disable=SC2086
+	"$bin" $args >"$log" 2>&1
+	rc=$?
+	secs=$(( $(date +%s) - start ))
+	summary=$(grep -E '^summary: [0-9]+ passed, [0-9]+ failed' "$log" | tail -n 1)
+	if [ -z "$summary" ]; then
+		echo "FAIL $name: exit $rc without a summary (see $log)"
+		tail -n 5 "$log" | sed 's/^/     /'
+		total_fail=$((total_fail + 1))
+		status=1
+		continue
+	fi
+	p=$(echo "$summary" | sed -E 's/^summary: ([0-9]+) passed, ([0-9]+) failed.*/\1/')
+	f=$(echo "$summary" | sed -E 's/^summary: ([0-9]+) passed, ([0-9]+) failed.*/\2/')
+	total_pass=$((total_pass + p))
+	total_fail=$((total_fail + f))
+	if [ "$f" -ne 0 ] || [ "$rc" -ne 0 ]; then
+		status=1
+		echo "FAIL $name: $p passed, $f failed, exit $rc (${secs}s)"
+		grep -E '^(FAIL|  )' "$log" | head -n 30 | sed 's/^/     /'
+		# A non-zero exit with every test passed is still a failure of the binary.
+		[ "$f" -eq 0 ] && total_fail=$((total_fail + 1))
+	else
+		echo "ok   $name: $p passed (${secs}s)"
+	fi
+done
+
+echo "$total_pass passed, $total_fail failed"
+exit $status
