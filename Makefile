@@ -30,7 +30,13 @@ LFUSE      ?= 0x3F
 HFUSE      ?= 0xC9
 EFUSE      ?= 0xFF
 
-BUILD   := build
+BUILD   ?= build
+# ONLY="word ..." builds and tests just the sources whose path contains one of the words
+# (plus the core: fuzzy, sys, simboard, testlib), e.g. `make ONLY=sonar BUILD=build/sonar test`
+# while other parts are in progress. Empty (the default) means everything.
+ONLY    ?=
+CORE    := fuzzy/ sys/ simboard testlib fuzzy_reference fuzzy_avr fuzzy_eval
+only     = $(if $(strip $(ONLY)),$(foreach f,$(1),$(if $(strip $(foreach w,$(ONLY) $(CORE),$(findstring $(w),$(f)))),$(f))),$(1))
 AVR_DIR := $(BUILD)/avr
 HOST_DIR:= $(BUILD)/host
 SIM_DIR := $(BUILD)/sim
@@ -52,17 +58,17 @@ HOST_FLAGS:= -O2 -g -fno-common $(COMMON) -Itest/host -Isim -isystem /usr/includ
 SIMAVR_LIBS := -lsimavr -lelf -lm
 
 # ---------------------------------------------------------------- source sets
-LIB_SRCS      := $(sort $(wildcard src/*/*.c))
+LIB_SRCS      := $(call only,$(sort $(wildcard src/*/*.c)))
 PORTABLE_SRCS := $(filter-out %_avr.c,$(LIB_SRCS))
 FW_SRCS       := $(sort $(wildcard firmware/*.c))
-TOOL_SRCS     := $(sort $(wildcard tools/*.c))
+TOOL_SRCS     := $(call only,$(sort $(wildcard tools/*.c)))
 SIM_MAIN      := sim/robotsim.c
-SIM_LIB_SRCS  := $(filter-out $(SIM_MAIN),$(sort $(wildcard sim/*.c sim/*/*.c)))
-HOST_TEST_SRCS:= $(sort $(wildcard test/host/test_*.c))
+SIM_LIB_SRCS  := $(call only,$(filter-out $(SIM_MAIN),$(sort $(wildcard sim/*.c sim/*/*.c))))
+HOST_TEST_SRCS:= $(call only,$(sort $(wildcard test/host/test_*.c)))
 # testlib and shared test helpers (references, fixtures): every test/host/*.c not a test_*.c
-TESTLIB_SRCS  := $(filter-out $(HOST_TEST_SRCS),$(sort $(wildcard test/host/*.c)))
-SIM_TESTS     := $(sort $(notdir $(patsubst %/,%,$(dir $(wildcard test/sim/*/harness*.c)))))
-SIM_TEST_FWS  := $(sort $(notdir $(patsubst %/,%,$(dir $(wildcard test/sim/*/fw*.c)))))
+TESTLIB_SRCS  := $(call only,$(filter-out $(wildcard test/host/test_*.c),$(sort $(wildcard test/host/*.c))))
+SIM_TESTS     := $(sort $(notdir $(patsubst %/,%,$(dir $(call only,$(wildcard test/sim/*/harness*.c))))))
+SIM_TEST_FWS  := $(sort $(notdir $(patsubst %/,%,$(dir $(call only,$(wildcard test/sim/*/fw*.c))))))
 
 avr_obj  = $(patsubst %.c,$(AVR_DIR)/obj/%.o,$(1))
 host_obj = $(patsubst %.c,$(HOST_DIR)/obj/%.o,$(1))
@@ -77,7 +83,7 @@ HOST_TESTS   := $(patsubst test/host/%.c,$(HOST_DIR)/%,$(HOST_TEST_SRCS))
 SIM_TEST_BINS:= $(addprefix $(SIM_DIR)/test_,$(SIM_TESTS))
 SIM_TEST_ELFS:= $(patsubst %,$(AVR_DIR)/test_%.elf,$(SIM_TEST_FWS))
 ROBOTSIM     := $(SIM_DIR)/robotsim
-HOST_ALL     := $(TOOLS) $(if $(wildcard $(SIM_MAIN)),$(ROBOTSIM))
+HOST_ALL     := $(TOOLS) $(if $(call only,$(wildcard $(SIM_MAIN))),$(ROBOTSIM))
 
 .DEFAULT_GOAL := all
 .SECONDEXPANSION:

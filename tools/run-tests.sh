@@ -2,11 +2,12 @@
 # Runs every test binary given on the command line and ends with the total line
 # "N passed, N failed" (tests, summed over all binaries).
 #
-# A simavr harness build/sim/test_NAME is given its firmware: build/avr/test_NAME.elf when
-# the test has one, else the robot's own build/avr/robot.elf. A binary that crashes or prints
-# no summary counts as one failed test. Each binary's output is kept in build/test-logs/.
+# A simavr harness BUILD/sim/test_NAME is given its firmware: BUILD/avr/test_NAME.elf when
+# the test has one, else the robot's own BUILD/avr/robot.elf. A binary that crashes or prints
+# no summary counts as one failed test. Each binary's output is kept in BUILD/test-logs/.
 set -u
-logs=build/test-logs
+build=$(dirname "$(dirname "${1:-build/x/y}")")
+logs="$build/test-logs"
 mkdir -p "$logs"
 total_pass=0
 total_fail=0
@@ -17,8 +18,8 @@ for bin in "$@"; do
 	args=""
 	case "$bin" in
 	*/sim/test_*)
-		elf="build/avr/${name}.elf"
-		[ -f "$elf" ] || elf="build/avr/robot.elf"
+		elf="$build/avr/${name}.elf"
+		[ -f "$elf" ] || elf="$build/avr/robot.elf"
 		args="$elf" ;;
 	esac
 	log="$logs/$name.log"
