@@ -1,0 +1,33 @@
+/*
+ * fixmath.h: fixed-point trigonometry and geometry for the firmware (portable, no float).
+ *
+ * Angle format: centidegrees (cdeg), 0.01°, CCW positive; a wrapped heading is an int16 in
+ * (-18000, 18000]. Trig results: Q15 (32767 ≈ 1.0, saturated; -32767 ≈ -1.0).
+ * Accuracy (tested against libm): sin/cos within 2 Q15 steps, atan2 within 0.02°, hypot
+ * within 1 unit. Worst-case time on the AVR: sin/cos a table lookup and one multiply;
+ * atan2 one 32-bit division; hypot a 16-step integer square root.
+ */
+#ifndef FIXMATH_H
+#define FIXMATH_H
+
+#include <stdint.h>
+
+#define FX_DEG(d) ((int32_t)(d) * 100) /* degrees -> centidegrees */
+#define FX_Q15_ONE 32767
+
+/* Wraps any angle in cdeg into (-18000, 18000]. */
+int16_t fx_wrap_cdeg(int32_t cdeg);
+/* sin of an angle in cdeg (any int32), Q15. */
+int16_t fx_sin_q15(int32_t cdeg);
+/* cos of an angle in cdeg (any int32), Q15. */
+int16_t fx_cos_q15(int32_t cdeg);
+/* Angle of the vector (x, y) in cdeg, (-18000, 18000]; 0 for (0, 0). */
+int16_t fx_atan2_cdeg(int32_t y, int32_t x);
+/* Floor of the square root. */
+uint16_t fx_isqrt32(uint32_t v);
+/* Length of (dx, dy), rounded down, for |dx|, |dy| < 2^30. */
+uint32_t fx_hypot(int32_t dx, int32_t dy);
+/* (v · q15) >> 15, rounded toward -inf: v scaled by a Q15 factor, e.g. a length by a cosine. */
+int32_t fx_mul_q15(int32_t v, int16_t q15);
+
+#endif
