@@ -32,10 +32,10 @@ EFUSE      ?= 0xFF
 
 BUILD   ?= build
 # ONLY="word ..." builds and tests just the sources whose path contains one of the words
-# (plus the core: fuzzy, sys, simboard, testlib), e.g. `make ONLY=sonar BUILD=build/sonar test`
+# (plus the core: fuzzy, sys, math, simboard, testlib), e.g. `make ONLY=sonar BUILD=build/sonar test`
 # while other parts are in progress. Empty (the default) means everything.
 ONLY    ?=
-CORE    := fuzzy/ sys/ simboard testlib fuzzy_reference fuzzy_avr fuzzy_eval
+CORE    := fuzzy/ sys/ math/ fixmath simboard testlib fuzzy_reference fuzzy_avr fuzzy_eval
 only     = $(if $(strip $(ONLY)),$(foreach f,$(1),$(if $(strip $(foreach w,$(ONLY) $(CORE),$(findstring $(w),$(f)))),$(f))),$(1))
 AVR_DIR := $(BUILD)/avr
 HOST_DIR:= $(BUILD)/host
