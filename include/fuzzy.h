@@ -57,10 +57,19 @@ typedef struct {
 #define FUZZY_INV_(w) ((w) > 0 ? (uint32_t)((0x80000000UL + (uint32_t)(w) - 1u) / (uint32_t)(w)) : 0u)
 #define FUZZY_IN_TERM(a, b, c, d) { (a), (b), (c), (d), FUZZY_INV_((b) - (a)), FUZZY_INV_((d) - (c)) }
 
-/* An output term: trapezoid in whole output units. */
+/* An output term: trapezoid in whole output units, with the constants of its clipped area
+ * and moment (derived; FUZZY_OUT_TERM computes them, fuzzy_init() checks them):
+ * l6 = 6(d-a), w3 = 3(sr+sf), k1 = 3(d²-a²), k2 = 3(a·sr + d·sf), k3 = sf² - sr², where
+ * sr = b-a and sf = d-c. A table whose constants overflow int16 does not compile. */
 typedef struct {
 	int8_t a, b, c, d;
+	int16_t l6, w3, k1, k2, k3;
 } fuzzy_out_term_t;
+
+#define FUZZY_OUT_TERM(a, b, c, d) {                                                      \
+	(a), (b), (c), (d), 6 * ((d) - (a)), 3 * (((b) - (a)) + ((d) - (c))),                 \
+	3 * ((d) * (d) - (a) * (a)), 3 * ((a) * ((b) - (a)) + (d) * ((d) - (c))),               \
+	((d) - (c)) * ((d) - (c)) - ((b) - (a)) * ((b) - (a)) }
 
 typedef struct {
 	const FLASH fuzzy_in_term_t *terms;
@@ -105,10 +114,11 @@ typedef enum {
 	FUZZY_ERR_OUTPUT_RANGE = -9       /* output breakpoints or scale beyond the limits */
 } fuzzy_status_t;
 
-/* Engine state derived from a validated system (RAM: 2 bytes per output-term pair). */
+/* Engine state derived from a validated system (RAM: 17 bytes). */
 typedef struct {
 	const FLASH fuzzy_system_t *sys;
 	uint16_t pair_peak[FUZZY_MAX_TERMS - 1]; /* Q15 height where out terms i and i+1 cross */
+	uint8_t left_terms;                      /* bit k: output term k lies in θ >= 0 */
 } fuzzy_engine_t;
 
 /* Outcome of one inference, with what tests and telemetry need to see why. */

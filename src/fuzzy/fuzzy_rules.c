@@ -30,13 +30,13 @@ static const FLASH fuzzy_in_term_t azimuth_terms[FUZZY_A_TERMS] = {
 };
 
 static const FLASH fuzzy_out_term_t deflection_terms[FUZZY_A_TERMS] = {
-	[FUZZY_NB] = { -90, -90, -60, -40 },
-	[FUZZY_NM] = { -60, -40, -40, -20 },
-	[FUZZY_NS] = { -40, -20, -20, 0 },
-	[FUZZY_ZE] = { -20, 0, 0, 20 },
-	[FUZZY_PS] = { 0, 20, 20, 40 },
-	[FUZZY_PM] = { 20, 40, 40, 60 },
-	[FUZZY_PB] = { 40, 60, 90, 90 },
+	[FUZZY_NB] = FUZZY_OUT_TERM(-90, -90, -60, -40),
+	[FUZZY_NM] = FUZZY_OUT_TERM(-60, -40, -40, -20),
+	[FUZZY_NS] = FUZZY_OUT_TERM(-40, -20, -20, 0),
+	[FUZZY_ZE] = FUZZY_OUT_TERM(-20, 0, 0, 20),
+	[FUZZY_PS] = FUZZY_OUT_TERM(0, 20, 20, 40),
+	[FUZZY_PM] = FUZZY_OUT_TERM(20, 40, 40, 60),
+	[FUZZY_PB] = FUZZY_OUT_TERM(40, 60, 90, 90),
 };
 
 /* IF d IS row AND α IS column THEN θ IS cell. R(n, term): rule n; ZE cells name the

@@ -397,9 +397,12 @@ TEST(test_fuzzy_rejects_malformed_tables)
 	CHECK_EQ(fuzzy_init(&e, &bad), FUZZY_ERR_RULE_NUMBER);
 
 	copy_paper_system(); /* output neighbours overlapping across a plateau */
-	bad_out[5].c = 45;
-	bad_out[5].d = 65;
+	bad_out[5] = (fuzzy_out_term_t)FUZZY_OUT_TERM(20, 40, 45, 65);
 	CHECK_EQ(fuzzy_init(&e, &bad), FUZZY_ERR_OVERLAP);
+
+	copy_paper_system(); /* an output term edited without its derived constants */
+	bad_out[4].c = 25;
+	CHECK_EQ(fuzzy_init(&e, &bad), FUZZY_ERR_DERIVED);
 
 	copy_paper_system(); /* output universe beyond the engine's int16 constants */
 	bad.out.min = -100;
@@ -423,8 +426,8 @@ TEST(test_fuzzy_engine_is_generic_over_tables)
 	static const fuzzy_in_term_t in0[2] = { FUZZY_IN_TERM(0, 0, 10, 50), FUZZY_IN_TERM(10, 50, 100, 100) };
 	static const fuzzy_in_term_t in1[3] = { FUZZY_IN_TERM(-100, -100, -50, 0), FUZZY_IN_TERM(-50, 0, 0, 30),
 	                                        FUZZY_IN_TERM(0, 30, 100, 100) };
-	static const fuzzy_out_term_t out[4] = { { -80, -70, -50, -10 }, { -30, -5, -5, 0 },
-	                                         { 0, 10, 10, 25 }, { 15, 40, 80, 90 } };
+	static const fuzzy_out_term_t out[4] = { FUZZY_OUT_TERM(-80, -70, -50, -10), FUZZY_OUT_TERM(-30, -5, -5, 0),
+	                                         FUZZY_OUT_TERM(0, 10, 10, 25), FUZZY_OUT_TERM(15, 40, 80, 90) };
 	static const fuzzy_rule_t rules[6] = {
 		{ { 3, 3 }, 1 }, { { 3, 0 }, 2 }, { { 0, 0 }, 3 },
 		{ { 2, 2 }, 4 }, { { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 }, { { 1, 1 }, 6 },

@@ -26,6 +26,7 @@ typedef struct {
 	int calibrated;
 	int request_level, bracket_level; /* last seen pin levels: act on real edges only */
 	uint64_t cyc_min, cyc_max, cyc_sum;
+	int max_d, max_alpha, max_side; /* the slowest input */
 } run_t;
 
 static void poke16(run_t *r, long addr, int16_t v)
@@ -111,8 +112,12 @@ static void on_bracket(struct avr_irq_t *irq, uint32_t value, void *param)
 	dt -= r->overhead;
 	if (dt < r->cyc_min)
 		r->cyc_min = dt;
-	if (dt > r->cyc_max)
+	if (dt > r->cyc_max) {
 		r->cyc_max = dt;
+		r->max_d = r->d;
+		r->max_alpha = r->alpha;
+		r->max_side = r->side;
+	}
 	r->cyc_sum += dt;
 }
 
@@ -163,10 +168,11 @@ TEST(test_fuzzy_avr_is_bit_identical_to_host)
 	CHECK_EQ(r.points, 2L * 201 * 181);
 	CHECK_EQ(r.mismatches, 0);
 	CHECK(r.cyc_max > 0);
-	printf("  %ld points, cycles per inference min %llu mean %llu max %llu, stack %u B\n",
+	printf("  %ld points, cycles per inference min %llu mean %llu max %llu (d=%d α=%d σ=%d), stack %u B\n",
 	       r.points, (unsigned long long)r.cyc_min,
 	       (unsigned long long)(r.points ? r.cyc_sum / (uint64_t)r.points : 0),
-	       (unsigned long long)r.cyc_max, simboard_stack_peak(&r.board));
+	       (unsigned long long)r.cyc_max, r.max_d, r.max_alpha, r.max_side,
+	       simboard_stack_peak(&r.board));
 }
 
 /* make bench-fuzzy: figures over the dense grid of the host test (α step 0.5°). Runs only
@@ -187,6 +193,7 @@ TEST(bench_fuzzy_avr_cycles)
 	printf("fuzzy_cycles_min=%llu\n", (unsigned long long)r.cyc_min);
 	printf("fuzzy_cycles_mean=%llu\n", (unsigned long long)(r.cyc_sum / (uint64_t)r.points));
 	printf("fuzzy_cycles_max=%llu\n", (unsigned long long)r.cyc_max);
+	printf("fuzzy_cycles_max_at=d%d_a%d_s%c\n", r.max_d, r.max_alpha, r.max_side ? 'R' : 'L');
 	printf("fuzzy_us_max=%.1f\n", (double)r.cyc_max / (SIMBOARD_F_CPU / 1e6));
 	printf("fuzzy_engine_ram_bytes=%u\n", r.board.avr->data[r.a_size]);
 	printf("fuzzy_stack_peak_bytes=%u\n", simboard_stack_peak(&r.board));
