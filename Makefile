@@ -4,6 +4,7 @@
 #   make demo       closed-loop run of the firmware in simavr (installs the toolchain if missing)
 #   make test       every host and simavr test; ends with "N passed, N failed"
 #   make bench      benchmark figures as key=value lines
+#   make fuzz       libFuzzer + ASan/UBSan on the parsers and the engine (FUZZ_SECONDS=60 each)
 #   make flash      program a board with avrdude        (PROGRAMMER=, PORT=)
 #   make fuses      write the fuses (16 MHz crystal, JTAG off, brown-out on)
 #   make size | clean | help
@@ -18,6 +19,8 @@
 #   test/sim/<name>/       simavr tests: harness*.c -> build/sim/test_<name>; optional fw*.c ->
 #                          build/avr/test_<name>.elf (a test firmware). Without fw*.c the
 #                          harness runs the real firmware build/avr/robot.elf.
+#   test/fuzz/fuzz_*.c     libFuzzer targets (clang) -> build/fuzz/fuzz_*, seeds in
+#                          test/fuzz/corpus/<name>/; make test runs each for FUZZ_TEST_SECONDS.
 
 MCU        ?= atmega128
 F_CPU      ?= 16000000
@@ -48,6 +51,9 @@ AVR_OBJCOPY := avr-objcopy
 AVR_SIZE    := avr-size
 AVRDUDE     := avrdude
 HOST_CC     ?= cc
+FUZZ_CC     ?= clang
+FUZZ_SECONDS      ?= 60
+FUZZ_TEST_SECONDS ?= 10
 
 WARN      := -Wall -Wextra -Werror -Wstrict-prototypes -Wshadow -Wpointer-arith -Wundef
 COMMON    := -std=gnu99 $(WARN) -Iinclude -MMD -MP
@@ -56,6 +62,10 @@ AVR_FLAGS := -mmcu=$(MCU) -DF_CPU=$(F_CPU)UL -Os -g -ffunction-sections -fdata-s
 AVR_LDFL  := -mmcu=$(MCU) -Wl,--gc-sections
 HOST_FLAGS:= -O2 -g -fno-common $(COMMON) -Itest/host -Isim -isystem /usr/include/simavr
 SIMAVR_LIBS := -lsimavr -lelf -lm
+# Fuzz builds: the portable sources and the simulator's world code (no simavr) with sanitizers.
+FUZZ_SAN  := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_FLAGS:= -g -O1 $(FUZZ_SAN) -std=gnu99 -Wall -Wextra -Werror -Wno-unused-command-line-argument \
+             -Iinclude -Isim -Itest/host -MMD -MP
 
 # ---------------------------------------------------------------- source sets
 LIB_SRCS      := $(call only,$(sort $(wildcard src/*/*.c)))
@@ -83,19 +93,24 @@ HOST_TESTS   := $(patsubst test/host/%.c,$(HOST_DIR)/%,$(HOST_TEST_SRCS))
 SIM_TEST_BINS:= $(addprefix $(SIM_DIR)/test_,$(SIM_TESTS))
 SIM_TEST_ELFS:= $(patsubst %,$(AVR_DIR)/test_%.elf,$(SIM_TEST_FWS))
 ROBOTSIM     := $(SIM_DIR)/robotsim
+FUZZ_DIR     := $(BUILD)/fuzz
+FUZZ_SRCS    := $(call only,$(sort $(wildcard test/fuzz/fuzz_*.c)))
+FUZZ_LIB_SRCS:= $(PORTABLE_SRCS) $(call only,$(sort $(wildcard sim/world/*.c)))
+FUZZERS      := $(patsubst test/fuzz/%.c,$(FUZZ_DIR)/%,$(FUZZ_SRCS))
+fuzz_obj      = $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(1))
 HOST_ALL     := $(TOOLS) $(if $(call only,$(wildcard $(SIM_MAIN))),$(ROBOTSIM))
 
 .DEFAULT_GOAL := all
 .SECONDEXPANSION:
 .SECONDARY:
-.PHONY: all deps firmware host tests demo test bench bench-fuzzy flash fuses size clean help \
-        _all _test _demo _bench _bench_fuzzy
+.PHONY: all deps deps-fuzz firmware host tests demo test bench bench-fuzzy fuzz flash fuses size \
+        clean help _all _test _demo _bench _bench_fuzzy _fuzz
 
 # Targets a newcomer types first check the toolchain, then build in a fresh make so that
 # freshly installed tools are found.
 all: deps
 	@$(MAKE) --no-print-directory _all
-test: deps
+test: deps-fuzz
 	@$(MAKE) --no-print-directory _test
 demo: deps
 	@$(MAKE) --no-print-directory _demo
@@ -103,19 +118,27 @@ bench: deps
 	@$(MAKE) --no-print-directory _bench
 bench-fuzzy: deps
 	@$(MAKE) --no-print-directory _bench_fuzzy
+fuzz: deps-fuzz
+	@$(MAKE) --no-print-directory _fuzz
 
 deps:
 	@tools/ensure-deps.sh
+deps-fuzz:
+	@tools/ensure-deps.sh --with-fuzz
 
 _all: firmware host
 	@$(MAKE) --no-print-directory size
 
 firmware: $(FIRMWARE) $(FIRMWARE:.elf=.hex)
 host: $(HOST_ALL)
-tests: $(HOST_TESTS) $(SIM_TEST_BINS) $(SIM_TEST_ELFS) $(FIRMWARE) $(HOST_ALL)
+tests: $(HOST_TESTS) $(SIM_TEST_BINS) $(SIM_TEST_ELFS) $(FIRMWARE) $(HOST_ALL) $(FUZZERS)
 
 _test: tests
-	@tools/run-tests.sh $(HOST_TESTS) $(SIM_TEST_BINS)
+	@FUZZ_SECONDS=$(FUZZ_TEST_SECONDS) tools/run-tests.sh $(HOST_TESTS) $(SIM_TEST_BINS) $(FUZZERS) \
+	  $(if $(strip $(ONLY)),,tools/lint.sh)
+
+_fuzz: $(FUZZERS)
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) tools/run-tests.sh $(FUZZERS)
 
 # Until the closed-loop simulator exists the demo shows the controller's control surface.
 _demo: $(HOST_DIR)/fuzzy_eval $(FIRMWARE)
@@ -189,6 +212,18 @@ $(HOST_DIR)/test_%: $(HOST_DIR)/obj/test/host/test_%.o $(TESTLIB) $(SIM_LIB) $(H
 $(SIM_DIR)/test_%: $$(call host_obj,$$(wildcard test/sim/$$*/harness*.c)) $(TESTLIB) $(SIM_LIB) $(HOST_LIB)
 	@mkdir -p $(@D)
 	$(HOST_CC) $^ $(SIMAVR_LIBS) -o $@
+
+# ---------------------------------------------------------------- fuzz build
+$(FUZZ_DIR)/obj/%.o: %.c
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_FLAGS) -fsanitize=fuzzer-no-link -c $< -o $@
+
+$(FUZZ_DIR)/libfuzzsrc.a: $(call fuzz_obj,$(FUZZ_LIB_SRCS))
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+
+$(FUZZ_DIR)/fuzz_%: $(FUZZ_DIR)/obj/test/fuzz/fuzz_%.o $(FUZZ_DIR)/libfuzzsrc.a
+	$(FUZZ_CC) $(FUZZ_SAN) -fsanitize=fuzzer $^ -lm -o $@
 
 $(ROBOTSIM): $(call host_obj,$(SIM_MAIN)) $(SIM_LIB) $(HOST_LIB)
 	@mkdir -p $(@D)

@@ -54,7 +54,7 @@ typedef struct {
 	uint32_t rise_inv, fall_inv;
 } fuzzy_in_term_t;
 
-#define FUZZY_INV_(w) ((w) > 0 ? (uint32_t)((0x80000000UL + (uint32_t)(w) - 1u) / (uint32_t)(w)) : 0u)
+#define FUZZY_INV_(w) ((w) > 0 ? (uint32_t)((0x80000000UL + (uint32_t)(w) - 1u) / (uint32_t)((w) > 0 ? (w) : 1)) : 0u)
 #define FUZZY_IN_TERM(a, b, c, d) { (a), (b), (c), (d), FUZZY_INV_((b) - (a)), FUZZY_INV_((d) - (c)) }
 
 /* An output term: trapezoid in whole output units, with the constants of its clipped area

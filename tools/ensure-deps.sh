@@ -3,7 +3,7 @@
 #
 # Debian/Ubuntu: installs the missing packages with apt-get (update first, sudo when not root).
 # Elsewhere: names what to install and fails, so that a build never half-runs.
-# Usage: tools/ensure-deps.sh [--with-fuzz]   (--with-fuzz adds clang and cppcheck)
+# Usage: tools/ensure-deps.sh [--with-fuzz]   (--with-fuzz adds clang, libFuzzer, cppcheck)
 set -eu
 
 missing=""
@@ -13,6 +13,14 @@ need() { # need PACKAGE TEST...
 }
 have_cmd() { command -v "$1"; }
 have_file() { [ -e "$1" ]; }
+fuzzer_runtime_ok() {
+	t=$(mktemp -d) || return 1
+	echo 'int LLVMFuzzerTestOneInput(const char *d, unsigned long n) { (void)d; return (int)n * 0; }' >"$t/f.c"
+	clang -fsanitize=fuzzer "$t/f.c" -o "$t/f" >/dev/null 2>&1
+	ok=$?
+	rm -rf "$t"
+	return $ok
+}
 
 need gcc-avr       have_cmd avr-gcc
 need binutils-avr  have_cmd avr-objcopy
@@ -23,6 +31,11 @@ need libelf-dev    have_file /usr/include/libelf.h
 if [ "${1:-}" = "--with-fuzz" ]; then
 	need clang     have_cmd clang
 	need cppcheck  have_cmd cppcheck
+	# libFuzzer's runtime is a package of its own on newer Debian releases.
+	if command -v clang >/dev/null 2>&1 && ! fuzzer_runtime_ok; then
+		v=$(clang --version | sed -n 's/.*clang version \([0-9]*\).*/\1/p' | head -n 1)
+		missing="$missing libclang-rt-${v:-14}-dev"
+	fi
 fi
 
 [ -z "$missing" ] && exit 0

@@ -6,7 +6,7 @@
 # the test has one, else the robot's own BUILD/avr/robot.elf. A binary that crashes or prints
 # no summary counts as one failed test. Each binary's output is kept in BUILD/test-logs/.
 set -u
-build=$(dirname "$(dirname "${1:-build/x/y}")")
+build=$(dirname "$(dirname "${1:-build/x/y}")") # BUILD, from the first binary's path
 logs="$build/test-logs"
 mkdir -p "$logs"
 total_pass=0
@@ -15,18 +15,21 @@ status=0
 
 for bin in "$@"; do
 	name=$(basename "$bin")
-	args=""
+	log="$logs/$name.log"
+	start=$(date +%s)
 	case "$bin" in
 	*/sim/test_*)
 		elf="$build/avr/${name}.elf"
 		[ -f "$elf" ] || elf="$build/avr/robot.elf"
-		args="$elf" ;;
+		"$bin" "$elf" >"$log" 2>&1
+		rc=$? ;;
+	*/fuzz/fuzz_*)
+		tools/run-fuzz.sh "$bin" "${FUZZ_SECONDS:-10}" >"$log" 2>&1
+		rc=$? ;;
+	*)
+		"$bin" >"$log" 2>&1
+		rc=$? ;;
 	esac
-	log="$logs/$name.log"
-	start=$(date +%s)
-	# shellcheck disable=SC2086
-	"$bin" $args >"$log" 2>&1
-	rc=$?
 	secs=$(( $(date +%s) - start ))
 	summary=$(grep -E '^summary: [0-9]+ passed, [0-9]+ failed' "$log" | tail -n 1)
 	if [ -z "$summary" ]; then
