@@ -1,6 +1,7 @@
 /* simboard: see simboard.h. */
 #include "simboard.h"
 
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,16 +16,31 @@
 
 #define LINK_UART_NAME ('0' + LINK_USART_NUM)
 
-/* simavr 1.6 sleeps wall-clock time while the MCU sleeps; we want to run ahead of it. */
+/* simavr 1.6 sleeps wall-clock time while the MCU sleeps; we want to run ahead of it. The
+ * cycles the MCU spends asleep are counted instead: the firmware's CPU load. */
 static void no_wall_clock_sleep(avr_t *avr, avr_cycle_count_t how_long)
 {
+	simboard_t *b = avr->custom.data;
+	if (b)
+		b->sleep_cycles += how_long;
+}
+
+/* simavr's default logger prints every message of the ELF loader (which has no avr to take a
+ * level from) on stdout, where robotsim's summary line must come last. Errors go to stderr;
+ * the rest is dropped. */
+static void quiet_logger(avr_t *avr, const int level, const char *format, va_list ap)
+{
 	(void)avr;
-	(void)how_long;
+	if (level <= LOG_ERROR) {
+		fputs("simavr: ", stderr);
+		vfprintf(stderr, format, ap);
+	}
 }
 
 int simboard_load(simboard_t *b, const char *elf_path)
 {
 	memset(b, 0, sizeof *b);
+	avr_global_logger_set(quiet_logger);
 	elf_firmware_t *fw = calloc(1, sizeof *fw);
 	if (!fw) {
 		fprintf(stderr, "simboard: out of memory\n");
@@ -47,6 +63,7 @@ int simboard_load(simboard_t *b, const char *elf_path)
 	/* The ELF carries no AVR_MCU() tag (trap 2): set the clock here (trap 9). */
 	b->avr->frequency = SIMBOARD_F_CPU;
 	b->avr->sleep = no_wall_clock_sleep;                       /* trap 6 */
+	b->avr->custom.data = b;   /* unused by simavr after avr_init(): our back pointer */
 	uint32_t no_flags = 0;                                     /* trap 5 */
 	avr_ioctl(b->avr, AVR_IOCTL_UART_SET_FLAGS('0'), &no_flags);
 	avr_ioctl(b->avr, AVR_IOCTL_UART_SET_FLAGS('1'), &no_flags);
