@@ -1,0 +1,336 @@
+/*
+ * sonar_avr.c: the sonar bank's driver (sonar.h) on Timer3 of the ATmega128.
+ *
+ * Timer3 runs free in normal mode at F_CPU / 8 (0.5 us a tick, 32.77 ms a period); its
+ * compare A is a one-shot alarm that steps each slot through its phases, its input capture
+ * on ICP3 = PE7 (the 74HC151's output) timestamps the echo's edges in hardware:
+ *
+ *   IDLE --compare (slot start)--> echo already high? post STUCK, next slot
+ *                                  else trigger high, alarm in trig_ticks + 1   --> TRIG
+ *   TRIG --compare--> trigger low, capture rising edges, alarm in rise_ticks    --> RISE
+ *   RISE --capture--> t_rise = ICR3, capture falling edges,
+ *                     alarm at t_rise + echo window (cut at the slot's guard)   --> FALL
+ *   RISE --compare--> post DEAD, next slot
+ *   FALL --capture--> post ECHO (ICR3 - t_rise), next slot
+ *   FALL --compare--> post NO_ECHO (the window listened), next slot
+ *   next slot: select the next sensor's mux channel now (it settles for the rest of the
+ *              slot), alarm at slot start + slot_ticks: the slot grid never moves, whatever
+ *              the sensors do.
+ *
+ * The ISRs only move that state machine and post raw results to a mailbox (a single-producer,
+ * single-consumer ring: no locking); sonar_poll() does the arithmetic in the main loop.
+ *
+ * Hardware notes
+ *  - Flags: "write 1 to clear" ETIFR is written only with bits this driver owns (ICF3, OCF3A).
+ *    simavr 1.6 clears every set Timer3 flag on any ETIFR write (notes trap 4); this driver
+ *    uses no other Timer3 flag, and every such write follows a fresh OCR3A, so none is lost.
+ *  - After the edge select (ICES3) changes, ICF3 is cleared, as the datasheet asks.
+ *  - ICNC3, the capture noise canceller, is on: it delays both edges by 4 cycles alike and
+ *    rejects glitches shorter than that (simavr does not model it).
+ *  - PE7 has no pull-up (notes trap 7), and INT7, which shares the pin, is set to an edge
+ *    mode and left disabled (trap 3).
+ *  - Shared ports: the ISRs own PA0-4 and PC0-2 and update them read-modify-write. Code
+ *    that writes other bits of PORTA or PORTC from the main loop must do so with interrupts
+ *    off (or with single-bit sbi/cbi writes), or it can undo a mux select or a trigger.
+ */
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/sleep.h>
+#include <util/atomic.h>
+
+#include "clock.h"
+#include "pins_avr.h"
+#include "sonar.h"
+
+#if F_CPU / SONAR_TIMER_PRESCALER != SONAR_TICKS_PER_US * 1000000UL
+#error "sonar_avr.c: F_CPU / SONAR_TIMER_PRESCALER must give SONAR_TICKS_PER_US ticks a microsecond"
+#endif
+#if PIN_ECHO_BIT != 7
+#error "sonar_avr.c: the echo must be on ICP3 = PE7 (INT7)"
+#endif
+#if PIN_MUX_SEL_BIT0 > 5 || PIN_SONAR_TRIG_BIT0 + SONAR_COUNT > 8
+#error "sonar_avr.c: mux select or trigger bits do not fit their port"
+#endif
+
+#define TRIG_PORT  PORT_REG(PIN_SONAR_TRIG_PORT)
+#define TRIG_DDR   DDR_REG(PIN_SONAR_TRIG_PORT)
+#define TRIG_MASK  ((uint8_t)(((1u << SONAR_COUNT) - 1u) << PIN_SONAR_TRIG_BIT0))
+#define SEL_PORT   PORT_REG(PIN_MUX_SEL_PORT)
+#define SEL_DDR    DDR_REG(PIN_MUX_SEL_PORT)
+#define SEL_MASK   ((uint8_t)(7u << PIN_MUX_SEL_BIT0))
+#define ECHO_MASK  ((uint8_t)(1u << PIN_ECHO_BIT))
+#define ECHO_HIGH() ((PIN_REG(PIN_ECHO_PORT) & ECHO_MASK) != 0)
+
+#define LEAD_TICKS   16u   /* least distance of a new alarm from now (8 us) */
+#define START_TICKS  200u  /* first slot 100 us after sonar_init(): the mux settles */
+
+enum { PH_OFF, PH_IDLE, PH_TRIG, PH_RISE, PH_FALL };
+
+/* State of the ISRs. Written by them, and by the main loop only with interrupts off. */
+static struct {
+	uint8_t phase;
+	uint8_t pos;                        /* position in the order of the current slot */
+	uint8_t cur;                        /* its sensor */
+	uint8_t trig_mask;                  /* its trigger bit */
+	uint16_t slot_start;                /* TCNT3 at its start */
+	uint16_t t_rise;                    /* ICR3 at its echo's rise */
+	uint32_t t_ms;                      /* clock_ms() at its start */
+	/* Timing, copied from the bank by sonar_init() / sonar_set_temperature_dC(). */
+	uint16_t slot_ticks[SONAR_COUNT];
+	uint16_t echo_ticks[SONAR_COUNT];
+	uint16_t trig_ticks, rise_ticks, guard_ticks;
+	uint8_t order[SONAR_ORDER_MAX];
+	uint8_t order_len;
+} isr;
+
+static volatile sonar_raw_t mailbox[SONAR_MAILBOX_LEN];
+static volatile uint8_t mb_head;        /* written by the ISRs only */
+static volatile uint8_t mb_tail;        /* written by sonar_poll() only */
+static volatile uint16_t lost_count, late_count;
+static volatile uint8_t running;
+
+static sonar_bank_t bank;               /* main-loop context only */
+
+static void mux_select(uint8_t sensor)
+{
+	SEL_PORT = (uint8_t)((SEL_PORT & (uint8_t)~SEL_MASK) |
+	                     (uint8_t)(MUX_CHANNEL_OF_SONAR(sensor) << PIN_MUX_SEL_BIT0));
+}
+
+/* Queues the current slot's result; when the ring is full the result is dropped, counted. */
+static void post(uint8_t kind, uint16_t ticks)
+{
+	uint8_t h = mb_head, next = (uint8_t)((h + 1u) & (SONAR_MAILBOX_LEN - 1u));
+	if (next == mb_tail) {
+		if (lost_count != 0xFFFFu)
+			lost_count++;
+		return;
+	}
+	mailbox[h].t_ms = isr.t_ms;
+	mailbox[h].ticks = ticks;
+	mailbox[h].sensor = isr.cur;
+	mailbox[h].pos = isr.pos;
+	mailbox[h].kind = kind;
+	mb_head = next;
+}
+
+/* Ends the current slot: next sensor selected, alarm at the next slot's start. */
+static void next_slot(void)
+{
+	ETIMSK &= (uint8_t)~(1 << TICIE3);
+	TRIG_PORT &= (uint8_t)~TRIG_MASK;
+	uint16_t start = isr.slot_start, slot = isr.slot_ticks[isr.cur];
+	if (++isr.pos >= isr.order_len)
+		isr.pos = 0;
+	isr.cur = isr.order[isr.pos];
+	isr.trig_mask = (uint8_t)(1u << (PIN_SONAR_TRIG_BIT0 + isr.cur));
+	mux_select(isr.cur);
+	uint16_t now = TCNT3, next = (uint16_t)(start + slot);
+	/* Only if an ISR ran far behind (the guard is 100 us): start at once, never a period late. */
+	if ((uint16_t)(now - start) > (uint16_t)(slot - LEAD_TICKS)) {
+		next = (uint16_t)(now + LEAD_TICKS);
+		if (late_count != 0xFFFFu)
+			late_count++;
+	}
+	OCR3A = next;
+	ETIFR = (1 << ICF3) | (1 << OCF3A); /* no stale capture or alarm into the new slot */
+	isr.phase = PH_IDLE;
+}
+
+/*
+ * The slot's alarm, 3 calls a slot. Budget: 340 cycles (21 us); measured at most 302 cycles
+ * (19 us, a stuck sensor's slot) from vector to reti by test/sim/sonar_avr, a third of it
+ * the register saves that the call to clock_ms() forces.
+ */
+ISR(SONAR_COMPARE_vect)
+{
+	switch (isr.phase) {
+	case PH_IDLE:
+		isr.slot_start = OCR3A;
+		isr.t_ms = clock_ms();
+		mux_select(isr.cur);                 /* again, in case a main-loop write undid it */
+		__builtin_avr_delay_cycles(2);       /* port synchroniser + mux propagation */
+		if (ECHO_HIGH()) {
+			post(SONAR_RAW_STUCK, 0);
+			next_slot();
+			break;
+		}
+		TRIG_PORT |= isr.trig_mask;
+		/* From now, not from the slot start: a late ISR still gives a full-length pulse. */
+		OCR3A = (uint16_t)(TCNT3 + isr.trig_ticks + 1u);
+		isr.phase = PH_TRIG;
+		break;
+	case PH_TRIG:
+		TRIG_PORT &= (uint8_t)~isr.trig_mask; /* the module starts on this falling edge */
+		OCR3A = (uint16_t)(TCNT3 + isr.rise_ticks);
+		TCCR3B |= (1 << ICES3);
+		ETIFR = (1 << ICF3);
+		if (ECHO_HIGH()) {                   /* went high within the trigger: not an echo */
+			post(SONAR_RAW_STUCK, 0);
+			next_slot();
+			break;
+		}
+		ETIMSK |= (1 << TICIE3);
+		isr.phase = PH_RISE;
+		break;
+	case PH_RISE:
+		post(SONAR_RAW_DEAD, 0);
+		next_slot();
+		break;
+	case PH_FALL:
+		post(SONAR_RAW_NO_ECHO, (uint16_t)(OCR3A - isr.t_rise));
+		next_slot();
+		break;
+	default:
+		break;
+	}
+}
+
+/* The echo's edges, 2 calls a slot. Budget: 340 cycles (21 us); measured at most 325 (20 us,
+ * a contact-range echo: rise, fall and the next slot in one call), 272 otherwise. */
+ISR(SONAR_CAPT_vect)
+{
+	uint16_t t = ICR3;
+	if (isr.phase == PH_RISE) {
+		isr.t_rise = t;
+		TCCR3B &= (uint8_t)~(1 << ICES3);
+		/* Window: the echo of max range, but never past the slot's guard (cold air or a
+		 * late-rising module); in 32 bits, as the window can be near a whole period. */
+		uint32_t end = (uint32_t)(uint16_t)(t - isr.slot_start) + isr.echo_ticks[isr.cur];
+		uint16_t limit = (uint16_t)(isr.slot_ticks[isr.cur] - isr.guard_ticks);
+		if (end > limit)
+			end = limit;
+		OCR3A = (uint16_t)(isr.slot_start + (uint16_t)end);
+		ETIFR = (1 << ICF3) | (1 << OCF3A); /* edge switch artefact; rise-timeout race */
+		isr.phase = PH_FALL;
+		if (!ECHO_HIGH()) {                  /* fell before the switch: too short to range */
+			post(SONAR_RAW_ECHO, 0);
+			next_slot();
+		}
+	} else if (isr.phase == PH_FALL) {
+		post(SONAR_RAW_ECHO, (uint16_t)(t - isr.t_rise));
+		next_slot();
+	} else {
+		ETIMSK &= (uint8_t)~(1 << TICIE3);
+	}
+}
+
+sonar_err_t sonar_init(const sonar_params_t *p)
+{
+	sonar_params_t def;
+	if (!p) {
+		sonar_params_default(&def);
+		p = &def;
+	}
+	sonar_stop();
+	sonar_err_t err = sonar_bank_init(&bank, p);
+	if (err != SONAR_OK)
+		return err;
+
+	TRIG_PORT &= (uint8_t)~TRIG_MASK;
+	TRIG_DDR |= TRIG_MASK;
+	SEL_DDR |= SEL_MASK;
+	DDR_REG(PIN_ECHO_PORT) &= (uint8_t)~ECHO_MASK;
+	PORT_REG(PIN_ECHO_PORT) &= (uint8_t)~ECHO_MASK;     /* no pull-up on the echo */
+	EICRB = (uint8_t)((EICRB & (uint8_t)~(3 << ISC70)) | (1 << ISC71)); /* INT7: falling edge, off */
+
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+		for (uint8_t i = 0; i < SONAR_COUNT; i++) {
+			isr.slot_ticks[i] = bank.slot_ticks[i];
+			isr.echo_ticks[i] = bank.echo_ticks[i];
+		}
+		isr.trig_ticks = bank.trig_ticks;
+		isr.rise_ticks = bank.rise_ticks;
+		isr.guard_ticks = bank.guard_ticks;
+		for (uint8_t k = 0; k < bank.p.order_len; k++)
+			isr.order[k] = bank.p.order[k];
+		isr.order_len = bank.p.order_len;
+		isr.pos = 0;
+		isr.cur = isr.order[0];
+		isr.trig_mask = (uint8_t)(1u << (PIN_SONAR_TRIG_BIT0 + isr.cur));
+		mux_select(isr.cur);
+		mb_head = mb_tail = 0;
+		lost_count = late_count = 0;
+
+		TCCR3A = 0;                                      /* normal mode, OC3x disconnected */
+		TCCR3C = 0;
+		TCCR3B = (1 << ICNC3) | (1 << CS31);             /* clk / 8, capture falling edges */
+		OCR3A = (uint16_t)(TCNT3 + START_TICKS);
+		ETIFR = (1 << ICF3) | (1 << OCF3A);
+		ETIMSK = (uint8_t)((ETIMSK & (uint8_t)~(1 << TICIE3)) | (1 << OCIE3A));
+		isr.phase = PH_IDLE;
+		running = 1;
+	}
+	return SONAR_OK;
+}
+
+void sonar_stop(void)
+{
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+		ETIMSK &= (uint8_t)~((1 << TICIE3) | (1 << OCIE3A));
+		TCCR3B = 0;                                      /* Timer3 stopped */
+		TRIG_PORT &= (uint8_t)~TRIG_MASK;
+		isr.phase = PH_OFF;
+		running = 0;
+	}
+}
+
+uint8_t sonar_poll(void)
+{
+	uint8_t mask = 0, head = mb_head; /* results posted after this read wait for next time */
+	while (mb_tail != head) {
+		uint8_t t = mb_tail;
+		sonar_raw_t r;
+		r.t_ms = mailbox[t].t_ms;
+		r.ticks = mailbox[t].ticks;
+		r.sensor = mailbox[t].sensor;
+		r.pos = mailbox[t].pos;
+		r.kind = mailbox[t].kind;
+		mb_tail = (uint8_t)((t + 1u) & (SONAR_MAILBOX_LEN - 1u)); /* entry copied: free it */
+		mask |= sonar_bank_feed(&bank, &r);
+	}
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+		bank.lost = lost_count;
+		bank.late = late_count;
+	}
+	bank.updated = mask;
+	return mask;
+}
+
+const sonar_bank_t *sonar_bank(void)
+{
+	return &bank;
+}
+
+uint8_t sonar_fresh(void)
+{
+	return mb_head != mb_tail;
+}
+
+void sonar_sleep_until_fresh(void)
+{
+	set_sleep_mode(SLEEP_MODE_IDLE);
+	for (;;) {
+		cli();
+		if (mb_head != mb_tail || !running) {
+			sei();
+			return;
+		}
+		sleep_enable();
+		sei();          /* the instruction after sei runs before any interrupt: no lost wake */
+		sleep_cpu();
+		sleep_disable();
+	}
+}
+
+sonar_err_t sonar_set_temperature_dC(int16_t temperature_dC)
+{
+	sonar_err_t err = sonar_bank_set_temperature(&bank, temperature_dC);
+	if (err == SONAR_OK) {
+		ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+			for (uint8_t i = 0; i < SONAR_COUNT; i++)
+				isr.echo_ticks[i] = bank.echo_ticks[i];
+		}
+	}
+	return err;
+}
