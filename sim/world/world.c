@@ -1,0 +1,629 @@
+/*
+ * world.c: the world model, its file parser and writer (world.h).
+ *
+ * The parser reads a whole file held in memory, line by line, into a caller's world_t: no
+ * allocation, no recursion, bounded work per byte. Every refusal names the file, the line
+ * and what is wrong, and leaves the reader nothing to guess (the offending token is quoted,
+ * with non-printable bytes escaped).
+ */
+#include "world/world.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "world/world_query.h"
+
+#define MAX_FIELDS 5            /* numbers a line may carry */
+#define MAX_TOKENS (MAX_FIELDS + 2)
+
+/* How a field's value is constrained. */
+enum field_type { F_COORD, F_SIZE, F_HEADING };
+
+typedef struct {
+	const char *keyword;
+	int min_fields, max_fields;
+	const char *usage;
+	const char *field[MAX_FIELDS];
+	enum field_type type[MAX_FIELDS];
+} item_syntax_t;
+
+enum { ITEM_START, ITEM_GOAL, ITEM_CIRCLE, ITEM_BOX, ITEM_WALL, ITEM_COUNT };
+
+static const item_syntax_t items[ITEM_COUNT] = {
+	[ITEM_START] = { "start", 3, 3, "start X Y HEADING", { "X", "Y", "HEADING" },
+	                 { F_COORD, F_COORD, F_HEADING } },
+	[ITEM_GOAL] = { "goal", 2, 3, "goal X Y [TOLERANCE]", { "X", "Y", "TOLERANCE" },
+	                { F_COORD, F_COORD, F_SIZE } },
+	[ITEM_CIRCLE] = { "circle", 3, 3, "circle X Y R", { "X", "Y", "R" },
+	                  { F_COORD, F_COORD, F_SIZE } },
+	[ITEM_BOX] = { "box", 4, 4, "box X0 Y0 X1 Y1", { "X0", "Y0", "X1", "Y1" },
+	               { F_COORD, F_COORD, F_COORD, F_COORD } },
+	[ITEM_WALL] = { "wall", 4, 5, "wall X0 Y0 X1 Y1 [THICK]", { "X0", "Y0", "X1", "Y1", "THICK" },
+	                { F_COORD, F_COORD, F_COORD, F_COORD, F_SIZE } },
+};
+
+/* ---------------------------------------------------------------- model */
+
+void world_init(world_t *w, const char *name)
+{
+	memset(w, 0, sizeof *w);
+	w->body_r = WORLD_BODY_RADIUS_CM;
+	snprintf(w->name, sizeof w->name, "%s", name ? name : "world");
+}
+
+void world_set_start(world_t *w, double x, double y, double heading_deg)
+{
+	w->x = x;
+	w->y = y;
+	w->heading_deg = heading_deg;
+	w->has_start = 1;
+}
+
+void world_set_goal(world_t *w, double x, double y, double tol)
+{
+	w->goal_x = x;
+	w->goal_y = y;
+	w->goal_tol = tol;
+	w->has_goal = 1;
+}
+
+/* Is v acceptable for a field of this type? */
+static int value_ok(enum field_type t, double v)
+{
+	if (!isfinite(v))
+		return 0;
+	switch (t) {
+	case F_COORD:
+		return fabs(v) <= WORLD_COORD_LIMIT_CM;
+	case F_SIZE:
+		return v > 0.0 && v <= WORLD_SIZE_LIMIT_CM;
+	case F_HEADING:
+		return fabs(v) <= WORLD_HEADING_LIMIT_DEG;
+	}
+	return 0;
+}
+
+static void set_bounds_from_polygon(world_obstacle_t *o)
+{
+	o->bb[0] = o->bb[2] = o->v[0].x;
+	o->bb[1] = o->bb[3] = o->v[0].y;
+	for (int i = 1; i < o->n; i++) {
+		o->bb[0] = fmin(o->bb[0], o->v[i].x);
+		o->bb[1] = fmin(o->bb[1], o->v[i].y);
+		o->bb[2] = fmax(o->bb[2], o->v[i].x);
+		o->bb[3] = fmax(o->bb[3], o->v[i].y);
+	}
+}
+
+static world_obstacle_t *new_obstacle(world_t *w, world_kind_t kind)
+{
+	if (w->n_obstacles >= WORLD_MAX_OBSTACLES)
+		return NULL;
+	world_obstacle_t *o = &w->obs[w->n_obstacles];
+	memset(o, 0, sizeof *o);
+	o->kind = kind;
+	return o;
+}
+
+int world_add_circle(world_t *w, double cx, double cy, double r)
+{
+	if (!value_ok(F_COORD, cx) || !value_ok(F_COORD, cy) || !value_ok(F_SIZE, r))
+		return -1;
+	world_obstacle_t *o = new_obstacle(w, WORLD_CIRCLE);
+	if (!o)
+		return -1;
+	o->cx = cx;
+	o->cy = cy;
+	o->r = r;
+	o->bb[0] = cx - r;
+	o->bb[1] = cy - r;
+	o->bb[2] = cx + r;
+	o->bb[3] = cy + r;
+	return w->n_obstacles++;
+}
+
+int world_add_box(world_t *w, double x0, double y0, double x1, double y1)
+{
+	if (!value_ok(F_COORD, x0) || !value_ok(F_COORD, y0) || !value_ok(F_COORD, x1) ||
+	    !value_ok(F_COORD, y1) || x0 == x1 || y0 == y1)
+		return -1;
+	world_obstacle_t *o = new_obstacle(w, WORLD_BOX);
+	if (!o)
+		return -1;
+	o->x0 = fmin(x0, x1);
+	o->x1 = fmax(x0, x1);
+	o->y0 = fmin(y0, y1);
+	o->y1 = fmax(y0, y1);
+	o->n = 4;
+	o->v[0] = geom_v(o->x0, o->y0);
+	o->v[1] = geom_v(o->x1, o->y0);
+	o->v[2] = geom_v(o->x1, o->y1);
+	o->v[3] = geom_v(o->x0, o->y1);
+	set_bounds_from_polygon(o);
+	return w->n_obstacles++;
+}
+
+int world_add_wall(world_t *w, double x0, double y0, double x1, double y1, double thick)
+{
+	if (!value_ok(F_COORD, x0) || !value_ok(F_COORD, y0) || !value_ok(F_COORD, x1) ||
+	    !value_ok(F_COORD, y1) || !value_ok(F_SIZE, thick) || (x0 == x1 && y0 == y1))
+		return -1;
+	world_obstacle_t *o = new_obstacle(w, WORLD_WALL);
+	if (!o)
+		return -1;
+	o->x0 = x0;
+	o->y0 = y0;
+	o->x1 = x1;
+	o->y1 = y1;
+	o->thick = thick;
+	/* The rectangle: the segment pushed thick/2 to each side, corners CCW. */
+	geom_vec_t a = geom_v(x0, y0), b = geom_v(x1, y1), e = geom_sub(b, a);
+	geom_vec_t left = geom_scale(geom_v(-e.y, e.x), 0.5 * thick / geom_len(e));
+	o->n = 4;
+	o->v[0] = geom_sub(a, left);
+	o->v[1] = geom_sub(b, left);
+	o->v[2] = geom_add(b, left);
+	o->v[3] = geom_add(a, left);
+	set_bounds_from_polygon(o);
+	return w->n_obstacles++;
+}
+
+const char *world_kind_name(world_kind_t kind)
+{
+	switch (kind) {
+	case WORLD_CIRCLE:
+		return "circle";
+	case WORLD_BOX:
+		return "box";
+	case WORLD_WALL:
+		return "wall";
+	}
+	return "?";
+}
+
+void world_bounds(const world_t *w, double bb[4])
+{
+	bb[0] = bb[1] = INFINITY;
+	bb[2] = bb[3] = -INFINITY;
+	if (w->has_start) {
+		bb[0] = fmin(bb[0], w->x - w->body_r);
+		bb[1] = fmin(bb[1], w->y - w->body_r);
+		bb[2] = fmax(bb[2], w->x + w->body_r);
+		bb[3] = fmax(bb[3], w->y + w->body_r);
+	}
+	if (w->has_goal) {
+		bb[0] = fmin(bb[0], w->goal_x - w->goal_tol);
+		bb[1] = fmin(bb[1], w->goal_y - w->goal_tol);
+		bb[2] = fmax(bb[2], w->goal_x + w->goal_tol);
+		bb[3] = fmax(bb[3], w->goal_y + w->goal_tol);
+	}
+	for (int i = 0; i < w->n_obstacles; i++) {
+		bb[0] = fmin(bb[0], w->obs[i].bb[0]);
+		bb[1] = fmin(bb[1], w->obs[i].bb[1]);
+		bb[2] = fmax(bb[2], w->obs[i].bb[2]);
+		bb[3] = fmax(bb[3], w->obs[i].bb[3]);
+	}
+	if (!(bb[0] <= bb[2])) {
+		bb[0] = bb[1] = bb[2] = bb[3] = 0.0;
+	}
+}
+
+/* ---------------------------------------------------------------- messages */
+
+/* "NAME:LINE: " (or "NAME: " for line 0) followed by the formatted message. */
+static int failf(char *err, size_t errlen, const char *name, int line, const char *fmt, ...)
+	__attribute__((format(printf, 5, 6)));
+
+static int failf(char *err, size_t errlen, const char *name, int line, const char *fmt, ...)
+{
+	if (!err || errlen == 0)
+		return -1;
+	int n = line > 0 ? snprintf(err, errlen, "%s:%d: ", name, line)
+	                 : snprintf(err, errlen, "%s: ", name);
+	if (n >= 0 && (size_t)n < errlen) {
+		va_list ap;
+		va_start(ap, fmt);
+		vsnprintf(err + n, errlen - (size_t)n, fmt, ap);
+		va_end(ap);
+	}
+	return -1;
+}
+
+/* A token made safe to quote: at most 24 characters, non-printable bytes as \xNN. */
+static const char *quoted(const char *tok, char *buf, size_t size)
+{
+	size_t o = 0;
+	for (size_t i = 0; tok[i] && o + 8 < size; i++) {
+		unsigned char c = (unsigned char)tok[i];
+		if (i == 24) {
+			memcpy(buf + o, "...", 3);
+			o += 3;
+			break;
+		}
+		if (c >= 0x20 && c < 0x7f && c != '\\')
+			buf[o++] = (char)c;
+		else
+			o += (size_t)snprintf(buf + o, size - o, "\\x%02X", c);
+	}
+	buf[o] = '\0';
+	return buf;
+}
+
+/* How to name an obstacle in a message: "the circle of line 7" or "obstacle 3 (circle)". */
+static void obstacle_ref(const world_t *w, int i, char *buf, size_t size)
+{
+	const world_obstacle_t *o = &w->obs[i];
+	if (o->line > 0)
+		snprintf(buf, size, "the %s of line %d", world_kind_name(o->kind), o->line);
+	else
+		snprintf(buf, size, "obstacle %d (%s)", i, world_kind_name(o->kind));
+}
+
+/* Is the body at (x, y) clear? Else a message about what it overlaps. */
+static int check_pose(const world_t *w, const char *what, double x, double y, int line,
+                      char *err, size_t errlen)
+{
+	int who;
+	double clear = world_clearance(w, x, y, w->body_r, &who);
+	if (clear >= 0.0)
+		return 0;
+	char ref[64];
+	obstacle_ref(w, who, ref, sizeof ref);
+	if (world_obstacle_sdist(&w->obs[who], x, y) < 0.0)
+		return failf(err, errlen, w->name, line, "%s (%g, %g) is inside %s", what, x, y, ref);
+	return failf(err, errlen, w->name, line,
+	             "%s (%g, %g): the robot's body (radius %g cm) would overlap %s by %.2f cm",
+	             what, x, y, w->body_r, ref, -clear);
+}
+
+int world_check(const world_t *w, char *err, size_t errlen)
+{
+	if (!w->has_start)
+		return failf(err, errlen, w->name, 0, "no start (start X Y HEADING is required once)");
+	if (!w->has_goal)
+		return failf(err, errlen, w->name, 0, "no goal (goal X Y [TOLERANCE] is required once)");
+	if (check_pose(w, "start", w->x, w->y, w->start_line, err, errlen) < 0)
+		return -1;
+	return check_pose(w, "goal", w->goal_x, w->goal_y, w->goal_line, err, errlen);
+}
+
+/* ---------------------------------------------------------------- parser */
+
+/* Strict decimal syntax: [+-] digits [. digits] [e [+-] digits], or [+-] . digits [...].
+ * strtod alone would also take "inf", "nan", hex floats and leading blanks. */
+static int is_decimal(const char *s)
+{
+	int digits = 0;
+	if (*s == '+' || *s == '-')
+		s++;
+	while (isdigit((unsigned char)*s)) {
+		s++;
+		digits++;
+	}
+	if (*s == '.') {
+		s++;
+		while (isdigit((unsigned char)*s)) {
+			s++;
+			digits++;
+		}
+	}
+	if (!digits)
+		return 0;
+	if (*s == 'e' || *s == 'E') {
+		s++;
+		if (*s == '+' || *s == '-')
+			s++;
+		if (!isdigit((unsigned char)*s))
+			return 0;
+		while (isdigit((unsigned char)*s))
+			s++;
+	}
+	return *s == '\0';
+}
+
+static int looks_non_finite(const char *s)
+{
+	if (*s == '+' || *s == '-')
+		s++;
+	return strncasecmp(s, "nan", 3) == 0 || strncasecmp(s, "inf", 3) == 0;
+}
+
+int world_parse_number(const char *s, double *v)
+{
+	if (looks_non_finite(s))
+		return WORLD_NUM_NOT_FINITE;
+	if (!is_decimal(s))
+		return WORLD_NUM_SYNTAX;
+	double x = strtod(s, NULL);
+	if (!isfinite(x))
+		return WORLD_NUM_RANGE;
+	*v = x;
+	return WORLD_NUM_OK;
+}
+
+typedef struct {
+	world_t *w;
+	const char *name;
+	int line;
+	char *err;
+	size_t errlen;
+} parse_ctx_t;
+
+/* Parses field i of item it from tok into *v, with the field's range checks. */
+static int parse_field(parse_ctx_t *c, const item_syntax_t *it, int i, const char *tok, double *v)
+{
+	char q[128];
+	const char *f = it->field[i];
+	switch (world_parse_number(tok, v)) {
+	case WORLD_NUM_OK:
+		break;
+	case WORLD_NUM_NOT_FINITE:
+		return failf(c->err, c->errlen, c->name, c->line,
+		             "%s: %s '%s' is not a finite number", it->keyword, f, quoted(tok, q, sizeof q));
+	case WORLD_NUM_RANGE:
+		return failf(c->err, c->errlen, c->name, c->line, "%s: %s '%s' is out of range",
+		             it->keyword, f, quoted(tok, q, sizeof q));
+	default:
+		return failf(c->err, c->errlen, c->name, c->line, "%s: %s '%s' is not a number (usage: %s)",
+		             it->keyword, f, quoted(tok, q, sizeof q), it->usage);
+	}
+	switch (it->type[i]) {
+	case F_COORD:
+		if (!value_ok(F_COORD, *v))
+			return failf(c->err, c->errlen, c->name, c->line,
+			             "%s: %s %g is beyond the world's limit of +-%g cm",
+			             it->keyword, f, *v, WORLD_COORD_LIMIT_CM);
+		break;
+	case F_SIZE:
+		if (*v < 0.0)
+			return failf(c->err, c->errlen, c->name, c->line, "%s: %s %g is negative",
+			             it->keyword, f, *v);
+		if (*v == 0.0)
+			return failf(c->err, c->errlen, c->name, c->line, "%s: %s must be > 0",
+			             it->keyword, f);
+		if (!value_ok(F_SIZE, *v))
+			return failf(c->err, c->errlen, c->name, c->line,
+			             "%s: %s %g is absurdly large (limit %g cm)",
+			             it->keyword, f, *v, WORLD_SIZE_LIMIT_CM);
+		break;
+	case F_HEADING:
+		if (!value_ok(F_HEADING, *v))
+			return failf(c->err, c->errlen, c->name, c->line,
+			             "%s: %s %g is beyond +-%g degrees", it->keyword, f, *v,
+			             WORLD_HEADING_LIMIT_DEG);
+		break;
+	}
+	return 0;
+}
+
+/* One item line, already split into tokens (tok[0] the keyword, n counted in full). */
+static int parse_item(parse_ctx_t *c, char **tok, int n)
+{
+	char q[128];
+	world_t *w = c->w;
+	int k;
+	for (k = 0; k < ITEM_COUNT; k++)
+		if (strcmp(tok[0], items[k].keyword) == 0)
+			break;
+	if (k == ITEM_COUNT)
+		return failf(c->err, c->errlen, c->name, c->line,
+		             "unknown keyword '%s' (expected start, goal, circle, box or wall)",
+		             quoted(tok[0], q, sizeof q));
+	const item_syntax_t *it = &items[k];
+	int fields = n - 1;
+	if (fields < it->min_fields)
+		return failf(c->err, c->errlen, c->name, c->line, "%s: missing field %s (usage: %s)",
+		             it->keyword, it->field[fields], it->usage);
+	if (fields > it->max_fields)
+		return failf(c->err, c->errlen, c->name, c->line, "%s: extra field '%s' (usage: %s)",
+		             it->keyword, quoted(tok[1 + it->max_fields], q, sizeof q), it->usage);
+	double v[MAX_FIELDS];
+	for (int i = 0; i < fields; i++)
+		if (parse_field(c, it, i, tok[1 + i], &v[i]) < 0)
+			return -1;
+
+	int idx = 0;
+	switch (k) {
+	case ITEM_START:
+		if (w->has_start)
+			return failf(c->err, c->errlen, c->name, c->line,
+			             "duplicate start (first given at line %d)", w->start_line);
+		world_set_start(w, v[0], v[1], v[2]);
+		w->start_line = c->line;
+		return 0;
+	case ITEM_GOAL:
+		if (w->has_goal)
+			return failf(c->err, c->errlen, c->name, c->line,
+			             "duplicate goal (first given at line %d)", w->goal_line);
+		world_set_goal(w, v[0], v[1], fields > 2 ? v[2] : WORLD_GOAL_TOL_DEFAULT_CM);
+		w->goal_line = c->line;
+		return 0;
+	case ITEM_CIRCLE:
+	case ITEM_BOX:
+	case ITEM_WALL:
+		if (w->n_obstacles >= WORLD_MAX_OBSTACLES)
+			return failf(c->err, c->errlen, c->name, c->line,
+			             "too many obstacles (at most %d)", WORLD_MAX_OBSTACLES);
+		if (k == ITEM_BOX && (v[0] == v[2] || v[1] == v[3]))
+			return failf(c->err, c->errlen, c->name, c->line,
+			             "box: zero %s (X0 == X1 or Y0 == Y1)", v[0] == v[2] ? "width" : "height");
+		if (k == ITEM_WALL && v[0] == v[2] && v[1] == v[3])
+			return failf(c->err, c->errlen, c->name, c->line,
+			             "wall: zero length (both ends at %g, %g)", v[0], v[1]);
+		if (k == ITEM_CIRCLE)
+			idx = world_add_circle(w, v[0], v[1], v[2]);
+		else if (k == ITEM_BOX)
+			idx = world_add_box(w, v[0], v[1], v[2], v[3]);
+		else
+			idx = world_add_wall(w, v[0], v[1], v[2], v[3],
+			                     fields > 4 ? v[4] : WORLD_WALL_THICK_DEFAULT_CM);
+		if (idx < 0) /* cannot happen after the checks above; kept as a guard */
+			return failf(c->err, c->errlen, c->name, c->line, "%s: invalid values", it->keyword);
+		w->obs[idx].line = c->line;
+		return 0;
+	}
+	return -1;
+}
+
+/* One raw line of len bytes (no "\n"): checks its bytes, strips the comment, splits it. */
+static int parse_line(parse_ctx_t *c, const char *raw, size_t len)
+{
+	char buf[WORLD_MAX_LINE + 1];
+	if (len > 0 && raw[len - 1] == '\r')
+		len--; /* CRLF files */
+	if (len > WORLD_MAX_LINE)
+		return failf(c->err, c->errlen, c->name, c->line, "line longer than %d characters",
+		             WORLD_MAX_LINE);
+	int in_comment = 0;
+	for (size_t i = 0; i < len; i++) {
+		unsigned char ch = (unsigned char)raw[i];
+		if (ch == '\0')
+			return failf(c->err, c->errlen, c->name, c->line,
+			             "NUL byte in column %zu: not a text file", i + 1);
+		if (ch == '#')
+			in_comment = 1;
+		if (!in_comment && ((ch < 0x20 && ch != '\t') || ch == 0x7f))
+			return failf(c->err, c->errlen, c->name, c->line,
+			             "control character 0x%02X in column %zu", ch, i + 1);
+		buf[i] = (char)ch;
+	}
+	buf[len] = '\0';
+	char *hash = strchr(buf, '#');
+	if (hash)
+		*hash = '\0';
+
+	char *tok[MAX_TOKENS];
+	int n = 0;
+	for (char *p = buf; *p;) {
+		while (*p == ' ' || *p == '\t')
+			p++;
+		if (!*p)
+			break;
+		if (n < MAX_TOKENS)
+			tok[n] = p;
+		n++;
+		while (*p && *p != ' ' && *p != '\t')
+			p++;
+		if (*p)
+			*p++ = '\0';
+	}
+	if (n == 0)
+		return 0;
+	if (n > MAX_TOKENS)
+		n = MAX_TOKENS; /* enough to report "extra field" with the first extra one */
+	return parse_item(c, tok, n);
+}
+
+int world_parse(world_t *w, const char *name, const char *text, size_t len,
+                char *err, size_t errlen)
+{
+	world_init(w, name);
+	parse_ctx_t c = { w, w->name, 0, err, errlen };
+	size_t pos = 0;
+	while (pos < len) {
+		const char *nl = memchr(text + pos, '\n', len - pos);
+		size_t end = nl ? (size_t)(nl - text) : len;
+		c.line++;
+		if (parse_line(&c, text + pos, end - pos) < 0)
+			return -1;
+		pos = end + 1;
+	}
+	int last = c.line > 0 ? c.line : 1;
+	if (!w->has_start)
+		return failf(err, errlen, w->name, last, "no start line (start X Y HEADING is required once)");
+	if (!w->has_goal)
+		return failf(err, errlen, w->name, last, "no goal line (goal X Y [TOLERANCE] is required once)");
+	return world_check(w, err, errlen);
+}
+
+int world_load(world_t *w, const char *path, char *err, size_t errlen)
+{
+	world_init(w, path);
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return failf(err, errlen, path, 0, "cannot open: %s", strerror(errno));
+	char *buf = malloc((size_t)WORLD_MAX_FILE_BYTES + 1);
+	if (!buf) {
+		fclose(f);
+		return failf(err, errlen, path, 0, "out of memory");
+	}
+	size_t n = fread(buf, 1, (size_t)WORLD_MAX_FILE_BYTES + 1, f);
+	int bad = ferror(f);
+	int saved = errno;
+	fclose(f);
+	int rc;
+	if (bad)
+		rc = failf(err, errlen, path, 0, "read error: %s", strerror(saved));
+	else if (n > (size_t)WORLD_MAX_FILE_BYTES)
+		rc = failf(err, errlen, path, 0, "larger than %ld bytes: not a world file",
+		           WORLD_MAX_FILE_BYTES);
+	else
+		rc = world_parse(w, path, buf, n, err, errlen);
+	free(buf);
+	return rc;
+}
+
+/* ---------------------------------------------------------------- writer */
+
+/* v with the fewest decimals (up to 6) that read back as the same double, else in full. */
+static const char *num(double v, char buf[32])
+{
+	for (int p = 0; p <= 6; p++) {
+		snprintf(buf, 32, "%.*f", p, v);
+		if (strtod(buf, NULL) == v)
+			return buf;
+	}
+	snprintf(buf, 32, "%.17g", v);
+	return buf;
+}
+
+int world_write(FILE *f, const world_t *w, const char *comment)
+{
+	char a[32], b[32], c[32], d[32], e[32];
+	if (comment) {
+		const char *p = comment;
+		while (*p) {
+			size_t l = strcspn(p, "\n");
+			fprintf(f, "# %.*s\n", (int)l, p);
+			p += l;
+			if (*p == '\n')
+				p++;
+		}
+	}
+	if (w->has_start)
+		fprintf(f, "start %s %s %s\n", num(w->x, a), num(w->y, b), num(w->heading_deg, c));
+	if (w->has_goal)
+		fprintf(f, "goal %s %s %s\n", num(w->goal_x, a), num(w->goal_y, b), num(w->goal_tol, c));
+	for (int i = 0; i < w->n_obstacles; i++) {
+		const world_obstacle_t *o = &w->obs[i];
+		switch (o->kind) {
+		case WORLD_CIRCLE:
+			fprintf(f, "circle %s %s %s\n", num(o->cx, a), num(o->cy, b), num(o->r, c));
+			break;
+		case WORLD_BOX:
+			fprintf(f, "box %s %s %s %s\n", num(o->x0, a), num(o->y0, b), num(o->x1, c),
+			        num(o->y1, d));
+			break;
+		case WORLD_WALL:
+			fprintf(f, "wall %s %s %s %s %s\n", num(o->x0, a), num(o->y0, b), num(o->x1, c),
+			        num(o->y1, d), num(o->thick, e));
+			break;
+		}
+	}
+	return ferror(f) ? -1 : 0;
+}
+
+int world_save(const char *path, const world_t *w, const char *comment)
+{
+	FILE *f = fopen(path, "w");
+	if (!f)
+		return -1;
+	int rc = world_write(f, w, comment);
+	if (fclose(f) != 0)
+		rc = -1;
+	return rc;
+}

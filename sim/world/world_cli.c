@@ -1,0 +1,299 @@
+/*
+ * world_cli.c: robotsim's command line and summary line (world_cli.h).
+ */
+#include "world/world_cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "world/world.h"
+
+enum opt_kind { O_FILE, O_SEED, O_TIMEOUT, O_NOISE, O_DROPOUT, O_DEAD, O_STUCK };
+
+typedef struct {
+	const char *name;            /* without the leading "--" */
+	enum opt_kind kind;
+	const char *meta;            /* what the value is, for messages */
+	size_t off;                  /* O_FILE: offset of the const char * in world_cli_t */
+} opt_t;
+
+#define FILE_OPT(n, m, field) { n, O_FILE, m, offsetof(world_cli_t, field) }
+
+static const opt_t opts[] = {
+	FILE_OPT("svg", "FILE", svg),
+	FILE_OPT("csv", "FILE", csv),
+	FILE_OPT("vcd", "FILE", vcd),
+	FILE_OPT("uart", "FILE", uart),
+	FILE_OPT("uart-log", "FILE", uart_log),
+	FILE_OPT("firmware", "ELF", firmware),
+	{ "seed", O_SEED, "N", 0 },
+	{ "timeout", O_TIMEOUT, "S", 0 },
+	{ "noise", O_NOISE, "CM", 0 },
+	{ "dropout", O_DROPOUT, "P", 0 },
+	{ "dead", O_DEAD, "I[,J...]", 0 },
+	{ "stuck", O_STUCK, "I[,J...]", 0 },
+};
+#define N_OPTS ((int)(sizeof opts / sizeof opts[0]))
+
+static int usage_error(char *err, size_t errlen, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+
+static int usage_error(char *err, size_t errlen, const char *fmt, ...)
+{
+	if (err && errlen) {
+		va_list ap;
+		va_start(ap, fmt);
+		vsnprintf(err, errlen, fmt, ap);
+		va_end(ap);
+	}
+	return WORLD_EXIT_USAGE;
+}
+
+static int parse_seed(const char *v, uint64_t *out)
+{
+	if (!*v)
+		return -1;
+	for (const char *p = v; *p; p++)
+		if (*p < '0' || *p > '9')
+			return -1;
+	errno = 0;
+	unsigned long long x = strtoull(v, NULL, 10);
+	if (errno == ERANGE)
+		return -1;
+	*out = (uint64_t)x;
+	return 0;
+}
+
+/* A comma-separated list of distinct sensor indices into *mask. */
+static int parse_sensors(const char *name, const char *v, unsigned *mask, char *err, size_t errlen)
+{
+	unsigned m = 0;
+	const char *p = v;
+	for (;;) {
+		size_t len = strcspn(p, ",");
+		if (len == 0)
+			return usage_error(err, errlen, "--%s: empty item in '%s' (want I[,J...], sensors 0..%d)",
+			                   name, v, WORLD_CLI_SENSORS - 1);
+		size_t digits = strspn(p, "0123456789");
+		if (digits != len)
+			return usage_error(err, errlen, "--%s: '%.*s' is not a sensor index (0..%d)", name,
+			                   (int)len, p, WORLD_CLI_SENSORS - 1);
+		if (len > 1 || *p - '0' >= WORLD_CLI_SENSORS)
+			return usage_error(err, errlen, "--%s: sensor %.*s is outside 0..%d", name, (int)len,
+			                   p, WORLD_CLI_SENSORS - 1);
+		unsigned bit = 1u << (*p - '0');
+		if (m & bit)
+			return usage_error(err, errlen, "--%s: sensor %c listed twice", name, *p);
+		m |= bit;
+		p += len;
+		if (!*p)
+			break;
+		p++; /* the comma; an item must follow */
+	}
+	*mask = m;
+	return 0;
+}
+
+/* A number for option name within [lo, hi] (lo excluded when lo_open). */
+static int parse_range(const char *name, const char *v, double lo, int lo_open, double hi,
+                       double *out, char *err, size_t errlen)
+{
+	double x;
+	if (world_parse_number(v, &x) != WORLD_NUM_OK)
+		return usage_error(err, errlen, "--%s: '%s' is not a number", name, v);
+	if (lo_open && (x <= lo || x > hi))
+		return usage_error(err, errlen, "--%s: %s must be > %g and <= %g", name, v, lo, hi);
+	if (x < lo || x > hi)
+		return usage_error(err, errlen, "--%s: %s is outside %g..%g", name, v, lo, hi);
+	*out = x;
+	return 0;
+}
+
+static int apply(world_cli_t *o, const opt_t *op, const char *v, char *err, size_t errlen)
+{
+	switch (op->kind) {
+	case O_FILE:
+		*(const char **)((char *)o + op->off) = v;
+		return 0;
+	case O_SEED:
+		if (parse_seed(v, &o->seed) < 0)
+			return usage_error(err, errlen, "--seed: '%s' is not a whole number 0..%llu", v,
+			                   (unsigned long long)UINT64_MAX);
+		return 0;
+	case O_TIMEOUT:
+		return parse_range(op->name, v, 0.0, 1, WORLD_CLI_TIMEOUT_MAX_S, &o->timeout_s, err, errlen);
+	case O_NOISE:
+		return parse_range(op->name, v, 0.0, 0, WORLD_CLI_NOISE_MAX_CM, &o->noise_cm, err, errlen);
+	case O_DROPOUT:
+		return parse_range(op->name, v, 0.0, 0, 1.0, &o->dropout, err, errlen);
+	case O_DEAD:
+		return parse_sensors(op->name, v, &o->dead_mask, err, errlen);
+	case O_STUCK:
+		return parse_sensors(op->name, v, &o->stuck_mask, err, errlen);
+	}
+	return WORLD_EXIT_USAGE;
+}
+
+int world_cli_parse(world_cli_t *o, int argc, char *const argv[], char *err, size_t errlen)
+{
+	memset(o, 0, sizeof *o);
+	o->seed = WORLD_CLI_SEED_DEFAULT;
+	o->timeout_s = WORLD_CLI_TIMEOUT_DEFAULT_S;
+	if (err && errlen)
+		err[0] = '\0';
+	int given[N_OPTS] = { 0 };
+	int options_ended = 0;
+
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i];
+		if (!a)
+			break;
+		if (!options_ended && strcmp(a, "--") == 0) {
+			options_ended = 1;
+			continue;
+		}
+		if (!options_ended && (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)) {
+			o->help = 1;
+			return 0;
+		}
+		if (options_ended || a[0] != '-' || a[1] == '\0') {
+			if (o->world)
+				return usage_error(err, errlen, "only one WORLD expected, got '%s' and '%s'",
+				                   o->world, a);
+			o->world = a;
+			continue;
+		}
+		if (a[1] != '-')
+			return usage_error(err, errlen, "unknown option '%s' (see --help)", a);
+		const char *name = a + 2, *eq = strchr(name, '=');
+		size_t nlen = eq ? (size_t)(eq - name) : strlen(name);
+		int k;
+		for (k = 0; k < N_OPTS; k++)
+			if (strlen(opts[k].name) == nlen && strncmp(opts[k].name, name, nlen) == 0)
+				break;
+		if (k == N_OPTS) {
+			if (nlen == 4 && strncmp(name, "help", 4) == 0)
+				return usage_error(err, errlen, "--help takes no value");
+			return usage_error(err, errlen, "unknown option '--%.*s' (see --help)", (int)nlen, name);
+		}
+		const opt_t *op = &opts[k];
+		const char *v;
+		if (eq) {
+			v = eq + 1;
+		} else {
+			if (i + 1 >= argc || !argv[i + 1])
+				return usage_error(err, errlen, "--%s needs a value (%s)", op->name, op->meta);
+			v = argv[++i];
+			if (v[0] == '-' && v[1] == '-')
+				return usage_error(err, errlen, "--%s needs a value (%s), got option '%s'",
+				                   op->name, op->meta, v);
+		}
+		if (!*v)
+			return usage_error(err, errlen, "--%s: empty value (want %s)", op->name, op->meta);
+		if (given[k]++)
+			return usage_error(err, errlen, "--%s given twice", op->name);
+		int rc = apply(o, op, v, err, errlen);
+		if (rc)
+			return rc;
+	}
+	if (!o->world)
+		return usage_error(err, errlen, "missing WORLD (the world file to run; see --help)");
+	unsigned both = o->dead_mask & o->stuck_mask;
+	if (both) {
+		int s = 0;
+		while (!(both & (1u << s)))
+			s++;
+		return usage_error(err, errlen, "sensor %d is both --dead and --stuck", s);
+	}
+	return 0;
+}
+
+void world_cli_usage(FILE *f, const char *prog)
+{
+	fprintf(f,
+	        "usage: %s [options] WORLD\n"
+	        "Runs the robot's firmware in simavr against the world file WORLD and prints\n"
+	        "  result=reached|collision|timeout time_s=... path_cm=... shortest_cm=... ratio=... min_clearance_cm=...\n"
+	        "as its last line. Exit status: 0 reached, 1 collision, 2 timeout, 3 bad input.\n"
+	        "\n"
+	        "options (also --opt=VALUE):\n"
+	        "  --svg FILE        picture of the run: world, trajectory, sonar hits, shortest path\n"
+	        "  --csv FILE        one row per control step (true and odometric pose, ranges, d, alpha, theta)\n"
+	        "  --vcd FILE        signal trace of the simulated MCU\n"
+	        "  --seed N          seed of the simulated noise, 0..2^64-1 (default %u)\n"
+	        "  --timeout S       simulated seconds before result=timeout, 0 < S <= %g (default %g)\n"
+	        "  --noise CM        sonar range noise (standard deviation), 0..%g cm (default 0)\n"
+	        "  --dropout P       probability that an echo is lost, 0..1 (default 0)\n"
+	        "  --dead I[,J...]   sensors that never echo (0..4, right to left)\n"
+	        "  --stuck I[,J...]  sensors whose echo line is stuck high\n"
+	        "  --uart FILE       lines sent to the robot's command link after boot\n"
+	        "  --uart-log FILE   everything the robot sent on its link\n"
+	        "  --firmware ELF    firmware to run (default: ../avr/robot.elf beside %s)\n"
+	        "  --help, -h        this text\n",
+	        prog, WORLD_CLI_SEED_DEFAULT, WORLD_CLI_TIMEOUT_MAX_S, WORLD_CLI_TIMEOUT_DEFAULT_S,
+	        WORLD_CLI_NOISE_MAX_CM, prog);
+}
+
+char *world_cli_default_firmware(const char *argv0, char *buf, size_t size)
+{
+	const char *slash = argv0 ? strrchr(argv0, '/') : NULL;
+	if (!slash)
+		snprintf(buf, size, "%s", WORLD_CLI_FIRMWARE_DEFAULT);
+	else
+		snprintf(buf, size, "%.*s/../avr/robot.elf", (int)(slash - argv0), argv0);
+	return buf;
+}
+
+const char *world_result_name(world_result_t r)
+{
+	switch (r) {
+	case WORLD_RESULT_REACHED:
+		return "reached";
+	case WORLD_RESULT_COLLISION:
+		return "collision";
+	case WORLD_RESULT_TIMEOUT:
+		return "timeout";
+	}
+	return "?";
+}
+
+int world_result_exit(world_result_t r)
+{
+	switch (r) {
+	case WORLD_RESULT_REACHED:
+		return WORLD_EXIT_REACHED;
+	case WORLD_RESULT_COLLISION:
+		return WORLD_EXIT_COLLISION;
+	case WORLD_RESULT_TIMEOUT:
+		return WORLD_EXIT_TIMEOUT;
+	}
+	return WORLD_EXIT_USAGE;
+}
+
+/* v with the given decimals, never "-0.0"; "inf"/"none" for +infinity and anything else
+ * not finite. */
+static const char *fixed(double v, int decimals, char buf[40])
+{
+	if (!isfinite(v))
+		return v > 0.0 ? "inf" : "none";
+	if (fabs(v) < 0.5 * pow(10.0, -decimals))
+		v = 0.0;
+	snprintf(buf, 40, "%.*f", decimals, v);
+	return buf;
+}
+
+int world_summary_format(char *buf, size_t size, const world_summary_t *s)
+{
+	char t[40], p[40], sh[40], ra[40], mc[40];
+	int has_path = isfinite(s->shortest_cm);
+	int has_ratio = has_path && s->shortest_cm > 0.0 && isfinite(s->path_cm);
+	return snprintf(buf, size,
+	                "result=%s time_s=%s path_cm=%s shortest_cm=%s ratio=%s min_clearance_cm=%s",
+	                world_result_name(s->result), fixed(s->time_s, 2, t), fixed(s->path_cm, 1, p),
+	                has_path ? fixed(s->shortest_cm, 1, sh) : "none",
+	                has_ratio ? fixed(s->path_cm / s->shortest_cm, 3, ra) : "none",
+	                fixed(s->min_clearance_cm, 1, mc));
+}

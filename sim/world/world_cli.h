@@ -1,0 +1,96 @@
+/*
+ * world_cli.h: robotsim's command line (SPEC §6) and its summary line, as a library so
+ * that the simulator's main stays short and the rules are tested on their own.
+ *
+ *   robotsim [options] WORLD
+ *     --svg FILE        picture of the run (svg.h)
+ *     --csv FILE        per-step log (csv.h)
+ *     --vcd FILE        signal trace of the simulated MCU
+ *     --seed N          seed of the simulated noise, 0..2^64-1 (default 1)
+ *     --timeout S       simulated seconds before result=timeout, 0 < S <= 3600 (default 120)
+ *     --noise CM        sonar range noise, standard deviation, 0..100 cm (default 0)
+ *     --dropout P       probability that an echo is lost, 0..1 (default 0)
+ *     --dead I[,J...]   sensors (0..4) that never echo
+ *     --stuck I[,J...]  sensors (0..4) whose echo is stuck high
+ *     --uart FILE       lines sent to the robot's command link after boot
+ *     --uart-log FILE   everything the robot sent on its link
+ *     --firmware ELF    the firmware to run (default: robotsim's ../avr/robot.elf)
+ *     --help, -h        usage
+ * Each option also takes the form --opt=VALUE. "--" ends the options.
+ *
+ * Strict: numbers must be whole tokens (no trailing junk, no blanks, no hex, no inf/nan),
+ * ranges as above, sensor lists without blanks, repeats or empty items, a sensor cannot be
+ * both dead and stuck, an option may not be given twice, exactly one WORLD. A value that
+ * starts with "--" is taken as a forgotten value, not as a file name.
+ */
+#ifndef WORLD_CLI_H
+#define WORLD_CLI_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+/* robotsim's exit statuses (SPEC §6). */
+enum {
+	WORLD_EXIT_REACHED = 0,
+	WORLD_EXIT_COLLISION = 1,
+	WORLD_EXIT_TIMEOUT = 2,
+	WORLD_EXIT_USAGE = 3      /* bad command line or bad world file */
+};
+
+#define WORLD_CLI_SEED_DEFAULT     1u
+#define WORLD_CLI_TIMEOUT_DEFAULT_S 120.0
+#define WORLD_CLI_TIMEOUT_MAX_S    3600.0
+#define WORLD_CLI_NOISE_MAX_CM     100.0
+#define WORLD_CLI_SENSORS          5
+#define WORLD_CLI_FIRMWARE_DEFAULT "build/avr/robot.elf"
+
+typedef struct {
+	const char *world;                 /* WORLD (always set after a successful parse) */
+	const char *svg, *csv, *vcd;       /* NULL when not given */
+	const char *uart, *uart_log;
+	const char *firmware;              /* NULL: use world_cli_default_firmware() */
+	uint64_t seed;
+	double timeout_s;
+	double noise_cm;
+	double dropout;
+	unsigned dead_mask, stuck_mask;    /* bit i: sensor i */
+	int help;                          /* --help given: print usage, exit 0 */
+} world_cli_t;
+
+/* Parses argv[1..argc-1] into *o (defaults first). Returns 0 (check o->help), or
+ * WORLD_EXIT_USAGE with a one-line message in err (e.g. "--dropout: 1.5 is outside 0..1").
+ * Pointers in *o point into argv. Never exits, never prints. */
+int world_cli_parse(world_cli_t *o, int argc, char *const argv[], char *err, size_t errlen);
+/* Prints the usage text (options, defaults, exit statuses) to f. */
+void world_cli_usage(FILE *f, const char *prog);
+/* The firmware beside a robotsim binary: dirname(argv0)/../avr/robot.elf, or
+ * WORLD_CLI_FIRMWARE_DEFAULT when argv0 has no directory. Returns buf. */
+char *world_cli_default_firmware(const char *argv0, char *buf, size_t size);
+
+typedef enum {
+	WORLD_RESULT_REACHED = 0,
+	WORLD_RESULT_COLLISION = 1,
+	WORLD_RESULT_TIMEOUT = 2
+} world_result_t;
+
+typedef struct {
+	world_result_t result;
+	double time_s;            /* simulated time at the end of the run */
+	double path_cm;           /* length of the body centre's trajectory */
+	double shortest_cm;       /* path.h length; not finite (INFINITY/NAN) when no path */
+	double min_clearance_cm;  /* least clearance over the run; INFINITY: no obstacle */
+} world_summary_t;
+
+/* "reached", "collision", "timeout". */
+const char *world_result_name(world_result_t r);
+/* The exit status of a result (WORLD_EXIT_*). */
+int world_result_exit(world_result_t r);
+/* Formats robotsim's last line (no newline), SPEC §6:
+ *   result=reached time_s=12.34 path_cm=456.7 shortest_cm=401.2 ratio=1.138 min_clearance_cm=3.4
+ * time 2 decimals, lengths 1, ratio 3. With no path, shortest_cm=none ratio=none; ratio is
+ * also none when shortest_cm is 0; min_clearance_cm=inf when the world has no obstacle.
+ * Returns what snprintf returns (the length it needed). */
+int world_summary_format(char *buf, size_t size, const world_summary_t *s);
+
+#endif

@@ -1,0 +1,175 @@
+/*
+ * world_gen.c: the random worlds of world_gen.h.
+ *
+ * One world is drawn as: start and goal, then obstacles one at a time, each redrawn up to
+ * PLACE_TRIES times until it keeps the level's gap from every obstacle so far and leaves
+ * the body WORLD_GEN_START_CLEAR_CM of clearance at start and goal. A drawn world is kept
+ * when path.h finds a path; otherwise the next draw continues from the same PRNG stream,
+ * so the result depends on (seed, level) alone.
+ */
+#include "world/world_gen.h"
+
+#include <string.h>
+
+#include "world/path.h"
+#include "world/world_query.h"
+
+#define PLACE_TRIES 200
+
+typedef struct {
+	double w, h;                 /* field size, cm */
+	int n_min, n_max;            /* obstacles */
+	int on_line;                 /* of which this many near the start-goal line */
+	double p_circle, p_box;      /* kind probabilities; walls take the rest */
+	double r_min, r_max;         /* circle radius */
+	double side_min, side_max;   /* box side */
+	double wall_min, wall_max;   /* wall length */
+	double thick_min, thick_max; /* wall thickness */
+	double gap;                  /* least distance between obstacles */
+} level_t;
+
+static const level_t levels[WORLD_GEN_LEVEL_MAX] = {
+	{ 400, 300, 3, 5, 1, 1.00, 0.00, 10, 25, 0, 0, 0, 0, 0, 0, 60 },
+	{ 400, 300, 6, 10, 2, 0.60, 0.40, 10, 30, 15, 60, 0, 0, 0, 0, 45 },
+	{ 500, 400, 14, 22, 3, 0.40, 0.35, 8, 30, 15, 60, 40, 120, 2, 5, 35 },
+};
+
+void world_rng_seed(world_rng_t *r, uint64_t seed)
+{
+	r->state = seed;
+}
+
+uint64_t world_rng_next(world_rng_t *r)
+{
+	uint64_t z = (r->state += 0x9E3779B97F4A7C15ull);
+	z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+	z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+	return z ^ (z >> 31);
+}
+
+double world_rng_uniform(world_rng_t *r, double lo, double hi)
+{
+	/* 53 random bits: a double in [0, 1) with every value equally likely. */
+	return lo + (hi - lo) * ((double)(world_rng_next(r) >> 11) * 0x1.0p-53);
+}
+
+int world_rng_int(world_rng_t *r, int lo, int hi)
+{
+	uint64_t span = (uint64_t)((int64_t)hi - lo) + 1u;
+	return (int)((int64_t)lo + (int64_t)(world_rng_next(r) % span)); /* bias < 2^-32 */
+}
+
+/* v rounded to 0.1 cm, as the world file will hold it. */
+static double q(double v)
+{
+	return round(v * 10.0) / 10.0;
+}
+
+/* Appends one random obstacle centred near c to w; returns its index, or -1. */
+static int draw_obstacle(world_t *w, world_rng_t *r, const level_t *lv, geom_vec_t c)
+{
+	double u = world_rng_uniform(r, 0.0, 1.0);
+	if (u < lv->p_circle)
+		return world_add_circle(w, q(c.x), q(c.y), q(world_rng_uniform(r, lv->r_min, lv->r_max)));
+	if (u < lv->p_circle + lv->p_box) {
+		double hw = 0.5 * world_rng_uniform(r, lv->side_min, lv->side_max);
+		double hh = 0.5 * world_rng_uniform(r, lv->side_min, lv->side_max);
+		return world_add_box(w, q(c.x - hw), q(c.y - hh), q(c.x + hw), q(c.y + hh));
+	}
+	double len = world_rng_uniform(r, lv->wall_min, lv->wall_max);
+	geom_vec_t h = geom_scale(geom_dir(world_rng_uniform(r, 0.0, GEOM_PI)), 0.5 * len);
+	return world_add_wall(w, q(c.x - h.x), q(c.y - h.y), q(c.x + h.x), q(c.y + h.y),
+	                      q(world_rng_uniform(r, lv->thick_min, lv->thick_max)));
+}
+
+/* Distance from obstacle o to the straight line from start to goal. */
+static double line_distance(const world_t *w, const world_obstacle_t *o)
+{
+	geom_vec_t s = geom_v(w->x, w->y), g = geom_v(w->goal_x, w->goal_y);
+	if (o->kind == WORLD_CIRCLE)
+		return geom_point_seg_dist(geom_v(o->cx, o->cy), s, g, NULL) - o->r;
+	return geom_seg_poly_dist(s, g, o->v, o->n);
+}
+
+/* Does obstacle k keep its distances to start, goal and the obstacles before it (and,
+ * when it is one of the on-line ones, block the straight way for the body)? */
+static int fits(const world_t *w, int k, const level_t *lv)
+{
+	const world_obstacle_t *o = &w->obs[k];
+	if (k < lv->on_line && line_distance(w, o) >= w->body_r)
+		return 0;
+	double need = w->body_r + WORLD_GEN_START_CLEAR_CM;
+	if (world_obstacle_sdist(o, w->x, w->y) < need ||
+	    world_obstacle_sdist(o, w->goal_x, w->goal_y) < need)
+		return 0;
+	/* Inside the field, so that the picture stays the field's. */
+	if (o->bb[0] < 0.0 || o->bb[1] < 0.0 || o->bb[2] > lv->w || o->bb[3] > lv->h)
+		return 0;
+	for (int i = 0; i < k; i++)
+		if (world_obstacle_distance(o, &w->obs[i]) < lv->gap)
+			return 0;
+	return 1;
+}
+
+static void draw_world(world_t *w, world_rng_t *r, const level_t *lv)
+{
+	w->n_obstacles = 0;
+	double sx = q(world_rng_uniform(r, 30, 60)), sy = q(world_rng_uniform(r, 40, lv->h - 40));
+	double gx = q(world_rng_uniform(r, lv->w - 60, lv->w - 30));
+	double gy = q(world_rng_uniform(r, 40, lv->h - 40));
+	double bearing = atan2(gy - sy, gx - sx) / GEOM_DEG;
+	world_set_start(w, sx, sy, round(bearing + world_rng_uniform(r, -30, 30)));
+	world_set_goal(w, gx, gy, WORLD_GOAL_TOL_DEFAULT_CM);
+
+	int n = world_rng_int(r, lv->n_min, lv->n_max);
+	geom_vec_t s = geom_v(sx, sy), along = geom_sub(geom_v(gx, gy), s);
+	geom_vec_t side = geom_scale(geom_v(-along.y, along.x), 1.0 / geom_len(along));
+	for (int k = 0; k < n; k++) {
+		for (int t = 0; t < PLACE_TRIES; t++) {
+			geom_vec_t c;
+			if (k < lv->on_line) {
+				/* Spread the on-line obstacles over 30..70 % of the way, ±15 cm aside. */
+				double f0 = 0.3 + 0.4 * k / lv->on_line, f1 = 0.3 + 0.4 * (k + 1) / lv->on_line;
+				c = geom_add(geom_add(s, geom_scale(along, world_rng_uniform(r, f0, f1))),
+				             geom_scale(side, world_rng_uniform(r, -15, 15)));
+			} else {
+				c = geom_v(world_rng_uniform(r, 0, lv->w), world_rng_uniform(r, 0, lv->h));
+			}
+			int idx = draw_obstacle(w, r, lv, c);
+			if (idx >= 0 && fits(w, idx, lv))
+				break;
+			if (idx >= 0)
+				w->n_obstacles--; /* take the misfit back out */
+		}
+	}
+}
+
+int world_generate(world_t *w, uint64_t seed, int level, char *err, size_t errlen)
+{
+	if (level < WORLD_GEN_LEVEL_MIN || level > WORLD_GEN_LEVEL_MAX) {
+		if (err && errlen)
+			snprintf(err, errlen, "world_generate: level %d outside %d..%d", level,
+			         WORLD_GEN_LEVEL_MIN, WORLD_GEN_LEVEL_MAX);
+		return -1;
+	}
+	const level_t *lv = &levels[level - 1];
+	char name[64];
+	snprintf(name, sizeof name, "gen-L%d-s%llu", level, (unsigned long long)seed);
+	world_init(w, name);
+
+	world_rng_t r;
+	/* Different levels of one seed are different worlds. */
+	world_rng_seed(&r, seed ^ (0xD1B54A32D192ED03ull * (uint64_t)level));
+	for (int attempt = 0; attempt < WORLD_GEN_ATTEMPTS; attempt++) {
+		draw_world(w, &r, lv);
+		path_result_t p;
+		path_status_t st = path_shortest(w, &p);
+		path_free(&p);
+		if (st == PATH_OK && world_check(w, NULL, 0) == 0)
+			return 0;
+	}
+	if (err && errlen)
+		snprintf(err, errlen, "world_generate: no feasible world for seed %llu level %d",
+		         (unsigned long long)seed, level);
+	return -1;
+}

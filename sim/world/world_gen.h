@@ -1,0 +1,46 @@
+/*
+ * world_gen.h: seeded random worlds that are feasible by construction and by check: the
+ * body fits at start and goal with room to spare, and path.h finds a collision-free path.
+ * The same (seed, level) gives the same world on any host (own PRNG, no rand(), values
+ * rounded to 0.1 cm so that the written file reads back to the identical world).
+ *
+ * Levels:
+ *   1  sparse: 400 x 300 cm, 3-5 circles, gaps between obstacles >= 60 cm
+ *   2  mixed:  400 x 300 cm, 6-10 circles and boxes, gaps >= 45 cm
+ *   3  clutter: 500 x 400 cm, 14-22 circles, boxes and walls, gaps >= 35 cm
+ * The start is near the left edge, the goal near the right; the first 1, 2 or 3 obstacles
+ * sit on the straight line between them (each blocks it for the body), so that every
+ * world needs avoiding.
+ */
+#ifndef WORLD_GEN_H
+#define WORLD_GEN_H
+
+#include <stdint.h>
+
+#include "world/world.h"
+
+#define WORLD_GEN_LEVEL_MIN 1
+#define WORLD_GEN_LEVEL_MAX 3
+#define WORLD_GEN_START_CLEAR_CM 25.0  /* body clearance at start and goal, at least */
+#define WORLD_GEN_ATTEMPTS 100         /* worlds drawn before giving up on a (seed, level) */
+
+/* splitmix64 (Steele, Lea, Flood 2014): 64-bit state, passes BigCrush, trivially seedable. */
+typedef struct {
+	uint64_t state;
+} world_rng_t;
+
+/* Seeds the generator. */
+void world_rng_seed(world_rng_t *r, uint64_t seed);
+/* Next 64 random bits. */
+uint64_t world_rng_next(world_rng_t *r);
+/* Uniform double in [lo, hi). */
+double world_rng_uniform(world_rng_t *r, double lo, double hi);
+/* Uniform integer in [lo, hi] (lo <= hi). */
+int world_rng_int(world_rng_t *r, int lo, int hi);
+
+/* Fills *w with the world of (seed, level), named "gen-L<level>-s<seed>". Returns 0, or
+ * -1 with a message in err for a level outside 1..3 or when no feasible world was found
+ * in WORLD_GEN_ATTEMPTS draws (not seen in practice). */
+int world_generate(world_t *w, uint64_t seed, int level, char *err, size_t errlen);
+
+#endif

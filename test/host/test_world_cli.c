@@ -1,0 +1,218 @@
+/* Host tests of robotsim's command line and summary line (sim/world/world_cli.c, SPEC §6). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "testlib.h"
+#include "world/world_cli.h"
+
+static world_cli_t o;
+static char err[256];
+
+/* Parses a NULL-terminated list of arguments (argv[0] = "robotsim" is added). */
+static int parse_v(const char *const *args)
+{
+	char *argv[32];
+	int argc = 0;
+	argv[argc++] = (char *)"robotsim";
+	while (*args && argc < 31)
+		argv[argc++] = (char *)*args++;
+	argv[argc] = NULL;
+	err[0] = '\0';
+	return world_cli_parse(&o, argc, argv, err, sizeof err);
+}
+
+#define PARSE(...) parse_v((const char *const[]){ __VA_ARGS__, NULL })
+
+TEST(test_world_cli_defaults)
+{
+	CHECK_EQ(PARSE("w.world"), 0);
+	CHECK(strcmp(o.world, "w.world") == 0);
+	CHECK(!o.svg && !o.csv && !o.vcd && !o.uart && !o.uart_log && !o.firmware);
+	CHECK(o.seed == WORLD_CLI_SEED_DEFAULT);
+	CHECK_NEAR(o.timeout_s, WORLD_CLI_TIMEOUT_DEFAULT_S, 0);
+	CHECK_NEAR(o.noise_cm, 0, 0);
+	CHECK_NEAR(o.dropout, 0, 0);
+	CHECK_EQ(o.dead_mask, 0);
+	CHECK_EQ(o.stuck_mask, 0);
+	CHECK_EQ(o.help, 0);
+}
+
+TEST(test_world_cli_every_option)
+{
+	CHECK_EQ(PARSE("--svg", "a.svg", "--csv", "a.csv", "--vcd", "a.vcd", "--seed", "18446744073709551615",
+	               "--timeout", "12.5", "--noise", "1.5", "--dropout", "0.25", "--dead", "0,4",
+	               "--stuck", "2", "--uart", "cmds.txt", "--uart-log", "log.txt", "--firmware",
+	               "fw.elf", "demo.world"), 0);
+	CHECK_MSG(err[0] == '\0', "%s", err);
+	CHECK(strcmp(o.svg, "a.svg") == 0);
+	CHECK(strcmp(o.csv, "a.csv") == 0);
+	CHECK(strcmp(o.vcd, "a.vcd") == 0);
+	CHECK(o.seed == UINT64_MAX);
+	CHECK_NEAR(o.timeout_s, 12.5, 0);
+	CHECK_NEAR(o.noise_cm, 1.5, 0);
+	CHECK_NEAR(o.dropout, 0.25, 0);
+	CHECK_EQ(o.dead_mask, 0x11);
+	CHECK_EQ(o.stuck_mask, 0x04);
+	CHECK(strcmp(o.uart, "cmds.txt") == 0);
+	CHECK(strcmp(o.uart_log, "log.txt") == 0);
+	CHECK(strcmp(o.firmware, "fw.elf") == 0);
+	CHECK(strcmp(o.world, "demo.world") == 0);
+
+	/* The --opt=VALUE form, the world first, "--" before a world named like an option. */
+	CHECK_EQ(PARSE("w.world", "--seed=0", "--timeout=1e2", "--dead=1,2,3", "--dropout=1",
+	               "--noise=0", "--svg=-.svg"), 0);
+	CHECK(o.seed == 0);
+	CHECK_NEAR(o.timeout_s, 100, 0);
+	CHECK_EQ(o.dead_mask, 0x0E);
+	CHECK_NEAR(o.dropout, 1, 0);
+	CHECK(strcmp(o.svg, "-.svg") == 0);
+	CHECK_EQ(PARSE("--seed", "3", "--", "--odd.world"), 0);
+	CHECK(strcmp(o.world, "--odd.world") == 0);
+	CHECK_EQ(PARSE("-"), 0);                      /* "-" is a name, not an option */
+	CHECK(strcmp(o.world, "-") == 0);
+	/* A single-dash value is a value (e.g. a file called -x.svg). */
+	CHECK_EQ(PARSE("--svg", "-x.svg", "w"), 0);
+	CHECK(strcmp(o.svg, "-x.svg") == 0);
+}
+
+TEST(test_world_cli_help)
+{
+	CHECK_EQ(PARSE("--help"), 0);
+	CHECK_EQ(o.help, 1);
+	CHECK_EQ(PARSE("-h"), 0);
+	CHECK_EQ(o.help, 1);
+	CHECK_EQ(PARSE("--svg", "x", "--help", "--bogus"), 0); /* help wins, no world needed */
+	CHECK_EQ(o.help, 1);
+	char *text = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&text, &len);
+	world_cli_usage(f, "build/sim/robotsim");
+	fclose(f);
+	static const char *mention[] = { "usage: build/sim/robotsim [options] WORLD", "--svg FILE",
+	                                 "--csv FILE", "--vcd FILE", "--seed N", "--timeout S",
+	                                 "--noise CM", "--dropout P", "--dead I[,J...]",
+	                                 "--stuck I[,J...]", "--uart FILE", "--uart-log FILE",
+	                                 "--firmware ELF", "--help", "0 reached, 1 collision, 2 timeout, 3 bad input" };
+	for (size_t i = 0; i < sizeof mention / sizeof mention[0]; i++)
+		CHECK_MSG(text && strstr(text, mention[i]), "usage lacks \"%s\"", mention[i]);
+	free(text);
+}
+
+/* Each bad command line: status 3 and this message. */
+static const struct {
+	const char *args[6];
+	const char *want;
+} bad[] = {
+	{ { NULL }, "missing WORLD (the world file to run; see --help)" },
+	{ { "a.world", "b.world" }, "only one WORLD expected, got 'a.world' and 'b.world'" },
+	{ { "--bogus", "w" }, "unknown option '--bogus' (see --help)" },
+	{ { "--svgx=1", "w" }, "unknown option '--svgx' (see --help)" },
+	{ { "-x", "w" }, "unknown option '-x' (see --help)" },
+	{ { "--help=1", "w" }, "--help takes no value" },
+	{ { "w", "--svg" }, "--svg needs a value (FILE)" },
+	{ { "--csv", "--svg", "x", "w" }, "--csv needs a value (FILE), got option '--svg'" },
+	{ { "--svg=", "w" }, "--svg: empty value (want FILE)" },
+	{ { "--firmware", "", "w" }, "--firmware: empty value (want ELF)" },
+	{ { "--svg", "a", "--svg", "b", "w" }, "--svg given twice" },
+	{ { "--seed", "-1", "w" }, "--seed: '-1' is not a whole number 0..18446744073709551615" },
+	{ { "--seed", "1.5", "w" }, "--seed: '1.5' is not a whole number" },
+	{ { "--seed", "18446744073709551616", "w" }, "--seed: '18446744073709551616' is not a whole number" },
+	{ { "--seed", " 1", "w" }, "--seed: ' 1' is not a whole number" },
+	{ { "--seed", "0x10", "w" }, "--seed: '0x10' is not a whole number" },
+	{ { "--timeout", "0", "w" }, "--timeout: 0 must be > 0 and <= 3600" },
+	{ { "--timeout", "-5", "w" }, "--timeout: -5 must be > 0 and <= 3600" },
+	{ { "--timeout", "3600.5", "w" }, "--timeout: 3600.5 must be > 0 and <= 3600" },
+	{ { "--timeout", "10s", "w" }, "--timeout: '10s' is not a number" },
+	{ { "--timeout", "nan", "w" }, "--timeout: 'nan' is not a number" },
+	{ { "--timeout", "inf", "w" }, "--timeout: 'inf' is not a number" },
+	{ { "--noise", "-0.1", "w" }, "--noise: -0.1 is outside 0..100" },
+	{ { "--noise", "101", "w" }, "--noise: 101 is outside 0..100" },
+	{ { "--noise", "1,5", "w" }, "--noise: '1,5' is not a number" },
+	{ { "--dropout", "1.01", "w" }, "--dropout: 1.01 is outside 0..1" },
+	{ { "--dropout", "-0", "w" }, NULL },          /* -0 is 0: accepted */
+	{ { "--dropout", "50%", "w" }, "--dropout: '50%' is not a number" },
+	{ { "--dead", "5", "w" }, "--dead: sensor 5 is outside 0..4" },
+	{ { "--dead", "12", "w" }, "--dead: sensor 12 is outside 0..4" },
+	{ { "--dead", "-1", "w" }, "--dead: '-1' is not a sensor index (0..4)" },
+	{ { "--dead", "1,,2", "w" }, "--dead: empty item in '1,,2'" },
+	{ { "--dead", "1,", "w" }, "--dead: empty item in '1,'" },
+	{ { "--stuck", ",1", "w" }, "--stuck: empty item in ',1'" },
+	{ { "--stuck", "a", "w" }, "--stuck: 'a' is not a sensor index (0..4)" },
+	{ { "--stuck", "1, 2", "w" }, "--stuck: ' 2' is not a sensor index (0..4)" },
+	{ { "--stuck", "3,3", "w" }, "--stuck: sensor 3 listed twice" },
+	{ { "--dead", "0,2", "--stuck", "4,2", "w" }, "sensor 2 is both --dead and --stuck" },
+};
+
+TEST(test_world_cli_refuses_each_bad_form)
+{
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		int rc = parse_v(bad[i].args);
+		if (!bad[i].want) {
+			CHECK_MSG(rc == 0, "case %zu refused: %s", i, err);
+			continue;
+		}
+		CHECK_MSG(rc == WORLD_EXIT_USAGE, "case %zu: status %d (want 3), \"%s\"", i, rc, err);
+		CHECK_MSG(strncmp(err, bad[i].want, strlen(bad[i].want)) == 0,
+		          "case %zu: got \"%s\", want \"%s\"", i, err, bad[i].want);
+	}
+	/* A short error buffer truncates, never overflows; NULL is allowed. */
+	char small[8];
+	memset(small, 'x', sizeof small);
+	char *argv[] = { (char *)"robotsim", NULL };
+	CHECK_EQ(world_cli_parse(&o, 1, argv, small, sizeof small), WORLD_EXIT_USAGE);
+	CHECK(memchr(small, '\0', sizeof small) != NULL);
+	CHECK_EQ(world_cli_parse(&o, 1, argv, NULL, 0), WORLD_EXIT_USAGE);
+}
+
+TEST(test_world_cli_default_firmware)
+{
+	char buf[128];
+	CHECK(strcmp(world_cli_default_firmware("build/sim/robotsim", buf, sizeof buf),
+	             "build/sim/../avr/robot.elf") == 0);
+	CHECK(strcmp(world_cli_default_firmware("/opt/x/robotsim", buf, sizeof buf),
+	             "/opt/x/../avr/robot.elf") == 0);
+	CHECK(strcmp(world_cli_default_firmware("robotsim", buf, sizeof buf), "build/avr/robot.elf") == 0);
+	CHECK(strcmp(world_cli_default_firmware(NULL, buf, sizeof buf), "build/avr/robot.elf") == 0);
+}
+
+static const char *fmt(world_result_t r, double t, double p, double s, double c)
+{
+	static char buf[256];
+	world_summary_t sum = { r, t, p, s, c };
+	int n = world_summary_format(buf, sizeof buf, &sum);
+	CHECK(n > 0 && (size_t)n == strlen(buf));
+	return buf;
+}
+
+TEST(test_world_cli_summary_line)
+{
+	CHECK(strcmp(fmt(WORLD_RESULT_REACHED, 12.344, 456.74, 401.2, 3.44),
+	             "result=reached time_s=12.34 path_cm=456.7 shortest_cm=401.2 ratio=1.138 "
+	             "min_clearance_cm=3.4") == 0);
+	CHECK(strcmp(fmt(WORLD_RESULT_COLLISION, 3.1, 80, 300, -1.26),
+	             "result=collision time_s=3.10 path_cm=80.0 shortest_cm=300.0 ratio=0.267 "
+	             "min_clearance_cm=-1.3") == 0);
+	CHECK(strcmp(fmt(WORLD_RESULT_TIMEOUT, 120, 1234.5, INFINITY, 0.04),
+	             "result=timeout time_s=120.00 path_cm=1234.5 shortest_cm=none ratio=none "
+	             "min_clearance_cm=0.0") == 0);
+	/* No "-0.0"; no obstacle: inf; start at the goal: ratio none. */
+	CHECK(strcmp(fmt(WORLD_RESULT_REACHED, 0, 0, 0, INFINITY),
+	             "result=reached time_s=0.00 path_cm=0.0 shortest_cm=0.0 ratio=none "
+	             "min_clearance_cm=inf") == 0);
+	CHECK(strcmp(fmt(WORLD_RESULT_COLLISION, 1, 10, NAN, -0.04),
+	             "result=collision time_s=1.00 path_cm=10.0 shortest_cm=none ratio=none "
+	             "min_clearance_cm=0.0") == 0);
+	/* Truncation like snprintf. */
+	char tiny[10];
+	world_summary_t s = { WORLD_RESULT_REACHED, 1, 2, 3, 4 };
+	int n = world_summary_format(tiny, sizeof tiny, &s);
+	CHECK(n > (int)sizeof tiny);
+	CHECK(strcmp(tiny, "result=re") == 0);
+
+	CHECK_EQ(world_result_exit(WORLD_RESULT_REACHED), 0);
+	CHECK_EQ(world_result_exit(WORLD_RESULT_COLLISION), 1);
+	CHECK_EQ(world_result_exit(WORLD_RESULT_TIMEOUT), 2);
+	CHECK_EQ(WORLD_EXIT_USAGE, 3);
+	CHECK(strcmp(world_result_name(WORLD_RESULT_TIMEOUT), "timeout") == 0);
+}

@@ -1,0 +1,154 @@
+/* Host tests of the random world generator (sim/world/world_gen.c): its PRNG, that it is
+ * reproducible from (seed, level), and that every world it makes is feasible. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "testlib.h"
+#include "world/path.h"
+#include "world/world_gen.h"
+#include "world/world_query.h"
+
+static world_t a, b;
+
+TEST(test_world_gen_rng_is_splitmix64)
+{
+	/* Reference outputs of splitmix64 from state 0 (Vigna's splitmix64.c). */
+	world_rng_t r;
+	world_rng_seed(&r, 0);
+	CHECK(world_rng_next(&r) == 0xE220A8397B1DCDAFull);
+	CHECK(world_rng_next(&r) == 0x6E789E6AA1B965F4ull);
+	CHECK(world_rng_next(&r) == 0x06C45D188009454Full);
+	/* Ranges: uniform in [lo, hi), integers in [lo, hi] with both ends reached. */
+	world_rng_seed(&r, 1);
+	int seen_lo = 0, seen_hi = 0;
+	double mean = 0;
+	for (int i = 0; i < 20000; i++) {
+		double u = world_rng_uniform(&r, -2.0, 3.0);
+		CHECK(u >= -2.0 && u < 3.0);
+		mean += u / 20000;
+		int k = world_rng_int(&r, -3, 4);
+		CHECK(k >= -3 && k <= 4);
+		seen_lo |= k == -3;
+		seen_hi |= k == 4;
+	}
+	CHECK(seen_lo && seen_hi);
+	CHECK_NEAR(mean, 0.5, 0.05);
+	CHECK_EQ(world_rng_int(&r, 7, 7), 7);
+}
+
+static int same_world(const world_t *x, const world_t *y)
+{
+	if (x->x != y->x || x->y != y->y || x->heading_deg != y->heading_deg ||
+	    x->goal_x != y->goal_x || x->goal_y != y->goal_y || x->goal_tol != y->goal_tol ||
+	    x->n_obstacles != y->n_obstacles)
+		return 0;
+	for (int i = 0; i < x->n_obstacles; i++)
+		if (memcmp(&x->obs[i], &y->obs[i], sizeof x->obs[i]) != 0)
+			return 0;
+	return 1;
+}
+
+TEST(test_world_gen_is_reproducible)
+{
+	char err[WORLD_ERR_MAX];
+	for (int level = 1; level <= 3; level++) {
+		CHECK(world_generate(&a, 12345, level, err, sizeof err) == 0);
+		CHECK(world_generate(&b, 12345, level, err, sizeof err) == 0);
+		CHECK_MSG(same_world(&a, &b), "level %d differs between two calls", level);
+		CHECK(world_generate(&b, 12346, level, err, sizeof err) == 0);
+		CHECK_MSG(!same_world(&a, &b), "level %d: seeds 12345 and 12346 give one world", level);
+		CHECK(strcmp(a.name, level == 1 ? "gen-L1-s12345" : level == 2 ? "gen-L2-s12345" : "gen-L3-s12345") == 0);
+	}
+	CHECK(world_generate(&a, 5, 1, err, sizeof err) == 0);
+	CHECK(world_generate(&b, 5, 2, err, sizeof err) == 0);
+	CHECK(!same_world(&a, &b));
+	/* A pinned world: the generator's output is part of the benchmark's definition; a
+	 * change here changes every benchmark figure, so it must be deliberate. */
+	CHECK(world_generate(&a, 1, 2, err, sizeof err) == 0);
+	char *text = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&text, &len);
+	CHECK(f && world_write(f, &a, NULL) == 0);
+	if (f)
+		fclose(f);
+	const char *pinned = "start 31.1 254.4 -20\ngoal 359.9 197.8 10\nbox 159.6 211.7 209 254.4\n"
+	                     "circle 287.2 223.2 15.9\ncircle 80.5 95.7 17.2\nbox 231.1 23.8 253.7 65.2\n"
+	                     "circle 358.9 81.2 19.1\n";
+	CHECK_MSG(text && strcmp(text, pinned) == 0, "world (seed 1, level 2) changed:\n%s", text ? text : "");
+	free(text);
+}
+
+TEST(test_world_gen_worlds_are_feasible_and_graded)
+{
+	char err[WORLD_ERR_MAX];
+	double mean_n[4] = { 0 }, mean_ratio[4] = { 0 };
+	const int seeds = 40;
+	for (int level = 1; level <= 3; level++) {
+		int kinds[3] = { 0 };
+		for (int s = 0; s < seeds; s++) {
+			int rc = world_generate(&a, (uint64_t)s * 7919u, level, err, sizeof err);
+			CHECK_MSG(rc == 0, "%s", err);
+			if (rc)
+				continue;
+			CHECK_MSG(world_check(&a, err, sizeof err) == 0, "%s", err);
+			CHECK(world_clearance(&a, a.x, a.y, a.body_r, NULL) >= WORLD_GEN_START_CLEAR_CM - 1e-9);
+			CHECK(world_clearance(&a, a.goal_x, a.goal_y, a.body_r, NULL) >= WORLD_GEN_START_CLEAR_CM - 1e-9);
+			path_result_t p;
+			CHECK_EQ(path_shortest(&a, &p), PATH_OK);
+			double straight = hypot(a.goal_x - a.x, a.goal_y - a.y);
+			mean_ratio[level] += p.length_cm / straight / seeds;
+			path_free(&p);
+			/* The first obstacle sits on the line: the straight path is blocked. */
+			path_result_t q;
+			world_t *one = &b;
+			*one = a;
+			one->n_obstacles = 1;
+			CHECK_EQ(path_shortest(one, &q), PATH_OK);
+			CHECK_MSG(q.length_cm > straight + 1e-6, "level %d seed %d: first obstacle off the line", level, s);
+			path_free(&q);
+			mean_n[level] += (double)a.n_obstacles / seeds;
+			for (int i = 0; i < a.n_obstacles; i++)
+				kinds[a.obs[i].kind]++;
+		}
+		printf("  level %d: %.1f obstacles on average (%d circles, %d boxes, %d walls), "
+		       "shortest / straight %.3f\n", level, mean_n[level], kinds[0], kinds[1], kinds[2],
+		       mean_ratio[level]);
+		if (level == 1)
+			CHECK(kinds[1] == 0 && kinds[2] == 0);
+		if (level == 2)
+			CHECK(kinds[1] > 0 && kinds[2] == 0);
+		if (level == 3)
+			CHECK(kinds[0] > 0 && kinds[1] > 0 && kinds[2] > 0);
+	}
+	CHECK(mean_n[1] < mean_n[2] && mean_n[2] < mean_n[3]);
+}
+
+TEST(test_world_gen_files_read_back_identically)
+{
+	char err[WORLD_ERR_MAX];
+	for (int level = 1; level <= 3; level++) {
+		CHECK(world_generate(&a, 77, level, err, sizeof err) == 0);
+		char *text = NULL;
+		size_t len = 0;
+		FILE *f = open_memstream(&text, &len);
+		CHECK(f != NULL);
+		if (!f)
+			return;
+		CHECK(world_write(f, &a, "generated by test_world_gen") == 0);
+		fclose(f);
+		CHECK_MSG(world_parse(&b, a.name, text, len, err, sizeof err) == 0, "%s", err);
+		for (int i = 0; i < b.n_obstacles; i++)
+			b.obs[i].line = 0;
+		CHECK_MSG(same_world(&a, &b), "level %d: the file does not read back the same world", level);
+		free(text);
+	}
+}
+
+TEST(test_world_gen_refuses_bad_levels)
+{
+	char err[WORLD_ERR_MAX];
+	CHECK(world_generate(&a, 1, 0, err, sizeof err) == -1);
+	CHECK_MSG(strcmp(err, "world_generate: level 0 outside 1..3") == 0, "%s", err);
+	CHECK(world_generate(&a, 1, 4, err, sizeof err) == -1);
+	CHECK(world_generate(&a, 1, -1, NULL, 0) == -1);
+}
