@@ -38,7 +38,7 @@ BUILD   ?= build
 # (plus the core: fuzzy, sys, math, simboard, testlib), e.g. `make ONLY=sonar BUILD=build/sonar test`
 # while other parts are in progress. Empty (the default) means everything.
 ONLY    ?=
-CORE    := fuzzy/ sys/ math/ fixmath simboard testlib fuzzy_reference fuzzy_avr fuzzy_eval
+CORE    := fuzzy sys/ math/ fixmath simboard testlib
 only     = $(if $(strip $(ONLY)),$(foreach f,$(1),$(if $(strip $(foreach w,$(ONLY) $(CORE),$(findstring $(w),$(f)))),$(f))),$(1))
 AVR_DIR := $(BUILD)/avr
 HOST_DIR:= $(BUILD)/host
@@ -102,7 +102,9 @@ HOST_ALL     := $(TOOLS) $(if $(call only,$(wildcard $(SIM_MAIN))),$(ROBOTSIM))
 
 .DEFAULT_GOAL := all
 .SECONDEXPANSION:
-.SECONDARY:
+# Keep objects built through pattern chains (not .SECONDARY: with it, make skips rebuilding an
+# archive whose newly listed members are missing, e.g. after ONLY changes).
+.PRECIOUS: %.o %.elf
 .PHONY: all deps deps-fuzz firmware host tests demo test bench bench-fuzzy fuzz flash fuses size \
         clean help _all _test _demo _bench _bench_fuzzy _fuzz
 

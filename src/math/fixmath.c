@@ -25,7 +25,9 @@ static const FLASH uint16_t atan_cdeg[65] = {
 
 int16_t fx_wrap_cdeg(int32_t cdeg)
 {
-	cdeg %= 36000;           /* now in (-36000, 36000) */
+	if (cdeg <= -36000 || cdeg >= 36000)
+		cdeg %= 36000;   /* a 32-bit division (~600 cycles on the AVR): only when needed */
+	/* now in (-36000, 36000) */
 	if (cdeg > 18000)
 		cdeg -= 36000;
 	else if (cdeg <= -18000)
@@ -42,7 +44,8 @@ static int16_t sin_quadrant(uint16_t cdeg)
 	if (frac == 0)
 		return (int16_t)lo;
 	uint16_t step = (uint16_t)(sin_deg_q15[i + 1] - lo);   /* <= 572 */
-	return (int16_t)(lo + (uint16_t)(((uint32_t)step * frac + 50) / 100));
+	/* step <= 572 and frac <= 99: the rounding product fits 16 bits (a 16-bit division). */
+	return (int16_t)(lo + (uint16_t)((uint16_t)(step * frac + 50u) / 100u));
 }
 
 int16_t fx_sin_q15(int32_t cdeg)

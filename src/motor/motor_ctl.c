@@ -1,0 +1,361 @@
+/*
+ * motor_ctl.c: the speed loop, mixing, dead band, slew limit and safety logic of motor.h
+ * (portable: the host tests run exactly this code).
+ *
+ * Why this structure. The plant is a DC gear motor seen through the dead-band compensation:
+ * nearly linear, wheel speed = K x drive with a first-order lag tau (SPEC: K = 500 mm/s at
+ * full drive, tau = 0.1 s), and K falls with the battery. The encoders give one count per
+ * 0.567 mm, so a speed measured over one 10 ms period is quantised to 57 mm/s.
+ *  - Feed-forward drive = v_cmd / K_nominal does most of the work at once.
+ *  - A plain PI on (v_cmd - v) would then overshoot: its integral keeps the area the wheel
+ *    lagged behind during the rise and gives it back afterwards, although the feed-forward
+ *    already holds the right speed (about 13 % for K Kp = 1). So the PI acts on the error
+ *    against a reference model instead: vm follows v_cmd with the motor's own lag
+ *    (MOTOR_REF_TAU_MS), the path a nominal wheel takes under the feed-forward alone. On a
+ *    nominal wheel the error stays ~0; on a weak battery or a slower motor it is what the
+ *    feed-forward got wrong, and only that is corrected.
+ *  - The integral of the speed error is the travel error: e = (reference travel) - counts x
+ *    0.567 mm. Summing travel, not quantised speeds, keeps the integral exact to one count,
+ *    and the wheels keep their distances: the robot drives straight even with unequal motors.
+ *  - Gains in the feed-forward's units (motor_config.h): KP 100 % means K Kp = 1. With the
+ *    plant tau v' + v = K u the error obeys tau e'' + (1 + K Kp) e' + K Ki e = disturbance:
+ *    KP 50 %, KI 1500 %/s give w0 = 12 rad/s, damping 0.61 (70 % battery: 10 rad/s, 0.66).
+ *    KP is kept low because the P term sees the encoder's 57 mm/s quantisation steps; the
+ *    integral of travel does not.
+ *  - Anti-windup: at full duty the reference model waits (a reference governor): the error
+ *    that would wind the integral up is never created, and the model stays at the speed the
+ *    wheel can reach. The lag the slew limit causes is not integrated, and the travel error
+ *    is clamped where the integral term alone is full duty (a blocked wheel).
+ *
+ * Fixed-point ranges (checked by the clamps below): speeds |v| <= 2000 mm/s; model mm/s x 256
+ * (|.| <= 2^19); travel um x 256 per step (|.| <= 2^29); counts per step |d| <= 8191;
+ * dt <= 100 ms. Each product is noted where it is formed.
+ */
+#include "motor.h"
+
+#include "motor_geometry.h"
+
+#define FULL MOTOR_DUTY_FULL
+
+/* Proportional gain: duty per mm/s of speed error, x 256. */
+#define KP_Q8 ((int32_t)(((int64_t)FULL * 256 * MOTOR_KP_PCT + 50L * MOTOR_FF_SPEED_MM_S) / \
+                         (100L * MOTOR_FF_SPEED_MM_S)))
+/* Integral gain: duty per um of travel error, x 2^20. */
+#define KI_Q20 ((int32_t)(((int64_t)FULL * (1L << 20) * MOTOR_KI_PCT_PER_S +             \
+                           50000L * MOTOR_FF_SPEED_MM_S) / (100000L * MOTOR_FF_SPEED_MM_S)))
+/* Travel error (um x 256) at which the integral term alone is full duty; capped at 2^30. */
+#define ERR_MAX_UM ((((int64_t)FULL << 20) + KI_Q20 - 1) / KI_Q20)
+#define ERR_MAX ((int32_t)(ERR_MAX_UM * 256 < (1L << 30) ? ERR_MAX_UM * 256 : (1L << 30)))
+
+#define SPEED_MAX 2000     /* |speed| the arithmetic carries, mm/s */
+#define COUNTS_MAX 8191    /* |counts| per step accepted (2000 mm/s x 100 ms = 353) */
+#define DE_MAX (1L << 29)  /* |travel error| of one step, um x 256 */
+
+/* The reference model's step factor 2dt / (2 tau + dt) (<= 1), x 2^15, and 1/dt x 2^16:
+ * compile-time constants at the nominal period, so that a normal step divides nothing
+ * (a 32-bit division costs ~600 cycles on the AVR). */
+#define ALPHA_Q15(dt) ((int32_t)((65536L * (dt) + MOTOR_REF_TAU_MS + (dt) / 2) /          \
+                                 (2L * MOTOR_REF_TAU_MS + (dt))))
+#define INV_DT_Q16(dt) ((int32_t)((65536L + (dt) / 2) / (dt)))
+
+typedef struct {
+	uint16_t dt;               /* ms */
+	int32_t alpha;             /* ALPHA_Q15(dt), <= 32768 */
+	int32_t inv_dt;            /* INV_DT_Q16(dt) */
+} step_k_t;
+
+static step_k_t step_constants(uint16_t dt)
+{
+	step_k_t k;
+	k.dt = dt;
+	if (dt == MOTOR_PERIOD_MS) {
+		k.alpha = ALPHA_Q15(MOTOR_PERIOD_MS);
+		k.inv_dt = INV_DT_Q16(MOTOR_PERIOD_MS);
+	} else {
+		k.alpha = ALPHA_Q15(dt);
+		k.inv_dt = INV_DT_Q16(dt);
+	}
+	if (k.alpha > 32768)
+		k.alpha = 32768;       /* dt > 2 tau: the model jumps to the command */
+	return k;
+}
+
+/* Travel in dt (um x 256, |.| <= 2^30) -> mm/s, rounded to nearest, clamped to +-lim:
+ * (um x 2^16/dt) >> 16; |um| <= lim x dt keeps the product below 2^31 for lim <= 4000
+ * (dt x 2^16/dt < 2^16 x 1.01). */
+static int32_t per_dt(int32_t travel, const step_k_t *k, int16_t lim)
+{
+	int32_t um = (travel + 128) >> 8;
+	int32_t bound = (int32_t)lim * k->dt;
+	if (um > bound)
+		um = bound;
+	if (um < -bound)
+		um = -bound;
+	return (um * k->inv_dt + 32768) >> 16;
+}
+
+static int32_t clamp32(int32_t v, int32_t lo, int32_t hi)
+{
+	return v < lo ? lo : (v > hi ? hi : v);
+}
+
+uint8_t motor_mix(int16_t v_mm_s, int16_t w_cdeg_s, int16_t limit_mm_s, int16_t *left,
+                  int16_t *right)
+{
+	/* |w| <= 32768 cdeg/s x 13726 (Q20) < 2^29: half the speed difference, rounded. */
+	int32_t half = ((int32_t)w_cdeg_s * MOTOR_MM_S_PER_CDEG_S_Q20 + (1L << 19)) >> 20;
+	int32_t l = (int32_t)v_mm_s - half, r = (int32_t)v_mm_s + half;
+	int32_t lim = clamp32(limit_mm_s, 1, SPEED_MAX);
+	int32_t al = l < 0 ? -l : l, ar = r < 0 ? -r : r;
+	int32_t m = al > ar ? al : ar;
+	uint8_t scaled = 0;
+	if (m > lim) {
+		/* Same factor lim/m for both wheels (|l| x lim <= 2^16 x 2000): the ratio l/r, and so
+		 * the path's curvature, is kept to the rounding of one mm/s. */
+		l = (l * lim) / m;
+		r = (r * lim) / m;
+		scaled = 1;
+	}
+	*left = (int16_t)l;
+	*right = (int16_t)r;
+	return scaled;
+}
+
+int16_t motor_deadband(int16_t drive)
+{
+	int32_t d = clamp32(drive, -FULL, FULL);
+	if (d == 0)
+		return 0;
+	int32_t mag = d < 0 ? -d : d;
+	/* 1..1024 -> DEADBAND..1024, rounded to nearest; 1024 stays 1024. */
+	int32_t duty = MOTOR_DEADBAND_DUTY +
+	               (mag * (FULL - MOTOR_DEADBAND_DUTY) + FULL / 2) / FULL;
+	if (duty > FULL)
+		duty = FULL;
+	return (int16_t)(d < 0 ? -duty : duty);
+}
+
+int16_t motor_slew(int16_t from, int16_t to, uint16_t dt_ms)
+{
+	int32_t step = (int32_t)MOTOR_SLEW_PER_MS * dt_ms;
+	int32_t diff = (int32_t)to - from;
+	if (diff > step)
+		return (int16_t)(from + step);
+	if (diff < -step)
+		return (int16_t)(from - step);
+	return to;
+}
+
+static void wheel_reset(motor_wheel_t *w, int16_t speed_now)
+{
+	/* (target and ff stay: a reset restarts the loop, not the command) */
+	w->model = (int32_t)speed_now * 256;
+	w->err = 0;
+	w->drive = 0;
+	w->stall_ms = 0;
+}
+
+void motor_ctl_init(motor_ctl_t *c)
+{
+	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
+		motor_wheel_t *w = &c->w[i];
+		w->target = 0;
+		w->ff = 0;
+		w->speed = 0;
+		w->still_ms = 0;
+		wheel_reset(w, 0);
+		w->out.mode = MOTOR_COAST;
+		w->out.duty = 0;
+	}
+	c->last_step_ms = 0;
+	c->last_cmd_ms = 0;
+	c->stop_ms = 0;
+	c->state = MOTOR_STATE_OFF;
+	c->faults = 0;
+	c->stepped = 0;
+}
+
+uint8_t motor_ctl_set(motor_ctl_t *c, int16_t left, int16_t right, uint32_t now_ms)
+{
+	int16_t t[MOTOR_SIDES] = { left, right };
+	uint8_t clamped = 0;
+	c->faults = 0;
+	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
+		int32_t v = clamp32(t[i], -MOTOR_SPEED_LIMIT_MM_S, MOTOR_SPEED_LIMIT_MM_S);
+		if (v != t[i])
+			clamped = 1;
+		c->w[i].target = (int16_t)v;
+		/* Feed-forward drive, once per command (|v x 1024| < 2^22); beyond 2 x full it
+		 * saturates anyway. */
+		c->w[i].ff = (int16_t)clamp32((v * FULL) / MOTOR_FF_SPEED_MM_S, -2 * FULL, 2 * FULL);
+		/* Starting (or restarting from a stop): the model takes over from the wheel's
+		 * measured speed, so that a rolling wheel is not first pulled to 0. */
+		if (c->state != MOTOR_STATE_RUN)
+			wheel_reset(&c->w[i], c->w[i].speed);
+	}
+	if (clamped)
+		c->faults |= MOTOR_FAULT_CLAMPED;
+	c->state = MOTOR_STATE_RUN;
+	c->last_cmd_ms = now_ms;
+	return clamped;
+}
+
+void motor_ctl_stop(motor_ctl_t *c, uint32_t now_ms)
+{
+	if (c->state == MOTOR_STATE_OFF)
+		return;
+	if (c->state != MOTOR_STATE_STOPPING)
+		c->stop_ms = now_ms;
+	c->state = MOTOR_STATE_STOPPING;
+	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
+		wheel_reset(&c->w[i], 0);
+		c->w[i].target = 0;
+		c->w[i].ff = 0;
+		c->w[i].out.mode = MOTOR_BRAKE;
+		c->w[i].out.duty = 0;
+	}
+}
+
+void motor_ctl_off(motor_ctl_t *c)
+{
+	c->state = MOTOR_STATE_OFF;
+	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
+		wheel_reset(&c->w[i], 0);
+		c->w[i].target = 0;
+		c->w[i].ff = 0;
+		c->w[i].out.mode = MOTOR_COAST;
+		c->w[i].out.duty = 0;
+	}
+}
+
+uint8_t motor_ctl_due(const motor_ctl_t *c, uint32_t now_ms)
+{
+	return !c->stepped || (uint32_t)(now_ms - c->last_step_ms) >= MOTOR_PERIOD_MS;
+}
+
+/* One wheel's speed loop in RUN. travel: measured travel this step, um x 256. */
+static void wheel_step(motor_ctl_t *c, motor_wheel_t *w, const step_k_t *k, int32_t travel)
+{
+	if (w->target == 0) {
+		/* A zero command holds the wheel with the brake: no dithering across the dead band
+		 * around zero speed. */
+		wheel_reset(w, 0);
+		w->out.mode = MOTOR_BRAKE;
+		w->out.duty = 0;
+		return;
+	}
+
+	/* Reference model, first order: vm += (v - vm) x 2dt / (2 tau + dt) (the bilinear form
+	 * of 1 - e^(-dt/tau), within 0.1 % of it for dt <= tau / 2). |diff| <= 2^20: its top
+	 * 15 bits x alpha (<= 2^15) < 2^30; the model settles within 1/8 mm/s of the command. */
+	int32_t prev = w->model;
+	int32_t diff = (int32_t)w->target * 256 - prev;
+	w->model = prev + (((diff >> 5) * k->alpha) >> 10);
+
+	/* Travel error of this step: the model's travel (trapezoid, mm/s x 256 x ms = um x 256,
+	 * |prev + model| x dt <= 2^21 x 100) minus the measured one. (A shift, not / 2: a signed
+	 * 32-bit division is a ~600-cycle library call on the AVR.) */
+	int32_t ref = ((prev + w->model) * (int32_t)k->dt) >> 1;
+	int32_t de = clamp32(ref - travel, -DE_MAX, DE_MAX);
+
+	/* Speed error over the step, mm/s (the P term's input). */
+	int32_t ev = per_dt(de, k, 2 * SPEED_MAX);
+
+	int32_t u_ff = w->ff;
+	int32_t u_p = (ev * KP_Q8) >> 8;                                   /* <= 4000 x 2^16 */
+	int32_t err = clamp32(w->err + de, -ERR_MAX, ERR_MAX);            /* <= 2^30 + 2^29 */
+	int32_t u_i = ((err >> 8) * KI_Q20) >> 20;                         /* <= 2^30 */
+	int32_t u_fi = u_ff + u_i;   /* feed-forward + integral: the saturation tests leave */
+	int32_t u = u_fi + u_p;      /* out the P term's quantisation noise */
+	if (u_fi >= FULL || u_fi <= -FULL)
+		c->faults |= MOTOR_FAULT_SATURATED;
+	/* Anti-windup 1: at full duty the reference model waits where it is instead of running
+	 * ahead of a wheel that cannot follow. The model then stays at the speed the wheel can
+	 * reach, the travel error stops growing, and a lower command is followed at once. */
+	if (((u > FULL || u_fi >= FULL) && diff > 0) || ((u < -FULL || u_fi <= -FULL) && diff < 0))
+		w->model = prev;
+	int16_t want = (int16_t)clamp32(u, -FULL, FULL);
+	int16_t drive = motor_slew(w->drive, want, k->dt);
+
+	/* Anti-windup 2: while the slew limit holds the drive back, the lag it causes is not
+	 * integrated (it is not the plant's fault). Anti-windup 3: the clamp of err above. */
+	if (!((de > 0 && drive < want) || (de < 0 && drive > want)))
+		w->err = err;
+	w->drive = drive;
+	w->out.mode = MOTOR_DRIVE;
+	w->out.duty = motor_deadband(drive);
+}
+
+void motor_ctl_step(motor_ctl_t *c, uint32_t now_ms, int16_t dl, int16_t dr,
+                    motor_output_t out[MOTOR_SIDES])
+{
+	uint32_t el = now_ms - c->last_step_ms;
+	uint16_t dt = MOTOR_PERIOD_MS;
+	if (c->stepped)
+		dt = (uint16_t)(el < 1 ? 1 : (el > MOTOR_DT_MAX_MS ? MOTOR_DT_MAX_MS : el));
+	c->stepped = 1;
+	c->last_step_ms = now_ms;
+	step_k_t k = step_constants(dt);
+
+	int16_t d[MOTOR_SIDES] = { dl, dr };
+	int32_t travel[MOTOR_SIDES];
+	uint8_t still = 1;
+	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
+		motor_wheel_t *w = &c->w[i];
+		int32_t n = clamp32(d[i], -COUNTS_MAX, COUNTS_MAX);
+		travel[i] = n * MOTOR_UM_PER_COUNT_Q8;                          /* <= 2^13 x 2^18 */
+		w->speed = (int16_t)per_dt(travel[i], &k, 4000);
+		int16_t mag = w->drive < 0 ? (int16_t)-w->drive : w->drive; /* drive of the interval */
+		if (n != 0)
+			w->still_ms = 0;
+		else if (w->still_ms < 60000u)
+			w->still_ms = (uint16_t)(w->still_ms + dt);
+		if (n != 0 || mag < MOTOR_STALL_DRIVE)
+			w->stall_ms = 0;
+		else if (w->stall_ms < 60000u)
+			w->stall_ms = (uint16_t)(w->stall_ms + dt);
+		if (w->still_ms < MOTOR_STILL_MS)
+			still = 0;
+	}
+
+	if (c->state == MOTOR_STATE_RUN) {
+		if ((uint32_t)(now_ms - c->last_cmd_ms) >= MOTOR_CMD_TIMEOUT_MS) {
+			c->faults |= MOTOR_FAULT_TIMEOUT;
+			motor_ctl_stop(c, now_ms);
+		} else {
+			for (uint8_t i = 0; i < MOTOR_SIDES; i++)
+				if (c->w[i].stall_ms >= MOTOR_STALL_MS)
+					c->faults |= MOTOR_FAULT_STALL;
+			if (c->faults & MOTOR_FAULT_STALL)
+				motor_ctl_stop(c, now_ms);
+		}
+	}
+
+	switch (c->state) {
+	case MOTOR_STATE_RUN:
+		for (uint8_t i = 0; i < MOTOR_SIDES; i++)
+			wheel_step(c, &c->w[i], &k, travel[i]);
+		break;
+	case MOTOR_STATE_STOPPING:
+		if (still || (uint32_t)(now_ms - c->stop_ms) >= MOTOR_BRAKE_MAX_MS)
+			motor_ctl_off(c);
+		break;
+	default:
+		motor_ctl_off(c);
+		break;
+	}
+	for (uint8_t i = 0; i < MOTOR_SIDES; i++)
+		out[i] = c->w[i].out;
+}
+
+void motor_ctl_status(const motor_ctl_t *c, motor_status_t *s)
+{
+	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
+		s->target[i] = c->w[i].target;
+		s->speed[i] = c->w[i].speed;
+		s->duty[i] = c->w[i].out.mode == MOTOR_DRIVE ? c->w[i].out.duty : 0;
+		s->mode[i] = c->w[i].out.mode;
+	}
+	s->state = c->state;
+	s->faults = c->faults;
+}

@@ -1,0 +1,275 @@
+/*
+ * Host tests of src/motor/odometry.c: known motions (1 m straight, a spin in place, arcs)
+ * against exact geometry, heading wrap, set/get, large deltas.
+ *
+ * The reference is the exact pose of a differential drive whose wheels move continuously;
+ * the odometry gets what the encoders would report: the whole counts of each wheel's travel,
+ * every 10 ms. So the figures include the encoders' own quantisation (0.567 mm, 0.217 deg).
+ */
+#include <math.h>
+#include <stdlib.h>
+
+#include "motor_geometry.h"
+#include "odometry.h"
+#include "testlib.h"
+
+#define MM_PER_COUNT (M_PI * ROBOT_WHEEL_DIAMETER_UM / 1000.0 / ROBOT_ENC_COUNTS_PER_REV)
+#define TRACK ((double)ROBOT_TRACK_MM)
+
+typedef struct {
+	double x, y, h;            /* exact pose: mm, mm, rad */
+	double sl, sr;             /* exact wheel travel, mm */
+	long cl, cr;               /* counts reported so far */
+	odometry_t o;
+} motion_t;
+
+static void motion_init(motion_t *m, double x, double y, double h_deg)
+{
+	m->x = x;
+	m->y = y;
+	m->h = h_deg * M_PI / 180.0;
+	m->sl = m->sr = 0;
+	m->cl = m->cr = 0;
+	odometry_init(&m->o);
+	CHECK_EQ(odometry_set(&m->o, (int32_t)lround(x), (int32_t)lround(y),
+	                      (int32_t)lround(h_deg * 100)), 0);
+}
+
+/* Drives both wheels at vl, vr (mm/s) for t seconds, the odometry updated every 10 ms. The
+ * exact pose is integrated in 0.1 ms steps with the exact arc. */
+static void motion_drive(motion_t *m, double vl, double vr, double t)
+{
+	int steps = (int)lround(t / 0.01);
+	for (int k = 0; k < steps; k++) {
+		for (int j = 0; j < 100; j++) {
+			double dt = 1e-4, dl = vl * dt, dr = vr * dt;
+			double ds = (dl + dr) / 2, dh = (dr - dl) / TRACK;
+			if (fabs(dh) < 1e-12) {
+				m->x += ds * cos(m->h);
+				m->y += ds * sin(m->h);
+			} else {
+				double r = ds / dh;
+				m->x += r * (sin(m->h + dh) - sin(m->h));
+				m->y -= r * (cos(m->h + dh) - cos(m->h));
+			}
+			m->h += dh;
+			m->sl += dl;
+			m->sr += dr;
+		}
+		long cl = (long)floor(m->sl / MM_PER_COUNT), cr = (long)floor(m->sr / MM_PER_COUNT);
+		odometry_update(&m->o, (int16_t)(cl - m->cl), (int16_t)(cr - m->cr));
+		m->cl = cl;
+		m->cr = cr;
+	}
+}
+
+static double pos_err(const motion_t *m)
+{
+	odometry_pose_t p;
+	odometry_get(&m->o, &p);
+	/* Use the micrometre state, not the rounded mm, to see the arithmetic. */
+	double x = m->o.x_um / 1000.0, y = m->o.y_um / 1000.0;
+	(void)p;
+	return hypot(x - m->x, y - m->y);
+}
+
+static double head_err_deg(const motion_t *m)
+{
+	double h = odometry_heading_cdeg(&m->o) / 100.0;
+	double want = fmod(m->h * 180.0 / M_PI, 360.0);
+	double e = fmod(h - want + 540.0, 360.0) - 180.0;
+	return fabs(e);
+}
+
+TEST(test_odometry_geometry_constants)
+{
+	/* The rounded constants against their exact values. */
+	CHECK_NEAR(MOTOR_UM_PER_COUNT_Q8 / 256.0, MM_PER_COUNT * 1000.0, 0.004);
+	double bam = MM_PER_COUNT / TRACK / (2 * M_PI) * 4294967296.0;
+	CHECK_NEAR(ODOMETRY_BAM_PER_COUNT, bam, 1.0);
+	CHECK_NEAR(MOTOR_MM_S_PER_CDEG_S_Q20 / 1048576.0, TRACK / 2 * M_PI / 18000.0, 1e-6);
+	printf("  %.4f um/count (Q8 %ld), %.5f deg per count of difference\n",
+	       MOTOR_UM_PER_COUNT_Q8 / 256.0, (long)MOTOR_UM_PER_COUNT_Q8,
+	       ODOMETRY_BAM_PER_COUNT * 360.0 / 4294967296.0);
+}
+
+TEST(test_odometry_straight_metre)
+{
+	static const double headings[] = { 0, 90, -45, 180, 33.3 };
+	for (size_t i = 0; i < sizeof headings / sizeof headings[0]; i++) {
+		motion_t m;
+		motion_init(&m, 100, -200, headings[i]);
+		motion_drive(&m, 250, 250, 4.0);          /* 1 m */
+		odometry_pose_t p;
+		odometry_get(&m.o, &p);
+		double travelled = hypot(p.x_mm - 100, p.y_mm + 200);
+		printf("  1 m at %5.1f deg: position error %.3f mm, heading error %.3f deg\n",
+		       headings[i], pos_err(&m), head_err_deg(&m));
+		CHECK(pos_err(&m) <= 1.0);                /* brief: <= 10 mm; quantisation 0.57 */
+		CHECK(head_err_deg(&m) <= 0.01);
+		CHECK_NEAR(travelled, 1000, 1.5);
+	}
+}
+
+TEST(test_odometry_spin_in_place)
+{
+	motion_t m;
+	motion_init(&m, 0, 0, 0);
+	/* One full turn: each wheel pi x 150 / 2 = 235.6 mm in opposite directions. */
+	double s = M_PI * TRACK;
+	motion_drive(&m, -s / 2 / 2.0, s / 2 / 2.0, 2.0);
+	printf("  360 deg spin: heading error %.3f deg, drift %.3f mm\n", head_err_deg(&m),
+	       pos_err(&m));
+	CHECK(head_err_deg(&m) <= 0.25);              /* brief: <= 2 deg; one count 0.217 */
+	CHECK(pos_err(&m) <= 0.5);
+	/* Five turns the other way. */
+	motion_drive(&m, s / 2 / 2.0, -s / 2 / 2.0, 10.0);
+	CHECK(head_err_deg(&m) <= 0.25);
+	CHECK(pos_err(&m) <= 0.5);
+}
+
+TEST(test_odometry_arcs)
+{
+	/* Quarter circle of radius 500 mm, a full circle of radius 200, an S-curve. */
+	motion_t m;
+	motion_init(&m, 0, 0, 0);
+	double r = 500, w = 0.5;                   /* rad/s */
+	motion_drive(&m, w * (r - TRACK / 2), w * (r + TRACK / 2), M_PI / 2 / w);
+	printf("  quarter arc R 500: at (%.1f, %.1f) want (%.1f, %.1f), error %.3f mm, %.3f deg\n",
+	       m.o.x_um / 1000.0, m.o.y_um / 1000.0, m.x, m.y, pos_err(&m), head_err_deg(&m));
+	CHECK_NEAR(m.x, 500, 1.0);                 /* the reference itself is on the circle */
+	CHECK_NEAR(m.y, 500, 1.0);
+	CHECK(pos_err(&m) <= 1.0);
+	CHECK(head_err_deg(&m) <= 0.25);
+
+	motion_init(&m, 50, 50, 45);
+	r = 200;
+	w = 1.0;
+	motion_drive(&m, -w * (r - TRACK / 2), -w * (r + TRACK / 2), 2 * M_PI / w); /* backwards */
+	printf("  full circle R 200 backwards: error %.3f mm, %.3f deg\n", pos_err(&m),
+	       head_err_deg(&m));
+	CHECK(pos_err(&m) <= 1.0);
+	CHECK(head_err_deg(&m) <= 0.25);
+
+	motion_init(&m, 0, 0, 0);
+	for (int k = 0; k < 4; k++) {
+		motion_drive(&m, 300, 200, 1.0);
+		motion_drive(&m, 200, 300, 1.0);
+	}
+	printf("  S-curves 8 s: error %.3f mm, %.3f deg\n", pos_err(&m), head_err_deg(&m));
+	CHECK(pos_err(&m) <= 1.5);
+	CHECK(head_err_deg(&m) <= 0.25);
+}
+
+TEST(test_odometry_long_run_no_drift)
+{
+	/* A 40 s tour of mixed motions (10 m): the arithmetic adds nothing that grows. */
+	motion_t m;
+	motion_init(&m, -1000, 2000, -90);
+	for (int k = 0; k < 10; k++) {
+		motion_drive(&m, 300, 300, 2.0);
+		motion_drive(&m, 150, -150, 0.7);
+		motion_drive(&m, 250, 180, 1.3);
+	}
+	printf("  10 m tour: error %.3f mm, %.3f deg\n", pos_err(&m), head_err_deg(&m));
+	CHECK(pos_err(&m) <= 3.0);
+	CHECK(head_err_deg(&m) <= 0.25);
+}
+
+TEST(test_odometry_heading_wrap)
+{
+	odometry_t o;
+	odometry_init(&o);
+	CHECK_EQ(odometry_set(&o, 0, 0, 17900), 0);
+	CHECK_EQ(odometry_heading_cdeg(&o), 17900);
+	/* Turn left through +180: 10 counts of difference = 2.17 deg. */
+	odometry_update(&o, -5, 5);
+	int16_t h = odometry_heading_cdeg(&o);
+	CHECK(h < 0);
+	CHECK_NEAR(h, 17900 + 10 * 21.666 - 36000, 2);
+	odometry_update(&o, 5, -5);
+	CHECK_NEAR(odometry_heading_cdeg(&o), 17900, 1);
+	/* Set wraps any angle; 180 is +18000, never -18000. */
+	odometry_set(&o, 0, 0, -18000);
+	CHECK_EQ(odometry_heading_cdeg(&o), 18000);
+	odometry_set(&o, 0, 0, 36000 * 5 + 12345);
+	CHECK_EQ(odometry_heading_cdeg(&o), 12345);
+	odometry_set(&o, 0, 0, -27000);
+	CHECK_EQ(odometry_heading_cdeg(&o), 9000);
+	/* Every cdeg survives set/get. */
+	int bad = 0;
+	for (int32_t c = -17999; c <= 18000; c++) {
+		odometry_set(&o, 0, 0, c);
+		if (odometry_heading_cdeg(&o) != c)
+			bad++;
+	}
+	CHECK_EQ(bad, 0);
+	/* Driving straight at 180 deg goes to -x. */
+	odometry_set(&o, 0, 0, 18000);
+	odometry_update(&o, 10, 10);
+	odometry_pose_t p;
+	odometry_get(&o, &p);
+	CHECK_EQ(p.x_mm, -6);
+	CHECK_EQ(p.y_mm, 0);
+}
+
+TEST(test_odometry_set_get)
+{
+	odometry_t o;
+	odometry_pose_t p;
+	odometry_init(&o);
+	odometry_get(&o, &p);
+	CHECK(p.x_mm == 0 && p.y_mm == 0 && p.heading_cdeg == 0);
+	CHECK_EQ(odometry_set(&o, 1234, -5678, 4500), 0);
+	odometry_get(&o, &p);
+	CHECK_EQ(p.x_mm, 1234);
+	CHECK_EQ(p.y_mm, -5678);
+	CHECK_EQ(p.heading_cdeg, 4500);
+	/* Out of range: refused, pose unchanged. */
+	CHECK_EQ(odometry_set(&o, ODOMETRY_XY_LIMIT_MM + 1, 0, 0), -1);
+	CHECK_EQ(odometry_set(&o, 0, -ODOMETRY_XY_LIMIT_MM - 1, 0), -1);
+	odometry_get(&o, &p);
+	CHECK_EQ(p.x_mm, 1234);
+	CHECK_EQ(p.heading_cdeg, 4500);
+	CHECK_EQ(odometry_set(&o, -ODOMETRY_XY_LIMIT_MM, ODOMETRY_XY_LIMIT_MM, 0), 0);
+	odometry_get(&o, &p);
+	CHECK_EQ(p.x_mm, -ODOMETRY_XY_LIMIT_MM);
+	/* Rounding of negative positions: -0.4 mm -> 0, -0.6 -> -1. */
+	odometry_set(&o, 0, 0, 18000);
+	odometry_update(&o, 1, 0);                    /* ds = 0.284 mm backwards along -x... */
+	odometry_get(&o, &p);
+	CHECK_EQ(p.x_mm, 0);
+	odometry_set(&o, 0, 0, 18000);
+	odometry_update(&o, 1, 1);                    /* 0.567 mm toward -x */
+	odometry_get(&o, &p);
+	CHECK_EQ(p.x_mm, -1);
+}
+
+TEST(test_odometry_large_deltas)
+{
+	/* One update with many counts is split into sub-steps: close to the exact arc, as many
+	 * small updates are. (Splitting rounds counts into the sub-steps: within a count.) */
+	odometry_t a, b;
+	odometry_init(&a);
+	odometry_init(&b);
+	odometry_update(&a, 1000, 1400);
+	for (int k = 0; k < 100; k++)
+		odometry_update(&b, 10, 14);
+	double c = MM_PER_COUNT, dh = 400 * c / TRACK, rad = 1200 * c / dh;
+	double ex = rad * sin(dh), ey = rad * (1 - cos(dh));
+	printf("  1000/1400 counts at once: error %.3f mm; as 100 x 10/14: %.3f mm\n",
+	       hypot(a.x_um / 1000.0 - ex, a.y_um / 1000.0 - ey),
+	       hypot(b.x_um / 1000.0 - ex, b.y_um / 1000.0 - ey));
+	CHECK(hypot(a.x_um / 1000.0 - ex, a.y_um / 1000.0 - ey) <= 1.0);
+	CHECK(hypot(b.x_um / 1000.0 - ex, b.y_um / 1000.0 - ey) <= 0.2);
+	CHECK_EQ(odometry_heading_cdeg(&a), odometry_heading_cdeg(&b));
+	/* Extremes: bounded, no overflow. */
+	odometry_init(&a);
+	odometry_update(&a, 32767, -32768);
+	odometry_update(&a, -32768, 32767);
+	CHECK(labs((long)a.x_um) < 1000000 && labs((long)a.y_um) < 1000000);
+	odometry_update(&a, 32767, 32767);            /* 18.6 m straight */
+	odometry_pose_t p;
+	odometry_get(&a, &p);
+	CHECK_NEAR(hypot(p.x_mm, p.y_mm), 32767 * MM_PER_COUNT, 300);
+}
