@@ -164,7 +164,8 @@ void simboard_uart_listen(simboard_t *b, simboard_line_fn fn, void *ctx)
 	                        uart_output_hook, b);
 }
 
-/* One byte every 10 bit times (8N1), as a real serial line would deliver them. */
+/* One byte every 11 bit times: simavr 1.6 reads its RX FIFO at 11 (it counts a parity bit
+ * even for 8N1); at 10 an unbroken stream overflows its 64-byte FIFO after ~640 bytes. */
 static avr_cycle_count_t uart_tx_tick(avr_t *avr, avr_cycle_count_t when, void *param)
 {
 	simboard_t *b = param;
@@ -176,7 +177,7 @@ static avr_cycle_count_t uart_tx_tick(avr_t *avr, avr_cycle_count_t when, void *
 	b->tx_tail = (b->tx_tail + 1) % sizeof b->tx_queue;
 	avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ(LINK_UART_NAME), UART_IRQ_INPUT),
 	              byte);
-	return when + (avr->frequency * 10u) / LINK_BAUD;
+	return when + (avr->frequency * 11u) / LINK_BAUD;
 }
 
 void simboard_uart_send(simboard_t *b, const char *bytes, size_t len)
@@ -192,7 +193,7 @@ void simboard_uart_send(simboard_t *b, const char *bytes, size_t len)
 	}
 	if (!b->tx_timer_armed && b->tx_head != b->tx_tail) {
 		b->tx_timer_armed = 1;
-		avr_cycle_timer_register(b->avr, (b->avr->frequency * 10u) / LINK_BAUD,
+		avr_cycle_timer_register(b->avr, (b->avr->frequency * 11u) / LINK_BAUD,
 		                         uart_tx_tick, b);
 	}
 }

@@ -8,12 +8,15 @@ cd "$(dirname "$0")/.."
 common="--quiet --enable=warning,performance,portability --error-exitcode=1 --inline-suppr
         --suppress=missingIncludeSystem --std=c99 -Iinclude"
 status=0
-echo "cppcheck: AVR configuration (src, firmware)"
+echo "cppcheck: AVR configuration (src, firmware, test firmwares)"
+avr_files=$(find src firmware test/sim -name '*.c' ! -path 'test/sim/*/harness*.c' | sort)
 # shellcheck disable=SC2086
-cppcheck $common -D__AVR__ -D__AVR_ATmega128__ -DF_CPU=16000000UL src firmware || status=1
-echo "cppcheck: host configuration (src, sim, tools, test)"
+cppcheck $common -D__AVR__ -D__AVR_ATmega128__ -DF_CPU=16000000UL -Ifirmware $avr_files || status=1
+echo "cppcheck: host configuration (portable src, sim, tools, test)"
+# The drivers (*_avr.c) and firmware/ exist only for the AVR: checked above.
+host_files=$(find src sim tools test -name '*.c' ! -name '*_avr.c' ! -path 'test/sim/*/fw*.c' | sort)
 # shellcheck disable=SC2086
-cppcheck $common -Isim -Itest/host src sim tools test || status=1
+cppcheck $common -Isim -Itest/host $host_files || status=1
 if [ $status -eq 0 ]; then
 	echo "ok   cppcheck clean"
 	echo "summary: 1 passed, 0 failed"

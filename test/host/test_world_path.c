@@ -312,7 +312,7 @@ static void ref_polys(ref_poly_t *poly, double body_r)
 	double R = 1.0 / cos(GEOM_PI / REF_N);
 	for (int i = 0; i < w.n_obstacles; i++) {
 		const world_obstacle_t *o = &w.obs[i];
-		geom_vec_t pts[4 * REF_N];
+		geom_vec_t pts[4 * REF_N] = { { 0, 0 } };
 		int n = 0;
 		int corners = o->kind == WORLD_CIRCLE ? 1 : o->n;
 		for (int c = 0; c < corners; c++) {

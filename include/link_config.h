@@ -1,0 +1,67 @@
+/*
+ * link_config.h: tunables of the command link (src/link/): buffer sizes, line length,
+ * telemetry rate. Units beside each; #ifndef defaults, override with -D.
+ *
+ * RAM: the UART rings (UART_RX_SIZE + UART_TX_SIZE), the parser's line (CMD_LINE_MAX + 1)
+ * and its state are static; replies (CMD_REPLY_MAX) and telemetry lines (TELEMETRY_LINE_MAX)
+ * are built on the main loop's stack. The baud rate is in pins.h (LINK_BAUD).
+ */
+#ifndef LINK_CONFIG_H
+#define LINK_CONFIG_H
+
+/* Receive ring (bytes, a power of two, <= 128). At 38400 baud a byte arrives every 260 µs:
+ * 64 bytes cover a main loop that does not read for 16 ms. */
+#ifndef UART_RX_SIZE
+#define UART_RX_SIZE 64
+#endif
+
+/* Transmit ring (bytes): 256, indexed by a wrapping uint8_t (255 usable). The main loop
+ * sends a telemetry line only when the ring has room for it and the widest reply besides,
+ * so a reply never has to be dropped for telemetry; a realistic line (<= 162 characters)
+ * and the widest reply fit together. */
+#ifndef UART_TX_SIZE
+#define UART_TX_SIZE 256
+#endif
+
+/* Longest command line (characters, not counting "\r" and "\n"). Longer lines are refused
+ * whole ("err line-too-long") and the parser resynchronises at the next "\n". */
+#ifndef CMD_LINE_MAX
+#define CMD_LINE_MAX 48
+#endif
+
+/* Longest reply, with its NUL (the main loop's buffer): `status` at its widest is 85. */
+#ifndef CMD_REPLY_MAX
+#define CMD_REPLY_MAX 88
+#endif
+
+/* Longest telemetry line, with "\r\n" and NUL (the main loop's buffer). */
+#ifndef TELEMETRY_LINE_MAX
+#define TELEMETRY_LINE_MAX 200
+#endif
+
+/* The get/set commands (navigation parameters at run time): about 740 bytes of flash.
+ * 0 leaves them out (they answer unknown-command). */
+#ifndef CMD_PARAMS
+#define CMD_PARAMS 1
+#endif
+
+/* Telemetry rate: default at boot and the highest `telemetry HZ` accepts (lines/s). A full
+ * line is ~170 bytes, 44 ms at 38400 baud: 10 Hz uses 45 % of the link. */
+#ifndef TELEMETRY_DEFAULT_HZ
+#define TELEMETRY_DEFAULT_HZ 0
+#endif
+#ifndef TELEMETRY_MAX_HZ
+#define TELEMETRY_MAX_HZ 10
+#endif
+
+#if (UART_RX_SIZE & (UART_RX_SIZE - 1)) || UART_RX_SIZE > 128 || UART_RX_SIZE < 8
+#error "link_config.h: UART_RX_SIZE must be a power of two, 8..128"
+#endif
+#if UART_TX_SIZE != 256
+#error "link_config.h: UART_TX_SIZE is 256 (the ring is indexed by a wrapping uint8_t)"
+#endif
+#if CMD_LINE_MAX > 120 || CMD_REPLY_MAX > 255 || TELEMETRY_LINE_MAX > 255
+#error "link_config.h: line and reply buffers are indexed by uint8_t"
+#endif
+
+#endif

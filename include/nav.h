@@ -1,0 +1,216 @@
+/*
+ * nav.h: goal-seeking navigation with the paper's fuzzy obstacle avoidance (SPEC §2-3).
+ *
+ * Portable (no hardware): the main loop calls nav_step() once per control step with plain
+ * structs (pose from odometry, ranges from the sonar driver, the time) and gets back the
+ * body's (v, ω) command plus everything telemetry shows. Fixed point, no heap, no recursion;
+ * a step's time is bounded (5 sensors x a fixed number of arc points, one fuzzy inference).
+ *
+ * Frames and units
+ *  - World: x, y in mm, heading in centidegrees (cdeg), CCW positive, 0 = +x (SPEC). Angles
+ *    are wrapped into (-18000, 18000].
+ *  - Navigation line: from the robot's centre to the goal; bearing β = atan2(yd - y0, xd - x0).
+ *    Its frame has x along the line and y to its left.
+ *  - Sonar i (0..4, right to left) sits on the body rim at bearing ROBOT_SONAR_BEARINGS_DEG[i];
+ *    its range is measured from the sensor; its return lies somewhere on the arc of that
+ *    radius spanning the cone (±ROBOT_SONAR_CONE_HALF_DEG).
+ *
+ * One step (SPEC §3)
+ *  1. Collision point P: among the returns of the working sensors, the nearest one whose arc
+ *     meets the corridor (ROBOT_BODY_RADIUS_MM + corridor margin each side of the line),
+ *     within the search radius R of the robot and not beyond the goal along the line. P is
+ *     the point of the arc, inside the corridor, nearest the line: the sensor only says
+ *     "something at this range within the cone", so the corridor test asks whether any part
+ *     of the arc may be in the way, and P is that part, the worst case for the robot. Its
+ *     azimuth α is then the smallest the reading allows, and never of the wrong sign: an arc
+ *     wholly on one side of the line gives a P on that side; an arc across the line gives a
+ *     P on it (α = 0, the ZE band, where the side rule decides).
+ *     d = |P - robot|, α = bearing(P) - β (wrapped): the paper's formulas.
+ *  2. σ (SPEC §2): while |α| >= 20°, σ = -sign(α) (pass on the side away from P). When an
+ *     obstacle enters the ZE band (|α| < 20°) σ is chosen toward the freer side: the smaller
+ *     of the ranges of the working sensors whose axes point left of P, against those right
+ *     of it (a faulty sensor counts 0: unknown is never free), when P is within
+ *     NAV_SIDE_FREE_CDEG of the line and one side is NAV_SIDE_MARGIN_CM freer; else
+ *     σ = -sign(α), and with P exactly on the line σ stays. The choice is held while that
+ *     obstacle stays in the band. "That obstacle": P has moved less than NAV_SIDE_SAME_MM
+ *     + d/2 (world frame) since it was last seen, and was seen within NAV_SIDE_RELEASE_MS
+ *     (a dropout or two do not end it). If it leaves the band, σ = -sign(α) as above, and
+ *     that σ is kept if it comes back: an obstacle flips σ at most once, never back and
+ *     forth. Why the two refinements: outside the band the rule table gives θ = -sign(α)
+ *     whatever σ is, and α jumps as the return moves between cones while the robot turns;
+ *     a choice against -sign(α) near the band's edge, or one restored at every re-entry,
+ *     would swing the command ~100° at each crossing and leave the robot turning in place.
+ *  3. θ = fuzzy(d, α, σ) (fuzzy.h), measured from the bearing of P: heading command
+ *     = β + α + θ. No P: heading command = β. Safety clamp: the command never aims the
+ *     body's swept path at P (|θ| >= asin(path half width / d)), which changes θ only when P
+ *     is within a few cm of the rim.
+ *  4. ω = Kp · (heading command - heading), saturated. v = v_max limited by: the obstacle ramp
+ *     on d and on the nearest return in the swept path ahead (the body's width + a margin,
+ *     along the heading); the goal approach; a cap while any sensor is faulty or stale; and
+ *     cos(heading error), 0 beyond NAV_TURN_IN_PLACE_CDEG (turn in place).
+ *  5. Forward motion stops (the robot turns in place, which a round body can always do) when
+ *     a return lies in the swept path nearer than the stopping distance, and (the reflex,
+ *     which looks only at raw ranges, not at P or the fuzzy path) when a front sensor reads
+ *     below NAV_REFLEX_CM. The robot then turns in place one way until forward motion is
+ *     free again (the escape turn: the same way as the last one if that was recent, else
+ *     the heading controller's way if it is turning hard, else away from the reflex's
+ *     return, else toward σ), then holds the heading it found and drives on it for
+ *     NAV_ESCAPE_DRIVE_MS (or until something is in the way again) before the fuzzy path
+ *     takes over.
+ *  6. Blind front (see nav_config.h) or every sensor faulty: stop (v = ω = 0), state fault.
+ *     Within the goal tolerance: stop, state reached (latched until the next nav_go()).
+ */
+#ifndef NAV_H
+#define NAV_H
+
+#include <stdint.h>
+
+#include "flash.h"
+#include "fuzzy.h"
+#include "nav_config.h"
+
+#define NAV_SONAR_COUNT 5
+#define NAV_RANGE_NONE  0xFFFFu   /* range_cm value for "no echo" (so is anything > 400 cm) */
+#define NAV_PATH_CLEAR  0xFFFFu   /* nav_output_t.path_mm when nothing is in the swept path */
+#define NAV_ARC_HALF_SAMPLES 3    /* arc points each side of the axis: every 5° for ±15° */
+
+/* Odometry pose: position in mm (|x|, |y| < 10^8), heading in cdeg (any value; wrapped). */
+typedef struct {
+	int32_t x_mm, y_mm;
+	int16_t heading_cdeg;
+} nav_pose_t;
+
+/* One sonar snapshot, as the sonar driver keeps it. */
+typedef struct {
+	uint16_t range_cm[NAV_SONAR_COUNT]; /* from the sensor; below ROBOT_SONAR_MIN_CM reads as
+	                                       that; > ROBOT_SONAR_MAX_CM or NAV_RANGE_NONE: no echo */
+	uint8_t fault_mask;                 /* bit i: sensor i faulty (dead, stuck, ...): ignored */
+	uint8_t fresh_mask;                 /* bit i: range_cm[i] measured since the last step */
+} nav_sonar_t;
+
+/* Runtime tunables; nav_params_default() fills them from nav_config.h (units as there). */
+typedef struct {
+	uint16_t search_radius_mm, corridor_margin_mm;
+	uint16_t v_max_mm_s, v_min_mm_s, v_fault_mm_s;
+	uint16_t slow_mm, stop_mm, path_margin_mm;
+	uint16_t goal_slow_mm, goal_tol_mm;
+	uint16_t reflex_cm;
+	uint16_t kp_q8;
+	uint16_t omega_max_cdeg_s, omega_escape_cdeg_s;
+	uint16_t turn_in_place_cdeg;
+	uint16_t stale_ms;
+	uint16_t side_margin_cm, side_same_mm, side_release_ms;
+} nav_params_t;
+
+/* What the robot is doing (nav_output_t.state). */
+typedef enum {
+	NAV_IDLE = 0,     /* not driving: no goal, or stopped by nav_stop() */
+	NAV_DRIVING,      /* heading for the goal, no collision point */
+	NAV_AVOIDING,     /* driving, deflected by θ around the collision point P */
+	NAV_TURNING,      /* forward motion held at 0 (heading error, stopping distance) */
+	NAV_REACHED,      /* within the goal tolerance: stopped until the next nav_go() */
+	NAV_BLOCKED,      /* the reflex holds forward motion: a front return is too close */
+	NAV_FAULT,        /* stopped: the front (or every sensor) is blind */
+	NAV_STATE_COUNT
+} nav_state_t;
+
+/* Why the output is what it is (nav_output_t.why, bits). */
+enum {
+	NAV_WHY_NO_GOAL      = 1u << 0,  /* nav_go() without a goal: idle */
+	NAV_WHY_REACHED      = 1u << 1,  /* within the goal tolerance */
+	NAV_WHY_SLOW_OBST    = 1u << 2,  /* v limited by the obstacle ramp (d or swept path) */
+	NAV_WHY_SLOW_GOAL    = 1u << 3,  /* v limited by the goal approach */
+	NAV_WHY_SLOW_FAULT   = 1u << 4,  /* v capped: a sensor is faulty or stale */
+	NAV_WHY_HEADING      = 1u << 5,  /* v = 0: heading error beyond turn-in-place */
+	NAV_WHY_STOP_DIST    = 1u << 6,  /* v = 0: a return in the swept path within stop distance */
+	NAV_WHY_REFLEX       = 1u << 7,  /* v = 0: the reflex (raw front range below NAV_REFLEX_CM) */
+	NAV_WHY_ESCAPE       = 1u << 8,  /* ω set by the escape turn (forward motion held) */
+	NAV_WHY_CLAMP        = 1u << 9,  /* θ widened so the swept path clears P */
+	NAV_WHY_FRONT_BLIND  = 1u << 10, /* stopped: front sensors faulty (nav_config.h) */
+	NAV_WHY_ALL_BLIND    = 1u << 11, /* stopped: every sensor faulty */
+	NAV_WHY_STALE        = 1u << 12, /* some sensor's data is older than stale_ms */
+	NAV_WHY_SIDE_CHOSEN  = 1u << 13, /* σ chosen toward the freer side this step (band entry) */
+	NAV_WHY_SIDE_HELD    = 1u << 14, /* σ held: the same obstacle is still in the ZE band */
+	NAV_WHY_ESCAPE_DRIVE = 1u << 15  /* heading held on the way an escape turn found */
+};
+
+/* One step's result. d, α, θ are valid only when has_p. */
+typedef struct {
+	int16_t v_mm_s;            /* forward speed command, >= 0 (never backwards: no rear sensors) */
+	int16_t omega_cdeg_s;      /* turn rate command, CCW positive */
+	uint8_t state;             /* nav_state_t */
+	uint16_t why;              /* NAV_WHY_* */
+	uint8_t has_p;             /* a collision point was found */
+	uint8_t p_sensor;          /* the sensor whose return P is */
+	uint16_t d_mm;             /* |P - robot centre| */
+	int16_t alpha_cdeg;        /* bearing(P) - bearing(goal), -9000..9000 */
+	int16_t theta_cdeg;        /* fuzzy deflection from the bearing of P (before the clamp) */
+	uint8_t side;              /* σ: FUZZY_SIDE_L (pass with θ > 0) or FUZZY_SIDE_R */
+	int16_t heading_cmd_cdeg;  /* commanded heading, world frame */
+	uint32_t goal_dist_mm;     /* |goal - robot centre| (0 without a goal) */
+	uint16_t path_mm;          /* nearest return in the swept path ahead, or NAV_PATH_CLEAR */
+	uint8_t blind_mask;        /* sensors treated as faulty this step (faulty or stale) */
+} nav_output_t;
+
+/* Navigation state; one per robot, initialised by nav_init(): 147 bytes on the AVR. The small
+ * fields come first: the AVR addresses the first 64 bytes of a struct in one instruction. */
+typedef struct {
+	uint8_t mode;                      /* private: idle / run / reached */
+	uint8_t has_goal;
+	uint8_t side, side_hold;           /* σ; an obstacle is tracked (band_*) */
+	int8_t turn_dir;                   /* last turn direction, for errors near ±180° */
+	int8_t escape;                     /* escape turn under way: +1 left, -1 right, 0 none */
+	int8_t escape_last;                /* direction of the last escape turn (0: none yet) */
+	int16_t escape_heading;            /* heading held by the escape drive */
+	uint32_t escape_ms;                /* when the last escape turn ended */
+	uint8_t seen_mask;                 /* sensors fresh at least once */
+	uint16_t goal_tol_mm;
+	int32_t goal_x_mm, goal_y_mm;
+	nav_params_t params;               /* may be changed between steps (command link) */
+	int32_t band_x_mm, band_y_mm;      /* the tracked obstacle: P when last seen (world) */
+	uint32_t band_ms;                  /* ... and when */
+	uint32_t fresh_ms[NAV_SONAR_COUNT]; /* last time each sensor was fresh */
+	int16_t axis_cos[NAV_SONAR_COUNT], axis_sin[NAV_SONAR_COUNT];   /* sensor bearings, Q15 */
+	int16_t arc_cos[NAV_ARC_HALF_SAMPLES + 1], arc_sin[NAV_ARC_HALF_SAMPLES + 1]; /* arc steps */
+	fuzzy_engine_t engine;
+} nav_t;
+
+/* Fills p with the defaults of nav_config.h. */
+void nav_params_default(nav_params_t *p);
+
+/* 1 when p is usable: v_min <= v_max <= ROBOT_MAX_WHEEL_SPEED_MM_S, v_fault >= v_min,
+ * stop < slow <= 30000, 200 <= search radius <= 4100, margins <= 1000, goal tolerance >= 1,
+ * kp <= 20 /s, turn-in-place 5..90°, ω limits <= 30000 cdeg/s, side_same <= 30000. */
+uint8_t nav_params_check(const nav_params_t *p);
+
+/* Prepares n: default parameters, no goal, idle, σ = L. Returns the fuzzy engine's
+ * fuzzy_init() status; anything but FUZZY_OK leaves n unusable (do not drive). */
+fuzzy_status_t nav_init(nav_t *n);
+
+/* Sets the goal (world, mm) and its tolerance (mm; 0 = params.goal_tol_mm). Does not start
+ * or stop driving; a reached goal becomes idle until nav_go(). */
+void nav_set_goal(nav_t *n, int32_t x_mm, int32_t y_mm, uint16_t tol_mm);
+
+/* Starts driving to the goal; returns 0 (and stays idle) when there is no goal. */
+uint8_t nav_go(nav_t *n);
+
+/* Stops driving: the next steps output v = ω = 0, state idle. */
+void nav_stop(nav_t *n);
+
+/* 1 while driving to the goal (after nav_go(), until reached or nav_stop()). */
+uint8_t nav_running(const nav_t *n);
+
+/* One control step at time now_ms (any monotonic ms clock; wraps are fine): reads the pose
+ * and the latest sonar snapshot (fresh_mask: what changed since the last call), fills *out.
+ * Call at a steady rate, e.g. every 50 ms; P is re-derived from the current pose each time.
+ * Time on the ATmega128 at 16 MHz (test_nav_avr --bench, 20000 random steps): mean 27600
+ * cycles (1.7 ms), worst 62800 (3.9 ms); no loop beyond 5 sensors x 2 searches x (7 arc
+ * points + 4 crossings); stack 284 bytes, the fuzzy inference included. */
+void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *sonar, uint32_t now_ms,
+              nav_output_t *out);
+
+/* Short lower-case name of a nav_state_t ("idle", "drive", "avoid", "turn", "reached",
+ * "blocked", "fault"); "?" for anything else. */
+const FLASH char *nav_state_name(uint8_t state);
+
+#endif

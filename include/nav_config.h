@@ -1,0 +1,216 @@
+/*
+ * nav_config.h: every tunable of the navigation (src/nav/), with its unit and default.
+ *
+ * Override any of them on the compiler command line (-DNAV_V_MAX_MM_S=200) or by defining
+ * them before this header is included. nav_params_default() copies the numeric ones into a
+ * runtime nav_params_t, which the command link can change (`set NAME VALUE`); the masks and
+ * the σ policy constants are compile-time only. The #error checks at the end refuse values
+ * the code cannot work with.
+ *
+ * Distances are from the robot's centre unless the name says otherwise; sonar ranges are from
+ * the sensor, which sits on the body rim (include/robot.h). Speeds are forward speeds of the
+ * body centre.
+ */
+#ifndef NAV_CONFIG_H
+#define NAV_CONFIG_H
+
+#include "robot.h"
+
+/* ---- Obstacle search (SPEC §3) ------------------------------------------------------- */
+
+/* Search radius R: a return farther than this from the robot's centre is not a collision
+ * point. SPEC default 150 cm. */
+#ifndef NAV_SEARCH_RADIUS_MM
+#define NAV_SEARCH_RADIUS_MM 1500
+#endif
+
+/* The corridor around the navigation line is ROBOT_BODY_RADIUS_MM + this on each side. */
+#ifndef NAV_CORRIDOR_MARGIN_MM
+#define NAV_CORRIDOR_MARGIN_MM 50
+#endif
+
+/* ---- Speed schedule --------------------------------------------------------------------- */
+
+/* Forward speed with nothing near: half the wheels' full-duty speed, leaving headroom for
+ * turning while driving (ROBOT_MAX_WHEEL_SPEED_MM_S = 500). */
+#ifndef NAV_V_MAX_MM_S
+#define NAV_V_MAX_MM_S 250
+#endif
+
+/* Slowest forward speed the schedule asks for while it still wants to move (above the
+ * motors' ~10 % duty dead band, about 50 mm/s). */
+#ifndef NAV_V_MIN_MM_S
+#define NAV_V_MIN_MM_S 60
+#endif
+
+/* Speed cap while any sensor is faulty or stale: its cone is unknown, never free. */
+#ifndef NAV_V_FAULT_MM_S
+#define NAV_V_FAULT_MM_S 120
+#endif
+
+/* Obstacle ramp: the speed falls linearly from NAV_V_MAX_MM_S at this distance to
+ * NAV_V_MIN_MM_S at NAV_STOP_MM. Applies to d = |P - robot| and to the nearest return in
+ * the body's swept path ahead. 100 cm is where the fuzzy d leaves FAR. */
+#ifndef NAV_SLOW_MM
+#define NAV_SLOW_MM 1000
+#endif
+
+/* Stopping distance: a return in the body's swept path ahead, nearer than this (measured
+ * along the heading from the centre), stops forward motion; the robot turns in place (a
+ * round body turning about its centre sweeps no new ground). 250 mm leaves 15 cm in front
+ * of the rim. */
+#ifndef NAV_STOP_MM
+#define NAV_STOP_MM 250
+#endif
+
+/* The swept path ahead is ROBOT_BODY_RADIUS_MM + this on each side. */
+#ifndef NAV_PATH_MARGIN_MM
+#define NAV_PATH_MARGIN_MM 20
+#endif
+
+/* Goal approach: the speed falls from NAV_V_MAX_MM_S at this distance beyond the goal
+ * tolerance to NAV_V_MIN_MM_S at the tolerance, so that the robot does not overshoot. */
+#ifndef NAV_GOAL_SLOW_MM
+#define NAV_GOAL_SLOW_MM 300
+#endif
+
+/* Default goal tolerance (SPEC §5: 10 cm); a goal may carry its own. */
+#ifndef NAV_GOAL_TOL_MM
+#define NAV_GOAL_TOL_MM 100
+#endif
+
+/* ---- Safety reflex (independent of the fuzzy path) ---------------------------------- */
+
+/* A raw range below this on any sensor of NAV_REFLEX_MASK stops forward motion, whatever
+ * the fuzzy path says (cm from the sensor). 10 cm leaves room to stop from full speed:
+ * 250 mm/s x (0.1 s motor lag + ~0.1 s sensor latency) = 5 cm. */
+#ifndef NAV_REFLEX_CM
+#define NAV_REFLEX_CM 10
+#endif
+
+/* Sensors the reflex watches: the three front ones (bearings -30, 0, +30). */
+#ifndef NAV_REFLEX_MASK
+#define NAV_REFLEX_MASK 0x0E
+#endif
+
+/* Least turn rate of the escape turn (cdeg/s): while forward motion is held (stopping
+ * distance or reflex) the robot turns in place one way at least this fast (nav.h step 5). */
+#ifndef NAV_OMEGA_ESCAPE_CDEG_S
+#define NAV_OMEGA_ESCAPE_CDEG_S 6000
+#endif
+
+/* After an escape turn has cleared the swept path, the robot holds the heading it found and
+ * drives on it this long (ms; anything in the way ends it early), before the fuzzy path
+ * takes over again: otherwise a command that points back into the obstacle turns the robot
+ * straight back, and it never leaves the spot. */
+#ifndef NAV_ESCAPE_DRIVE_MS
+#define NAV_ESCAPE_DRIVE_MS 1500
+#endif
+
+/* An escape turn starting within this long (ms) of the last one turns the same way, so
+ * that repeated escapes go round an obstacle instead of dithering between its sides. */
+#ifndef NAV_ESCAPE_MEMORY_MS
+#define NAV_ESCAPE_MEMORY_MS 4000
+#endif
+
+/* ---- Blindness -------------------------------------------------------------------------
+ * Forward motion needs every sensor of NAV_FRONT_NEED_MASK and at least one of
+ * NAV_FRONT_ANY_MASK (when that mask is not empty); otherwise the front is blind and the
+ * robot stops (state fault). Default: blind when the three front sensors (1, 2, 3) are all
+ * faulty; with some of them working the robot goes on at NAV_V_FAULT_MM_S. In a closed-loop
+ * check with the centre sensor dead it reached 98-100 % of cluttered worlds, no collision.
+ * The risk it leaves: with ±15° cones only the centre cone sees the path's centre line near
+ * the robot (the ±30° cones look outward and meet the path's edges beyond ~27 cm), so a
+ * post thinner than ~15 cm straight ahead is unseen while the centre sensor is dead. Where
+ * that matters, require the centre: NAV_FRONT_NEED_MASK 0x04, NAV_FRONT_ANY_MASK 0x0A
+ * (centre and one neighbour). A sensor whose data is older than NAV_STALE_MS counts as
+ * faulty. */
+#ifndef NAV_FRONT_NEED_MASK
+#define NAV_FRONT_NEED_MASK 0x00
+#endif
+#ifndef NAV_FRONT_ANY_MASK
+#define NAV_FRONT_ANY_MASK 0x0E
+#endif
+
+/* A sensor not fresh for this long (ms) is treated as faulty. A full scan of five
+ * sensors takes at most 5 x ~40 ms when nothing echoes. */
+#ifndef NAV_STALE_MS
+#define NAV_STALE_MS 600
+#endif
+
+/* ---- Heading controller ----------------------------------------------------------------- */
+
+/* ω = Kp · heading error: Kp in 1/s, Q8 (768 = 3.0 /s: a 30° error turns at 90°/s). */
+#ifndef NAV_HEADING_KP_Q8
+#define NAV_HEADING_KP_Q8 768
+#endif
+
+/* |ω| limit (cdeg/s). 120°/s turning in place is 157 mm/s at each wheel (track 150 mm). */
+#ifndef NAV_OMEGA_MAX_CDEG_S
+#define NAV_OMEGA_MAX_CDEG_S 12000
+#endif
+
+/* Beyond this heading error (cdeg) the robot turns in place; below it the forward speed is
+ * scaled by cos(error). */
+#ifndef NAV_TURN_IN_PLACE_CDEG
+#define NAV_TURN_IN_PLACE_CDEG 6000
+#endif
+
+/* Beyond this |heading error| (cdeg) the turn keeps its previous direction, so that an
+ * error near ±180° (goal straight behind) does not flip the turn on noise. */
+#ifndef NAV_TURN_KEEP_CDEG
+#define NAV_TURN_KEEP_CDEG 17000
+#endif
+
+/* ---- The side σ (SPEC §2) ----------------------------------------------------------------- */
+
+/* At entry into the ZE band the freer side decides only for a P this near the line (|α|,
+ * cdeg); nearer the band's edge σ = -sign(α). Why: just outside the band the rule table
+ * gives θ = -sign(α) whatever σ is, so a freer side chosen against -sign(α) near the edge
+ * would flip θ each time α crosses it (α jumps as the return moves between cones while
+ * the robot turns), and the robot would swing in place. An obstacle on the line, the case
+ * the side rule is for, has α = 0. */
+#ifndef NAV_SIDE_FREE_CDEG
+#define NAV_SIDE_FREE_CDEG 1000
+#endif
+
+/* ... and then only when it is this much freer (cm); otherwise σ = -sign(α), and with P
+ * exactly on the line σ keeps its current value. */
+#ifndef NAV_SIDE_MARGIN_CM
+#define NAV_SIDE_MARGIN_CM 20
+#endif
+
+/* "That obstacle": P moved less than this + d/2 (mm, world frame) since it was last seen.
+ * A larger jump is a new obstacle, and σ is chosen again. (d/2: a return's point nearest
+ * the line shifts by up to r·sin 15° when the return moves to a neighbouring cone.) */
+#ifndef NAV_SIDE_SAME_MM
+#define NAV_SIDE_SAME_MM 250
+#endif
+
+/* The hold on σ ends when the band has been empty this long (ms): a scan or two of
+ * dropouts, or P leaving the band for a moment, does not re-open the choice. */
+#ifndef NAV_SIDE_RELEASE_MS
+#define NAV_SIDE_RELEASE_MS 1000
+#endif
+
+/* ---- Checks --------------------------------------------------------------------------- */
+#if NAV_V_MIN_MM_S > NAV_V_MAX_MM_S || NAV_V_MAX_MM_S > ROBOT_MAX_WHEEL_SPEED_MM_S
+#error "nav_config.h: need NAV_V_MIN_MM_S <= NAV_V_MAX_MM_S <= ROBOT_MAX_WHEEL_SPEED_MM_S"
+#endif
+#if NAV_STOP_MM >= NAV_SLOW_MM
+#error "nav_config.h: NAV_STOP_MM must be below NAV_SLOW_MM"
+#endif
+#if NAV_SEARCH_RADIUS_MM > 4100 || NAV_SEARCH_RADIUS_MM < 200
+#error "nav_config.h: NAV_SEARCH_RADIUS_MM must be 200..4100 (sonar range + body radius)"
+#endif
+#if NAV_TURN_IN_PLACE_CDEG > 9000 || NAV_TURN_IN_PLACE_CDEG < 500
+#error "nav_config.h: NAV_TURN_IN_PLACE_CDEG must be 500..9000"
+#endif
+#if NAV_SIDE_FREE_CDEG > 2000
+#error "nav_config.h: NAV_SIDE_FREE_CDEG must lie within the ZE band (2000 cdeg)"
+#endif
+#if (NAV_REFLEX_MASK | NAV_FRONT_NEED_MASK | NAV_FRONT_ANY_MASK) > 0x1F
+#error "nav_config.h: sensor masks have one bit per sensor 0..4"
+#endif
+
+#endif

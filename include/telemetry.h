@@ -1,0 +1,55 @@
+/*
+ * telemetry.h: key=value telemetry lines for the command link (portable; no printf).
+ *
+ * One line per call, in this order, separated by single spaces, ending "\r\n" (units of the
+ * link: cm, degrees; one decimal unless said):
+ *
+ *   t    time since boot, ms                      st   navigation state (nav_state_name)
+ *   x y  odometry position, cm                    h    odometry heading, deg (-180, 180]
+ *   wl wr  wheel speed commands, cm/s (left, right; from the motion control)
+ *   s    the five sonar ranges, cm, right to left (sensor 0..4), comma-separated, integers;
+ *        "-" for no echo                           f    sensors faulty or stale, hex bit mask
+ *   d    distance to the collision point P, cm     a    α, azimuth of P from the line, deg
+ *   th   θ, the fuzzy deflection from P's bearing, deg   (d, a, th: "-" when there is no P)
+ *   sd   σ, the passing side: L (θ > 0) or R       hc   heading command, deg
+ *   gd   distance to the goal, cm ("-" without a goal)
+ *   why  NAV_WHY_* reason bits, 4 hex digits (nav.h, README)
+ *
+ *   t=15020 st=avoid x=42.5 y=-3.1 h=12.4 wl=15.4 wr=21.0 s=-,120,64,-,- f=00 d=74.0 a=0.0
+ *   th=31.8 sd=L hc=31.8 gd=157.5 why=2004
+ *
+ * Length: at most TELEMETRY_WORST_LEN characters with "\r\n" (every field at its type's
+ * extreme, |x|, |y| up to 1 km), and at most 162 for anything realistic (uptime under 11 days,
+ * within 100 m, wheels within 1 m/s), which leaves room in the TX ring for the widest reply
+ * (link_config.h). Send a line only when uart_tx_free() >= its length + CMD_REPLY_MAX.
+ */
+#ifndef TELEMETRY_H
+#define TELEMETRY_H
+
+#include <stdint.h>
+
+#include "link_config.h"
+#include "nav.h"
+
+#define TELEMETRY_WORST_LEN 169
+
+/* Everything one line shows; plain copies or pointers to the main loop's structs. */
+typedef struct {
+	uint32_t t_ms;
+	const nav_pose_t *pose;
+	const nav_sonar_t *sonar;
+	const nav_output_t *nav;
+	uint8_t has_goal;
+	int16_t wheel_l_mm_s, wheel_r_mm_s;   /* wheel speed commands (motion) */
+} telemetry_frame_t;
+
+/* Formats one line with "\r\n" into buf (NUL-terminated). Returns its length, or 0 when it
+ * does not fit in size (then send nothing: a cut line would mislead). */
+uint8_t telemetry_format(char *buf, uint8_t size, const telemetry_frame_t *f);
+
+/* Formats an event line "ev=STATE t=MS why=XXXX\r\n", to send when the navigation state
+ * changes to reached, blocked or fault. Returns its length, or 0 when it does not fit. */
+uint8_t telemetry_format_event(char *buf, uint8_t size, uint32_t t_ms, uint8_t state,
+                               uint16_t why);
+
+#endif

@@ -1,0 +1,519 @@
+/*
+ * robotsim: runs the robot's real firmware ELF in simavr against a world (SPEC §4-6).
+ *
+ *   build/sim/robotsim [options] WORLD        (build/sim/robotsim --help for the options)
+ *
+ * The simulated robot mirrors the real one part for part, all on simavr cycle timers:
+ * five HC-SR04s behind a 74HC151 (sim/sonar_rig.h), two L298N channels with their gear
+ * motors (sim/parts/motor_hbridge.h), two quadrature encoders (sim/parts/wheel_encoder.h),
+ * and the USART link. A physics step every millisecond advances the motors, integrates the
+ * body's differential-drive kinematics, feeds the encoders, checks the body against the
+ * world (collision ends the run) and the goal (reached ends the run). Sonar ranges are the
+ * world's exact cone ranges from each sensor's place on the rim, at the moment it pings.
+ *
+ * The goal reaches the firmware as on a real robot: after the boot banner robotsim sends
+ * `pose X Y H`, `goal X Y TOL` and `go` on the command link, then the lines of --uart FILE
+ * (a line "@T text" is sent at simulated time T seconds instead).
+ *
+ * Outputs: --svg picture, --csv per control step (from the firmware's robot_snapshot,
+ * include/snapshot.h), --uart-log (everything the robot sent), --vcd pin trace. Last line
+ * of stdout: the summary (SPEC §6). Exit 0 reached, 1 collision, 2 timeout, 3 bad input.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <sim_cycle_timers.h>
+#include <sim_vcd_file.h>
+
+#include "parts/motor_hbridge.h"
+#include "parts/wheel_encoder.h"
+#include "pins.h"
+#include "robot.h"
+#include "simboard.h"
+#include "snapshot.h"
+#include "sonar_rig.h"
+#include "world/csv.h"
+#include "world/path.h"
+#include "world/svg.h"
+#include "world/world.h"
+#include "world/world_cli.h"
+#include "world/world_query.h"
+
+#define PHYS_DT_S        0.001  /* physics step */
+#define TRAJ_EVERY_S     0.02   /* trajectory sample for the picture */
+#define MAX_TRAJ         200000
+#define MAX_HITS         60000
+#define MAX_UART_LINES   256
+#define BOOT_WAIT_S      3.0    /* no boot banner by then: the firmware is not running */
+#define PI               3.14159265358979323846
+
+typedef struct {
+	double at_s;                /* < 0: right after boot */
+	char text[SIMBOARD_UART_LINE_MAX];
+} uart_line_t;
+
+typedef struct {
+	world_cli_t opt;
+	world_t *world;
+	path_result_t shortest;
+	simboard_t board;
+	sonar_rig_t sonar;
+	motor_hbridge_t motor[2];   /* 0 = left, 1 = right */
+	wheel_encoder_t enc[2];
+	avr_vcd_t vcd;
+	int vcd_on;
+
+	/* True state of the body. */
+	double x, y, heading_rad;   /* cm, cm, rad */
+	double path_cm, min_clear_cm;
+	int done;
+	world_result_t result;
+	double t_end;
+
+	/* Firmware state, read from its robot_snapshot. */
+	long snap_addr;
+	uint16_t snap_seq;
+	int snap_seen;
+
+	/* Recording. */
+	svg_pose_t *traj;
+	int n_traj;
+	double next_traj_s;
+	geom_vec_t *hits;
+	int n_hits;
+	csv_writer_t csv;
+	int csv_on;
+	FILE *uart_log;
+
+	/* Command link. */
+	int booted;
+	uart_line_t lines[MAX_UART_LINES];
+	int n_lines, next_line;
+} sim_t;
+
+static sim_t sim;
+
+static double now_s(void)
+{
+	return simboard_time_s(&sim.board);
+}
+
+/* ---- the firmware's snapshot ------------------------------------------------------ */
+
+static uint16_t rd16(long a)
+{
+	return (uint16_t)(sim.board.avr->data[a] | (sim.board.avr->data[a + 1] << 8));
+}
+
+static uint32_t rd32(long a)
+{
+	return (uint32_t)rd16(a) | ((uint32_t)rd16(a + 2) << 16);
+}
+
+/* Reads the snapshot field by field (the AVR's layout, include/snapshot.h). Returns 1 when a
+ * new complete control step is there. */
+static int read_snapshot(robot_snapshot_t *s)
+{
+	if (sim.snap_addr < 0)
+		return 0;
+	long a = sim.snap_addr;
+	uint16_t seq = rd16(a + offsetof(robot_snapshot_t, seq));
+	if ((seq & 1) || (sim.snap_seen && seq == sim.snap_seq))
+		return 0;
+	sim.snap_seq = seq;
+	sim.snap_seen = 1;
+	uint8_t *d = sim.board.avr->data;
+	s->seq = seq;
+	s->state = d[a + offsetof(robot_snapshot_t, state)];
+	s->side = d[a + offsetof(robot_snapshot_t, side)];
+	s->odo_x_mm = (int32_t)rd32(a + offsetof(robot_snapshot_t, odo_x_mm));
+	s->odo_y_mm = (int32_t)rd32(a + offsetof(robot_snapshot_t, odo_y_mm));
+	s->odo_heading_cdeg = (int16_t)rd16(a + offsetof(robot_snapshot_t, odo_heading_cdeg));
+	for (int i = 0; i < SNAPSHOT_SONARS; i++)
+		s->sonar_cm[i] = rd16(a + offsetof(robot_snapshot_t, sonar_cm) + 2 * i);
+	s->fault_mask = d[a + offsetof(robot_snapshot_t, fault_mask)];
+	s->has_p = d[a + offsetof(robot_snapshot_t, has_p)];
+	s->d_mm = rd16(a + offsetof(robot_snapshot_t, d_mm));
+	s->alpha_cdeg = (int16_t)rd16(a + offsetof(robot_snapshot_t, alpha_cdeg));
+	s->theta_cdeg = (int16_t)rd16(a + offsetof(robot_snapshot_t, theta_cdeg));
+	s->left_cmd_mm_s = (int16_t)rd16(a + offsetof(robot_snapshot_t, left_cmd_mm_s));
+	s->right_cmd_mm_s = (int16_t)rd16(a + offsetof(robot_snapshot_t, right_cmd_mm_s));
+	s->v_cmd_mm_s = (int16_t)rd16(a + offsetof(robot_snapshot_t, v_cmd_mm_s));
+	s->omega_cmd_cdeg_s = (int16_t)rd16(a + offsetof(robot_snapshot_t, omega_cmd_cdeg_s));
+	s->why = rd16(a + offsetof(robot_snapshot_t, why));
+	return 1;
+}
+
+static void write_csv_row(const robot_snapshot_t *s)
+{
+	csv_row_t r;
+	double range[WORLD_SONARS];
+	world_sonar_ranges(sim.world, sim.x, sim.y, sim.heading_rad * 180.0 / PI, range, NULL);
+	r.t_s = now_s();
+	r.x_cm = sim.x;
+	r.y_cm = sim.y;
+	r.heading_deg = remainder(sim.heading_rad * 180.0 / PI, 360.0);
+	r.odo_x_cm = s->odo_x_mm / 10.0;
+	r.odo_y_cm = s->odo_y_mm / 10.0;
+	r.odo_heading_deg = s->odo_heading_cdeg / 100.0;
+	for (int i = 0; i < WORLD_SONARS; i++) {
+		r.true_cm[i] = range[i];
+		r.sonar_cm[i] = ((s->fault_mask >> i) & 1) ? NAN : (double)s->sonar_cm[i];
+	}
+	r.side = s->has_p ? (s->side ? 'R' : 'L') : 0;
+	r.d_cm = s->has_p ? s->d_mm / 10.0 : NAN;
+	r.alpha_deg = s->has_p ? s->alpha_cdeg / 100.0 : NAN;
+	r.theta_deg = s->has_p ? s->theta_cdeg / 100.0 : NAN;
+	r.left_cmd = s->left_cmd_mm_s / 10.0;   /* cm/s */
+	r.right_cmd = s->right_cmd_mm_s / 10.0;
+	double extra[6] = { s->v_cmd_mm_s / 10.0, s->omega_cmd_cdeg_s / 100.0, s->state,
+	                    s->fault_mask, s->why, world_clearance(sim.world, sim.x, sim.y, sim.world->body_r, NULL) };
+	csv_row(&sim.csv, &r, extra);
+}
+
+/* ---- the world, as the parts see it ---------------------------------------------- */
+
+/* The HC-SR04 asks at its burst: the exact range of its cone from where it sits now. */
+static double sonar_range(void *ctx, const struct hcsr04 *part)
+{
+	(void)ctx;
+	double sx, sy, dir, range;
+	geom_vec_t hit;
+	world_sonar_pose(sim.x, sim.y, sim.heading_rad * 180.0 / PI, part->index, sim.world->body_r,
+	                 &sx, &sy, &dir);
+	if (!world_sonar_range(sim.world, sx, sy, dir, WORLD_SONAR_HALF_DEG, WORLD_SONAR_MAX_CM,
+	                       &range, &hit))
+		return HCSR04_NO_TARGET;
+	if (sim.n_hits < MAX_HITS)
+		sim.hits[sim.n_hits++] = hit;
+	return range;
+}
+
+static void finish(world_result_t result)
+{
+	if (sim.done)
+		return;
+	sim.done = 1;
+	sim.result = result;
+	sim.t_end = now_s();
+}
+
+/* Every PHYS_DT_S: motors, kinematics, encoders, world, recording. */
+static avr_cycle_count_t physics_step(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+	(void)param;
+	if (sim.done)
+		return 0;
+	double travel_mm[2];
+	for (int i = 0; i < 2; i++) {
+		double v0 = sim.motor[i].speed_mm_s;
+		double v1 = motor_hbridge_step(&sim.motor[i], PHYS_DT_S);
+		travel_mm[i] = 0.5 * (v0 + v1) * PHYS_DT_S;
+		wheel_encoder_move(&sim.enc[i], travel_mm[i], PHYS_DT_S);
+	}
+	/* Differential drive, exact for a constant arc over the step (midpoint heading). */
+	double ds_cm = 0.5 * (travel_mm[0] + travel_mm[1]) / 10.0;
+	double dth = (travel_mm[1] - travel_mm[0]) / ROBOT_TRACK_MM;
+	double mid = sim.heading_rad + 0.5 * dth;
+	sim.x += ds_cm * cos(mid);
+	sim.y += ds_cm * sin(mid);
+	sim.heading_rad = remainder(sim.heading_rad + dth, 2.0 * PI);
+	sim.path_cm += fabs(ds_cm);
+
+	double clear = world_clearance(sim.world, sim.x, sim.y, sim.world->body_r, NULL);
+	if (clear < sim.min_clear_cm)
+		sim.min_clear_cm = clear;
+	double t = now_s();
+	if (t >= sim.next_traj_s && sim.n_traj < MAX_TRAJ) {
+		sim.traj[sim.n_traj++] = (svg_pose_t){ t, sim.x, sim.y, sim.heading_rad * 180.0 / PI };
+		sim.next_traj_s = t + TRAJ_EVERY_S;
+	}
+	robot_snapshot_t snap;
+	if (read_snapshot(&snap) && sim.csv_on)
+		write_csv_row(&snap);
+
+	if (clear < 0.0)
+		finish(WORLD_RESULT_COLLISION);
+	else if (hypot(sim.world->goal_x - sim.x, sim.world->goal_y - sim.y) <= sim.world->goal_tol)
+		finish(WORLD_RESULT_REACHED);
+	else if (t >= sim.opt.timeout_s)
+		finish(WORLD_RESULT_TIMEOUT);
+	return sim.done ? 0 : when + (avr_cycle_count_t)(PHYS_DT_S * avr->frequency);
+}
+
+/* ---- the command link ------------------------------------------------------------ */
+
+static void send_line(const char *text)
+{
+	simboard_uart_send(&sim.board, text, strlen(text));
+	simboard_uart_send(&sim.board, "\n", 1);
+}
+
+/* Lines of --uart FILE that wait for their time ("@T text"). */
+static avr_cycle_count_t timed_lines(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+	(void)param;
+	double t = now_s();
+	while (sim.next_line < sim.n_lines && sim.lines[sim.next_line].at_s <= t)
+		send_line(sim.lines[sim.next_line++].text);
+	if (sim.next_line >= sim.n_lines || sim.done)
+		return 0;
+	double wait = sim.lines[sim.next_line].at_s - t;
+	return when + (avr_cycle_count_t)(wait * avr->frequency) + 1;
+}
+
+static void on_uart_line(void *ctx, const char *line)
+{
+	(void)ctx;
+	if (sim.uart_log)
+		fprintf(sim.uart_log, "%.3f %s\n", now_s(), line);
+	if (sim.booted || strncmp(line, "boot", 4) != 0)
+		return;
+	/* The banner: the robot listens now. Set its pose and goal, start it, as a builder would. */
+	sim.booted = 1;
+	char buf[128];
+	snprintf(buf, sizeof buf, "pose %.1f %.1f %.1f", sim.world->x, sim.world->y,
+	         remainder(sim.world->heading_deg, 360.0));
+	send_line(buf);
+	snprintf(buf, sizeof buf, "goal %.1f %.1f %.1f", sim.world->goal_x, sim.world->goal_y,
+	         sim.world->goal_tol);
+	send_line(buf);
+	send_line("go");
+	while (sim.next_line < sim.n_lines && sim.lines[sim.next_line].at_s < 0)
+		send_line(sim.lines[sim.next_line++].text);
+	if (sim.next_line < sim.n_lines)
+		avr_cycle_timer_register(sim.board.avr, 1, timed_lines, NULL);
+}
+
+/* Reads --uart FILE: one line each; "@T text" waits for simulated time T (seconds). */
+static int load_uart_lines(const char *path)
+{
+	FILE *f = fopen(path, "r");
+	if (!f) {
+		fprintf(stderr, "robotsim: %s: %s\n", path, strerror(errno));
+		return -1;
+	}
+	char buf[SIMBOARD_UART_LINE_MAX + 2];
+	int lineno = 0;
+	double last_at = -1.0;
+	while (fgets(buf, sizeof buf, f)) {
+		lineno++;
+		size_t len = strcspn(buf, "\r\n");
+		if (buf[len] == '\0' && !feof(f)) {
+			fprintf(stderr, "robotsim: %s:%d: line longer than %d characters\n", path, lineno,
+			        SIMBOARD_UART_LINE_MAX - 1);
+			fclose(f);
+			return -1;
+		}
+		buf[len] = '\0';
+		if (sim.n_lines == MAX_UART_LINES) {
+			fprintf(stderr, "robotsim: %s:%d: more than %d lines\n", path, lineno, MAX_UART_LINES);
+			fclose(f);
+			return -1;
+		}
+		uart_line_t *l = &sim.lines[sim.n_lines];
+		const char *text = buf;
+		l->at_s = -1.0;
+		if (buf[0] == '@') {
+			char *end;
+			l->at_s = strtod(buf + 1, &end);
+			if (end == buf + 1 || !isfinite(l->at_s) || l->at_s < 0 || (*end != ' ' && *end != '\0') ||
+			    l->at_s < last_at) {
+				fprintf(stderr, "robotsim: %s:%d: expected \"@SECONDS text\" with times in order\n",
+				        path, lineno);
+				fclose(f);
+				return -1;
+			}
+			last_at = l->at_s;
+			text = *end ? end + 1 : end;
+		} else if (last_at >= 0) {
+			fprintf(stderr, "robotsim: %s:%d: untimed line after a timed one\n", path, lineno);
+			fclose(f);
+			return -1;
+		}
+		size_t n = strlen(text);
+		if (n >= sizeof l->text)
+			n = sizeof l->text - 1;   /* cannot happen: buf holds at most that */
+		memcpy(l->text, text, n);
+		l->text[n] = '\0';
+		sim.n_lines++;
+	}
+	fclose(f);
+	return 0;
+}
+
+/* ---- set-up ---------------------------------------------------------------------- */
+
+static void wire_parts(void)
+{
+	avr_t *avr = sim.board.avr;
+	sonar_rig_init(&sim.sonar, avr);
+	sonar_rig_set_range_fn(&sim.sonar, sonar_range, NULL);
+	sonar_rig_set_noise(&sim.sonar, sim.opt.noise_cm, sim.opt.dropout, sim.opt.seed);
+	for (int i = 0; i < SONAR_COUNT; i++) {
+		if ((sim.opt.stuck_mask >> i) & 1)
+			hcsr04_set_mode(&sim.sonar.sensor[i], HCSR04_STUCK);
+		else if ((sim.opt.dead_mask >> i) & 1)
+			hcsr04_set_mode(&sim.sonar.sensor[i], HCSR04_DEAD);
+	}
+	motor_hbridge_init(avr, &sim.motor[0], "motor.left");
+	motor_hbridge_connect(&sim.motor[0], PINS_PORT_CHAR(PIN_MOTOR_L_EN_PORT), PIN_MOTOR_L_EN_BIT,
+	                      PINS_PORT_CHAR(PIN_MOTOR_DIR_PORT), PIN_MOTOR_L_IN1_BIT, PIN_MOTOR_L_IN2_BIT);
+	motor_hbridge_init(avr, &sim.motor[1], "motor.right");
+	motor_hbridge_connect(&sim.motor[1], PINS_PORT_CHAR(PIN_MOTOR_R_EN_PORT), PIN_MOTOR_R_EN_BIT,
+	                      PINS_PORT_CHAR(PIN_MOTOR_DIR_PORT), PIN_MOTOR_R_IN1_BIT, PIN_MOTOR_R_IN2_BIT);
+	wheel_encoder_init(avr, &sim.enc[0], "encoder.left");
+	wheel_encoder_connect(&sim.enc[0], PINS_PORT_CHAR(PIN_ENC_L_A_PORT), PIN_ENC_L_A_BIT,
+	                      PINS_PORT_CHAR(PIN_ENC_L_B_PORT), PIN_ENC_L_B_BIT);
+	wheel_encoder_init(avr, &sim.enc[1], "encoder.right");
+	wheel_encoder_connect(&sim.enc[1], PINS_PORT_CHAR(PIN_ENC_R_A_PORT), PIN_ENC_R_A_BIT,
+	                      PINS_PORT_CHAR(PIN_ENC_R_B_PORT), PIN_ENC_R_B_BIT);
+	simboard_uart_listen(&sim.board, on_uart_line, NULL);
+	avr_cycle_timer_register(avr, (avr_cycle_count_t)(PHYS_DT_S * avr->frequency), physics_step, NULL);
+}
+
+/* Trigger, echo and PWM pins for gtkwave. */
+static int start_vcd(const char *path)
+{
+	avr_t *avr = sim.board.avr;
+	if (avr_vcd_init(avr, path, &sim.vcd, 1000) != 0)
+		return -1;
+	char name[32];
+	for (int i = 0; i < SONAR_COUNT; i++) {
+		snprintf(name, sizeof name, "trig%d", i);
+		avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, PINS_PORT_CHAR(PIN_SONAR_TRIG_PORT),
+		                                          PIN_SONAR_TRIG_BIT0 + i), 1, name);
+	}
+	avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, PINS_PORT_CHAR(PIN_ECHO_PORT), PIN_ECHO_BIT),
+	                   1, "echo");
+	avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, PINS_PORT_CHAR(PIN_MOTOR_L_EN_PORT),
+	                                          PIN_MOTOR_L_EN_BIT), 1, "pwm_left");
+	avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, PINS_PORT_CHAR(PIN_MOTOR_R_EN_PORT),
+	                                          PIN_MOTOR_R_EN_BIT), 1, "pwm_right");
+	avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, PINS_PORT_CHAR(PIN_ENC_L_A_PORT),
+	                                          PIN_ENC_L_A_BIT), 1, "enc_left_a");
+	avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, PINS_PORT_CHAR(PIN_ENC_R_A_PORT),
+	                                          PIN_ENC_R_A_BIT), 1, "enc_right_a");
+	avr_vcd_start(&sim.vcd);
+	sim.vcd_on = 1;
+	return 0;
+}
+
+static int write_outputs(const char *summary)
+{
+	int status = 0;
+	if (sim.opt.svg) {
+		svg_end_t end = sim.result == WORLD_RESULT_REACHED ? SVG_END_REACHED
+		              : sim.result == WORLD_RESULT_COLLISION ? SVG_END_COLLISION : SVG_END_TIMEOUT;
+		svg_run_t run = { summary, sim.traj, sim.n_traj, sim.hits, sim.n_hits,
+		                  sim.shortest.status == PATH_OK ? sim.shortest.points : NULL,
+		                  sim.shortest.status == PATH_OK ? sim.shortest.n_points : 0, 1.0, end };
+		if (svg_save(sim.opt.svg, sim.world, &run) != 0) {
+			fprintf(stderr, "robotsim: cannot write %s\n", sim.opt.svg);
+			status = -1;
+		}
+	}
+	if (sim.csv_on && csv_close(&sim.csv) != 0) {
+		fprintf(stderr, "robotsim: cannot write %s\n", sim.opt.csv);
+		status = -1;
+	}
+	if (sim.uart_log && fclose(sim.uart_log) != 0) {
+		fprintf(stderr, "robotsim: cannot write %s\n", sim.opt.uart_log);
+		status = -1;
+	}
+	if (sim.vcd_on)
+		avr_vcd_stop(&sim.vcd);
+	return status;
+}
+
+int main(int argc, char **argv)
+{
+	char err[WORLD_ERR_MAX];
+	if (world_cli_parse(&sim.opt, argc, argv, err, sizeof err) != 0) {
+		fprintf(stderr, "%s\n", err);
+		return WORLD_EXIT_USAGE;
+	}
+	if (sim.opt.help) {
+		world_cli_usage(stdout, argv[0]);
+		return 0;
+	}
+	sim.world = calloc(1, sizeof *sim.world);
+	sim.traj = calloc(MAX_TRAJ, sizeof *sim.traj);
+	sim.hits = calloc(MAX_HITS, sizeof *sim.hits);
+	if (!sim.world || !sim.traj || !sim.hits) {
+		fprintf(stderr, "robotsim: out of memory\n");
+		return WORLD_EXIT_USAGE;
+	}
+	if (world_load(sim.world, sim.opt.world, err, sizeof err) != 0) {
+		fprintf(stderr, "%s\n", err);
+		return WORLD_EXIT_USAGE;
+	}
+	if (sim.opt.uart && load_uart_lines(sim.opt.uart) != 0)
+		return WORLD_EXIT_USAGE;
+	char fw_buf[4096];
+	const char *fw = sim.opt.firmware ? sim.opt.firmware
+	                                  : world_cli_default_firmware(argv[0], fw_buf, sizeof fw_buf);
+	path_shortest(sim.world, &sim.shortest);
+	if (simboard_load(&sim.board, fw) != 0)
+		return WORLD_EXIT_USAGE;
+	sim.snap_addr = simboard_symbol(&sim.board, "robot_snapshot");
+	if (sim.snap_addr < 0 && sim.opt.csv)
+		fprintf(stderr, "robotsim: %s has no robot_snapshot: the CSV stays empty\n", fw);
+	if (sim.opt.csv) {
+		static const char *const extra[] = { "v_cmd", "omega_cmd_deg_s", "state", "fault_mask", "why",
+		                                     "clearance_cm" };
+		if (csv_open(&sim.csv, sim.opt.csv, extra, 6) != 0) {
+			fprintf(stderr, "robotsim: cannot write %s\n", sim.opt.csv);
+			return WORLD_EXIT_USAGE;
+		}
+		sim.csv_on = 1;
+	}
+	if (sim.opt.uart_log && !(sim.uart_log = fopen(sim.opt.uart_log, "w"))) {
+		fprintf(stderr, "robotsim: %s: %s\n", sim.opt.uart_log, strerror(errno));
+		return WORLD_EXIT_USAGE;
+	}
+	sim.x = sim.world->x;
+	sim.y = sim.world->y;
+	sim.heading_rad = remainder(sim.world->heading_deg, 360.0) * PI / 180.0;
+	sim.min_clear_cm = world_clearance(sim.world, sim.x, sim.y, sim.world->body_r, NULL);
+	wire_parts();
+	if (sim.opt.vcd && start_vcd(sim.opt.vcd) != 0) {
+		fprintf(stderr, "robotsim: cannot write %s\n", sim.opt.vcd);
+		return WORLD_EXIT_USAGE;
+	}
+
+	clock_t wall0 = clock();
+	int state = cpu_Running;
+	while (!sim.done) {
+		state = simboard_run(&sim.board, 0.1, &sim.done);
+		if (state == cpu_Done || state == cpu_Crashed) {
+			fprintf(stderr, "robotsim: the firmware %s at t=%.3f s\n",
+			        state == cpu_Crashed ? "crashed" : "stopped", now_s());
+			finish(WORLD_RESULT_TIMEOUT);
+		} else if (!sim.booted && now_s() > BOOT_WAIT_S) {
+			fprintf(stderr, "robotsim: no boot banner from %s within %.0f s\n", fw, BOOT_WAIT_S);
+			finish(WORLD_RESULT_TIMEOUT);
+		}
+	}
+	double wall = (double)(clock() - wall0) / CLOCKS_PER_SEC;
+	uint64_t cycles = sim.board.avr->cycle;
+	printf("sim: %.2f s simulated in %.2f s (%.0fx real time), firmware awake %.1f %% of cycles\n",
+	       sim.t_end, wall, wall > 0 ? sim.t_end / wall : 0.0,
+	       cycles ? 100.0 * (double)(cycles - sim.board.sleep_cycles) / (double)cycles : 0.0);
+
+	world_summary_t s = { sim.result, sim.t_end, sim.path_cm,
+	                      sim.shortest.status == PATH_OK ? sim.shortest.length_cm : INFINITY,
+	                      sim.min_clear_cm };
+	char summary[256];
+	world_summary_format(summary, sizeof summary, &s);
+	int out = write_outputs(summary);
+	printf("%s\n", summary);
+	fflush(stdout);
+	if (out != 0)
+		return WORLD_EXIT_USAGE;
+	return world_result_exit(sim.result);
+}

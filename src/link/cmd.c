@@ -1,0 +1,518 @@
+/*
+ * cmd.c: the command parser and executor of cmd.h.
+ *
+ * A line is split into at most CMD_WORDS words in place; each command checks its word count,
+ * parses every number into locals, checks every range, and only then writes the state, so
+ * that a refused line changes nothing. Numbers are parsed into thousandths of the link's
+ * unit (int32, |value| <= 1e9), then rounded once to the firmware's units (mm, cdeg, Q8).
+ * Tables and strings live in program memory on the AVR.
+ */
+#include "cmd.h"
+
+#include <stddef.h>
+
+#include "fixmath.h"
+#include "link_text.h"
+
+#define CMD_WORDS 4                 /* the longest commands: pose X Y H, goal X Y TOL */
+#define NUM_MAX_MILLI 1000000000L   /* |number| <= 1e6 units, in thousandths */
+
+enum { LINE_LONG = 1, LINE_BAD_BYTE = 2, LINE_LOST = 4 };
+
+/* ---- Words and numbers -------------------------------------------------------------------- */
+
+typedef struct {
+	char *w[CMD_WORDS];
+	uint8_t n;
+	uint8_t extra;   /* more words than CMD_WORDS */
+} words_t;
+
+static uint8_t is_space(char c)
+{
+	return c == ' ' || c == '\t';
+}
+
+static void split(char *s, words_t *w)
+{
+	w->n = 0;
+	w->extra = 0;
+	for (;;) {
+		while (is_space(*s))
+			s++;
+		if (*s == '\0')
+			return;
+		if (w->n == CMD_WORDS) {
+			w->extra = 1;
+			return;
+		}
+		w->w[w->n++] = s;
+		while (*s != '\0' && !is_space(*s))
+			s++;
+		if (*s == '\0')
+			return;
+		*s++ = '\0';
+	}
+}
+
+/* Case-insensitive equality of a word and a lower-case keyword in program memory. */
+static uint8_t word_is(const char *w, const FLASH char *k)
+{
+	for (;; w++, k++) {
+		char c = *w;
+		if (c >= 'A' && c <= 'Z')
+			c = (char)(c + ('a' - 'A'));
+		if (c != *k)
+			return 0;
+		if (c == '\0')
+			return 1;
+	}
+}
+
+typedef enum { NUM_OK = 0, NUM_BAD, NUM_RANGE } num_status_t;
+
+/* Parses [+-]digits[.digits] into thousandths ("milli"), rounded half away from zero at
+ * the fourth decimal. One rounding here and one to the stored unit (mm, cdeg) never round
+ * twice at the stored unit's resolution. */
+static __attribute__((noinline)) num_status_t parse_milli(const char *s, int32_t *out)
+{
+	uint8_t neg = 0, digits = 0, big = 0;
+	int32_t v = 0;
+	if (*s == '+' || *s == '-')
+		neg = (*s++ == '-');
+	for (; *s >= '0' && *s <= '9'; s++, digits++) {
+		if (v > NUM_MAX_MILLI / 10)
+			big = 1;
+		else
+			v = v * 10 + (*s - '0');
+	}
+	if (v > NUM_MAX_MILLI / 1000)
+		big = 1;
+	else
+		v *= 1000;
+	if (*s == '.') {
+		s++;
+		int16_t place = 100; /* weight of the next decimal; 0: the rounding digit */
+		for (; *s >= '0' && *s <= '9'; s++, digits++) {
+			uint8_t d = (uint8_t)(*s - '0');
+			if (place > 0)
+				v += place * d;
+			else if (place == 0 && d >= 5)
+				v += 1;
+			place = (place > 1) ? (int16_t)(place / 10) : (int16_t)(place - 1);
+		}
+	}
+	if (*s != '\0' || digits == 0)
+		return NUM_BAD;
+	if (big || v > NUM_MAX_MILLI)
+		return NUM_RANGE;
+	*out = neg ? -v : v;
+	return NUM_OK;
+}
+
+/* m / d rounded half away from zero (d > 0). */
+static __attribute__((noinline)) int32_t round_div(int32_t m, int32_t d)
+{
+	return (m >= 0) ? (m + d / 2) / d : -((-m + d / 2) / d);
+}
+
+/* ---- Replies -------------------------------------------------------------------------------- */
+
+typedef enum {
+	E_UNKNOWN_COMMAND, E_MISSING, E_EXTRA, E_BAD_NUMBER, E_RANGE, E_LONG, E_BAD_BYTE,
+	E_OVERRUN, E_NO_GOAL, E_UNKNOWN_NAME, E_COUNT
+} err_t;
+
+static const FLASH char e_unknown_command[] = "unknown-command";
+static const FLASH char e_missing[] = "missing-argument";
+static const FLASH char e_extra[] = "extra-argument";
+static const FLASH char e_bad_number[] = "bad-number";
+static const FLASH char e_range[] = "out-of-range";
+static const FLASH char e_long[] = "line-too-long";
+static const FLASH char e_bad_byte[] = "bad-byte";
+static const FLASH char e_overrun[] = "overrun";
+static const FLASH char e_no_goal[] = "no-goal";
+static const FLASH char e_unknown_name[] = "unknown-name";
+static const FLASH char *const FLASH err_names[E_COUNT] = {
+	e_unknown_command, e_missing, e_extra, e_bad_number, e_range, e_long, e_bad_byte,
+	e_overrun, e_no_goal, e_unknown_name,
+};
+
+static uint8_t reply_err(cmd_t *c, link_text_t *t, err_t e)
+{
+	c->bad_lines++;
+	link_text_init(t, t->buf, t->size);
+	link_text_str(t, LINK_STR("err "));
+	link_text_str(t, err_names[e]);
+	return t->len;
+}
+
+#if CMD_PARAMS
+/* ---- Navigation parameters (get / set) ------------------------------------------------------- */
+
+/* How a parameter is stored (nav_params_t, uint16) and shown on the link. */
+enum {
+	K_MM,    /* stored mm, shown cm with 1 decimal */
+	K_CM,    /* stored cm, shown cm */
+	K_Q8,    /* stored Q8 (1/s), shown 1/s with 2 decimals */
+	K_CDEG   /* stored cdeg(/s), shown deg(/s) with 1 decimal */
+};
+
+typedef struct {
+	const FLASH char *name;
+	uint8_t offset;   /* offsetof(nav_params_t, field) */
+	uint8_t kind;
+	uint16_t min, max; /* stored units */
+} param_t;
+
+static const FLASH char p_vmax[] = "vmax", p_vmin[] = "vmin", p_radius[] = "radius",
+                        p_margin[] = "margin", p_slow[] = "slow", p_stop[] = "stop",
+                        p_reflex[] = "reflex", p_kp[] = "kp", p_wmax[] = "wmax", p_tol[] = "tol";
+
+#define P(name, field, kind, lo, hi) { name, offsetof(nav_params_t, field), kind, lo, hi }
+static const FLASH param_t param_table[] = {
+	P(p_vmax, v_max_mm_s, K_MM, 50, 500),             /* 5..50 cm/s */
+	P(p_vmin, v_min_mm_s, K_MM, 0, 200),              /* 0..20 cm/s */
+	P(p_radius, search_radius_mm, K_MM, 200, 4100),   /* search radius R, 20..410 cm */
+	P(p_margin, corridor_margin_mm, K_MM, 0, 500),    /* corridor margin, 0..50 cm */
+	P(p_slow, slow_mm, K_MM, 200, 3000),              /* obstacle ramp start, 20..300 cm */
+	P(p_stop, stop_mm, K_MM, 100, 1000),              /* stopping distance, 10..100 cm */
+	P(p_reflex, reflex_cm, K_CM, 0, 50),              /* reflex, 0 (off)..50 cm */
+	P(p_kp, kp_q8, K_Q8, 26, 5120),                   /* heading gain, 0.1..20 /s */
+	P(p_wmax, omega_max_cdeg_s, K_CDEG, 1000, 30000), /* turn rate limit, 10..300 deg/s */
+	P(p_tol, goal_tol_mm, K_MM, 10, 2000),            /* default goal tolerance, 1..200 cm */
+};
+#define PARAM_COUNT (sizeof param_table / sizeof param_table[0])
+
+static __attribute__((noinline)) uint16_t *param_field(nav_params_t *np, const FLASH param_t *p)
+{
+	return (uint16_t *)(void *)((uint8_t *)np + p->offset);
+}
+
+static __attribute__((noinline)) void put_param(link_text_t *t, const FLASH param_t *p, uint16_t v)
+{
+	link_text_key(t, p->name);
+	switch (p->kind) {
+	case K_MM:
+		link_text_fixed(t, v, 1);
+		break;
+	case K_CM:
+		link_text_int(t, v);
+		break;
+	case K_Q8:
+		link_text_fixed(t, (int32_t)(((uint32_t)v * 100u + 128u) / 256u), 2);
+		break;
+	default:
+		link_text_fixed(t, (int32_t)((v + 5u) / 10u), 1);
+		break;
+	}
+}
+
+/* Thousandths of the shown unit (0..1e7) -> stored units. */
+static __attribute__((noinline)) uint32_t param_from_milli(uint8_t kind, int32_t milli)
+{
+	switch (kind) {
+	case K_MM:
+		return (uint32_t)round_div(milli, 100);
+	case K_CM:
+		return (uint32_t)round_div(milli, 1000);
+	case K_Q8:
+		return ((uint32_t)milli * 256u + 500u) / 1000u;
+	default:
+		return (uint32_t)round_div(milli, 10);
+	}
+}
+
+static __attribute__((noinline)) const FLASH param_t *find_param(const char *w)
+{
+	for (uint8_t i = 0; i < PARAM_COUNT; i++)
+		if (word_is(w, param_table[i].name))
+			return &param_table[i];
+	return NULL;
+}
+
+#endif /* CMD_PARAMS */
+
+/* ---- Commands ------------------------------------------------------------------------------- */
+
+/* Kinds of argument: range in thousandths of the link's unit, and the divisor to the stored
+ * unit (negative: the value must be a whole number of link units). */
+enum { A_XY, A_DEG, A_TOL, A_HZ, A_VALUE, A_NAME };
+typedef struct {
+	int32_t lo, hi;
+	int16_t div;
+} kind_t;
+static const FLASH kind_t kinds[A_NAME] = {
+	[A_XY] = { -10000000L, 10000000L, 100 },          /* |cm| <= 10000 -> mm */
+	[A_DEG] = { -360000L, 360000L, 10 },              /* |deg| <= 360 -> cdeg */
+	[A_TOL] = { 1000L, 200000L, 100 },                /* 1..200 cm -> mm */
+	[A_HZ] = { 0, TELEMETRY_MAX_HZ * 1000L, -1000 },  /* whole lines/s */
+	[A_VALUE] = { 0, 10000000L, 1 },                  /* a parameter: < 1e4, see set */
+};
+
+enum {
+	C_POSE, C_GOAL, C_GO, C_STOP, C_STATUS, C_LINK, C_TELEMETRY,
+#if CMD_PARAMS
+	C_GET, C_SET,
+#endif
+	C_SELFTEST, C_HELP, C_COUNT
+};
+
+typedef struct {
+	const FLASH char *name;
+	uint8_t min, max;   /* words after the command */
+	uint8_t kind[3];    /* of each argument */
+} command_t;
+
+static const FLASH char c_pose[] = "pose", c_goal[] = "goal", c_go[] = "go", c_stop[] = "stop",
+                        c_status[] = "status", c_link[] = "link", c_telemetry[] = "telemetry",
+                        c_selftest[] = "selftest", c_help[] = "help";
+#if CMD_PARAMS
+static const FLASH char c_get[] = "get", c_set[] = "set";
+#endif
+static const FLASH command_t commands[C_COUNT] = {
+	[C_POSE] = { c_pose, 3, 3, { A_XY, A_XY, A_DEG } },
+	[C_GOAL] = { c_goal, 2, 3, { A_XY, A_XY, A_TOL } },
+	[C_GO] = { c_go, 0, 0, { 0 } },
+	[C_STOP] = { c_stop, 0, 0, { 0 } },
+	[C_STATUS] = { c_status, 0, 0, { 0 } },
+	[C_LINK] = { c_link, 0, 0, { 0 } },
+	[C_TELEMETRY] = { c_telemetry, 1, 1, { A_HZ } },
+#if CMD_PARAMS
+	[C_GET] = { c_get, 0, 1, { A_NAME } },
+	[C_SET] = { c_set, 2, 2, { A_NAME, A_VALUE } },
+#endif
+	[C_SELFTEST] = { c_selftest, 1, 1, { A_NAME } },
+	[C_HELP] = { c_help, 0, 0, { 0 } },
+};
+
+static const FLASH char k_x[] = "x", k_y[] = "y", k_h[] = "h", k_tol[] = "tol",
+                        k_watchdog[] = "watchdog";
+
+/* " key=" and mm shown as cm with one decimal. */
+static __attribute__((noinline)) void put_mm(link_text_t *t, const FLASH char *key, int32_t mm)
+{
+	link_text_key(t, key);
+	link_text_fixed(t, mm, 1);
+}
+
+/* " key=" and cdeg shown as degrees with one decimal. */
+static __attribute__((noinline)) void put_cdeg(link_text_t *t, const FLASH char *key, int16_t cdeg)
+{
+	link_text_key(t, key);
+	link_text_fixed(t, round_div(cdeg, 10), 1);
+}
+
+static __attribute__((noinline)) void put_names(link_text_t *t, const FLASH char *const FLASH *names, uint8_t n,
+                      uint8_t stride)
+{
+	for (uint8_t i = 0; i < n; i++) {
+		link_text_char(t, ' ');
+		link_text_str(t, *(const FLASH char *const FLASH *)((const FLASH uint8_t *)names + i * stride));
+	}
+}
+
+static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *t)
+{
+	cmd_state_t *st = c->st;
+	uint8_t cmd = 0;
+	while (cmd < C_COUNT && !word_is(w->w[0], commands[cmd].name))
+		cmd++;
+	if (cmd == C_COUNT)
+		return reply_err(c, t, E_UNKNOWN_COMMAND);
+	const FLASH command_t *d = &commands[cmd];
+	uint8_t args = (uint8_t)(w->n - 1);
+	if (args < d->min)
+		return reply_err(c, t, E_MISSING);
+	if (w->extra || args > d->max)
+		return reply_err(c, t, E_EXTRA);
+
+	/* Every number first: a refused line changes nothing. */
+	int32_t v[3] = { 0, 0, 0 };
+	for (uint8_t i = 0; i < args; i++) {
+		uint8_t k = d->kind[i];
+		if (k == A_NAME)
+			continue;
+		const FLASH kind_t *kd = &kinds[k];
+		int16_t div = kd->div;
+		num_status_t ns = parse_milli(w->w[i + 1], &v[i]);
+		if (ns != NUM_OK)
+			return reply_err(c, t, ns == NUM_BAD ? E_BAD_NUMBER : E_RANGE);
+		if (v[i] < kd->lo || v[i] > kd->hi)
+			return reply_err(c, t, E_RANGE);
+		if (div < 0) {
+			div = (int16_t)-div;
+			if (v[i] % div)
+				return reply_err(c, t, E_BAD_NUMBER);
+		}
+		v[i] = round_div(v[i], div);
+	}
+
+	link_text_str(t, LINK_STR("ok "));
+	link_text_str(t, d->name);
+	switch (cmd) {
+	case C_POSE:
+		st->pose_x_mm = v[0];
+		st->pose_y_mm = v[1];
+		st->pose_h_cdeg = fx_wrap_cdeg(v[2]);
+		st->events |= CMD_EV_POSE;
+		put_mm(t, k_x, v[0]);
+		put_mm(t, k_y, v[1]);
+		put_cdeg(t, k_h, st->pose_h_cdeg);
+		break;
+	case C_GOAL:
+		st->goal_x_mm = v[0];
+		st->goal_y_mm = v[1];
+		st->goal_tol_mm = (uint16_t)v[2];
+		st->has_goal = 1;
+		st->events |= CMD_EV_GOAL;
+		if (!v[2])
+			v[2] = st->params ? st->params->goal_tol_mm : NAV_GOAL_TOL_MM;
+		put_mm(t, k_x, v[0]);
+		put_mm(t, k_y, v[1]);
+		put_mm(t, k_tol, v[2]);
+		break;
+	case C_GO:
+		if (!st->has_goal)
+			return reply_err(c, t, E_NO_GOAL);
+		/* fall through */
+	case C_STOP:
+		st->run = (cmd == C_GO);
+		st->events |= CMD_EV_RUN;
+		break;
+	case C_STATUS: {
+		const cmd_status_t *s = c->status;
+		link_text_key(t, LINK_STR("st"));
+		link_text_str(t, nav_state_name(s->nav_state));
+		put_mm(t, k_x, s->pose.x_mm);
+		put_mm(t, k_y, s->pose.y_mm);
+		put_cdeg(t, k_h, s->pose.heading_cdeg);
+		if (st->has_goal) {
+			put_mm(t, LINK_STR("gx"), st->goal_x_mm);
+			put_mm(t, LINK_STR("gy"), st->goal_y_mm);
+		} else {
+			link_text_str(t, LINK_STR(" gx=- gy=-"));
+		}
+		link_text_key(t, LINK_STR("why"));
+		link_text_hex(t, s->nav_why, 4);
+		break;
+	}
+	case C_LINK:
+		link_text_key(t, LINK_STR("txdrop"));
+		link_text_uint(t, c->status->tx_dropped);
+		link_text_key(t, LINK_STR("rxlost"));
+		link_text_uint(t, c->status->rx_lost);
+		link_text_key(t, LINK_STR("bad"));
+		link_text_uint(t, c->bad_lines);
+		break;
+	case C_TELEMETRY:
+		st->telemetry_hz = (uint8_t)v[0];
+		st->events |= CMD_EV_TELEMETRY;
+		link_text_char(t, ' ');
+		link_text_uint(t, st->telemetry_hz);
+		break;
+#if CMD_PARAMS
+	case C_GET:
+	case C_SET: {
+		if (args == 0) { /* get: the names */
+			put_names(t, &param_table[0].name, PARAM_COUNT, sizeof param_table[0]);
+			break;
+		}
+		const FLASH param_t *p = st->params ? find_param(w->w[1]) : NULL;
+		if (!p)
+			return reply_err(c, t, E_UNKNOWN_NAME);
+		if (cmd == C_SET) {
+			uint32_t x = param_from_milli(p->kind, v[1]);
+			nav_params_t trial = *st->params;
+			*param_field(&trial, p) = (uint16_t)x;
+			if (x < p->min || x > p->max || !nav_params_check(&trial))
+				return reply_err(c, t, E_RANGE);
+			*st->params = trial;
+			st->events |= CMD_EV_PARAMS;
+		}
+		put_param(t, p, *param_field(st->params, p));
+		break;
+	}
+#endif
+	case C_SELFTEST:
+		if (!word_is(w->w[1], k_watchdog))
+			return reply_err(c, t, E_UNKNOWN_NAME);
+		st->events |= CMD_EV_SELFTEST_WATCHDOG;
+		link_text_char(t, ' ');
+		link_text_str(t, k_watchdog);
+		break;
+	default: /* C_HELP */
+		put_names(t, &commands[0].name, C_COUNT, sizeof commands[0]);
+		break;
+	}
+	return t->len;
+}
+
+/* ---- Lines ---------------------------------------------------------------------------------- */
+
+void cmd_init(cmd_t *c, cmd_state_t *st, nav_params_t *params, const cmd_status_t *status)
+{
+	uint8_t *b = (uint8_t *)st;
+	for (uint8_t i = 0; i < sizeof *st; i++)
+		b[i] = 0;
+	st->telemetry_hz = TELEMETRY_DEFAULT_HZ;
+	st->params = params;
+	c->len = 0;
+	c->flags = 0;
+	c->bad_lines = 0;
+	c->line[0] = '\0';
+	c->st = st;
+	c->status = status;
+}
+
+/* Executes c->line (len characters) with what is known about it (flags). */
+static uint8_t finish_line(cmd_t *c, char *reply, uint8_t size)
+{
+	uint8_t flags = c->flags;
+	c->line[c->len] = '\0';
+	c->len = 0;
+	c->flags = 0;
+	link_text_t t;
+	link_text_init(&t, reply, size);
+	if (flags & LINE_LOST)
+		return reply_err(c, &t, E_OVERRUN);
+	if (flags & LINE_LONG)
+		return reply_err(c, &t, E_LONG);
+	if (flags & LINE_BAD_BYTE)
+		return reply_err(c, &t, E_BAD_BYTE);
+	words_t w;
+	split(c->line, &w);
+	if (w.n == 0)
+		return 0; /* blank line: nothing to answer */
+	return run(c, &w, &t);
+}
+
+uint8_t cmd_feed(cmd_t *c, int16_t byte, char *reply, uint8_t size)
+{
+	if (byte == CMD_LOST) {
+		c->flags |= LINE_LOST;
+		return 0;
+	}
+	if (byte == '\r')
+		return 0;
+	if (byte == '\n')
+		return finish_line(c, reply, size);
+	if ((byte < 0x20 && byte != '\t') || byte > 0x7E) {
+		c->flags |= LINE_BAD_BYTE;
+		return 0;
+	}
+	if (c->len >= CMD_LINE_MAX) {
+		c->flags |= LINE_LONG;
+		return 0;
+	}
+	c->line[c->len++] = (char)byte;
+	return 0;
+}
+
+uint8_t cmd_execute(cmd_t *c, const char *line, char *reply, uint8_t size)
+{
+	c->len = 0;
+	c->flags = 0;
+	for (; *line != '\0'; line++)
+		cmd_feed(c, (uint8_t)*line, reply, size);
+	return finish_line(c, reply, size);
+}

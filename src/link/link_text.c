@@ -1,0 +1,97 @@
+/* link_text.c: see link_text.h. */
+#include "link_text.h"
+
+static const FLASH uint32_t powers_of_ten[10] = {
+	1000000000UL, 100000000UL, 10000000UL, 1000000UL, 100000UL,
+	10000UL, 1000UL, 100UL, 10UL, 1UL,
+};
+
+void link_text_init(link_text_t *t, char *buf, uint8_t size)
+{
+	t->buf = buf;
+	t->size = size;
+	t->len = 0;
+	t->overflow = 0;
+	buf[0] = '\0';
+}
+
+void link_text_char(link_text_t *t, char c)
+{
+	if ((uint8_t)(t->len + 1u) >= t->size) {
+		t->overflow = 1;
+		return;
+	}
+	t->buf[t->len++] = c;
+	t->buf[t->len] = '\0';
+}
+
+void link_text_str(link_text_t *t, const FLASH char *s)
+{
+	for (char c; (c = *s) != '\0'; s++)
+		link_text_char(t, c);
+}
+
+/* |v| in decimal with at least min_digits digits (leading zeros), a point before the last
+ * `decimals` of them when decimals > 0. */
+static void put_magnitude(link_text_t *t, uint32_t m, uint8_t min_digits, uint8_t decimals)
+{
+	uint8_t started = 0;
+	for (uint8_t i = 0; i < 10; i++) {
+		uint32_t p = powers_of_ten[i];
+		char d = '0';
+		while (m >= p) {
+			m -= p;
+			d++;
+		}
+		uint8_t left = (uint8_t)(10 - i); /* digits from here to the end, this one included */
+		if (d != '0' || left <= min_digits)
+			started = 1;
+		if (!started)
+			continue;
+		if (decimals && left == decimals)
+			link_text_char(t, '.');
+		link_text_char(t, d);
+	}
+}
+
+void link_text_int(link_text_t *t, int32_t v)
+{
+	link_text_fixed(t, v, 0);
+}
+
+void link_text_uint(link_text_t *t, uint32_t v)
+{
+	put_magnitude(t, v, 1, 0);
+}
+
+void link_text_fixed(link_text_t *t, int32_t v, uint8_t decimals)
+{
+	uint32_t m = (uint32_t)v;
+	if (v < 0) {
+		link_text_char(t, '-');
+		m = 0u - m; /* exact for INT32_MIN too */
+	}
+	if (decimals > 4)
+		decimals = 4;
+	put_magnitude(t, m, (uint8_t)(decimals + 1), decimals);
+}
+
+void link_text_hex(link_text_t *t, uint16_t v, uint8_t digits)
+{
+	if (digits < 1)
+		digits = 1;
+	if (digits > 4)
+		digits = 4;
+	for (int8_t shift = (int8_t)(4 * (digits - 1)); shift >= 0; shift -= 4) {
+		uint8_t nib = (uint8_t)((v >> shift) & 0xF);
+		link_text_char(t, (char)(nib < 10 ? '0' + nib : 'a' + nib - 10));
+	}
+}
+
+void link_text_key(link_text_t *t, const FLASH char *key)
+{
+	if (t->len)
+		link_text_char(t, ' ');
+	link_text_str(t, key);
+	link_text_char(t, '=');
+}

@@ -1,0 +1,189 @@
+/*
+ * Host tests of the link's text formatting (src/link/link_text.c) and telemetry lines
+ * (src/link/telemetry.c): exact strings, the widest line, refusing what does not fit.
+ */
+#include <limits.h>
+#include <string.h>
+
+#include "cmd.h"
+#include "link_text.h"
+#include "telemetry.h"
+#include "testlib.h"
+
+static const char *fixed(int32_t v, uint8_t dec)
+{
+	static char buf[32];
+	link_text_t t;
+	link_text_init(&t, buf, sizeof buf);
+	link_text_fixed(&t, v, dec);
+	return buf;
+}
+
+TEST(test_telemetry_text_formatters)
+{
+	static const struct { int32_t v; uint8_t dec; const char *want; } cases[] = {
+		{ 0, 0, "0" }, { 7, 0, "7" }, { -7, 0, "-7" }, { 1234567890, 0, "1234567890" },
+		{ INT32_MAX, 0, "2147483647" }, { INT32_MIN, 0, "-2147483648" },
+		{ 0, 1, "0.0" }, { 5, 1, "0.5" }, { -5, 1, "-0.5" }, { 10, 1, "1.0" },
+		{ -12345, 1, "-1234.5" }, { 12345, 2, "123.45" }, { 1, 2, "0.01" }, { -1, 3, "-0.001" },
+		{ 100000, 4, "10.0000" }, { INT32_MIN, 1, "-214748364.8" }, { 42, 9, "0.0042" },
+	};
+	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
+		CHECK_MSG(strcmp(fixed(cases[i].v, cases[i].dec), cases[i].want) == 0,
+		          "fixed(%d, %u) = '%s', want '%s'", cases[i].v, cases[i].dec,
+		          fixed(cases[i].v, cases[i].dec), cases[i].want);
+
+	char buf[16];
+	link_text_t t;
+	link_text_init(&t, buf, sizeof buf);
+	link_text_uint(&t, 4294967295u);
+	CHECK(strcmp(buf, "4294967295") == 0);
+	link_text_init(&t, buf, sizeof buf);
+	link_text_hex(&t, 0x2a, 2);
+	link_text_char(&t, ' ');
+	link_text_hex(&t, 0xBEEF, 4);
+	link_text_char(&t, ' ');
+	link_text_hex(&t, 0x123, 1);
+	CHECK(strcmp(buf, "2a beef 3") == 0);
+	link_text_init(&t, buf, sizeof buf);
+	link_text_key(&t, "a");
+	link_text_int(&t, 1);
+	link_text_key(&t, "bb");
+	link_text_int(&t, -2);
+	CHECK(strcmp(buf, "a=1 bb=-2") == 0);
+
+	/* Cut, never overrun; the flag says so. */
+	char small[6];
+	memset(small, 'Z', sizeof small);
+	link_text_init(&t, small, 5);
+	link_text_str(&t, "abcdef");
+	CHECK(strcmp(small, "abcd") == 0);
+	CHECK(t.overflow);
+	CHECK(small[5] == 'Z');
+	link_text_init(&t, small, 1);
+	link_text_char(&t, 'x');
+	CHECK(small[0] == '\0' && t.overflow);
+}
+
+typedef struct {
+	nav_pose_t pose;
+	nav_sonar_t sonar;
+	nav_output_t nav;
+	telemetry_frame_t frame;
+} tfx_t;
+
+static void tfx_init(tfx_t *f)
+{
+	memset(f, 0, sizeof *f);
+	f->frame.pose = &f->pose;
+	f->frame.sonar = &f->sonar;
+	f->frame.nav = &f->nav;
+}
+
+TEST(test_telemetry_line_exact)
+{
+	tfx_t f;
+	tfx_init(&f);
+	f.frame.t_ms = 15020;
+	f.frame.has_goal = 1;
+	f.frame.wheel_l_mm_s = 154;
+	f.frame.wheel_r_mm_s = 210;
+	f.pose.x_mm = 425;
+	f.pose.y_mm = -31;
+	f.pose.heading_cdeg = 1244;
+	uint16_t ranges[5] = { NAV_RANGE_NONE, 120, 64, 401, NAV_RANGE_NONE };
+	memcpy(f.sonar.range_cm, ranges, sizeof ranges);
+	f.nav.state = NAV_AVOIDING;
+	f.nav.v_mm_s = 182;
+	f.nav.omega_cdeg_s = 3500;
+	f.nav.has_p = 1;
+	f.nav.d_mm = 740;
+	f.nav.alpha_cdeg = 0;
+	f.nav.theta_cdeg = 3176;
+	f.nav.side = FUZZY_SIDE_L;
+	f.nav.heading_cmd_cdeg = 3176;
+	f.nav.goal_dist_mm = 1575;
+	f.nav.why = NAV_WHY_SIDE_CHOSEN | NAV_WHY_SLOW_OBST;
+	char buf[TELEMETRY_LINE_MAX];
+	uint8_t n = telemetry_format(buf, sizeof buf, &f.frame);
+	const char *want = "t=15020 st=avoid x=42.5 y=-3.1 h=12.4 wl=15.4 wr=21.0 "
+	                   "s=-,120,64,-,- f=00 d=74.0 a=0.0 th=31.8 sd=L hc=31.8 gd=157.5 why=2004\r\n";
+	CHECK_MSG(strcmp(buf, want) == 0, "got  '%s'\nwant '%s'", buf, want);
+	CHECK_EQ(n, strlen(want));
+
+	/* No collision point, no goal, faults, negative values, a heading to wrap. */
+	f.nav.has_p = 0;
+	f.frame.has_goal = 0;
+	f.nav.state = NAV_FAULT;
+	f.nav.blind_mask = 0x1C;
+	f.nav.side = FUZZY_SIDE_R;
+	f.nav.v_mm_s = 0;
+	f.nav.omega_cdeg_s = -5;
+	f.nav.heading_cmd_cdeg = -17995;
+	f.nav.why = NAV_WHY_FRONT_BLIND | NAV_WHY_STALE;
+	f.pose.heading_cdeg = -18000; /* shown wrapped */
+	f.frame.wheel_l_mm_s = -1;
+	f.frame.t_ms = 4294967295u;
+	n = telemetry_format(buf, sizeof buf, &f.frame);
+	want = "t=4294967295 st=fault x=42.5 y=-3.1 h=180.0 wl=-0.1 wr=21.0 "
+	       "s=-,120,64,-,- f=1c d=- a=- th=- sd=R hc=-180.0 gd=- why=1400\r\n";
+	CHECK_MSG(strcmp(buf, want) == 0, "got  '%s'\nwant '%s'", buf, want);
+	CHECK_EQ(n, strlen(want));
+}
+
+TEST(test_telemetry_widest_line_fits)
+{
+	tfx_t f;
+	tfx_init(&f);
+	f.frame.t_ms = 4294967295u;
+	f.frame.has_goal = 1;
+	f.frame.wheel_l_mm_s = -32768;
+	f.frame.wheel_r_mm_s = -32768;
+	f.pose.x_mm = -999999;  /* 1 km */
+	f.pose.y_mm = -999999;
+	f.pose.heading_cdeg = -17999;
+	for (int i = 0; i < 5; i++)
+		f.sonar.range_cm[i] = 400;
+	f.nav.state = NAV_REACHED;
+	f.nav.v_mm_s = -32768;
+	f.nav.omega_cdeg_s = -32768;
+	f.nav.has_p = 1;
+	f.nav.d_mm = 65535;
+	f.nav.alpha_cdeg = -17999;
+	f.nav.theta_cdeg = -17999;
+	f.nav.heading_cmd_cdeg = -17999;
+	f.nav.goal_dist_mm = 2999999;
+	f.nav.blind_mask = 0x1F;
+	f.nav.why = 0xFFFF;
+	char buf[TELEMETRY_LINE_MAX];
+	uint8_t n = telemetry_format(buf, sizeof buf, &f.frame);
+	printf("  widest line: %u characters: %s", n, buf);
+	CHECK_EQ(n, TELEMETRY_WORST_LEN);
+	CHECK_EQ(strlen(buf), n);
+	CHECK(n < TELEMETRY_LINE_MAX);
+	/* Refused, not cut, when it does not fit. */
+	CHECK_EQ(telemetry_format(buf, (uint8_t)n, &f.frame), 0);
+	CHECK(telemetry_format(buf, (uint8_t)(n + 1), &f.frame) == n);
+
+	/* Realistic extremes: uptime under 11 days, within 100 m, wheels within 1 m/s, P within
+	 * 4.2 m, α and θ within ±90°: room for the widest reply beside it in the TX ring. */
+	f.frame.t_ms = 999999999u;
+	f.frame.wheel_l_mm_s = f.frame.wheel_r_mm_s = -1000;
+	f.pose.x_mm = f.pose.y_mm = -100000;
+	f.nav.d_mm = 4200;
+	f.nav.alpha_cdeg = f.nav.theta_cdeg = -9000;
+	f.nav.goal_dist_mm = 282843;
+	n = telemetry_format(buf, sizeof buf, &f.frame);
+	printf("  widest realistic line: %u characters\n", n);
+	CHECK(n <= 162);
+	CHECK(n + CMD_REPLY_MAX + 1 <= UART_TX_SIZE - 1);
+}
+
+TEST(test_telemetry_event_line)
+{
+	char buf[64];
+	uint8_t n = telemetry_format_event(buf, sizeof buf, 123456, NAV_REACHED, NAV_WHY_REACHED);
+	CHECK(strcmp(buf, "ev=reached t=123456 why=0002\r\n") == 0);
+	CHECK_EQ(n, strlen(buf));
+	CHECK_EQ(telemetry_format_event(buf, 10, 1, NAV_FAULT, 0), 0);
+}

@@ -1,0 +1,236 @@
+/*
+ * simavr test of the navigation on the ATmega128 (fw.c): over a long stateful sequence of
+ * random scenes (goals, poses, ranges, faults, stale sensors), the AVR build's nav_step()
+ * must give bit-identical outputs to the host build's; and the cycles one step takes, the
+ * stack it needs and the RAM of nav_t, measured.
+ *
+ *   test_nav_avr FIRMWARE.elf            test: 3000 steps
+ *   test_nav_avr --bench FIRMWARE.elf    prints key=value figures over 20000 steps
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "nav.h"
+#include "simboard.h"
+#include "testlib.h"
+
+#define IN_SIZE 39
+#define OUT_SIZE 25
+
+typedef struct {
+	simboard_t board;
+	long a_in, a_out, a_done, a_status, a_size;
+	nav_t host;
+	int steps, max_steps, mismatches;
+	uint8_t in[IN_SIZE];
+	int request_level, bracket_level, calibrated;
+	uint64_t t_start, overhead, cyc_min, cyc_max, cyc_sum;
+	/* the scene under way */
+	nav_pose_t pose;
+	nav_sonar_t sonar;
+	uint32_t now;
+	uint8_t op;
+	int32_t gx, gy;
+	uint16_t tol;
+} run_t;
+
+static void put(uint8_t *b, int at, uint32_t v, int bytes)
+{
+	for (int i = 0; i < bytes; i++, v >>= 8)
+		b[at + i] = (uint8_t)v;
+}
+
+static uint32_t get(const uint8_t *b, int at, int bytes)
+{
+	uint32_t v = 0;
+	while (bytes--)
+		v = (v << 8) | b[at + bytes];
+	return v;
+}
+
+/* The next scene: a random walk of the pose, new goals now and then, random returns,
+ * occasional faults and stale sensors. */
+static void next_scene(run_t *r)
+{
+	r->op = (r->steps % 40 == 0);
+	if (r->op) {
+		r->gx = rand() % 6001 - 3000;
+		r->gy = rand() % 6001 - 3000;
+		r->tol = (uint16_t)(rand() % 3 ? 0 : 50 + rand() % 200);
+	}
+	r->pose.x_mm += rand() % 41 - 20;
+	r->pose.y_mm += rand() % 41 - 20;
+	r->pose.heading_cdeg = (int16_t)(r->pose.heading_cdeg + rand() % 2001 - 1000);
+	if (r->steps % 97 == 0) {
+		r->pose.x_mm = rand() % 4001 - 2000;
+		r->pose.y_mm = rand() % 4001 - 2000;
+	}
+	for (int k = 0; k < NAV_SONAR_COUNT; k++)
+		r->sonar.range_cm[k] = (rand() % 3) ? (uint16_t)(rand() % 250) : NAV_RANGE_NONE;
+	r->sonar.fault_mask = (rand() % 8 == 0) ? (uint8_t)(rand() & 0x1F) : 0;
+	r->sonar.fresh_mask = (rand() % 10 == 0) ? (uint8_t)(rand() & 0x1F) : 0x1F;
+	r->now += 20 + rand() % 60;
+}
+
+static void on_request(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq;
+	run_t *r = param;
+	if ((int)value == r->request_level)
+		return;
+	r->request_level = (int)value;
+	uint8_t *data = r->board.avr->data;
+	if (value) { /* the firmware wants the next request */
+		if (r->steps >= r->max_steps) {
+			data[r->a_done] = 1;
+			return;
+		}
+		next_scene(r);
+		memset(r->in, 0, sizeof r->in);
+		r->in[0] = r->op;
+		put(r->in, 1, (uint32_t)r->pose.x_mm, 4);
+		put(r->in, 5, (uint32_t)r->pose.y_mm, 4);
+		put(r->in, 9, (uint16_t)r->pose.heading_cdeg, 2);
+		put(r->in, 11, (uint32_t)r->gx, 4);
+		put(r->in, 15, (uint32_t)r->gy, 4);
+		put(r->in, 19, r->tol, 2);
+		for (int k = 0; k < NAV_SONAR_COUNT; k++)
+			put(r->in, 21 + 2 * k, r->sonar.range_cm[k], 2);
+		r->in[31] = r->sonar.fault_mask;
+		r->in[32] = r->sonar.fresh_mask;
+		put(r->in, 33, r->now, 4);
+		memcpy(&data[r->a_in], r->in, sizeof r->in);
+		return;
+	}
+	/* The answer: the host does the same step and compares every field. */
+	if (r->op) {
+		nav_set_goal(&r->host, r->gx, r->gy, r->tol);
+		nav_go(&r->host);
+	}
+	nav_output_t o;
+	nav_step(&r->host, &r->pose, &r->sonar, r->now, &o);
+	uint8_t want[OUT_SIZE];
+	int at = 0;
+	put(want, at, (uint16_t)o.v_mm_s, 2), at += 2;
+	put(want, at, (uint16_t)o.omega_cdeg_s, 2), at += 2;
+	put(want, at, o.state, 1), at += 1;
+	put(want, at, o.why, 2), at += 2;
+	put(want, at, o.has_p, 1), at += 1;
+	put(want, at, o.p_sensor, 1), at += 1;
+	put(want, at, o.d_mm, 2), at += 2;
+	put(want, at, (uint16_t)o.alpha_cdeg, 2), at += 2;
+	put(want, at, (uint16_t)o.theta_cdeg, 2), at += 2;
+	put(want, at, o.side, 1), at += 1;
+	put(want, at, (uint16_t)o.heading_cmd_cdeg, 2), at += 2;
+	put(want, at, o.goal_dist_mm, 4), at += 4;
+	put(want, at, o.path_mm, 2), at += 2;
+	put(want, at, o.blind_mask, 1);
+	const uint8_t *got = &data[r->a_out];
+	if (memcmp(got, want, OUT_SIZE) != 0) {
+		if (r->mismatches < 5)
+			printf("  step %d: AVR v %d ω %d state %u why %04x d %u α %d θ %d hc %d, host v %d ω %d "
+			       "state %u why %04x d %u α %d θ %d hc %d\n", r->steps,
+			       (int16_t)get(got, 0, 2), (int16_t)get(got, 2, 2), got[4], (unsigned)get(got, 5, 2),
+			       (unsigned)get(got, 9, 2), (int16_t)get(got, 11, 2), (int16_t)get(got, 13, 2),
+			       (int16_t)get(got, 16, 2), o.v_mm_s, o.omega_cdeg_s, o.state, o.why, o.d_mm,
+			       o.alpha_cdeg, o.theta_cdeg, o.heading_cmd_cdeg);
+		r->mismatches++;
+	}
+	r->steps++;
+}
+
+static void on_bracket(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq;
+	run_t *r = param;
+	uint64_t now = r->board.avr->cycle;
+	if ((int)value == r->bracket_level)
+		return;
+	r->bracket_level = (int)value;
+	if (value) {
+		r->t_start = now;
+		return;
+	}
+	uint64_t dt = now - r->t_start;
+	if (!r->calibrated) {
+		r->overhead = dt;
+		r->calibrated = 1;
+		return;
+	}
+	dt -= r->overhead;
+	if (dt < r->cyc_min)
+		r->cyc_min = dt;
+	if (dt > r->cyc_max)
+		r->cyc_max = dt;
+	r->cyc_sum += dt;
+}
+
+static int run_steps(run_t *r, const char *elf, int steps)
+{
+	memset(r, 0, sizeof *r);
+	r->max_steps = steps;
+	r->cyc_min = UINT64_MAX;
+	r->now = 1000;
+	srand(8086);
+	if (nav_init(&r->host) != FUZZY_OK || simboard_load(&r->board, elf) != 0)
+		return -1;
+	const char *names[] = { "mb_in", "mb_out", "mb_done", "mb_init_status", "mb_nav_size" };
+	long *addrs[] = { &r->a_in, &r->a_out, &r->a_done, &r->a_status, &r->a_size };
+	for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+		*addrs[i] = simboard_symbol(&r->board, names[i]);
+		if (*addrs[i] < 0) {
+			fprintf(stderr, "test_nav_avr: symbol %s missing in %s\n", names[i], elf);
+			return -1;
+		}
+	}
+	simboard_paint_stack(&r->board);
+	avr_irq_register_notify(simboard_pin(&r->board, 'G', 0), on_request, r);
+	avr_irq_register_notify(simboard_pin(&r->board, 'G', 1), on_bracket, r);
+	return simboard_run(&r->board, 600.0, NULL) == cpu_Done ? 0 : -1;
+}
+
+static const char *firmware(void)
+{
+	return testlib_arg(0) ? testlib_arg(0) : "build/avr/test_nav_avr.elf";
+}
+
+TEST(test_nav_avr_is_bit_identical_to_host)
+{
+	if (testlib_flag("--bench")) {
+		testlib_skip("the benchmark runs the longer sequence");
+		return;
+	}
+	static run_t r;
+	CHECK_EQ(run_steps(&r, firmware(), 3000), 0);
+	CHECK_EQ((int8_t)r.board.avr->data[r.a_status], FUZZY_OK);
+	CHECK_EQ(r.steps, 3000);
+	CHECK_EQ(r.mismatches, 0);
+	CHECK(r.cyc_max > 0);
+	printf("  %d steps; cycles per nav_step min %llu mean %llu max %llu (%.2f ms); stack %u B; "
+	       "nav_t %u B\n", r.steps, (unsigned long long)r.cyc_min,
+	       (unsigned long long)(r.steps ? r.cyc_sum / (uint64_t)r.steps : 0),
+	       (unsigned long long)r.cyc_max, r.cyc_max / 16000.0, simboard_stack_peak(&r.board),
+	       r.board.avr->data[r.a_size]);
+}
+
+/* Figures for make bench (the lead wires it): `test_nav_avr --bench -k bench FIRMWARE.elf`. */
+TEST(bench_nav_avr_cycles)
+{
+	if (!testlib_flag("--bench")) {
+		testlib_skip("benchmark: run with --bench");
+		return;
+	}
+	static run_t r;
+	CHECK_EQ(run_steps(&r, firmware(), 20000), 0);
+	CHECK_EQ(r.mismatches, 0);
+	if (testlib_current_failures())
+		return;
+	printf("nav_steps=%d\n", r.steps);
+	printf("nav_cycles_min=%llu\n", (unsigned long long)r.cyc_min);
+	printf("nav_cycles_mean=%llu\n", (unsigned long long)(r.cyc_sum / (uint64_t)r.steps));
+	printf("nav_cycles_max=%llu\n", (unsigned long long)r.cyc_max);
+	printf("nav_us_max=%.1f\n", (double)r.cyc_max / (SIMBOARD_F_CPU / 1e6));
+	printf("nav_ram_bytes=%u\n", r.board.avr->data[r.a_size]);
+	printf("nav_stack_peak_bytes=%u\n", simboard_stack_peak(&r.board));
+}
