@@ -15,6 +15,7 @@
 #   firmware/*.c           the robot's main program (AVR only)
 #   tools/*.c              host command-line tools -> build/host/<name>
 #   sim/**/*.c             simulator library; sim/robotsim.c is its main -> build/sim/robotsim
+#   sim/tools/*.c          simulator-side tools (e.g. worldgen) -> build/sim/<name>
 #   test/host/test_*.c     host unit tests -> build/host/test_*
 #   test/sim/<name>/       simavr tests: harness*.c -> build/sim/test_<name>; optional fw*.c ->
 #                          build/avr/test_<name>.elf (a test firmware). Without fw*.c the
@@ -73,7 +74,8 @@ PORTABLE_SRCS := $(filter-out %_avr.c,$(LIB_SRCS))
 FW_SRCS       := $(sort $(wildcard firmware/*.c))
 TOOL_SRCS     := $(call only,$(sort $(wildcard tools/*.c)))
 SIM_MAIN      := sim/robotsim.c
-SIM_LIB_SRCS  := $(call only,$(filter-out $(SIM_MAIN),$(sort $(wildcard sim/*.c sim/*/*.c))))
+SIM_TOOL_SRCS := $(call only,$(sort $(wildcard sim/tools/*.c)))
+SIM_LIB_SRCS  := $(call only,$(filter-out $(SIM_MAIN) sim/tools/%,$(sort $(wildcard sim/*.c sim/*/*.c))))
 HOST_TEST_SRCS:= $(call only,$(sort $(wildcard test/host/test_*.c)))
 # testlib and shared test helpers (references, fixtures): every test/host/*.c not a test_*.c
 TESTLIB_SRCS  := $(call only,$(filter-out $(wildcard test/host/test_*.c),$(sort $(wildcard test/host/*.c))))
@@ -98,7 +100,8 @@ FUZZ_SRCS    := $(call only,$(sort $(wildcard test/fuzz/fuzz_*.c)))
 FUZZ_LIB_SRCS:= $(PORTABLE_SRCS) $(call only,$(sort $(wildcard sim/world/*.c)))
 FUZZERS      := $(patsubst test/fuzz/%.c,$(FUZZ_DIR)/%,$(FUZZ_SRCS))
 fuzz_obj      = $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(1))
-HOST_ALL     := $(TOOLS) $(if $(call only,$(wildcard $(SIM_MAIN))),$(ROBOTSIM))
+SIM_TOOLS    := $(patsubst sim/tools/%.c,$(SIM_DIR)/%,$(SIM_TOOL_SRCS))
+HOST_ALL     := $(TOOLS) $(SIM_TOOLS) $(if $(call only,$(wildcard $(SIM_MAIN))),$(ROBOTSIM))
 
 .DEFAULT_GOAL := all
 .SECONDEXPANSION:
@@ -142,11 +145,20 @@ _test: tests
 _fuzz: $(FUZZERS)
 	@FUZZ_SECONDS=$(FUZZ_SECONDS) tools/run-tests.sh $(FUZZERS)
 
-# Until the closed-loop simulator exists the demo shows the controller's control surface.
-_demo: $(HOST_DIR)/fuzzy_eval $(FIRMWARE)
-	@$(HOST_DIR)/fuzzy_eval --surface
+# The main job: the firmware drives the simulated robot across the demo field.
+DEMO_WORLD ?= worlds/demo.world
+_demo: $(FIRMWARE) $(ROBOTSIM)
+	@echo "robotsim: running $(FIRMWARE) in simavr on $(DEMO_WORLD)"
+	@$(ROBOTSIM) --svg $(BUILD)/demo.svg --csv $(BUILD)/demo.csv --uart-log $(BUILD)/demo-uart.log \
+	  $(DEMO_WORLD); rc=$$?; \
+	  echo "picture: $(BUILD)/demo.svg (open it in a browser)  per-step data: $(BUILD)/demo.csv" \
+	       " robot's link: $(BUILD)/demo-uart.log"; exit $$rc
 
-_bench: _bench_fuzzy
+# Fuzzy engine cycles, firmware size, stack and CPU load, navigation over random worlds for
+# each controller (tools/bench.sh; BENCH_WORLDS worlds per level, 3 levels).
+BENCH_WORLDS ?= 34
+_bench: _bench_fuzzy $(FIRMWARE) $(ROBOTSIM) $(SIM_TOOLS)
+	@tools/bench.sh $(BUILD) $(BENCH_WORLDS)
 
 # Cycles per inference on the simulated ATmega128, and the engine's flash (code + tables).
 _bench_fuzzy: $(SIM_DIR)/test_fuzzy_avr $(AVR_DIR)/test_fuzzy_avr.elf $(call avr_obj,$(wildcard src/fuzzy/*.c))
@@ -228,6 +240,10 @@ $(FUZZ_DIR)/fuzz_%: $(FUZZ_DIR)/obj/test/fuzz/fuzz_%.o $(FUZZ_DIR)/libfuzzsrc.a
 	$(FUZZ_CC) $(FUZZ_SAN) -fsanitize=fuzzer $^ -lm -o $@
 
 $(ROBOTSIM): $(call host_obj,$(SIM_MAIN)) $(SIM_LIB) $(HOST_LIB)
+	@mkdir -p $(@D)
+	$(HOST_CC) $^ $(SIMAVR_LIBS) -o $@
+
+$(SIM_TOOLS): $(SIM_DIR)/%: $(HOST_DIR)/obj/sim/tools/%.o $(SIM_LIB) $(HOST_LIB)
 	@mkdir -p $(@D)
 	$(HOST_CC) $^ $(SIMAVR_LIBS) -o $@
 

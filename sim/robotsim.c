@@ -16,8 +16,10 @@
  * (a line "@T text" is sent at simulated time T seconds instead).
  *
  * Outputs: --svg picture, --csv per control step (from the firmware's robot_snapshot,
- * include/snapshot.h), --uart-log (everything the robot sent), --vcd pin trace. Last line
- * of stdout: the summary (SPEC §6). Exit 0 reached, 1 collision, 2 timeout, 3 bad input.
+ * include/snapshot.h), --uart-log (everything the robot sent), --vcd pin trace. Before the
+ * last line a "stats:" line gives the simulation speed, the firmware's CPU load (share of
+ * cycles awake) and its stack peak (painted stack). Last line of stdout: the summary
+ * (SPEC §6). Exit 0 reached, 1 collision, 2 timeout, 3 bad input.
  */
 #include <errno.h>
 #include <math.h>
@@ -460,6 +462,7 @@ int main(int argc, char **argv)
 	path_shortest(sim.world, &sim.shortest);
 	if (simboard_load(&sim.board, fw) != 0)
 		return WORLD_EXIT_USAGE;
+	simboard_paint_stack(&sim.board);
 	sim.snap_addr = simboard_symbol(&sim.board, "robot_snapshot");
 	if (sim.snap_addr < 0 && sim.opt.csv)
 		fprintf(stderr, "robotsim: %s has no robot_snapshot: the CSV stays empty\n", fw);
@@ -501,9 +504,12 @@ int main(int argc, char **argv)
 	}
 	double wall = (double)(clock() - wall0) / CLOCKS_PER_SEC;
 	uint64_t cycles = sim.board.avr->cycle;
-	printf("sim: %.2f s simulated in %.2f s (%.0fx real time), firmware awake %.1f %% of cycles\n",
+	/* Figures for make bench, key=value like the summary below. */
+	printf("stats: sim_s=%.2f wall_s=%.2f speed_x=%.1f cpu_load_pct=%.2f stack_peak_bytes=%u "
+	       "ram_static_bytes=%u\n",
 	       sim.t_end, wall, wall > 0 ? sim.t_end / wall : 0.0,
-	       cycles ? 100.0 * (double)(cycles - sim.board.sleep_cycles) / (double)cycles : 0.0);
+	       cycles ? 100.0 * (double)(cycles - sim.board.sleep_cycles) / (double)cycles : 0.0,
+	       simboard_stack_peak(&sim.board), (unsigned)(sim.board.data_end - 0x100));
 
 	world_summary_t s = { sim.result, sim.t_end, sim.path_cm,
 	                      sim.shortest.status == PATH_OK ? sim.shortest.length_cm : INFINITY,

@@ -69,8 +69,11 @@ int simboard_load(simboard_t *b, const char *elf_path)
 	avr_ioctl(b->avr, AVR_IOCTL_UART_SET_FLAGS('1'), &no_flags);
 	for (int i = 0; i < 8; i++)                                /* trap 3 */
 		avr_extint_set_strict_lvl_trig(b->avr, i, 0);
-	b->data_end = fw->datasize + fw->bsssize + 0x100;          /* SRAM starts at 0x100 */
 	b->symbols_elf = fw;
+	/* The linker's _end closes .data, .bss and .noinit (which the ELF loader does not
+	 * count); without the symbol, .data + .bss from SRAM's start at 0x100. */
+	long end = simboard_symbol(b, "_end");
+	b->data_end = end > 0 ? (uint32_t)end : fw->datasize + fw->bsssize + 0x100;
 	return 0;
 }
 

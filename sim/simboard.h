@@ -20,7 +20,7 @@ typedef void (*simboard_line_fn)(void *ctx, const char *line);
 
 typedef struct simboard {
 	avr_t *avr;
-	uint32_t data_end;          /* end of .data + .bss in SRAM (first stack-free byte) */
+	uint32_t data_end;          /* end of .data, .bss and .noinit in SRAM (first free byte) */
 	uint64_t sleep_cycles;      /* cycles the MCU spent asleep (CPU load = 1 - sleep/total) */
 	/* Bytes the firmware sent on the link USART, assembled into lines. */
 	char uart_line[SIMBOARD_UART_LINE_MAX];
