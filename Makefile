@@ -90,6 +90,11 @@ HOST_LIB     := $(HOST_DIR)/librobot.a
 SIM_LIB      := $(SIM_DIR)/libsim.a
 TESTLIB      := $(HOST_DIR)/libtest.a
 FIRMWARE     := $(AVR_DIR)/robot.elf
+# The classic baseline for make bench: the same firmware with the artificial potential field
+# in place of the fuzzy deflection (src/nav, NAV_CONTROLLER_APF), built from its own objects.
+FIRMWARE_APF := $(AVR_DIR)/robot_apf.elf
+APF_DIR      := $(BUILD)/avr-apf
+apf_obj       = $(patsubst %.c,$(APF_DIR)/obj/%.o,$(1))
 TOOLS        := $(patsubst tools/%.c,$(HOST_DIR)/%,$(TOOL_SRCS))
 HOST_TESTS   := $(patsubst test/host/%.c,$(HOST_DIR)/%,$(HOST_TEST_SRCS))
 SIM_TEST_BINS:= $(addprefix $(SIM_DIR)/test_,$(SIM_TESTS))
@@ -107,7 +112,8 @@ HOST_ALL     := $(TOOLS) $(SIM_TOOLS) $(if $(call only,$(wildcard $(SIM_MAIN))),
 .SECONDEXPANSION:
 # Keep objects built through pattern chains (not .SECONDARY: with it, make skips rebuilding an
 # archive whose newly listed members are missing, e.g. after ONLY changes).
-.PRECIOUS: %.o %.elf
+.PRECIOUS: $(HOST_DIR)/obj/%.o $(AVR_DIR)/obj/%.o $(FUZZ_DIR)/obj/%.o $(BUILD)/avr-apf/obj/%.o \
+          $(AVR_DIR)/%.elf
 .PHONY: all deps deps-fuzz firmware host tests demo test bench bench-fuzzy fuzz flash fuses size \
         clean help _all _test _demo _bench _bench_fuzzy _fuzz
 
@@ -134,7 +140,7 @@ deps-fuzz:
 _all: firmware host
 	@$(MAKE) --no-print-directory size
 
-firmware: $(FIRMWARE) $(FIRMWARE:.elf=.hex)
+firmware: $(FIRMWARE) $(FIRMWARE:.elf=.hex) $(FIRMWARE_APF)
 host: $(HOST_ALL)
 tests: $(HOST_TESTS) $(SIM_TEST_BINS) $(SIM_TEST_ELFS) $(FIRMWARE) $(HOST_ALL) $(FUZZERS)
 
@@ -157,7 +163,7 @@ _demo: $(FIRMWARE) $(ROBOTSIM)
 # Fuzzy engine cycles, firmware size, stack and CPU load, navigation over random worlds for
 # each controller (tools/bench.sh; BENCH_WORLDS worlds per level, 3 levels).
 BENCH_WORLDS ?= 34
-_bench: _bench_fuzzy $(FIRMWARE) $(ROBOTSIM) $(SIM_TOOLS)
+_bench: _bench_fuzzy $(FIRMWARE) $(FIRMWARE_APF) $(ROBOTSIM) $(SIM_TOOLS)
 	@tools/bench.sh $(BUILD) $(BENCH_WORLDS)
 
 # Cycles per inference on the simulated ATmega128, and the engine's flash (code + tables).
@@ -192,6 +198,13 @@ $(AVR_LIB): $(call avr_obj,$(LIB_SRCS))
 	rm -f $@ && $(AVR_AR) rcs $@ $^
 
 $(FIRMWARE): $(call avr_obj,$(FW_SRCS)) $(AVR_LIB)
+	$(AVR_CC) $(AVR_LDFL) -Wl,-Map=$(@:.elf=.map) $^ -o $@
+
+$(APF_DIR)/obj/%.o: %.c
+	@mkdir -p $(@D)
+	$(AVR_CC) $(AVR_FLAGS) -DNAV_CONTROLLER_APF=1 -c $< -o $@
+
+$(FIRMWARE_APF): $(call apf_obj,$(FW_SRCS) $(LIB_SRCS))
 	$(AVR_CC) $(AVR_LDFL) -Wl,-Map=$(@:.elf=.map) $^ -o $@
 
 $(AVR_DIR)/test_%.elf: $$(call avr_obj,$$(wildcard test/sim/$$*/fw*.c)) $(AVR_LIB)

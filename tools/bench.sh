@@ -74,7 +74,9 @@ run_controller() { # NAME ELF
 }
 
 run_controller fuzzy "$build/avr/robot.elf" | tee "$out/fuzzy.txt"
-if [ -f "$build/avr/robot_apf.elf" ]; then
+# The baseline firmware is built from the same sources with NAV_CONTROLLER_APF; it counts
+# only once the potential-field law is in it (its functions are named nav_apf_*).
+if [ -f "$build/avr/robot_apf.elf" ] && avr-nm "$build/avr/robot_apf.elf" | grep -q ' nav_apf_'; then
 	run_controller apf "$build/avr/robot_apf.elf" | tee "$out/apf.txt"
 fi
 
