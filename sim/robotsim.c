@@ -350,18 +350,35 @@ static int load_uart_lines(const char *path)
 
 /* ---- set-up ---------------------------------------------------------------------- */
 
-static void wire_parts(void)
+/* The --dead and --stuck sensors fail now (at the start, or at --fail-at). */
+static avr_cycle_count_t fail_sensors(avr_t *avr, avr_cycle_count_t when, void *param)
 {
-	avr_t *avr = sim.board.avr;
-	sonar_rig_init(&sim.sonar, avr);
-	sonar_rig_set_range_fn(&sim.sonar, sonar_range, NULL);
-	sonar_rig_set_noise(&sim.sonar, sim.opt.noise_cm, sim.opt.dropout, sim.opt.seed);
+	(void)avr;
+	(void)when;
+	(void)param;
 	for (int i = 0; i < SONAR_COUNT; i++) {
 		if ((sim.opt.stuck_mask >> i) & 1)
 			hcsr04_set_mode(&sim.sonar.sensor[i], HCSR04_STUCK);
 		else if ((sim.opt.dead_mask >> i) & 1)
 			hcsr04_set_mode(&sim.sonar.sensor[i], HCSR04_DEAD);
 	}
+	if (sim.uart_log && (sim.opt.stuck_mask | sim.opt.dead_mask))
+		fprintf(sim.uart_log, "%.3f # robotsim: sensors failed (dead %02x, stuck %02x)\n", now_s(),
+		        sim.opt.dead_mask, sim.opt.stuck_mask);
+	return 0;
+}
+
+static void wire_parts(void)
+{
+	avr_t *avr = sim.board.avr;
+	sonar_rig_init(&sim.sonar, avr);
+	sonar_rig_set_range_fn(&sim.sonar, sonar_range, NULL);
+	sonar_rig_set_noise(&sim.sonar, sim.opt.noise_cm, sim.opt.dropout, sim.opt.seed);
+	if (sim.opt.fail_at_s > 0)
+		avr_cycle_timer_register(avr, (avr_cycle_count_t)(sim.opt.fail_at_s * avr->frequency),
+		                         fail_sensors, NULL);
+	else
+		fail_sensors(avr, 0, NULL);
 	motor_hbridge_init(avr, &sim.motor[0], "motor.left");
 	motor_hbridge_connect(&sim.motor[0], PINS_PORT_CHAR(PIN_MOTOR_L_EN_PORT), PIN_MOTOR_L_EN_BIT,
 	                      PINS_PORT_CHAR(PIN_MOTOR_DIR_PORT), PIN_MOTOR_L_IN1_BIT, PIN_MOTOR_L_IN2_BIT);

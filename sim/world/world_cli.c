@@ -11,7 +11,7 @@
 
 #include "world/world.h"
 
-enum opt_kind { O_FILE, O_SEED, O_TIMEOUT, O_NOISE, O_DROPOUT, O_DEAD, O_STUCK };
+enum opt_kind { O_FILE, O_SEED, O_TIMEOUT, O_NOISE, O_DROPOUT, O_DEAD, O_STUCK, O_FAIL_AT };
 
 typedef struct {
 	const char *name;            /* without the leading "--" */
@@ -35,6 +35,7 @@ static const opt_t opts[] = {
 	{ "dropout", O_DROPOUT, "P", 0 },
 	{ "dead", O_DEAD, "I[,J...]", 0 },
 	{ "stuck", O_STUCK, "I[,J...]", 0 },
+	{ "fail-at", O_FAIL_AT, "S", 0 },
 };
 #define N_OPTS ((int)(sizeof opts / sizeof opts[0]))
 
@@ -133,6 +134,8 @@ static int apply(world_cli_t *o, const opt_t *op, const char *v, char *err, size
 		return parse_sensors(op->name, v, &o->dead_mask, err, errlen);
 	case O_STUCK:
 		return parse_sensors(op->name, v, &o->stuck_mask, err, errlen);
+	case O_FAIL_AT:
+		return parse_range(op->name, v, 0.0, 0, WORLD_CLI_TIMEOUT_MAX_S, &o->fail_at_s, err, errlen);
 	}
 	return WORLD_EXIT_USAGE;
 }
@@ -229,6 +232,7 @@ void world_cli_usage(FILE *f, const char *prog)
 	        "  --dropout P       probability that an echo is lost, 0..1 (default 0)\n"
 	        "  --dead I[,J...]   sensors that never echo (0..4, right to left)\n"
 	        "  --stuck I[,J...]  sensors whose echo line is stuck high\n"
+	        "  --fail-at S       the --dead and --stuck sensors fail at simulated time S (default 0)\n"
 	        "  --uart FILE       lines sent to the robot's command link after boot\n"
 	        "  --uart-log FILE   everything the robot sent on its link\n"
 	        "  --firmware ELF    firmware to run (default: ../avr/robot.elf beside %s)\n"

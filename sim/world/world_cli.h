@@ -55,6 +55,7 @@ typedef struct {
 	double noise_cm;
 	double dropout;
 	unsigned dead_mask, stuck_mask;    /* bit i: sensor i */
+	double fail_at_s;                  /* when the dead/stuck sensors fail (0: from the start) */
 	int help;                          /* --help given: print usage, exit 0 */
 } world_cli_t;
 

@@ -74,6 +74,13 @@ TEST(test_world_cli_every_option)
 	/* A single-dash value is a value (e.g. a file called -x.svg). */
 	CHECK_EQ(PARSE("--svg", "-x.svg", "w"), 0);
 	CHECK(strcmp(o.svg, "-x.svg") == 0);
+	/* --fail-at: when the dead/stuck sensors fail; 0 (from the start) by default. */
+	CHECK_NEAR(o.fail_at_s, 0, 0);
+	CHECK_EQ(PARSE("--dead", "2", "--fail-at", "4.5", "w"), 0);
+	CHECK_NEAR(o.fail_at_s, 4.5, 0);
+	CHECK_EQ(PARSE("--fail-at", "-1", "w"), WORLD_EXIT_USAGE);
+	CHECK(strstr(err, "--fail-at") != NULL);
+	CHECK_EQ(PARSE("--fail-at", "soon", "w"), WORLD_EXIT_USAGE);
 }
 
 TEST(test_world_cli_help)
