@@ -350,6 +350,8 @@ static int load_uart_lines(const char *path)
 
 /* ---- set-up ---------------------------------------------------------------------- */
 
+static void on_mcu_reset(void *ctx);
+
 /* The --dead and --stuck sensors fail now (at the start, or at --fail-at). */
 static avr_cycle_count_t fail_sensors(avr_t *avr, avr_cycle_count_t when, void *param)
 {
@@ -392,7 +394,28 @@ static void wire_parts(void)
 	wheel_encoder_connect(&sim.enc[1], PINS_PORT_CHAR(PIN_ENC_R_A_PORT), PIN_ENC_R_A_BIT,
 	                      PINS_PORT_CHAR(PIN_ENC_R_B_PORT), PIN_ENC_R_B_BIT);
 	simboard_uart_listen(&sim.board, on_uart_line, NULL);
+	simboard_on_reset(&sim.board, on_mcu_reset, NULL);
 	avr_cycle_timer_register(avr, (avr_cycle_count_t)(PHYS_DT_S * avr->frequency), physics_step, NULL);
+}
+
+/* A reset of the MCU (the watchdog) also wiped simavr's cycle timers. The world goes on:
+ * re-arm the physics and the pending link lines and failures; a ping in flight is lost, as
+ * it would be if the module missed it. The robot is not sent its goal again: after a reset
+ * it stays where it is, stopped, until told otherwise, as on the real board. */
+static void on_mcu_reset(void *ctx)
+{
+	(void)ctx;
+	avr_t *avr = sim.board.avr;
+	if (sim.uart_log)
+		fprintf(sim.uart_log, "%.3f # robotsim: MCU reset\n", now_s());
+	avr_cycle_timer_register(avr, 1, physics_step, NULL);
+	for (int i = 0; i < SONAR_COUNT; i++)
+		hcsr04_set_mode(&sim.sonar.sensor[i], sim.sonar.sensor[i].mode);
+	if (sim.next_line < sim.n_lines)
+		avr_cycle_timer_register(avr, 1, timed_lines, NULL);
+	if (sim.opt.fail_at_s > now_s())
+		avr_cycle_timer_register(avr, (avr_cycle_count_t)((sim.opt.fail_at_s - now_s()) * avr->frequency),
+		                         fail_sensors, NULL);
 }
 
 /* Trigger, echo and PWM pins for gtkwave. */
@@ -514,6 +537,9 @@ int main(int argc, char **argv)
 			fprintf(stderr, "robotsim: the firmware %s at t=%.3f s\n",
 			        state == cpu_Crashed ? "crashed" : "stopped", now_s());
 			finish(WORLD_RESULT_TIMEOUT);
+		} else if (now_s() > sim.opt.timeout_s + 1.0) {
+			fprintf(stderr, "robotsim: the physics stopped at t=%.3f s\n", now_s());
+			finish(WORLD_RESULT_TIMEOUT);   /* never hang, whatever happened to the timers */
 		} else if (!sim.booted && now_s() > BOOT_WAIT_S) {
 			fprintf(stderr, "robotsim: no boot banner from %s within %.0f s\n", fw, BOOT_WAIT_S);
 			finish(WORLD_RESULT_TIMEOUT);

@@ -201,14 +201,58 @@ void simboard_uart_send(simboard_t *b, const char *bytes, size_t len)
 	}
 }
 
+/* The reset detector: a timer that fires every SENTINEL_US while nothing clears it. */
+#define SENTINEL_US 500u
+
+static avr_cycle_count_t sentinel_tick(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+	simboard_t *b = param;
+	b->sentinel_cycle = when;
+	return when + (avr->frequency / 1000000u) * SENTINEL_US;
+}
+
+static void arm_sentinel(simboard_t *b)
+{
+	b->sentinel_cycle = b->avr->cycle;
+	avr_cycle_timer_register_usec(b->avr, SENTINEL_US, sentinel_tick, b);
+}
+
+void simboard_on_reset(simboard_t *b, simboard_reset_fn fn, void *ctx)
+{
+	b->on_reset = fn;
+	b->on_reset_ctx = ctx;
+}
+
+/* After avr_reset(): no cycle timer is left. Re-arm ours, then the harness's. */
+static void after_reset(simboard_t *b)
+{
+	b->resets++;
+	arm_sentinel(b);
+	b->tx_timer_armed = 0;
+	if (b->tx_head != b->tx_tail) {
+		b->tx_timer_armed = 1;
+		avr_cycle_timer_register(b->avr, (b->avr->frequency * 11u) / LINK_BAUD, uart_tx_tick, b);
+	}
+	if (b->on_reset)
+		b->on_reset(b->on_reset_ctx);
+}
+
 int simboard_run(simboard_t *b, double seconds, const volatile int *stop)
 {
-	avr_cycle_count_t deadline = b->avr->cycle + (avr_cycle_count_t)(seconds * b->avr->frequency);
+	avr_t *avr = b->avr;
+	avr_cycle_count_t deadline = avr->cycle + (avr_cycle_count_t)(seconds * avr->frequency);
+	avr_cycle_count_t stale = (avr->frequency / 1000000u) * SENTINEL_US * 3u;
 	int state = cpu_Running;
-	while (b->avr->cycle < deadline && !(stop && *stop)) {
-		state = avr_run(b->avr);
+	if (b->sentinel_cycle == 0)
+		arm_sentinel(b);
+	while (avr->cycle < deadline && !(stop && *stop)) {
+		state = avr_run(avr);
 		if (state == cpu_Done || state == cpu_Crashed)
 			break;
+		/* A reset shows as the PC back at the vector (seen at once) or, whatever the order
+		 * inside avr_run(), as the sentinel's timer gone silent. */
+		if (avr->pc == 0 || avr->cycle - b->sentinel_cycle > stale)
+			after_reset(b);
 	}
 	return state;
 }

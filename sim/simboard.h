@@ -17,6 +17,7 @@
 #define SIMBOARD_UART_LINE_MAX 256
 
 typedef void (*simboard_line_fn)(void *ctx, const char *line);
+typedef void (*simboard_reset_fn)(void *ctx);
 
 typedef struct simboard {
 	avr_t *avr;
@@ -32,6 +33,12 @@ typedef struct simboard {
 	size_t tx_head, tx_tail;
 	int tx_timer_armed;
 	void *symbols_elf;          /* private: the ELF kept for symbol lookup */
+	/* MCU resets (watchdog, ...) seen while running. simavr's avr_reset() also clears every
+	 * cycle timer, the parts' too: on_reset lets the harness re-arm its own. */
+	unsigned resets;
+	simboard_reset_fn on_reset;
+	void *on_reset_ctx;
+	uint64_t sentinel_cycle;    /* private: last tick of the reset detector's timer */
 } simboard_t;
 
 /* Loads ELF into a fresh ATmega128; returns 0, or -1 with a message on stderr. */
@@ -57,6 +64,10 @@ int simboard_get_pin(simboard_t *b, char port, int bit);
 void simboard_uart_listen(simboard_t *b, simboard_line_fn fn, void *ctx);
 /* Queues bytes to the firmware's link USART, paced at the configured baud rate. */
 void simboard_uart_send(simboard_t *b, const char *bytes, size_t len);
+/* Calls fn after each MCU reset simboard_run() sees (a watchdog reset, a jump to 0), once
+ * simboard's own timers (UART pacing) are re-armed: re-register the harness's cycle timers
+ * there, since simavr's reset drops them all. */
+void simboard_on_reset(simboard_t *b, simboard_reset_fn fn, void *ctx);
 /* Runs until the firmware finishes (cli; sleep), crashes, or `seconds` of simulated time
  * pass, or *stop becomes non-zero (stop may be NULL). Returns the final cpu state. */
 int simboard_run(simboard_t *b, double seconds, const volatile int *stop);

@@ -1,0 +1,28 @@
+/*
+ * robotsim_run: runs build/sim/robotsim as a builder would (a child process) and reads its
+ * summary line, for the scenario and fault tests. The firmware ELF given to a simavr test
+ * (testlib_arg(0), e.g. build/avr/robot.elf) locates robotsim: BUILD/sim/robotsim.
+ */
+#ifndef ROBOTSIM_RUN_H
+#define ROBOTSIM_RUN_H
+
+typedef struct {
+	int exit_code;            /* robotsim's exit status; -1 when it could not run */
+	char result[16];          /* reached | collision | timeout ("" without a summary) */
+	double time_s, path_cm, shortest_cm, ratio, min_clearance_cm;
+	char summary[256];        /* the summary line */
+	char stats[256];          /* the stats: line */
+} robotsim_result_t;
+
+/* Runs robotsim on world (a path) with extra options (may be NULL) and the firmware the
+ * test was given. Returns 0 when a summary line was read, -1 otherwise. Prints the summary. */
+int robotsim_run(const char *world, const char *options, robotsim_result_t *r);
+
+/* Path of the firmware ELF and of robotsim the tests use. */
+const char *robotsim_firmware(void);
+const char *robotsim_path(void);
+
+/* A value from the stats: line (e.g. "cpu_load_pct"), or -1 when absent. */
+double robotsim_stat(const robotsim_result_t *r, const char *key);
+
+#endif

@@ -1,0 +1,197 @@
+/*
+ * Fault tests (issue 7): the real firmware in robotsim with broken sensors, a noisy link and
+ * a watchdog reset. What must hold: no collision ever; the robot reaches the goal where the
+ * fault leaves it enough to see with; it stops and says so where it does not.
+ *
+ *   test_faults BUILD/avr/robot.elf      (robotsim is found beside it: BUILD/sim/robotsim)
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "robotsim_run.h"
+#include "testlib.h"
+
+#define TMP "build/test-faults"
+
+static void no_collision(const robotsim_result_t *r, const char *what)
+{
+	CHECK_MSG(r->exit_code == 0 || r->exit_code == 2, "%s: exit %d (%s)", what, r->exit_code, r->summary);
+	CHECK_MSG(strcmp(r->result, "collision") != 0 && r->min_clearance_cm >= 0.0, "%s: collision (%s)",
+	          what, r->summary);
+}
+
+static void reached(const robotsim_result_t *r, const char *what)
+{
+	CHECK_MSG(r->exit_code == 0 && strcmp(r->result, "reached") == 0, "%s: %s", what, r->summary);
+	CHECK_MSG(r->min_clearance_cm >= 0.0, "%s: collision (%s)", what, r->summary);
+}
+
+static void write_file(const char *path, const char *text)
+{
+	if (system("mkdir -p " TMP) != 0)
+		return;
+	FILE *f = fopen(path, "w");
+	CHECK(f != NULL);
+	if (f) {
+		fputs(text, f);
+		fclose(f);
+	}
+}
+
+/* Whole file into a static buffer (NUL-terminated). */
+static const char *slurp(const char *path)
+{
+	static char buf[1 << 20];
+	buf[0] = '\0';
+	FILE *f = fopen(path, "r");
+	if (!f)
+		return buf;
+	size_t n = fread(buf, 1, sizeof buf - 1, f);
+	buf[n] = '\0';
+	fclose(f);
+	return buf;
+}
+
+static int count(const char *hay, const char *needle)
+{
+	int n = 0;
+	for (const char *p = hay; (p = strstr(p, needle)); p++)
+		n++;
+	return n;
+}
+
+/* The true speed (cm/s) over [t0, t1] from robotsim's CSV (t_s, x_cm, y_cm first). */
+static double true_speed(const char *csv_path, double t0, double t1)
+{
+	FILE *f = fopen(csv_path, "r");
+	if (!f)
+		return NAN;
+	char line[1024];
+	double ta = NAN, xa = 0, ya = 0, tb = NAN, xb = 0, yb = 0;
+	if (!fgets(line, sizeof line, f)) { /* header */
+		fclose(f);
+		return NAN;
+	}
+	while (fgets(line, sizeof line, f)) {
+		double t, x, y;
+		if (sscanf(line, "%lf,%lf,%lf", &t, &x, &y) != 3)
+			continue;
+		if (t >= t0 && isnan(ta)) {
+			ta = t;
+			xa = x;
+			ya = y;
+		}
+		if (t <= t1) {
+			tb = t;
+			xb = x;
+			yb = y;
+		}
+	}
+	fclose(f);
+	if (isnan(ta) || isnan(tb) || tb <= ta)
+		return NAN;
+	return hypot(xb - xa, yb - ya) / (tb - ta);
+}
+
+TEST(test_fault_one_side_sensor_dead_still_reaches)
+{
+	static const char *const worlds[] = { "worlds/open_field.world", "worlds/dead_ahead.world",
+	                                      "worlds/offset.world" };
+	static const char *const dead[] = { "--dead 0", "--dead 4", "--dead 1", "--dead 3" };
+	for (size_t w = 0; w < sizeof worlds / sizeof worlds[0]; w++)
+		for (size_t d = 0; d < sizeof dead / sizeof dead[0]; d++) {
+			robotsim_result_t r;
+			CHECK(robotsim_run(worlds[w], dead[d], &r) == 0);
+			reached(&r, worlds[w]);
+		}
+}
+
+TEST(test_fault_front_sensor_stuck_no_collision_and_reported)
+{
+	write_file(TMP "/telemetry.txt", "telemetry 5\n");
+	static const char *const worlds[] = { "worlds/dead_ahead.world", "worlds/staggered.world" };
+	for (size_t w = 0; w < 2; w++) {
+		robotsim_result_t r;
+		CHECK(robotsim_run(worlds[w], "--stuck 2 --timeout 60 --uart " TMP "/telemetry.txt --uart-log "
+		                   TMP "/stuck.log", &r) == 0);
+		no_collision(&r, worlds[w]);
+		/* Telemetry names the stuck sensor: its bit (0x04) in the faulty mask f=. */
+		const char *log = slurp(TMP "/stuck.log");
+		int flagged = 0;
+		for (const char *p = log; (p = strstr(p, " f=")); p += 3)
+			if (strtol(p + 3, NULL, 16) & 0x04)
+				flagged++;
+		CHECK_MSG(flagged > 0, "%s: no telemetry line flags sensor 2", worlds[w]);
+	}
+}
+
+TEST(test_fault_all_sensors_dead_stops_within_200ms)
+{
+	robotsim_result_t r;
+	CHECK(robotsim_run("worlds/open_field.world", "--dead 0,1,2,3,4 --fail-at 4 --timeout 6 --csv "
+	                   TMP "/alldead.csv --uart-log " TMP "/alldead.log", &r) == 0);
+	no_collision(&r, "all dead");
+	double before = true_speed(TMP "/alldead.csv", 3.0, 4.0);
+	double after = true_speed(TMP "/alldead.csv", 4.2, 6.0);
+	printf("  speed before the failure %.1f cm/s, from 200 ms after it %.2f cm/s\n", before, after);
+	CHECK_MSG(before > 5.0, "the robot was not driving before the failure (%.1f cm/s)", before);
+	CHECK_MSG(after < 0.5, "still moving 200 ms after every sensor died (%.2f cm/s)", after);
+	const char *log = slurp(TMP "/alldead.log");
+	const char *fail = strstr(log, "sensors failed");
+	CHECK_MSG(fail && strstr(fail, "ev=fault"), "no ev=fault on the link after the failure");
+}
+
+TEST(test_fault_dropouts_10pct_never_collide)
+{
+	static const char *const worlds[] = { "open_field", "dead_ahead", "offset", "staggered", "wall_door",
+	                                      "corridor_posts", "clutter", "goal_behind", "demo", "u_trap" };
+	for (size_t w = 0; w < sizeof worlds / sizeof worlds[0]; w++) {
+		char path[128];
+		snprintf(path, sizeof path, "worlds/%s.world", worlds[w]);
+		robotsim_result_t r;
+		CHECK(robotsim_run(path, "--dropout 0.1 --noise 1 --seed 3 --timeout 90", &r) == 0);
+		no_collision(&r, worlds[w]);
+	}
+}
+
+TEST(test_fault_garbage_on_link_during_run)
+{
+	/* Timed lines (@seconds): garbage bytes, an over-long line, out-of-range and malformed
+	 * commands while the robot drives. Each must get an err and change nothing. */
+	write_file(TMP "/garbage.txt",
+	           "@2 \x01\x02\x7f\xfe\xff\n"
+	           "@2.5 xyzzy plugh\n"
+	           "@3 goal 12 abc\n"
+	           "@3.5 set vmax 999\n"
+	           "@4 pose 1e9 0 0\n"
+	           "@4.5 aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa\n"
+	           "@5 goal 1 2 3 4\n"
+	           "@5.5 telemetry 99999999999999999999\n");
+	robotsim_result_t r;
+	CHECK(robotsim_run("worlds/staggered.world", "--uart " TMP "/garbage.txt --uart-log " TMP "/garbage.log",
+	                   &r) == 0);
+	reached(&r, "garbage on the link");
+	int errs = count(slurp(TMP "/garbage.log"), " err ");
+	printf("  %d err answers to 8 bad lines\n", errs);
+	CHECK_EQ(errs, 8);
+}
+
+TEST(test_fault_watchdog_reset_mid_run_ends_safely)
+{
+	write_file(TMP "/stall.txt", "@3 selftest watchdog\n");
+	robotsim_result_t r;
+	CHECK(robotsim_run("worlds/open_field.world", "--uart " TMP "/stall.txt --timeout 8 --csv " TMP
+	                   "/stall.csv --uart-log " TMP "/stall.log", &r) == 0);
+	no_collision(&r, "watchdog reset");
+	const char *log = slurp(TMP "/stall.log");
+	CHECK_MSG(strstr(log, "boot reset=watchdog") != NULL, "no watchdog reset reported on the link");
+	/* The stall and the reset leave the bridge off (coast): the robot rolls out within a
+	 * second or so (coast time constant 0.4 s), then stays put, as a real one would. */
+	double before = true_speed(TMP "/stall.csv", 2.0, 3.0);
+	double after = true_speed(TMP "/stall.csv", 5.0, 8.0);
+	printf("  speed before the stall %.1f cm/s, from 2 s after it %.2f cm/s\n", before, after);
+	CHECK_MSG(before > 5.0, "not driving before the stall (%.1f cm/s)", before);
+	CHECK_MSG(after < 0.5, "moving after the watchdog reset (%.2f cm/s)", after);
+}
