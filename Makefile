@@ -58,8 +58,10 @@ FUZZ_TEST_SECONDS ?= 10
 
 WARN      := -Wall -Wextra -Werror -Wstrict-prototypes -Wshadow -Wpointer-arith -Wundef
 COMMON    := -std=gnu99 $(WARN) -Iinclude -MMD -MP
+# EXTRA_AVR_FLAGS: a builder's options, e.g. "-DDEFAULT_GOAL_X_CM=300 -DDEFAULT_GOAL_Y_CM=0".
+EXTRA_AVR_FLAGS ?=
 AVR_FLAGS := -mmcu=$(MCU) -DF_CPU=$(F_CPU)UL -Os -g -ffunction-sections -fdata-sections \
-             -fshort-enums -fno-common $(COMMON)
+             -fshort-enums -fno-common $(COMMON) $(EXTRA_AVR_FLAGS)
 AVR_LDFL  := -mmcu=$(MCU) -Wl,--gc-sections
 HOST_FLAGS:= -O2 -g -fno-common $(COMMON) -Itest/host -Isim -isystem /usr/include/simavr
 SIMAVR_LIBS := -lsimavr -lelf -lm
