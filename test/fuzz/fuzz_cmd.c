@@ -1,0 +1,52 @@
+/*
+ * libFuzzer harness for the command link's parser (src/link/cmd.c), with ASan and UBSan.
+ * Any byte stream (with CMD_LOST marks where byte 0xFF 0x00 appears) goes through cmd_feed():
+ * every answer is one NUL-terminated line of at most CMD_REPLY_MAX - 1 characters starting
+ * "ok" or "err", and the state stays within its documented ranges.
+ */
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cmd.h"
+#include "nav.h"
+
+static void require(int cond)
+{
+	if (!cond)
+		abort();
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+	static nav_params_t params;
+	static cmd_state_t st;
+	static cmd_status_t status;
+	static cmd_t c;
+	nav_params_default(&params);
+	memset(&status, 0, sizeof status);
+	cmd_init(&c, &st, &params, &status);
+	char reply[CMD_REPLY_MAX];
+	for (size_t i = 0; i < size; i++) {
+		int16_t byte = data[i];
+		if (data[i] == 0xFF && i + 1 < size && data[i + 1] == 0x00) {
+			byte = CMD_LOST;
+			i++;
+		}
+		memset(reply, 0x55, sizeof reply);
+		uint8_t n = cmd_feed(&c, byte, reply, sizeof reply);
+		if (n == 0)
+			continue;
+		require(n < sizeof reply);
+		require(reply[n] == '\0' && strlen(reply) == n);
+		require(strncmp(reply, "ok", 2) == 0 || strncmp(reply, "err ", 4) == 0);
+		require(memchr(reply, '\n', n) == NULL);
+		require(st.telemetry_hz <= TELEMETRY_MAX_HZ);
+		require(st.pose_h_cdeg > -18000 && st.pose_h_cdeg <= 18000);
+		require(st.pose_x_mm >= -100000 && st.pose_x_mm <= 100000);
+		require(st.goal_x_mm >= -100000 && st.goal_x_mm <= 100000);
+		require(st.goal_tol_mm <= 2000);
+		require(!st.run || st.has_goal);
+	}
+	return 0;
+}
