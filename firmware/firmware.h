@@ -22,4 +22,12 @@
 #define CONTROL_MAX_PERIOD_MS 60u
 #endif
 
+/* The navigation starts once every sensor has given its first verdict (a filtered reading,
+ * dead or stuck: about 0.3 s after boot with the default slots and filter), and no later
+ * than this, ms after boot; a sensor that has none by then counts as faulty. Before, the
+ * navigation would see every sensor as unknown and report a fault at boot. */
+#ifndef SONAR_FIRST_VERDICT_MS
+#define SONAR_FIRST_VERDICT_MS 1000u
+#endif
+
 #endif

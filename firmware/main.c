@@ -7,44 +7,64 @@
  *             command link: received bytes -> parser -> answers; apply its events
  *             motion: the wheel-speed loop every 10 ms (motor_update), odometry with it
  *             sonar: results -> filtered ranges; a control step per fresh reading
- *                    (navigation -> wheel commands, snapshot), and at least every 60 ms
- *             telemetry at the configured rate, event lines on reached / blocked / fault
- *             sleep until the next interrupt when nothing is pending
+ *                    (navigation -> wheel commands, snapshot), and at least every 60 ms,
+ *                    once every sensor has given its first verdict
+ *             event lines on reached / blocked / fault, telemetry at the configured rate
+ *             sleep until the next tick, sonar result or received byte
  *
  * Interrupts only timestamp and queue (sonar Timer3, encoders INT4/5, USART1, 1 kHz tick);
  * all the work is here. The robot waits for `go` (or a default goal built in with
  * -DDEFAULT_GOAL_X_CM=... -DDEFAULT_GOAL_Y_CM=...: it then starts by itself).
  * A stalled loop is reset by the watchdog within WATCHDOG_TIMEOUT, and every reset starts
  * with the motors off.
+ *
+ * The link needs no line buffer: answers, events and telemetry are formatted straight into
+ * the UART's transmit ring (uart_text_begin), and only when they fit whole. A command line
+ * is executed once the ring has room for its widest answer (CMD_REPLY_MAX); until then it
+ * waits in the receive ring with the input after it, so no answer is ever dropped.
+ * Telemetry keeps that much room free, so a single command is never held back. An event
+ * line waits (pending) until it fits.
+ *
+ * Cost (robotsim, demo world): the loop body runs when work is due (the next motor step,
+ * control step or telemetry line: every 10 ms at most), on a sonar result or a received
+ * byte; other interrupts (tick, encoders, the UART sender) wake the CPU for a three-test
+ * check only. Everything but the navigation step takes about 6 % of the CPU: the motor
+ * loop and odometry 3.1 %, the glue of a control step 0.8 %, interrupts 0.7 %, the loop and
+ * its wake-ups about 1 %. Stack: no buffer on it; the deepest chain is main (10 B) ->
+ * control_step (12 B) -> the navigation, with an ISR (at most 24 B) on top.
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/sleep.h>
 #include <avr/wdt.h>
-#include <util/atomic.h>
 
 #include "clock.h"
 #include "cmd.h"
 #include "firmware.h"
 #include "motor.h"
 #include "nav.h"
-#include "pins_avr.h"
 #include "snapshot.h"
 #include "sonar.h"
 #include "telemetry.h"
 #include "uart.h"
+
+#define NOINLINE __attribute__((noinline))
 
 /* ---- state of the robot (all in the main loop's context) ---------------------------- */
 static nav_t nav;
 static odometry_t odo;
 static cmd_t cmd;
 static cmd_state_t cmd_state;
-static cmd_status_t cmd_status;
+static cmd_status_t cmd_status;          /* .pose is the pose the navigation steps with */
 static nav_sonar_t sonar;
 static nav_output_t out;
-static nav_pose_t pose;
 static uint8_t nav_ok;                   /* the fuzzy tables passed fuzzy_init() */
+static uint8_t sonar_ready;              /* every sensor has had a verdict (or the wait ran out) */
+static uint8_t fresh_acc;                /* sensors updated since the last control step */
+static uint8_t link_wait;                /* a command waits for room for its answer */
 static uint8_t last_state = NAV_IDLE;
+static uint8_t event_state;              /* an event line to send (NAV_*), 0: none */
+static uint16_t event_why;
 static uint32_t last_step_ms, last_telemetry_ms;
 static uint16_t telemetry_period_ms;     /* 0: off */
 
@@ -55,42 +75,34 @@ volatile robot_snapshot_t robot_snapshot;
  * zero it after early_init() has read it. */
 static uint8_t reset_flags __attribute__((section(".noinit")));
 
-static void send_line(const char *s, uint8_t len)
+/* One line of program-memory text, queued whole if it fits: for the rare messages (fuzzy
+ * tables refused, watchdog self-test), sent when the ring is nearly empty. */
+static NOINLINE void send_text(const FLASH char *s)
 {
-	uart_write(s, len);                  /* drops (and counts) a line when the ring is full */
-}
-
-static void send_text(const FLASH char *s)
-{
-	char buf[CMD_REPLY_MAX];
-	uint8_t n = 0;
-	while (n < sizeof buf - 3 && s[n]) {
-		buf[n] = s[n];
-		n++;
-	}
-	buf[n++] = '\r';
-	buf[n++] = '\n';
-	send_line(buf, n);
+	link_text_t t;
+	uart_text_begin(&t, 0);
+	link_text_str(&t, s);
+	if (link_text_line(&t))
+		uart_text_send(&t);
 }
 
 static void boot_banner(void)
 {
-	static const FLASH char power[] = "boot reset=power fw=" FIRMWARE_VERSION;
-	static const FLASH char external[] = "boot reset=external fw=" FIRMWARE_VERSION;
-	static const FLASH char brownout[] = "boot reset=brownout fw=" FIRMWARE_VERSION;
-	static const FLASH char watchdog[] = "boot reset=watchdog fw=" FIRMWARE_VERSION;
-	static const FLASH char jtag[] = "boot reset=jtag fw=" FIRMWARE_VERSION;
-	static const FLASH char other[] = "boot reset=unknown fw=" FIRMWARE_VERSION;
 	/* Power-on sets the other flags too on some parts: the most telling cause first. */
-	send_text((reset_flags & (1 << WDRF)) ? watchdog
-	          : (reset_flags & (1 << BORF)) ? brownout
-	          : (reset_flags & (1 << PORF)) ? power
-	          : (reset_flags & (1 << EXTRF)) ? external
-	          : (reset_flags & (1 << JTRF)) ? jtag : other);
-	if (!nav_ok) {
-		static const FLASH char bad[] = "err fuzzy-tables: rejected by fuzzy_init, robot stays still";
-		send_text(bad);
-	}
+	const FLASH char *cause = (reset_flags & (1 << WDRF)) ? LINK_STR("watchdog")
+	                        : (reset_flags & (1 << BORF)) ? LINK_STR("brownout")
+	                        : (reset_flags & (1 << PORF)) ? LINK_STR("power")
+	                        : (reset_flags & (1 << EXTRF)) ? LINK_STR("external")
+	                        : (reset_flags & (1 << JTRF)) ? LINK_STR("jtag") : LINK_STR("unknown");
+	link_text_t t;
+	uart_text_begin(&t, 0);
+	link_text_str(&t, LINK_STR("boot reset="));
+	link_text_str(&t, cause);
+	link_text_str(&t, LINK_STR(" fw=" FIRMWARE_VERSION));
+	if (link_text_line(&t))
+		uart_text_send(&t);
+	if (!nav_ok)
+		send_text(LINK_STR("err fuzzy-tables: rejected by fuzzy_init, robot stays still"));
 }
 
 /* The sonar bank's readings as the navigation wants them: unknown is never free. */
@@ -107,76 +119,100 @@ static void read_sonar(uint8_t updated)
 	sonar.fresh_mask = (uint8_t)(updated & (uint8_t)~faults);
 }
 
+/* 1 once every sensor has given its first verdict (a reading, dead or stuck), or when
+ * SONAR_FIRST_VERDICT_MS have passed since boot: until then the navigation would see the
+ * sensors as unknown, report a fault and refuse to drive, for no fault at all. */
+static uint8_t sonar_has_verdicts(uint32_t now)
+{
+	const sonar_bank_t *b = sonar_bank();
+	for (uint8_t i = 0; i < SONAR_COUNT; i++)
+		if (b->r[i].state == SONAR_STATE_NO_DATA)
+			return now >= SONAR_FIRST_VERDICT_MS;
+	return 1;
+}
+
 static void read_pose(void)
 {
 	odometry_pose_t p;
 	odometry_get(&odo, &p);
-	pose.x_mm = p.x_mm;
-	pose.y_mm = p.y_mm;
-	pose.heading_cdeg = p.heading_cdeg;
+	cmd_status.pose.x_mm = p.x_mm;
+	cmd_status.pose.y_mm = p.y_mm;
+	cmd_status.pose.heading_cdeg = p.heading_cdeg;
 }
 
-static void publish_snapshot(const motor_status_t *ms)
+/* Through a pointer (noclone: gcc would propagate the constant address back in): Z-relative
+ * stores are half the size of absolute ones. */
+static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_snapshot_t *s, const motor_status_t *ms)
 {
-	robot_snapshot.seq++;                /* odd: being written */
-	robot_snapshot.state = out.state;
-	robot_snapshot.side = out.side;
-	robot_snapshot.odo_x_mm = pose.x_mm;
-	robot_snapshot.odo_y_mm = pose.y_mm;
-	robot_snapshot.odo_heading_cdeg = pose.heading_cdeg;
+	s->seq++;                            /* odd: being written */
+	s->state = out.state;
+	s->side = out.side;
+	s->odo_x_mm = cmd_status.pose.x_mm;
+	s->odo_y_mm = cmd_status.pose.y_mm;
+	s->odo_heading_cdeg = cmd_status.pose.heading_cdeg;
 	for (uint8_t i = 0; i < SNAPSHOT_SONARS; i++)
-		robot_snapshot.sonar_cm[i] = sonar.range_cm[i];
-	robot_snapshot.fault_mask = sonar.fault_mask;
-	robot_snapshot.has_p = out.has_p;
-	robot_snapshot.d_mm = out.d_mm;
-	robot_snapshot.alpha_cdeg = out.alpha_cdeg;
-	robot_snapshot.theta_cdeg = out.theta_cdeg;
-	robot_snapshot.left_cmd_mm_s = ms->target[0];
-	robot_snapshot.right_cmd_mm_s = ms->target[1];
-	robot_snapshot.v_cmd_mm_s = out.v_mm_s;
-	robot_snapshot.omega_cmd_cdeg_s = out.omega_cdeg_s;
-	robot_snapshot.why = out.why;
-	robot_snapshot.seq++;                /* even: complete */
+		s->sonar_cm[i] = sonar.range_cm[i];
+	s->fault_mask = sonar.fault_mask;
+	s->has_p = out.has_p;
+	s->d_mm = out.d_mm;
+	s->alpha_cdeg = out.alpha_cdeg;
+	s->theta_cdeg = out.theta_cdeg;
+	s->left_cmd_mm_s = ms->target[0];
+	s->right_cmd_mm_s = ms->target[1];
+	s->v_cmd_mm_s = out.v_mm_s;
+	s->omega_cmd_cdeg_s = out.omega_cdeg_s;
+	s->why = out.why;
+	s->seq++;                            /* even: complete */
 }
 
-/* One control step: pose and ranges in, wheel commands out. */
-static void control_step(uint32_t now, uint8_t updated)
+/* What follows a navigation step: the event to send, the snapshot, `status`. Out of line,
+ * so that its locals are not on the stack under the navigation's (the deepest chain). */
+static NOINLINE void after_step(void)
 {
-	read_sonar(updated);
-	read_pose();
-	nav_step(&nav, &pose, &sonar, now, &out);
-	uint8_t running = nav_running(&nav);
-	if (running)
-		motor_drive(out.v_mm_s, out.omega_cdeg_s, now);
-	else if (last_state != out.state || out.state != NAV_IDLE)
-		motor_stop(now);                 /* reached, fault, idle: brake to rest, bridge off */
 	if (out.state != last_state &&
 	    (out.state == NAV_REACHED || out.state == NAV_BLOCKED || out.state == NAV_FAULT)) {
-		char buf[48];
-		uint8_t n = telemetry_format_event(buf, sizeof buf, now, out.state, out.why);
-		if (n)
-			send_line(buf, n);
+		event_state = out.state;         /* sent by send_event(), as soon as it fits */
+		event_why = out.why;
 	}
 	last_state = out.state;
 	motor_status_t ms;
 	motor_get_status(&ms);
-	publish_snapshot(&ms);
-	cmd_status.pose = pose;
+	publish_snapshot(&robot_snapshot, &ms);
 	cmd_status.nav_state = out.state;
 	cmd_status.nav_why = out.why;
 }
 
+/* One control step: pose and ranges in, wheel commands out. */
+static NOINLINE void control_step(uint32_t now, uint8_t updated)
+{
+	read_sonar(updated);
+	read_pose();
+	nav_step(&nav, &cmd_status.pose, &sonar, now, &out);
+	if (nav_running(&nav))
+		motor_drive(out.v_mm_s, out.omega_cdeg_s, now);
+	else if (last_state != out.state || out.state != NAV_IDLE)
+		motor_stop(now);                 /* reached, fault, idle: brake to rest, bridge off */
+	after_step();
+}
+
+/* The pending event line, if the ring has room for it now; else it stays pending. Its t=
+ * is the time it is sent: the step's own time unless the ring was full. */
+static NOINLINE void send_event(uint32_t now)
+{
+	link_text_t t;
+	uart_text_begin(&t, 0);
+	if (telemetry_put_event(&t, now, event_state, event_why) && uart_text_send(&t))
+		event_state = 0;
+}
+
 /* Applies what the commands changed, in the order cmd.h asks: pose, goal, run. */
-static void apply_commands(uint32_t now)
+static NOINLINE void apply_commands(uint32_t now)
 {
 	uint8_t ev = cmd_state.events;
-	if (!ev)
-		return;
 	cmd_state.events = 0;
 	if (ev & CMD_EV_POSE) {
 		odometry_set(&odo, cmd_state.pose_x_mm, cmd_state.pose_y_mm, cmd_state.pose_h_cdeg);
 		read_pose();
-		cmd_status.pose = pose;
 	}
 	if (ev & CMD_EV_GOAL)
 		nav_set_goal(&nav, cmd_state.goal_x_mm, cmd_state.goal_y_mm, cmd_state.goal_tol_mm);
@@ -194,39 +230,81 @@ static void apply_commands(uint32_t now)
 		/* The builder asked to check the watchdog: stall here, as a hung loop would. The
 		 * motors are stopped first so that the test is safe on the bench. */
 		motor_off();
-		static const FLASH char msg[] = "selftest: main loop stalled, expect boot reset=watchdog";
-		send_text(msg);
+		send_text(LINK_STR("selftest: main loop stalled, expect boot reset=watchdog"));
 		for (;;)
 			;
 	}
 }
 
-static void poll_link(void)
+/* Feeds the received bytes to the parser. A line's end is taken only when the TX ring has
+ * room for its widest answer; until then it stays in the RX ring (link_wait), and so does
+ * everything after it. Bounded: at most the RX ring's content a call. */
+static NOINLINE void poll_link(void)
 {
-	char reply[CMD_REPLY_MAX];
 	int16_t c;
-	cmd_status.tx_dropped = uart_tx_dropped();
-	cmd_status.rx_lost = uart_rx_lost();
-	while ((c = uart_getc()) != UART_NONE) {
-		uint8_t n = cmd_feed(&cmd, c, reply, sizeof reply - 2);
-		if (n) {
-			reply[n++] = '\r';
-			reply[n++] = '\n';
-			send_line(reply, n);
+	link_wait = 0;
+	while ((c = uart_peek()) != UART_NONE) {
+		link_text_t t;
+		if (c == '\n') {
+			if (uart_tx_free() < CMD_REPLY_MAX) {
+				link_wait = 1;
+				return;
+			}
+			cmd_status.tx_dropped = uart_tx_dropped();   /* for `link` */
+			cmd_status.rx_lost = uart_rx_lost();
+			uart_text_begin(&t, 0);
 		}
+		uart_getc();
+		if (cmd_feed_text(&cmd, c, &t) && link_text_line(&t))
+			uart_text_send(&t);
 	}
 }
 
-static void send_telemetry(uint32_t now)
+static NOINLINE void send_telemetry(uint32_t now)
 {
-	char buf[TELEMETRY_LINE_MAX];
 	motor_status_t ms;
 	motor_get_status(&ms);
-	telemetry_frame_t f = { now, &pose, &sonar, &out, nav.has_goal, ms.target[0], ms.target[1] };
-	uint8_t n = telemetry_format(buf, sizeof buf, &f);
-	/* Leave room for a command's answer: telemetry is the first thing to give way. */
-	if (n && uart_tx_free() >= (uint16_t)n + CMD_REPLY_MAX)
-		send_line(buf, n);
+	telemetry_frame_t f = { now, &cmd_status.pose, &sonar, &out, nav.has_goal, ms.target[0],
+	                        ms.target[1] };
+	/* Leave room for a command's answer: telemetry is the first thing to give way. A line
+	 * that does not fit is not sent (and not counted: the next one comes soon). */
+	link_text_t t;
+	uart_text_begin(&t, CMD_REPLY_MAX);
+	if (telemetry_put(&t, &f))
+		uart_text_send(&t);
+}
+
+/* Milliseconds from `now` until the next period after `last` ends (0: ended). 16-bit
+ * differences: the periods are at most 1 s; a `last` older than 65 s (telemetry just
+ * switched on) can only misjudge a sleep that the motor's 10 ms period bounds anyway, and
+ * the work itself is decided on the 32-bit times. */
+static uint8_t ms_left(uint32_t now, uint32_t last, uint16_t period)
+{
+	uint16_t el = (uint16_t)now - (uint16_t)last;
+	if (el >= period)
+		return 0;
+	el = period - el;
+	return el > 255u ? 255u : (uint8_t)el;
+}
+
+/* How long the loop may sleep (ms, >= 1): until the next motor step, control step or
+ * telemetry line; one tick while an event line or a command waits for room in the ring. */
+static NOINLINE uint8_t sleep_ms(uint32_t now)
+{
+	uint8_t w = motor_idle_ms(now);
+	if (nav_ok && sonar_ready) {
+		uint8_t c = ms_left(now, last_step_ms, CONTROL_MAX_PERIOD_MS);
+		if (c < w)
+			w = c;
+	}
+	if (telemetry_period_ms) {
+		uint8_t t = ms_left(now, last_telemetry_ms, telemetry_period_ms);
+		if (t < w)
+			w = t;
+	}
+	if (event_state || link_wait || !sonar_ready)
+		w = 1;
+	return w ? w : 1;
 }
 
 /* Clears the watchdog before anything else can hang: after a watchdog reset some AVRs
@@ -261,26 +339,42 @@ int main(void)
 	for (;;) {
 		wdt_reset();
 		uint32_t now = clock_ms();
-		poll_link();
-		apply_commands(now);
+		if (uart_rx_pending())
+			poll_link();
+		if (cmd_state.events)
+			apply_commands(now);
 		motor_update(now, &odo);
-		uint8_t updated = sonar_poll();
-		if (nav_ok && (updated || (uint32_t)(now - last_step_ms) >= CONTROL_MAX_PERIOD_MS)) {
+		if (sonar_fresh())
+			fresh_acc |= sonar_poll();
+		if (!sonar_ready)
+			sonar_ready = sonar_has_verdicts(now);
+		if (nav_ok && sonar_ready &&
+		    (fresh_acc || (uint32_t)(now - last_step_ms) >= CONTROL_MAX_PERIOD_MS)) {
 			last_step_ms = now;
-			control_step(now, updated);
+			control_step(now, fresh_acc);
+			fresh_acc = 0;
 		}
+		if (event_state)
+			send_event(now);
 		if (telemetry_period_ms && (uint32_t)(now - last_telemetry_ms) >= telemetry_period_ms) {
 			last_telemetry_ms = now;
 			send_telemetry(now);
 		}
-		/* Sleep until the next interrupt (the 1 kHz tick at the latest) unless a result or
-		 * a byte is already waiting: checked with interrupts off, so none slips in between. */
+		/* Sleep until the next piece of work is due (the next motor step, control step or
+		 * telemetry line), unless a sonar result or a byte (one that can be taken now) is
+		 * already waiting. Tested with interrupts off, so none slips in between; other
+		 * interrupts (the tick, encoders, the UART sender) wake the CPU for these tests
+		 * only. */
+		uint8_t wait = sleep_ms(now);
+		uint8_t tick = (uint8_t)now;
 		cli();
-		if (!sonar_fresh() && !uart_rx_pending()) {
+		while ((uint8_t)(clock_ms8() - tick) < wait && !sonar_fresh() &&
+		       (link_wait || !uart_rx_pending())) {
 			sleep_enable();
 			sei();
 			sleep_cpu();
 			sleep_disable();
+			cli();
 		}
 		sei();
 	}

@@ -15,5 +15,8 @@
 void clock_init(void);
 /* Milliseconds since clock_init(); wraps after 49.7 days. Safe to call with interrupts on. */
 uint32_t clock_ms(void);
+/* The low byte of clock_ms(): one byte read, atomic without disabling interrupts. For a
+ * loop that sleeps until the next tick (it changes every millisecond). */
+uint8_t clock_ms8(void);
 
 #endif

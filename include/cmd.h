@@ -39,6 +39,7 @@
 #include <stdint.h>
 
 #include "link_config.h"
+#include "link_text.h"
 #include "nav.h"
 
 #define CMD_LOST (-2)              /* cmd_feed() byte value: input was lost here */
@@ -95,6 +96,10 @@ void cmd_init(cmd_t *c, cmd_state_t *st, nav_params_t *params, const cmd_status_
  * most size - 1 characters; size >= CMD_REPLY_MAX is never cut) and returns its length;
  * else returns 0. */
 uint8_t cmd_feed(cmd_t *c, int16_t byte, char *reply, uint8_t size);
+
+/* cmd_feed() with the answer appended to t (e.g. straight in the UART's ring,
+ * uart_text_begin()); t is used only when byte is '\n' (it may be NULL otherwise). */
+uint8_t cmd_feed_text(cmd_t *c, int16_t byte, link_text_t *t);
 
 /* Executes one line (without its "\n") as cmd_feed() would; for tests and tools. */
 uint8_t cmd_execute(cmd_t *c, const char *line, char *reply, uint8_t size);

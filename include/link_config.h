@@ -3,8 +3,9 @@
  * telemetry rate. Units beside each; #ifndef defaults, override with -D.
  *
  * RAM: the UART rings (UART_RX_SIZE + UART_TX_SIZE), the parser's line (CMD_LINE_MAX + 1)
- * and its state are static; replies (CMD_REPLY_MAX) and telemetry lines (TELEMETRY_LINE_MAX)
- * are built on the main loop's stack. The baud rate is in pins.h (LINK_BAUD).
+ * and its state are static; the firmware builds replies, events and telemetry lines straight
+ * in the TX ring (uart_text_begin), so they need no buffer of their own. The baud rate is in
+ * pins.h (LINK_BAUD).
  */
 #ifndef LINK_CONFIG_H
 #define LINK_CONFIG_H
@@ -17,7 +18,8 @@
 
 /* Transmit ring (bytes): 256, indexed by a wrapping uint8_t (255 usable). The main loop
  * sends a telemetry line only when the ring has room for it and the widest reply besides,
- * so a reply never has to be dropped for telemetry; a realistic line (<= 162 characters)
+ * and executes a command only when its widest reply fits (the line waits in the RX ring
+ * until then), so no reply is ever dropped; a realistic telemetry line (<= 162 characters)
  * and the widest reply fit together. */
 #ifndef UART_TX_SIZE
 #define UART_TX_SIZE 256
@@ -29,12 +31,13 @@
 #define CMD_LINE_MAX 48
 #endif
 
-/* Longest reply, with its NUL (the main loop's buffer): `status` at its widest is 85. */
+/* Longest reply, with its NUL: `status` at its widest is 85 characters. The room a command
+ * needs in the TX ring before it is executed (the reply and its "\r\n" fit in it). */
 #ifndef CMD_REPLY_MAX
 #define CMD_REPLY_MAX 88
 #endif
 
-/* Longest telemetry line, with "\r\n" and NUL (the main loop's buffer). */
+/* Longest telemetry line, with "\r\n" and NUL (a buffer for telemetry_format()). */
 #ifndef TELEMETRY_LINE_MAX
 #define TELEMETRY_LINE_MAX 200
 #endif

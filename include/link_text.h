@@ -7,8 +7,13 @@
  *   link_text_init(&t, buf, sizeof buf);
  *   link_text_str(&t, LINK_STR("x="));  link_text_fixed(&t, -1234, 1);   -> "x=-123.4"
  *
- * The buffer always holds a NUL-terminated string. Text that does not fit is cut and sets
- * `overflow`; a caller that must not send a cut line checks it.
+ * The text always ends in a NUL. Text that does not fit is cut and sets `overflow`; a
+ * caller that must not send a cut line checks it.
+ *
+ * Ring mode: character k of the text is buf[(uint8_t)(start + k)], so a text can be built
+ * straight in the free part of a 256-byte ring that begins at `start` and wraps (the UART's
+ * transmit ring, uart_text_begin()): no line buffer at all. A plain buffer is start = 0 and
+ * size <= 255 (link_text_init()).
  */
 #ifndef LINK_TEXT_H
 #define LINK_TEXT_H
@@ -26,6 +31,7 @@
 
 typedef struct {
 	char *buf;
+	uint8_t start;     /* index in buf of the text's first character (ring mode) */
 	uint8_t size;      /* capacity, with the NUL */
 	uint8_t len;       /* characters written */
 	uint8_t overflow;  /* something did not fit */
@@ -33,6 +39,11 @@ typedef struct {
 
 /* Starts an empty text in buf (size >= 1). */
 void link_text_init(link_text_t *t, char *buf, uint8_t size);
+/* Starts an empty text at buf[start] of a 256-byte ring, with room for size - 1
+ * characters (size >= 1). */
+void link_text_init_ring(link_text_t *t, char *ring, uint8_t start, uint8_t size);
+/* Empties the text (same buffer), clearing `overflow`. */
+void link_text_reset(link_text_t *t);
 /* Appends one character. */
 void link_text_char(link_text_t *t, char c);
 /* Appends a string from program memory (LINK_STR, or a FLASH array). */
@@ -48,5 +59,13 @@ void link_text_fixed(link_text_t *t, int32_t v, uint8_t decimals);
 void link_text_hex(link_text_t *t, uint16_t v, uint8_t digits);
 /* Appends " key=" (no space at the start of the text): the key of a key=value pair. */
 void link_text_key(link_text_t *t, const FLASH char *key);
+/* Appends " key=" and mm shown as cm with one decimal (-1234 -> "-123.4"). */
+void link_text_mm(link_text_t *t, const FLASH char *key, int32_t mm);
+/* Appends " key=" and cdeg (or cdeg/s) shown as degrees with one decimal, rounded half
+ * away from zero (-1235 -> "-12.4", 5 -> "0.1"). */
+void link_text_cdeg(link_text_t *t, const FLASH char *key, int32_t cdeg);
+/* Appends "\r\n" and returns the text's length, or 0 when anything was cut: a line end for
+ * a line that is sent whole or not at all. */
+uint8_t link_text_line(link_text_t *t);
 
 #endif

@@ -132,6 +132,10 @@ void motor_off(void);
  * pass. Returns 1 when a step ran, else 0 (cost then: a compare). */
 uint8_t motor_update(uint32_t now_ms, odometry_t *odo);
 
+/* Milliseconds until motor_update() has a step to run (0: one is due now), so that the main
+ * loop may sleep until then. */
+uint8_t motor_idle_ms(uint32_t now_ms);
+
 /* The controller's state. */
 void motor_get_status(motor_status_t *s);
 
@@ -171,8 +175,8 @@ uint8_t motor_ctl_due(const motor_ctl_t *c, uint32_t now_ms);
 /* One control step at now_ms with the encoder counts since the last step (dl, dr, forward
  * positive). dt = now_ms - last step, clamped to 1..MOTOR_DT_MAX_MS (MOTOR_PERIOD_MS for
  * the first step). Fills out[MOTOR_LEFT], out[MOTOR_RIGHT] with what the bridge must do.
- * Time: no division when dt = MOTOR_PERIOD_MS, two otherwise (about 2500 cycles on the
- * AVR with the drivers, see test_motor_loop). */
+ * Time: no division when dt = MOTOR_PERIOD_MS, two otherwise (about 3000 cycles on the
+ * AVR, see motor_avr.c). */
 void motor_ctl_step(motor_ctl_t *c, uint32_t now_ms, int16_t dl, int16_t dr,
                     motor_output_t out[MOTOR_SIDES]);
 

@@ -115,16 +115,18 @@ typedef struct {
 	uint16_t late;                    /* slots that started late (driver; should stay 0) */
 	/* ---- configuration, as accepted ---- */
 	sonar_params_t p;
-	/* ---- derived (core private; the driver copies the timing) ---- */
+	/* ---- derived (core private; the driver's ISRs read echo_ticks) ---- */
 	uint32_t cm_q22;                  /* cm per tick, Q22, at the current temperature */
 	uint16_t echo_ticks[SONAR_COUNT]; /* echo window: max_cm + 0.5 cm, ticks */
-	uint16_t slot_ticks[SONAR_COUNT];
-	uint16_t trig_ticks, rise_ticks, guard_ticks;
 	/* ---- filter windows (core private) ---- */
 	uint16_t win[SONAR_COUNT][SONAR_FILTER_MAX];
 	uint8_t win_n[SONAR_COUNT];       /* good readings since init or the last fault */
 	uint8_t win_head[SONAR_COUNT];
 } sonar_bank_t;
+
+/* Timer3 ticks of a time in us: the driver's slot, trigger, rise-timeout and guard times are
+ * the configuration's microseconds converted by this (a shift), not stored twice. */
+#define SONAR_US_TO_TICKS(us) ((uint16_t)((us) * (uint16_t)SONAR_TICKS_PER_US))
 
 /* ==== Core (portable) ================================================================ */
 
@@ -147,6 +149,13 @@ sonar_err_t sonar_bank_set_temperature(sonar_bank_t *b, int16_t temperature_dC);
  * at once and empties the window; the sensor is OK again after filter_len good readings in a
  * row. Returns the sensor's bit (1 << sensor), or 0 for a result naming no sensor. */
 uint8_t sonar_bank_feed(sonar_bank_t *b, const sonar_raw_t *r);
+
+/* The conversion factor (cm per tick, Q22) and the echo windows (ticks) at temperature
+ * temperature_dC for b's ranges, without changing b: sonar_bank_set_temperature() is this
+ * and the assignment (the driver assigns with interrupts off). SONAR_OK or
+ * SONAR_ERR_TEMPERATURE (nothing written). */
+sonar_err_t sonar_bank_timing(const sonar_bank_t *b, int16_t temperature_dC, uint32_t *cm_q22,
+                              uint16_t echo_ticks[SONAR_COUNT]);
 
 /* Range in cm, rounded to nearest, of an echo `ticks` wide at b's temperature (at most 625:
  * 65535 ticks at 85 °C). */

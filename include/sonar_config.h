@@ -122,8 +122,10 @@
 #endif
 #define SONAR_FILTER_MAX        5
 #ifndef SONAR_MAILBOX_LEN
-#define SONAR_MAILBOX_LEN       8       /* raw results the ISRs can hold for sonar_poll(): a
-                                           power of 2; 8 slots = 160 ms of slack at defaults */
+#define SONAR_MAILBOX_LEN       4       /* raw results the ISRs can hold for sonar_poll(): a
+                                           power of 2; 4 slots = 80 ms of slack at defaults,
+                                           16 times the main loop's longest pass (9 bytes of
+                                           RAM each) */
 #endif
 
 /* ---- Checks ---------------------------------------------------------------------------- */

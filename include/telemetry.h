@@ -29,6 +29,7 @@
 #include <stdint.h>
 
 #include "link_config.h"
+#include "link_text.h"
 #include "nav.h"
 
 #define TELEMETRY_WORST_LEN 169
@@ -47,9 +48,16 @@ typedef struct {
  * does not fit in size (then send nothing: a cut line would mislead). */
 uint8_t telemetry_format(char *buf, uint8_t size, const telemetry_frame_t *f);
 
+/* The same line appended to t (e.g. straight in the UART's ring, uart_text_begin()): returns
+ * the text's length with "\r\n", or 0 when it was cut. */
+uint8_t telemetry_put(link_text_t *t, const telemetry_frame_t *f);
+
 /* Formats an event line "ev=STATE t=MS why=XXXX\r\n", to send when the navigation state
  * changes to reached, blocked or fault. Returns its length, or 0 when it does not fit. */
 uint8_t telemetry_format_event(char *buf, uint8_t size, uint32_t t_ms, uint8_t state,
                                uint16_t why);
+
+/* The same line appended to t; returns the text's length, or 0 when it was cut. */
+uint8_t telemetry_put_event(link_text_t *t, uint32_t t_ms, uint8_t state, uint16_t why);
 
 #endif

@@ -12,7 +12,8 @@
  * uart_getc() returns UART_LOST at that point of the stream, before the next byte stored:
  * the parser then refuses the line with the gap, and no truncated command runs. Sending:
  * uart_write() queues a whole line or nothing (dropped and counted), and the
- * data-register-empty interrupt sends it.
+ * data-register-empty interrupt sends it. A line can also be built in place in the TX ring
+ * (uart_text_begin(), uart_text_send()), so that the main loop needs no line buffer.
  */
 #ifndef UART_H
 #define UART_H
@@ -20,6 +21,7 @@
 #include <stdint.h>
 
 #include "link_config.h"
+#include "link_text.h"
 
 #define UART_NONE (-1)   /* uart_getc(): nothing received */
 #define UART_LOST (-2)   /* uart_getc(): input was lost here (== CMD_LOST) */
@@ -29,6 +31,9 @@ void uart_init(void);
 
 /* Next received byte (0..255), UART_LOST once where input was lost, or UART_NONE. */
 int16_t uart_getc(void);
+
+/* What uart_getc() would return next, without taking it. */
+int16_t uart_peek(void);
 
 /* 1 when uart_getc() has something to return. Two byte reads: safe with interrupts off,
  * e.g. to decide whether to sleep until the next interrupt. */
@@ -40,6 +45,17 @@ uint8_t uart_write(const char *s, uint8_t len);
 
 /* Free room in the TX ring (bytes): a line of up to this length would be queued. */
 uint8_t uart_tx_free(void);
+
+/* Starts a line straight in the TX ring's free room, less `reserve` bytes kept free for
+ * something more urgent (t is then empty and full when the room is smaller): no line
+ * buffer is needed. Nothing is sent until uart_text_send(). Main-loop context only, and no
+ * uart_write() between the two calls. */
+void uart_text_begin(link_text_t *t, uint8_t reserve);
+
+/* Queues the line built in t when it is whole (not cut) and returns its length; else
+ * queues nothing and returns 0 (not counted as a drop: the caller may build it again
+ * later, or count it). */
+uint8_t uart_text_send(const link_text_t *t);
 
 /* Lines uart_write() dropped, and bytes the receiver lost, since uart_init() (saturating). */
 uint16_t uart_tx_dropped(void);

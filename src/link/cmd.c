@@ -140,7 +140,7 @@ static const FLASH char *const FLASH err_names[E_COUNT] = {
 static uint8_t reply_err(cmd_t *c, link_text_t *t, err_t e)
 {
 	c->bad_lines++;
-	link_text_init(t, t->buf, t->size);
+	link_text_reset(t);
 	link_text_str(t, LINK_STR("err "));
 	link_text_str(t, err_names[e]);
 	return t->len;
@@ -190,19 +190,21 @@ static __attribute__((noinline)) uint16_t *param_field(nav_params_t *np, const F
 
 static __attribute__((noinline)) void put_param(link_text_t *t, const FLASH param_t *p, uint16_t v)
 {
-	link_text_key(t, p->name);
+	const FLASH char *name = p->name;
 	switch (p->kind) {
 	case K_MM:
-		link_text_fixed(t, v, 1);
+		link_text_mm(t, name, v);
+		break;
+	case K_CDEG:
+		link_text_cdeg(t, name, v);
 		break;
 	case K_CM:
-		link_text_int(t, v);
+		link_text_key(t, name);
+		link_text_uint(t, v);
 		break;
-	case K_Q8:
-		link_text_fixed(t, (int32_t)(((uint32_t)v * 100u + 128u) / 256u), 2);
-		break;
-	default:
-		link_text_fixed(t, (int32_t)((v + 5u) / 10u), 1);
+	default: /* K_Q8: 1/s with two decimals */
+		link_text_key(t, name);
+		link_text_fixed(t, (int32_t)(((uint32_t)v * 100u + 128u) >> 8), 2);
 		break;
 	}
 }
@@ -288,20 +290,6 @@ static const FLASH command_t commands[C_COUNT] = {
 static const FLASH char k_x[] = "x", k_y[] = "y", k_h[] = "h", k_tol[] = "tol",
                         k_watchdog[] = "watchdog";
 
-/* " key=" and mm shown as cm with one decimal. */
-static __attribute__((noinline)) void put_mm(link_text_t *t, const FLASH char *key, int32_t mm)
-{
-	link_text_key(t, key);
-	link_text_fixed(t, mm, 1);
-}
-
-/* " key=" and cdeg shown as degrees with one decimal. */
-static __attribute__((noinline)) void put_cdeg(link_text_t *t, const FLASH char *key, int16_t cdeg)
-{
-	link_text_key(t, key);
-	link_text_fixed(t, round_div(cdeg, 10), 1);
-}
-
 static __attribute__((noinline)) void put_names(link_text_t *t, const FLASH char *const FLASH *names, uint8_t n,
                       uint8_t stride)
 {
@@ -355,9 +343,9 @@ static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *
 		st->pose_y_mm = v[1];
 		st->pose_h_cdeg = fx_wrap_cdeg(v[2]);
 		st->events |= CMD_EV_POSE;
-		put_mm(t, k_x, v[0]);
-		put_mm(t, k_y, v[1]);
-		put_cdeg(t, k_h, st->pose_h_cdeg);
+		link_text_mm(t, k_x, v[0]);
+		link_text_mm(t, k_y, v[1]);
+		link_text_cdeg(t, k_h, st->pose_h_cdeg);
 		break;
 	case C_GOAL:
 		st->goal_x_mm = v[0];
@@ -367,9 +355,9 @@ static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *
 		st->events |= CMD_EV_GOAL;
 		if (!v[2])
 			v[2] = st->params ? st->params->goal_tol_mm : NAV_GOAL_TOL_MM;
-		put_mm(t, k_x, v[0]);
-		put_mm(t, k_y, v[1]);
-		put_mm(t, k_tol, v[2]);
+		link_text_mm(t, k_x, v[0]);
+		link_text_mm(t, k_y, v[1]);
+		link_text_mm(t, k_tol, v[2]);
 		break;
 	case C_GO:
 		if (!st->has_goal)
@@ -383,12 +371,12 @@ static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *
 		const cmd_status_t *s = c->status;
 		link_text_key(t, LINK_STR("st"));
 		link_text_str(t, nav_state_name(s->nav_state));
-		put_mm(t, k_x, s->pose.x_mm);
-		put_mm(t, k_y, s->pose.y_mm);
-		put_cdeg(t, k_h, s->pose.heading_cdeg);
+		link_text_mm(t, k_x, s->pose.x_mm);
+		link_text_mm(t, k_y, s->pose.y_mm);
+		link_text_cdeg(t, k_h, s->pose.heading_cdeg);
 		if (st->has_goal) {
-			put_mm(t, LINK_STR("gx"), st->goal_x_mm);
-			put_mm(t, LINK_STR("gy"), st->goal_y_mm);
+			link_text_mm(t, LINK_STR("gx"), st->goal_x_mm);
+			link_text_mm(t, LINK_STR("gy"), st->goal_y_mm);
 		} else {
 			link_text_str(t, LINK_STR(" gx=- gy=-"));
 		}
@@ -464,29 +452,28 @@ void cmd_init(cmd_t *c, cmd_state_t *st, nav_params_t *params, const cmd_status_
 	c->status = status;
 }
 
-/* Executes c->line (len characters) with what is known about it (flags). */
-static uint8_t finish_line(cmd_t *c, char *reply, uint8_t size)
+/* Executes c->line (len characters) with what is known about it (flags); the answer goes
+ * to t. */
+static uint8_t finish_line(cmd_t *c, link_text_t *t)
 {
 	uint8_t flags = c->flags;
 	c->line[c->len] = '\0';
 	c->len = 0;
 	c->flags = 0;
-	link_text_t t;
-	link_text_init(&t, reply, size);
 	if (flags & LINE_LOST)
-		return reply_err(c, &t, E_OVERRUN);
+		return reply_err(c, t, E_OVERRUN);
 	if (flags & LINE_LONG)
-		return reply_err(c, &t, E_LONG);
+		return reply_err(c, t, E_LONG);
 	if (flags & LINE_BAD_BYTE)
-		return reply_err(c, &t, E_BAD_BYTE);
+		return reply_err(c, t, E_BAD_BYTE);
 	words_t w;
 	split(c->line, &w);
 	if (w.n == 0)
 		return 0; /* blank line: nothing to answer */
-	return run(c, &w, &t);
+	return run(c, &w, t);
 }
 
-uint8_t cmd_feed(cmd_t *c, int16_t byte, char *reply, uint8_t size)
+uint8_t cmd_feed_text(cmd_t *c, int16_t byte, link_text_t *t)
 {
 	if (byte == CMD_LOST) {
 		c->flags |= LINE_LOST;
@@ -495,7 +482,7 @@ uint8_t cmd_feed(cmd_t *c, int16_t byte, char *reply, uint8_t size)
 	if (byte == '\r')
 		return 0;
 	if (byte == '\n')
-		return finish_line(c, reply, size);
+		return finish_line(c, t);
 	if ((byte < 0x20 && byte != '\t') || byte > 0x7E) {
 		c->flags |= LINE_BAD_BYTE;
 		return 0;
@@ -508,11 +495,20 @@ uint8_t cmd_feed(cmd_t *c, int16_t byte, char *reply, uint8_t size)
 	return 0;
 }
 
+uint8_t cmd_feed(cmd_t *c, int16_t byte, char *reply, uint8_t size)
+{
+	if (byte != '\n')
+		return cmd_feed_text(c, byte, NULL);   /* no answer before the line's end */
+	link_text_t t;
+	link_text_init(&t, reply, size);
+	return finish_line(c, &t);
+}
+
 uint8_t cmd_execute(cmd_t *c, const char *line, char *reply, uint8_t size)
 {
 	c->len = 0;
 	c->flags = 0;
 	for (; *line != '\0'; line++)
 		cmd_feed(c, (uint8_t)*line, reply, size);
-	return finish_line(c, reply, size);
+	return cmd_feed(c, '\n', reply, size);
 }

@@ -58,7 +58,9 @@ static uint8_t gap_reported;             /* UART_LOST returned for the slot at r
 
 static const FLASH uint8_t bit_mask[8] = { 1, 2, 4, 8, 16, 32, 64, 128 };
 
-static volatile uint8_t tx_buf[UART_TX_SIZE];
+/* Not volatile: the main loop fills bytes beyond tx_head, then publishes them by moving
+ * tx_head after a compiler barrier (tx_commit); the ISR reads only below tx_head. */
+static char tx_buf[UART_TX_SIZE];
 static volatile uint8_t tx_head, tx_tail; /* wrap at 256 by themselves */
 static uint16_t tx_drop_count;
 
@@ -116,24 +118,44 @@ ISR(LINK_UDRE_vect)
 	tx_tail = (uint8_t)(tail + 1u);
 }
 
-int16_t uart_getc(void)
+int16_t uart_peek(void)
 {
 	uint8_t tail = rx_tail;
 	if (tail == rx_head)
 		return UART_NONE;
-	if (!gap_reported && (rx_marks[tail >> 3] & bit_mask[tail & 7u])) {
-		gap_reported = 1;
+	if (!gap_reported && (rx_marks[tail >> 3] & bit_mask[tail & 7u]))
 		return UART_LOST;
+	return rx_buf[tail];
+}
+
+int16_t uart_getc(void)
+{
+	int16_t c = uart_peek();
+	if (c == UART_LOST) {
+		gap_reported = 1;
+	} else if (c != UART_NONE) {
+		gap_reported = 0;
+		rx_tail = (uint8_t)((rx_tail + 1u) & RX_MASK);
 	}
-	gap_reported = 0;
-	uint8_t b = rx_buf[tail];
-	rx_tail = (uint8_t)((tail + 1u) & RX_MASK);
-	return b;
+	return c;
 }
 
 uint8_t uart_rx_pending(void)
 {
 	return rx_tail != rx_head;
+}
+
+/* Publishes bytes written at tx_head.. and starts the sender. */
+static void tx_commit(uint8_t head)
+{
+	/* The bytes must be in the ring before the UDRE interrupt can see the new head: a
+	 * compiler barrier, as the ring is written through a plain pointer by uart_text_*. */
+	__asm__ __volatile__("" ::: "memory");
+	tx_head = head;
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
+	{
+		UCSR1B |= (1 << UDRIE1);
+	}
 }
 
 uint8_t uart_write(const char *s, uint8_t len)
@@ -145,13 +167,28 @@ uint8_t uart_write(const char *s, uint8_t len)
 		return 0;
 	}
 	for (uint8_t i = 0; i < len; i++)
-		tx_buf[head++] = (uint8_t)s[i];
-	tx_head = head;
-	ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
-	{
-		UCSR1B |= (1 << UDRIE1);
-	}
+		tx_buf[head++] = s[i];
+	tx_commit(head);
 	return 1;
+}
+
+void uart_text_begin(link_text_t *t, uint8_t reserve)
+{
+	/* The free room is tail - head - 1 bytes from head on; link_text writes its NUL inside
+	 * it, never on a byte still to be sent. The ISR only moves tail, which grows the room. */
+	uint8_t room = uart_tx_free();
+	room = room > reserve ? (uint8_t)(room - reserve) : 0;
+	link_text_init_ring(t, tx_buf, tx_head, room ? room : 1);
+	if (!room)
+		t->overflow = 1;
+}
+
+uint8_t uart_text_send(const link_text_t *t)
+{
+	if (t->overflow || !t->len)
+		return 0;
+	tx_commit((uint8_t)(tx_head + t->len));
+	return t->len;
 }
 
 uint8_t uart_tx_free(void)

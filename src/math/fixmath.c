@@ -35,17 +35,24 @@ int16_t fx_wrap_cdeg(int32_t cdeg)
 	return (int16_t)cdeg;
 }
 
-/* sin over the first quadrant, 0..9000 cdeg, by linear interpolation between whole degrees. */
+/* sin over the first quadrant, 0..9000 cdeg, by linear interpolation between whole degrees.
+ * The divisions by 100 are multiplies by reciprocals, exact over their ranges (checked
+ * exhaustively): cdeg / 100 = cdeg x 5243 >> 19 for cdeg <= 18001, and x / 100 =
+ * (x / 4) x 5243 >> 17 for x < 56800 (floor(floor(x / 4) / 25) = floor(x / 100)). A 16-bit
+ * division is a ~200-cycle library loop on the AVR; a 16 x 16 multiply is a few cycles. */
 static int16_t sin_quadrant(uint16_t cdeg)
 {
-	uint8_t i = (uint8_t)(cdeg / 100);
-	uint8_t frac = (uint8_t)(cdeg - (uint16_t)i * 100);
+	/* (p >> 16) >> 3, not p >> 19: shifts by whole bytes are register moves on the AVR, a
+	 * 32-bit shift by 19 is a 19-pass loop. */
+	uint8_t i = (uint8_t)((uint16_t)(((uint32_t)cdeg * 5243u) >> 16) >> 3);
+	uint8_t frac = (uint8_t)(cdeg - (uint16_t)i * 100u);
 	uint16_t lo = sin_deg_q15[i];
 	if (frac == 0)
 		return (int16_t)lo;
 	uint16_t step = (uint16_t)(sin_deg_q15[i + 1] - lo);   /* <= 572 */
-	/* step <= 572 and frac <= 99: the rounding product fits 16 bits (a 16-bit division). */
-	return (int16_t)(lo + (uint16_t)((uint16_t)(step * frac + 50u) / 100u));
+	/* step <= 572 and frac <= 99: step x frac + 50 <= 56678, within the reciprocal's range. */
+	uint16_t x = (uint16_t)(step * frac + 50u);
+	return (int16_t)(lo + ((uint16_t)(((uint32_t)(x >> 2) * 5243u) >> 16) >> 1));
 }
 
 int16_t fx_sin_q15(int32_t cdeg)
@@ -123,9 +130,11 @@ uint32_t fx_hypot(int32_t dx, int32_t dy)
 
 int32_t fx_mul_q15(int32_t v, int16_t q15)
 {
-	/* v = hi·2^15 + lo with 0 <= lo < 2^15: v·q >> 15 = hi·q + (lo·q >> 15), exactly,
-	 * without a 64-bit product (costly on the AVR). */
-	int32_t hi = v >> 15;
-	int32_t lo = v & 0x7FFF;
-	return hi * q15 + ((lo * q15) >> 15);
+	/* v = hi·2^16 + lo with 0 <= lo < 2^16: v·q >> 15 = 2·hi·q + (lo·q >> 15), exactly, and
+	 * x >> 15 = 2·(x >> 16) + bit 15 of x (floor division by 2^15 in two's complement). Two
+	 * 16 x 16 multiplies and whole-byte shifts: no 64-bit product, no 32 x 32 multiply and
+	 * no 15-pass shift loop on the AVR. */
+	int32_t x = fx_mul16su(q15, (uint16_t)v);                  /* |x| < 2^31 */
+	int32_t r = fx_mul16((int16_t)(v >> 16), q15) + (int16_t)(x >> 16); /* <= 2^30 + 2^15 */
+	return r * 2 + (((uint16_t)x >> 15) & 1u);
 }

@@ -33,6 +33,7 @@
  */
 #include "motor.h"
 
+#include "fixmath.h"
 #include "motor_geometry.h"
 
 #define FULL MOTOR_DUTY_FULL
@@ -47,7 +48,10 @@
 #define ERR_MAX_UM ((((int64_t)FULL << 20) + KI_Q20 - 1) / KI_Q20)
 #define ERR_MAX ((int32_t)(ERR_MAX_UM * 256 < (1L << 30) ? ERR_MAX_UM * 256 : (1L << 30)))
 
+/* Feed-forward drive per mm/s, x 2^16 (FULL / MOTOR_FF_SPEED_MM_S, rounded). */
+#define FF_Q16 ((int32_t)(((int64_t)FULL * 65536 + MOTOR_FF_SPEED_MM_S / 2) / MOTOR_FF_SPEED_MM_S))
 #define SPEED_MAX 2000     /* |speed| the arithmetic carries, mm/s */
+_Static_assert(KP_Q8 < 32768, "KP_Q8 must fit 16 bits (a 16 x 16 multiply)");
 #define COUNTS_MAX 8191    /* |counts| per step accepted (2000 mm/s x 100 ms = 353) */
 #define DE_MAX (1L << 29)  /* |travel error| of one step, um x 256 */
 
@@ -94,6 +98,18 @@ static int32_t per_dt(int32_t travel, const step_k_t *k, int16_t lim)
 	return (um * k->inv_dt + 32768) >> 16;
 }
 
+/* x >> (8 + m): a whole-byte move, then m single shifts. avr-gcc -Os emits an (8 + m)-pass
+ * loop for the plain shift (~6 cycles a pass); the empty asm keeps it from merging the two
+ * shifts again. Same result as x >> (8 + m) (arithmetic, rounding toward -inf). */
+static inline int32_t asr8_then(int32_t x, uint8_t m)
+{
+	x >>= 8;
+#if defined(__AVR__)
+	__asm__("" : "+r"(x));
+#endif
+	return x >> m;
+}
+
 static int32_t clamp32(int32_t v, int32_t lo, int32_t hi)
 {
 	return v < lo ? lo : (v > hi ? hi : v);
@@ -129,7 +145,7 @@ int16_t motor_deadband(int16_t drive)
 	int32_t mag = d < 0 ? -d : d;
 	/* 1..1024 -> DEADBAND..1024, rounded to nearest; 1024 stays 1024. */
 	int32_t duty = MOTOR_DEADBAND_DUTY +
-	               (mag * (FULL - MOTOR_DEADBAND_DUTY) + FULL / 2) / FULL;
+	               (int32_t)((uint32_t)(mag * (FULL - MOTOR_DEADBAND_DUTY) + FULL / 2) >> 10);
 	if (duty > FULL)
 		duty = FULL;
 	return (int16_t)(d < 0 ? -duty : duty);
@@ -185,9 +201,10 @@ uint8_t motor_ctl_set(motor_ctl_t *c, int16_t left, int16_t right, uint32_t now_
 		if (v != t[i])
 			clamped = 1;
 		c->w[i].target = (int16_t)v;
-		/* Feed-forward drive, once per command (|v x 1024| < 2^22); beyond 2 x full it
-		 * saturates anyway. */
-		c->w[i].ff = (int16_t)clamp32((v * FULL) / MOTOR_FF_SPEED_MM_S, -2 * FULL, 2 * FULL);
+		/* Feed-forward drive, once per command, rounded to nearest: v x FF_Q16 >> 16
+		 * (|v x FF_Q16| <= 2000 x 2^21 < 2^32); a multiply, where v x 1024 / FF_SPEED
+		 * would be a ~600-cycle division on the AVR. Beyond 2 x full it saturates anyway. */
+		c->w[i].ff = (int16_t)clamp32((v * FF_Q16 + 32768) >> 16, -2 * FULL, 2 * FULL);
 		/* Starting (or restarting from a stop): the model takes over from the wheel's
 		 * measured speed, so that a rolling wheel is not first pulled to 0. */
 		if (c->state != MOTOR_STATE_RUN)
@@ -250,7 +267,11 @@ static void wheel_step(motor_ctl_t *c, motor_wheel_t *w, const step_k_t *k, int3
 	 * 15 bits x alpha (<= 2^15) < 2^30; the model settles within 1/8 mm/s of the command. */
 	int32_t prev = w->model;
 	int32_t diff = (int32_t)w->target * 256 - prev;
-	w->model = prev + (((diff >> 5) * k->alpha) >> 10);
+	/* (diff >> 5) x alpha >> 10, with |diff >> 5| < 2^15 and alpha <= 2^15 as a 16 x 16
+	 * multiply; diff >> 5 as (diff << 3) >> 8, since whole-byte shifts are register moves
+	 * on the AVR and other shifts are loops. */
+	int16_t d5 = (int16_t)((diff << 3) >> 8);
+	w->model = prev + asr8_then(fx_mul16su(d5, (uint16_t)k->alpha), 2);
 
 	/* Travel error of this step: the model's travel (trapezoid, mm/s x 256 x ms = um x 256,
 	 * |prev + model| x dt <= 2^21 x 100) minus the measured one. (A shift, not / 2: a signed
@@ -262,9 +283,10 @@ static void wheel_step(motor_ctl_t *c, motor_wheel_t *w, const step_k_t *k, int3
 	int32_t ev = per_dt(de, k, 2 * SPEED_MAX);
 
 	int32_t u_ff = w->ff;
-	int32_t u_p = (ev * KP_Q8) >> 8;                                   /* <= 4000 x 2^16 */
+	int32_t u_p = fx_mul16((int16_t)ev, (int16_t)KP_Q8) >> 8;         /* <= 4000 x 2^16 */
 	int32_t err = clamp32(w->err + de, -ERR_MAX, ERR_MAX);            /* <= 2^30 + 2^29 */
-	int32_t u_i = ((err >> 8) * KI_Q20) >> 20;                         /* <= 2^30 */
+	int32_t i_q20 = (err >> 8) * KI_Q20;                               /* <= 2^30 */
+	int32_t u_i = (int16_t)(i_q20 >> 16) >> 4;                         /* = i_q20 >> 20 */
 	int32_t u_fi = u_ff + u_i;   /* feed-forward + integral: the saturation tests leave */
 	int32_t u = u_fi + u_p;      /* out the P term's quantisation noise */
 	if (u_fi >= FULL || u_fi <= -FULL)

@@ -30,6 +30,7 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "fixmath.h"
 #include "flash.h"
 
 #define Q15_ONE  32768UL
@@ -65,25 +66,14 @@ void sonar_params_default(sonar_params_t *p)
 	p->temperature_dC = SONAR_TEMP_DEFAULT_DC;
 }
 
-/* sqrt(x) rounded to the nearest integer: at most 16 iterations. */
+/* sqrt(x) rounded to the nearest integer (fixmath's floor root, then the rounding). */
 static uint16_t isqrt32_round(uint32_t x)
 {
-	uint32_t rem = x, root = 0, bit = 1UL << 30;
-	while (bit > x)
-		bit >>= 2;
-	while (bit) {
-		if (rem >= root + bit) {
-			rem -= root + bit;
-			root = (root >> 1) + bit;
-		} else {
-			root >>= 1;
-		}
-		bit >>= 2;
-	}
-	/* rem = x - root^2; round up when x > root^2 + root (i.e. sqrt(x) > root + 0.5 - eps). */
-	if (rem > root)
+	uint16_t root = fx_isqrt32(x);
+	/* x - root^2 > root: sqrt(x) > root + 0.5 - eps, so round up. */
+	if (x - (uint32_t)root * root > root)
 		root++;
-	return (uint16_t)root;
+	return root;
 }
 
 /* s(T) = sqrt(T / T_ref) in Q15, for T within SONAR_TEMP_MIN_DC..MAX_DC. */
@@ -95,22 +85,30 @@ static uint16_t speed_ratio_q15(int16_t dc)
 	return isqrt32_round(ratio_q18 << 12);
 }
 
-sonar_err_t sonar_bank_set_temperature(sonar_bank_t *b, int16_t dc)
+sonar_err_t sonar_bank_timing(const sonar_bank_t *b, int16_t dc, uint32_t *cm_q22,
+                              uint16_t echo_ticks[SONAR_COUNT])
 {
 	if (dc < SONAR_TEMP_MIN_DC || dc > SONAR_TEMP_MAX_DC)
 		return SONAR_ERR_TEMPERATURE;
 	uint32_t s = speed_ratio_q15(dc);
 	/* cm/tick in Q22 = s / 2^15 * 2^22 / (US_PER_CM_X100 * TICKS_PER_US / 100). */
 	const uint32_t den = (uint32_t)SONAR_US_PER_CM_X100 * SONAR_TICKS_PER_US;
-	b->cm_q22 = (s * ((1UL << (CM_SHIFT - 15)) * 100UL) + den / 2) / den;
+	*cm_q22 = (s * ((1UL << (CM_SHIFT - 15)) * 100UL) + den / 2) / den;
 	for (uint8_t i = 0; i < SONAR_COUNT; i++) {
 		/* Window at T_ref (max_cm + 0.5 cm), then stretched by 1 / s(T), rounded up. */
 		uint32_t ref = SONAR_ECHO_US(2UL * b->p.max_cm[i] + 1UL) * SONAR_TICKS_PER_US;
 		uint32_t t = (ref * Q15_ONE + s - 1) / s;
-		b->echo_ticks[i] = (uint16_t)(t > 0xFFFFu ? 0xFFFFu : t);
+		echo_ticks[i] = (uint16_t)(t > 0xFFFFu ? 0xFFFFu : t);
 	}
-	b->p.temperature_dC = dc;
 	return SONAR_OK;
+}
+
+sonar_err_t sonar_bank_set_temperature(sonar_bank_t *b, int16_t dc)
+{
+	sonar_err_t err = sonar_bank_timing(b, dc, &b->cm_q22, b->echo_ticks);
+	if (err == SONAR_OK)
+		b->p.temperature_dC = dc;
+	return err;
 }
 
 static sonar_err_t check_params(const sonar_params_t *p)
@@ -160,11 +158,6 @@ sonar_err_t sonar_bank_init(sonar_bank_t *b, const sonar_params_t *p)
 		return err;
 	memset(b, 0, sizeof *b);
 	b->p = *p;
-	for (uint8_t i = 0; i < SONAR_COUNT; i++)
-		b->slot_ticks[i] = (uint16_t)(p->slot_us[i] * (uint32_t)SONAR_TICKS_PER_US);
-	b->trig_ticks = (uint16_t)(p->trig_us * SONAR_TICKS_PER_US);
-	b->rise_ticks = (uint16_t)(p->rise_timeout_us * (uint32_t)SONAR_TICKS_PER_US);
-	b->guard_ticks = (uint16_t)(SONAR_GUARD_US * SONAR_TICKS_PER_US);
 	return sonar_bank_set_temperature(b, p->temperature_dC);
 }
 

@@ -6,15 +6,15 @@
  * on ICP3 = PE7 (the 74HC151's output) timestamps the echo's edges in hardware:
  *
  *   IDLE --compare (slot start)--> echo already high? post STUCK, next slot
- *                                  else trigger high, alarm in trig_ticks + 1   --> TRIG
- *   TRIG --compare--> trigger low, capture rising edges, alarm in rise_ticks    --> RISE
+ *                                  else trigger high, alarm in trig + 1 tick   --> TRIG
+ *   TRIG --compare--> trigger low, capture rising edges, alarm in rise timeout  --> RISE
  *   RISE --capture--> t_rise = ICR3, capture falling edges,
  *                     alarm at t_rise + echo window (cut at the slot's guard)   --> FALL
  *   RISE --compare--> post DEAD, next slot
  *   FALL --capture--> post ECHO (ICR3 - t_rise), next slot
  *   FALL --compare--> post NO_ECHO (the window listened), next slot
  *   next slot: select the next sensor's mux channel now (it settles for the rest of the
- *              slot), alarm at slot start + slot_ticks: the slot grid never moves, whatever
+ *              slot), alarm at slot start + slot: the slot grid never moves, whatever
  *              the sensors do.
  *
  * The ISRs only move that state machine and post raw results to a mailbox (a single-producer,
@@ -75,12 +75,6 @@ static struct {
 	uint16_t slot_start;                /* TCNT3 at its start */
 	uint16_t t_rise;                    /* ICR3 at its echo's rise */
 	uint32_t t_ms;                      /* clock_ms() at its start */
-	/* Timing, copied from the bank by sonar_init() / sonar_set_temperature_dC(). */
-	uint16_t slot_ticks[SONAR_COUNT];
-	uint16_t echo_ticks[SONAR_COUNT];
-	uint16_t trig_ticks, rise_ticks, guard_ticks;
-	uint8_t order[SONAR_ORDER_MAX];
-	uint8_t order_len;
 } isr;
 
 static volatile sonar_raw_t mailbox[SONAR_MAILBOX_LEN];
@@ -89,7 +83,11 @@ static volatile uint8_t mb_tail;        /* written by sonar_poll() only */
 static volatile uint16_t lost_count, late_count;
 static volatile uint8_t running;
 
-static sonar_bank_t bank;               /* main-loop context only */
+/* Main-loop context, except its timing (p.slot_us, p.trig_us, p.rise_timeout_us, p.order,
+ * p.order_len and echo_ticks), which the ISRs read: it changes only while the slots are
+ * stopped (sonar_init) or with interrupts off (sonar_set_temperature_dC), so the ISRs need
+ * no copy of their own. */
+static sonar_bank_t bank;
 
 static void mux_select(uint8_t sensor)
 {
@@ -119,10 +117,10 @@ static void next_slot(void)
 {
 	ETIMSK &= (uint8_t)~(1 << TICIE3);
 	TRIG_PORT &= (uint8_t)~TRIG_MASK;
-	uint16_t start = isr.slot_start, slot = isr.slot_ticks[isr.cur];
-	if (++isr.pos >= isr.order_len)
+	uint16_t start = isr.slot_start, slot = SONAR_US_TO_TICKS(bank.p.slot_us[isr.cur]);
+	if (++isr.pos >= bank.p.order_len)
 		isr.pos = 0;
-	isr.cur = isr.order[isr.pos];
+	isr.cur = bank.p.order[isr.pos];
 	isr.trig_mask = (uint8_t)(1u << (PIN_SONAR_TRIG_BIT0 + isr.cur));
 	mux_select(isr.cur);
 	uint16_t now = TCNT3, next = (uint16_t)(start + slot);
@@ -157,12 +155,12 @@ ISR(SONAR_COMPARE_vect)
 		}
 		TRIG_PORT |= isr.trig_mask;
 		/* From now, not from the slot start: a late ISR still gives a full-length pulse. */
-		OCR3A = (uint16_t)(TCNT3 + isr.trig_ticks + 1u);
+		OCR3A = (uint16_t)(TCNT3 + SONAR_US_TO_TICKS(bank.p.trig_us) + 1u);
 		isr.phase = PH_TRIG;
 		break;
 	case PH_TRIG:
 		TRIG_PORT &= (uint8_t)~isr.trig_mask; /* the module starts on this falling edge */
-		OCR3A = (uint16_t)(TCNT3 + isr.rise_ticks);
+		OCR3A = (uint16_t)(TCNT3 + SONAR_US_TO_TICKS(bank.p.rise_timeout_us));
 		TCCR3B |= (1 << ICES3);
 		ETIFR = (1 << ICF3);
 		if (ECHO_HIGH()) {                   /* went high within the trigger: not an echo */
@@ -196,8 +194,8 @@ ISR(SONAR_CAPT_vect)
 		TCCR3B &= (uint8_t)~(1 << ICES3);
 		/* Window: the echo of max range, but never past the slot's guard (cold air or a
 		 * late-rising module); in 32 bits, as the window can be near a whole period. */
-		uint32_t end = (uint32_t)(uint16_t)(t - isr.slot_start) + isr.echo_ticks[isr.cur];
-		uint16_t limit = (uint16_t)(isr.slot_ticks[isr.cur] - isr.guard_ticks);
+		uint32_t end = (uint32_t)(uint16_t)(t - isr.slot_start) + bank.echo_ticks[isr.cur];
+		uint16_t limit = (uint16_t)(SONAR_US_TO_TICKS(bank.p.slot_us[isr.cur]) - SONAR_US_TO_TICKS(SONAR_GUARD_US));
 		if (end > limit)
 			end = limit;
 		OCR3A = (uint16_t)(isr.slot_start + (uint16_t)end);
@@ -235,18 +233,8 @@ sonar_err_t sonar_init(const sonar_params_t *p)
 	EICRB = (uint8_t)((EICRB & (uint8_t)~(3 << ISC70)) | (1 << ISC71)); /* INT7: falling edge, off */
 
 	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
-		for (uint8_t i = 0; i < SONAR_COUNT; i++) {
-			isr.slot_ticks[i] = bank.slot_ticks[i];
-			isr.echo_ticks[i] = bank.echo_ticks[i];
-		}
-		isr.trig_ticks = bank.trig_ticks;
-		isr.rise_ticks = bank.rise_ticks;
-		isr.guard_ticks = bank.guard_ticks;
-		for (uint8_t k = 0; k < bank.p.order_len; k++)
-			isr.order[k] = bank.p.order[k];
-		isr.order_len = bank.p.order_len;
 		isr.pos = 0;
-		isr.cur = isr.order[0];
+		isr.cur = bank.p.order[0];
 		isr.trig_mask = (uint8_t)(1u << (PIN_SONAR_TRIG_BIT0 + isr.cur));
 		mux_select(isr.cur);
 		mb_head = mb_tail = 0;
@@ -325,12 +313,17 @@ void sonar_sleep_until_fresh(void)
 
 sonar_err_t sonar_set_temperature_dC(int16_t temperature_dC)
 {
-	sonar_err_t err = sonar_bank_set_temperature(&bank, temperature_dC);
+	uint32_t cm_q22;
+	uint16_t echo[SONAR_COUNT];
+	sonar_err_t err = sonar_bank_timing(&bank, temperature_dC, &cm_q22, echo);
 	if (err == SONAR_OK) {
+		/* The capture ISR reads echo_ticks: no torn 16-bit value. */
 		ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
 			for (uint8_t i = 0; i < SONAR_COUNT; i++)
-				isr.echo_ticks[i] = bank.echo_ticks[i];
+				bank.echo_ticks[i] = echo[i];
 		}
+		bank.cm_q22 = cm_q22;
+		bank.p.temperature_dC = temperature_dC;
 	}
 	return err;
 }

@@ -217,7 +217,6 @@ TEST(test_cmd_malformed_lines_change_nothing)
 		{ "set vmax -20", "out-of-range" },
 		{ "set vmin 30", "out-of-range" },  /* above vmax (25): inconsistent */
 		{ "set stop 100.5", "out-of-range" },
-		{ "set slow 20", "out-of-range" },   /* not above stop (25) */
 		{ "set kp 0", "out-of-range" },
 		{ "set kp 20.01", "out-of-range" },
 		{ "set wmax 301", "out-of-range" },
@@ -246,6 +245,19 @@ TEST(test_cmd_malformed_lines_change_nothing)
 		CHECK_MSG(memcmp(&f.st, &st0, sizeof st0) == 0, "'%s' changed the state", bad[i].line);
 		CHECK_MSG(memcmp(&f.params, &p0, sizeof p0) == 0, "'%s' changed a parameter", bad[i].line);
 		CHECK_EQ(f.cmd.bad_lines, bad_before + 1);
+	}
+	/* Within its own range but not above the stopping distance (nav_params_check): refused,
+	 * whatever the navigation's defaults are. */
+	{
+		line(&f, "set stop 50");
+		CHECK(strcmp(f.reply, "ok set stop=50.0") == 0);
+		nav_params_t p1 = f.params;
+		uint16_t bad_before = f.cmd.bad_lines;
+		line(&f, "set slow 50");
+		CHECK_MSG(strcmp(f.reply, "err out-of-range") == 0, "'set slow 50' -> '%s'", f.reply);
+		CHECK_MSG(memcmp(&f.params, &p1, sizeof p1) == 0, "'set slow 50' changed a parameter");
+		CHECK_EQ(f.cmd.bad_lines, bad_before + 1);
+		f.st.events = 0; /* the accepted `set stop` raised CMD_EV_PARAMS */
 	}
 	/* Without parameters, get/set have no names at all. */
 	f.st.params = NULL;

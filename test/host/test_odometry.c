@@ -245,6 +245,38 @@ TEST(test_odometry_set_get)
 	CHECK_EQ(p.x_mm, -1);
 }
 
+/* The mm a pose reports: the nearest mm, halves up, for every micrometre value (odometry.c
+ * divides by 1000 without a division: this pins it against floor((um + 500) / 1000)). */
+TEST(test_odometry_get_rounds_every_um)
+{
+	odometry_t o;
+	odometry_pose_t p;
+	odometry_init(&o);
+	long bad = 0;
+	for (int64_t um = -3000000; um <= 3000000; um += 1) {
+		o.x_um = (int32_t)um;
+		o.y_um = (int32_t)-um;
+		odometry_get(&o, &p);
+		int64_t want_x = (um + 500 >= 0) ? (um + 500) / 1000 : -((-(um + 500) + 999) / 1000);
+		int64_t want_y = (-um + 500 >= 0) ? (-um + 500) / 1000 : -((-(-um + 500) + 999) / 1000);
+		if (p.x_mm != want_x || p.y_mm != want_y) {
+			if (bad++ < 5)
+				CHECK_MSG(0, "%lld um -> %d / %d mm, want %lld / %lld", (long long)um, p.x_mm,
+				          p.y_mm, (long long)want_x, (long long)want_y);
+		}
+	}
+	static const int32_t far[] = { 2000000000, -2000000000, 2000000499, -2000000500, 1999999999,
+	                               INT32_MAX - 500, INT32_MIN + 1 };
+	for (size_t i = 0; i < sizeof far / sizeof far[0]; i++) {
+		o.x_um = far[i];
+		odometry_get(&o, &p);
+		int64_t v = (int64_t)far[i] + 500;
+		int64_t want = v >= 0 ? v / 1000 : -((-v + 999) / 1000);
+		CHECK_MSG(p.x_mm == want, "%d um -> %d mm, want %lld", far[i], p.x_mm, (long long)want);
+	}
+	CHECK_EQ(bad, 0);
+}
+
 TEST(test_odometry_large_deltas)
 {
 	/* One update with many counts is split into sub-steps: close to the exact arc, as many

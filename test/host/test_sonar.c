@@ -65,8 +65,8 @@ TEST(test_sonar_defaults_are_valid_and_as_documented)
 	CHECK(p.trig_us >= 10);
 	CHECK_EQ(p.filter_len, 3);
 	CHECK_EQ(p.temperature_dC, 200);
-	CHECK_EQ(b->trig_ticks, p.trig_us * 2);
-	CHECK_EQ(b->slot_ticks[0], 40000);
+	CHECK_EQ(SONAR_US_TO_TICKS(b->p.trig_us), p.trig_us * 2);
+	CHECK_EQ(SONAR_US_TO_TICKS(b->p.slot_us[0]), 40000);
 }
 
 TEST(test_sonar_slot_need_is_exact_at_the_boundary)
