@@ -452,3 +452,72 @@ TEST(test_fuzzy_engine_is_generic_over_tables)
 	printf("  other table: worst error %.4f units (result resolution 0.1)\n", worst);
 	CHECK(worst <= 0.1);
 }
+
+/* The largest constants the engine's pieces can have (fuzzy.c, fuzzy_init: |k2| <= 3·10125
+ * for breakpoints on one side of 0): on each side a term falling over the whole side and
+ * one rising from ±45 that crosses it at height 1/3, whose overlap clipped at that peak is a
+ * piece with k2 = ∓30375. A constant beyond int16 would put θ tens of units off; the bar is
+ * issue 2's 0.25 unit (where the split leaves one term clipped at 1/200, h² is 0 or 1 in
+ * Q15: 0.11 unit). test/sim/fuzzy_avr runs the same system on the AVR build. */
+TEST(test_fuzzy_exact_at_the_largest_piece_constants)
+{
+	static const fuzzy_in_term_t in0[2] = { FUZZY_IN_TERM(0, 0, 0, 100), FUZZY_IN_TERM(1, 100, 100, 100) };
+	static const fuzzy_in_term_t in1[2] = { FUZZY_IN_TERM(-100, -100, -100, 100),
+	                                        FUZZY_IN_TERM(-99, 100, 100, 100) };
+	static const fuzzy_out_term_t out[4] = { FUZZY_OUT_TERM(-90, -90, -90, -45), FUZZY_OUT_TERM(-90, 0, 0, 0),
+	                                         FUZZY_OUT_TERM(0, 0, 0, 90), FUZZY_OUT_TERM(45, 90, 90, 90) };
+	static const fuzzy_rule_t rules[4] = { { { 2, 2 }, 1 }, { { 3, 3 }, 2 }, { { 2, 1 }, 3 }, { { 0, 0 }, 4 } };
+	static const fuzzy_system_t extreme = {
+		.in = { { in0, 2, 0, 100 }, { in1, 2, -100, 100 } },
+		.out = { out, 4, -90, 90, 360 },
+		.rules = rules,
+	};
+	fuzzy_engine_t e;
+	CHECK_EQ(fuzzy_init(&e, &extreme), FUZZY_OK);
+	double worst = 0, worst_big = 0; /* all points; those with every clip height >= 0.05 */
+	for (int side = 0; side < 2; side++)
+		for (int x0 = 0; x0 <= 100; x0++)
+			for (int x1 = -100; x1 <= 100; x1++) {
+				fuzzy_result_t r;
+				fuzzy_eval(&e, (int16_t)x0, (int16_t)x1, (uint8_t)side, &r);
+				double err = fabs(r.out / 360.0 - fuzzy_ref_eval(&extreme, x0, x1, side));
+				worst = err > worst ? err : worst;
+				uint8_t big = 1;
+				for (uint8_t i = 0; i < r.n_fired; i++)
+					big &= r.fired[i].strength >= FUZZY_ONE / 20;
+				if (big && err > worst_big)
+					worst_big = err;
+			}
+	printf("  largest piece constants: worst error %.4f units, %.4f where every rule fires >= 0.05\n",
+	       worst, worst_big);
+	CHECK(worst <= 0.25);
+	CHECK(worst_big <= 0.02);
+}
+
+/* A term that no rule names may span 0 (as the stress system's in test/sim/fuzzy_avr), and
+ * then its constants with its neighbour's may exceed int16: here the unnamed term minus its
+ * overlap with the neighbour would have k2 = 3(-90·120 - 30·60) = -37800. The engine never
+ * forms a piece of an unfired term, so fuzzy_init() accepts the table (the first engine
+ * refused it with FUZZY_ERR_OUTPUT_RANGE), and θ is exact. */
+TEST(test_fuzzy_accepts_wide_constants_of_an_unnamed_term)
+{
+	static const fuzzy_in_term_t in[2] = { FUZZY_IN_TERM(0, 0, 0, 10), FUZZY_IN_TERM(0, 10, 10, 11) };
+	static const fuzzy_out_term_t out[2] = { FUZZY_OUT_TERM(-90, 30, 30, 31), FUZZY_OUT_TERM(30, 90, 90, 90) };
+	static const fuzzy_rule_t rules[4] = { { { 1, 1 }, 1 }, { { 1, 1 }, 2 }, { { 1, 1 }, 3 }, { { 1, 1 }, 4 } };
+	static const fuzzy_system_t wide = {
+		.in = { { in, 2, 0, 11 }, { in, 2, 0, 11 } },
+		.out = { out, 2, -90, 90, 100 },
+		.rules = rules,
+	};
+	fuzzy_engine_t e;
+	CHECK_EQ(fuzzy_init(&e, &wide), FUZZY_OK);
+	double worst = 0;
+	for (int x0 = 0; x0 <= 11; x0++)
+		for (int x1 = 0; x1 <= 11; x1++) {
+			fuzzy_result_t r;
+			fuzzy_eval(&e, (int16_t)x0, (int16_t)x1, FUZZY_SIDE_R, &r);
+			double err = fabs(r.out / 100.0 - fuzzy_ref_eval(&wide, x0, x1, FUZZY_SIDE_R));
+			worst = err > worst ? err : worst;
+		}
+	CHECK(worst <= 0.01);
+}

@@ -1,33 +1,80 @@
 /*
- * simavr test of the fuzzy engine on the ATmega128 (fw.c): the AVR build must give
- * bit-identical results to the host build over a grid, and (with --bench) the cycles per
- * inference, stack and RAM it needs.
+ * simavr test of the fuzzy engine on the ATmega128 (fw.c): the AVR build (assembly) must
+ * give bit-identical results to the host build (C) for the paper's controller and for the
+ * made-up systems of tables.h, and stay within the cycle budget; with --bench, the
+ * cycles per inference, stack and RAM it needs.
  *
- *   test_fuzzy_avr FIRMWARE.elf            test: grid d 0..400 step 2, α -90..90 step 1°, L/R
- *   test_fuzzy_avr --bench FIRMWARE.elf    prints key=value figures over a denser grid
+ *   test_fuzzy_avr FIRMWARE.elf            test: grids over all four systems, both sides
+ *   test_fuzzy_avr --bench FIRMWARE.elf    key=value figures over the dense paper grid,
+ *                                          then finer around the slowest points found
+ *                                          (FUZZY_BENCH_FULL=1: every input)
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fuzzy.h"
+#include "fuzzy_reference.h"
 #include "simboard.h"
+#include "tables.h"
 #include "testlib.h"
 
+/* Issue 2's budget for one fuzzy_eval() on the 16 MHz ATmega128: 125 µs. */
+#define FUZZY_AVR_CYCLES_MAX 2000u
+
+#define N_TABLES 4
+static const fuzzy_system_t *const systems[N_TABLES] = {
+	&fuzzy_obstacle_system, &fuzzy_avr_other, &fuzzy_avr_stress, &fuzzy_avr_extreme,
+};
+
 typedef struct {
+	uint8_t table, side;
+	int16_t x0, x1;
+} point_t;
+
+typedef struct run {
 	simboard_t board;
-	long a_d, a_alpha, a_side, a_done, a_out, a_flags, a_fired, a_status, a_size;
-	int d_step, alpha_step;
-	int d, alpha, side;          /* inputs of the point under way */
-	int finished;                /* grid exhausted */
-	long points, mismatches;
-	fuzzy_engine_t host;
+	long a_x0, a_x1, a_side, a_table, a_done, a_out, a_flags, a_fired, a_sum, a_status, a_size;
+	point_t *pts;
+	uint32_t *cycles;                 /* per point */
+	long n_pts, cap, cur;             /* cur: the point under way, -1 before the first */
+	void (*refine)(struct run *r);    /* called once when the points run out: may add more */
+	int finished;
+	long mismatches, init_failures;
+	fuzzy_engine_t host[N_TABLES];
+	uint8_t table;                    /* the firmware's current system */
 	uint64_t t_start, overhead;
 	int calibrated;
 	int request_level, bracket_level; /* last seen pin levels: act on real edges only */
-	uint64_t cyc_min, cyc_max, cyc_sum;
-	int max_d, max_alpha, max_side; /* the slowest input */
+	uint32_t sp_at_call;              /* SP when the first bracket opened */
+	unsigned eval_stack;              /* deepest use below it, by fuzzy_eval() on table 0 before
+	                                   * the first switch of tables (fuzzy_init() uses more) */
 } run_t;
+
+static void add_point(run_t *r, uint8_t table, int x0, int x1, uint8_t side)
+{
+	if (r->n_pts == r->cap) {
+		r->cap = r->cap ? 2 * r->cap : 4096;
+		r->pts = realloc(r->pts, (size_t)r->cap * sizeof *r->pts);
+		r->cycles = realloc(r->cycles, (size_t)r->cap * sizeof *r->cycles);
+		if (!r->pts || !r->cycles)
+			abort();
+	}
+	r->pts[r->n_pts] = (point_t){ table, side, (int16_t)x0, (int16_t)x1 };
+	r->cycles[r->n_pts] = 0;
+	r->n_pts++;
+}
+
+/* Every x0 in steps of s0, every x1 in steps of s1, both sides, of system t. */
+static void add_grid(run_t *r, uint8_t t, int s0, int s1)
+{
+	const fuzzy_system_t *s = systems[t];
+	for (uint8_t side = FUZZY_SIDE_L; side <= FUZZY_SIDE_R; side++)
+		for (int x0 = s->in[0].min; x0 <= s->in[0].max; x0 += s0)
+			for (int x1 = s->in[1].min; x1 <= s->in[1].max; x1 += s1)
+				add_point(r, t, x0, x1, side);
+}
 
 static void poke16(run_t *r, long addr, int16_t v)
 {
@@ -35,29 +82,18 @@ static void poke16(run_t *r, long addr, int16_t v)
 	r->board.avr->data[addr + 1] = (uint8_t)((uint16_t)v >> 8);
 }
 
-static int16_t peek16(run_t *r, long addr)
+static uint16_t peek16(run_t *r, long addr)
 {
-	return (int16_t)(r->board.avr->data[addr] | (r->board.avr->data[addr + 1] << 8));
+	return (uint16_t)(r->board.avr->data[addr] | (r->board.avr->data[addr + 1] << 8));
 }
 
-/* Next grid point; returns 0 when the grid is done. */
-static int advance(run_t *r)
+/* The stack depth reached below the caller's SP since it was painted there. */
+static unsigned stack_below_call(const run_t *r)
 {
-	if (r->points == 0 && r->mismatches == 0 && r->d == -1) {
-		r->d = 0; r->alpha = -9000; r->side = FUZZY_SIDE_L;
-		return 1;
-	}
-	r->alpha += r->alpha_step;
-	if (r->alpha > 9000) {
-		r->alpha = -9000;
-		r->d += r->d_step;
-		if (r->d > 400) {
-			r->d = 0;
-			if (++r->side > FUZZY_SIDE_R)
-				return 0;
-		}
-	}
-	return 1;
+	uint32_t a = r->board.data_end;
+	while (a <= r->sp_at_call && r->board.avr->data[a] == 0xA5)
+		a++;
+	return (unsigned)(r->sp_at_call + 1 - a);
 }
 
 static void on_request(struct avr_irq_t *irq, uint32_t value, void *param)
@@ -67,75 +103,86 @@ static void on_request(struct avr_irq_t *irq, uint32_t value, void *param)
 	if ((int)value == r->request_level)
 		return;
 	r->request_level = (int)value;
-	if (value) { /* firmware wants inputs */
-		if (r->finished || !advance(r)) {
-			r->finished = 1;
-			r->board.avr->data[r->a_done] = 1;
-			return;
-		}
-		poke16(r, r->a_d, (int16_t)r->d);
-		poke16(r, r->a_alpha, (int16_t)r->alpha);
-		r->board.avr->data[r->a_side] = (uint8_t)r->side;
-	} else { /* result ready */
+	if (!value) { /* result ready: compare with the host build */
+		const point_t *p = &r->pts[r->cur];
 		fuzzy_result_t want;
-		fuzzy_eval(&r->host, (int16_t)r->d, (int16_t)r->alpha, (uint8_t)r->side, &want);
-		int16_t out = peek16(r, r->a_out);
+		fuzzy_eval(&r->host[p->table], p->x0, p->x1, p->side, &want);
+		uint16_t sum = 0;
+		for (uint8_t i = 0; i < want.n_fired && i < FUZZY_MAX_FIRED; i++)
+			sum = (uint16_t)(sum * 31u + want.fired[i].number * 7u + want.fired[i].strength);
+		int16_t out = (int16_t)peek16(r, r->a_out);
 		uint8_t flags = r->board.avr->data[r->a_flags], fired = r->board.avr->data[r->a_fired];
-		if (out != want.out || flags != want.flags || fired != want.n_fired) {
+		if (out != want.out || flags != want.flags || fired != want.n_fired || peek16(r, r->a_sum) != sum) {
 			if (r->mismatches < 5)
-				printf("  mismatch d=%d α=%d σ=%d: AVR %d/%u/%u host %d/%u/%u\n", r->d, r->alpha,
-				       r->side, out, flags, fired, want.out, want.flags, want.n_fired);
+				printf("  mismatch table %u x0=%d x1=%d σ=%u: AVR %d/%u/%u host %d/%u/%u\n", p->table,
+				       p->x0, p->x1, p->side, out, flags, fired, want.out, want.flags, want.n_fired);
 			r->mismatches++;
 		}
-		r->points++;
+		return;
 	}
+	/* The firmware wants inputs. */
+	if (r->cur + 1 >= r->n_pts && r->refine) {
+		void (*refine)(run_t *) = r->refine;
+		r->refine = NULL;
+		refine(r);
+	}
+	if (r->finished || r->cur + 1 >= r->n_pts) {
+		r->finished = 1;
+		r->board.avr->data[r->a_done] = 1;
+		return;
+	}
+	const point_t *p = &r->pts[++r->cur];
+	if (p->table != r->table) { /* fuzzy_init() will run: the stack figure stops here */
+		if (r->table == 0 && !r->eval_stack)
+			r->eval_stack = stack_below_call(r);
+		r->table = p->table;
+	}
+	r->board.avr->data[r->a_table] = p->table;
+	poke16(r, r->a_x0, p->x0);
+	poke16(r, r->a_x1, p->x1);
+	r->board.avr->data[r->a_side] = p->side;
 }
 
 static void on_bracket(struct avr_irq_t *irq, uint32_t value, void *param)
 {
 	(void)irq;
 	run_t *r = param;
-	uint64_t now = r->board.avr->cycle;
+	avr_t *avr = r->board.avr;
 	if ((int)value == r->bracket_level)
 		return;
 	r->bracket_level = (int)value;
 	if (value) {
-		r->t_start = now;
+		r->t_start = avr->cycle;
+		if (!r->calibrated) { /* paint the free stack below the caller's SP */
+			r->sp_at_call = (uint32_t)(avr->data[0x5D] | (avr->data[0x5E] << 8));
+			for (uint32_t a = r->board.data_end; a <= r->sp_at_call; a++)
+				avr->data[a] = 0xA5;
+		}
 		return;
 	}
-	uint64_t dt = now - r->t_start;
+	uint64_t dt = avr->cycle - r->t_start;
 	if (!r->calibrated) {
 		r->overhead = dt;
 		r->calibrated = 1;
 		return;
 	}
-	dt -= r->overhead;
-	if (dt < r->cyc_min)
-		r->cyc_min = dt;
-	if (dt > r->cyc_max) {
-		r->cyc_max = dt;
-		r->max_d = r->d;
-		r->max_alpha = r->alpha;
-		r->max_side = r->side;
-	}
-	r->cyc_sum += dt;
+	r->cycles[r->cur] = (uint32_t)(dt - r->overhead);
 }
 
-static int run_grid(run_t *r, const char *elf, int d_step, int alpha_step)
+static int run(run_t *r, const char *elf)
 {
-	memset(r, 0, sizeof *r);
-	r->d = -1;
-	r->d_step = d_step;
-	r->alpha_step = alpha_step;
-	r->cyc_min = UINT64_MAX;
-	if (fuzzy_init(&r->host, &fuzzy_obstacle_system) != FUZZY_OK)
-		return -1;
+	r->cur = -1;
+	for (int t = 0; t < N_TABLES; t++)
+		if (fuzzy_init(&r->host[t], systems[t]) != FUZZY_OK) {
+			fprintf(stderr, "test_fuzzy_avr: system %d refused by fuzzy_init()\n", t);
+			return -1;
+		}
 	if (simboard_load(&r->board, elf) != 0)
 		return -1;
-	const char *names[] = { "mb_d", "mb_alpha", "mb_side", "mb_done", "mb_out", "mb_flags",
-	                        "mb_fired", "mb_init_status", "mb_engine_size" };
-	long *addrs[] = { &r->a_d, &r->a_alpha, &r->a_side, &r->a_done, &r->a_out, &r->a_flags,
-	                  &r->a_fired, &r->a_status, &r->a_size };
+	const char *names[] = { "mb_x0", "mb_x1", "mb_side", "mb_table", "mb_done", "mb_out", "mb_flags",
+	                        "mb_fired", "mb_fired_sum", "mb_init_status", "mb_engine_size" };
+	long *addrs[] = { &r->a_x0, &r->a_x1, &r->a_side, &r->a_table, &r->a_done, &r->a_out, &r->a_flags,
+	                  &r->a_fired, &r->a_sum, &r->a_status, &r->a_size };
 	for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
 		*addrs[i] = simboard_symbol(&r->board, names[i]);
 		if (*addrs[i] < 0) {
@@ -143,11 +190,39 @@ static int run_grid(run_t *r, const char *elf, int d_step, int alpha_step)
 			return -1;
 		}
 	}
-	simboard_paint_stack(&r->board);
 	avr_irq_register_notify(simboard_pin(&r->board, 'G', 0), on_request, r);
 	avr_irq_register_notify(simboard_pin(&r->board, 'G', 1), on_bracket, r);
-	int state = simboard_run(&r->board, 600.0, NULL);
+	/* Simulated time: far more than the points need (~1400 cycles each; a refinement may
+	 * add some), so that only a hung firmware hits it. */
+	int state = simboard_run(&r->board, 600.0 + (double)r->n_pts * 4000.0 / SIMBOARD_F_CPU, NULL);
+	if (r->table == 0 && !r->eval_stack) /* only table 0 ran */
+		r->eval_stack = stack_below_call(r);
 	return state == cpu_Done ? 0 : -1;
+}
+
+/* Cycles per point of table t: min, mean, max and the slowest point. */
+typedef struct {
+	uint32_t min, max;
+	uint64_t sum;
+	long n, at;
+} stats_t;
+
+static stats_t stats(const run_t *r, uint8_t t)
+{
+	stats_t s = { UINT32_MAX, 0, 0, 0, -1 };
+	for (long i = 0; i < r->n_pts; i++) {
+		if (r->pts[i].table != t)
+			continue;
+		uint32_t c = r->cycles[i];
+		s.min = c < s.min ? c : s.min;
+		if (c > s.max) {
+			s.max = c;
+			s.at = i;
+		}
+		s.sum += c;
+		s.n++;
+	}
+	return s;
 }
 
 static const char *firmware(void)
@@ -163,20 +238,85 @@ TEST(test_fuzzy_avr_is_bit_identical_to_host)
 		return;
 	}
 	static run_t r;
-	CHECK_EQ(run_grid(&r, firmware(), 2, 100), 0);
-	CHECK_EQ(r.board.avr->data[r.a_status], FUZZY_OK);
-	CHECK_EQ(r.points, 2L * 201 * 181);
+	add_grid(&r, 0, 2, 100);      /* the paper's: d every 2 cm, α every 1° */
+	add_grid(&r, 1, 1, 1);        /* the other table: every point */
+	add_grid(&r, 2, 20, 1);
+	add_grid(&r, 3, 1, 1);
+	for (int x0 = 1101; x0 <= 1110; x0++) /* tiny clip heights: a tiny area to normalise */
+		for (int x1 = -100; x1 <= 100; x1 += 3)
+			add_point(&r, 2, x0, x1, FUZZY_SIDE_L);
+	for (int a = -9000; a <= 9000; a += 1500)
+		add_point(&r, 0, 50, a, 7); /* a side byte that is neither: L */
+	CHECK_EQ(run(&r, firmware()), 0);
+	if (testlib_current_failures())
+		return;
+	CHECK_EQ(r.board.avr->data[r.a_status], FUZZY_OK); /* the last system's fuzzy_init() */
+	CHECK_EQ(r.cur + 1, r.n_pts);
 	CHECK_EQ(r.mismatches, 0);
-	CHECK(r.cyc_max > 0);
-	printf("  %ld points, cycles per inference min %llu mean %llu max %llu (d=%d α=%d σ=%d), stack %u B\n",
-	       r.points, (unsigned long long)r.cyc_min,
-	       (unsigned long long)(r.points ? r.cyc_sum / (uint64_t)r.points : 0),
-	       (unsigned long long)r.cyc_max, r.max_d, r.max_alpha, r.max_side,
-	       simboard_stack_peak(&r.board));
+	const char *names[N_TABLES] = { "paper", "other", "stress", "extreme" };
+	for (uint8_t t = 0; t < N_TABLES; t++) {
+		stats_t s = stats(&r, t);
+		printf("  %s: %ld points, cycles min %u mean %llu max %u (x0=%d x1=%d σ=%u)\n", names[t], s.n,
+		       s.min, (unsigned long long)(s.sum / (uint64_t)s.n), s.max, r.pts[s.at].x0, r.pts[s.at].x1,
+		       r.pts[s.at].side);
+		CHECK(s.min > 0);
+		if (t == 0) /* the budget is the paper's controller's (8 terms and more cost more) */
+			CHECK_MSG(s.max <= FUZZY_AVR_CYCLES_MAX, "%u cycles > %u", s.max, FUZZY_AVR_CYCLES_MAX);
+	}
+	printf("  stack of one fuzzy_eval() call: %u B\n", r.eval_stack);
+
+	/* The made-up systems against the double reference, through the host build (which the
+	 * AVR build matched bit for bit above): within the other table's resolution (0.1 unit,
+	 * as in test_fuzzy.c), for the stress system far within it. The extreme system gets
+	 * issue 2's bar, 0.25 unit: where its split leaves one term clipped at 1/200, h² is 0 or 1
+	 * in Q15 and the centroid is off by 0.11 unit (the original engine's too); a constant
+	 * beyond int16 would be off by tens of units. */
+	static const double tolerance[N_TABLES] = { 0, 0.1, 0.1, 0.25 };
+	for (uint8_t t = 1; t < N_TABLES; t++) {
+		double worst = 0;
+		for (long i = 0; i < r.n_pts; i++) {
+			const point_t *p = &r.pts[i];
+			if (p->table != t)
+				continue;
+			fuzzy_result_t res;
+			fuzzy_eval(&r.host[t], p->x0, p->x1, p->side, &res);
+			double err = fabs(res.out / (double)systems[t]->out.scale -
+			                  fuzzy_ref_eval(systems[t], p->x0, p->x1, p->side));
+			worst = err > worst ? err : worst;
+		}
+		printf("  %s vs reference: worst %.4f units\n", names[t], worst);
+		CHECK(worst <= tolerance[t]);
+	}
 }
 
-/* make bench-fuzzy: figures over the dense grid of the host test (α step 0.5°). Runs only
- * with --bench, as `test_fuzzy_avr --bench -k bench FIRMWARE.elf`. */
+/* After the grid: every point within 1 cm and 0.5° of the 32 slowest, α every 0.01°. */
+static void refine_slowest(run_t *r)
+{
+	long n = r->n_pts;
+	for (int k = 0; k < 32; k++) {
+		long at = -1;
+		for (long i = 0; i < n; i++)
+			if (r->cycles[i] != UINT32_MAX && (at < 0 || r->cycles[i] > r->cycles[at]))
+				at = i;
+		if (at < 0)
+			break;
+		point_t p = r->pts[at];
+		uint32_t c = r->cycles[at];
+		r->cycles[at] = UINT32_MAX; /* taken: not again */
+		for (int d = p.x0 - 1; d <= p.x0 + 1; d++)
+			for (int a = p.x1 - 50; a <= p.x1 + 50; a++)
+				if (d >= 0 && d <= 400 && a >= -9000 && a <= 9000)
+					add_point(r, 0, d, a, p.side);
+		r->cycles[at] = c;
+	}
+}
+
+/* make bench-fuzzy: the dense grid of the host test (α step 0.5°), then the neighbourhoods
+ * of the slowest points at 0.01° (10 s). That finds the slowest paths, not always the
+ * slowest point: the division's correction steps and the area's normalising shifts add up
+ * to ~20 cycles that vary from one 0.01° to the next. FUZZY_BENCH_FULL=1 runs every input
+ * instead (d every cm, α every 0.01°, both sides: 14.4 million points, ~5 minutes). Runs
+ * only with --bench, as `test_fuzzy_avr --bench -k bench FIRMWARE.elf`. */
 TEST(bench_fuzzy_avr_cycles)
 {
 	if (!testlib_flag("--bench")) {
@@ -184,17 +324,32 @@ TEST(bench_fuzzy_avr_cycles)
 		return;
 	}
 	static run_t r;
-	CHECK_EQ(run_grid(&r, firmware(), 1, 50), 0);
-	CHECK_EQ(r.mismatches, 0);
-	CHECK(r.points > 0);
+	const char *full_env = getenv("FUZZY_BENCH_FULL");
+	int full = full_env && strcmp(full_env, "1") == 0;
+	add_grid(&r, 0, 1, full ? 1 : 50);
+	long grid = r.n_pts;
+	if (!full)
+		r.refine = refine_slowest;
+	CHECK_EQ(run(&r, firmware()), 0);
 	if (testlib_current_failures())
 		return;
-	printf("fuzzy_points=%ld\n", r.points);
-	printf("fuzzy_cycles_min=%llu\n", (unsigned long long)r.cyc_min);
-	printf("fuzzy_cycles_mean=%llu\n", (unsigned long long)(r.cyc_sum / (uint64_t)r.points));
-	printf("fuzzy_cycles_max=%llu\n", (unsigned long long)r.cyc_max);
-	printf("fuzzy_cycles_max_at=d%d_a%d_s%c\n", r.max_d, r.max_alpha, r.max_side ? 'R' : 'L');
-	printf("fuzzy_us_max=%.1f\n", (double)r.cyc_max / (SIMBOARD_F_CPU / 1e6));
+	CHECK_EQ(r.mismatches, 0);
+	CHECK_EQ(r.cur + 1, r.n_pts);
+	if (testlib_current_failures())
+		return;
+	stats_t s = stats(&r, 0);
+	uint64_t grid_sum = 0;
+	for (long i = 0; i < grid; i++)
+		grid_sum += r.cycles[i];
+	const point_t *p = &r.pts[s.at];
+	printf("fuzzy_grid=%s\n", full ? "full" : "refined");
+	printf("fuzzy_points=%ld\n", r.n_pts);
+	printf("fuzzy_cycles_min=%u\n", s.min);
+	printf("fuzzy_cycles_mean=%llu\n", (unsigned long long)(grid_sum / (uint64_t)grid));
+	printf("fuzzy_cycles_max=%u\n", s.max);
+	printf("fuzzy_cycles_max_at=d%d_a%d_s%c\n", p->x0, p->x1, p->side ? 'R' : 'L');
+	printf("fuzzy_us_max=%.1f\n", s.max / (SIMBOARD_F_CPU / 1e6));
 	printf("fuzzy_engine_ram_bytes=%u\n", r.board.avr->data[r.a_size]);
+	printf("fuzzy_stack_eval_bytes=%u\n", r.eval_stack);
 	printf("fuzzy_stack_peak_bytes=%u\n", simboard_stack_peak(&r.board));
 }

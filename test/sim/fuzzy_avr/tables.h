@@ -1,0 +1,96 @@
+/*
+ * Tables for the simavr test of the fuzzy engine, compiled into both the test firmware
+ * (fw.c, in flash) and the harness (harness.c, for the host build of the same engine).
+ * Besides the paper's controller, made-up systems that drive the engine where the
+ * paper's table never goes: output neighbours that cross low (an overlap clipped at its
+ * peak, a piece of its own), runs of equal heights (one piece across several terms),
+ * vertical edges, a gap between terms, edges of unequal width (h³), empty cells (nothing
+ * fires), areas small enough to need normalising before the division, the largest scale;
+ * and one whose pieces' constants reach the bounds fuzzy.c proves (k2 = ±3·10125).
+ */
+#ifndef FUZZY_AVR_TABLES_H
+#define FUZZY_AVR_TABLES_H
+
+#include "fuzzy.h"
+
+/* test_fuzzy.c's "other table": 2 x 3 inputs, asymmetric output terms, an empty cell,
+ * scale 10. */
+static const FLASH fuzzy_in_term_t fuzzy_avr_other_in0[2] = {
+	FUZZY_IN_TERM(0, 0, 10, 50), FUZZY_IN_TERM(10, 50, 100, 100),
+};
+static const FLASH fuzzy_in_term_t fuzzy_avr_other_in1[3] = {
+	FUZZY_IN_TERM(-100, -100, -50, 0), FUZZY_IN_TERM(-50, 0, 0, 30), FUZZY_IN_TERM(0, 30, 100, 100),
+};
+static const FLASH fuzzy_out_term_t fuzzy_avr_other_out[4] = {
+	FUZZY_OUT_TERM(-80, -70, -50, -10), FUZZY_OUT_TERM(-30, -5, -5, 0),
+	FUZZY_OUT_TERM(0, 10, 10, 25), FUZZY_OUT_TERM(15, 40, 80, 90),
+};
+static const FLASH fuzzy_rule_t fuzzy_avr_other_rules[6] = {
+	{ { 3, 3 }, 1 }, { { 3, 0 }, 2 }, { { 0, 0 }, 3 },
+	{ { 2, 2 }, 4 }, { { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 }, { { 1, 1 }, 6 },
+};
+static const FLASH fuzzy_system_t fuzzy_avr_other = {
+	.in = { { fuzzy_avr_other_in0, 2, 0, 100 }, { fuzzy_avr_other_in1, 3, -100, 100 } },
+	.out = { fuzzy_avr_other_out, 4, -80, 90, 10 },
+	.rules = fuzzy_avr_other_rules,
+};
+
+/* A stress system: 3 x 8 inputs (in0 with a gap where nothing fires and a long edge whose
+ * first steps give tiny clip heights; in1 with vertical and uneven edges), 8 output terms whose
+ * neighbours cross at heights 0.2, 0.17, 0.5, 0.29, 0.2 (two strong rules on neighbours give an
+ * overlap of its own), a term spanning 0 that no rule names, vertical edges, a gap, scale
+ * 360. */
+static const FLASH fuzzy_in_term_t fuzzy_avr_stress_in0[3] = {
+	FUZZY_IN_TERM(0, 0, 200, 600), FUZZY_IN_TERM(200, 600, 600, 1000), FUZZY_IN_TERM(1100, 1990, 2000, 2000),
+};
+static const FLASH fuzzy_in_term_t fuzzy_avr_stress_in1[8] = {
+	FUZZY_IN_TERM(-100, -100, -100, -70), FUZZY_IN_TERM(-100, -70, -70, -45),
+	FUZZY_IN_TERM(-70, -45, -45, -20), FUZZY_IN_TERM(-45, -20, 0, 0),
+	FUZZY_IN_TERM(-20, 0, 0, 25), FUZZY_IN_TERM(0, 25, 25, 60),
+	FUZZY_IN_TERM(25, 60, 60, 100), FUZZY_IN_TERM(60, 100, 100, 100),
+};
+static const FLASH fuzzy_out_term_t fuzzy_avr_stress_out[8] = {
+	FUZZY_OUT_TERM(-90, -90, -80, -50), FUZZY_OUT_TERM(-60, -40, -35, -20),
+	FUZZY_OUT_TERM(-25, -10, -10, 0), FUZZY_OUT_TERM(-5, 0, 0, 5),
+	FUZZY_OUT_TERM(0, 5, 10, 30), FUZZY_OUT_TERM(20, 35, 40, 55),
+	FUZZY_OUT_TERM(50, 60, 60, 75), FUZZY_OUT_TERM(80, 80, 90, 90),
+};
+#define FZ_R(n, t)       { { (t), (t) }, (n) }
+#define FZ_R2(n, tl, tr) { { (tl), (tr) }, (n) }
+#define FZ_EMPTY         { { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 }
+static const FLASH fuzzy_rule_t fuzzy_avr_stress_rules[24] = {
+	FZ_R(1, 0), FZ_R(2, 1), FZ_R(3, 1), FZ_R(4, 2), FZ_R2(5, 4, 2), FZ_R(6, 4), FZ_R(7, 5), FZ_R(8, 6),
+	FZ_R(9, 1), FZ_R(10, 0), FZ_R(11, 2), FZ_R(12, 1), FZ_R2(13, 5, 1), FZ_R(14, 5), FZ_R(15, 4), FZ_R(16, 7),
+	FZ_R(17, 2), FZ_R(18, 2), FZ_R(19, 1), FZ_EMPTY, FZ_R2(21, 6, 0), FZ_R(22, 6), FZ_R(23, 5), FZ_R(24, 4),
+};
+static const FLASH fuzzy_system_t fuzzy_avr_stress = {
+	.in = { { fuzzy_avr_stress_in0, 3, 0, 2000 }, { fuzzy_avr_stress_in1, 8, -100, 100 } },
+	.out = { fuzzy_avr_stress_out, 8, -90, 90, 360 },
+	.rules = fuzzy_avr_stress_rules,
+};
+
+/* The extremes of the pieces' constants: on each side a term falling over the whole side
+ * (d·sf = 90·90) and one rising from 45 (a·sr = 45·45) that crosses it at height 1/3, so
+ * that their overlap on its own, (d_i, c_i, b_j, a_j), has k2 = -3·10125 (and its mirror
+ * +3·10125); 2 x 2 inputs whose memberships run over every pair of clip heights, a
+ * two-sided cell, scale 360. */
+static const FLASH fuzzy_in_term_t fuzzy_avr_extreme_in0[2] = {
+	FUZZY_IN_TERM(0, 0, 0, 100), FUZZY_IN_TERM(1, 100, 100, 100),
+};
+static const FLASH fuzzy_in_term_t fuzzy_avr_extreme_in1[2] = {
+	FUZZY_IN_TERM(-100, -100, -100, 100), FUZZY_IN_TERM(-99, 100, 100, 100),
+};
+static const FLASH fuzzy_out_term_t fuzzy_avr_extreme_out[4] = {
+	FUZZY_OUT_TERM(-90, -90, -90, -45), FUZZY_OUT_TERM(-90, 0, 0, 0),
+	FUZZY_OUT_TERM(0, 0, 0, 90), FUZZY_OUT_TERM(45, 90, 90, 90),
+};
+static const FLASH fuzzy_rule_t fuzzy_avr_extreme_rules[4] = {
+	FZ_R(1, 2), FZ_R(2, 3), FZ_R2(3, 2, 1), FZ_R(4, 0),
+};
+static const FLASH fuzzy_system_t fuzzy_avr_extreme = {
+	.in = { { fuzzy_avr_extreme_in0, 2, 0, 100 }, { fuzzy_avr_extreme_in1, 2, -100, 100 } },
+	.out = { fuzzy_avr_extreme_out, 4, -90, 90, 360 },
+	.rules = fuzzy_avr_extreme_rules,
+};
+
+#endif
