@@ -117,7 +117,7 @@ HOST_ALL     := $(TOOLS) $(SIM_TOOLS) $(if $(call only,$(wildcard $(SIM_MAIN))),
 .PRECIOUS: $(HOST_DIR)/obj/%.o $(AVR_DIR)/obj/%.o $(FUZZ_DIR)/obj/%.o $(BUILD)/avr-apf/obj/%.o \
           $(AVR_DIR)/%.elf
 .PHONY: all deps deps-fuzz firmware host tests demo test bench bench-fuzzy fuzz flash fuses size \
-        clean help _all _test _demo _bench _bench_fuzzy _fuzz
+        clean help _all _test _demo _bench _bench_fuzzy _bench_nav _fuzz
 
 # Targets a newcomer types first check the toolchain, then build in a fresh make so that
 # freshly installed tools are found.
@@ -165,8 +165,13 @@ _demo: $(FIRMWARE) $(ROBOTSIM)
 # Fuzzy engine cycles, firmware size, stack and CPU load, navigation over random worlds for
 # each controller (tools/bench.sh; BENCH_WORLDS worlds per level, 3 levels).
 BENCH_WORLDS ?= 34
-_bench: _bench_fuzzy $(FIRMWARE) $(FIRMWARE_APF) $(ROBOTSIM) $(SIM_TOOLS)
+_bench: _bench_fuzzy _bench_nav $(FIRMWARE) $(FIRMWARE_APF) $(ROBOTSIM) $(SIM_TOOLS)
 	@tools/bench.sh $(BUILD) $(BENCH_WORLDS)
+
+# Cycles and stack per navigation step on the simulated ATmega128 (20000 random steps).
+_bench_nav: $(SIM_DIR)/test_nav_avr $(AVR_DIR)/test_nav_avr.elf
+	@$(SIM_DIR)/test_nav_avr --bench -k bench $(AVR_DIR)/test_nav_avr.elf | grep -E '^[a-z_]+=' \
+	  || { echo "bench-nav: failed" >&2; exit 1; }
 
 # Cycles per inference on the simulated ATmega128, and the engine's flash (code + tables).
 _bench_fuzzy: $(SIM_DIR)/test_fuzzy_avr $(AVR_DIR)/test_fuzzy_avr.elf $(call avr_obj,$(wildcard src/fuzzy/*.c))

@@ -4,7 +4,8 @@
  * Portable (no hardware): the main loop calls nav_step() once per control step with plain
  * structs (pose from odometry, ranges from the sonar driver, the time) and gets back the
  * body's (v, ω) command plus everything telemetry shows. Fixed point, no heap, no recursion;
- * a step's time is bounded (5 sensors x a fixed number of arc points, one fuzzy inference).
+ * a step's time is bounded (5 sensors x at most 5 candidate points and 2 crossings per
+ * search, two searches, one fuzzy inference).
  *
  * Frames and units
  *  - World: x, y in mm, heading in centidegrees (cdeg), CCW positive, 0 = +x (SPEC). Angles
@@ -16,15 +17,17 @@
  *    radius spanning the cone (±ROBOT_SONAR_CONE_HALF_DEG).
  *
  * One step (SPEC §3)
- *  1. Collision point P: among the returns of the working sensors, the nearest one whose arc
- *     meets the corridor (ROBOT_BODY_RADIUS_MM + corridor margin each side of the line),
- *     within the search radius R of the robot and not beyond the goal along the line. P is
- *     the point of the arc, inside the corridor, nearest the line: the sensor only says
- *     "something at this range within the cone", so the corridor test asks whether any part
- *     of the arc may be in the way, and P is that part, the worst case for the robot. Its
- *     azimuth α is then the smallest the reading allows, and never of the wrong sign: an arc
- *     wholly on one side of the line gives a P on that side; an arc across the line gives a
- *     P on it (α = 0, the ZE band, where the side rule decides).
+ *  1. Collision point P: among the returns of the working sensors, the nearest one whose
+ *     point lies in the corridor (ROBOT_BODY_RADIUS_MM + corridor margin each side of the
+ *     line), within the search radius R of the robot and not beyond the goal along the line.
+ *     A return's point is, by default (NAV_P_CONE_CDEG = 0), on its sensor's axis: the
+ *     centre of the cone, where an echo most likely comes from; then α = γ + the sensor's
+ *     bearing (γ = heading - β) and d = R_body + range, exactly. With NAV_P_CONE_CDEG > 0
+ *     (nav_set_p_cone()), P may be anywhere on the part of the return's arc within that
+ *     angle of the axis, and is that part's point nearest the line (up to the whole cone:
+ *     the worst case, where a wall seen obliquely at one edge of a cone becomes a phantom
+ *     on the line at the other; nav_config.h says why the default is the axis). Safety does
+ *     not depend on this choice: the swept path (step 4) always uses the whole cone.
  *     d = |P - robot|, α = bearing(P) - β (wrapped): the paper's formulas.
  *  2. σ (SPEC §2): while |α| >= 20°, σ = -sign(α) (pass on the side away from P). When an
  *     obstacle enters the ZE band (|α| < 20°) σ is chosen toward the freer side: the smaller
@@ -46,15 +49,19 @@
  *     is within a few cm of the rim.
  *  4. ω = Kp · (heading command - heading), saturated. v = v_max limited by: the obstacle ramp
  *     on d and on the nearest return in the swept path ahead (the body's width + a margin,
- *     along the heading); the goal approach; a cap while any sensor is faulty or stale; and
+ *     along the heading, every point of each cone; looked for up to NAV_SLOW_MM, the ramp's
+ *     start); the goal approach; a cap while any sensor is faulty or stale; and
  *     cos(heading error), 0 beyond NAV_TURN_IN_PLACE_CDEG (turn in place).
  *  5. Forward motion stops (the robot turns in place, which a round body can always do) when
  *     a return lies in the swept path nearer than the stopping distance, and (the reflex,
  *     which looks only at raw ranges, not at P or the fuzzy path) when a front sensor reads
  *     below NAV_REFLEX_CM. The robot then turns in place one way until forward motion is
- *     free again (the escape turn: the same way as the last one if that was recent, else
- *     the heading controller's way if it is turning hard, else away from the reflex's
- *     return, else toward σ), then holds the heading it found and drives on it for
+ *     free again (the escape turn). Its way, decided once when it starts: away from the
+ *     return that stops it when that lies more than NAV_ESCAPE_SIDE_MM to one side of the
+ *     path (turning toward it keeps it in the path), else the same way as the last escape
+ *     if that was recent (repeated escapes go round an obstacle), else the heading
+ *     controller's way if it is turning hard, else away from the reflex's return, else
+ *     toward σ. Then it holds the heading it found and drives on it for
  *     NAV_ESCAPE_DRIVE_MS (or until something is in the way again) before the fuzzy path
  *     takes over.
  *  6. Blind front (see nav_config.h) or every sensor faulty: stop (v = ω = 0), state fault.
@@ -72,7 +79,6 @@
 #define NAV_SONAR_COUNT 5
 #define NAV_RANGE_NONE  0xFFFFu   /* range_cm value for "no echo" (so is anything > 400 cm) */
 #define NAV_PATH_CLEAR  0xFFFFu   /* nav_output_t.path_mm when nothing is in the swept path */
-#define NAV_ARC_HALF_SAMPLES 3    /* arc points each side of the axis: every 5° for ±15° */
 
 /* Odometry pose: position in mm (|x|, |y| < 10^8), heading in cdeg (any value; wrapped). */
 typedef struct {
@@ -152,7 +158,53 @@ typedef struct {
 	uint8_t blind_mask;        /* sensors treated as faulty this step (faulty or stale) */
 } nav_output_t;
 
-/* Navigation state; one per robot, initialised by nav_init(): 147 bytes on the AVR. The small
+/* A sensor's geometry in the robot's frame (heading along +x), computed by nav_init(). */
+typedef struct {
+	int16_t ax, ay;                    /* axis direction, Q15 */
+	int16_t sx, sy;                    /* position on the rim, mm */
+	int16_t e_c[2], e_s[2];            /* the cone's ends, clockwise then counter-clockwise, Q15 */
+	int16_t p_c[2], p_s[2];            /* the ends of the part the search for P uses, Q15 */
+} nav_sensor_t;
+
+/* Private to nav.c: one step's working values. They live in nav_t, not on the stack, so
+ * that nav_step() needs little stack (nav_step's painted peak in test_nav_avr). */
+typedef struct {
+	uint8_t found, sensor;
+	uint8_t on_axis;                   /* the point is on the sensor's axis (P's default) */
+	int16_t x, y;                      /* in a search's frame, mm */
+	int32_t d2;                        /* x² + y² */
+} nav_point_t;
+
+typedef struct {                       /* a return's arc S + r·e(t) in a search's frame */
+	int16_t sx, sy;                    /* sensor position, mm */
+	int16_t c, s;                      /* axis direction, Q15 */
+	int16_t r;                         /* range, mm */
+	int16_t cos_half;                  /* cos of the arc's half angle, Q15 */
+	int16_t x[2], y[2];                /* its two ends, mm */
+} nav_arc_t;
+
+typedef struct {                       /* where P may be: |y| <= half_width, 0 <= x <= x_max, */
+	int16_t half_width, x_max;         /* x² + y² <= r2 (line frame, mm, mm²) */
+	int32_t r2;
+} nav_region_t;
+
+typedef struct {
+	uint32_t now_ms;
+	uint32_t goal_dist;                /* |goal - robot|, mm */
+	uint8_t faulty;                    /* sensors treated as faulty (faulty or stale) */
+	int16_t heading;                   /* wrapped pose heading */
+	int16_t beta;                      /* bearing of the navigation line */
+	int16_t cb, sb;                    /* its cosine and sine, Q15 */
+	int16_t cg, sg;                    /* cosine and sine of γ = heading - β, Q15 */
+	int16_t hw_path;                   /* half width of the swept path */
+	int16_t path_y;                    /* lateral place of the swept path's nearest return */
+	nav_point_t p, best;               /* P (line frame); one sensor's best candidate */
+	nav_arc_t arc;
+	nav_region_t region;
+	fuzzy_result_t fz;
+} nav_work_t;
+
+/* Navigation state; one per robot, initialised by nav_init(): 329 bytes on the AVR. The small
  * fields come first: the AVR addresses the first 64 bytes of a struct in one instruction. */
 typedef struct {
 	uint8_t mode;                      /* private: idle / run / reached */
@@ -170,9 +222,11 @@ typedef struct {
 	int32_t band_x_mm, band_y_mm;      /* the tracked obstacle: P when last seen (world) */
 	uint32_t band_ms;                  /* ... and when */
 	uint32_t fresh_ms[NAV_SONAR_COUNT]; /* last time each sensor was fresh */
-	int16_t axis_cos[NAV_SONAR_COUNT], axis_sin[NAV_SONAR_COUNT];   /* sensor bearings, Q15 */
-	int16_t arc_cos[NAV_ARC_HALF_SAMPLES + 1], arc_sin[NAV_ARC_HALF_SAMPLES + 1]; /* arc steps */
+	int16_t cos_half, p_cos_half;      /* cos of the cone's half angle, of P's part of it; Q15 */
+	int16_t p_cone_cdeg;               /* P's part of each cone (nav_set_p_cone()) */
+	nav_sensor_t sensor[NAV_SONAR_COUNT];
 	fuzzy_engine_t engine;
+	nav_work_t work;                   /* private: one step's scratch (see nav_work_t) */
 } nav_t;
 
 /* Fills p with the defaults of nav_config.h. */
@@ -186,6 +240,11 @@ uint8_t nav_params_check(const nav_params_t *p);
 /* Prepares n: default parameters, no goal, idle, σ = L. Returns the fuzzy engine's
  * fuzzy_init() status; anything but FUZZY_OK leaves n unusable (do not drive). */
 fuzzy_status_t nav_init(nav_t *n);
+
+/* Sets the part of each sonar cone (half angle, cdeg, clamped to 0..the cone) whose points
+ * may be P; nav_init() sets NAV_P_CONE_CDEG. For tests and experiments: not a link
+ * parameter. */
+void nav_set_p_cone(nav_t *n, int16_t half_cdeg);
 
 /* Sets the goal (world, mm) and its tolerance (mm; 0 = params.goal_tol_mm). Does not start
  * or stop driving; a reached goal becomes idle until nav_go(). */
@@ -203,11 +262,33 @@ uint8_t nav_running(const nav_t *n);
 /* One control step at time now_ms (any monotonic ms clock; wraps are fine): reads the pose
  * and the latest sonar snapshot (fresh_mask: what changed since the last call), fills *out.
  * Call at a steady rate, e.g. every 50 ms; P is re-derived from the current pose each time.
- * Time on the ATmega128 at 16 MHz (test_nav_avr --bench, 20000 random steps): mean 27600
- * cycles (1.7 ms), worst 62800 (3.9 ms); no loop beyond 5 sensors x 2 searches x (7 arc
- * points + 4 crossings); stack 284 bytes, the fuzzy inference included. */
+ * Time on the ATmega128 at 16 MHz (test_nav_avr --bench, 20000 random steps, defaults):
+ * mean 7600 cycles (0.48 ms), worst 17300 (1.1 ms); stack 115 bytes, the fuzzy inference
+ * included (one step's scratch is in nav_t's work area instead). */
 void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *sonar, uint32_t now_ms,
               nav_output_t *out);
+
+/* ---- The APF baseline (nav_apf.c; the firmware uses it when NAV_CONTROLLER_APF = 1) ----
+ * The classic comparison for the fuzzy law: an artificial potential field on the same
+ * sensors, plant and loop. Only the deflection law differs: the heading command is the
+ * direction of the field's force instead of β + α + θ; P, σ, the safety clamp, the speed
+ * schedule, the stops, the reflex and the escape turn are the fuzzy controller's. */
+
+/* The field's force in the robot's frame (x along the heading), Q15 units (1.0 = the
+ * attraction). */
+typedef struct {
+	int32_t x, y;
+} nav_apf_force_t;
+
+/* Khatib's repulsion of one return at rho_cm from the body: G·(1/ρ - 1/ρ0)/ρ² in Q15
+ * units, 0 at and beyond ρ0 = NAV_APF_INFLUENCE_CM, saturated near the body. */
+uint32_t nav_apf_repulsion(uint16_t rho_cm);
+
+/* Direction (cdeg, robot frame, (-18000, 18000]) of attraction toward the goal, whose
+ * direction in the robot frame is (goal_c, goal_s) (Q15 unit vector), plus the repulsion
+ * of every working sensor's return along minus its axis. Fills *f when f is not NULL. */
+int16_t nav_apf_direction(const nav_t *n, const nav_sonar_t *s, uint8_t faulty, int16_t goal_c,
+                          int16_t goal_s, nav_apf_force_t *f);
 
 /* Short lower-case name of a nav_state_t ("idle", "drive", "avoid", "turn", "reached",
  * "blocked", "fault"); "?" for anything else. */

@@ -29,6 +29,18 @@
 #define NAV_CORRIDOR_MARGIN_MM 50
 #endif
 
+/* How P is placed on a return's arc: the part of each sonar cone (half angle, cdeg,
+ * 0..ROBOT_SONAR_CONE_HALF_DEG·100) whose points may be the collision point; P is that
+ * part's point nearest the line. 0 (the default) puts P on the sensor's axis, where an
+ * echo most likely comes from. The whole cone (1500) is the worst case: a wall seen
+ * obliquely at one cone edge then becomes a phantom P on the line at the other edge, and
+ * in clutter every return near the corridor does; in a closed-loop check (scenario worlds
+ * and 24 random worlds) 1500 timed out in clutter, corridor_posts and demo where 0 reached
+ * them all. Safety does not rest on it: the swept path and its stop use the whole cone. */
+#ifndef NAV_P_CONE_CDEG
+#define NAV_P_CONE_CDEG 0
+#endif
+
 /* ---- Speed schedule --------------------------------------------------------------------- */
 
 /* Forward speed with nothing near: half the wheels' full-duty speed, leaving headroom for
@@ -38,9 +50,11 @@
 #endif
 
 /* Slowest forward speed the schedule asks for while it still wants to move (above the
- * motors' ~10 % duty dead band, about 50 mm/s). */
+ * motors' ~10 % duty dead band, about 50 mm/s). 90 mm/s still stops within ~1.5 cm (0.1 s
+ * motor lag + a sonar cycle) of where the stopping distance or the reflex trips; 60 mm/s
+ * made the clutter world take 60 s, most of it creeping past posts. */
 #ifndef NAV_V_MIN_MM_S
-#define NAV_V_MIN_MM_S 60
+#define NAV_V_MIN_MM_S 90
 #endif
 
 /* Speed cap while any sensor is faulty or stale: its cone is unknown, never free. */
@@ -50,17 +64,20 @@
 
 /* Obstacle ramp: the speed falls linearly from NAV_V_MAX_MM_S at this distance to
  * NAV_V_MIN_MM_S at NAV_STOP_MM. Applies to d = |P - robot| and to the nearest return in
- * the body's swept path ahead. 100 cm is where the fuzzy d leaves FAR. */
+ * the body's swept path ahead (which is looked for up to here, no farther). 60 cm is the
+ * peak of the fuzzy MIDDLE; with 100 cm (where d leaves FAR) nearly every step in clutter
+ * was on the ramp: clutter 41 s instead of 60, demo 32 s instead of 47, with 90 mm/s. */
 #ifndef NAV_SLOW_MM
-#define NAV_SLOW_MM 1000
+#define NAV_SLOW_MM 600
 #endif
 
 /* Stopping distance: a return in the body's swept path ahead, nearer than this (measured
  * along the heading from the centre), stops forward motion; the robot turns in place (a
- * round body turning about its centre sweeps no new ground). 250 mm leaves 15 cm in front
- * of the rim. */
+ * round body turning about its centre sweeps no new ground). 180 mm leaves 8 cm in front
+ * of the rim, 1.3 s at the ramp's slowest speed; 250 mm stopped the robot in every
+ * clutter gap and cost 10-20 s on the clutter and demo worlds. */
 #ifndef NAV_STOP_MM
-#define NAV_STOP_MM 250
+#define NAV_STOP_MM 180
 #endif
 
 /* The swept path ahead is ROBOT_BODY_RADIUS_MM + this on each side. */
@@ -105,6 +122,14 @@
  * straight back, and it never leaves the spot. */
 #ifndef NAV_ESCAPE_DRIVE_MS
 #define NAV_ESCAPE_DRIVE_MS 1500
+#endif
+
+/* The escape turn's way, first rule: away from the return that stops the robot when it
+ * lies more than this (mm) to one side of the swept path's centre line. Turning toward it
+ * keeps it in the path: in clutter that spun the robot round until it faced backwards and
+ * the escape drive took it back the way it came (clutter, corridor_posts: timeouts). */
+#ifndef NAV_ESCAPE_SIDE_MM
+#define NAV_ESCAPE_SIDE_MM 30
 #endif
 
 /* An escape turn starting within this long (ms) of the last one turns the same way, so
@@ -193,6 +218,24 @@
 #define NAV_SIDE_RELEASE_MS 1000
 #endif
 
+/* ---- The APF baseline (nav_apf.c, make bench's "apf" controller) ------------------------ */
+
+/* 1: the firmware steers by the artificial potential field instead of the fuzzy law (the
+ * Makefile builds robot_apf.elf so). Everything else stays the fuzzy controller's. */
+#ifndef NAV_CONTROLLER_APF
+#define NAV_CONTROLLER_APF 0
+#endif
+
+/* Influence distance ρ0 (cm from the body): returns farther than this do not repel. */
+#ifndef NAV_APF_INFLUENCE_CM
+#define NAV_APF_INFLUENCE_CM 100
+#endif
+
+/* Repulsion gain G (cm³): a return at ρ pushes G·(1/ρ - 1/ρ0)/ρ² times the attraction. */
+#ifndef NAV_APF_GAIN_CM3
+#define NAV_APF_GAIN_CM3 5000
+#endif
+
 /* ---- Checks --------------------------------------------------------------------------- */
 #if NAV_V_MIN_MM_S > NAV_V_MAX_MM_S || NAV_V_MAX_MM_S > ROBOT_MAX_WHEEL_SPEED_MM_S
 #error "nav_config.h: need NAV_V_MIN_MM_S <= NAV_V_MAX_MM_S <= ROBOT_MAX_WHEEL_SPEED_MM_S"
@@ -211,6 +254,9 @@
 #endif
 #if (NAV_REFLEX_MASK | NAV_FRONT_NEED_MASK | NAV_FRONT_ANY_MASK) > 0x1F
 #error "nav_config.h: sensor masks have one bit per sensor 0..4"
+#endif
+#if NAV_APF_INFLUENCE_CM < 3 || NAV_APF_INFLUENCE_CM > 200 || NAV_APF_GAIN_CM3 > 65535
+#error "nav_config.h: NAV_APF_INFLUENCE_CM must be 3..200 cm, NAV_APF_GAIN_CM3 below 65536"
 #endif
 
 #endif

@@ -3,21 +3,30 @@
  *
  * Geometry in a frame (the navigation line's for P, the robot heading's for the swept path):
  * sensor i sits at S = ROBOT_BODY_RADIUS_MM · e(ψ), ψ its axis angle in that frame; a
- * return of range r lies on the arc S + r · e(ψ + φ), |φ| <= cone. Each arc is examined at
- * 2·NAV_ARC_HALF_SAMPLES + 1 evenly spaced points (the two ends included), at its exact
- * crossings with the horizontal lines that matter (y = 0 for P, y = ±half width for the
- * swept path), each crossing one integer square root, and (for P) at its extreme y, where it
- * runs parallel to the line. Those candidates make both searches exact where it counts: the
- * smallest |y| of an arc is 0 at a crossing, or at an end, or at that extreme; the smallest x
- * within a strip is at an end or at a strip edge. Where the search radius or the goal cuts
- * an arc, the cut is resolved to the sample spacing (5°: 9 cm at 1 m, well inside the
- * sensor's own ±15° uncertainty). An arc whose two ends lie beyond the same edge of the
- * region, and which cannot bulge back into it, is dropped after those two points.
+ * return of range r lies on the arc S + r · e(ψ + φ), |φ| <= cone. Nothing is sampled: each
+ * search offers an arc's few candidate points, where its optimum must be. For P (smallest
+ * |y|, then nearest): the arc's two ends, its crossing of y = 0 (one integer square root,
+ * only when the ends lie on opposite sides or the arc has an extreme) and its extreme y;
+ * by default the arc is the single axis point (R_body + r)·e(ψ). For the swept path
+ * (smallest x within |y| <= half width): the ends and the crossings of the strip's edges.
+ * Cuts by the search radius are exact to 4 mm (an arc's points are all within
+ * R_body·(1 - cos 15°) of one distance); cuts by x >= 0 and by the goal are resolved to the
+ * arc's candidate points (the sensor's own ±15° is far coarser). Cheap rejections come
+ * first (a range beyond R, an arc's ends beyond the same edge of the region), so that a
+ * return far from the corridor costs a handful of multiplies. The robot-frame unit
+ * vectors of every sensor's axis and cone ends are computed once (nav_init()): the swept
+ * path uses them as they are, the search for P rotates them by γ = heading - β.
  *
  * Formats: frame coordinates in mm as int16 (arcs reach 4.2 m); unit vectors in Q15;
  * angles in cdeg; squared lengths in int32 (< 2^26). Products of a length and a Q15 factor
- * are 16 x 16 -> 32-bit multiplies, which the AVR does in a few dozen cycles.
+ * are 16 x 16 -> 32-bit multiplies (fx_mul16: MULS/MULSU on the AVR).
+ *
+ * Compiled for speed on the AVR (-O2 below; the rest of the firmware is -Os): this file runs
+ * 50 times a second, and -O2 takes its mean from 8500 to 7600 cycles for ~1 KB of flash.
  */
+#if defined(__AVR__)
+#pragma GCC optimize("O2")
+#endif
 #include "nav.h"
 
 #include <stddef.h>
@@ -44,7 +53,7 @@ enum { MODE_IDLE, MODE_RUN, MODE_REACHED };
  * so doubling and rounding cannot overflow). Out of line: it is used 30 times. */
 static __attribute__((noinline)) int16_t mq(int16_t a, int16_t q)
 {
-	return (int16_t)((((int32_t)a * q) * 2 + 0x8000) >> 16);
+	return (int16_t)((fx_mul16(a, q) * 2 + 0x8000) >> 16);
 }
 
 /* One component of a rotated unit vector, a·b + c·d (Q15), saturated to ±FX_Q15_ONE:
@@ -79,45 +88,30 @@ static int16_t ze_band_cdeg(void)
 
 /* ---- Arcs ----------------------------------------------------------------------------------- */
 
-typedef struct {
-	int16_t c, s;     /* axis direction in the frame, Q15 */
-	int16_t sx, sy;   /* sensor position in the frame, mm */
-	int16_t r;        /* range, mm */
-	int16_t rc, rs;   /* r·c, r·s */
-} arc_t;
-
-static void arc_make(arc_t *a, int16_t c, int16_t s, int16_t r)
+/* Rotates the robot-frame vector (x, y) by (cg, sg) (Q15 cosine and sine): x or y part. */
+static int16_t rot_x(int16_t x, int16_t y, int16_t cg, int16_t sg)
 {
-	a->c = c;
-	a->s = s;
-	a->sx = mq(R_BODY, c);
-	a->sy = mq(R_BODY, s);
-	a->r = r;
-	a->rc = mq(r, c);
-	a->rs = mq(r, s);
+	return unit_sum(mq(x, cg), (int16_t)-mq(y, sg));
 }
 
-/* Arc point k (-NAV_ARC_HALF_SAMPLES..NAV_ARC_HALF_SAMPLES; k < 0 is clockwise of the axis). */
-static void arc_point(const nav_t *n, const arc_t *a, int8_t k, int16_t *x, int16_t *y)
+static int16_t rot_y(int16_t x, int16_t y, int16_t cg, int16_t sg)
 {
-	uint8_t m = (uint8_t)(k < 0 ? -k : k);
-	int16_t cp = n->arc_cos[m], sp = (k < 0) ? (int16_t)-n->arc_sin[m] : n->arc_sin[m];
-	*x = (int16_t)(a->sx + mq(a->rc, cp) - mq(a->rs, sp));
-	*y = (int16_t)(a->sy + mq(a->rs, cp) + mq(a->rc, sp));
+	return unit_sum(mq(x, sg), mq(y, cg));
 }
+
+typedef nav_arc_t arc_t;
 
 /* The arc's crossings with the line y = y0: up to two x values, returns how many. A circle
- * point S + w (|w| = r) is on the arc when w · e(ψ) >= r · cos(cone). The half chord q is
+ * point S + w (|w| = r) is on the arc when w · e(axis) >= r · cos(half). The half chord q is
  * taken in quarter millimetres: whole ones would misjudge the cone's edge by up to 0.6° on
  * a 10 cm return. Magnitudes: 16 r² < 2^28; each product < 2^29. */
-static __attribute__((noinline)) uint8_t arc_cross_y(const nav_t *n, const arc_t *a, int16_t y0,
-                                                     int16_t xs[2])
+static __attribute__((noinline)) uint8_t arc_cross_y(const arc_t *a, int16_t y0, int16_t xs[2])
 {
 	int32_t dy = (int32_t)y0 - a->sy;
 	if (abs32(dy) > a->r)
 		return 0;
 	int16_t q4 = (int16_t)fx_isqrt32((uint32_t)((int32_t)a->r * a->r - dy * dy) << 4);
-	int32_t lim = 4 * (int32_t)a->r * n->arc_cos[NAV_ARC_HALF_SAMPLES];
+	int32_t lim = 4 * (int32_t)a->r * a->cos_half;
 	int32_t dys = 4 * dy * a->s, qc = (int32_t)q4 * a->c;
 	int16_t q = (int16_t)((q4 + 2) >> 2);
 	uint8_t count = 0;
@@ -128,40 +122,54 @@ static __attribute__((noinline)) uint8_t arc_cross_y(const nav_t *n, const arc_t
 	return count;
 }
 
+/* y of both ends (the cheap half of an arc: 2 multiplies), from the ends' unit vectors. */
+static void arc_ends_y(arc_t *a, int16_t s0, int16_t s1)
+{
+	a->y[0] = (int16_t)(a->sy + mq(a->r, s0));
+	a->y[1] = (int16_t)(a->sy + mq(a->r, s1));
+}
+
+static void arc_ends_x(arc_t *a, int16_t c0, int16_t c1)
+{
+	a->x[0] = (int16_t)(a->sx + mq(a->r, c0));
+	a->x[1] = (int16_t)(a->sx + mq(a->r, c1));
+}
+
+/* 1 when the whole arc lies beyond one edge of the strip |y| <= hw. Along an arc,
+ * y = sy + r sin t has its only extreme at t = ±90°; unless the arc contains the direction
+ * that would bring it back (-90° when beyond +hw, +90° when beyond -hw), both ends beyond
+ * the same edge put the whole arc there. */
+static uint8_t arc_outside(const arc_t *a, int16_t hw)
+{
+	return (a->y[0] > hw && a->y[1] > hw && a->s > -a->cos_half) ||
+	       (a->y[0] < -hw && a->y[1] < -hw && a->s < a->cos_half);
+}
+
+/* 1 when the arc contains the direction ±90° (where y is extreme). */
+static uint8_t arc_has_extreme(const arc_t *a)
+{
+	return a->s >= a->cos_half || -a->s >= a->cos_half;
+}
+
 /* ---- Searching the arcs -------------------------------------------------------------------- */
 
-typedef struct {
-	uint8_t found, sensor;
-	int16_t x, y;      /* in the search's frame, mm */
-	int32_t d2;        /* x² + y² */
-} point_t;
+typedef nav_point_t point_t;
 
-/* Where a search looks, and what it prefers. */
-typedef struct {
-	int16_t half_width;  /* |y| <= half_width */
-	int16_t x_max;       /* 0 <= x <= x_max */
-	int32_t r2;          /* x² + y² <= r2 */
-	uint8_t near_line;   /* 1: the point nearest y = 0, then nearest the origin (P);
-	                        0: the point of smallest x (the swept path) */
-} region_t;
+typedef nav_region_t region_t;
 
-/* Keeps (x, y) in *best when it is inside the region and preferred to what *best holds. */
-static __attribute__((noinline)) void region_try(const region_t *g, point_t *best, int16_t x,
-                                                 int16_t y)
+/* P's preference: inside the region, nearest the line, then nearest the robot. */
+static __attribute__((noinline)) void p_try(const region_t *g, point_t *best, int16_t x, int16_t y)
 {
-	if (x < 0 || x > g->x_max || y > g->half_width || y < -g->half_width)
+	int16_t ay = (int16_t)(y < 0 ? -y : y);
+	if (x < 0 || x > g->x_max || ay > g->half_width)
 		return;
 	int32_t d2 = (int32_t)x * x + (int32_t)y * y;
 	if (d2 > g->r2)
 		return;
 	if (best->found) {
-		if (g->near_line) {
-			int16_t ay = (int16_t)(y < 0 ? -y : y), by = (int16_t)(best->y < 0 ? -best->y : best->y);
-			if (ay > by || (ay == by && d2 >= best->d2))
-				return;
-		} else if (x >= best->x) {
+		int16_t by = (int16_t)(best->y < 0 ? -best->y : best->y);
+		if (ay > by || (ay == by && d2 >= best->d2))
 			return;
-		}
 	}
 	best->found = 1;
 	best->x = x;
@@ -169,86 +177,151 @@ static __attribute__((noinline)) void region_try(const region_t *g, point_t *bes
 	best->d2 = d2;
 }
 
-/* Offers every candidate point of arc a to the region (see the top of the file). */
-static __attribute__((noinline)) void scan_arc(const nav_t *n, const arc_t *a, const region_t *g,
-                                               point_t *best)
+/* P per nav.h, in the navigation-line frame (rotated by gamma = heading - β from the robot's
+ * frame). Each working sensor's arc (the part within NAV_P_CONE_CDEG of its axis) is
+ * offered to the region at its candidate points: its two ends, its crossing of the line
+ * and its extreme y; the smallest |y| of an arc is at one of them. Cheap rejections first:
+ * a range whose every point is beyond R (d >= r + R_body·cos(half)), then an arc wholly
+ * beside the corridor (its ends' y, 2 multiplies after the rotation's y parts). */
+/* One sensor's candidates for P when P may lie on a part of the arc (p_cone_cdeg > 0):
+ * the arc's ends, its crossing of the line and its extreme y; the smallest |y| of an arc is
+ * at one of them. Fills n->work.best. Out of find_p's loop, so that the loop keeps few
+ * values live (the stack frame). */
+static __attribute__((noinline)) void p_arc(nav_t *n, uint8_t i, int16_t r)
 {
-	/* Along an arc, y = sy + r sin t has its only extreme at t = ±90°. Unless the arc
-	 * contains the direction that would bring it back (-90° when beyond +hw, +90° when
-	 * beyond -hw), both ends beyond the same edge put the whole arc outside: most side arcs
-	 * end here, two points into the search. */
-	int16_t xa, ya, xb, yb, hw = g->half_width, edge = n->arc_cos[NAV_ARC_HALF_SAMPLES];
-	arc_point(n, a, -NAV_ARC_HALF_SAMPLES, &xa, &ya);
-	arc_point(n, a, NAV_ARC_HALF_SAMPLES, &xb, &yb);
-	if ((ya > hw && yb > hw && a->s > -edge) || (ya < -hw && yb < -hw && a->s < edge))
+	nav_work_t *w = &n->work;
+	region_t *g = &w->region;
+	arc_t *a = &w->arc;
+	point_t *best = &w->best;
+	const nav_sensor_t *k = &n->sensor[i];
+	int16_t cg = w->cg, sg = w->sg;
+	a->r = r;
+	a->cos_half = n->p_cos_half;
+	a->s = rot_y(k->ax, k->ay, cg, sg);
+	a->sy = mq(R_BODY, a->s);
+	arc_ends_y(a, rot_y(k->p_c[0], k->p_s[0], cg, sg), rot_y(k->p_c[1], k->p_s[1], cg, sg));
+	if (arc_outside(a, g->half_width))
 		return;
-	region_try(g, best, xa, ya);
-	region_try(g, best, xb, yb);
-	for (int8_t j = -NAV_ARC_HALF_SAMPLES + 1; j < NAV_ARC_HALF_SAMPLES; j++) {
-		int16_t x, y;
-		arc_point(n, a, j, &x, &y);
-		region_try(g, best, x, y);
-	}
-	/* Crossings: the line itself for P, the strip's edges for the swept path. */
-	for (int8_t e = g->near_line ? 0 : -1; e <= (g->near_line ? 0 : 1); e += 2) {
-		int16_t xs[2], y0 = (int16_t)(e * g->half_width);
-		uint8_t m = arc_cross_y(n, a, y0, xs);
+	a->c = rot_x(k->ax, k->ay, cg, sg);
+	a->sx = mq(R_BODY, a->c);
+	arc_ends_x(a, rot_x(k->p_c[0], k->p_s[0], cg, sg), rot_x(k->p_c[1], k->p_s[1], cg, sg));
+	p_try(g, best, a->x[0], a->y[0]);
+	p_try(g, best, a->x[1], a->y[1]);
+	uint8_t ext = arc_has_extreme(a);
+	/* y is monotonic along an arc without an extreme: it crosses y = 0 only when its ends
+	 * lie on opposite sides. */
+	if (ext || (a->y[0] < 0) != (a->y[1] < 0)) {
+		int16_t xs[2];
+		uint8_t m = arc_cross_y(a, 0, xs);
 		for (uint8_t j = 0; j < m; j++)
-			region_try(g, best, xs[j], y0);
+			p_try(g, best, xs[j], 0);
 	}
-	/* The arc's extreme y, where it runs parallel to the line: there |y| is flat, and the
-	 * samples would resolve its place along x poorly. */
-	if (g->near_line && (a->s >= edge || -a->s >= edge))
-		region_try(g, best, a->sx, (int16_t)(a->sy + (a->s > 0 ? a->r : -a->r)));
+	if (ext)
+		p_try(g, best, a->sx, (int16_t)(a->sy + (a->s > 0 ? a->r : -a->r)));
 }
 
-/* The search over the working sensors' arcs, the frame rotated by gamma from the robot's
- * heading frame (cg, sg: its cosine and sine). For P: the nearest sensor's best point. */
-static __attribute__((noinline)) void search(const nav_t *n, const nav_sonar_t *s, uint8_t faulty,
-                                             int16_t cg, int16_t sg, const region_t *g, point_t *p)
-{
-	*p = (point_t){ 0, 0, 0, 0, 0 };
-	for (uint8_t i = 0; i < NAV_SONAR_COUNT; i++) {
-		int16_t r = range_mm(s->range_cm[i]);
-		if ((faulty & (1u << i)) || r == 0)
-			continue;
-		arc_t a;
-		arc_make(&a, unit_sum(mq(n->axis_cos[i], cg), (int16_t)-mq(n->axis_sin[i], sg)),
-		         unit_sum(mq(n->axis_sin[i], cg), mq(n->axis_cos[i], sg)), r);
-		if (g->near_line) {
-			point_t best = { 0, i, 0, 0, 0 };
-			scan_arc(n, &a, g, &best);
-			if (best.found && (!p->found || best.d2 < p->d2)) {
-				*p = best;
-				p->sensor = i;
-			}
-		} else {
-			scan_arc(n, &a, g, p); /* one strip for all: the smallest x of any arc */
-		}
-	}
-}
-
-/* P per nav.h, in the navigation-line frame; gamma = heading - β. */
-static void find_p(const nav_t *n, const nav_sonar_t *s, uint8_t faulty, int16_t gamma,
-                   uint32_t goal_dist, point_t *p)
+static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s)
 {
 	const nav_params_t *pr = &n->params;
-	region_t g;
-	g.half_width = (int16_t)(R_BODY + pr->corridor_margin_mm);
-	g.x_max = (int16_t)(goal_dist > 0x7FFF ? 0x7FFF : goal_dist);
-	g.r2 = (int32_t)pr->search_radius_mm * pr->search_radius_mm;
-	g.near_line = 1;
-	search(n, s, faulty, fx_cos_q15(gamma), fx_sin_q15(gamma), &g, p);
+	nav_work_t *w = &n->work;
+	region_t *g = &w->region;
+	point_t *p = &w->p, *best = &w->best;
+	int16_t hw = (int16_t)(R_BODY + pr->corridor_margin_mm);
+	g->half_width = hw;
+	g->x_max = (int16_t)(w->goal_dist > 0x7FFF ? 0x7FFF : w->goal_dist);
+	g->r2 = (int32_t)pr->search_radius_mm * pr->search_radius_mm;
+	int16_t r_max = (int16_t)(pr->search_radius_mm - mq(R_BODY, n->p_cos_half));
+	p->found = 0;
+	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
+		int16_t r = range_mm(s->range_cm[i]);
+		if ((w->faulty & bit) || r == 0 || r > r_max)
+			continue;
+		best->found = 0;
+		best->sensor = i;
+		best->on_axis = 1;
+		if (n->p_cone_cdeg == 0) {
+			/* P on the axis (the default): the point (R_body + r)·axis, 6 multiplies. */
+			const nav_sensor_t *k = &n->sensor[i];
+			int16_t rr = (int16_t)(R_BODY + r);
+			int16_t y = mq(rr, rot_y(k->ax, k->ay, w->cg, w->sg));
+			if (y > hw || y < -hw)
+				continue;
+			p_try(g, best, mq(rr, rot_x(k->ax, k->ay, w->cg, w->sg)), y);
+		} else {
+			best->on_axis = 0;
+			p_arc(n, i, r);
+		}
+		if (best->found && (!p->found || best->d2 < p->d2))
+			*p = *best;
+	}
 }
 
 /* Distance ahead (mm, along the heading) of the nearest return inside the strip of half
- * width hw around the heading, or NAV_PATH_CLEAR. */
-static uint16_t path_clear_mm(const nav_t *n, const nav_sonar_t *s, uint8_t faulty, int16_t hw)
+ * width hw around the heading, or NAV_PATH_CLEAR when there is none nearer than look_mm
+ * (the speed schedule looks no farther). In the robot's frame, so the arcs' directions are
+ * the constants of nav_init(). Along a forward arc x = sx + r cos t falls as |t| grows,
+ * so the smallest x inside the strip is at an arc end or at a crossing of the strip's
+ * edges: exact. A return every strip point of which is beyond look_mm is skipped first
+ * (a strip point's x >= sqrt((r + R_body·cos 15°)² - hw²)). */
+static __attribute__((noinline)) uint16_t path_clear_mm(nav_t *n, const nav_sonar_t *s,
+                                                        uint8_t faulty, int16_t hw, uint16_t look_mm,
+                                                        int16_t *y_out)
 {
-	region_t g = { hw, 0x7FFF, 0x7FFFFFFFL, 0 };
-	point_t p;
-	search(n, s, faulty, FX_Q15_ONE, 0, &g, &p);
-	return p.found ? (uint16_t)p.x : NAV_PATH_CLEAR;
+	int16_t best = 0x7FFF, best_y = 0;
+	uint8_t found = 0;
+	int16_t look = (int16_t)(look_mm > 0x7FFF ? 0x7FFF : look_mm);
+	int32_t far2 = fx_mul16(look, look) + fx_mul16(hw, hw);
+	int16_t rb = mq(R_BODY, n->cos_half);
+	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
+		int16_t r = range_mm(s->range_cm[i]);
+		if ((faulty & bit) || r == 0)
+			continue;
+		int16_t near = (int16_t)(r + rb); /* < 4200 */
+		if (fx_mul16(near, near) > far2)
+			continue;
+		const nav_sensor_t *k = &n->sensor[i];
+		arc_t *a = &n->work.arc;
+		a->r = r;
+		a->cos_half = n->cos_half;
+		a->c = k->ax;
+		a->s = k->ay;
+		a->sx = k->sx;
+		a->sy = k->sy;
+		arc_ends_y(a, k->e_s[0], k->e_s[1]);
+		if (arc_outside(a, hw))
+			continue;
+		arc_ends_x(a, k->e_c[0], k->e_c[1]);
+		for (uint8_t j = 0; j < 2; j++) {
+			if (a->y[j] <= hw && a->y[j] >= -hw && a->x[j] >= 0 && a->x[j] < best) {
+				best = a->x[j];
+				best_y = a->y[j];
+				found = 1;
+			}
+		}
+		/* An end outside the strip (or an extreme): the arc meets the strip at its edge.
+		 * Along a forward arc x falls as it turns away from the heading, so a crossing
+		 * (between the ends) is no nearer than the nearer end: skip it when that end is
+		 * no nearer than the best so far (saves a square root per arc). */
+		if (k->ax > 0 && a->x[0] >= best && a->x[1] >= best)
+			continue;
+		for (int8_t e = -1; e <= 1; e += 2) {
+			int16_t y0 = (int16_t)(e * hw);
+			if ((e > 0 ? (a->y[0] > hw || a->y[1] > hw) : (a->y[0] < -hw || a->y[1] < -hw)) ||
+			    arc_has_extreme(a)) {
+				int16_t xs[2];
+				uint8_t m = arc_cross_y(a, y0, xs);
+				for (uint8_t j = 0; j < m; j++) {
+					if (xs[j] >= 0 && xs[j] < best) {
+						best = xs[j];
+						best_y = y0;
+						found = 1;
+					}
+				}
+			}
+		}
+	}
+	*y_out = best_y;
+	return (found && best < (int16_t)look_mm) ? (uint16_t)best : NAV_PATH_CLEAR;
 }
 
 /* ---- The side σ ------------------------------------------------------------------------- */
@@ -262,10 +335,10 @@ static __attribute__((noinline)) uint8_t freer_side(const nav_t *n, const nav_so
 {
 	uint16_t left = 0xFFFF, right = 0xFFFF;
 	uint8_t have_left = 0, have_right = 0;
-	for (uint8_t i = 0; i < NAV_SONAR_COUNT; i++) {
+	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
 		int16_t rel = fx_wrap_cdeg((int32_t)rel0 + (int32_t)bearing_deg[i] * 100);
 		uint16_t f;
-		if (faulty & (1u << i))
+		if (faulty & bit)
 			f = 0;
 		else if (s->range_cm[i] > ROBOT_SONAR_MAX_CM)
 			f = ROBOT_SONAR_MAX_CM + 1;
@@ -300,15 +373,17 @@ static __attribute__((noinline)) uint8_t freer_side(const nav_t *n, const nav_so
  * leaves the band on the side opposite to its choice), never back and forth. */
 static __attribute__((noinline)) void side_update(nav_t *n, const nav_pose_t *pose,
                                                   const nav_sonar_t *s, uint8_t faulty,
-                                                  const point_t *p, int16_t alpha, int16_t beta,
-                                                  uint32_t now_ms, uint16_t *why)
+                                                  const point_t *p, int16_t beta, int16_t cb,
+                                                  int16_t sb, uint32_t now_ms, nav_output_t *out)
 {
+	int16_t alpha = out->alpha_cdeg;
+	uint16_t d_mm = out->d_mm;
+	uint16_t *why = &out->why;
 	const nav_params_t *pr = &n->params;
 	if (n->side_hold && (uint32_t)(now_ms - n->band_ms) > pr->side_release_ms)
 		n->side_hold = 0;
 	if (!p->found)
 		return;
-	int16_t cb = fx_cos_q15(beta), sb = fx_sin_q15(beta);
 	int32_t wx = pose->x_mm + mq(p->x, cb) - mq(p->y, sb);
 	int32_t wy = pose->y_mm + mq(p->x, sb) + mq(p->y, cb);
 	/* "Moved less than side_same_mm + d/2": a return's nearest-the-line point shifts by up to
@@ -316,8 +391,8 @@ static __attribute__((noinline)) void side_update(nav_t *n, const nav_pose_t *po
 	uint8_t same = 0;
 	if (n->side_hold) {
 		int32_t dx = wx - n->band_x_mm, dy = wy - n->band_y_mm;
-		int32_t lim = (int32_t)pr->side_same_mm + (int32_t)(fx_isqrt32((uint32_t)p->d2) / 2u);
-		same = abs32(dx) < lim && abs32(dy) < lim && fx_hypot(dx, dy) < (uint32_t)lim;
+		int32_t lim = (int32_t)pr->side_same_mm + (int32_t)(d_mm / 2u);
+		same = abs32(dx) < lim && abs32(dy) < lim && dx * dx + dy * dy < lim * lim; /* < 2^31 */
 	}
 	int16_t band = ze_band_cdeg();
 	uint8_t away = (alpha > 0) ? FUZZY_SIDE_R : (alpha < 0) ? FUZZY_SIDE_L : n->side;
@@ -349,8 +424,12 @@ static __attribute__((noinline)) int16_t ramp(const nav_params_t *pr, uint16_t x
 		return (int16_t)pr->v_min_mm_s;
 	if (x >= hi)
 		return (int16_t)pr->v_max_mm_s;
-	return (int16_t)(pr->v_min_mm_s +
-	                 (uint16_t)(((uint32_t)(pr->v_max_mm_s - pr->v_min_mm_s) * (x - lo)) / (hi - lo)));
+	/* The same quotient in 16 bits when the product fits (a 16-bit division is ~200
+	 * cycles on the AVR, a 32-bit one ~600). */
+	uint32_t num = (uint32_t)(pr->v_max_mm_s - pr->v_min_mm_s) * (x - lo);
+	uint16_t q = (num <= 0xFFFFu) ? (uint16_t)((uint16_t)num / (uint16_t)(hi - lo))
+	                              : (uint16_t)(num / (hi - lo));
+	return (int16_t)(pr->v_min_mm_s + q);
 }
 
 /* ---- Public -------------------------------------------------------------------------------- */
@@ -401,16 +480,41 @@ fuzzy_status_t nav_init(nav_t *n)
 		b[i] = 0;
 	nav_params_default(&n->params);
 	n->side = FUZZY_SIDE_L;
+	n->cos_half = fx_cos_q15(CONE_CDEG);
 	for (uint8_t i = 0; i < NAV_SONAR_COUNT; i++) {
-		n->axis_cos[i] = fx_cos_q15((int32_t)bearing_deg[i] * 100);
-		n->axis_sin[i] = fx_sin_q15((int32_t)bearing_deg[i] * 100);
+		nav_sensor_t *k = &n->sensor[i];
+		int32_t bb = (int32_t)bearing_deg[i] * 100;
+		k->ax = fx_cos_q15(bb);
+		k->ay = fx_sin_q15(bb);
+		k->sx = mq(R_BODY, k->ax);
+		k->sy = mq(R_BODY, k->ay);
+		for (uint8_t j = 0; j < 2; j++) {
+			int32_t e = j ? bb + CONE_CDEG : bb - CONE_CDEG;
+			k->e_c[j] = fx_cos_q15(e);
+			k->e_s[j] = fx_sin_q15(e);
+		}
 	}
-	for (uint8_t k = 0; k <= NAV_ARC_HALF_SAMPLES; k++) {
-		int32_t phi = (int32_t)CONE_CDEG * k / NAV_ARC_HALF_SAMPLES;
-		n->arc_cos[k] = fx_cos_q15(phi);
-		n->arc_sin[k] = fx_sin_q15(phi);
-	}
+	nav_set_p_cone(n, NAV_P_CONE_CDEG);
 	return fuzzy_init(&n->engine, &fuzzy_obstacle_system);
+}
+
+void nav_set_p_cone(nav_t *n, int16_t half_cdeg)
+{
+	if (half_cdeg < 0)
+		half_cdeg = 0;
+	if (half_cdeg > CONE_CDEG)
+		half_cdeg = CONE_CDEG;
+	n->p_cone_cdeg = half_cdeg;
+	n->p_cos_half = fx_cos_q15(half_cdeg);
+	for (uint8_t i = 0; i < NAV_SONAR_COUNT; i++) {
+		nav_sensor_t *k = &n->sensor[i];
+		int32_t bb = (int32_t)bearing_deg[i] * 100;
+		for (uint8_t j = 0; j < 2; j++) {
+			int32_t q = j ? bb + half_cdeg : bb - half_cdeg;
+			k->p_c[j] = fx_cos_q15(q);
+			k->p_s[j] = fx_sin_q15(q);
+		}
+	}
 }
 
 void nav_set_goal(nav_t *n, int32_t x_mm, int32_t y_mm, uint16_t tol_mm)
@@ -450,23 +554,13 @@ uint8_t nav_running(const nav_t *n)
 
 /* ---- The step, in three phases ------------------------------------------------------------ */
 
-/* Working values of one step, handed from phase to phase. */
-typedef struct {
-	uint32_t now_ms;
-	uint8_t faulty;        /* sensors treated as faulty (faulty or stale) */
-	int16_t heading;       /* wrapped pose heading */
-	int16_t beta;          /* bearing of the navigation line */
-	int16_t hw_path;       /* half width of the swept path */
-	uint32_t goal_dist;
-	point_t p;
-} step_t;
+typedef nav_work_t step_t;
 
 /* Records fresh sensors; returns the stale ones (never fresh, or not within stale_ms). */
 static __attribute__((noinline)) uint8_t stale_sensors(nav_t *n, const nav_sonar_t *s, uint32_t now_ms)
 {
 	uint8_t stale = 0;
-	for (uint8_t i = 0; i < NAV_SONAR_COUNT; i++) {
-		uint8_t bit = (uint8_t)(1u << i);
+	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
 		if (s->fresh_mask & bit) {
 			n->fresh_ms[i] = now_ms;
 			n->seen_mask |= bit;
@@ -478,37 +572,70 @@ static __attribute__((noinline)) uint8_t stale_sensors(nav_t *n, const nav_sonar
 	return stale;
 }
 
-/* Steps 1-3 of nav.h: P, d, α, σ, θ and the heading command. */
-static __attribute__((noinline)) void perceive(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t now_ms,
-                     step_t *st, nav_output_t *out)
+/* Step 1 of nav.h: P, d and α. γ = heading - β, its cosine and sine kept in st. */
+static __attribute__((noinline)) void locate_p(nav_t *n, const nav_sonar_t *s, step_t *st,
+                                               nav_output_t *out)
 {
 	point_t *p = &st->p;
-	find_p(n, s, st->faulty, fx_wrap_cdeg((int32_t)st->heading - st->beta), st->goal_dist, p);
-	int16_t alpha = 0;
-	if (p->found) {
-		alpha = fx_atan2_cdeg(p->y, p->x); /* bearing(P) - β: P is in the line frame */
-		out->has_p = 1;
-		out->p_sensor = p->sensor;
-		out->d_mm = fx_isqrt32((uint32_t)p->d2);
-		out->alpha_cdeg = alpha;
-	}
-	side_update(n, pose, s, st->faulty, p, alpha, st->beta, now_ms, &out->why);
-	out->side = n->side;
+	int16_t gamma = fx_wrap_cdeg((int32_t)st->heading - st->beta);
+	st->cg = fx_cos_q15(gamma);
+	st->sg = fx_sin_q15(gamma);
+	find_p(n, s);
 	if (!p->found)
 		return;
-	fuzzy_result_t r;
-	uint16_t d_cm = (uint16_t)((out->d_mm + 5u) / 10u);
-	fuzzy_eval(&n->engine, (int16_t)(d_cm > 400 ? 400 : d_cm), alpha, n->side, &r);
-	out->theta_cdeg = r.out;
-	/* Never aim the swept path at P: |θ| >= asin(hw / d). */
-	int16_t need = 9000, th = r.out, hw = st->hw_path;
-	if (out->d_mm > (uint16_t)hw) {
-		uint32_t dd = (uint32_t)out->d_mm * out->d_mm - (uint32_t)((int32_t)hw * hw);
-		need = fx_atan2_cdeg(hw, fx_isqrt32(dd));
+	out->has_p = 1;
+	out->p_sensor = p->sensor;
+	if (p->on_axis) {
+		/* P on the sensor's axis: its bearing in the line frame is γ + the sensor's
+		 * bearing, and d = R_body + r, both exact: no arctangent, no square root. */
+		out->alpha_cdeg = fx_wrap_cdeg((int32_t)gamma + (int32_t)bearing_deg[p->sensor] * 100);
+		out->d_mm = (uint16_t)(R_BODY + range_mm(s->range_cm[p->sensor]));
+	} else {
+		out->alpha_cdeg = fx_atan2_cdeg(p->y, p->x); /* bearing(P) - β: P is in the line frame */
+		out->d_mm = fx_isqrt32((uint32_t)p->d2);
 	}
-	if (th < need && th > -need) {
-		th = (th > 0 || (th == 0 && n->side == FUZZY_SIDE_L)) ? need : (int16_t)-need;
-		out->why |= NAV_WHY_CLAMP;
+}
+
+/* Step 3 of nav.h: θ and the heading command (σ is already set). */
+static __attribute__((noinline)) void deflect(nav_t *n, const nav_sonar_t *s, step_t *st,
+                                              nav_output_t *out)
+{
+	int16_t alpha = out->alpha_cdeg;
+#if NAV_CONTROLLER_APF
+	/* The baseline: the field's direction is the command; with a P it is also read as a
+	 * θ from P's bearing, so that the clamp below applies to it as to the fuzzy θ. The
+	 * goal's direction in the robot's frame is -γ. */
+	int16_t cmd = fx_wrap_cdeg((int32_t)st->heading +
+	                           nav_apf_direction(n, s, st->faulty, st->cg, (int16_t)-st->sg, NULL));
+	out->heading_cmd_cdeg = cmd;
+	if (!st->p.found)
+		return;
+	int16_t th = fx_wrap_cdeg((int32_t)cmd - st->beta - alpha);
+	out->theta_cdeg = th;
+#else
+	(void)s;
+	if (!st->p.found)
+		return;
+	uint16_t d_cm = (uint16_t)((out->d_mm + 5u) / 10u);
+	fuzzy_eval(&n->engine, (int16_t)(d_cm > 400 ? 400 : d_cm), alpha, n->side, &st->fz);
+	int16_t th = st->fz.out;
+	out->theta_cdeg = th;
+#endif
+	/* Never aim the swept path at P: |θ| >= asin(hw / d). asin(1/3) = 19.47°, so with
+	 * |θ| >= 19.5° (every rule's output but a clipped sliver of PS/NS) and d >= 3 hw the
+	 * bound holds already, and its arctangent and square root are skipped. */
+	int16_t hw = st->hw_path;
+	uint16_t ath = (uint16_t)(th < 0 ? -th : th);
+	if (ath < 1950 || out->d_mm < 3u * (uint16_t)hw) {
+		int16_t need = 9000;
+		if (out->d_mm > (uint16_t)hw) {
+			uint32_t dd = (uint32_t)out->d_mm * out->d_mm - (uint32_t)((int32_t)hw * hw);
+			need = fx_atan2_cdeg(hw, fx_isqrt32(dd));
+		}
+		if ((int16_t)ath < need) {
+			th = (th > 0 || (th == 0 && n->side == FUZZY_SIDE_L)) ? need : (int16_t)-need;
+			out->why |= NAV_WHY_CLAMP;
+		}
 	}
 	out->heading_cmd_cdeg = fx_wrap_cdeg((int32_t)st->beta + alpha + th);
 }
@@ -539,8 +666,8 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 		why |= NAV_WHY_STOP_DIST;
 	int8_t close = -1;
 	uint16_t close_cm = pr->reflex_cm;
-	for (uint8_t i = 0; i < NAV_SONAR_COUNT; i++) {
-		if ((NAV_REFLEX_MASK & ~faulty & (1u << i)) && s->range_cm[i] < close_cm) {
+	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
+		if ((NAV_REFLEX_MASK & ~faulty & bit) && s->range_cm[i] < close_cm) {
 			close_cm = s->range_cm[i];
 			close = (int8_t)i;
 		}
@@ -557,7 +684,7 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 		n->escape_ms = st->now_ms;
 	}
 	if (!held && n->escape_last != 0 &&
-	    (uint32_t)(st->now_ms - n->escape_ms) < NAV_ESCAPE_DRIVE_MS) {
+	    (uint32_t)(st->now_ms - n->escape_ms) < (uint32_t)NAV_ESCAPE_DRIVE_MS) {
 		out->heading_cmd_cdeg = n->escape_heading;
 		why |= NAV_WHY_ESCAPE_DRIVE;
 	}
@@ -571,7 +698,12 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 		e = (int16_t)(e + 36000);
 	if (e != 0)
 		n->turn_dir = (e > 0) ? 1 : -1;
-	int32_t w32 = ((int32_t)e * pr->kp_q8) / 256;
+	/* e·kp / 256 rounded toward 0, as a shift of |e|·kp: a signed 32-bit division costs
+	 * ~600 cycles on the AVR. |e| < 19000, kp <= 5120: the product fits 27 bits. */
+	uint16_t ae = (uint16_t)(e < 0 ? -e : e);
+	int32_t w32 = (int32_t)(((uint32_t)ae * pr->kp_q8) >> 8);
+	if (e < 0)
+		w32 = -w32;
 	int16_t w_max = (int16_t)pr->omega_max_cdeg_s;
 	int16_t w = (w32 > w_max) ? w_max : (w32 < -w_max) ? (int16_t)-w_max : (int16_t)w32;
 
@@ -604,15 +736,20 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 	}
 
 	/* Forward motion held by an obstacle: turn in place, one way, until the way is clear
-	 * (an escape turn). The way: the last escape's if it was recent (repeated escapes go
-	 * round the obstacle), else the controller's if it is turning hard, else away from the
-	 * reflex's return, else toward σ. Kept while held, whatever the controller says next:
+	 * (an escape turn). The way: away from the return that stops the robot when it is
+	 * clearly to one side of the path (turning toward it keeps it in the path), else the
+	 * last escape's if it was recent (repeated escapes go round the obstacle), else the
+	 * controller's if it is turning hard, else away from the reflex's return, else toward
+	 * σ. Kept while held, whatever the controller says next:
 	 * with obstacles on both sides its command can flip every step. Turning in place is
 	 * always safe for a round body. */
 	if (held) {
 		int16_t esc = (int16_t)pr->omega_escape_cdeg_s;
 		if (n->escape == 0) {
-			if (n->escape_last != 0 &&
+			int16_t py = st->path_y;
+			if (path_stop && (py > NAV_ESCAPE_SIDE_MM || py < -NAV_ESCAPE_SIDE_MM))
+				n->escape = (py > 0) ? -1 : 1;
+			else if (n->escape_last != 0 &&
 			    (uint32_t)(st->now_ms - n->escape_ms) < NAV_ESCAPE_MEMORY_MS)
 				n->escape = n->escape_last;
 			else if (w >= esc || w <= -esc)
@@ -641,13 +778,14 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t now_ms,
               nav_output_t *out)
 {
-	step_t st;
-	st.now_ms = now_ms;
+	step_t *st = &n->work;
+	st->now_ms = now_ms;
 	uint8_t stale = stale_sensors(n, s, now_ms);
-	st.faulty = (uint8_t)((s->fault_mask | stale) & ALL_SENSORS);
-	st.heading = fx_wrap_cdeg(pose->heading_cdeg);
-	st.hw_path = (int16_t)(R_BODY + n->params.path_margin_mm);
-	st.p.found = 0;
+	st->faulty = (uint8_t)((s->fault_mask | stale) & ALL_SENSORS);
+	st->heading = fx_wrap_cdeg(pose->heading_cdeg);
+	st->hw_path = (int16_t)(R_BODY + n->params.path_margin_mm);
+	st->p.found = 0;
+	st->path_y = 0;
 
 	uint8_t *o = (uint8_t *)out;
 	for (uint8_t i = 0; i < sizeof *out; i++)
@@ -655,9 +793,9 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	out->state = (n->mode == MODE_REACHED) ? NAV_REACHED : NAV_IDLE;
 	out->why = stale ? NAV_WHY_STALE : 0;
 	out->side = n->side;
-	out->heading_cmd_cdeg = st.heading;
-	out->path_mm = path_clear_mm(n, s, st.faulty, st.hw_path);
-	out->blind_mask = st.faulty;
+	out->heading_cmd_cdeg = st->heading;
+	out->path_mm = path_clear_mm(n, s, st->faulty, st->hw_path, n->params.slow_mm, &st->path_y);
+	out->blind_mask = st->faulty;
 
 	if (!n->has_goal) {
 		out->why |= NAV_WHY_NO_GOAL;
@@ -665,19 +803,33 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	}
 	/* Perception runs while idle too, so that telemetry shows what the robot would do. */
 	int32_t gdx = n->goal_x_mm - pose->x_mm, gdy = n->goal_y_mm - pose->y_mm;
-	st.goal_dist = fx_hypot(gdx, gdy);
-	st.beta = fx_atan2_cdeg(gdy, gdx);
-	out->goal_dist_mm = st.goal_dist;
-	out->heading_cmd_cdeg = st.beta;
-	if (n->mode == MODE_RUN && st.goal_dist <= n->goal_tol_mm) {
+	/* β, then |goal - robot| as the goal vector's projection on e(β): two sines and two
+	 * multiplies, where a square root costs ~1000 cycles on the AVR; e(β) is needed anyway
+	 * to place P in the world (side_update). The two products round down, each by < 1
+	 * (hence + 1), and FX_Q15_ONE is 32767, not 32768 (hence + 2·(gd >> 16), a whole-word shift). Error: within
+	 * 2 mm up to 30 m (the tables' sines are within 2 Q15 steps, atan2 within 0.02°). */
+	st->beta = fx_atan2_cdeg(gdy, gdx);
+	st->cb = fx_cos_q15(st->beta);
+	st->sb = fx_sin_q15(st->beta);
+	int32_t gd = fx_mul_q15(gdx, st->cb) + fx_mul_q15(gdy, st->sb) + 1;
+	gd += (gd >> 16) * 2;
+	st->goal_dist = (uint32_t)(gd < 0 ? 0 : gd);
+	out->goal_dist_mm = st->goal_dist;
+	out->heading_cmd_cdeg = st->beta;
+	if (n->mode == MODE_RUN && st->goal_dist <= n->goal_tol_mm) {
 		n->mode = MODE_REACHED;
 		out->state = NAV_REACHED;
 	}
 	if (n->mode == MODE_REACHED)
 		out->why |= NAV_WHY_REACHED;
-	perceive(n, pose, s, now_ms, &st, out);
+	/* One phase after another, each called from here, so that the stack holds one phase's
+	 * frame at a time. */
+	locate_p(n, s, st, out);
+	side_update(n, pose, s, st->faulty, &st->p, st->beta, st->cb, st->sb, now_ms, out);
+	out->side = n->side;
+	deflect(n, s, st, out);
 	if (n->mode == MODE_RUN)
-		control(n, s, &st, out);
+		control(n, s, st, out);
 }
 
 static const FLASH char name_idle[] = "idle";

@@ -26,6 +26,8 @@ void navfx_init(navfx_t *f)
 {
 	memset(f, 0, sizeof *f);
 	nav_init(&f->nav);
+	/* The scenes of the tests are worked out with P anywhere on a return's arc. */
+	nav_set_p_cone(&f->nav, ROBOT_SONAR_CONE_HALF_DEG * 100);
 	navfx_clear(f);
 	f->now_ms = 1000;
 	navfx_goal(f, 3000, 0, 0);
@@ -95,10 +97,11 @@ static double range_mm(uint16_t cm)
 	return cm * 10.0;
 }
 
-void navref_find_p(const nav_params_t *p, double x0, double y0, double heading_deg, double gx,
+void navref_find_p(const nav_t *n, double x0, double y0, double heading_deg, double gx,
                    double gy, const uint16_t range_cm[NAV_SONAR_COUNT], uint8_t faulty,
                    navref_p_t *out)
 {
+	const nav_params_t *p = &n->params;
 	double hw = ROBOT_BODY_RADIUS_MM + p->corridor_margin_mm, R = p->search_radius_mm;
 	double goal_dist = hypot(gx - x0, gy - y0);
 	double beta = atan2(gy - y0, gx - x0) * 180.0 / PI;
@@ -115,7 +118,8 @@ void navref_find_p(const nav_params_t *p, double x0, double y0, double heading_d
 		int found = 0, in_corridor = 0, cut = 0;
 		double bx = 0, by = 0, bd = 0, min_ay = 1e9;
 		ref_arc_t a = ref_arc(i, psi0, r);
-		for (int k = 0; k < STEPS; k++) {
+		/* P's part of the cone: p_cone_cdeg each side of the axis (k in 0.01° steps). */
+		for (int k = 1500 - n->p_cone_cdeg; k <= 1500 + n->p_cone_cdeg; k++) {
 			double x, y;
 			arc_pt(&a, k, &x, &y);
 			if (x >= 0 && fabs(y) < min_ay)
@@ -190,5 +194,6 @@ double navref_path_mm(const nav_params_t *p, const uint16_t range_cm[NAV_SONAR_C
 				best = x;
 		}
 	}
-	return best;
+	/* The firmware looks no farther than the obstacle ramp's start. */
+	return best >= p->slow_mm ? -1 : best;
 }

@@ -19,7 +19,8 @@ typedef struct {
 } navfx_t;
 
 /* Robot at (0, 0) heading 0, goal 3 m ahead (default tolerance), driving; every sensor
- * fresh with no echo; time 1000 ms. */
+ * fresh with no echo; time 1000 ms. P may lie anywhere on a return's arc (nav_set_p_cone
+ * with the whole cone): the tests' geometry is worked out so; test_nav covers the default. */
 void navfx_init(navfx_t *f);
 /* Sets the goal (mm) and starts driving. */
 void navfx_goal(navfx_t *f, int32_t x_mm, int32_t y_mm, uint16_t tol_mm);
@@ -44,8 +45,8 @@ typedef struct {
 	                       nearest-the-line) points ahead of the robot */
 } navref_p_t;
 
-/* P per nav.h, for the given pose (mm, degrees), goal (mm), ranges (cm) and faulty mask. */
-void navref_find_p(const nav_params_t *p, double x0, double y0, double heading_deg, double gx,
+/* P per nav.h (on the part of each arc within n's p_cone_cdeg of its axis), for the given pose (mm, degrees), goal (mm), ranges (cm) and faulty mask. */
+void navref_find_p(const nav_t *n, double x0, double y0, double heading_deg, double gx,
                    double gy, const uint16_t range_cm[NAV_SONAR_COUNT], uint8_t faulty,
                    navref_p_t *out);
 
@@ -53,7 +54,8 @@ void navref_find_p(const nav_params_t *p, double x0, double y0, double heading_d
  * robot heading psi0 (deg) in that frame. */
 double navref_arc_distance(int i, double psi0, uint16_t r_cm, double x, double y);
 
-/* Nearest return inside the swept path ahead (mm along the heading), or -1 for none. */
+/* Nearest return inside the swept path ahead (mm along the heading; the whole cone), or -1
+ * for none nearer than the look-ahead (params' slow_mm). */
 double navref_path_mm(const nav_params_t *p, const uint16_t range_cm[NAV_SONAR_COUNT],
                       uint8_t faulty);
 

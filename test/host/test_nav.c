@@ -187,11 +187,13 @@ TEST(test_nav_alpha_wraps_when_goal_is_behind)
 	CHECK_EQ(f.out.state, NAV_TURNING);
 }
 
-/* Random scenes against the double reference: P's sensor, position, d and α. */
-TEST(test_nav_p_matches_reference_on_random_scenes)
+/* Random scenes against the double reference: P's sensor, position, d and α, with P on
+ * the whole arc (the worst case) and with the default (NAV_P_CONE_CDEG). */
+static void p_matches_reference(int16_t p_cone_cdeg)
 {
 	navfx_t f;
 	navfx_init(&f);
+	nav_set_p_cone(&f.nav, p_cone_cdeg);
 	srand(12345);
 	int compared = 0, found = 0, worst_i = -1;
 	double worst = 0;
@@ -210,7 +212,7 @@ TEST(test_nav_p_matches_reference_on_random_scenes)
 		nav_set_goal(&f.nav, gx, gy, (uint16_t)tol);
 		navfx_step(&f, 50);
 		navref_p_t ref;
-		navref_find_p(&f.nav.params, f.pose.x_mm, f.pose.y_mm, f.pose.heading_cdeg / 100.0, gx, gy,
+		navref_find_p(&f.nav, f.pose.x_mm, f.pose.y_mm, f.pose.heading_cdeg / 100.0, gx, gy,
 		              f.sonar.range_cm, f.sonar.fault_mask, &ref);
 		/* Skip decisions the firmware makes at its documented resolution: constraint cuts
 		 * (5° samples), within 3 mm of the corridor's edge or of the goal and radius
@@ -246,7 +248,52 @@ TEST(test_nav_p_matches_reference_on_random_scenes)
 	printf("  %d scenes compared, %d with a collision point; worst |d - reference| %.2f mm (scene %d)\n",
 	       compared, found, worst, worst_i);
 	CHECK(compared > 10000);
-	CHECK(found > 2000);
+	CHECK(found > 1000);
+}
+
+TEST(test_nav_p_matches_reference_on_random_scenes)
+{
+	p_matches_reference(ROBOT_SONAR_CONE_HALF_DEG * 100);
+	p_matches_reference(NAV_P_CONE_CDEG);
+	p_matches_reference(700);
+}
+
+/* The default P: on the return's axis (NAV_P_CONE_CDEG = 0). Sensor 3 at 37 cm puts its
+ * axis point at (86.6 + 320.4, 50 + 185) = (407.0, 235.0): outside the corridor, though
+ * the cone's edge is inside (test_nav_corridor_edge). Sensor 2 at 80 cm: (900, 0). */
+TEST(test_nav_default_p_is_on_the_axis)
+{
+	navfx_t f;
+	navfx_init(&f);
+	nav_set_p_cone(&f.nav, NAV_P_CONE_CDEG);
+	CHECK_EQ(f.nav.p_cone_cdeg, 0);
+	f.sonar.range_cm[3] = 37;
+	navfx_step(&f, 50);
+	CHECK_EQ(f.out.has_p, 0);
+	f.sonar.range_cm[2] = 80;
+	navfx_step(&f, 50);
+	CHECK_EQ(f.out.has_p, 1);
+	CHECK_EQ(f.out.p_sensor, 2);
+	CHECK_NEAR(f.out.d_mm, 900, 1);
+	CHECK_EQ(f.out.alpha_cdeg, 0);
+	/* Goal 30° left: the centre sensor's axis point is at α = -30°, d = 900. */
+	navfx_goal(&f, (int32_t)lround(3000 * cos(M_PI / 6)), (int32_t)lround(3000 * sin(M_PI / 6)), 0);
+	f.sonar.range_cm[2] = NAV_RANGE_NONE;
+	f.sonar.range_cm[3] = NAV_RANGE_NONE;
+	f.sonar.range_cm[1] = NAV_RANGE_NONE;
+	f.sonar.range_cm[2] = 30; /* (400, 0): lateral 400 sin 30° = 200 mm: outside */
+	navfx_step(&f, 50);
+	CHECK_EQ(f.out.has_p, 0);
+	f.sonar.range_cm[2] = 15; /* (250, 0): lateral 125 mm: inside, α = -30° */
+	navfx_step(&f, 50);
+	CHECK_EQ(f.out.has_p, 1);
+	CHECK_NEAR(f.out.d_mm, 250, 1);
+	CHECK_NEAR(deg(f.out.alpha_cdeg), -30.0, 0.1);
+	/* Out-of-range cone parts are clamped. */
+	nav_set_p_cone(&f.nav, 5000);
+	CHECK_EQ(f.nav.p_cone_cdeg, ROBOT_SONAR_CONE_HALF_DEG * 100);
+	nav_set_p_cone(&f.nav, -5);
+	CHECK_EQ(f.nav.p_cone_cdeg, 0);
 }
 
 TEST(test_nav_path_matches_reference)

@@ -183,32 +183,39 @@ TEST(test_nav_reflex_escape_turn)
 	CHECK(!(f.out.why & NAV_WHY_ESCAPE_DRIVE));
 	CHECK(f.out.omega_cdeg_s < 0);
 	CHECK(f.out.v_mm_s > 0);
-	/* Front-left soon after: the same way as the last escape (left), so that repeated
-	 * escapes go round an obstacle... */
+	/* Front-left soon after: away from the return in the swept path (right), whatever
+	 * the last escape was: turning toward it keeps it in the path. */
 	f.pose.heading_cdeg = 0;
 	f.sonar.range_cm[3] = 5;
 	navfx_step(&f, 50);
-	CHECK_EQ(f.out.omega_cdeg_s, NAV_OMEGA_ESCAPE_CDEG_S);
-	/* ... and, once that is long ago, away from the return: right. */
+	CHECK_EQ(f.out.omega_cdeg_s, -NAV_OMEGA_ESCAPE_CDEG_S);
+	/* Dead ahead soon after that one: no side to turn away from, so the same way as the
+	 * last escape (right), so that repeated escapes go round an obstacle... */
+	navfx_clear(&f);
+	navfx_step(&f, 50);
+	f.sonar.range_cm[2] = 5;
+	navfx_step(&f, 50);
+	CHECK_EQ(f.out.omega_cdeg_s, -NAV_OMEGA_ESCAPE_CDEG_S);
+	/* ... and, once that is long ago, toward σ (L: nothing has set it yet). */
 	navfx_clear(&f);
 	navfx_step(&f, 50);
 	navfx_step(&f, NAV_ESCAPE_MEMORY_MS);
-	f.sonar.range_cm[3] = 5;
+	f.sonar.range_cm[2] = 5;
 	navfx_step(&f, 50);
-	CHECK_EQ(f.out.omega_cdeg_s, -NAV_OMEGA_ESCAPE_CDEG_S);
+	CHECK_EQ(f.out.omega_cdeg_s, NAV_OMEGA_ESCAPE_CDEG_S);
 	/* A controller already turning hard sets the way and keeps its own rate. */
 	navfx_clear(&f);
 	navfx_step(&f, 50);
 	navfx_step(&f, NAV_ESCAPE_MEMORY_MS);
-	navfx_goal(&f, -3000, 100, 0); /* behind, a little left: turn left at full rate */
-	f.sonar.range_cm[3] = 5;       /* front-left: the reflex's rule alone would turn right */
+	navfx_goal(&f, -3000, -100, 0); /* behind, a little right: turn right at full rate */
+	f.sonar.range_cm[2] = 5;        /* dead ahead: σ's rule alone would turn left */
 	navfx_step(&f, 50);
 	CHECK(f.out.why & NAV_WHY_ESCAPE);
-	CHECK_EQ(f.out.omega_cdeg_s, NAV_OMEGA_MAX_CDEG_S);
-	/* Latched: turned to -100°, the controller now wants right, the escape keeps left. */
-	f.pose.heading_cdeg = -10000;
+	CHECK_EQ(f.out.omega_cdeg_s, -NAV_OMEGA_MAX_CDEG_S);
+	/* Latched: turned to 100°, the controller now wants left, the escape keeps right. */
+	f.pose.heading_cdeg = 10000;
 	navfx_step(&f, 50);
-	CHECK_EQ(f.out.omega_cdeg_s, NAV_OMEGA_ESCAPE_CDEG_S);
+	CHECK_EQ(f.out.omega_cdeg_s, -NAV_OMEGA_ESCAPE_CDEG_S);
 }
 
 TEST(test_nav_blind_front_stops)

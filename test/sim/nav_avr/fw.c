@@ -8,6 +8,8 @@
  * mb_in, little-endian: op (0 step, 1 goal + go), pose x, y (int32), heading (int16), goal x,
  * y (int32), tolerance (uint16), ranges 5 x uint16, fault mask, fresh mask, now (uint32).
  * mb_out: nav_output_t's fields in declaration order, little-endian, no padding.
+ * mb_sp: the stack pointer just before the call, so that the harness can tell nav_step()'s
+ * own stack from the painted peak.
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
@@ -21,7 +23,8 @@
 volatile uint8_t mb_in[IN_SIZE], mb_out[OUT_SIZE];
 volatile uint8_t mb_done;
 volatile int8_t mb_init_status;
-volatile uint8_t mb_nav_size;
+volatile uint16_t mb_nav_size;
+volatile uint16_t mb_sp;          /* SP just before nav_step(): what the caller already uses */
 
 static nav_t nav;
 
@@ -67,6 +70,7 @@ int main(void)
 			nav_set_goal(&nav, (int32_t)get(11, 4), (int32_t)get(15, 4), (uint16_t)get(19, 2));
 			nav_go(&nav);
 		}
+		mb_sp = SP;
 		PORTG |= (1 << PG1);
 		nav_step(&nav, &pose, &sonar, now, &out);
 		PORTG &= (uint8_t)~(1 << PG1);

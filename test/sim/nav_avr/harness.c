@@ -20,7 +20,7 @@
 
 typedef struct {
 	simboard_t board;
-	long a_in, a_out, a_done, a_status, a_size;
+	long a_in, a_out, a_done, a_status, a_size, a_sp;
 	nav_t host;
 	int steps, max_steps, mismatches;
 	uint8_t in[IN_SIZE];
@@ -175,8 +175,8 @@ static int run_steps(run_t *r, const char *elf, int steps)
 	srand(8086);
 	if (nav_init(&r->host) != FUZZY_OK || simboard_load(&r->board, elf) != 0)
 		return -1;
-	const char *names[] = { "mb_in", "mb_out", "mb_done", "mb_init_status", "mb_nav_size" };
-	long *addrs[] = { &r->a_in, &r->a_out, &r->a_done, &r->a_status, &r->a_size };
+	const char *names[] = { "mb_in", "mb_out", "mb_done", "mb_init_status", "mb_nav_size", "mb_sp" };
+	long *addrs[] = { &r->a_in, &r->a_out, &r->a_done, &r->a_status, &r->a_size, &r->a_sp };
 	for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
 		*addrs[i] = simboard_symbol(&r->board, names[i]);
 		if (*addrs[i] < 0) {
@@ -188,6 +188,14 @@ static int run_steps(run_t *r, const char *elf, int steps)
 	avr_irq_register_notify(simboard_pin(&r->board, 'G', 0), on_request, r);
 	avr_irq_register_notify(simboard_pin(&r->board, 'G', 1), on_bracket, r);
 	return simboard_run(&r->board, 600.0, NULL) == cpu_Done ? 0 : -1;
+}
+
+/* nav_step()'s own stack: the painted peak less what was in use at the call (the stack
+ * pointer points at the next free byte). */
+static unsigned step_stack(const run_t *r)
+{
+	unsigned sp = (unsigned)(r->board.avr->data[r->a_sp] | r->board.avr->data[r->a_sp + 1] << 8);
+	return simboard_stack_peak(&r->board) - (unsigned)(r->board.avr->ramend - sp);
 }
 
 static const char *firmware(void)
@@ -207,11 +215,16 @@ TEST(test_nav_avr_is_bit_identical_to_host)
 	CHECK_EQ(r.steps, 3000);
 	CHECK_EQ(r.mismatches, 0);
 	CHECK(r.cyc_max > 0);
-	printf("  %d steps; cycles per nav_step min %llu mean %llu max %llu (%.2f ms); stack %u B; "
-	       "nav_t %u B\n", r.steps, (unsigned long long)r.cyc_min,
+	/* The budgets (simulated cycles, deterministic): a step within 20000 cycles (1.25 ms,
+	 * 6 % of a 20 ms control period), within 120 bytes of stack. */
+	CHECK_MSG(r.cyc_max <= 20000, "worst step %llu cycles, budget 20000", (unsigned long long)r.cyc_max);
+	CHECK_MSG(step_stack(&r) <= 120, "nav_step stack %u B, budget 120", step_stack(&r));
+	printf("  %d steps; cycles per nav_step min %llu mean %llu max %llu (%.2f ms); stack %u B "
+	       "(painted peak %u B); nav_t %u B\n", r.steps, (unsigned long long)r.cyc_min,
 	       (unsigned long long)(r.steps ? r.cyc_sum / (uint64_t)r.steps : 0),
-	       (unsigned long long)r.cyc_max, r.cyc_max / 16000.0, simboard_stack_peak(&r.board),
-	       r.board.avr->data[r.a_size]);
+	       (unsigned long long)r.cyc_max, r.cyc_max / 16000.0, step_stack(&r),
+	       simboard_stack_peak(&r.board),
+	       (unsigned)(r.board.avr->data[r.a_size] | r.board.avr->data[r.a_size + 1] << 8));
 }
 
 /* Figures for make bench (the lead wires it): `test_nav_avr --bench -k bench FIRMWARE.elf`. */
@@ -231,6 +244,7 @@ TEST(bench_nav_avr_cycles)
 	printf("nav_cycles_mean=%llu\n", (unsigned long long)(r.cyc_sum / (uint64_t)r.steps));
 	printf("nav_cycles_max=%llu\n", (unsigned long long)r.cyc_max);
 	printf("nav_us_max=%.1f\n", (double)r.cyc_max / (SIMBOARD_F_CPU / 1e6));
-	printf("nav_ram_bytes=%u\n", r.board.avr->data[r.a_size]);
+	printf("nav_ram_bytes=%u\n", (unsigned)(r.board.avr->data[r.a_size] | r.board.avr->data[r.a_size + 1] << 8));
 	printf("nav_stack_peak_bytes=%u\n", simboard_stack_peak(&r.board));
+	printf("nav_step_stack_bytes=%u\n", step_stack(&r));
 }
