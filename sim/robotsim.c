@@ -72,6 +72,7 @@ typedef struct {
 	/* True state of the body. */
 	double x, y, heading_rad;   /* cm, cm, rad */
 	double path_cm, min_clear_cm;
+	double clear_cm;            /* clearance after the last physics step */
 	int done;
 	world_result_t result;
 	double t_end;
@@ -124,7 +125,8 @@ static int read_snapshot(robot_snapshot_t *s)
 		return 0;
 	long a = sim.snap_addr;
 	uint16_t seq = rd16(a + offsetof(robot_snapshot_t, seq));
-	if ((seq & 1) || (sim.snap_seen && seq == sim.snap_seq))
+	/* Odd: being written; 0: not written since the (last) reset; the same: no new step. */
+	if ((seq & 1) || seq == 0 || (sim.snap_seen && seq == sim.snap_seq))
 		return 0;
 	sim.snap_seq = seq;
 	sim.snap_seen = 1;
@@ -173,7 +175,7 @@ static void write_csv_row(const robot_snapshot_t *s)
 	r.left_cmd = s->left_cmd_mm_s / 10.0;   /* cm/s */
 	r.right_cmd = s->right_cmd_mm_s / 10.0;
 	double extra[6] = { s->v_cmd_mm_s / 10.0, s->omega_cmd_cdeg_s / 100.0, s->state,
-	                    s->fault_mask, s->why, world_clearance(sim.world, sim.x, sim.y, sim.world->body_r, NULL) };
+	                    s->fault_mask, s->why, sim.clear_cm };
 	csv_row(&sim.csv, &r, extra);
 }
 
@@ -227,6 +229,7 @@ static avr_cycle_count_t physics_step(avr_t *avr, avr_cycle_count_t when, void *
 	sim.path_cm += fabs(ds_cm);
 
 	double clear = world_clearance(sim.world, sim.x, sim.y, sim.world->body_r, NULL);
+	sim.clear_cm = clear;
 	if (clear < sim.min_clear_cm)
 		sim.min_clear_cm = clear;
 	double t = now_s();
