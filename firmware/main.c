@@ -65,7 +65,11 @@ static uint8_t link_wait;                /* a command waits for room for its ans
 static uint8_t last_state = NAV_IDLE;
 static uint8_t event_state;              /* an event line to send (NAV_*), 0: none */
 static uint16_t event_why;
-static uint32_t last_step_ms, last_telemetry_ms;
+/* Times of the last control step and telemetry line, low 16 bits of clock_ms(): both recur
+ * within a second (steps every CONTROL_MAX_PERIOD_MS once the sonar is ready; telemetry,
+ * while on, every period, and it restarts from now when switched on), so their ages never
+ * wrap. */
+static uint16_t last_step_ms, last_telemetry_ms;
 static uint16_t telemetry_period_ms;     /* 0: off */
 
 /* What a debugger or the simulator reads (include/snapshot.h); never read back here. */
@@ -224,8 +228,10 @@ static NOINLINE void apply_commands(uint32_t now)
 			motor_stop(now);
 		}
 	}
-	if (ev & CMD_EV_TELEMETRY)
+	if (ev & CMD_EV_TELEMETRY) {
 		telemetry_period_ms = cmd_state.telemetry_hz ? (uint16_t)(1000u / cmd_state.telemetry_hz) : 0;
+		last_telemetry_ms = (uint16_t)((uint16_t)now - telemetry_period_ms); /* first line now */
+	}
 	if (ev & CMD_EV_SELFTEST_WATCHDOG) {
 		/* The builder asked to check the watchdog: stall here, as a hung loop would. The
 		 * motors are stopped first so that the test is safe on the bench. */
@@ -274,13 +280,16 @@ static NOINLINE void send_telemetry(uint32_t now)
 		uart_text_send(&t);
 }
 
-/* Milliseconds from `now` until the next period after `last` ends (0: ended). 16-bit
- * differences: the periods are at most 1 s; a `last` older than 65 s (telemetry just
- * switched on) can only misjudge a sleep that the motor's 10 ms period bounds anyway, and
- * the work itself is decided on the 32-bit times. */
-static uint8_t ms_left(uint32_t now, uint32_t last, uint16_t period)
+/* Milliseconds since `last` (16 bits: see last_step_ms). */
+static uint16_t ms_since(uint32_t now, uint16_t last)
 {
-	uint16_t el = (uint16_t)now - (uint16_t)last;
+	return (uint16_t)((uint16_t)now - last);
+}
+
+/* Milliseconds from `now` until the next period after `last` ends (0: ended). */
+static uint8_t ms_left(uint32_t now, uint16_t last, uint16_t period)
+{
+	uint16_t el = ms_since(now, last);
 	if (el >= period)
 		return 0;
 	el = period - el;
@@ -349,15 +358,15 @@ int main(void)
 		if (!sonar_ready)
 			sonar_ready = sonar_has_verdicts(now);
 		if (nav_ok && sonar_ready &&
-		    (fresh_acc || (uint32_t)(now - last_step_ms) >= CONTROL_MAX_PERIOD_MS)) {
-			last_step_ms = now;
+		    (fresh_acc || ms_since(now, last_step_ms) >= CONTROL_MAX_PERIOD_MS)) {
+			last_step_ms = (uint16_t)now;
 			control_step(now, fresh_acc);
 			fresh_acc = 0;
 		}
 		if (event_state)
 			send_event(now);
-		if (telemetry_period_ms && (uint32_t)(now - last_telemetry_ms) >= telemetry_period_ms) {
-			last_telemetry_ms = now;
+		if (telemetry_period_ms && ms_since(now, last_telemetry_ms) >= telemetry_period_ms) {
+			last_telemetry_ms = (uint16_t)now;
 			send_telemetry(now);
 		}
 		/* Sleep until the next piece of work is due (the next motor step, control step or

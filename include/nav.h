@@ -158,16 +158,18 @@ typedef struct {
 	uint8_t blind_mask;        /* sensors treated as faulty this step (faulty or stale) */
 } nav_output_t;
 
-/* A sensor's geometry in the robot's frame (heading along +x), computed by nav_init(). */
+/* A sensor's axis in the robot's frame (heading along +x), Q15, computed by nav_init().
+ * Everything else about its geometry is derived from it when needed, at a few multiplies
+ * (nav.c): its place on the rim, R_body · axis; its cone's ends, the axis turned by ∓ the
+ * cone's half angle; the ends of P's part of the cone, from the bearing. */
 typedef struct {
-	int16_t ax, ay;                    /* axis direction, Q15 */
-	int16_t sx, sy;                    /* position on the rim, mm */
-	int16_t e_c[2], e_s[2];            /* the cone's ends, clockwise then counter-clockwise, Q15 */
-	int16_t p_c[2], p_s[2];            /* the ends of the part the search for P uses, Q15 */
+	int16_t ax, ay;
 } nav_sensor_t;
 
 /* Private to nav.c: one step's working values. They live in nav_t, not on the stack, so
- * that nav_step() needs little stack (nav_step's painted peak in test_nav_avr). */
+ * that nav_step() needs little stack (nav_step's painted peak in test_nav_avr); what the
+ * step's nav_output_t holds already (the faulty mask, the goal distance) is read there, not
+ * copied here. */
 typedef struct {
 	uint8_t found, sensor;
 	uint8_t on_axis;                   /* the point is on the sensor's axis (P's default) */
@@ -189,22 +191,25 @@ typedef struct {                       /* where P may be: |y| <= half_width, 0 <
 } nav_region_t;
 
 typedef struct {
-	uint32_t now_ms;
-	uint32_t goal_dist;                /* |goal - robot|, mm */
-	uint8_t faulty;                    /* sensors treated as faulty (faulty or stale) */
 	int16_t heading;                   /* wrapped pose heading */
 	int16_t beta;                      /* bearing of the navigation line */
 	int16_t cb, sb;                    /* its cosine and sine, Q15 */
 	int16_t cg, sg;                    /* cosine and sine of γ = heading - β, Q15 */
-	int16_t hw_path;                   /* half width of the swept path */
 	int16_t path_y;                    /* lateral place of the swept path's nearest return */
-	nav_point_t p, best;               /* P (line frame); one sensor's best candidate */
-	nav_arc_t arc;
-	nav_region_t region;
-	fuzzy_result_t fz;
+	nav_point_t p;                     /* P (line frame), from locate_p to the end */
+	/* Each phase's own temporaries, dead outside it, share their bytes: the searches'
+	 * (path_clear_mm(), then find_p()) and the fuzzy inference's (deflect()). */
+	union {
+		struct {
+			nav_arc_t arc;             /* the arc being searched */
+			nav_region_t region;       /* where P may be (find_p) */
+			nav_point_t best;          /* one sensor's best candidate for P (find_p) */
+		};
+		fuzzy_result_t fz;
+	};
 } nav_work_t;
 
-/* Navigation state; one per robot, initialised by nav_init(): 329 bytes on the AVR. The small
+/* Navigation state; one per robot, initialised by nav_init(): 193 bytes on the AVR. The small
  * fields come first: the AVR addresses the first 64 bytes of a struct in one instruction. */
 typedef struct {
 	uint8_t mode;                      /* private: idle / run / reached */
@@ -215,14 +220,15 @@ typedef struct {
 	int8_t escape_last;                /* direction of the last escape turn (0: none yet) */
 	int16_t escape_heading;            /* heading held by the escape drive */
 	uint32_t escape_ms;                /* when the last escape turn ended */
-	uint8_t seen_mask;                 /* sensors fresh at least once */
+	uint8_t seen_mask;                 /* sensors fresh, and not stale since (fresh_ms valid) */
 	uint16_t goal_tol_mm;
 	int32_t goal_x_mm, goal_y_mm;
 	nav_params_t params;               /* may be changed between steps (command link) */
 	int32_t band_x_mm, band_y_mm;      /* the tracked obstacle: P when last seen (world) */
 	uint32_t band_ms;                  /* ... and when */
-	uint32_t fresh_ms[NAV_SONAR_COUNT]; /* last time each sensor was fresh */
-	int16_t cos_half, p_cos_half;      /* cos of the cone's half angle, of P's part of it; Q15 */
+	uint16_t fresh_ms[NAV_SONAR_COUNT]; /* last time each sensor was fresh, low 16 bits */
+	int16_t cos_half, sin_half;        /* cos and sin of the cone's half angle, Q15 */
+	int16_t p_cos_half;                /* cos of the half angle of P's part of the cone, Q15 */
 	int16_t p_cone_cdeg;               /* P's part of each cone (nav_set_p_cone()) */
 	nav_sensor_t sensor[NAV_SONAR_COUNT];
 	fuzzy_engine_t engine;
@@ -261,9 +267,11 @@ uint8_t nav_running(const nav_t *n);
 
 /* One control step at time now_ms (any monotonic ms clock; wraps are fine): reads the pose
  * and the latest sonar snapshot (fresh_mask: what changed since the last call), fills *out.
- * Call at a steady rate, e.g. every 50 ms; P is re-derived from the current pose each time.
+ * Call at a steady rate, e.g. every 50 ms, and at least once a minute (the sensors' ages are
+ * kept in 16 bits: steps must be less than 65536 - stale_ms ms apart); P is re-derived from
+ * the current pose each time.
  * Time on the ATmega128 at 16 MHz (test_nav_avr --bench, 20000 random steps, defaults):
- * mean 7600 cycles (0.48 ms), worst 17300 (1.1 ms); stack 115 bytes, the fuzzy inference
+ * mean 7200 cycles (0.45 ms), worst 16700 (1.04 ms); stack 113 bytes, the fuzzy inference
  * included (one step's scratch is in nav_t's work area instead). */
 void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *sonar, uint32_t now_ms,
               nav_output_t *out);

@@ -49,7 +49,8 @@ typedef enum {
 	SONAR_ERR_REVISIT = -4,      /* the order fires a sensor again sooner than
 	                                SONAR_REVISIT_MIN_US after its previous trigger */
 	SONAR_ERR_TIMING = -5,       /* trigger not 10..100 us, or rise timeout out of range */
-	SONAR_ERR_FILTER = -6,       /* filter length not 1, 3 or 5 */
+	SONAR_ERR_FILTER = -6,       /* filter length not 1, 3 or 5, or above SONAR_FILTER_LEN
+	                                (the windows' size) */
 	SONAR_ERR_TEMPERATURE = -7   /* outside SONAR_TEMP_MIN_DC..SONAR_TEMP_MAX_DC */
 } sonar_err_t;
 
@@ -70,7 +71,8 @@ typedef enum {
 	SONAR_RAW_STUCK = 3          /* echo high when due; not triggered (ticks = 0) */
 } sonar_raw_kind_t;
 
-/* One raw result, as the driver's ISRs post it (9 bytes on the AVR). */
+/* One raw result, as the driver hands it to the core (its ISRs post it packed in 5 bytes:
+ * sonar_avr.c). */
 typedef struct {
 	uint32_t t_ms;               /* clock_ms() at the start of the slot (the ping) */
 	uint16_t ticks;              /* see sonar_raw_kind_t */
@@ -87,7 +89,7 @@ typedef struct {
 	uint8_t order_len;
 	uint8_t trig_us;                  /* trigger pulse, us */
 	uint16_t rise_timeout_us;         /* trigger to echo rise, us */
-	uint8_t filter_len;               /* median window: 1, 3 or 5 */
+	uint8_t filter_len;               /* median window: 1, 3 or 5, at most SONAR_FILTER_LEN */
 	int16_t temperature_dC;           /* air temperature at start, 0.1 °C */
 } sonar_params_t;
 
@@ -111,15 +113,13 @@ typedef struct {
 	uint16_t scans;                   /* completed passes of the firing order (wraps) */
 	uint8_t updated;                  /* bit i: sensor i had a result in the last poll */
 	uint16_t rejected;                /* echoes shorter than SONAR_MIN_CM (saturating) */
-	uint16_t lost;                    /* results the mailbox had no room for (driver) */
-	uint16_t late;                    /* slots that started late (driver; should stay 0) */
 	/* ---- configuration, as accepted ---- */
 	sonar_params_t p;
 	/* ---- derived (core private; the driver's ISRs read echo_ticks) ---- */
 	uint32_t cm_q22;                  /* cm per tick, Q22, at the current temperature */
 	uint16_t echo_ticks[SONAR_COUNT]; /* echo window: max_cm + 0.5 cm, ticks */
 	/* ---- filter windows (core private) ---- */
-	uint16_t win[SONAR_COUNT][SONAR_FILTER_MAX];
+	uint16_t win[SONAR_COUNT][SONAR_FILTER_LEN];
 	uint8_t win_n[SONAR_COUNT];       /* good readings since init or the last fault */
 	uint8_t win_head[SONAR_COUNT];
 } sonar_bank_t;
@@ -186,11 +186,17 @@ void sonar_stop(void);
 /* Feeds every result posted since the last call to the core (at most SONAR_MAILBOX_LEN,
  * each a few hundred cycles) and returns the bitmask of sensors updated (also in
  * sonar_bank()->updated). Call at least every SONAR_MAILBOX_LEN slots, else results are
- * lost (counted in sonar_bank()->lost). */
+ * lost (counted: sonar_lost()); a result is posted with a 16-bit ping time, which must be
+ * polled within 65 s to be dated right (the main loop polls every few ms). */
 uint8_t sonar_poll(void);
 
 /* The bank that sonar_poll() keeps; valid after sonar_init(), read it between polls. */
 const sonar_bank_t *sonar_bank(void);
+
+/* Results the mailbox had no room for, and slots that started late (should stay 0), since
+ * sonar_init() (saturating; the driver's counters, read with interrupts briefly off). */
+uint16_t sonar_lost(void);
+uint16_t sonar_late(void);
 
 /* Non-zero when results wait for sonar_poll(). */
 uint8_t sonar_fresh(void);

@@ -118,13 +118,16 @@
 /* ---- Filter and mailbox ---------------------------------------------------------------- */
 #ifndef SONAR_FILTER_LEN
 #define SONAR_FILTER_LEN        3       /* median window (1, 3 or 5 readings); also the run of
-                                           good readings a sensor needs to be OK again */
+                                           good readings a sensor needs to be OK again. The
+                                           windows are sized for it (2 bytes of RAM per sensor
+                                           and reading): a run-time filter_len may be shorter,
+                                           never longer */
 #endif
-#define SONAR_FILTER_MAX        5
+#define SONAR_FILTER_MAX        5       /* the longest median the core computes */
 #ifndef SONAR_MAILBOX_LEN
 #define SONAR_MAILBOX_LEN       4       /* raw results the ISRs can hold for sonar_poll(): a
                                            power of 2; 4 slots = 80 ms of slack at defaults,
-                                           16 times the main loop's longest pass (9 bytes of
+                                           16 times the main loop's longest pass (5 bytes of
                                            RAM each) */
 #endif
 

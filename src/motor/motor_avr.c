@@ -7,7 +7,7 @@
  * the speed loop and the bridge, 1300-1500 for the odometry; at most 6400 cycles (0.4 ms,
  * interrupts included): 3.1 % of the CPU at 100 Hz. Otherwise a compare (about 20 cycles;
  * motor_idle_ms() tells the main loop how long it may sleep). Stack: the test firmware
- * peaks at 141 B. Flash: 6.3 KB for the whole module; RAM 75 B.
+ * peaks at 141 B. Flash: 6.3 KB for the whole module; RAM 71 B.
  */
 #include "motor.h"
 

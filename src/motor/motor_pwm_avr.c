@@ -39,8 +39,6 @@
 #define R_IN2 (1u << PIN_MOTOR_R_IN2_BIT)
 #define DIR_ALL (L_IN1 | L_IN2 | R_IN1 | R_IN2)
 
-static uint16_t last_ocr[MOTOR_SIDES];   /* OCR1A, OCR1B as last written */
-
 /* EN's port bit (interrupts off). */
 static void set_en(uint8_t en, uint8_t level)
 {
@@ -63,8 +61,6 @@ void motor_pwm_init(void)
 		DDR_REG(PIN_MOTOR_DIR_PORT) |= DIR_ALL;
 		OCR1A = 0;
 		OCR1B = 0;
-		last_ocr[MOTOR_LEFT] = 0;
-		last_ocr[MOTOR_RIGHT] = 0;
 		/* Fast PWM 10-bit: WGM13:0 = 0111; clock = F_CPU / 1 (CS12:0 = 001). */
 		TCCR1A = (1 << WGM11) | (1 << WGM10);
 		TCCR1B = (1 << WGM12) | (1 << CS10);
@@ -107,12 +103,12 @@ void motor_pwm_set(uint8_t side, uint8_t mode, int16_t duty)
 				(uint8_t)((PORT_REG(PIN_MOTOR_DIR_PORT) & (uint8_t)~(in1 | in2)) | dir);
 		}
 		if (pwm) {
-			if (ocr != last_ocr[right]) {
-				if (right)
+			/* OCR1x reads back its buffer, the value last written: no copy in RAM. */
+			if (right) {
+				if (OCR1B != ocr)
 					OCR1B = ocr;
-				else
-					OCR1A = ocr;
-				last_ocr[right] = ocr;
+			} else if (OCR1A != ocr) {
+				OCR1A = ocr;
 			}
 			if (!(TCCR1A & com))
 				TCCR1A |= com;

@@ -13,9 +13,11 @@
  * R_body·(1 - cos 15°) of one distance); cuts by x >= 0 and by the goal are resolved to the
  * arc's candidate points (the sensor's own ±15° is far coarser). Cheap rejections come
  * first (a range beyond R, an arc's ends beyond the same edge of the region), so that a
- * return far from the corridor costs a handful of multiplies. The robot-frame unit
- * vectors of every sensor's axis and cone ends are computed once (nav_init()): the swept
- * path uses them as they are, the search for P rotates them by γ = heading - β.
+ * return far from the corridor costs a handful of multiplies. Only every sensor's axis, a
+ * robot-frame unit vector, is kept (nav_init()); the rest is derived where it is used,
+ * cheaper in cycles than in RAM: the swept path turns the axis by ∓ the cone's half angle
+ * for the cone's ends (4 multiplies, for a return near the path only), the search for P
+ * rotates it by γ = heading - β.
  *
  * Formats: frame coordinates in mm as int16 (arcs reach 4.2 m); unit vectors in Q15;
  * angles in cdeg; squared lengths in int32 (< 2^26). Products of a length and a Q15 factor
@@ -135,6 +137,26 @@ static void arc_ends_x(arc_t *a, int16_t c0, int16_t c1)
 	a->x[1] = (int16_t)(a->sx + mq(a->r, c1));
 }
 
+/* The whole cone's arc around the axis (a->c, a->s), from the sensor on the rim, in the
+ * robot's frame: its sensor's place and its ends, the axis turned by -half (clockwise) and
+ * +half, e(ψ -+ h) = (c·ch ± s·sh, s·ch -+ c·sh), ch = a->cos_half, sh = sin_half. The y
+ * parts (the cheap rejection needs only them), then the x parts. Computed, not stored: a
+ * few multiplies per sensor near the path, against 12 bytes of RAM per sensor. Out of line,
+ * so that path_clear_mm() keeps few values live (the stack frame). */
+static __attribute__((noinline)) void arc_cone_y(arc_t *a, int16_t sin_half)
+{
+	int16_t sch = mq(a->s, a->cos_half), csh = mq(a->c, sin_half);
+	a->sy = mq(R_BODY, a->s);
+	arc_ends_y(a, unit_sum(sch, (int16_t)-csh), unit_sum(sch, csh));
+}
+
+static __attribute__((noinline)) void arc_cone_x(arc_t *a, int16_t sin_half)
+{
+	int16_t cch = mq(a->c, a->cos_half), ssh = mq(a->s, sin_half);
+	a->sx = mq(R_BODY, a->c);
+	arc_ends_x(a, unit_sum(cch, ssh), unit_sum(cch, (int16_t)-ssh));
+}
+
 /* 1 when the whole arc lies beyond one edge of the strip |y| <= hw. Along an arc,
  * y = sy + r sin t has its only extreme at t = ±90°; unless the arc contains the direction
  * that would bring it back (-90° when beyond +hw, +90° when beyond -hw), both ends beyond
@@ -198,13 +220,20 @@ static __attribute__((noinline)) void p_arc(nav_t *n, uint8_t i, int16_t r)
 	a->r = r;
 	a->cos_half = n->p_cos_half;
 	a->s = rot_y(k->ax, k->ay, cg, sg);
+	a->c = rot_x(k->ax, k->ay, cg, sg);
 	a->sy = mq(R_BODY, a->s);
-	arc_ends_y(a, rot_y(k->p_c[0], k->p_s[0], cg, sg), rot_y(k->p_c[1], k->p_s[1], cg, sg));
+	a->sx = mq(R_BODY, a->c);
+	/* The part's ends, clockwise first, from the bearing: table look-ups (this is the
+	 * experiments' mode; the default, P on the axis, never comes here). */
+	int32_t bb = (int32_t)bearing_deg[i] * 100;
+	for (uint8_t j = 0; j < 2; j++) {
+		int32_t q = j ? bb + n->p_cone_cdeg : bb - n->p_cone_cdeg;
+		int16_t c = fx_cos_q15(q), sn = fx_sin_q15(q);
+		a->x[j] = (int16_t)(a->sx + mq(r, rot_x(c, sn, cg, sg)));
+		a->y[j] = (int16_t)(a->sy + mq(r, rot_y(c, sn, cg, sg)));
+	}
 	if (arc_outside(a, g->half_width))
 		return;
-	a->c = rot_x(k->ax, k->ay, cg, sg);
-	a->sx = mq(R_BODY, a->c);
-	arc_ends_x(a, rot_x(k->p_c[0], k->p_s[0], cg, sg), rot_x(k->p_c[1], k->p_s[1], cg, sg));
 	p_try(g, best, a->x[0], a->y[0]);
 	p_try(g, best, a->x[1], a->y[1]);
 	uint8_t ext = arc_has_extreme(a);
@@ -220,7 +249,8 @@ static __attribute__((noinline)) void p_arc(nav_t *n, uint8_t i, int16_t r)
 		p_try(g, best, a->sx, (int16_t)(a->sy + (a->s > 0 ? a->r : -a->r)));
 }
 
-static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s)
+static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s, uint8_t faulty,
+                                             uint32_t goal_dist)
 {
 	const nav_params_t *pr = &n->params;
 	nav_work_t *w = &n->work;
@@ -228,13 +258,13 @@ static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s)
 	point_t *p = &w->p, *best = &w->best;
 	int16_t hw = (int16_t)(R_BODY + pr->corridor_margin_mm);
 	g->half_width = hw;
-	g->x_max = (int16_t)(w->goal_dist > 0x7FFF ? 0x7FFF : w->goal_dist);
+	g->x_max = (int16_t)(goal_dist > 0x7FFF ? 0x7FFF : goal_dist);
 	g->r2 = (int32_t)pr->search_radius_mm * pr->search_radius_mm;
 	int16_t r_max = (int16_t)(pr->search_radius_mm - mq(R_BODY, n->p_cos_half));
 	p->found = 0;
 	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
 		int16_t r = range_mm(s->range_cm[i]);
-		if ((w->faulty & bit) || r == 0 || r > r_max)
+		if ((faulty & bit) || r == 0 || r > r_max)
 			continue;
 		best->found = 0;
 		best->sensor = i;
@@ -285,12 +315,10 @@ static __attribute__((noinline)) uint16_t path_clear_mm(nav_t *n, const nav_sona
 		a->cos_half = n->cos_half;
 		a->c = k->ax;
 		a->s = k->ay;
-		a->sx = k->sx;
-		a->sy = k->sy;
-		arc_ends_y(a, k->e_s[0], k->e_s[1]);
+		arc_cone_y(a, n->sin_half);
 		if (arc_outside(a, hw))
 			continue;
-		arc_ends_x(a, k->e_c[0], k->e_c[1]);
+		arc_cone_x(a, n->sin_half);
 		for (uint8_t j = 0; j < 2; j++) {
 			if (a->y[j] <= hw && a->y[j] >= -hw && a->x[j] >= 0 && a->x[j] < best) {
 				best = a->x[j];
@@ -481,18 +509,11 @@ fuzzy_status_t nav_init(nav_t *n)
 	nav_params_default(&n->params);
 	n->side = FUZZY_SIDE_L;
 	n->cos_half = fx_cos_q15(CONE_CDEG);
+	n->sin_half = fx_sin_q15(CONE_CDEG);
 	for (uint8_t i = 0; i < NAV_SONAR_COUNT; i++) {
-		nav_sensor_t *k = &n->sensor[i];
 		int32_t bb = (int32_t)bearing_deg[i] * 100;
-		k->ax = fx_cos_q15(bb);
-		k->ay = fx_sin_q15(bb);
-		k->sx = mq(R_BODY, k->ax);
-		k->sy = mq(R_BODY, k->ay);
-		for (uint8_t j = 0; j < 2; j++) {
-			int32_t e = j ? bb + CONE_CDEG : bb - CONE_CDEG;
-			k->e_c[j] = fx_cos_q15(e);
-			k->e_s[j] = fx_sin_q15(e);
-		}
+		n->sensor[i].ax = fx_cos_q15(bb);
+		n->sensor[i].ay = fx_sin_q15(bb);
 	}
 	nav_set_p_cone(n, NAV_P_CONE_CDEG);
 	return fuzzy_init(&n->engine, &fuzzy_obstacle_system);
@@ -506,15 +527,6 @@ void nav_set_p_cone(nav_t *n, int16_t half_cdeg)
 		half_cdeg = CONE_CDEG;
 	n->p_cone_cdeg = half_cdeg;
 	n->p_cos_half = fx_cos_q15(half_cdeg);
-	for (uint8_t i = 0; i < NAV_SONAR_COUNT; i++) {
-		nav_sensor_t *k = &n->sensor[i];
-		int32_t bb = (int32_t)bearing_deg[i] * 100;
-		for (uint8_t j = 0; j < 2; j++) {
-			int32_t q = j ? bb + half_cdeg : bb - half_cdeg;
-			k->p_c[j] = fx_cos_q15(q);
-			k->p_s[j] = fx_sin_q15(q);
-		}
-	}
 }
 
 void nav_set_goal(nav_t *n, int32_t x_mm, int32_t y_mm, uint16_t tol_mm)
@@ -556,19 +568,24 @@ uint8_t nav_running(const nav_t *n)
 
 typedef nav_work_t step_t;
 
-/* Records fresh sensors; returns the stale ones (never fresh, or not within stale_ms). */
+/* Records fresh sensors; returns the stale ones (not fresh within stale_ms, or never). The
+ * times are kept in 16 bits (ages below 65 s): a sensor found stale loses its seen bit
+ * and stays stale until it is fresh again, so its age is never read once it could have
+ * wrapped, as long as steps are less than 65536 - stale_ms ms apart (nav_step()). */
 static __attribute__((noinline)) uint8_t stale_sensors(nav_t *n, const nav_sonar_t *s, uint32_t now_ms)
 {
 	uint8_t stale = 0;
+	uint16_t now = (uint16_t)now_ms;
 	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
 		if (s->fresh_mask & bit) {
-			n->fresh_ms[i] = now_ms;
+			n->fresh_ms[i] = now;
 			n->seen_mask |= bit;
 		} else if (!(n->seen_mask & bit) ||
-		           (uint32_t)(now_ms - n->fresh_ms[i]) > n->params.stale_ms) {
+		           (uint16_t)(now - n->fresh_ms[i]) > n->params.stale_ms) {
 			stale |= bit;
 		}
 	}
+	n->seen_mask &= (uint8_t)~stale;
 	return stale;
 }
 
@@ -580,7 +597,7 @@ static __attribute__((noinline)) void locate_p(nav_t *n, const nav_sonar_t *s, s
 	int16_t gamma = fx_wrap_cdeg((int32_t)st->heading - st->beta);
 	st->cg = fx_cos_q15(gamma);
 	st->sg = fx_sin_q15(gamma);
-	find_p(n, s);
+	find_p(n, s, out->blind_mask, out->goal_dist_mm);
 	if (!p->found)
 		return;
 	out->has_p = 1;
@@ -606,7 +623,7 @@ static __attribute__((noinline)) void deflect(nav_t *n, const nav_sonar_t *s, st
 	 * θ from P's bearing, so that the clamp below applies to it as to the fuzzy θ. The
 	 * goal's direction in the robot's frame is -γ. */
 	int16_t cmd = fx_wrap_cdeg((int32_t)st->heading +
-	                           nav_apf_direction(n, s, st->faulty, st->cg, (int16_t)-st->sg, NULL));
+	                           nav_apf_direction(n, s, out->blind_mask, st->cg, (int16_t)-st->sg, NULL));
 	out->heading_cmd_cdeg = cmd;
 	if (!st->p.found)
 		return;
@@ -624,7 +641,7 @@ static __attribute__((noinline)) void deflect(nav_t *n, const nav_sonar_t *s, st
 	/* Never aim the swept path at P: |θ| >= asin(hw / d). asin(1/3) = 19.47°, so with
 	 * |θ| >= 19.5° (every rule's output but a clipped sliver of PS/NS) and d >= 3 hw the
 	 * bound holds already, and its arctangent and square root are skipped. */
-	int16_t hw = st->hw_path;
+	int16_t hw = (int16_t)(R_BODY + n->params.path_margin_mm);
 	uint16_t ath = (uint16_t)(th < 0 ? -th : th);
 	if (ath < 1950 || out->d_mm < 3u * (uint16_t)hw) {
 		int16_t need = 9000;
@@ -642,10 +659,10 @@ static __attribute__((noinline)) void deflect(nav_t *n, const nav_sonar_t *s, st
 
 /* Steps 4-6 of nav.h: ω, v and the stops, while driving. */
 static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, const step_t *st,
-                                              nav_output_t *out)
+                                              uint32_t now_ms, nav_output_t *out)
 {
 	const nav_params_t *pr = &n->params;
-	uint8_t faulty = st->faulty;
+	uint8_t faulty = out->blind_mask;
 	uint16_t why = out->why;
 
 	if (faulty == ALL_SENSORS)
@@ -681,10 +698,10 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 		n->escape_last = n->escape;
 		n->escape = 0;
 		n->escape_heading = st->heading;
-		n->escape_ms = st->now_ms;
+		n->escape_ms = now_ms;
 	}
 	if (!held && n->escape_last != 0 &&
-	    (uint32_t)(st->now_ms - n->escape_ms) < (uint32_t)NAV_ESCAPE_DRIVE_MS) {
+	    (uint32_t)(now_ms - n->escape_ms) < (uint32_t)NAV_ESCAPE_DRIVE_MS) {
 		out->heading_cmd_cdeg = n->escape_heading;
 		why |= NAV_WHY_ESCAPE_DRIVE;
 	}
@@ -716,7 +733,7 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 		v = lim;
 		why |= NAV_WHY_SLOW_OBST;
 	}
-	uint32_t beyond = st->goal_dist - n->goal_tol_mm; /* > 0: not reached */
+	uint32_t beyond = out->goal_dist_mm - n->goal_tol_mm; /* > 0: not reached */
 	if (beyond < pr->goal_slow_mm &&
 	    (lim = ramp(pr, (uint16_t)beyond, 0, pr->goal_slow_mm)) < v) {
 		v = lim;
@@ -750,7 +767,7 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 			if (path_stop && (py > NAV_ESCAPE_SIDE_MM || py < -NAV_ESCAPE_SIDE_MM))
 				n->escape = (py > 0) ? -1 : 1;
 			else if (n->escape_last != 0 &&
-			    (uint32_t)(st->now_ms - n->escape_ms) < NAV_ESCAPE_MEMORY_MS)
+			    (uint32_t)(now_ms - n->escape_ms) < NAV_ESCAPE_MEMORY_MS)
 				n->escape = n->escape_last;
 			else if (w >= esc || w <= -esc)
 				n->escape = (w > 0) ? 1 : -1;
@@ -779,11 +796,9 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
               nav_output_t *out)
 {
 	step_t *st = &n->work;
-	st->now_ms = now_ms;
 	uint8_t stale = stale_sensors(n, s, now_ms);
-	st->faulty = (uint8_t)((s->fault_mask | stale) & ALL_SENSORS);
+	uint8_t faulty = (uint8_t)((s->fault_mask | stale) & ALL_SENSORS);
 	st->heading = fx_wrap_cdeg(pose->heading_cdeg);
-	st->hw_path = (int16_t)(R_BODY + n->params.path_margin_mm);
 	st->p.found = 0;
 	st->path_y = 0;
 
@@ -794,8 +809,9 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	out->why = stale ? NAV_WHY_STALE : 0;
 	out->side = n->side;
 	out->heading_cmd_cdeg = st->heading;
-	out->path_mm = path_clear_mm(n, s, st->faulty, st->hw_path, n->params.slow_mm, &st->path_y);
-	out->blind_mask = st->faulty;
+	out->path_mm = path_clear_mm(n, s, faulty, (int16_t)(R_BODY + n->params.path_margin_mm),
+	                             n->params.slow_mm, &st->path_y);
+	out->blind_mask = faulty;
 
 	if (!n->has_goal) {
 		out->why |= NAV_WHY_NO_GOAL;
@@ -813,10 +829,9 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	st->sb = fx_sin_q15(st->beta);
 	int32_t gd = fx_mul_q15(gdx, st->cb) + fx_mul_q15(gdy, st->sb) + 1;
 	gd += (gd >> 16) * 2;
-	st->goal_dist = (uint32_t)(gd < 0 ? 0 : gd);
-	out->goal_dist_mm = st->goal_dist;
+	out->goal_dist_mm = (uint32_t)(gd < 0 ? 0 : gd);
 	out->heading_cmd_cdeg = st->beta;
-	if (n->mode == MODE_RUN && st->goal_dist <= n->goal_tol_mm) {
+	if (n->mode == MODE_RUN && out->goal_dist_mm <= n->goal_tol_mm) {
 		n->mode = MODE_REACHED;
 		out->state = NAV_REACHED;
 	}
@@ -825,11 +840,11 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	/* One phase after another, each called from here, so that the stack holds one phase's
 	 * frame at a time. */
 	locate_p(n, s, st, out);
-	side_update(n, pose, s, st->faulty, &st->p, st->beta, st->cb, st->sb, now_ms, out);
+	side_update(n, pose, s, out->blind_mask, &st->p, st->beta, st->cb, st->sb, now_ms, out);
 	out->side = n->side;
 	deflect(n, s, st, out);
 	if (n->mode == MODE_RUN)
-		control(n, s, st, out);
+		control(n, s, st, now_ms, out);
 }
 
 static const FLASH char name_idle[] = "idle";

@@ -113,7 +113,8 @@ sonar_err_t sonar_bank_set_temperature(sonar_bank_t *b, int16_t dc)
 
 static sonar_err_t check_params(const sonar_params_t *p)
 {
-	if (p->filter_len != 1 && p->filter_len != 3 && p->filter_len != 5)
+	if ((p->filter_len != 1 && p->filter_len != 3 && p->filter_len != 5) ||
+	    p->filter_len > SONAR_FILTER_LEN)
 		return SONAR_ERR_FILTER;
 	if (p->trig_us < 10 || p->trig_us > 100 || p->rise_timeout_us < SONAR_RISE_TIMEOUT_US_MIN ||
 	    p->rise_timeout_us > SONAR_RISE_TIMEOUT_US_MAX)

@@ -74,10 +74,20 @@ static struct {
 	uint8_t trig_mask;                  /* its trigger bit */
 	uint16_t slot_start;                /* TCNT3 at its start */
 	uint16_t t_rise;                    /* ICR3 at its echo's rise */
-	uint32_t t_ms;                      /* clock_ms() at its start */
+	uint16_t t_ms;                      /* clock_ms() at its start, low 16 bits */
 } isr;
 
-static volatile sonar_raw_t mailbox[SONAR_MAILBOX_LEN];
+/* One raw result as the ISRs post it: sonar_raw_t packed into 5 bytes instead of 9. The
+ * sensor is the order's at pos, and the ping time is within a few slots of sonar_poll()'s
+ * clock_ms(): both are restored there. */
+typedef struct {
+	uint16_t t_ms;                      /* clock_ms() at the slot's start, low 16 bits */
+	uint16_t ticks;
+	uint8_t pos_kind;                   /* pos << 2 | kind (sonar_raw_kind_t) */
+} posted_t;
+_Static_assert(SONAR_ORDER_MAX <= 64 && SONAR_RAW_STUCK <= 3, "pos and kind share a byte");
+
+static volatile posted_t mailbox[SONAR_MAILBOX_LEN];
 static volatile uint8_t mb_head;        /* written by the ISRs only */
 static volatile uint8_t mb_tail;        /* written by sonar_poll() only */
 static volatile uint16_t lost_count, late_count;
@@ -106,9 +116,7 @@ static void post(uint8_t kind, uint16_t ticks)
 	}
 	mailbox[h].t_ms = isr.t_ms;
 	mailbox[h].ticks = ticks;
-	mailbox[h].sensor = isr.cur;
-	mailbox[h].pos = isr.pos;
-	mailbox[h].kind = kind;
+	mailbox[h].pos_kind = (uint8_t)(isr.pos << 2 | kind);
 	mb_head = next;
 }
 
@@ -136,8 +144,8 @@ static void next_slot(void)
 }
 
 /*
- * The slot's alarm, 3 calls a slot. Budget: 340 cycles (21 us); measured at most 302 cycles
- * (19 us, a stuck sensor's slot) from vector to reti by test/sim/sonar_avr, a third of it
+ * The slot's alarm, 3 calls a slot. Budget: 340 cycles (21 us); measured at most 285 cycles
+ * (18 us, a stuck sensor's slot) from vector to reti by test/sim/sonar_avr, a third of it
  * the register saves that the call to clock_ms() forces.
  */
 ISR(SONAR_COMPARE_vect)
@@ -145,7 +153,7 @@ ISR(SONAR_COMPARE_vect)
 	switch (isr.phase) {
 	case PH_IDLE:
 		isr.slot_start = OCR3A;
-		isr.t_ms = clock_ms();
+		isr.t_ms = (uint16_t)clock_ms();
 		mux_select(isr.cur);                 /* again, in case a main-loop write undid it */
 		__builtin_avr_delay_cycles(2);       /* port synchroniser + mux propagation */
 		if (ECHO_HIGH()) {
@@ -184,8 +192,8 @@ ISR(SONAR_COMPARE_vect)
 	}
 }
 
-/* The echo's edges, 2 calls a slot. Budget: 340 cycles (21 us); measured at most 325 (20 us,
- * a contact-range echo: rise, fall and the next slot in one call), 272 otherwise. */
+/* The echo's edges, 2 calls a slot. Budget: 340 cycles (21 us); measured at most 310 (19 us,
+ * a contact-range echo: rise, fall and the next slot in one call), 260 otherwise. */
 ISR(SONAR_CAPT_vect)
 {
 	uint16_t t = ICR3;
@@ -266,23 +274,37 @@ void sonar_stop(void)
 uint8_t sonar_poll(void)
 {
 	uint8_t mask = 0, head = mb_head; /* results posted after this read wait for next time */
+	/* Every result up to head was posted before now: its age, now - t_ms in 16 bits, is a
+	 * few slots (at most SONAR_MAILBOX_LEN + 1 of them, far below 65 s). */
+	uint32_t now = clock_ms();
 	while (mb_tail != head) {
 		uint8_t t = mb_tail;
 		sonar_raw_t r;
-		r.t_ms = mailbox[t].t_ms;
+		uint8_t pk = mailbox[t].pos_kind;
+		r.t_ms = now - (uint16_t)((uint16_t)now - mailbox[t].t_ms);
 		r.ticks = mailbox[t].ticks;
-		r.sensor = mailbox[t].sensor;
-		r.pos = mailbox[t].pos;
-		r.kind = mailbox[t].kind;
+		r.pos = (uint8_t)(pk >> 2);
+		r.kind = (uint8_t)(pk & 3u);
+		r.sensor = bank.p.order[r.pos];
 		mb_tail = (uint8_t)((t + 1u) & (SONAR_MAILBOX_LEN - 1u)); /* entry copied: free it */
 		mask |= sonar_bank_feed(&bank, &r);
 	}
-	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
-		bank.lost = lost_count;
-		bank.late = late_count;
-	}
 	bank.updated = mask;
 	return mask;
+}
+
+uint16_t sonar_lost(void)
+{
+	uint16_t n;
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { n = lost_count; }
+	return n;
+}
+
+uint16_t sonar_late(void)
+{
+	uint16_t n;
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { n = late_count; }
+	return n;
 }
 
 const sonar_bank_t *sonar_bank(void)

@@ -293,6 +293,22 @@ TEST(test_nav_stale_sensors_count_as_faulty)
 	CHECK_EQ(g.out.state, NAV_DRIVING);
 	navfx_step(&g, 51);
 	CHECK_EQ(g.out.state, NAV_FAULT);
+	/* Ages are kept in 16 bits: a sensor silent for longer than 65.5 s (steps every 50 ms)
+	 * stays stale, never fresh again when its age wraps; fresh again, it counts at once. */
+	navfx_init(&g);
+	navfx_step(&g, 50);
+	g.sonar.fresh_mask = 0x1F & ~0x04;
+	int wrong = 0;
+	for (int k = 0; k < 1500; k++) {                  /* 75 s */
+		navfx_step(&g, 50);
+		uint8_t want = (k >= 12) ? 0x04 : 0;            /* stale once 600 ms have passed */
+		if ((g.out.blind_mask & 0x04) != want)
+			wrong++;
+	}
+	CHECK_EQ(wrong, 0);
+	g.sonar.fresh_mask = 0x1F;
+	navfx_step(&g, 50);
+	CHECK_EQ(g.out.blind_mask, 0);
 }
 
 TEST(test_nav_goal_reached_stops_and_latches)

@@ -231,7 +231,7 @@ TEST(test_sonar_filter_rejects_single_spikes)
 	CHECK_EQ(b->r[2].state, SONAR_STATE_OK);
 }
 
-TEST(test_sonar_filter_length_one_and_five)
+TEST(test_sonar_filter_length_one_and_at_most_the_windows)
 {
 	sonar_params_t p;
 	sonar_params_default(&p);
@@ -240,15 +240,14 @@ TEST(test_sonar_filter_length_one_and_five)
 	feed(b, 0, SONAR_RAW_ECHO, ticks_of_cm(55), 1);
 	CHECK_EQ(b->r[0].state, SONAR_STATE_OK);
 	CHECK_EQ(b->r[0].cm, 55);
+	/* The windows hold SONAR_FILTER_LEN readings: a longer filter is refused, and changes
+	 * nothing. (Five is tested with windows of five in test_sonar_filter5.c.) */
 	p.filter_len = 5;
-	b = fresh_bank(&p);
-	static const int seq[] = { 50, 250, 52, 3, 51 };
-	for (int k = 0; k < 5; k++) {
-		CHECK_EQ(b->r[0].state, SONAR_STATE_NO_DATA);
-		feed(b, 0, SONAR_RAW_ECHO, ticks_of_cm(seq[k]), (uint32_t)k);
-	}
-	CHECK_EQ(b->r[0].state, SONAR_STATE_OK);
-	CHECK_EQ(b->r[0].cm, 51);                       /* two spikes of five rejected */
+	uint16_t before = b->r[0].cm;
+	CHECK_EQ(sonar_bank_init(b, &p), SONAR_FILTER_LEN >= 5 ? SONAR_OK : SONAR_ERR_FILTER);
+	if (SONAR_FILTER_LEN < 5)
+		CHECK_EQ(b->r[0].cm, before);
+	CHECK_EQ(sizeof b->win[0], SONAR_FILTER_LEN * sizeof(uint16_t));
 }
 
 TEST(test_sonar_nothing_within_range_reads_max)

@@ -46,8 +46,8 @@ static void report(void)
 		rep_faults[i] = b->faults[i];
 	}
 	rep_scans = b->scans;
-	rep_lost = b->lost;
-	rep_late = b->late;
+	rep_lost = sonar_lost();
+	rep_late = sonar_late();
 	rep_rejected = b->rejected;
 	rep_updated = b->updated;
 	rep_now_ms = clock_ms();
