@@ -109,12 +109,7 @@ static double now_s(void)
 
 static uint16_t rd16(long a)
 {
-	return (uint16_t)(sim.board.avr->data[a] | (sim.board.avr->data[a + 1] << 8));
-}
-
-static uint32_t rd32(long a)
-{
-	return (uint32_t)rd16(a) | ((uint32_t)rd16(a + 2) << 16);
+	return (uint16_t)simboard_peek(&sim.board, a, 2);
 }
 
 /* Reads the snapshot field by field (the AVR's layout, include/snapshot.h). Returns 1 when a
@@ -134,8 +129,8 @@ static int read_snapshot(robot_snapshot_t *s)
 	s->seq = seq;
 	s->state = d[a + offsetof(robot_snapshot_t, state)];
 	s->side = d[a + offsetof(robot_snapshot_t, side)];
-	s->odo_x_mm = (int32_t)rd32(a + offsetof(robot_snapshot_t, odo_x_mm));
-	s->odo_y_mm = (int32_t)rd32(a + offsetof(robot_snapshot_t, odo_y_mm));
+	s->odo_x_mm = (int32_t)simboard_peek(&sim.board, a + offsetof(robot_snapshot_t, odo_x_mm), 4);
+	s->odo_y_mm = (int32_t)simboard_peek(&sim.board, a + offsetof(robot_snapshot_t, odo_y_mm), 4);
 	s->odo_heading_cdeg = (int16_t)rd16(a + offsetof(robot_snapshot_t, odo_heading_cdeg));
 	for (int i = 0; i < SNAPSHOT_SONARS; i++)
 		s->sonar_cm[i] = rd16(a + offsetof(robot_snapshot_t, sonar_cm) + 2 * i);

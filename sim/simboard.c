@@ -116,6 +116,20 @@ unsigned simboard_stack_peak(const simboard_t *b)
 	return (unsigned)(b->avr->ramend + 1 - a);
 }
 
+uint32_t simboard_peek(const simboard_t *b, long addr, int n)
+{
+	uint32_t v = 0;
+	for (int k = n - 1; k >= 0; k--)
+		v = (v << 8) | b->avr->data[addr + k];
+	return v;
+}
+
+void simboard_poke(simboard_t *b, long addr, uint32_t v, int n)
+{
+	for (int k = 0; k < n; k++)
+		b->avr->data[addr + k] = (uint8_t)(v >> (8 * k));
+}
+
 double simboard_time_s(const simboard_t *b)
 {
 	return (double)b->avr->cycle / (double)b->avr->frequency;
@@ -169,6 +183,11 @@ void simboard_uart_listen(simboard_t *b, simboard_line_fn fn, void *ctx)
 
 /* One byte every 11 bit times: simavr 1.6 reads its RX FIFO at 11 (it counts a parity bit
  * even for 8N1); at 10 an unbroken stream overflows its 64-byte FIFO after ~640 bytes. */
+static avr_cycle_count_t byte_cycles(const avr_t *avr)
+{
+	return (avr->frequency * 11u) / LINK_BAUD;
+}
+
 static avr_cycle_count_t uart_tx_tick(avr_t *avr, avr_cycle_count_t when, void *param)
 {
 	simboard_t *b = param;
@@ -180,7 +199,7 @@ static avr_cycle_count_t uart_tx_tick(avr_t *avr, avr_cycle_count_t when, void *
 	b->tx_tail = (b->tx_tail + 1) % sizeof b->tx_queue;
 	avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ(LINK_UART_NAME), UART_IRQ_INPUT),
 	              byte);
-	return when + (avr->frequency * 11u) / LINK_BAUD;
+	return when + byte_cycles(avr);
 }
 
 void simboard_uart_send(simboard_t *b, const char *bytes, size_t len)
@@ -196,8 +215,7 @@ void simboard_uart_send(simboard_t *b, const char *bytes, size_t len)
 	}
 	if (!b->tx_timer_armed && b->tx_head != b->tx_tail) {
 		b->tx_timer_armed = 1;
-		avr_cycle_timer_register(b->avr, (b->avr->frequency * 11u) / LINK_BAUD,
-		                         uart_tx_tick, b);
+		avr_cycle_timer_register(b->avr, byte_cycles(b->avr), uart_tx_tick, b);
 	}
 }
 
@@ -231,7 +249,7 @@ static void after_reset(simboard_t *b)
 	b->tx_timer_armed = 0;
 	if (b->tx_head != b->tx_tail) {
 		b->tx_timer_armed = 1;
-		avr_cycle_timer_register(b->avr, (b->avr->frequency * 11u) / LINK_BAUD, uart_tx_tick, b);
+		avr_cycle_timer_register(b->avr, byte_cycles(b->avr), uart_tx_tick, b);
 	}
 	if (b->on_reset)
 		b->on_reset(b->on_reset_ctx);

@@ -52,6 +52,10 @@ long simboard_symbol(const simboard_t *b, const char *name);
 void simboard_paint_stack(simboard_t *b);
 /* Deepest stack use since simboard_paint_stack(), in bytes (the unpainted top of SRAM). */
 unsigned simboard_stack_peak(const simboard_t *b);
+/* The n-byte (1..4) little-endian value at SRAM address addr, as the AVR stores it. */
+uint32_t simboard_peek(const simboard_t *b, long addr, int n);
+/* Stores v's low n bytes (1..4) at SRAM address addr, little-endian. */
+void simboard_poke(simboard_t *b, long addr, uint32_t v, int n);
 /* Simulated time in seconds / cycles. */
 double simboard_time_s(const simboard_t *b);
 /* The IRQ of a port pin, e.g. simboard_pin(b, PINS_PORT_CHAR(PIN_ECHO_PORT), PIN_ECHO_BIT). */

@@ -217,6 +217,18 @@ uint8_t motor_ctl_set(motor_ctl_t *c, int16_t left, int16_t right, uint32_t now_
 	return clamped;
 }
 
+/* Both wheels: no target, loop state cleared, the bridge told `mode` (brake or coast). */
+static void halt_wheels(motor_ctl_t *c, uint8_t mode)
+{
+	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
+		wheel_reset(&c->w[i], 0);
+		c->w[i].target = 0;
+		c->w[i].ff = 0;
+		c->w[i].out.mode = mode;
+		c->w[i].out.duty = 0;
+	}
+}
+
 void motor_ctl_stop(motor_ctl_t *c, uint32_t now_ms)
 {
 	if (c->state == MOTOR_STATE_OFF)
@@ -224,25 +236,13 @@ void motor_ctl_stop(motor_ctl_t *c, uint32_t now_ms)
 	if (c->state != MOTOR_STATE_STOPPING)
 		c->stop_ms = now_ms;
 	c->state = MOTOR_STATE_STOPPING;
-	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
-		wheel_reset(&c->w[i], 0);
-		c->w[i].target = 0;
-		c->w[i].ff = 0;
-		c->w[i].out.mode = MOTOR_BRAKE;
-		c->w[i].out.duty = 0;
-	}
+	halt_wheels(c, MOTOR_BRAKE);
 }
 
 void motor_ctl_off(motor_ctl_t *c)
 {
 	c->state = MOTOR_STATE_OFF;
-	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
-		wheel_reset(&c->w[i], 0);
-		c->w[i].target = 0;
-		c->w[i].ff = 0;
-		c->w[i].out.mode = MOTOR_COAST;
-		c->w[i].out.duty = 0;
-	}
+	halt_wheels(c, MOTOR_COAST);
 }
 
 uint8_t motor_ctl_due(const motor_ctl_t *c, uint32_t now_ms)

@@ -57,7 +57,7 @@ static void on_direction(struct avr_irq_t *irq, uint32_t value, void *param)
 
 static uint16_t peek16(run_t *r, long a)
 {
-	return (uint16_t)(r->b.avr->data[a] | r->b.avr->data[a + 1] << 8);
+	return (uint16_t)simboard_peek(&r->b, a, 2);
 }
 
 /* Every 1 ms: the firmware's snapshot (the first control step, and whether it drives). */

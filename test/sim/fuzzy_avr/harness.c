@@ -78,13 +78,12 @@ static void add_grid(run_t *r, uint8_t t, int s0, int s1)
 
 static void poke16(run_t *r, long addr, int16_t v)
 {
-	r->board.avr->data[addr] = (uint8_t)v;
-	r->board.avr->data[addr + 1] = (uint8_t)((uint16_t)v >> 8);
+	simboard_poke(&r->board, addr, (uint16_t)v, 2);
 }
 
 static uint16_t peek16(run_t *r, long addr)
 {
-	return (uint16_t)(r->board.avr->data[addr] | (r->board.avr->data[addr + 1] << 8));
+	return (uint16_t)simboard_peek(&r->board, addr, 2);
 }
 
 /* The stack depth reached below the caller's SP since it was painted there. */

@@ -70,7 +70,7 @@ static void on_isr_running(struct avr_irq_t *irq, uint32_t value, void *param)
 
 static int16_t peek16(long addr)
 {
-	return (int16_t)(run.board.avr->data[addr] | (run.board.avr->data[addr + 1] << 8));
+	return (int16_t)simboard_peek(&run.board, addr, 2);
 }
 
 /* Runs a phase for `seconds`, then lets the wheels rest 20 ms and compares the counts. */

@@ -91,16 +91,12 @@ static void count_sleep(avr_t *avr, avr_cycle_count_t how_long)
 
 static uint32_t peek(const sim_t *s, long addr, int n)
 {
-	uint32_t v = 0;
-	for (int k = n - 1; k >= 0; k--)
-		v = (v << 8) | s->board.avr->data[addr + k];
-	return v;
+	return simboard_peek(&s->board, addr, n);
 }
 
 static void poke(sim_t *s, long addr, uint32_t v, int n)
 {
-	for (int k = 0; k < n; k++)
-		s->board.avr->data[addr + k] = (uint8_t)(v >> (8 * k));
+	simboard_poke(&s->board, addr, v, n);
 }
 
 static double sim_ms(const sim_t *s)

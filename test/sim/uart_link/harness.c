@@ -51,13 +51,12 @@ static void on_pg0(struct avr_irq_t *irq, uint32_t value, void *param)
 
 static uint32_t peek32(run_t *r, long a)
 {
-	const uint8_t *d = &r->b.avr->data[a];
-	return (uint32_t)d[0] | (uint32_t)d[1] << 8 | (uint32_t)d[2] << 16 | (uint32_t)d[3] << 24;
+	return simboard_peek(&r->b, a, 4);
 }
 
 static uint16_t peek16(run_t *r, long a)
 {
-	return (uint16_t)(r->b.avr->data[a] | r->b.avr->data[a + 1] << 8);
+	return (uint16_t)simboard_peek(&r->b, a, 2);
 }
 
 static avr_cycle_count_t sample_loops(avr_t *avr, avr_cycle_count_t when, void *param)
