@@ -162,6 +162,22 @@
 #define NAV_BLIND_TURN_CDEG_PER_MM 40
 #endif
 
+/* Looking round a blind front cone (sensor 1, 2 or 3; all three blind is a fault stop):
+ * the heading command swings by a triangle of ±NAV_LOOK_CDEG (cdeg) over
+ * NAV_LOOK_PERIOD_MS (ms, a power of 2), so that the working neighbours sweep the
+ * direction the blind cone would have seen. Why: a post straight ahead lies 30° off both
+ * neighbours' axes, outside their beams beyond half a metre, and a smooth wall faces a
+ * sensor only within about 20° of its normal, so with a front cone blind some posts and
+ * walls in the path are seen by no sensor at all while the robot drives straight; swung by
+ * 25°, a neighbour looks within 5° of the course, and what it sees there stays in the
+ * memory. */
+#ifndef NAV_LOOK_CDEG
+#define NAV_LOOK_CDEG 2500
+#endif
+#ifndef NAV_LOOK_PERIOD_MS
+#define NAV_LOOK_PERIOD_MS 2048
+#endif
+
 /* A hold by an obstacle that turning in place cannot resolve ends in a stop, state
  * blocked (latched until the next nav_go()): the robot turned a full circle held, or could
  * not turn at all for this long (ms). */
@@ -315,6 +331,10 @@
 #endif
 #if NAV_MEMORY_RANGE_CM > 255 || NAV_MEMORY_KEEP_MM > 30000
 #error "nav_config.h: NAV_MEMORY_RANGE_CM must be <= 255 (a byte), NAV_MEMORY_KEEP_MM <= 30000"
+#endif
+#if (NAV_LOOK_PERIOD_MS & (NAV_LOOK_PERIOD_MS - 1)) != 0 || NAV_LOOK_PERIOD_MS < 256 || \
+    NAV_LOOK_PERIOD_MS > 16384 || NAV_LOOK_CDEG > 4500
+#error "nav_config.h: NAV_LOOK_PERIOD_MS must be a power of 2, 256..16384, NAV_LOOK_CDEG <= 4500"
 #endif
 #if NAV_APF_INFLUENCE_CM < 3 || NAV_APF_INFLUENCE_CM > 200 || NAV_APF_GAIN_CM3 > 65535
 #error "nav_config.h: NAV_APF_INFLUENCE_CM must be 3..200 cm, NAV_APF_GAIN_CM3 below 65536"

@@ -1017,6 +1017,22 @@ static uint8_t boxed_in(nav_t *n, const step_t *st, uint8_t held, int16_t w, uin
 	       (uint16_t)((uint16_t)now_ms - n->held_ms) >= NAV_BLOCKED_MS;
 }
 
+/* Looking round a blind front cone (nav_config.h, NAV_LOOK_CDEG): the heading command
+ * swings by a triangle of ±NAV_LOOK_CDEG over NAV_LOOK_PERIOD_MS while a front cone is
+ * blind, so that its neighbours sweep the direction it would have seen. Not in the goal
+ * approach (control()): there the speed falls to the goal, and a swing would make the
+ * robot circle the goal instead of reaching its centre. */
+static int16_t look_offset(uint8_t faulty, uint32_t now_ms)
+{
+	if (!(faulty & NAV_REFLEX_MASK))
+		return 0;
+	uint16_t ph = (uint16_t)((uint16_t)now_ms & (NAV_LOOK_PERIOD_MS - 1));
+	uint16_t q = NAV_LOOK_PERIOD_MS / 4;
+	/* 0 at ph = 0, +A at a quarter, 0 at a half, -A at three quarters. */
+	int32_t t = (ph < q) ? ph : (ph < 3 * q) ? (int32_t)(2 * q) - ph : (int32_t)ph - 4 * q;
+	return (int16_t)(t * NAV_LOOK_CDEG / q);
+}
+
 /* Steps 4-6 of nav.h: ω, v and the stops, while driving. */
 static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, const step_t *st,
                                               uint32_t now_ms, nav_output_t *out)
@@ -1037,6 +1053,9 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 	uint8_t held = path_stop || close >= 0;
 
 	escape_drive(n, st, held, now_ms, out, &why);
+	if (!held && !(why & NAV_WHY_ESCAPE_DRIVE) && out->goal_dist_mm > n->params.goal_slow_mm)
+		out->heading_cmd_cdeg = fx_wrap_cdeg((int32_t)out->heading_cmd_cdeg +
+		                                     look_offset(out->blind_mask, now_ms));
 	int16_t err;
 	int16_t w = heading_rate(n, st, out->heading_cmd_cdeg, &err);
 	uint8_t hold = 0;
