@@ -186,22 +186,23 @@
 #endif
 
 /* ---- Blindness -------------------------------------------------------------------------
- * Forward motion needs every sensor of NAV_FRONT_NEED_MASK and at least one of
- * NAV_FRONT_ANY_MASK (when that mask is not empty); otherwise the front is blind and the
- * robot stops (state fault). Default: blind when the three front sensors (1, 2, 3) are all
- * faulty; with some of them working the robot goes on at NAV_V_FAULT_MM_S. In a closed-loop
- * check with the centre sensor dead it reached 98-100 % of cluttered worlds, no collision.
- * The risk it leaves: with ±15° cones only the centre cone sees the path's centre line near
- * the robot (the ±30° cones look outward and meet the path's edges beyond ~27 cm), so a
- * post thinner than ~15 cm straight ahead is unseen while the centre sensor is dead. Where
- * that matters, require the centre: NAV_FRONT_NEED_MASK 0x04, NAV_FRONT_ANY_MASK 0x0A
- * (centre and one neighbour). A sensor whose data is older than NAV_STALE_MS counts as
- * faulty. */
+ * Forward motion needs every sensor of NAV_FRONT_NEED_MASK and at least NAV_FRONT_ANY_MIN
+ * of NAV_FRONT_ANY_MASK (when that mask is not empty); otherwise the front is blind and the
+ * robot stops (state fault, a reason on the link). Default: two of the three front
+ * sensors (1, 2, 3). Why two: each front cone covers only part of the swept path near the
+ * robot (a ±15° cone is 13 cm wide at 25 cm, the path 36 cm), smooth walls answer only
+ * near their normal, and the look (NAV_LOOK_CDEG) lets one working neighbour cover one
+ * blind cone's part of the course, not two: with two front cones blind, posts and walls in
+ * the path are seen by no sensor until they are too close to stop for. A sensor whose data
+ * is older than NAV_STALE_MS counts as faulty. */
 #ifndef NAV_FRONT_NEED_MASK
 #define NAV_FRONT_NEED_MASK 0x00
 #endif
 #ifndef NAV_FRONT_ANY_MASK
 #define NAV_FRONT_ANY_MASK 0x0E
+#endif
+#ifndef NAV_FRONT_ANY_MIN
+#define NAV_FRONT_ANY_MIN 2
 #endif
 
 /* A sensor not fresh for this long (ms) is treated as faulty. A full scan of five
@@ -325,6 +326,9 @@
 #endif
 #if NAV_SIDE_FREE_CDEG > 2000
 #error "nav_config.h: NAV_SIDE_FREE_CDEG must lie within the ZE band (2000 cdeg)"
+#endif
+#if NAV_FRONT_ANY_MIN < 1 || NAV_FRONT_ANY_MIN > 5
+#error "nav_config.h: NAV_FRONT_ANY_MIN must be 1..5"
 #endif
 #if (NAV_REFLEX_MASK | NAV_FRONT_NEED_MASK | NAV_FRONT_ANY_MASK) > 0x1F
 #error "nav_config.h: sensor masks have one bit per sensor 0..4"

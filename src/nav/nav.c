@@ -829,8 +829,10 @@ static uint8_t blind_stop(uint8_t faulty, uint16_t *why)
 {
 	if (faulty == ALL_SENSORS)
 		*why |= NAV_WHY_ALL_BLIND;
-	if ((faulty & NAV_FRONT_NEED_MASK) ||
-	    (NAV_FRONT_ANY_MASK != 0 && (faulty & NAV_FRONT_ANY_MASK) == NAV_FRONT_ANY_MASK))
+	uint8_t working = 0;
+	for (uint8_t w = (uint8_t)(NAV_FRONT_ANY_MASK & ~faulty); w; w = (uint8_t)(w & (w - 1)))
+		working++;
+	if ((faulty & NAV_FRONT_NEED_MASK) || (NAV_FRONT_ANY_MASK != 0 && working < NAV_FRONT_ANY_MIN))
 		*why |= NAV_WHY_FRONT_BLIND;
 	return (*why & (NAV_WHY_ALL_BLIND | NAV_WHY_FRONT_BLIND)) != 0;
 }

@@ -410,7 +410,8 @@ TEST(test_nav_safety_invariants_on_random_scenes)
 		for (int k = 0; k < NAV_SONAR_COUNT; k++)
 			if (((NAV_REFLEX_MASK & ~bad) >> k) & 1 && f.sonar.range_cm[k] < NAV_REFLEX_CM)
 				reflex = 1;
-		int blind = (bad & NAV_FRONT_NEED_MASK) || (bad & NAV_FRONT_ANY_MASK) == NAV_FRONT_ANY_MASK;
+		int front_working = __builtin_popcount(NAV_FRONT_ANY_MASK & ~bad);
+		int blind = (bad & NAV_FRONT_NEED_MASK) || (NAV_FRONT_ANY_MASK && front_working < NAV_FRONT_ANY_MIN);
 		if (blind) {
 			faults++;
 			CHECK_MSG(o->state == NAV_FAULT && o->v_mm_s == 0 && o->omega_cdeg_s == 0,
