@@ -11,6 +11,8 @@
 #   the generator's three levels, noise on (1 cm, 2 % dropouts), run by each controller's
 #   firmware: fuzzy (robot.elf) and the artificial potential field baseline
 #   (robot_apf.elf, when built). Runs use both cores.
+# - faults: the fault matrix (tools/fault-matrix.sh) in real and harsh, by default 5 worlds
+#   per cell (FAULT_WORLDS_PER_CELL; FAULT_MATRIX_FULL=1: all of it)
 # - growth: simulation speed and planning time on generated fields of 10 .. 10,000 obstacles
 # - physics: every closed-loop figure twice, in robotsim's `real` profile (the default: the
 #   keys without a suffix) and in `ideal` (the same keys ending in _ideal).
@@ -45,17 +47,7 @@ echo "cpu_load_pct_ideal=$(kvi cpu_load_pct)"
 echo "sim_speed_x_ideal=$(kvi speed_x)"
 
 # ---- navigation over random worlds
-i=0
-for level in 1 2 3; do
-	s=1
-	while [ "$s" -le "$per_level" ]; do
-		seed=$((level * 1000 + s))
-		f="$out/worlds/L${level}_s${seed}.world"
-		[ -f "$f" ] || "$worldgen" "$seed" "$level" "$f"
-		s=$((s + 1))
-		i=$((i + 1))
-	done
-done
+i=$(tools/gen-worlds.sh "$worldgen" "$out/worlds" "$per_level" | wc -l)
 
 run_controller() { # NAME ELF PROFILE: keys NAME_nav_*, with _ideal at the end in ideal
 	name=$1
@@ -101,6 +93,21 @@ for profile in real ideal; do
 		run_controller apf "$build/avr/robot_apf.elf" "$profile" | tee "$out/apf$sfx.txt"
 	fi
 done
+
+# ---- the fault matrix: every sensor fault of tools/fault-matrix.sh, in real and harsh
+# By default each of its cells runs FAULT_WORLDS_PER_CELL (5) worlds of a pool of 30
+# generated worlds per level plus the scenario worlds, the cells taking turns through the
+# pool (about 10 minutes on 2 cores); FAULT_MATRIX_FULL=1 runs every cell on every world of
+# the pool (hours).
+fault_per_cell=${FAULT_WORLDS_PER_CELL:-5}
+[ "${FAULT_MATRIX_FULL:-0}" = 1 ] && fault_per_cell=0
+for profile in real harsh; do
+	FAULT_WORLDS_PER_CELL=$fault_per_cell tools/fault-matrix.sh "$build" "$build/avr/robot.elf" \
+		"$profile" 30 | tee "$out/faults_$profile.txt"
+done
+fault_cover="each cell on $fault_per_cell worlds of the pool (30 generated per level + worlds/), in turn"
+[ "$fault_per_cell" -gt 0 ] || fault_cover="each cell on every world of the pool (30 generated per level + worlds/)"
+echo "faults_worlds_per_cell=$fault_per_cell"  # 0: every world of the pool
 
 # ---- growth: simulation speed and planning time against the size of the world
 # Generated fields of N obstacles (one per square metre, sim/world/world_gen.h), run one at a
@@ -158,6 +165,22 @@ done
 		gv() { sed -n "s/^growth_${n}_$1=//p" "$out/growth.txt"; }
 		echo "| $n | $(gv speed_x) | $(gv plan_s) | $(gv plan_method) |"
 	done
+	echo
+	echo "Fault matrix ($fault_cover; tools/fault-matrix.sh): runs reached / collided /"
+	echo "stopped safely / timed out, per cell."
+	echo
+	echo "| cell | real | harsh |"
+	echo "|---|---|---|"
+	sed -n 's/^faults_real_\(.*\)_runs=.*/\1/p' "$out/faults_real.txt" | while read -r c; do
+		fv() { sed -n "s/^faults_$1_${c}_$2=//p" "$out/faults_$1.txt"; }
+		fc() { echo "$(fv "$1" runs) runs: $(fv "$1" reached) / $(fv "$1" collisions) / $(fv "$1" stopped) / $(fv "$1" timeouts)"; }
+		echo "| $c | $(fc real) | $(fc harsh) |"
+	done
+	echo
+	echo "Fault-matrix collisions:"
+	echo
+	grep -h 'result=collision\|result=hit_while_stopped' "$out/faults/real.txt" "$out/faults/harsh.txt" |
+		sed 's/^/- /' || true
 	echo
 	echo "Runs that did not reach the goal:"
 	echo

@@ -43,6 +43,11 @@ static const struct {
 	{ "test_worlds_flat_map_with_noise_never_collides", "real",
 	  "collision: 2 m into the flat the robot's left side grazes a wall its left sensors do not "
 	  "see (beside their real beams, then closer than their 2 cm minimum), 5 % dropouts on top" },
+	{ "test_fault_matrix_sample_never_collides", "harsh",
+	  "collisions in harsh: smooth walls answer there only within about 15 deg of their normal, so "
+	  "with a front sensor stuck or sensors 0 and 3 dead a wall met at a slant faces no working "
+	  "sensor (the one that would have seen it is the broken one) and the body reaches it unseen "
+	  "(corridor_posts, the flat map)" },
 #undef ODOMETRY_DRIFT
 	{ NULL, NULL, NULL }
 };

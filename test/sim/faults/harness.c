@@ -195,3 +195,66 @@ static void test_fault_watchdog_reset_mid_run_ends_safely_body(void)
 }
 
 TEST(test_fault_watchdog_reset_mid_run_ends_safely) { robotsim_in_profiles("test_fault_watchdog_reset_mid_run_ends_safely", test_fault_watchdog_reset_mid_run_ends_safely_body); }
+
+/* A sample of the fault matrix (tools/fault-matrix.sh, the whole of it in make bench): each
+ * of its cells (every sensor dead or stuck from boot and mid-run, every pair dead, the three
+ * front ones dead, dropouts, noise, both) on one scenario world, the cells taking turns
+ * through worlds/. No run may collide; each ends reached, stopped safely or timed out. */
+static void fault_matrix_sample(const char *profile)
+{
+	char build[512], cmd[1400];
+	snprintf(build, sizeof build, "%s", robotsim_path());
+	char *cut = strstr(build, "/sim/robotsim");
+	if (cut)
+		*cut = '\0';
+	snprintf(cmd, sizeof cmd, "FAULT_OUT=%s/test-faults/matrix FAULT_WORLDS_PER_CELL=1 FAULT_TIMEOUT_S=60 "
+	         "tools/fault-matrix.sh %s %s %s 0 2>&1", build, build, robotsim_firmware(), profile);
+	FILE *p = popen(cmd, "r");
+	CHECK_MSG(p != NULL, "cannot run %s", cmd);
+	if (!p)
+		return;
+	char line[256];
+	int runs = -1, collisions = -1, cells = 0;
+	while (fgets(line, sizeof line, p)) {
+		line[strcspn(line, "\n")] = '\0';
+		char cell[64];
+		int v;
+		if (sscanf(line, "faults_%*[a-z]_%63[a-z0-9_]=%d", cell, &v) != 2)
+			continue;
+		size_t len = strlen(cell);
+		if (strcmp(cell, "runs") == 0)
+			runs = v;
+		else if (strcmp(cell, "collisions") == 0)
+			collisions = v;
+		else if (len > 5 && strcmp(cell + len - 5, "_runs") == 0)
+			cells++;
+		else if (len > 6 && strcmp(cell + len - 6, "_other") == 0)
+			ROBOTSIM_EXPECT(v == 0, "%s: %d runs did not end reached, stopped or timed out", cell, v);
+	}
+	int status = pclose(p);
+	CHECK_MSG(status == 0, "tools/fault-matrix.sh failed (exit status %d)", status);
+	printf("  %s: %d cells, %d runs, %d collisions\n", profile, cells, runs, collisions);
+	CHECK_MSG(cells >= 38 && runs == cells, "%s: %d cells, %d runs: the matrix did not run whole", profile, cells,
+	          runs);
+	/* The collided runs, named, from the matrix's run list. */
+	snprintf(cmd, sizeof cmd, "%s/test-faults/matrix/%s.txt", build, profile);
+	FILE *f = fopen(cmd, "r");
+	while (f && fgets(line, sizeof line, f)) {
+		line[strcspn(line, "\n")] = '\0';
+		ROBOTSIM_EXPECT(!strstr(line, "result=collision") && !strstr(line, "result=hit_while_stopped"),
+		                "%s", line);
+	}
+	if (f)
+		fclose(f);
+	ROBOTSIM_EXPECT(collisions == 0, "%s: %d collisions in the fault matrix's sample", profile, collisions);
+}
+
+TEST(test_fault_matrix_sample_never_collides)
+{
+	static const char *const profiles[] = { "real", "harsh" };
+	for (size_t i = 0; i < 2; i++) {
+		robotsim_begin("test_fault_matrix_sample_never_collides", profiles[i]);
+		fault_matrix_sample(profiles[i]);
+		robotsim_end();
+	}
+}
