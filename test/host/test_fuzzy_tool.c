@@ -232,6 +232,8 @@ static const refusal_t refusals[] = {
 	  "Range=[0 1]\nMF1='B':'trimf',[0 0 1]\n[Output1]\nName='z'\nRange=[0 1]\nMF1='C':'trimf',[0 0 1]\n"
 	  "[Rules]\n-1 1, 1 (1) : 1\n",
 	  0, 15, "'not'" },
+	{ FZM_FIS, "[System]\n[Input1]\nName='x'\nRange=[0 1]\nMF1='indeed':'trimf',[0 0 1]\n", 0, 5,
+	  "name 'indeed' is a word of the rules" },
 	{ FZM_FCL, "FUNCTION_BLOCK f\nVAR_INPUT\n x : REAL;\nEND_VAR\nFUZZIFY x\n RANGE := (0 .. 1);\n"
 	           " TERM S := 0.5;\n", 0, 7, "singleton" },
 	{ FZM_FCL, "FUNCTION_BLOCK f\nVAR_OUTPUT\n z : REAL;\nEND_VAR\nDEFUZZIFY z\n METHOD : COA;\n", 0, 6,

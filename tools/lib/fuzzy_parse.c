@@ -34,9 +34,23 @@ int fzp_is(const char *word, size_t len, const char *keyword)
 	return strlen(keyword) == len && strncasecmp(word, keyword, len) == 0;
 }
 
-/* Words a rule reads as its own: no name may be one. */
-static const char *const rule_words[] = { "if", "is", "and", "or", "then", "with", "not", "very",
-                                          "somewhat", "extremely", "seldom", "any" };
+/* Hedges the formats know (the engine has none: a rule naming one is refused). */
+static const char *const hedge_words[] = { "very", "somewhat", "extremely", "seldom", "any", "not",
+                                           "more_or_less", "slightly", "indeed" };
+
+/* Words a rule reads as its own, besides the hedges. No name may be one of either list: a
+ * term named like a hedge would be read back as that hedge from an exported rule. */
+static const char *const rule_words[] = { "if", "is", "and", "or", "then", "with" };
+
+static int in_list(const char *w, size_t n, const char *const *list, size_t count)
+{
+	for (size_t i = 0; i < count; i++)
+		if (fzp_is(w, n, list[i]))
+			return 1;
+	return 0;
+}
+
+#define IN_LIST(w, n, list) in_list((w), (n), (list), sizeof(list) / sizeof(list)[0])
 
 int fzp_name(fzp_t *p, char *dst, const char *src, size_t len, int line)
 {
@@ -48,9 +62,8 @@ int fzp_name(fzp_t *p, char *dst, const char *src, size_t len, int line)
 		if (!(isalpha((unsigned char)src[i]) || src[i] == '_' || (i && isdigit((unsigned char)src[i]))))
 			return fzp_fail(p, line, "name '%.*s': letters, digits and '_' only, not starting with "
 			                         "a digit (the name every format can carry)", (int)len, src);
-	for (size_t i = 0; i < sizeof rule_words / sizeof rule_words[0]; i++)
-		if (fzp_is(src, len, rule_words[i]))
-			return fzp_fail(p, line, "name '%.*s' is a word of the rules", (int)len, src);
+	if (IN_LIST(src, len, rule_words) || IN_LIST(src, len, hedge_words))
+		return fzp_fail(p, line, "name '%.*s' is a word of the rules", (int)len, src);
 	memcpy(dst, src, len);
 	dst[len] = '\0';
 	return 0;
@@ -297,16 +310,6 @@ static const char *word(const char **s, size_t *len)
 	return w;
 }
 
-static int is_hedge(const char *w, size_t n)
-{
-	static const char *const hedges[] = { "very", "somewhat", "extremely", "seldom", "any", "not",
-	                                      "more_or_less", "slightly", "indeed" };
-	for (size_t i = 0; i < sizeof hedges / sizeof hedges[0]; i++)
-		if (fzp_is(w, n, hedges[i]))
-			return 1;
-	return 0;
-}
-
 int fzp_rule_text(fzp_t *p, const char *text, int line)
 {
 	char buf[512];
@@ -336,7 +339,7 @@ int fzp_rule_text(fzp_t *p, const char *text, int line)
 		if (!fzp_is(w, n, "is"))
 			return fzp_fail(p, line, "expected 'is' after '%s'", vname);
 		w = word(&s, &n);
-		if (is_hedge(w, n))
+		if (IN_LIST(w, n, hedge_words))
 			return fzp_fail(p, line, "hedge '%.*s': the engine has no hedges (\"very\" squares a "
 			                         "membership, which is not piecewise linear)", (int)n, w);
 		if (fzp_name(p, tname, w, n, line))
