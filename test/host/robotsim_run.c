@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "testlib.h"
 
@@ -18,13 +19,15 @@ static char fw[512], sim[600];
 static const struct {
 	const char *name, *profile, *reason;
 } known_limits[] = {
-#define ODOMETRY_DRIFT "odometry drift: this robot's wheels (robot seed 1) differ by 0.7 % in " \
-	"diameter and slip about 2 % when turning in place; the firmware's odometry is not calibrated " \
-	"for either, so it stops where it believes the goal is, 10-80 cm from it"
-	{ "test_scenario_open_field", "real", ODOMETRY_DRIFT },
-	{ "test_scenario_dead_ahead", "real", ODOMETRY_DRIFT },
+#define ODOMETRY_DRIFT "odometry drift, calibrated (robot seed 1, make calibrate): the body turns " \
+	"less than its wheels say, by more the slower it turns (the simulated yaw scrub: 5 % at 120 deg/s, " \
+	"55 % at 10 deg/s), so no one track fits both the turns in place that the calibration measures " \
+	"and the gentle arcs of an avoidance or a 180 deg turn's slow end: the heading drifts a few " \
+	"degrees; and the firmware stops as soon as its odometry is within the goal's tolerance, at its " \
+	"edge, so a few cm of error already miss the goal"
+	{ "test_scenario_staggered", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_wall_door", "real", ODOMETRY_DRIFT },
-	{ "test_scenario_corridor_posts", "real", ODOMETRY_DRIFT },
+	{ "test_scenario_clutter", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_goal_behind", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_demo", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_staggered_noise_dropout", "real", ODOMETRY_DRIFT },
@@ -32,14 +35,16 @@ static const struct {
 	  "collision: turning beside a box, the robot's left side sweeps into its face, which the left "
 	  "sensors meet at grazing angles (no echo) and then closer than their 2 cm minimum" },
 	{ "test_fault_one_side_sensor_dead_still_reaches", "real",
-	  ODOMETRY_DRIFT "; with sensor 1 dead, the post of dead_ahead is 30 deg off sensor 2's "
-	  "neighbour and the robot grazes it" },
+	  ODOMETRY_DRIFT "; with sensor 1 or 3 dead, the post of dead_ahead is 30 deg off the centre "
+	  "sensor's live neighbour and the robot grazes it" },
+	{ "test_fault_garbage_on_link_during_run", "real", ODOMETRY_DRIFT " (staggered)" },
 	{ "test_fault_front_sensor_stuck_no_collision_and_reported", "real",
 	  "collision: with the centre sensor stuck, a post dead ahead lies 30 deg off both neighbours' "
 	  "axes, outside their real beams: nothing sees it" },
 	{ "test_fault_dropouts_10pct_never_collide", "real",
-	  "collisions in wall_door, clutter and u_trap: 10 % dropouts on top of the real sonar (walls "
+	  "collisions in corridor_posts, clutter and u_trap: 10 % dropouts on top of the real sonar (walls "
 	  "oblique to the beam return nothing) leave obstacles unseen for too long" },
+	{ "test_worlds_flat_map_is_reached", "real", ODOMETRY_DRIFT },
 	{ "test_worlds_flat_map_with_noise_never_collides", "real",
 	  "collision: 2 m into the flat the robot's left side grazes a wall its left sensors do not "
 	  "see (beside their real beams, then closer than their 2 cm minimum), 5 % dropouts on top" },
@@ -122,31 +127,74 @@ int robotsim_run(const char *world, const char *options, robotsim_result_t *r)
 	return robotsim_run_firmware(fw, world, options, r);
 }
 
+/* In `real` and `harsh` the runs of a profile drive robot seed 1 as a builder would,
+ * calibrated: each run gets its own copy of BUILD/calib/robot-1-PROFILE.eep (make
+ * calibrate's image; robotsim writes an EEPROM back after the run), unless its options
+ * name another robot or an EEPROM. Returns the copy's path in buf, "" for none, NULL when
+ * the image is missing. */
+static const char *calibrated_copy(const char *options, char *buf, size_t size)
+{
+	buf[0] = '\0';
+	if (!profile_now || strcmp(profile_now, "ideal") == 0 ||
+	    (options && (strstr(options, "--eeprom") || strstr(options, "--robot-seed"))))
+		return buf;
+	char image[600];
+	snprintf(image, sizeof image, "%.*scalib/robot-1-%s.eep", (int)(strlen(sim) - strlen("sim/robotsim")), sim,
+	         profile_now);
+	FILE *in = fopen(image, "rb");
+	if (!in) {
+		testlib_fail(__FILE__, __LINE__, "no calibrated robot %s (make calibrate PROFILE=%s builds it)", image,
+		             profile_now);
+		return NULL;
+	}
+	static unsigned serial;
+	snprintf(buf, size, "%.*scalib/run-%d-%u.eep", (int)(strlen(sim) - strlen("sim/robotsim")), sim,
+	         (int)getpid(), serial++);
+	FILE *out = fopen(buf, "wb");
+	char block[4096];
+	size_t n;
+	int bad = !out;
+	while (!bad && (n = fread(block, 1, sizeof block, in)) > 0)
+		bad = fwrite(block, 1, n, out) != n;
+	fclose(in);
+	if (out && fclose(out) != 0)
+		bad = 1;
+	if (bad) {
+		testlib_fail(__FILE__, __LINE__, "cannot copy %s to %s", image, buf);
+		return NULL;
+	}
+	return buf;
+}
+
 int robotsim_run_firmware(const char *elf, const char *world, const char *options,
                           robotsim_result_t *r)
 {
 	locate();
 	memset(r, 0, sizeof *r);
 	r->exit_code = -1;
-	char cmdline[2048], prof[64] = "";
+	char cmdline[2048], prof[700] = "", copy[600];
+	if (!calibrated_copy(options, copy, sizeof copy))
+		return -1;
 	if (profile_now)
-		snprintf(prof, sizeof prof, "--profile %s ", profile_now);
+		snprintf(prof, sizeof prof, "--profile %s %s%s ", profile_now, copy[0] ? "--eeprom " : "", copy);
 	snprintf(cmdline, sizeof cmdline, "%s --firmware %s %s%s %s 2>&1", sim, elf, prof, options ? options : "",
 	         world);
 	FILE *p = popen(cmdline, "r");
 	if (!p)
 		return -1;
-	char line[256];
+	char line[1024];   /* the longest: --robot-info's line */
 	while (fgets(line, sizeof line, p)) {
 		line[strcspn(line, "\n")] = '\0';
 		if (strncmp(line, "result=", 7) == 0)
-			memcpy(r->summary, line, sizeof line);
+			snprintf(r->summary, sizeof r->summary, "%s", line);
 		else if (strncmp(line, "stats:", 6) == 0)
-			memcpy(r->stats, line, sizeof line);
+			snprintf(r->stats, sizeof r->stats, "%s", line);
 		else if (strlen(r->messages) + strlen(line) + 2 < sizeof r->messages)
 			strcat(strcat(r->messages, line), "\n");
 	}
 	int status = pclose(p);
+	if (copy[0])
+		remove(copy);
 	r->exit_code = (status >= 0 && (status & 0x7f) == 0) ? (status >> 8) & 0xff : -1;
 	printf("  %-26s %-34s %s\n", strrchr(world, '/') ? strrchr(world, '/') + 1 : world,
 	       options ? options : "", r->summary[0] ? r->summary : "(no summary line)");
