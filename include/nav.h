@@ -198,14 +198,12 @@ typedef struct {
 	int16_t path_y;                    /* lateral place of the swept path's nearest return */
 	int16_t ch, sh;                    /* cosine and sine of the heading, Q15 */
 	nav_point_t p;                     /* P (line frame), from locate_p to the end */
-	/* Each phase's own temporaries, dead outside it, share their bytes: the searches'
-	 * (path_clear_mm(), then find_p()) and the fuzzy inference's (deflect()). */
+	nav_region_t region;               /* where P may be (find_p) */
+	/* Two phases' temporaries, dead outside them, share their bytes: the swept path's and
+	 * find_p()'s arc, and the fuzzy inference's result (deflect()). find_p()'s candidate
+	 * lives on its stack instead: static RAM is the firmware's tightest budget. */
 	union {
-		struct {
-			nav_arc_t arc;             /* the arc being searched */
-			nav_region_t region;       /* where P may be (find_p) */
-			nav_point_t best;          /* one sensor's best candidate for P (find_p) */
-		};
+		nav_arc_t arc;
 		fuzzy_result_t fz;
 	};
 } nav_work_t;
@@ -218,7 +216,7 @@ typedef struct {
 	uint8_t r_cm;                      /* the reading, cm from the sensor */
 } nav_memory_t;
 
-/* Navigation state; one per robot, initialised by nav_init(): 178 bytes on the AVR. The small
+/* Navigation state; one per robot, initialised by nav_init(): 200 bytes on the AVR. The small
  * fields come first: the AVR addresses the first 64 bytes of a struct in one instruction. */
 typedef struct {
 	uint8_t mode;                      /* private: idle / run / reached */
@@ -237,10 +235,10 @@ typedef struct {
 	uint16_t goal_tol_mm;
 	int32_t goal_x_mm, goal_y_mm;
 	nav_params_t params;               /* may be changed between steps (command link) */
-	int32_t band_x_mm, band_y_mm;      /* the tracked obstacle: P when last seen (world) */
+	uint16_t band_x_mm, band_y_mm;     /* the tracked obstacle: P when last seen (world mm,
+	                                      modulo 2^16 like the memory: exact within 32 m) */
 	uint16_t band_ms;                  /* ... and when, low 16 bits */
 	uint16_t fresh_ms[NAV_SONAR_COUNT]; /* last time each sensor was fresh, low 16 bits */
-	int16_t p_cos_half;                /* cos of the half angle of P's part of the cone, Q15 */
 	int16_t p_cone_cdeg;               /* P's part of each cone (nav_set_p_cone()) */
 	uint8_t mem_used;                  /* bit i: mem[i] holds sensor i's last short reading */
 	uint8_t mem_live;                  /* bit i: ... and it is sensor i's current reading */

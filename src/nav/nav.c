@@ -238,20 +238,26 @@ static __attribute__((noinline)) void p_try(const region_t *g, point_t *best, in
  * and its extreme y; the smallest |y| of an arc is at one of them. Cheap rejections first:
  * a range whose every point is beyond R (d >= r + R_body·cos(half)), then an arc wholly
  * beside the corridor (its ends' y, 2 multiplies after the rotation's y parts). */
+/* cos of the half angle of P's part of the cone, Q15 (a table look-up only off the
+ * default, P on the axis). */
+static int16_t p_cos_half(const nav_t *n)
+{
+	return n->p_cone_cdeg ? fx_cos_q15(n->p_cone_cdeg) : (int16_t)FX_Q15_ONE;
+}
+
 /* One sensor's candidates for P when P may lie on a part of the arc (p_cone_cdeg > 0):
  * the arc's ends, its crossing of the line and its extreme y; the smallest |y| of an arc is
- * at one of them. Fills n->work.best. Out of find_p's loop, so that the loop keeps few
+ * at one of them. Fills *best. Out of find_p's loop, so that the loop keeps few
  * values live (the stack frame). */
-static __attribute__((noinline)) void p_arc(nav_t *n, uint8_t i, int16_t r)
+static __attribute__((noinline)) void p_arc(nav_t *n, uint8_t i, int16_t r, const region_t *g,
+                                            point_t *best)
 {
 	nav_work_t *w = &n->work;
-	region_t *g = &w->region;
 	arc_t *a = &w->arc;
-	point_t *best = &w->best;
 	const nav_sensor_t *k = &n->sensor[i];
 	int16_t cg = w->cg, sg = w->sg;
 	a->r = r;
-	a->cos_half = n->p_cos_half;
+	a->cos_half = p_cos_half(n);
 	a->s = rot_y(k->ax, k->ay, cg, sg);
 	a->c = rot_x(k->ax, k->ay, cg, sg);
 	a->sy = mq(R_BODY, a->s);
@@ -288,12 +294,12 @@ static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s, uin
 	const nav_params_t *pr = &n->params;
 	nav_work_t *w = &n->work;
 	region_t *g = &w->region;
-	point_t *p = &w->p, *best = &w->best;
+	point_t candidate, *p = &w->p, *best = &candidate;
 	int16_t hw = (int16_t)(R_BODY + pr->corridor_margin_mm);
 	g->half_width = hw;
 	g->x_max = (int16_t)(goal_dist > 0x7FFF ? 0x7FFF : goal_dist);
 	g->r2 = (int32_t)pr->search_radius_mm * pr->search_radius_mm;
-	int16_t r_max = (int16_t)(pr->search_radius_mm - mq(R_BODY, n->p_cos_half));
+	int16_t r_max = (int16_t)(pr->search_radius_mm - mq(R_BODY, p_cos_half(n)));
 	p->found = 0;
 	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
 		int16_t r = range_mm(s->range_cm[i]);
@@ -312,7 +318,7 @@ static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s, uin
 			p_try(g, best, mq(rr, rot_x(k->ax, k->ay, w->cg, w->sg)), y);
 		} else {
 			best->on_axis = 0;
-			p_arc(n, i, r);
+			p_arc(n, i, r, g, best);
 		}
 		if (best->found && (!p->found || best->d2 < p->d2))
 			*p = *best;
@@ -553,7 +559,7 @@ static __attribute__((noinline)) void side_update(nav_t *n, const nav_pose_t *po
 	 * r·sin 15° when it moves to a neighbouring cone, so the allowance grows with d. */
 	uint8_t same = 0;
 	if (n->side_hold) {
-		int32_t dx = wx - n->band_x_mm, dy = wy - n->band_y_mm;
+		int32_t dx = -(int32_t)wdiff(n->band_x_mm, wx), dy = -(int32_t)wdiff(n->band_y_mm, wy);
 		int32_t lim = (int32_t)NAV_SIDE_SAME_MM + (int32_t)(d_mm / 2u);
 		same = abs32(dx) < lim && abs32(dy) < lim && dx * dx + dy * dy < lim * lim; /* < 2^31 */
 	}
@@ -572,8 +578,8 @@ static __attribute__((noinline)) void side_update(nav_t *n, const nav_pose_t *po
 		*why |= NAV_WHY_SIDE_CHOSEN;
 	}
 	n->side_hold = 1;
-	n->band_x_mm = wx;
-	n->band_y_mm = wy;
+	n->band_x_mm = (uint16_t)wx;
+	n->band_y_mm = (uint16_t)wy;
 	n->band_ms = (uint16_t)now_ms;
 }
 
@@ -680,7 +686,6 @@ void nav_set_p_cone(nav_t *n, int16_t half_cdeg)
 	if (half_cdeg > CONE_CDEG)
 		half_cdeg = CONE_CDEG;
 	n->p_cone_cdeg = half_cdeg;
-	n->p_cos_half = fx_cos_q15(half_cdeg);
 }
 
 void nav_set_goal(nav_t *n, int32_t x_mm, int32_t y_mm, uint16_t tol_mm)
