@@ -1026,9 +1026,10 @@ static uint8_t boxed_in(nav_t *n, const step_t *st, uint8_t held, int16_t w, uin
 
 /* Looking round a blind front cone (nav_config.h, NAV_LOOK_CDEG): the heading command
  * swings by a triangle of ±NAV_LOOK_CDEG over NAV_LOOK_PERIOD_MS while a front cone is
- * blind, so that its neighbours sweep the direction it would have seen. Not in the goal
- * approach (control()): there the speed falls to the goal, and a swing would make the
- * robot circle the goal instead of reaching its centre. */
+ * blind, so that its neighbours sweep the direction it would have seen. Only while driving
+ * freely (control()): not with a collision point P, where the swing could aim the swept
+ * path at P, and not in the goal approach, where the speed falls to the goal and a swing
+ * would make the robot circle the goal instead of reaching its centre. */
 static int16_t look_offset(uint8_t faulty, uint32_t now_ms)
 {
 	if (!(faulty & NAV_REFLEX_MASK))
@@ -1060,7 +1061,7 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 	uint8_t held = path_stop || close >= 0;
 
 	escape_drive(n, st, held, now_ms, out, &why);
-	if (!held && !(why & NAV_WHY_ESCAPE_DRIVE) && out->goal_dist_mm > n->params.goal_slow_mm)
+	if (!held && !st->p.found && !(why & NAV_WHY_ESCAPE_DRIVE) && out->goal_dist_mm > n->params.goal_slow_mm)
 		out->heading_cmd_cdeg = fx_wrap_cdeg((int32_t)out->heading_cmd_cdeg +
 		                                     look_offset(out->blind_mask, now_ms));
 	int16_t err;

@@ -225,14 +225,16 @@ TEST(test_nav_reflex_escape_turn)
 
 TEST(test_nav_blind_front_stops)
 {
-	/* Default (nav_config.h): blind when sensors 1, 2 and 3 are all faulty. */
+	/* Default (nav_config.h): blind when two of the front sensors 1, 2 and 3 are faulty. */
 	static const struct { uint8_t faults; int fault_state; } cases[] = {
 		{ 0x0E, 1 },                           /* the three front ones */
 		{ 0x0E | 1u << 0, 1 },
 		{ 1u << 2, 0 },                        /* the centre alone: slow, not blind */
-		{ (1u << 1) | (1u << 3), 0 },          /* both neighbours */
-		{ (1u << 1) | (1u << 2), 0 },
+		{ (1u << 1) | (1u << 3), 1 },          /* both neighbours */
+		{ (1u << 1) | (1u << 2), 1 },
+		{ (1u << 2) | (1u << 3) | (1u << 4), 1 },
 		{ 1u << 1, 0 },
+		{ (1u << 3) | (1u << 0), 0 },          /* one front, one side */
 		{ (1u << 0) | (1u << 4), 0 },          /* the side ones */
 		{ 0x1F, 1 },                           /* everything */
 	};
