@@ -255,6 +255,8 @@ _debug: $(FIRMWARE) $(ROBOTSIM)
 # robot 1 calibrated and again uncalibrated.
 BENCH_WORLDS ?= 34
 _bench: _bench_fuzzy _bench_nav $(FIRMWARE) $(FIRMWARE_APF) $(ROBOTSIM) $(SIM_TOOLS) $(call calib_image,1,real)
+# The fault matrix's block of tools/bench.sh drives robot 1 calibrated in harsh too.
+_bench: $(call calib_image,1,harsh)
 	@tools/bench.sh $(BUILD) $(BENCH_WORLDS)
 
 # Cycles and stack per navigation step on the simulated ATmega128 (20000 random steps).

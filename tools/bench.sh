@@ -118,12 +118,14 @@ done
 # By default each of its cells runs FAULT_WORLDS_PER_CELL (5) worlds of a pool of 30
 # generated worlds per level plus the scenario worlds, the cells taking turns through the
 # pool (about 10 minutes on 2 cores); FAULT_MATRIX_FULL=1 runs every cell on every world of
-# the pool (hours).
+# the pool (hours). The robot: robot 1, calibrated in each profile (make calibrate).
 fault_per_cell=${FAULT_WORLDS_PER_CELL:-5}
 [ "${FAULT_MATRIX_FULL:-0}" = 1 ] && fault_per_cell=0
 for profile in real harsh; do
-	FAULT_WORLDS_PER_CELL=$fault_per_cell tools/fault-matrix.sh "$build" "$build/avr/robot.elf" \
-		"$profile" 30 | tee "$out/faults_$profile.txt"
+	image="$build/calib/robot-1-$profile.eep"
+	[ -f "$image" ] || { echo "bench: no $image (make calibrate PROFILE=$profile builds it)" >&2; exit 1; }
+	FAULT_WORLDS_PER_CELL=$fault_per_cell FAULT_EEPROM=$image tools/fault-matrix.sh "$build" \
+		"$build/avr/robot.elf" "$profile" 30 | tee "$out/faults_$profile.txt"
 done
 fault_cover="each cell on $fault_per_cell worlds of the pool (30 generated per level + worlds/), in turn"
 [ "$fault_per_cell" -gt 0 ] || fault_cover="each cell on every world of the pool (30 generated per level + worlds/)"

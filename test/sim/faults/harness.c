@@ -196,19 +196,29 @@ static void test_fault_watchdog_reset_mid_run_ends_safely_body(void)
 
 TEST(test_fault_watchdog_reset_mid_run_ends_safely) { robotsim_in_profiles("test_fault_watchdog_reset_mid_run_ends_safely", test_fault_watchdog_reset_mid_run_ends_safely_body); }
 
-/* A sample of the fault matrix (tools/fault-matrix.sh, the whole of it in make bench): each
- * of its cells (every sensor dead or stuck from boot and mid-run, every pair dead, the three
+/* A sample of the fault matrix (tools/fault-matrix.sh, more of it in make bench): each of
+ * its cells (every sensor dead or stuck from boot and mid-run, every pair dead, the three
  * front ones dead, dropouts, noise, both) on one scenario world, the cells taking turns
- * through worlds/. No run may collide; each ends reached, stopped safely or timed out. */
+ * through worlds/, 60 s each, robot 1 calibrated. No run may collide; each ends reached,
+ * stopped safely or timed out. */
 static void fault_matrix_sample(const char *profile)
 {
-	char build[512], cmd[1400];
+	char build[512], cmd[2600];
 	snprintf(build, sizeof build, "%s", robotsim_path());
 	char *cut = strstr(build, "/sim/robotsim");
 	if (cut)
 		*cut = '\0';
+	/* The robot as the other closed-loop tests drive it: robot 1, calibrated (make calibrate). */
+	char image[600];
+	snprintf(image, sizeof image, "%s/calib/robot-1-%s.eep", build, profile);
+	FILE *img = fopen(image, "rb");
+	CHECK_MSG(img != NULL, "no calibrated robot %s (make calibrate PROFILE=%s builds it)", image, profile);
+	if (!img)
+		return;
+	fclose(img);
 	snprintf(cmd, sizeof cmd, "FAULT_OUT=%s/test-faults/matrix FAULT_WORLDS_PER_CELL=1 FAULT_TIMEOUT_S=60 "
-	         "tools/fault-matrix.sh %s %s %s 0 2>&1", build, build, robotsim_firmware(), profile);
+	         "FAULT_EEPROM=%s tools/fault-matrix.sh %s %s %s 0 2>&1", build, image, build, robotsim_firmware(),
+	         profile);
 	FILE *p = popen(cmd, "r");
 	CHECK_MSG(p != NULL, "cannot run %s", cmd);
 	if (!p)
