@@ -6,10 +6,14 @@
  * The simulated robot mirrors the real one part for part, all on simavr cycle timers:
  * five HC-SR04s behind a 74HC151 (sim/sonar_rig.h), two L298N channels with their gear
  * motors (sim/parts/motor_hbridge.h), two quadrature encoders (sim/parts/wheel_encoder.h),
- * and the USART link. A physics step every millisecond advances the motors, integrates the
- * body's differential-drive kinematics, feeds the encoders, checks the body against the
- * world (collision ends the run) and the goal (reached ends the run). Sonar ranges are the
- * world's exact cone ranges from each sensor's place on the rim, at the moment it pings.
+ * and the USART link. A physics step every millisecond advances the motors and the body,
+ * feeds the encoders, checks the body against the world (collision ends the run) and the
+ * goal (reached ends the run). How honest the world is depends on --profile
+ * (docs/simulator.md): `ideal` gives each sensor the world's exact cone range at the moment
+ * it pings and moves the body by the wheels' kinematics; `real` (the default) and `harsh`
+ * send every ping through the acoustic medium (sim/physics/acoustics.h: beam, specular and
+ * rough surfaces, corners, multipath, crosstalk) and drive the wheels through the drive
+ * train (sim/physics/drive.h: this robot's motors and wheels, battery, bridge, grip).
  * The infrared rangers (sim/ir_rig.h; --ir off leaves them out) measure their narrow beams
  * against the world's optics (sim/world/world_optics.h) every period of theirs.
  *
@@ -51,6 +55,8 @@
 #include "ir.h"
 #include "ir_rig.h"
 #include "nav.h"
+#include "physics/acoustics.h"
+#include "physics/drive.h"
 #include "pins.h"
 #include "robot.h"
 #include "simboard.h"
@@ -87,6 +93,9 @@ typedef struct {
 	wheel_encoder_t enc[2];
 	avr_vcd_t vcd;
 	int vcd_on;
+	/* Physics beyond `ideal` (--profile): the drive train and its state. */
+	drive_params_t drive;
+	drive_state_t drive_state;
 
 	/* True state of the body. */
 	double x, y, heading_rad;   /* cm, cm, rad */
@@ -308,6 +317,26 @@ static double sonar_range(void *ctx, const struct hcsr04 *part)
 	return range;
 }
 
+/* The acoustic medium asks where sensor i is now. */
+static acoustic_xdcr_t sonar_pose(void *ctx, int i)
+{
+	(void)ctx;
+	acoustic_xdcr_t x;
+	world_sonar_pose(sim.x, sim.y, sim.heading_rad * 180.0 / PI, i, sim.world->body_r, &x.x, &x.y,
+	                 &x.dir_deg);
+	return x;
+}
+
+/* An echo ended a sensor's pulse: where it came from, for the picture. */
+static void sonar_hit(void *ctx, int i, double x, double y, int foreign)
+{
+	(void)ctx;
+	(void)i;
+	(void)foreign;
+	if (sim.n_hits < MAX_HITS)
+		sim.hits[sim.n_hits++] = geom_v(x, y);
+}
+
 /* Set by finish() and by Ctrl-C: simboard_run() returns at the next instruction. */
 static volatile int stop_run;
 static volatile sig_atomic_t got_signal;
@@ -334,16 +363,25 @@ static avr_cycle_count_t physics_step(avr_t *avr, avr_cycle_count_t when, void *
 	(void)param;
 	if (sim.done)
 		return 0;
-	double travel_mm[2];
-	for (int i = 0; i < 2; i++) {
-		double v0 = sim.motor[i].speed_mm_s;
-		double v1 = motor_hbridge_step(&sim.motor[i], PHYS_DT_S);
-		travel_mm[i] = 0.5 * (v0 + v1) * PHYS_DT_S;
-		wheel_encoder_move(&sim.enc[i], travel_mm[i], PHYS_DT_S);
+	double travel_mm[2], ds_cm, dth;
+	if (sim.opt.profile == WORLD_PROFILE_IDEAL) {
+		for (int i = 0; i < 2; i++) {
+			double v0 = sim.motor[i].speed_mm_s;
+			double v1 = motor_hbridge_step(&sim.motor[i], PHYS_DT_S);
+			travel_mm[i] = 0.5 * (v0 + v1) * PHYS_DT_S;
+			wheel_encoder_move(&sim.enc[i], travel_mm[i], PHYS_DT_S);
+		}
+		/* Differential drive, exact for a constant arc over the step (midpoint heading). */
+		ds_cm = 0.5 * (travel_mm[0] + travel_mm[1]) / 10.0;
+		dth = (travel_mm[1] - travel_mm[0]) / ROBOT_TRACK_MM;
+	} else {
+		/* Supply, motors, currents, grip; the encoders see the wheels' true rotation, the
+		 * body moves over the ground. */
+		motor_hbridge_t *const m[2] = { &sim.motor[0], &sim.motor[1] };
+		drive_step(&sim.drive, &sim.drive_state, m, PHYS_DT_S, travel_mm, &ds_cm, &dth);
+		for (int i = 0; i < 2; i++)
+			wheel_encoder_move(&sim.enc[i], travel_mm[i], PHYS_DT_S);
 	}
-	/* Differential drive, exact for a constant arc over the step (midpoint heading). */
-	double ds_cm = 0.5 * (travel_mm[0] + travel_mm[1]) / 10.0;
-	double dth = (travel_mm[1] - travel_mm[0]) / ROBOT_TRACK_MM;
 	double mid = sim.heading_rad + 0.5 * dth;
 	sim.x += ds_cm * cos(mid);
 	sim.y += ds_cm * sin(mid);
@@ -515,6 +553,18 @@ static void wire_parts(void)
 	sonar_rig_init(&sim.sonar, avr);
 	sonar_rig_set_range_fn(&sim.sonar, sonar_range, NULL);
 	sonar_rig_set_noise(&sim.sonar, sim.opt.noise_cm, sim.opt.dropout, sim.opt.seed);
+	if (sim.opt.profile != WORLD_PROFILE_IDEAL) {
+		acoustic_params_t ap;
+		hcsr04_module_t mod = hcsr04_module_default();
+		acoustic_params_real(&ap);
+		if (sim.opt.profile == WORLD_PROFILE_HARSH) {
+			acoustic_params_harsh(&ap);
+			mod.noise_cm *= 2.0;          /* twice the module's noise */
+			mod.noise_frac *= 2.0;
+		}
+		sonar_rig_set_acoustics(&sim.sonar, sim.world, &ap, &mod, sim.opt.temp_c, sonar_pose, NULL,
+		                        sonar_hit, NULL);
+	}
 	if (sim.opt.fail_at_s > 0)
 		avr_cycle_timer_register(avr, (avr_cycle_count_t)(sim.opt.fail_at_s * avr->frequency),
 		                         fail_sensors, NULL);
@@ -526,6 +576,9 @@ static void wire_parts(void)
 	motor_hbridge_init(avr, &sim.motor[1], "motor.right");
 	motor_hbridge_connect(&sim.motor[1], PINS_PORT_CHAR(PIN_MOTOR_R_EN_PORT), PIN_MOTOR_R_EN_BIT,
 	                      PINS_PORT_CHAR(PIN_MOTOR_DIR_PORT), PIN_MOTOR_R_IN1_BIT, PIN_MOTOR_R_IN2_BIT);
+	if (sim.opt.profile != WORLD_PROFILE_IDEAL)
+		for (int i = 0; i < 2; i++)
+			drive_setup_motor(&sim.drive, i, &sim.motor[i]);
 	wheel_encoder_init(avr, &sim.enc[0], "encoder.left");
 	wheel_encoder_connect(&sim.enc[0], PINS_PORT_CHAR(PIN_ENC_L_A_PORT), PIN_ENC_L_A_BIT,
 	                      PINS_PORT_CHAR(PIN_ENC_L_B_PORT), PIN_ENC_L_B_BIT);
@@ -869,6 +922,18 @@ int main(int argc, char **argv)
 	sim.y = sim.world->y;
 	sim.heading_rad = remainder(sim.world->heading_deg, 360.0) * PI / 180.0;
 	sim.min_clear_cm = world_clearance(sim.world, sim.x, sim.y, sim.world->body_r, NULL);
+	drive_params_robot(&sim.drive, sim.opt.profile == WORLD_PROFILE_HARSH, sim.opt.robot_seed);
+	drive_state_init(&sim.drive, &sim.drive_state);
+	if (sim.opt.robot_info) {
+		char info[1024];
+		if (sim.opt.profile == WORLD_PROFILE_IDEAL)
+			snprintf(info, sizeof info, "identical motors full_mm_s=%d deadband=0.100 tau_s=0.100 wheel_mm=%.3f",
+			         ROBOT_MAX_WHEEL_SPEED_MM_S, ROBOT_WHEEL_DIAMETER_UM / 1000.0);
+		else
+			drive_describe(&sim.drive, info, sizeof info);
+		printf("robot: profile=%s robot_seed=%llu %s\n", world_profile_name(sim.opt.profile),
+		       (unsigned long long)sim.opt.robot_seed, info);
+	}
 	wire_parts();
 	if (sim.opt.vcd && start_vcd(sim.opt.vcd) != 0) {
 		fprintf(stderr, "robotsim: --vcd %s: %s\n", sim.opt.vcd, strerror(errno));
@@ -909,11 +974,14 @@ int main(int argc, char **argv)
 	double wall = (double)(clock() - wall0) / CLOCKS_PER_SEC;
 	uint64_t cycles = sim.board.avr->cycle;
 	/* Figures for make bench, key=value like the summary below. */
-	printf("stats: sim_s=%.2f wall_s=%.2f speed_x=%.1f cpu_load_pct=%.2f stack_peak_bytes=%u "
-	       "ram_static_bytes=%u\n",
-	       sim.t_end, wall, wall > 0 ? sim.t_end / wall : 0.0,
+	unsigned ghosts = 0;   /* pings ended by another sensor's echo (crosstalk) */
+	for (int i = 0; i < SONAR_COUNT; i++)
+		ghosts += sim.sonar.sensor[i].foreign_echoes;
+	printf("stats: profile=%s sim_s=%.2f wall_s=%.2f speed_x=%.1f cpu_load_pct=%.2f stack_peak_bytes=%u "
+	       "ram_static_bytes=%u ghost_echoes=%u\n",
+	       world_profile_name(sim.opt.profile), sim.t_end, wall, wall > 0 ? sim.t_end / wall : 0.0,
 	       cycles ? 100.0 * (double)(cycles - sim.board.sleep_cycles) / (double)cycles : 0.0,
-	       simboard_stack_peak(&sim.board), (unsigned)(sim.board.data_end - 0x100));
+	       simboard_stack_peak(&sim.board), (unsigned)(sim.board.data_end - 0x100), ghosts);
 
 	world_summary_t s = { sim.result, sim.t_end, sim.path_cm,
 	                      sim.shortest.status == PATH_OK ? sim.shortest.length_cm : INFINITY,

@@ -558,6 +558,20 @@ static int parse_item(parse_ctx_t *c, char **tok, int n)
 		             quoted(tok[0], q, sizeof q));
 	const item_syntax_t *it = &items[k];
 	int fields = n - 1;
+	unsigned surface = 0;
+	if (k == ITEM_CIRCLE || k == ITEM_BOX || k == ITEM_WALL) {
+		/* Surface words close an obstacle line: the first word-like token after the
+		 * required fields ("inf" and "nan" stay numbers, to be refused as such). */
+		for (int i = 1 + it->min_fields; i < n; i++) {
+			if (isalpha((unsigned char)tok[i][0]) && !looks_non_finite(tok[i])) {
+				char why[256];
+				if (world_parse_surface(tok + i, n - i, &surface, why, sizeof why) < 0)
+					return failf(c->err, c->errlen, c->name, c->line, "%s: %s", it->keyword, why);
+				fields = i - 1;
+				break;
+			}
+		}
+	}
 	if (fields < it->min_fields)
 		return failf(c->err, c->errlen, c->name, c->line, "%s: missing field %s (usage: %s)",
 		             it->keyword, it->field[fields], it->usage);
@@ -607,6 +621,7 @@ static int parse_item(parse_ctx_t *c, char **tok, int n)
 		if (idx < 0) /* only out of memory, after the checks above */
 			return failf(c->err, c->errlen, c->name, c->line, "%s: out of memory", it->keyword);
 		w->obs[idx].line = c->line;
+		w->obs[idx].surface = surface;
 		return 0;
 	}
 	return -1;
@@ -765,9 +780,30 @@ static const char *num(double v, char buf[32])
 	return buf;
 }
 
+const char *world_surface_words(unsigned surface, char *buf, size_t size)
+{
+	static const struct {
+		unsigned bit;
+		const char *word;
+	} words[] = { { WORLD_SURF_ROUGH, "rough" }, { WORLD_SURF_DARK, "dark" }, { WORLD_SURF_GLASS, "glass" } };
+	size_t o = 0;
+	if (size == 0)
+		return buf;
+	buf[0] = '\0';
+	for (size_t k = 0; k < sizeof words / sizeof words[0]; k++) {
+		if (!(surface & words[k].bit))
+			continue;
+		int m = snprintf(buf + o, size - o, "%s%s", o ? " " : "", words[k].word);
+		if (m < 0 || (size_t)m >= size - o)
+			break;
+		o += (size_t)m;
+	}
+	return buf;
+}
+
 int world_write(FILE *f, const world_t *w, const char *comment)
 {
-	char a[32], b[32], c[32], d[32], e[32];
+	char a[32], b[32], c[32], d[32], e[32], sw[64];
 	if (comment) {
 		const char *p = comment;
 		while (*p) {
@@ -786,17 +822,19 @@ int world_write(FILE *f, const world_t *w, const char *comment)
 		const world_obstacle_t *o = &w->obs[i];
 		switch (o->kind) {
 		case WORLD_CIRCLE:
-			fprintf(f, "circle %s %s %s\n", num(o->cx, a), num(o->cy, b), num(o->r, c));
+			fprintf(f, "circle %s %s %s", num(o->cx, a), num(o->cy, b), num(o->r, c));
 			break;
 		case WORLD_BOX:
-			fprintf(f, "box %s %s %s %s\n", num(o->x0, a), num(o->y0, b), num(o->x1, c),
+			fprintf(f, "box %s %s %s %s", num(o->x0, a), num(o->y0, b), num(o->x1, c),
 			        num(o->y1, d));
 			break;
 		case WORLD_WALL:
-			fprintf(f, "wall %s %s %s %s %s\n", num(o->x0, a), num(o->y0, b), num(o->x1, c),
+			fprintf(f, "wall %s %s %s %s %s", num(o->x0, a), num(o->y0, b), num(o->x1, c),
 			        num(o->y1, d), num(o->thick, e));
 			break;
 		}
+		world_surface_words(o->surface, sw, sizeof sw);
+		fprintf(f, "%s%s\n", sw[0] ? " " : "", sw);
 	}
 	return ferror(f) ? -1 : 0;
 }

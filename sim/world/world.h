@@ -14,9 +14,9 @@
  *     map FILE.yaml [SURFACE]  # an occupancy-grid map (world_map.h), FILE relative to the
  *                              # world file; SURFACE words apply to all of it
  *
- * Surface words (at most one of smooth/rough, one of dark/glass): smooth (the default:
- * specular to sound) or rough (diffuse within about 1 m); dark (absorbs infrared) or glass
- * (transparent to infrared, reflects sound).
+ * Surface words (at most one of smooth/rough, one of dark/glass), at the end of an obstacle
+ * or map line: smooth (the default: specular to sound) or rough (diffuse within about 1 m);
+ * dark (absorbs infrared) or glass (transparent to infrared, reflects sound).
  *
  * Anything else is an error naming the file and line: unknown keyword, missing, extra or
  * non-numeric field, NaN or infinity, a size not > 0, a value beyond the limits below, a
@@ -158,6 +158,8 @@ int world_parse_number(const char *s, double *v);
 /* Parses surface words tok[0..n-1] (see the top) into *surface. Returns 0, or -1 with the
  * offending word in err ("unknown surface word 'x' ...", "'rough' after 'smooth'"). */
 int world_parse_surface(char *const *tok, int n, unsigned *surface, char *err, size_t errlen);
+/* The surface words of bits (e.g. "rough dark"), "" for plain smooth; returns buf. */
+const char *world_surface_words(unsigned surface, char *buf, size_t size);
 
 /* Writes "NAME:LINE: " ("NAME: " for line 0) and the message into err (may be NULL);
  * returns -1, so that a refusal is one statement: return world_errorf(...). */

@@ -14,7 +14,8 @@
 #include "world/world.h"
 
 enum opt_kind { O_FILE, O_SEED, O_TIMEOUT, O_NOISE, O_DROPOUT, O_DEAD, O_STUCK, O_FAIL_AT,
-                O_PTY, O_GDB, O_IR, O_IR_DEAD, O_IR_STUCK };
+                O_PTY, O_GDB, O_IR, O_IR_DEAD, O_IR_STUCK, O_PROFILE, O_ROBOT_SEED, O_TEMP,
+                O_FLAG_ROBOT_INFO };
 
 typedef struct {
 	const char *name;            /* without the leading "--" */
@@ -48,6 +49,11 @@ static const opt_t opts[] = {
 	{ "ir", O_IR, "on|off", 0 },
 	{ "ir-dead", O_IR_DEAD, "K[,L...]", 0 },
 	{ "ir-stuck", O_IR_STUCK, "K[,L...]", 0 },
+	/* Physics (docs/simulator.md). */
+	{ "profile", O_PROFILE, "ideal|real|harsh", 0 },
+	{ "robot-seed", O_ROBOT_SEED, "N", 0 },
+	{ "temp", O_TEMP, "C", 0 },
+	{ "robot-info", O_FLAG_ROBOT_INFO, NULL, 0 },
 };
 #define N_OPTS ((int)(sizeof opts / sizeof opts[0]))
 
@@ -168,6 +174,23 @@ static int apply(world_cli_t *o, const opt_t *op, const char *v, char *err, size
 		o->gdb_port = (unsigned)port;
 		return 0;
 	}
+	case O_PROFILE:
+		for (int p = WORLD_PROFILE_IDEAL; p <= WORLD_PROFILE_HARSH; p++)
+			if (strcmp(v, world_profile_name((world_profile_t)p)) == 0) {
+				o->profile = (world_profile_t)p;
+				return 0;
+			}
+		return usage_error(err, errlen, "--profile: '%s' is not ideal, real or harsh", v);
+	case O_ROBOT_SEED:
+		if (parse_seed(v, &o->robot_seed) < 0)
+			return usage_error(err, errlen, "--robot-seed: '%s' is not a whole number 0..%llu", v,
+			                   (unsigned long long)UINT64_MAX);
+		return 0;
+	case O_TEMP:
+		return parse_range(op->name, v, WORLD_CLI_TEMP_MIN_C, 0, WORLD_CLI_TEMP_MAX_C, &o->temp_c, err, errlen);
+	case O_FLAG_ROBOT_INFO:
+		o->robot_info = 1;
+		return 0;
 	}
 	return WORLD_EXIT_USAGE;
 }
@@ -178,6 +201,9 @@ int world_cli_parse(world_cli_t *o, int argc, char *const argv[], char *err, siz
 	o->seed = WORLD_CLI_SEED_DEFAULT;
 	o->timeout_s = WORLD_CLI_TIMEOUT_DEFAULT_S;
 	o->ir = -1;
+	o->profile = WORLD_PROFILE_REAL;
+	o->robot_seed = WORLD_CLI_ROBOT_SEED_DEFAULT;
+	o->temp_c = WORLD_CLI_TEMP_DEFAULT_C;
 	if (err && errlen)
 		err[0] = '\0';
 	int given[N_OPTS] = { 0 };
@@ -300,13 +326,32 @@ void world_cli_usage(FILE *f, const char *prog)
 	        "  --ir-stuck K[,L...] rangers whose output is stuck\n"
 	        "  --eeprom FILE     the MCU's EEPROM (its settings), loaded before the run and saved\n"
 	        "                    after it: raw 4096 bytes or Intel HEX (.eep); created when missing\n"
+	        "  --profile P       physics: ideal, real or harsh (default real)\n"
+	        "  --robot-seed N    the robot's spread of motors and wheels (default %u)\n"
+	        "  --temp C          air temperature, %g..%g C (default %g)\n"
+	        "  --robot-info      print the robot's true drive parameters before the run\n"
 	        "  --help, -h        this text\n"
 	        "\n"
 	        "Early ends: result=unreachable (exit 4) on ev=unreachable from the firmware;\n"
 	        "result=stopped (exit 5) on ev=fault or ev=blocked followed by 5 s without motion;\n"
 	        "result=interrupted (exit 130) on Ctrl-C.\n",
 	        prog, WORLD_CLI_SEED_DEFAULT, WORLD_CLI_TIMEOUT_MAX_S, WORLD_CLI_TIMEOUT_DEFAULT_S,
-	        WORLD_CLI_NOISE_MAX_CM, prog, WORLD_CLI_PTY_TIMEOUT_DEFAULT_S, IR_COUNT - 1);
+	        WORLD_CLI_NOISE_MAX_CM, prog, WORLD_CLI_PTY_TIMEOUT_DEFAULT_S, IR_COUNT - 1,
+	        WORLD_CLI_ROBOT_SEED_DEFAULT, WORLD_CLI_TEMP_MIN_C, WORLD_CLI_TEMP_MAX_C,
+	        WORLD_CLI_TEMP_DEFAULT_C);
+}
+
+const char *world_profile_name(world_profile_t p)
+{
+	switch (p) {
+	case WORLD_PROFILE_IDEAL:
+		return "ideal";
+	case WORLD_PROFILE_REAL:
+		return "real";
+	case WORLD_PROFILE_HARSH:
+		return "harsh";
+	}
+	return "?";
 }
 
 char *world_cli_default_firmware(const char *argv0, char *buf, size_t size)

@@ -523,7 +523,9 @@ TEST(test_desk_html_replay_in_headless_chromium)
 		return;
 	}
 	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/dead_ahead.world", "--html " TMP "/replay.html --csv " TMP "/replay.csv", &r) == 0);
+	/* The replay page is the point here, not the physics: the kind world reaches the goal. */
+	CHECK(robotsim_run("worlds/dead_ahead.world", "--profile ideal --html " TMP "/replay.html --csv " TMP
+	                   "/replay.csv", &r) == 0);
 	CHECK_EQ(r.exit_code, 0);
 	char *csv = strdup(robotsim_slurp(TMP "/replay.csv"));
 	const char *page = robotsim_slurp(TMP "/replay.html");

@@ -2,8 +2,9 @@
  * Big worlds and maps with the real firmware (issue 17), through build/sim/robotsim as a
  * builder runs it: a generated field of 10,000 obstacles loads, plans and runs (a short
  * run: it is not asked to reach a goal 100 m away); the flat of worlds/flat.world, a map
- * with two doors on the way, is reached without touching anything; a world whose map is
- * broken is refused with the map's file and line.
+ * with two doors on the way, is reached without touching anything (in the `ideal` and the
+ * `real` profile, with the known limits of robotsim_run.c); a world whose map is broken is
+ * refused with the map's file and line.
  *
  *   test_worlds BUILD/avr/robot.elf      (robotsim is found beside it: BUILD/sim/robotsim)
  */
@@ -34,22 +35,31 @@ TEST(test_worlds_ten_thousand_obstacles_load_plan_and_run)
 	printf("  10,000 obstacles: %s\n", r.stats);
 }
 
-TEST(test_worlds_flat_map_is_reached)
+static void flat_map_reached_body(void)
 {
 	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/flat.world", NULL, &r) == 0);
-	CHECK_MSG(r.exit_code == 0 && strcmp(r.result, "reached") == 0, "exit %d (%s)", r.exit_code, r.summary);
-	CHECK_MSG(r.min_clearance_cm >= 0.0, "touched the map (%s)", r.summary);
-	CHECK_MSG(r.time_s <= 90.0, "%.1f s", r.time_s);
+	CHECK(robotsim_run("worlds/flat.world", "--timeout 95", &r) == 0);
+	CHECK_MSG(robotsim_ran(&r), "robotsim failed, exit %d", r.exit_code);
+	ROBOTSIM_EXPECT(r.exit_code == 0 && strcmp(r.result, "reached") == 0, "exit %d (%s)", r.exit_code, r.summary);
+	ROBOTSIM_EXPECT(r.min_clearance_cm >= 0.0, "touched the map (%s)", r.summary);
+	ROBOTSIM_EXPECT(r.time_s <= 90.0, "%.1f s", r.time_s);
 	CHECK(r.shortest_cm > 400.0);
+}
+
+TEST(test_worlds_flat_map_is_reached) { robotsim_in_profiles("test_worlds_flat_map_is_reached", flat_map_reached_body); }
+
+static void flat_map_noise_body(void)
+{
+	robotsim_result_t r;
+	CHECK(robotsim_run("worlds/flat.world", "--noise 2 --dropout 0.05 --seed 5 --timeout 90", &r) == 0);
+	CHECK_MSG(robotsim_ran(&r), "robotsim failed, exit %d", r.exit_code);
+	ROBOTSIM_EXPECT(r.exit_code == 0 || r.exit_code == 2, "exit %d (%s)", r.exit_code, r.summary);
+	ROBOTSIM_EXPECT(r.min_clearance_cm >= 0.0, "touched the map (%s)", r.summary);
 }
 
 TEST(test_worlds_flat_map_with_noise_never_collides)
 {
-	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/flat.world", "--noise 2 --dropout 0.05 --seed 5 --timeout 90", &r) == 0);
-	CHECK_MSG(r.exit_code == 0 || r.exit_code == 2, "exit %d (%s)", r.exit_code, r.summary);
-	CHECK_MSG(r.min_clearance_cm >= 0.0, "touched the map (%s)", r.summary);
+	robotsim_in_profiles("test_worlds_flat_map_with_noise_never_collides", flat_map_noise_body);
 }
 
 TEST(test_worlds_broken_map_is_refused_with_file_and_line)
