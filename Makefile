@@ -110,8 +110,9 @@ SIM_MAIN      := sim/robotsim.c
 SIM_TOOL_SRCS := $(call only,$(sort $(wildcard sim/tools/*.c)))
 SIM_LIB_SRCS  := $(call only,$(filter-out $(SIM_MAIN) sim/tools/%,$(sort $(wildcard sim/*.c sim/*/*.c))))
 HOST_TEST_SRCS:= $(call only,$(sort $(wildcard test/host/test_*.c)))
-# testlib and shared test helpers (references, fixtures): every test/host/*.c not a test_*.c
-TESTLIB_SRCS  := $(call only,$(filter-out $(wildcard test/host/test_*.c),$(sort $(wildcard test/host/*.c))))
+# testlib and shared test helpers (references, fixtures): every test/host/*.c not a test_*.c,
+# with ONLY too (a test ONLY picks needs its helpers, e.g. robotsim_run.c)
+TESTLIB_SRCS  := $(filter-out $(wildcard test/host/test_*.c),$(sort $(wildcard test/host/*.c)))
 SIM_TESTS     := $(sort $(notdir $(patsubst %/,%,$(dir $(call only,$(wildcard test/sim/*/harness*.c))))))
 SIM_TEST_FWS  := $(sort $(notdir $(patsubst %/,%,$(dir $(call only,$(wildcard test/sim/*/fw*.c))))))
 

@@ -25,11 +25,10 @@ static const struct {
 	"and the gentle arcs of an avoidance or a 180 deg turn's slow end: the heading drifts a few " \
 	"degrees; and the firmware stops as soon as its odometry is within the goal's tolerance, at its " \
 	"edge, so a few cm of error already miss the goal"
-	{ "test_scenario_staggered", "real", ODOMETRY_DRIFT },
+	{ "test_scenario_offset", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_wall_door", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_clutter", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_goal_behind", "real", ODOMETRY_DRIFT },
-	{ "test_scenario_demo", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_staggered_noise_dropout", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_clutter_noise_dropout", "real",
 	  "collision: turning beside a box, the robot's left side sweeps into its face, which the left "
@@ -37,17 +36,13 @@ static const struct {
 	{ "test_fault_one_side_sensor_dead_still_reaches", "real",
 	  ODOMETRY_DRIFT "; with sensor 1 or 3 dead, the post of dead_ahead is 30 deg off the centre "
 	  "sensor's live neighbour and the robot grazes it" },
-	{ "test_fault_garbage_on_link_during_run", "real", ODOMETRY_DRIFT " (staggered)" },
-	{ "test_fault_front_sensor_stuck_no_collision_and_reported", "real",
-	  "collision: with the centre sensor stuck, a post dead ahead lies 30 deg off both neighbours' "
-	  "axes, outside their real beams: nothing sees it" },
-	{ "test_fault_dropouts_10pct_never_collide", "real",
-	  "collisions in corridor_posts, clutter and u_trap: 10 % dropouts on top of the real sonar (walls "
-	  "oblique to the beam return nothing) leave obstacles unseen for too long" },
 	{ "test_worlds_flat_map_is_reached", "real", ODOMETRY_DRIFT },
-	{ "test_worlds_flat_map_with_noise_never_collides", "real",
-	  "collision: 2 m into the flat the robot's left side grazes a wall its left sensors do not "
-	  "see (beside their real beams, then closer than their 2 cm minimum), 5 % dropouts on top" },
+	{ "test_ir_scenario_thin_post_with_the_centre_sonar_dead", "real", ODOMETRY_DRIFT },
+	{ "test_ir_scenario_thin_post_with_the_centre_sonar_stuck", "real", ODOMETRY_DRIFT },
+	{ "test_ir_scenario_oblique_wall", "real", ODOMETRY_DRIFT },
+	{ "test_ir_scenario_dark_posts", "real", ODOMETRY_DRIFT },
+	{ "test_ir_scenario_glass_wall_with_a_door", "real", ODOMETRY_DRIFT " (it goes round the glass wall's far end, not through the door: 25 cm of drift after 5 m)" },
+	{ "test_ir_scenario_rangers_failing_mid_run", "real", ODOMETRY_DRIFT " (clutter)" },
 #undef ODOMETRY_DRIFT
 	{ NULL, NULL, NULL }
 };

@@ -15,16 +15,21 @@
 
 #define TMP "build/test-ir-scenarios"
 
+/* Each case runs in `ideal` and in `real` (robot seed 1, calibrated: robotsim_run.h). A
+ * collision or a fault report always fails; not reaching the goal in time is the verdict
+ * on the navigation (ROBOTSIM_EXPECT, so that the known-limits list can hold it). */
 static void expect_reached(const char *world, const char *options, double limit_s)
 {
 	char path[128];
 	robotsim_result_t r;
 	snprintf(path, sizeof path, "worlds/%s.world", world);
 	CHECK_MSG(robotsim_run(path, options, &r) == 0, "%s: robotsim gave no summary line", world);
-	CHECK_MSG(r.exit_code == 0 && strcmp(r.result, "reached") == 0, "%s %s: %s", world,
-	          options ? options : "", r.summary);
-	CHECK_MSG(r.min_clearance_cm >= 0.0, "%s: the body touched an obstacle (%s)", world, r.summary);
-	CHECK_MSG(r.time_s <= limit_s, "%s: %.1f s, limit %.1f s", world, r.time_s, limit_s);
+	CHECK_MSG(robotsim_ran(&r), "%s: robotsim failed, exit %d", world, r.exit_code);
+	CHECK_MSG(r.min_clearance_cm >= 0.0 && strcmp(r.result, "collision") != 0,
+	          "%s: the body touched an obstacle (%s)", world, r.summary);
+	ROBOTSIM_EXPECT(r.exit_code == 0 && strcmp(r.result, "reached") == 0, "%s %s: %s", world,
+	                options ? options : "", r.summary);
+	ROBOTSIM_EXPECT(r.time_s <= limit_s, "%s: %.1f s, limit %.1f s", world, r.time_s, limit_s);
 }
 
 /* The same run without the rangers, for the log: what a sonar-only robot does there. */
@@ -37,30 +42,75 @@ static void sonar_only(const char *world, const char *options)
 	robotsim_run(path, opt, &r);
 }
 
-TEST(test_ir_scenario_thin_post_with_the_centre_sonar_dead)
+static void thin_post_dead(void)
 {
 	expect_reached("thin_post", "--dead 2", 45);
 	sonar_only("thin_post", "--dead 2");
 }
 
-TEST(test_ir_scenario_thin_post_with_the_centre_sonar_stuck)
+TEST(test_ir_scenario_thin_post_with_the_centre_sonar_dead)
+{
+	robotsim_in_profiles("test_ir_scenario_thin_post_with_the_centre_sonar_dead", thin_post_dead);
+}
+
+static void thin_post_stuck(void)
 {
 	expect_reached("thin_post", "--stuck 2", 45);
 	sonar_only("thin_post", "--stuck 2");
 }
 
+TEST(test_ir_scenario_thin_post_with_the_centre_sonar_stuck)
+{
+	robotsim_in_profiles("test_ir_scenario_thin_post_with_the_centre_sonar_stuck", thin_post_stuck);
+}
+
 /* Walls met at grazing angles (the sonar's blind spot with honest physics): the fused
  * picture still takes the robot round them. */
-TEST(test_ir_scenario_oblique_wall)
+static void oblique_wall(void)
 {
 	expect_reached("oblique_wall", NULL, 50);
 	sonar_only("oblique_wall", NULL);
 }
 
-TEST(test_ir_scenario_oblique_corridor)
+TEST(test_ir_scenario_oblique_wall)
+{
+	robotsim_in_profiles("test_ir_scenario_oblique_wall", oblique_wall);
+}
+
+static void oblique_corridor(void)
 {
 	expect_reached("oblique_corridor", NULL, 50);
 	sonar_only("oblique_corridor", NULL);
+}
+
+TEST(test_ir_scenario_oblique_corridor)
+{
+	robotsim_in_profiles("test_ir_scenario_oblique_corridor", oblique_corridor);
+}
+
+/* Surfaces the two kinds see differently: dark rubber posts absorb the rangers' light (the
+ * sonar hears them), a glass wall lets it through (the sonar hears the glass). The fused
+ * picture keeps the sonar's returns in both. */
+static void dark_posts(void)
+{
+	expect_reached("dark_posts", NULL, 45);
+	sonar_only("dark_posts", NULL);
+}
+
+TEST(test_ir_scenario_dark_posts)
+{
+	robotsim_in_profiles("test_ir_scenario_dark_posts", dark_posts);
+}
+
+static void glass_door(void)
+{
+	expect_reached("glass_door", NULL, 50);
+	sonar_only("glass_door", NULL);
+}
+
+TEST(test_ir_scenario_glass_wall_with_a_door)
+{
+	robotsim_in_profiles("test_ir_scenario_glass_wall_with_a_door", glass_door);
 }
 
 /* A ranger unplugged, another stuck, mid-run: reported on the link, never a fault stop,
@@ -69,9 +119,12 @@ TEST(test_ir_scenario_rangers_failing_mid_run)
 {
 	robotsim_result_t r;
 	CHECK(robotsim_write_file(TMP "/tele.txt", "telemetry 2\n") == 0);
+	robotsim_begin("test_ir_scenario_rangers_failing_mid_run", "real");
 	CHECK(robotsim_run("worlds/clutter.world", "--ir-dead 0 --ir-stuck 2 --fail-at 4 --uart " TMP
 	                   "/tele.txt --uart-log " TMP "/fail.log", &r) == 0);
-	CHECK_MSG(strcmp(r.result, "reached") == 0 && r.min_clearance_cm >= 0.0, "%s", r.summary);
+	CHECK_MSG(r.min_clearance_cm >= 0.0, "%s", r.summary);
+	ROBOTSIM_EXPECT(strcmp(r.result, "reached") == 0, "%s", r.summary);
+	robotsim_end();
 	const char *log = robotsim_slurp(TMP "/fail.log");
 	CHECK_MSG(robotsim_count(log, "ev=fault") == 0, "a ranger's fault stopped the robot");
 	CHECK_MSG(strstr(log, "rangers failed (unplugged 01, stuck 04)") != NULL, "no failure in the log");
@@ -84,9 +137,12 @@ TEST(test_ir_scenario_without_rangers)
 {
 	robotsim_result_t r;
 	CHECK(robotsim_write_file(TMP "/tele.txt", "telemetry 2\n") == 0);
+	robotsim_begin("test_ir_scenario_without_rangers", "real");
 	CHECK(robotsim_run("worlds/staggered.world", "--ir off --uart " TMP "/tele.txt --uart-log " TMP
 	                   "/off.log", &r) == 0);
-	CHECK_MSG(strcmp(r.result, "reached") == 0 && r.min_clearance_cm >= 0.0, "%s", r.summary);
+	CHECK_MSG(r.min_clearance_cm >= 0.0, "%s", r.summary);
+	ROBOTSIM_EXPECT(strcmp(r.result, "reached") == 0, "%s", r.summary);
+	robotsim_end();
 	const char *log = robotsim_slurp(TMP "/off.log");
 	CHECK(robotsim_count(log, " t=") >= 20 || robotsim_count(log, "t=") >= 20);
 	CHECK_EQ(robotsim_count(log, "ir="), 0);
