@@ -42,76 +42,28 @@ static void sonar_only(const char *world, const char *options)
 	robotsim_run(path, opt, &r);
 }
 
-static void thin_post_dead(void)
-{
-	expect_reached("thin_post", "--dead 2", 45);
-	sonar_only("thin_post", "--dead 2");
-}
+/* A case in both profiles, then the same run without the rangers for the log. */
+#define IR_SCENARIO(name, world, options, limit_s)                                   \
+	static void name##_body(void)                                                \
+	{                                                                            \
+		expect_reached(world, options, limit_s);                             \
+		sonar_only(world, options);                                          \
+	}                                                                            \
+	TEST(name) { robotsim_in_profiles(#name, name##_body); }
 
-TEST(test_ir_scenario_thin_post_with_the_centre_sonar_dead)
-{
-	robotsim_in_profiles("test_ir_scenario_thin_post_with_the_centre_sonar_dead", thin_post_dead);
-}
-
-static void thin_post_stuck(void)
-{
-	expect_reached("thin_post", "--stuck 2", 45);
-	sonar_only("thin_post", "--stuck 2");
-}
-
-TEST(test_ir_scenario_thin_post_with_the_centre_sonar_stuck)
-{
-	robotsim_in_profiles("test_ir_scenario_thin_post_with_the_centre_sonar_stuck", thin_post_stuck);
-}
+IR_SCENARIO(test_ir_scenario_thin_post_with_the_centre_sonar_dead, "thin_post", "--dead 2", 45)
+IR_SCENARIO(test_ir_scenario_thin_post_with_the_centre_sonar_stuck, "thin_post", "--stuck 2", 45)
 
 /* Walls met at grazing angles (the sonar's blind spot with honest physics): the fused
  * picture still takes the robot round them. */
-static void oblique_wall(void)
-{
-	expect_reached("oblique_wall", NULL, 50);
-	sonar_only("oblique_wall", NULL);
-}
-
-TEST(test_ir_scenario_oblique_wall)
-{
-	robotsim_in_profiles("test_ir_scenario_oblique_wall", oblique_wall);
-}
-
-static void oblique_corridor(void)
-{
-	expect_reached("oblique_corridor", NULL, 50);
-	sonar_only("oblique_corridor", NULL);
-}
-
-TEST(test_ir_scenario_oblique_corridor)
-{
-	robotsim_in_profiles("test_ir_scenario_oblique_corridor", oblique_corridor);
-}
+IR_SCENARIO(test_ir_scenario_oblique_wall, "oblique_wall", NULL, 50)
+IR_SCENARIO(test_ir_scenario_oblique_corridor, "oblique_corridor", NULL, 50)
 
 /* Surfaces the two kinds see differently: dark rubber posts absorb the rangers' light (the
  * sonar hears them), a glass wall lets it through (the sonar hears the glass). The fused
  * picture keeps the sonar's returns in both. */
-static void dark_posts(void)
-{
-	expect_reached("dark_posts", NULL, 45);
-	sonar_only("dark_posts", NULL);
-}
-
-TEST(test_ir_scenario_dark_posts)
-{
-	robotsim_in_profiles("test_ir_scenario_dark_posts", dark_posts);
-}
-
-static void glass_door(void)
-{
-	expect_reached("glass_door", NULL, 50);
-	sonar_only("glass_door", NULL);
-}
-
-TEST(test_ir_scenario_glass_wall_with_a_door)
-{
-	robotsim_in_profiles("test_ir_scenario_glass_wall_with_a_door", glass_door);
-}
+IR_SCENARIO(test_ir_scenario_dark_posts, "dark_posts", NULL, 45)
+IR_SCENARIO(test_ir_scenario_glass_wall_with_a_door, "glass_door", NULL, 50)
 
 /* A ranger unplugged, another stuck, mid-run: reported on the link, never a fault stop,
  * the run goes on as with fewer rangers. */
