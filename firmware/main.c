@@ -9,14 +9,16 @@
  *                           received bytes -> parser -> answers; apply its events
  *             motion: the wheel-speed loop every 10 ms (motor_update), odometry with it
  *             sonar: results -> filtered ranges; a control step per fresh reading
- *                    (navigation -> wheel commands, snapshot), and at least every 60 ms,
- *                    once every sensor has given its first verdict
+ *                    (infrared and sonar fused -> navigation -> wheel commands, snapshot,
+ *                    the infrared's next samples), and at least every 60 ms, once every
+ *                    sensor has given its first verdict
  *             event lines on reached / blocked / fault, telemetry at the configured rate
  *             the settings: a save's next EEPROM byte, the lines after get and help, the
  *             end of a save or of a motor calibration
  *             sleep until the next tick, sonar result or received byte
  *
- * Interrupts only timestamp and queue (sonar Timer3, encoders INT4/5, USART1, 1 kHz tick);
+ * Interrupts only timestamp and queue (sonar Timer3, encoders INT4/5, USART1, 1 kHz tick,
+ * the ADC's conversions of the infrared rangers);
  * all the work is here. The robot waits for `go` (or a default goal built in with
  * -DDEFAULT_GOAL_X_CM=... -DDEFAULT_GOAL_Y_CM=...: it then starts by itself).
  * A stalled loop is reset by the watchdog within WATCHDOG_TIMEOUT, and every reset starts
@@ -47,6 +49,8 @@
 #include "clock.h"
 #include "cmd.h"
 #include "firmware.h"
+#include "fusion.h"
+#include "ir.h"
 #include "motor.h"
 #include "nav.h"
 #include "settings.h"
@@ -63,7 +67,7 @@ static odometry_t odo;
 static cmd_t cmd;
 static cmd_state_t cmd_state;
 static cmd_status_t cmd_status;          /* .pose is the pose the navigation steps with */
-static nav_sonar_t sonar;
+static nav_sonar_t sonar;                /* what the navigation sees: sonar and infrared fused */
 static nav_output_t out;
 static uint8_t nav_ok;                   /* the fuzzy tables passed fuzzy_init() */
 static uint8_t sonar_ready;              /* every sensor has had a verdict (or the wait ran out) */
@@ -78,7 +82,8 @@ static uint8_t settings_note;            /* a settings line to send (NOTE_*), 0:
  * while on, every period, and it restarts from now when switched on), so their ages never
  * wrap. */
 static uint16_t last_step_ms, last_telemetry_ms;
-static uint8_t plot_rest;                /* plot mode: the line's second part is due */
+static uint8_t plot_rest;                /* the frame's second part is due (plot mode, or the
+                                            infrared ranges line) */
 
 /* The telemetry period (ms, 0: off) of the rate setting, 1000 / Hz: a table, not a byte of
  * RAM or a division per pass. */
@@ -130,17 +135,33 @@ static void boot_banner(uint8_t settings_boot)
 
 /* The sonar bank's readings as the navigation wants them: unknown is never free, and no
  * echo is no range (NAV_RANGE_NONE), not an echo at the max range. */
-static void read_sonar(uint8_t updated)
+static void sonar_picture(nav_sonar_t *p, uint8_t updated)
 {
 	const sonar_bank_t *b = sonar_bank();
 	uint8_t faults = 0;
 	for (uint8_t i = 0; i < SONAR_COUNT; i++) {
-		sonar.range_cm[i] = (b->no_echo & (1u << i)) ? NAV_RANGE_NONE : b->r[i].cm;
+		p->range_cm[i] = (b->no_echo & (1u << i)) ? NAV_RANGE_NONE : b->r[i].cm;
 		if (b->r[i].state != SONAR_STATE_OK)
 			faults |= (uint8_t)(1u << i);
 	}
-	sonar.fault_mask = faults;
-	sonar.fresh_mask = (uint8_t)(updated & (uint8_t)~faults);
+	p->fault_mask = faults;
+	p->fresh_mask = (uint8_t)(updated & (uint8_t)~faults);
+	p->partial_mask = 0;
+}
+
+/* The infrared rangers' last samples filtered (with the sonar's fold-back hints, taken
+ * before fusing) and fused into the navigation's picture (fusion.h). */
+static NOINLINE void fuse_ir(void)
+{
+	const ir_bank_t *ib = ir_bank();
+	if (ib->verdict == IR_BANK_ABSENT)
+		return;                          /* none fitted: the sonar's picture as it is */
+	uint8_t cones[IR_COUNT];             /* the bearings are settings: asked each step */
+	for (uint8_t k = 0; k < IR_COUNT; k++)
+		cones[k] = fusion_ir_cones(nav.bearing_deg, k);
+	ir_poll(cmd_status.pose.heading_cdeg, fusion_fold_hint(&sonar, cones, ir_bank_latched(ib)));
+	for (uint8_t k = 0; k < IR_COUNT; k++)
+		fusion_add_ir(&sonar, cones[k], ib->s[k].cm);
 }
 
 /* 1 once every sensor has given its first verdict (a reading, dead or stuck), or when
@@ -174,9 +195,14 @@ static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_s
 	s->odo_x_mm = cmd_status.pose.x_mm;
 	s->odo_y_mm = cmd_status.pose.y_mm;
 	s->odo_heading_cdeg = cmd_status.pose.heading_cdeg;
+	const sonar_bank_t *b = sonar_bank();
 	for (uint8_t i = 0; i < SNAPSHOT_SONARS; i++)
-		s->sonar_cm[i] = sonar.range_cm[i];
-	s->fault_mask = sonar.fault_mask;
+		s->sonar_cm[i] = b->r[i].cm;         /* the sonar's own; the fused picture is */
+	s->fault_mask = sonar.fault_mask;        /* these and ir_cm, fused again (fusion.h) */
+	const ir_bank_t *ib = ir_bank();
+	for (uint8_t k = 0; k < IR_COUNT; k++)
+		s->ir_cm[k] = ib->s[k].cm;
+	s->ir_flags = (uint8_t)(ir_bank_fault_mask(ib) | (ib->verdict << SNAPSHOT_IR_VERDICT_SHIFT));
 	s->has_p = out.has_p;
 	s->d_mm = out.d_mm;
 	s->alpha_cdeg = out.alpha_cdeg;
@@ -210,14 +236,16 @@ static NOINLINE void after_step(void)
 /* One control step: pose and ranges in, wheel commands out. */
 static NOINLINE void control_step(uint32_t now, uint8_t updated)
 {
-	read_sonar(updated);
+	sonar_picture(&sonar, updated);
 	read_pose();
+	fuse_ir();
 	nav_step(&nav, &cmd_status.pose, &sonar, now, &out);
 	if (nav_running(&nav))
 		motor_drive(out.v_mm_s, out.omega_cdeg_s, now);
 	else if ((last_state != out.state || out.state != NAV_IDLE) && !motor_calibrating())
 		motor_stop(now);                 /* reached, fault, idle: brake to rest, bridge off */
 	after_step();
+	ir_start();                          /* the infrared's samples for the next step */
 }
 
 /* The pending event line, if the ring has room for it now; else it stays pending. Its t=
@@ -379,19 +407,31 @@ static NOINLINE void poll_settings(void)
 	}
 }
 
-/* One telemetry line, or in plot mode one part of it (0, then 1 once it fits); 1 when
- * sent. */
+/* 1 when infrared rangers are fitted (the bank's verdict). */
+static uint8_t ir_fitted(void)
+{
+	return ir_bank()->verdict == IR_BANK_PRESENT;
+}
+
+/* One part of a telemetry frame (0, then 1 once it fits): the key=value line and, with
+ * infrared rangers, the ranges line; in plot mode the two parts of it. 1 when sent. */
 static NOINLINE uint8_t send_telemetry(uint32_t now, uint8_t part)
 {
 	motor_status_t ms;
 	motor_get_status(&ms);
-	telemetry_frame_t f = { now, &cmd_status.pose, &sonar, &out, nav.has_goal, ms.target[0],
-	                        ms.target[1], sonar_bank()->no_echo };
+	uint8_t far = sonar_bank()->no_echo; /* the sonar's no echo (not a range) */
+	nav_sonar_t own;                     /* s=: the sonar's own ranges at the last step */
+	for (uint8_t i = 0; i < SONAR_COUNT; i++)
+		own.range_cm[i] = robot_snapshot.sonar_cm[i];
+	own.fault_mask = sonar.fault_mask;
+	telemetry_frame_t f = { now, &cmd_status.pose, &own, &out, nav.has_goal, ms.target[0],
+	                        ms.target[1], far, &sonar, ir_fitted() ? ir_bank() : NULL };
 	/* Leave room for a command's answer: telemetry is the first thing to give way. A line
 	 * that does not fit is not sent (and not counted: the next one comes soon). */
 	link_text_t t;
 	uart_text_begin(&t, CMD_REPLY_MAX);
-	uint8_t n = cmd_state.telemetry_plot ? telemetry_put_plot(&t, &f, part) : telemetry_put(&t, &f);
+	uint8_t n = cmd_state.telemetry_plot ? telemetry_put_plot(&t, &f, part)
+	          : part ? telemetry_put_ranges(&t, &f) : telemetry_put(&t, &f);
 	return n && uart_text_send(&t);
 }
 
@@ -446,6 +486,7 @@ int main(void)
 	motor_init();                        /* bridge off first: before anything can go wrong */
 	odometry_init(&odo);
 	clock_init();
+	ir_init();                           /* before the settings: they hold its calibration */
 	nav_ok = (nav_init(&nav) == FUZZY_OK);
 	settings_init(&settings, &nav);
 	uint8_t effects;
@@ -490,7 +531,7 @@ int main(void)
 		if (telemetry_period_ms && ms_since(now, last_telemetry_ms) >= telemetry_period_ms) {
 			last_telemetry_ms = (uint16_t)now;
 			send_telemetry(now, 0);
-			plot_rest = cmd_state.telemetry_plot;   /* its second part once it fits */
+			plot_rest = cmd_state.telemetry_plot || ir_fitted();   /* its second part */
 		} else if (plot_rest && send_telemetry(now, 1)) {
 			plot_rest = 0;
 		}

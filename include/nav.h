@@ -18,7 +18,8 @@
  *    radius spanning the cone (±ROBOT_SONAR_CONE_HALF_DEG).
  *
  * One step (SPEC §3)
- *  1. Collision point P: among the returns of the working sensors, the nearest one whose
+ *  1. Collision point P: among the returns of the working sensors (and the narrow-beam
+ *     returns inside faulty cones, nav_sonar_t.partial_mask), the nearest one whose
  *     point lies in the corridor (ROBOT_BODY_RADIUS_MM + corridor margin each side of the
  *     line), within the search radius R of the robot and not beyond the goal along the line.
  *     A return's point is, by default (NAV_P_CONE_CDEG = 0), on its sensor's axis: the
@@ -87,12 +88,18 @@ typedef struct {
 	int16_t heading_cdeg;
 } nav_pose_t;
 
-/* One sonar snapshot, as the sonar driver keeps it. */
+/* What the robot sees, one range per direction: the five sonar cones (their bearings and
+ * half angle), each range the nearest return of the rangers that look there (the sonar, and
+ * the infrared rangers whose beams lie in that cone: fusion.h). */
 typedef struct {
 	uint16_t range_cm[NAV_SONAR_COUNT]; /* from the sensor; below ROBOT_SONAR_MIN_CM reads as
 	                                       that; > ROBOT_SONAR_MAX_CM or NAV_RANGE_NONE: no echo */
-	uint8_t fault_mask;                 /* bit i: sensor i faulty (dead, stuck, ...): ignored */
+	uint8_t fault_mask;                 /* bit i: cone i is not known as a whole (its sonar is
+	                                       faulty: dead, stuck, ...): never free */
 	uint8_t fresh_mask;                 /* bit i: range_cm[i] measured since the last step */
+	uint8_t partial_mask;               /* bit i: cone i is faulty, but range_cm[i] is a fresh
+	                                       return of a narrow beam inside it: an obstacle, used
+	                                       as such; the cone stays faulty for everything else */
 } nav_sonar_t;
 
 /* Runtime tunables (the settings, settings.h, and what tests vary); nav_params_default()
@@ -166,10 +173,10 @@ typedef struct {
 	int16_t ax, ay;
 } nav_sensor_t;
 
-/* Private to nav.c: one step's working values. They live in nav_t, not on the stack, so
- * that nav_step() needs little stack (nav_step's painted peak in test_nav_avr); what the
- * step's nav_output_t holds already (the faulty mask, the goal distance) is read there, not
- * copied here. */
+/* Private to nav.c: one step's working values. They live on nav_step()'s stack, not in
+ * nav_t: static RAM is the firmware's tightest budget, and the stack has room for one
+ * step's scratch (nav_step's painted peak in test_nav_avr); what the step's nav_output_t
+ * holds already (the faulty mask, the goal distance) is read there, not copied here. */
 typedef struct {
 	uint8_t found, sensor;
 	uint8_t on_axis;                   /* the point is on the sensor's axis (P's default) */
@@ -201,7 +208,7 @@ typedef struct {
 	nav_region_t region;               /* where P may be (find_p) */
 	/* Two phases' temporaries, dead outside them, share their bytes: the swept path's and
 	 * find_p()'s arc, and the fuzzy inference's result (deflect()). find_p()'s candidate
-	 * lives on its stack instead: static RAM is the firmware's tightest budget. */
+	 * lives on find_p()'s own stack. */
 	union {
 		nav_arc_t arc;
 		fuzzy_result_t fz;
@@ -216,7 +223,7 @@ typedef struct {
 	uint8_t r_cm;                      /* the reading, cm from the sensor */
 } nav_memory_t;
 
-/* Navigation state; one per robot, initialised by nav_init(): 200 bytes on the AVR. The small
+/* Navigation state; one per robot, initialised by nav_init(): 143 bytes on the AVR. The small
  * fields come first: the AVR addresses the first 64 bytes of a struct in one instruction. */
 typedef struct {
 	uint8_t mode;                      /* private: idle / run / reached */
@@ -246,7 +253,6 @@ typedef struct {
 	nav_sensor_t sensor[NAV_SONAR_COUNT];
 	int8_t bearing_deg[NAV_SONAR_COUNT]; /* each sensor's bearing (its axis is sensor[]) */
 	fuzzy_engine_t engine;
-	nav_work_t work;                   /* private: one step's scratch (see nav_work_t) */
 } nav_t;
 
 /* Fills p with the defaults of nav_config.h. */

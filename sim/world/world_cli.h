@@ -19,6 +19,9 @@
  *     --pty             the command link on a pseudo-terminal, paced to the wall clock
  *     --gdb PORT        wait for avr-gdb on TCP PORT (1..65535) before running
  *     --html FILE       a self-contained page that replays the run
+ *     --ir on|off       the infrared rangers (default on when the firmware has them)
+ *     --ir-dead K[,L...]   rangers (0..IR_COUNT-1) unplugged (their inputs at 0 V)
+ *     --ir-stuck K[,L...]  rangers whose output is stuck
  *     --profile P       physics: ideal, real (default) or harsh (docs/simulator.md)
  *     --robot-seed N    the robot's spread of motors and wheels, 0..2^64-1 (default 1)
  *     --temp C          air temperature, -40..85 C (default 20): the speed of sound
@@ -40,6 +43,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "ir_config.h"
 #include "world/world.h"
 
 /* robotsim's exit statuses. */
@@ -95,6 +99,10 @@ typedef struct {
 	unsigned gdb_port;                 /* --gdb PORT (0: no debugger) */
 	const char *html;                  /* --html FILE (NULL when not given) */
 	int timeout_given;                 /* --timeout was given (--pty's default differs) */
+	/* The infrared rangers. */
+	int ir;                            /* --ir: 1 on, 0 off, -1 not given (on when the
+	                                      firmware has rangers) */
+	unsigned ir_dead_mask, ir_stuck_mask; /* bit k: ranger k (fail as --fail-at says) */
 	/* Calibration at the desk: wheels off the ground, a script that ends the run. */
 	int lifted;                        /* --lifted given */
 	int uart_end;                      /* --uart-end given */

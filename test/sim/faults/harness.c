@@ -90,7 +90,8 @@ static void test_fault_one_side_sensor_dead_still_reaches_body(void)
 		for (size_t d = 0; d < sizeof dead / sizeof dead[0]; d++) {
 			robotsim_result_t r;
 			char opts[64];
-			snprintf(opts, sizeof opts, "%s --timeout 45", dead[d]);
+			/* 90 s: with a sensor dead the robot creeps (NAV_V_FAULT_MM_S) and looks round. */
+			snprintf(opts, sizeof opts, "%s --timeout 90", dead[d]);
 			CHECK(robotsim_run(worlds[w], opts, &r) == 0);
 			reached(&r, worlds[w]);
 		}

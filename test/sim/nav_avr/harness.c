@@ -70,6 +70,7 @@ static void next_scene(run_t *r)
 		r->sonar.range_cm[k] = (rand() % 3) ? (uint16_t)(rand() % 250) : NAV_RANGE_NONE;
 	r->sonar.fault_mask = (rand() % 8 == 0) ? (uint8_t)(rand() & 0x1F) : 0;
 	r->sonar.fresh_mask = (rand() % 10 == 0) ? (uint8_t)(rand() & 0x1F) : 0x1F;
+	r->sonar.partial_mask = (uint8_t)(r->sonar.fault_mask & rand());
 	r->now += 20 + rand() % 60;
 }
 
@@ -100,6 +101,7 @@ static void on_request(struct avr_irq_t *irq, uint32_t value, void *param)
 		r->in[31] = r->sonar.fault_mask;
 		r->in[32] = r->sonar.fresh_mask;
 		put(r->in, 33, r->now, 4);
+		r->in[37] = r->sonar.partial_mask;
 		memcpy(&data[r->a_in], r->in, sizeof r->in);
 		return;
 	}
@@ -216,9 +218,11 @@ TEST(test_nav_avr_is_bit_identical_to_host)
 	CHECK_EQ(r.mismatches, 0);
 	CHECK(r.cyc_max > 0);
 	/* The budgets (simulated cycles, deterministic): a step within 20000 cycles (1.25 ms,
-	 * 6 % of a 20 ms control period), within 120 bytes of stack. */
+	 * 6 % of a 20 ms control period), within 180 bytes of stack: the step's scratch
+	 * (nav_work_t) lives there, not in static RAM, and the firmware's whole stack stays
+	 * within its 256 bytes. */
 	CHECK_MSG(r.cyc_max <= 20000, "worst step %llu cycles, budget 20000", (unsigned long long)r.cyc_max);
-	CHECK_MSG(step_stack(&r) <= 120, "nav_step stack %u B, budget 120", step_stack(&r));
+	CHECK_MSG(step_stack(&r) <= 180, "nav_step stack %u B, budget 180", step_stack(&r));
 	printf("  %d steps; cycles per nav_step min %llu mean %llu max %llu (%.2f ms); stack %u B "
 	       "(painted peak %u B); nav_t %u B\n", r.steps, (unsigned long long)r.cyc_min,
 	       (unsigned long long)(r.steps ? r.cyc_sum / (uint64_t)r.steps : 0),
