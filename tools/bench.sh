@@ -12,6 +12,8 @@
 #   firmware: fuzzy (robot.elf) and the artificial potential field baseline
 #   (robot_apf.elf, when built). Runs use both cores.
 # - growth: simulation speed and planning time on generated fields of 10 .. 10,000 obstacles
+# - level 9: BENCH_MOVER_WORLDS (default 30) generated worlds with 1-5 movers, the same
+#   figures per controller and profile, hit_while_stopped apart from collisions
 # - physics: every closed-loop figure twice, in robotsim's `real` profile (the default: the
 #   keys without a suffix) and in `ideal` (the same keys ending in _ideal).
 set -eu
@@ -123,6 +125,57 @@ for n in $growth_sizes; do
 	} | tee -a "$out/growth.txt"
 done
 
+# ---- level 9: worlds with movers (sim/world/world_gen.h), the same figures per controller
+# and profile, and the contacts apart: a collision is the robot's doing (it was moving toward
+# what it touched), hit_while_stopped a mover's (README). Keys level9_NAME_nav_*.
+movers_worlds=${BENCH_MOVER_WORLDS:-30}
+mkdir -p "$out/worlds9"
+s=1
+while [ "$s" -le "$movers_worlds" ]; do
+	seed=$((9000 + s))
+	f="$out/worlds9/L9_s$seed.world"
+	[ -f "$f" ] || "$worldgen" "$seed" 9 "$f"
+	s=$((s + 1))
+done
+run_movers() { # NAME ELF PROFILE
+	name=$1
+	suffix=""
+	[ "$3" = real ] || suffix="_$3"
+	runs="$out/runs/level9_$name$suffix.txt"
+	for f in "$out"/worlds9/*.world; do
+		echo "$f"
+	done | xargs -P "$jobs" -I{} sh -c '
+		w={}; seed=$(basename "$w" .world | sed "s/.*_s//")
+		line=$("$0" --firmware "$1" --profile "$3" --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
+		echo "$(basename "$w" .world) $line"' "$robotsim" "$2" "$timeout_s" "$3" >"$runs"
+	awk -v p="level9_$name" -v s="$suffix" '
+		{ n++; for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
+		  r = v["result"]
+		  if (r == "reached") { ok++; ratio += v["ratio"]; t += v["time_s"] }
+		  else if (r == "collision") coll++; else if (r == "hit_while_stopped") hit++;
+		  else if (r == "stopped") stp++; else if (r == "unreachable") unr++; else tmo++
+		  if (v["min_clearance_cm"] != "inf") { clr += v["min_clearance_cm"]; nclr++ } }
+		END {
+		  printf "%s_nav_worlds%s=%d\n", p, s, n
+		  printf "%s_nav_success_pct%s=%.1f\n", p, s, n ? 100 * ok / n : 0
+		  printf "%s_nav_collision_pct%s=%.1f\n", p, s, n ? 100 * coll / n : 0
+		  printf "%s_nav_hit_while_stopped_pct%s=%.1f\n", p, s, n ? 100 * hit / n : 0
+		  printf "%s_nav_timeout_pct%s=%.1f\n", p, s, n ? 100 * tmo / n : 0
+		  printf "%s_nav_stopped_pct%s=%.1f\n", p, s, n ? 100 * stp / n : 0
+		  printf "%s_nav_unreachable_pct%s=%.1f\n", p, s, n ? 100 * unr / n : 0
+		  printf "%s_nav_path_ratio_mean%s=%.3f\n", p, s, ok ? ratio / ok : 0
+		  printf "%s_nav_time_mean_s%s=%.1f\n", p, s, ok ? t / ok : 0
+		  printf "%s_nav_min_clearance_mean_cm%s=%.1f\n", p, s, nclr ? clr / nclr : 0
+		}' "$runs"
+}
+: >"$out/level9.txt"
+for profile in real ideal; do
+	run_movers fuzzy "$build/avr/robot.elf" "$profile" | tee -a "$out/level9.txt"
+	if [ -f "$build/avr/robot_apf.elf" ] && avr-nm "$build/avr/robot_apf.elf" | grep -q ' nav_apf_'; then
+		run_movers apf "$build/avr/robot_apf.elf" "$profile" | tee -a "$out/level9.txt"
+	fi
+done
+
 # ---- the report
 {
 	echo "# Benchmark report"
@@ -159,6 +212,20 @@ done
 		echo "| $n | $(gv speed_x) | $(gv plan_s) | $(gv plan_method) |"
 	done
 	echo
+	echo "Level 9, movers ($movers_worlds worlds; collision: the robot's doing, hit: a mover ran into it):"
+	echo
+	echo "| controller | profile | worlds | success % | collision % | hit_while_stopped % | timeout % | path ratio | time s |"
+	echo "|---|---|---|---|---|---|---|---|---|"
+	for c in fuzzy apf; do
+		for sfx in "" _ideal; do
+			grep -q "^level9_${c}_nav_worlds$sfx=" "$out/level9.txt" || continue
+			prof=real
+			[ -z "$sfx" ] || prof=ideal
+			g9() { sed -n "s/^level9_${c}_nav_$1$sfx=//p" "$out/level9.txt"; }
+			echo "| $c | $prof | $(g9 worlds) | $(g9 success_pct) | $(g9 collision_pct) | $(g9 hit_while_stopped_pct) | $(g9 timeout_pct) | $(g9 path_ratio_mean) | $(g9 time_mean_s) |"
+		done
+	done
+	echo
 	echo "Runs that did not reach the goal:"
 	echo
 	for c in fuzzy apf; do
@@ -166,6 +233,10 @@ done
 			[ -f "$out/runs/$c$sfx.txt" ] || continue
 			grep -v 'result=reached' "$out/runs/$c$sfx.txt" | sed "s/^/- $c${sfx:-_real}: /" || true
 		done
+	done
+	for f in "$out"/runs/level9_*.txt; do
+		[ -f "$f" ] || continue
+		grep -v 'result=reached' "$f" | sed "s/^/- $(basename "$f" .txt): /" || true
 	done
 } >"$out/report.md"
 echo "bench_report=$out/report.md"
