@@ -11,6 +11,8 @@
 #   the generator's three levels, noise on (1 cm, 2 % dropouts), run by each controller's
 #   firmware: fuzzy (robot.elf) and the artificial potential field baseline
 #   (robot_apf.elf, when built). Runs use both cores.
+# - infrared: every navigation figure of the fuzzy controller again without its rangers
+#   (robotsim --ir off: a sonar-only robot), keys fuzzy_sonar_only_*
 # - growth: simulation speed and planning time on generated fields of 10 .. 10,000 obstacles
 # - level 9: BENCH_MOVER_WORLDS (default 30) generated worlds with 1-5 movers, the same
 #   figures per controller and profile, hit_while_stopped apart from collisions
@@ -69,12 +71,13 @@ for level in 1 2 3; do
 	done
 done
 
-run_controller() { # NAME ELF PROFILE [EEPROM]: keys NAME_nav_*, ending _ideal in ideal and
+run_controller() { # NAME ELF PROFILE [EEPROM [ROBOTSIM OPTIONS...]]: keys NAME_nav_*, ending _ideal in ideal and
 	# _uncalibrated in real without EEPROM (each run gets its own copy of EEPROM)
 	name=$1
 	elf=$2
 	profile=$3
 	eeprom=${4:-}
+	[ $# -ge 4 ] && shift 4 || shift $#
 	suffix=""
 	[ "$profile" = real ] || suffix="_$profile"
 	[ "$profile" != real ] || [ -n "$eeprom" ] || suffix="_uncalibrated"
@@ -85,9 +88,9 @@ run_controller() { # NAME ELF PROFILE [EEPROM]: keys NAME_nav_*, ending _ideal i
 	done | xargs -P "$jobs" -I{} sh -c '
 		w={}; seed=$(basename "$w" .world | sed "s/.*_s//"); ee=""
 		if [ -n "$4" ]; then ee="$5/$(basename "$w" .world)-$6.eep"; cp "$4" "$ee"; ee="--eeprom $ee"; fi
-		line=$("$0" --firmware "$1" --profile "$3" $ee --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
+		line=$("$0" --firmware "$1" --profile "$3" $ee $7 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
 		echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$profile" "$eeprom" "$out/eeprom" \
-		"$name" >>"$runs"
+		"$name" "$*" >>"$runs"
 	awk -v p="$name" -v s="$suffix" '
 		{ n++; for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
 		  if (v["result"] == "reached") { ok++; ratio += v["ratio"]; t += v["time_s"] }
@@ -117,6 +120,10 @@ for variant in real ideal uncalibrated; do
 	uncalibrated) profile=real ;;
 	esac
 	run_controller fuzzy "$build/avr/robot.elf" "$profile" "$ee" | tee "$out/fuzzy$sfx.txt"
+	# infrared: the same figures without the rangers (a sonar-only robot)
+	[ "$variant" = uncalibrated ] ||
+		run_controller fuzzy_sonar_only "$build/avr/robot.elf" "$profile" "$ee" --ir off |
+		tee "$out/fuzzy_sonar_only$sfx.txt"
 	# The baseline firmware is built from the same sources with NAV_CONTROLLER_APF; it counts
 	# only once the potential-field law is in it (its functions are named nav_apf_*).
 	if [ -f "$build/avr/robot_apf.elf" ] && avr-nm "$build/avr/robot_apf.elf" | grep -q ' nav_apf_'; then
@@ -213,7 +220,7 @@ done
 	echo
 	echo "| controller | profile | worlds | success % | collision % | timeout % | path ratio | time s | min clearance cm |"
 	echo "|---|---|---|---|---|---|---|---|---|"
-	for c in fuzzy apf; do
+	for c in fuzzy fuzzy_sonar_only apf; do
 		for sfx in "" _uncalibrated _ideal; do
 			[ -f "$out/$c$sfx.txt" ] || continue
 			case $sfx in
@@ -251,7 +258,7 @@ done
 	echo
 	echo "Runs that did not reach the goal:"
 	echo
-	for c in fuzzy apf; do
+	for c in fuzzy fuzzy_sonar_only apf; do
 		for sfx in "" _uncalibrated _ideal; do
 			[ -f "$out/runs/$c$sfx.txt" ] || continue
 			grep -v 'result=reached' "$out/runs/$c$sfx.txt" | sed "s/^/- $c${sfx:-_real}: /" || true
