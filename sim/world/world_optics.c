@@ -4,28 +4,33 @@
 #include <math.h>
 
 #include "world/world_index.h"
+#include "world/world_mover.h"
 
 typedef struct {
 	const world_t *w;
 	geom_vec_t o, u;
 	double best;          /* nearest surface that is not glass */
-	int who;
+	world_obstacle_t hit; /* what it belongs to (a copy: a mover's disc is made on the fly) */
 } light_t;
 
-static int visit_light(void *ctx, int i)
+static void consider(light_t *c, const world_obstacle_t *ob)
 {
-	light_t *c = ctx;
-	const world_obstacle_t *ob = &c->w->obs[i];
 	double t;
 	if (ob->surface & WORLD_SURF_GLASS)
-		return 0;                       /* transparent: the light goes through */
+		return;                         /* transparent: the light goes through */
 	int found = ob->kind == WORLD_CIRCLE
 	            ? geom_ray_circle(c->o, c->u, geom_v(ob->cx, ob->cy), ob->r, &t)
 	            : geom_ray_poly(c->o, c->u, ob->v, ob->n, &t);
 	if (found && t < c->best) {
 		c->best = t;
-		c->who = i;
+		c->hit = *ob;
 	}
+}
+
+static int visit_light(void *ctx, int i)
+{
+	light_t *c = ctx;
+	consider(c, &c->w->obs[i]);
 	return 0;
 }
 
@@ -53,16 +58,26 @@ static geom_vec_t normal_at(const world_obstacle_t *ob, geom_vec_t p)
 	return len > 0 ? geom_v(e.y / len, -e.x / len) : geom_v(1, 0);
 }
 
-int world_ir_ray(const world_t *w, double sx, double sy, double dir_deg, double max_cm, double *dist)
+/* The ray against the static world and, when t_s is given, the movers where they are then. */
+static int ray(const world_t *w, const double *t_s, double sx, double sy, double dir_deg, double max_cm,
+               double *dist)
 {
-	light_t c = { w, geom_v(sx, sy), geom_dir(dir_deg * GEOM_DEG), INFINITY, -1 };
-	if (!(max_cm >= 0.0) || !isfinite(max_cm) || w->n_obstacles == 0)
+	light_t c = { w, geom_v(sx, sy), geom_dir(dir_deg * GEOM_DEG), INFINITY, { 0 } };
+	int movers = t_s && w->n_movers > 0;
+	if (!(max_cm >= 0.0) || !isfinite(max_cm) || (w->n_obstacles == 0 && !movers))
 		return 0;
-	world_region_t rg = world_region_segment(c.o, geom_add(c.o, geom_scale(c.u, max_cm)), 0.0);
-	world_near(w, &rg, visit_light, &c);
+	if (w->n_obstacles > 0) {
+		world_region_t rg = world_region_segment(c.o, geom_add(c.o, geom_scale(c.u, max_cm)), 0.0);
+		world_near(w, &rg, visit_light, &c);
+	}
+	for (int k = 0; movers && k < w->n_movers; k++) {
+		world_obstacle_t disc;
+		world_mover_disc(&w->movers[k], *t_s, &disc);
+		consider(&c, &disc);
+	}
 	if (!(c.best <= max_cm))
 		return 0;
-	const world_obstacle_t *ob = &w->obs[c.who];
+	const world_obstacle_t *ob = &c.hit;
 	if (ob->surface & WORLD_SURF_DARK)
 		return 0;                       /* absorbed */
 	if (c.best > 0) {
@@ -74,14 +89,19 @@ int world_ir_ray(const world_t *w, double sx, double sy, double dir_deg, double 
 	return 1;
 }
 
-int world_ir_beam(const world_t *w, double sx, double sy, double dir_deg, double half_deg,
-                  double max_cm, double *dist)
+int world_ir_ray(const world_t *w, double sx, double sy, double dir_deg, double max_cm, double *dist)
+{
+	return ray(w, NULL, sx, sy, dir_deg, max_cm, dist);
+}
+
+static int beam(const world_t *w, const double *t_s, double sx, double sy, double dir_deg, double half_deg,
+                double max_cm, double *dist)
 {
 	double inv = 0.0;
 	int n = 0;
 	for (int j = -1; j <= 1; j++) {
 		double d;
-		if (!world_ir_ray(w, sx, sy, dir_deg + j * half_deg, max_cm, &d))
+		if (!ray(w, t_s, sx, sy, dir_deg + j * half_deg, max_cm, &d))
 			continue;
 		if (d <= 0.0) {                 /* touching: the spot is at the lens */
 			*dist = 0.0;
@@ -94,4 +114,16 @@ int world_ir_beam(const world_t *w, double sx, double sy, double dir_deg, double
 		return 0;
 	*dist = n / inv;
 	return 1;
+}
+
+int world_ir_beam(const world_t *w, double sx, double sy, double dir_deg, double half_deg,
+                  double max_cm, double *dist)
+{
+	return beam(w, NULL, sx, sy, dir_deg, half_deg, max_cm, dist);
+}
+
+int world_ir_beam_at(const world_t *w, double t_s, double sx, double sy, double dir_deg, double half_deg,
+                     double max_cm, double *dist)
+{
+	return beam(w, &t_s, sx, sy, dir_deg, half_deg, max_cm, dist);
 }

@@ -29,5 +29,9 @@ int world_ir_ray(const world_t *w, double sx, double sy, double dir_deg, double 
  * rays that return. Returns 1 with it in *dist, or 0 when no ray returns. */
 int world_ir_beam(const world_t *w, double sx, double sy, double dir_deg, double half_deg,
                   double max_cm, double *dist);
+/* world_ir_beam() in the world at t_s: the movers (world_mover.h) where they are then too,
+ * each a disc with its own surface. */
+int world_ir_beam_at(const world_t *w, double t_s, double sx, double sy, double dir_deg, double half_deg,
+                     double max_cm, double *dist);
 
 #endif

@@ -101,3 +101,24 @@ TEST(test_world_optics_beam_spot_split_between_surfaces)
 	CHECK(d > 99 && d < 99 / cos(12 * GEOM_DEG));
 	world_free(&w);
 }
+
+/* A mover meets the beam where it is at the time asked, and only then; its surface words
+ * count as an obstacle's. The static queries never see it. */
+TEST(test_world_optics_movers_where_they_are_at_the_time)
+{
+	/* A 10 cm disc crossing x = 60 from y = -100 to 100 at 50 cm/s: on the axis at t = 2 s. */
+	parse("start -100 -100 0\ngoal -100 -200\nmover 10 50 60 -100 60 100\n");
+	double d = -1;
+	CHECK_EQ(world_ir_beam_at(&w, 2.0, 0, 0, 0, 1, 300, &d), 1);
+	CHECK_NEAR(d, 50, 0.1);
+	CHECK_EQ(world_ir_beam_at(&w, 0.0, 0, 0, 0, 1, 300, &d), 0);   /* still 100 cm aside */
+	CHECK_EQ(world_ir_beam(&w, 0, 0, 0, 1, 300, &d), 0);           /* the static world: empty */
+	parse("start -100 -100 0\ngoal -100 -200\nmover 10 50 60 -100 60 100 dark\n");
+	CHECK_EQ(world_ir_beam_at(&w, 2.0, 0, 0, 0, 1, 300, &d), 0);   /* absorbed */
+	/* In front of a wall: the nearer of the two. */
+	parse("start -100 -100 0\ngoal -100 -200\nwall 150 -400 150 400 2\nmover 10 50 60 -100 60 100\n");
+	CHECK_EQ(world_ir_beam_at(&w, 2.0, 0, 0, 0, 1, 300, &d), 1);
+	CHECK_NEAR(d, 50, 0.1);
+	CHECK_EQ(world_ir_beam_at(&w, 0.0, 0, 0, 0, 1, 300, &d), 1);
+	CHECK_NEAR(d, 149, 0.1);
+}
