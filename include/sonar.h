@@ -176,8 +176,8 @@ uint32_t sonar_scan_us(const sonar_bank_t *b);
 
 /* Sensor i's k-th newest reading in its filter window (k = 0: the newest), cm, before the
  * median (no echo: the range it listened to), or 0 when the window holds fewer than k + 1
- * readings since the sensor's last fault. The readings are of consecutive pings (an echo
- * under SONAR_MIN_CM leaves no reading) of a working sensor. */
+ * readings since the sensor's last fault. The readings are of consecutive pings of a
+ * working sensor (an echo under SONAR_MIN_CM reads SONAR_MIN_CM: something at the sensor). */
 uint16_t sonar_recent_cm(const sonar_bank_t *b, uint8_t i, uint8_t k);
 
 /* Median of n values (n = 1..SONAR_FILTER_MAX, odd; even n gives the lower middle, the

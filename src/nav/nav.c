@@ -991,7 +991,10 @@ static int16_t blind_edge_turn(const nav_t *n, uint8_t faulty, uint8_t held, int
 	uint8_t toward = (w < 0) ? EDGE_RIGHT : (w > 0) ? EDGE_LEFT : EDGE_NONE;
 	if (!(edge & toward))
 		return w;
-	int32_t lim = (int32_t)*v * NAV_BLIND_TURN_CDEG_PER_MM;
+	/* With the edge's front neighbour blind too, nothing clears that side ahead either: no
+	 * turn toward it at all, only the other way round. */
+	uint8_t side_blind = (uint8_t)(faulty & ((toward == EDGE_RIGHT) ? 0x02 : (1u << (NAV_SONAR_COUNT - 2))));
+	int32_t lim = side_blind ? 0 : (int32_t)*v * NAV_BLIND_TURN_CDEG_PER_MM;
 	int16_t aw = (int16_t)(w < 0 ? -w : w);
 	if (aw <= lim)
 		return w;
@@ -1001,7 +1004,7 @@ static int16_t blind_edge_turn(const nav_t *n, uint8_t faulty, uint8_t held, int
 			aw = (int16_t)NAV_OMEGA_ESCAPE_CDEG_S;
 		return (int16_t)(w < 0 ? aw : -aw);
 	}
-	if (*v == 0 && !held) {              /* both edges blind: an arc, at the slowest speed */
+	if (*v == 0 && !held && !side_blind) { /* both edges blind: an arc, at the slowest speed */
 		*v = (int16_t)n->params.v_min_mm_s;
 		lim = (int32_t)*v * NAV_BLIND_TURN_CDEG_PER_MM;
 	}

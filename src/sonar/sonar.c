@@ -299,7 +299,7 @@ uint16_t sonar_recent_cm(const sonar_bank_t *b, uint8_t i, uint8_t k)
 	/* win_head is where the next reading goes: the newest is just before it. */
 	uint8_t len = b->p.filter_len, at = b->win_head[i];
 	at = (uint8_t)(at > k ? at - 1 - k : at + len - 1 - k);
-	return b->win[i][at];
+	return (uint16_t)(b->win[i][at] & (uint16_t)~WIN_NO_ECHO);
 }
 
 uint32_t sonar_scan_us(const sonar_bank_t *b)

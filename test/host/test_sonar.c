@@ -540,12 +540,14 @@ TEST(test_sonar_recent_readings_newest_first)
 		for (int j = 0; j < SONAR_FILTER_LEN; j++)
 			CHECK_EQ(sonar_recent_cm(b, 2, (uint8_t)j), j <= k && j < b->p.filter_len ? cm[k - j] : 0);
 	}
-	/* An echo under the minimum leaves no reading; a lost echo is the range listened to. */
+	/* An echo under the minimum reads as the minimum (something at the sensor, not nothing);
+	 * a lost echo is the range listened to. */
 	feed(b, 2, SONAR_RAW_ECHO, ticks_of_cm(1), 510);
-	CHECK_EQ(sonar_recent_cm(b, 2, 0), 128);
+	CHECK_EQ(sonar_recent_cm(b, 2, 0), SONAR_MIN_CM);
+	CHECK_EQ(sonar_recent_cm(b, 2, 1), 128);
 	feed(b, 2, SONAR_RAW_NO_ECHO, ticks_of_cm(SONAR_MAX_CM + 0.5), 610);
 	CHECK_EQ(sonar_recent_cm(b, 2, 0), SONAR_MAX_CM);
-	CHECK_EQ(sonar_recent_cm(b, 2, 1), 128);
+	CHECK_EQ(sonar_recent_cm(b, 2, 1), SONAR_MIN_CM);
 	/* A fault empties the window; other sensors and bad indices have nothing. */
 	feed(b, 2, SONAR_RAW_DEAD, 0, 710);
 	CHECK_EQ(sonar_recent_cm(b, 2, 0), 0);
