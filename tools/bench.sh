@@ -264,7 +264,7 @@ done
 	echo
 	echo "Fault-matrix collisions:"
 	echo
-	grep -h 'result=collision\|result=hit_while_stopped' "$out/faults/real.txt" "$out/faults/harsh.txt" |
+	grep -h 'result=collision' "$out/faults/real.txt" "$out/faults/harsh.txt" |
 		sed 's/^/- /' || true
 	echo
 	echo "Level 9, movers ($movers_worlds worlds; collision: the robot's doing, hit: a mover ran into it):"

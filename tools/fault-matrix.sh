@@ -2,7 +2,8 @@
 # The fault matrix: the firmware in robotsim with every kind of sensor fault, on the
 # scenario worlds and on generated worlds, counting per fault (a cell of the matrix) the runs
 # that reached the goal, collided, stopped safely (result=stopped: ev=fault or ev=blocked),
-# timed out or ended otherwise. Zero collisions is the bar; reaching the goal the aim.
+# were hit by a mover while stopped (result=hit_while_stopped: the mover's doing, counted
+# apart), timed out or ended otherwise. Zero collisions is the bar; reaching the goal the aim.
 #
 #   tools/fault-matrix.sh BUILD ELF PROFILE [WORLDS_PER_LEVEL [CELL ...]]
 #
@@ -16,8 +17,8 @@
 # EEPROM image (e.g. make calibrate's BUILD/calib/robot-1-PROFILE.eep), a copy for each run
 # (robotsim writes it back); empty (the default): the robot out of the box.
 #
-# Prints key=value lines, faults_PROFILE_CELL_{runs,reached,collisions,stopped,timeouts,
-# other} per cell and faults_PROFILE_{runs,reached_pct,collisions} over all of it, and keeps
+# Prints key=value lines, faults_PROFILE_CELL_{runs,reached,collisions,stopped,hits,
+# timeouts,other} per cell and faults_PROFILE_{runs,reached_pct,collisions} over all of it, and keeps
 # every run's summary in FAULT_OUT/PROFILE.txt (default BUILD/bench/faults; a collision's
 # world and options are there to rerun it).
 #
@@ -97,7 +98,8 @@ awk -v p="$profile" '
 	{ c = $1; if (!(c in n)) order[++k] = c; n[c]++; tot++
 	  r = ""; for (i = 2; i <= NF; i++) if ($i ~ /^result=/) { r = substr($i, 8) }
 	  if (r == "reached") { ok[c]++; okt++ }
-	  else if (r == "collision" || r == "hit_while_stopped") { col[c]++; colt++ }
+	  else if (r == "collision") { col[c]++; colt++ }
+	  else if (r == "hit_while_stopped") hit[c]++
 	  else if (r == "stopped") stp[c]++
 	  else if (r == "timeout") tmo[c]++
 	  else oth[c]++ }
@@ -107,6 +109,7 @@ awk -v p="$profile" '
 	    printf "faults_%s_%s_reached=%d\n", p, c, ok[c]
 	    printf "faults_%s_%s_collisions=%d\n", p, c, col[c]
 	    printf "faults_%s_%s_stopped=%d\n", p, c, stp[c]
+	    printf "faults_%s_%s_hits=%d\n", p, c, hit[c]
 	    printf "faults_%s_%s_timeouts=%d\n", p, c, tmo[c]
 	    printf "faults_%s_%s_other=%d\n", p, c, oth[c] }
 	  printf "faults_%s_runs=%d\n", p, tot

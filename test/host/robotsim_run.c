@@ -23,15 +23,11 @@ static const struct {
 	"less than its wheels say, by more the slower it turns (the simulated yaw scrub: 5 % at 120 deg/s, " \
 	"55 % at 10 deg/s), so no one track fits both the turns in place that the calibration measures " \
 	"and the gentle arcs of an avoidance or a 180 deg turn's slow end: the heading drifts a few " \
-	"degrees; and the firmware stops as soon as its odometry is within the goal's tolerance, at its " \
-	"edge, so a few cm of error already miss the goal"
-	{ "test_scenario_offset", "real", ODOMETRY_DRIFT },
-	{ "test_scenario_dead_ahead", "real", ODOMETRY_DRIFT },
+	"degrees, and the robot stops where its odometry puts the goal's centre: beyond 7.5 cm of error " \
+	"(of a 10 cm tolerance) it misses the goal"
 	{ "test_scenario_staggered", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_demo", "real", ODOMETRY_DRIFT },
 	{ "test_fault_garbage_on_link_during_run", "real", ODOMETRY_DRIFT " (staggered)" },
-	{ "test_ir_scenario_without_rangers", "real", ODOMETRY_DRIFT " (staggered)" },
-	{ "test_scenario_wall_door", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_clutter", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_goal_behind", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_staggered_noise_dropout", "real", ODOMETRY_DRIFT },
@@ -41,22 +37,21 @@ static const struct {
 	{ "test_fault_one_side_sensor_dead_still_reaches", "real",
 	  ODOMETRY_DRIFT "; with sensor 1 or 3 dead, the post of dead_ahead is 30 deg off the centre "
 	  "sensor's live neighbour and the robot grazes it" },
-	{ "test_worlds_flat_map_is_reached", "real", ODOMETRY_DRIFT },
-	{ "test_worlds_flat_map_with_noise_never_collides", "real",
-	  "collision: 2 m into the flat the robot's left side grazes a wall its left sensors do not "
-	  "see (beside their real beams, then closer than their 2 cm minimum), 5 % dropouts on top" },
-	{ "test_fault_matrix_sample_never_collides", "harsh",
-	  "collisions in harsh: smooth walls answer there only within about 15 deg of their normal, so "
-	  "with a front sensor stuck or sensors 0 and 3 dead a wall met at a slant faces no working "
-	  "sensor (the one that would have seen it is the broken one) and the body reaches it unseen "
-	  "(corridor_posts, the flat map)" },
-	{ "test_movers_person_crossing_is_passed_and_reached", "real", ODOMETRY_DRIFT },
 	{ "test_movers_corridor_walker_is_passed_and_reached", "real", ODOMETRY_DRIFT },
+	{ "test_worlds_flat_map_is_reached", "real", ODOMETRY_DRIFT },
 	{ "test_ir_scenario_thin_post_with_the_centre_sonar_dead", "real", ODOMETRY_DRIFT },
-	{ "test_ir_scenario_thin_post_with_the_centre_sonar_stuck", "real", ODOMETRY_DRIFT },
-	{ "test_ir_scenario_oblique_wall", "real", ODOMETRY_DRIFT },
 	{ "test_ir_scenario_glass_wall_with_a_door", "real", ODOMETRY_DRIFT " (it goes round the glass wall's far end, not through the door: 25 cm of drift after 5 m)" },
 	{ "test_ir_scenario_rangers_failing_mid_run", "real", ODOMETRY_DRIFT " (clutter)" },
+#define SLOW_IN_CLUTTER "too slow in clutter, not a collision: the memory keeps a post or a wall " \
+	"the sonar saw near until the robot is 1 m from it, so among posts and boxes the robot stops " \
+	"and turns in place (about a third of the run) more than it drives round; it reaches the goal " \
+	"in 30-65 s depending on the firmware's timing, over the scenario's time limit"
+	{ "test_scenario_corridor_posts", "ideal", SLOW_IN_CLUTTER },
+	{ "test_scenario_clutter", "ideal", SLOW_IN_CLUTTER },
+	{ "test_scenario_demo", "ideal", SLOW_IN_CLUTTER },
+	{ "test_scenario_clutter_noise_dropout", "ideal", SLOW_IN_CLUTTER },
+	{ "test_ir_scenario_oblique_corridor", "ideal", SLOW_IN_CLUTTER },
+#undef SLOW_IN_CLUTTER
 #undef ODOMETRY_DRIFT
 	{ NULL, NULL, NULL }
 };

@@ -88,9 +88,15 @@ static avr_cycle_count_t watch(avr_t *avr, avr_cycle_count_t when, void *param)
 			r->nav_in.range_cm[i] = (uint16_t)peek(r, n + offsetof(nav_sonar_t, range_cm) + 2 * i, 2);
 		r->nav_in.fault_mask = (uint8_t)peek(r, n + offsetof(nav_sonar_t, fault_mask), 1);
 		r->nav_in.partial_mask = (uint8_t)peek(r, n + offsetof(nav_sonar_t, partial_mask), 1);
-		/* robotsim's recomputation (its CSV's fused columns) */
+		/* robotsim's recomputation (its CSV's fused columns), with what the firmware hands
+		 * the navigation for a lost echo: no range (NAV_RANGE_NONE), where the snapshot
+		 * keeps the sonar's own reading (the range it listened to). */
+		robot_snapshot_t heard = *s;
+		for (int i = 0; i < SNAPSHOT_SONARS; i++)
+			if (r->sonar_cm[i] < 0 && heard.sonar_cm[i] >= SONAR_MAX_CM)
+				heard.sonar_cm[i] = NAV_RANGE_NONE;
 		nav_sonar_t p;
-		ir_rig_fused(s, &p);
+		ir_rig_fused(&heard, &p);
 		if (memcmp(p.range_cm, r->nav_in.range_cm, sizeof p.range_cm) != 0 ||
 		    p.fault_mask != r->nav_in.fault_mask || p.partial_mask != r->nav_in.partial_mask)
 			r->mismatches++;
@@ -187,8 +193,8 @@ TEST(test_ir_firmware_without_rangers_is_sonar_only)
 	CHECK_EQ(r.mismatches, 0);
 	CHECK_EQ(r.snap.ir_flags >> SNAPSHOT_IR_VERDICT_SHIFT, IR_BANK_ABSENT);
 	CHECK_EQ(r.snap.ir_flags & 7, 0);
-	for (int i = 0; i < NAV_SONAR_COUNT; i++)
-		CHECK_EQ(r.nav_in.range_cm[i], r.snap.sonar_cm[i]);
+	for (int i = 0; i < NAV_SONAR_COUNT; i++)  /* the sonar's own; a lost echo is no range */
+		CHECK_EQ(r.nav_in.range_cm[i], r.sonar_cm[i] < 0 ? NAV_RANGE_NONE : r.snap.sonar_cm[i]);
 	CHECK_EQ(r.nav_in.partial_mask, 0);
 	CHECK_EQ(r.nav_in.fault_mask, 0);
 	int telemetry = 0, ir_lines = 0, faults = 0;
