@@ -37,6 +37,14 @@ static void quiet_logger(avr_t *avr, const int level, const char *format, va_lis
 	}
 }
 
+/* simavr polls a level-triggered INT every cycle while its pin is low (docs/simavr.md,
+ * traps 3 and 17): off, at load and after every reset, as the firmware uses edges. */
+static void no_level_polling(avr_t *avr)
+{
+	for (int i = 0; i < 8; i++)
+		avr_extint_set_strict_lvl_trig(avr, i, 0);
+}
+
 int simboard_load(simboard_t *b, const char *elf_path)
 {
 	memset(b, 0, sizeof *b);
@@ -60,15 +68,14 @@ int simboard_load(simboard_t *b, const char *elf_path)
 	avr_init(b->avr);
 	b->avr->log = LOG_ERROR;
 	avr_load_firmware(b->avr, fw);
-	/* The ELF carries no AVR_MCU() tag (trap 2): set the clock here (trap 9). */
+	/* The ELF carries no AVR_MCU() tag (docs/simavr.md, trap 2): set the clock here (trap 9). */
 	b->avr->frequency = SIMBOARD_F_CPU;
 	b->avr->sleep = no_wall_clock_sleep;                       /* trap 6 */
 	b->avr->custom.data = b;   /* unused by simavr after avr_init(): our back pointer */
 	uint32_t no_flags = 0;                                     /* trap 5 */
 	avr_ioctl(b->avr, AVR_IOCTL_UART_SET_FLAGS('0'), &no_flags);
 	avr_ioctl(b->avr, AVR_IOCTL_UART_SET_FLAGS('1'), &no_flags);
-	for (int i = 0; i < 8; i++)                                /* trap 3 */
-		avr_extint_set_strict_lvl_trig(b->avr, i, 0);
+	no_level_polling(b->avr);
 	b->symbols_elf = fw;
 	/* The linker's _end closes .data, .bss and .noinit (which the ELF loader does not
 	 * count); without the symbol, .data + .bss from SRAM's start at 0x100. */
@@ -270,10 +277,12 @@ void simboard_on_reset(simboard_t *b, simboard_reset_fn fn, void *ctx)
 	b->on_reset_ctx = ctx;
 }
 
-/* After avr_reset(): no cycle timer is left. Re-arm ours, then the harness's. */
+/* After avr_reset(): no cycle timer is left, and strict level triggering is on again
+ * (docs/simavr.md, trap 17). Re-arm ours, then the harness's. */
 static void after_reset(simboard_t *b)
 {
 	b->resets++;
+	no_level_polling(b->avr);
 	arm_sentinel(b);
 	b->tx_timer_armed = 0;
 	if (b->tx_head != b->tx_tail) {

@@ -14,6 +14,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include <avr_extint.h>
+
 #include "simboard.h"
 #include "testlib.h"
 
@@ -72,4 +74,24 @@ TEST(test_reset_cause_cold_start_reads_power)
 		CHECK_MSG(strcmp(got, cases[i].want) == 0, "MCUCSR %02x: reset=%s, want %s", cases[i].flags,
 		          got, cases[i].want);
 	}
+}
+
+/* simavr's reset turns strict level triggering back on (docs/simavr.md, trap 17): the
+ * board turns it off again after every reset it sees, as at load. */
+TEST(test_reset_cause_board_keeps_level_polling_off_after_a_reset)
+{
+	static simboard_t b;
+	const char *elf = testlib_arg(0) ? testlib_arg(0) : "build/avr/robot.elf";
+	CHECK(simboard_load(&b, elf) == 0);
+	if (!b.avr)
+		return;
+	CHECK_EQ(avr_extint_is_strict_lvl_trig(b.avr, 2), 0);
+	simboard_run(&b, 0.01, NULL);
+	avr_reset(b.avr);
+	CHECK_EQ(avr_extint_is_strict_lvl_trig(b.avr, 2), 1);   /* simavr's doing */
+	simboard_run(&b, 0.01, NULL);
+	CHECK(b.resets >= 1);
+	for (int i = 0; i < 8; i++)
+		CHECK_MSG(avr_extint_is_strict_lvl_trig(b.avr, (uint8_t)i) == 0, "INT%d polled after the reset", i);
+	simboard_free(&b);
 }
