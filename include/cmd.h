@@ -1,5 +1,5 @@
 /*
- * cmd.h: the command link's line parser and executor (SPEC §7). Portable, never blocks.
+ * cmd.h: the command link's line parser and executor (README: command link). Portable, never blocks.
  *
  * Bytes go in one at a time (cmd_feed); a complete line is executed at once and its answer
  * comes back in the caller's buffer: "ok ..." or "err <reason>" (no line end: the caller

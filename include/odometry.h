@@ -3,7 +3,7 @@
  * (portable). The geometry is the run-time calibration motor_cal (motor.h: each wheel's
  * diameter, the track, the counts per revolution), robot.h's reference robot by default.
  *
- * Frame (SPEC): x, y in mm, y up; heading 0 = +x, counter-clockwise positive, in centidegrees
+ * Frame (docs/design.md, conventions): x, y in mm, y up; heading 0 = +x, counter-clockwise positive, in centidegrees
  * wrapped to (-18000, 18000]. Forward wheel motion = positive counts.
  *
  * Formats (internal)
@@ -45,7 +45,7 @@ typedef struct {
 	uint32_t heading;         /* binary angle, 2^32 = one turn, CCW from +x */
 } odometry_t;
 
-/* The pose in the SPEC's units. */
+/* The pose in the link's units (cm, degrees: README, command link). */
 typedef struct {
 	int32_t x_mm, y_mm;       /* rounded to the nearest mm */
 	int16_t heading_cdeg;     /* (-18000, 18000] */

@@ -1,5 +1,5 @@
 /*
- * robot.h: the reference robot's geometry (SPEC §4), shared by the firmware (odometry,
+ * robot.h: the reference robot's geometry (docs/design.md §10), shared by the firmware (odometry,
  * sonar geometry, navigation) and the simulator's plant. Lengths in mm, angles in degrees.
  *
  * Change these to match your robot; the firmware's odometry and the simulator both follow.

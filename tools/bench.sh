@@ -1,5 +1,5 @@
 #!/bin/sh
-# make bench: the figures that say how good the robot is, as key=value lines (SPEC §6), and
+# make bench: the figures that say how good the robot is, as key=value lines (README: benchmarks), and
 # a markdown report in BUILD/bench/report.md.
 #
 #   tools/bench.sh BUILD [WORLDS_PER_LEVEL]

@@ -51,7 +51,7 @@ typedef enum {
 #define HCSR04_NO_TARGET       (-1.0)   /* a range meaning "nothing to echo" */
 #define HCSR04_TRIG_MIN_US     10.0
 #define HCSR04_BURST_DELAY_US  450.0    /* trigger's fall to echo's rise */
-#define HCSR04_US_PER_CM       58.0     /* SPEC §4: echo high 58 us per cm */
+#define HCSR04_US_PER_CM       58.0     /* the datasheet: echo high 58 us per cm */
 #define HCSR04_NO_ECHO_US      38000.0  /* echo high when nothing answers */
 #define HCSR04_MAX_CM          400.0    /* rated range: farther targets give no echo */
 

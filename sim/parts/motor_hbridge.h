@@ -1,6 +1,6 @@
 /*
  * motor_hbridge: one channel of an L298N-style H-bridge with its DC gear motor and wheel,
- * driven by the firmware's real pins (SPEC §4).
+ * driven by the firmware's real pins (docs/design.md §10).
  *
  * Inputs (connect them to the MCU's pins with motor_hbridge_connect()):
  *   EN   enable, the PWM (L298N ENA/ENB)
@@ -63,7 +63,7 @@ typedef struct motor_hbridge {
 	avr_irq_t *irq;                    /* MOTOR_HBRIDGE_IRQ_COUNT inputs */
 	struct avr_t *avr;
 
-	/* Parameters (SPEC §4 defaults; change any time). */
+	/* Parameters (the reference robot's defaults, docs/design.md §10; change any time). */
 	double full_speed_mm_s;            /* wheel speed at full duty on a nominal battery */
 	double full_speed_rev_mm_s;        /* the same in reverse (0: as forward) */
 	double battery;                    /* factor on full_speed_mm_s (0.7 = weak battery) */

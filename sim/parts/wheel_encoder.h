@@ -1,6 +1,6 @@
 /*
  * wheel_encoder: a quadrature encoder on a wheel, producing A/B edges on the MCU's pins
- * from the wheel's motion (SPEC §4: 180 lines = 360 counts per revolution at the firmware's
+ * from the wheel's motion (docs/design.md §10: 180 lines = 360 counts per revolution at the firmware's
  * 2x decoding).
  *
  * Phase convention (the same as the firmware's, motor_encoder_avr.c): forward motion makes

@@ -1,5 +1,5 @@
 /*
- * world.h: the simulator's world (SPEC §5): a start pose, a goal with its tolerance, and
+ * world.h: the simulator's world (README: world files): a start pose, a goal with its tolerance, and
  * obstacles (circles, axis-aligned boxes, thick wall segments), read from world files.
  *
  * World file format, one item a line, `#` starts a comment, blank lines ignored, fields

@@ -3,7 +3,7 @@
  * (portable: the host tests run exactly this code).
  *
  * Why this structure. The plant is a DC gear motor seen through the dead-band compensation:
- * nearly linear, wheel speed = K x drive with a first-order lag tau (SPEC: K = 500 mm/s at
+ * nearly linear, wheel speed = K x drive with a first-order lag tau (docs/design.md §10: K = 500 mm/s at
  * full drive, tau = 0.1 s), and K falls with the battery. The encoders give one count per
  * 0.567 mm, so a speed measured over one 10 ms period is quantised to 57 mm/s.
  *  - Feed-forward drive = v_cmd / K_nominal does most of the work at once.

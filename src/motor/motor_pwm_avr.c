@@ -4,7 +4,7 @@
  * Timer1 runs fast PWM 10-bit (WGM1 = 7, TOP = 0x3FF) from the 16 MHz clock undivided:
  * 16 MHz / 1024 = 15.625 kHz, above the audible band of most people and fast enough for the
  * L298N. Mode 14 (TOP = ICR1) would allow other frequencies but simavr 1.6 ignores OCR
- * writes in it (notes/simavr-1.6.md, trap 1). OC1A (PB5) drives the left EN, OC1B (PB6) the
+ * writes in it (docs/simavr.md, trap 1). OC1A (PB5) drives the left EN, OC1B (PB6) the
  * right EN, non-inverting: high for OCR1x + 1 of 1024 timer clocks.
  *
  * Duty 1..1023 uses the compare output with OCR1x = duty - 1, so the high time is exactly

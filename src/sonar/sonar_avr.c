@@ -22,12 +22,12 @@
  *
  * Hardware notes
  *  - Flags: "write 1 to clear" ETIFR is written only with bits this driver owns (ICF3, OCF3A).
- *    simavr 1.6 clears every set Timer3 flag on any ETIFR write (notes trap 4); this driver
+ *    simavr 1.6 clears every set Timer3 flag on any ETIFR write (docs/simavr.md, trap 4); this driver
  *    uses no other Timer3 flag, and every such write follows a fresh OCR3A, so none is lost.
  *  - After the edge select (ICES3) changes, ICF3 is cleared, as the datasheet asks.
  *  - ICNC3, the capture noise canceller, is on: it delays both edges by 4 cycles alike and
  *    rejects glitches shorter than that (simavr does not model it).
- *  - PE7 has no pull-up (notes trap 7), and INT7, which shares the pin, is set to an edge
+ *  - PE7 has no pull-up (docs/simavr.md, trap 7), and INT7, which shares the pin, is set to an edge
  *    mode and left disabled (trap 3).
  *  - Shared ports: the ISRs own PA0-4 and PC0-2 and update them read-modify-write. Code
  *    that writes other bits of PORTA or PORTC from the main loop must do so with interrupts

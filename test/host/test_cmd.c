@@ -1,5 +1,5 @@
 /*
- * Host tests of the command parser (src/link/cmd.c, SPEC §7): every good form with its exact
+ * Host tests of the command parser (src/link/cmd.c, README: command link): every good form with its exact
  * answer and effect; every malformed form refused with its reason and nothing changed (the
  * whole command state, the navigation and the settings compared); byte-level framing; the
  * lines that follow `get` and `help`.

@@ -3,7 +3,7 @@
  * speed loop against a plant model (step response, 70 % battery, anti-windup, reversal,
  * unequal motors), command timeout, stop, stall, and bad input.
  *
- * The plant is SPEC §4's motor, simulated in 0.1 ms steps: wheel speed follows
+ * The plant is the reference robot's motor (docs/design.md §10), simulated in 0.1 ms steps: wheel speed follows
  * battery x 500 mm/s x g(duty) with a 0.1 s first-order lag, g = 0 below 10 % duty and
  * linear above; brake decays with 20 ms, coast with 0.4 s; the encoder is the floor of the
  * travel in counts (0.567 mm). The controller runs every MOTOR_PERIOD_MS as on the robot.

@@ -1,5 +1,5 @@
 /*
- * Host tests of the navigation's geometry (src/nav, SPEC §3): the collision point P, d and α,
+ * Host tests of the navigation's geometry (src/nav, docs/design.md §5): the collision point P, d and α,
  * the heading command. Expected values come from the double reference in nav_fixture.c or
  * from the geometry worked out beside each test.
  *

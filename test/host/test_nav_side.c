@@ -1,5 +1,5 @@
 /*
- * Host tests of the side σ (SPEC §2, nav.h step 2) over sequences of scans: the choice at
+ * Host tests of the side σ (docs/design.md §4, nav.h step 2) over sequences of scans: the choice at
  * entry into the ZE band, the hold while the same obstacle stays, no chatter under noise,
  * a new obstacle, the release, and -sign(α) outside the band.
  *

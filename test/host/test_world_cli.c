@@ -1,4 +1,4 @@
-/* Host tests of robotsim's command line and summary line (sim/world/world_cli.c, SPEC §6). */
+/* Host tests of robotsim's command line and summary line (sim/world/world_cli.c, README: the simulator). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

@@ -1,5 +1,5 @@
 /* Host tests of robotsim's outputs: the SVG picture (sim/world/svg.c) and the per-step
- * CSV log (sim/world/csv.c, SPEC §6). */
+ * CSV log (sim/world/csv.c, README: the CSV). */
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -310,7 +310,7 @@ TEST(test_world_svg_world_alone_and_errors)
 
 /* ---------------------------------------------------------------- CSV */
 
-/* SPEC §6, written out here independently of csv.h. */
+/* The README's CSV columns, written out here independently of csv.h. */
 static const char spec_header[] =
 	"t_s,x_cm,y_cm,heading_deg,odo_x_cm,odo_y_cm,odo_heading_deg,"
 	"true0,true1,true2,true3,true4,sonar0,sonar1,sonar2,sonar3,sonar4,"

@@ -1,4 +1,4 @@
-/* Host tests of the world-file parser and writer (sim/world/world.c, SPEC §5). */
+/* Host tests of the world-file parser and writer (sim/world/world.c, README: world files). */
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
