@@ -95,7 +95,7 @@
 #define MOM2        r8
 #define MOM3        r9
 #define ZERO        r10     /* 0 */
-#define TODO        r11     /* the fired terms from k on, a bit each */
+#define PENDING        r11     /* the fired terms from k on, a bit each */
 #define FLAGS       r12     /* FUZZY_FLAG_* */
 #define OWN         r13     /* 1: the piece is term k itself (its constants in flash) */
 #define X0          r14     /* the piece: x0, x1, x2, x3 (see fuzzy.c) */
@@ -330,7 +330,7 @@ fuzzy_eval:
         eor   LEFT, MASK                /* σ = R: the right-hand terms */
         mov   MASK, LEFT
 .Lside_done:
-        mov   TODO, MASK
+        mov   PENDING, MASK
 
 /* ---- 3. Area and moment, term by term. First skip to the first fired term: its
  * index K (the mask is never empty: every fired rule has a term). */
@@ -350,17 +350,17 @@ fuzzy_eval:
         movw  AREA2, AREA0
         movw  MOM0, AREA0
         movw  MOM2, AREA0
-        tst   TODO
+        tst   PENDING
         brne  .Lsum_first
         rjmp  .Lcentroid                /* nothing fired */
 .Lsum_first:
         clr   K
         rjmp  .Lfind_first
 .Lfind_first_next:
-        lsr   TODO
+        lsr   PENDING
         inc   K
 .Lfind_first:
-        sbrs  TODO, 0
+        sbrs  PENDING, 0
         rjmp  .Lfind_first_next
         ldi   TERM_BYTES, FZL_OUT_TERM_SIZE /* Z += 14k, X += 2k, Y += 2k */
         mul   K, TERM_BYTES
@@ -373,7 +373,7 @@ fuzzy_eval:
         adc   YH, ZERO
         clt
 .Lnext_term:
-        lsr   TODO                      /* C = term k fired; bit 0 now: term k+1 fired */
+        lsr   PENDING                      /* C = term k fired; bit 0 now: term k+1 fired */
         brcs  .Lterm_fired
         adiw  XL, 2
         adiw  YL, 2
@@ -394,7 +394,7 @@ fuzzy_eval:
         lpm   X2, Z+                    /* x2 = c, x3 = d */
         lpm   X3, Z+
         clt                             /* Z = &terms[k].l6; terms[k+1] at Z + NEXT_TERM */
-        sbrs  TODO, 0
+        sbrs  PENDING, 0
         rjmp  .Ladd_term_piece          /* no fired neighbour on the right */
         ld    HN_L, X+                  /* h_next = height[k+1] */
         ld    HN_H, X
@@ -462,7 +462,7 @@ fuzzy_eval:
         mov   X0, X3                    /* k+1's left edge: k's falling edge, run back */
         mov   X1, X2
 .Lterm_done:
-        tst   TODO
+        tst   PENDING
         breq  .Lcentroid                /* no fired term left */
         adiw  YL, 2
         adiw  ZL, NEXT_TERM
