@@ -1,5 +1,5 @@
 /*
- * nav.h: goal-seeking navigation with the paper's fuzzy obstacle avoidance (SPEC §2-3).
+ * nav.h: goal-seeking navigation with the paper's fuzzy obstacle avoidance (docs/design.md §4-§8).
  *
  * Portable (no hardware): the main loop calls nav_step() once per control step with plain
  * structs (pose from odometry, ranges from the sonar driver, the time) and gets back the
@@ -8,7 +8,7 @@
  * search, two searches, one fuzzy inference).
  *
  * Frames and units
- *  - World: x, y in mm, heading in centidegrees (cdeg), CCW positive, 0 = +x (SPEC). Angles
+ *  - World: x, y in mm, heading in centidegrees (cdeg), CCW positive, 0 = +x. Angles
  *    are wrapped into (-18000, 18000].
  *  - Navigation line: from the robot's centre to the goal; bearing β = atan2(yd - y0, xd - x0).
  *    Its frame has x along the line and y to its left.
@@ -17,7 +17,7 @@
  *    its range is measured from the sensor; its return lies somewhere on the arc of that
  *    radius spanning the cone (±ROBOT_SONAR_CONE_HALF_DEG).
  *
- * One step (SPEC §3)
+ * One step (docs/design.md §5, §8)
  *  1. Collision point P: among the returns of the working sensors (and the narrow-beam
  *     returns inside faulty cones, nav_sonar_t.partial_mask), the nearest one whose
  *     point lies in the corridor (ROBOT_BODY_RADIUS_MM + corridor margin each side of the
@@ -31,7 +31,7 @@
  *     on the line at the other; nav_config.h says why the default is the axis). Safety does
  *     not depend on this choice: the swept path (step 4) always uses the whole cone.
  *     d = |P - robot|, α = bearing(P) - β (wrapped): the paper's formulas.
- *  2. σ (SPEC §2): while |α| >= 20°, σ = -sign(α) (pass on the side away from P). When an
+ *  2. σ (docs/design.md §4): while |α| >= 20°, σ = -sign(α) (pass on the side away from P). When an
  *     obstacle enters the ZE band (|α| < 20°) σ is chosen toward the freer side: the smaller
  *     of the ranges of the working sensors whose axes point left of P, against those right
  *     of it (a faulty sensor counts 0: unknown is never free), when P is within

@@ -17,10 +17,10 @@
 
 #include "robot.h"
 
-/* ---- Obstacle search (SPEC §3) ------------------------------------------------------- */
+/* ---- Obstacle search (docs/design.md §5) ----------------------------------------------- */
 
 /* Search radius R: a return farther than this from the robot's centre is not a collision
- * point. SPEC default 150 cm. */
+ * point. Default 150 cm. */
 #ifndef NAV_SEARCH_RADIUS_MM
 #define NAV_SEARCH_RADIUS_MM 1500
 #endif
@@ -104,7 +104,7 @@
 #define NAV_GOAL_PASS_MM 10
 #endif
 
-/* Default goal tolerance (SPEC §5: 10 cm); a goal may carry its own. */
+/* Default goal tolerance (10 cm); a goal may carry its own. */
 #ifndef NAV_GOAL_TOL_MM
 #define NAV_GOAL_TOL_MM 100
 #endif
@@ -262,7 +262,7 @@
 #define NAV_TURN_KEEP_CDEG 17000
 #endif
 
-/* ---- The side σ (SPEC §2) ----------------------------------------------------------------- */
+/* ---- The side σ (docs/design.md §4) ---------------------------------------------------------- */
 
 /* At entry into the ZE band the freer side decides only for a P this near the line (|α|,
  * cdeg); nearer the band's edge σ = -sign(α). Why: just outside the band the rule table

@@ -1,5 +1,5 @@
 /*
- * sonar.h: the bank of five HC-SR04 rangers (SPEC §4), fired one at a time, their echoes
+ * sonar.h: the bank of five HC-SR04 rangers (docs/design.md §10), fired one at a time, their echoes
  * through a 74HC151 multiplexer into ICP3 (pins.h).
  *
  * Two layers:

@@ -541,7 +541,7 @@ static __attribute__((noinline)) uint8_t freer_side(const nav_t *n, const nav_so
 	return tie;
 }
 
-/* SPEC §2's σ policy (nav.h, step 2). p in the line frame; beta = bearing of the line.
+/* The σ policy (docs/design.md §4; nav.h, step 2). p in the line frame; beta = bearing of the line.
  * One obstacle is tracked (its world position and when it was last seen as P): outside the
  * band σ = -sign(α); a newly tracked obstacle in the band gets σ chosen; a tracked one that
  * comes back into the band keeps the σ it has. So an obstacle flips σ at most once (when it
