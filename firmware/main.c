@@ -63,6 +63,9 @@
 #define NOINLINE __attribute__((noinline))
 
 /* ---- state of the robot (all in the main loop's context) ---------------------------- */
+/* What a debugger or the simulator reads (include/snapshot.h). Read back here only for the
+ * last step's state and, in telemetry, the sonar's ranges it shows: no copies of those. */
+volatile robot_snapshot_t robot_snapshot;
 static nav_t nav;
 static odometry_t odo;
 static cmd_t cmd;
@@ -71,11 +74,18 @@ static cmd_status_t cmd_status;          /* .pose is the pose the navigation ste
 static nav_sonar_t sonar;                /* what the navigation sees: sonar and infrared fused */
 static nav_output_t out;
 static approach_t approach;              /* giving way to movers (approach.h) */
-static uint8_t nav_ok;                   /* the fuzzy tables passed fuzzy_init() */
-static uint8_t sonar_ready;              /* every sensor has had a verdict (or the wait ran out) */
+/* The loop's yes/no state, one bit each in one byte (all main-loop context). */
+static struct {
+	uint8_t nav_ok : 1;                  /* the fuzzy tables passed fuzzy_init() */
+	uint8_t sonar_ready : 1;             /* every sensor has had a verdict (or the wait ran out) */
+	uint8_t link_wait : 1;               /* a command waits for room for its answer */
+	uint8_t plot_rest : 1;               /* the frame's second part is due (plot mode, or the
+	                                        infrared ranges line) */
+} loop;
 static uint8_t fresh_acc;                /* sensors updated since the last control step */
-static uint8_t link_wait;                /* a command waits for room for its answer */
-static uint8_t last_state = NAV_IDLE;
+/* The state of the last step is the snapshot's (robot_snapshot.state, NAV_IDLE = 0 before
+ * the first step): no copy of it here. */
+#define last_state (robot_snapshot.state)
 static uint8_t event_state;              /* an event line to send (NAV_*), 0: none */
 static uint16_t event_why;
 static uint8_t settings_note;            /* a settings line to send (NOTE_*), 0: none */
@@ -84,8 +94,6 @@ static uint8_t settings_note;            /* a settings line to send (NOTE_*), 0:
  * while on, every period, and it restarts from now when switched on), so their ages never
  * wrap. */
 static uint16_t last_step_ms, last_telemetry_ms;
-static uint8_t plot_rest;                /* the frame's second part is due (plot mode, or the
-                                            infrared ranges line) */
 
 /* The telemetry period (ms, 0: off) of the rate setting, 1000 / Hz: a table, not a byte of
  * RAM or a division per pass. */
@@ -94,8 +102,6 @@ _Static_assert(sizeof telemetry_periods / sizeof telemetry_periods[0] == TELEMET
                "one period per telemetry rate");
 #define telemetry_period_ms (telemetry_periods[settings.telemetry_hz])
 
-/* What a debugger or the simulator reads (include/snapshot.h); never read back here. */
-volatile robot_snapshot_t robot_snapshot;
 
 /* Reset cause, from MCUCSR before anything clears it; in .noinit, or the C runtime would
  * zero it after early_init() has read it. */
@@ -131,7 +137,7 @@ static void boot_banner(uint8_t settings_boot)
 	link_text_str(&t, settings_boot_name(settings_boot));
 	if (link_text_line(&t))
 		uart_text_send(&t);
-	if (!nav_ok)
+	if (!loop.nav_ok)
 		send_text(LINK_STR("err fuzzy-tables: rejected by fuzzy_init, robot stays still"));
 }
 
@@ -226,7 +232,6 @@ static NOINLINE void after_step(void)
 		event_state = out.state;         /* sent by send_event(), as soon as it fits */
 		event_why = out.why;
 	}
-	last_state = out.state;
 	motor_status_t ms;
 	motor_get_status(&ms);
 	publish_snapshot(&robot_snapshot, &ms);
@@ -304,7 +309,7 @@ static NOINLINE void apply_commands(uint32_t now)
 	}
 	if (ev & CMD_EV_RUN) {
 		/* A `go` read before a stop line that has already arrived waits for it. */
-		if (cmd_state.run && nav_ok && !uart_stop_ahead())
+		if (cmd_state.run && loop.nav_ok && !uart_stop_ahead())
 			nav_go(&nav);
 		else
 			stop_robot(now);
@@ -328,17 +333,17 @@ static NOINLINE void apply_commands(uint32_t now)
 
 /* Feeds the received bytes to the parser. A line's end ('\n', or the receiver's UART_LOST
  * and UART_STOP) is taken only when the TX ring has room for its widest answer; until then
- * it stays in the RX ring (link_wait), and so does everything after it. Bounded: at most
+ * it stays in the RX ring (loop.link_wait), and so does everything after it. Bounded: at most
  * the RX ring's content a call. */
 static NOINLINE void poll_link(void)
 {
 	int16_t c;
-	link_wait = 0;
+	loop.link_wait = 0;
 	while ((c = uart_peek()) != UART_NONE) {
 		link_text_t t;
 		if (c == '\n' || c < 0) {
 			if (uart_tx_free() < CMD_REPLY_MAX) {
-				link_wait = 1;
+				loop.link_wait = 1;
 				return;
 			}
 			cmd_status.tx_dropped = uart_tx_dropped();   /* for `link` */
@@ -487,7 +492,7 @@ static uint8_t ms_left(uint32_t now, uint16_t last, uint16_t period)
 static NOINLINE uint8_t sleep_ms(uint32_t now)
 {
 	uint8_t w = motor_idle_ms(now);
-	if (nav_ok && sonar_ready) {
+	if (loop.nav_ok && loop.sonar_ready) {
 		uint8_t c = ms_left(now, last_step_ms, CONTROL_MAX_PERIOD_MS);
 		if (c < w)
 			w = c;
@@ -497,8 +502,8 @@ static NOINLINE uint8_t sleep_ms(uint32_t now)
 		if (t < w)
 			w = t;
 	}
-	if (event_state || link_wait || !sonar_ready || plot_rest || settings_note || cmd.more ||
-	    settings.save_pos)
+	if (event_state || loop.link_wait || !loop.sonar_ready || loop.plot_rest || settings_note ||
+	    cmd.more || settings.save_pos)
 		w = 1;
 	return w ? w : 1;
 }
@@ -518,7 +523,7 @@ int main(void)
 	odometry_init(&odo);
 	clock_init();
 	ir_init();                           /* before the settings: they hold its calibration */
-	nav_ok = (nav_init(&nav) == FUZZY_OK);
+	loop.nav_ok = (nav_init(&nav) == FUZZY_OK);
 	settings_init(&settings, &nav);
 	uint8_t effects;
 	uint8_t settings_boot = settings_load(&settings, settings_ee_read, &effects);
@@ -533,7 +538,7 @@ int main(void)
 	boot_banner(settings_boot);
 #if defined(DEFAULT_GOAL_X_CM) && defined(DEFAULT_GOAL_Y_CM)
 	nav_set_goal(&nav, (int32_t)(DEFAULT_GOAL_X_CM) * 10, (int32_t)(DEFAULT_GOAL_Y_CM) * 10, 0);
-	if (nav_ok)
+	if (loop.nav_ok)
 		nav_go(&nav);
 #endif
 
@@ -548,9 +553,9 @@ int main(void)
 		motor_update(now, &odo);
 		if (sonar_fresh())
 			fresh_acc |= sonar_poll();
-		if (!sonar_ready)
-			sonar_ready = sonar_has_verdicts(now);
-		if (nav_ok && sonar_ready &&
+		if (!loop.sonar_ready)
+			loop.sonar_ready = sonar_has_verdicts(now);
+		if (loop.nav_ok && loop.sonar_ready &&
 		    (fresh_acc || ms_since(now, last_step_ms) >= CONTROL_MAX_PERIOD_MS)) {
 			last_step_ms = (uint16_t)now;
 			control_step(now, fresh_acc);
@@ -562,9 +567,9 @@ int main(void)
 		if (telemetry_period_ms && ms_since(now, last_telemetry_ms) >= telemetry_period_ms) {
 			last_telemetry_ms = (uint16_t)now;
 			send_telemetry(now, 0);
-			plot_rest = cmd_state.telemetry_plot || ir_fitted();   /* its second part */
-		} else if (plot_rest && send_telemetry(now, 1)) {
-			plot_rest = 0;
+			loop.plot_rest = cmd_state.telemetry_plot || ir_fitted();   /* its second part */
+		} else if (loop.plot_rest && send_telemetry(now, 1)) {
+			loop.plot_rest = 0;
 		}
 		/* Sleep until the next piece of work is due (the next motor step, control step or
 		 * telemetry line), unless a sonar result or a byte (one that can be taken now) is
@@ -575,7 +580,7 @@ int main(void)
 		uint8_t tick = (uint8_t)now;
 		cli();
 		while ((uint8_t)(clock_ms8() - tick) < wait && !sonar_fresh() &&
-		       (link_wait || !uart_rx_pending())) {
+		       (loop.link_wait || !uart_rx_pending())) {
 			sleep_enable();
 			sei();
 			sleep_cpu();
