@@ -39,7 +39,9 @@
  * check only. Everything but the navigation step takes about 6 % of the CPU: the motor
  * loop and odometry 3.1 %, the glue of a control step 0.8 %, interrupts 0.7 %, the loop and
  * its wake-ups about 1 %. Stack: no buffer on it; the deepest chain is main (10 B) ->
- * control_step (12 B) -> the navigation, with an ISR (at most 24 B) on top.
+ * control_step (about 28 B: the step's pose and saved registers) -> the navigation, with an
+ * ISR (at most 24 B) on top. `status`, `link` and telemetry ask for the pose and the
+ * counters when they run (report_status, read_pose): no copy of them is kept.
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
@@ -70,7 +72,6 @@ static nav_t nav;
 static odometry_t odo;
 static cmd_t cmd;
 static cmd_state_t cmd_state;
-static cmd_status_t cmd_status;          /* .pose is the pose the navigation steps with */
 static nav_sonar_t sonar;                /* what the navigation sees: sonar and infrared fused */
 static nav_output_t out;
 static approach_t approach;              /* giving way to movers (approach.h) */
@@ -158,7 +159,7 @@ static void sonar_picture(nav_sonar_t *p, uint8_t updated)
 
 /* The infrared rangers' last samples filtered (with the sonar's fold-back hints, taken
  * before fusing) and fused into the navigation's picture (fusion.h). */
-static NOINLINE void fuse_ir(void)
+static NOINLINE void fuse_ir(int16_t heading_cdeg)
 {
 	const ir_bank_t *ib = ir_bank();
 	if (ib->verdict == IR_BANK_ABSENT)
@@ -166,7 +167,7 @@ static NOINLINE void fuse_ir(void)
 	uint8_t cones[IR_COUNT];             /* the bearings are settings: asked each step */
 	for (uint8_t k = 0; k < IR_COUNT; k++)
 		cones[k] = fusion_ir_cones(nav.bearing_deg, k);
-	ir_poll(cmd_status.pose.heading_cdeg, fusion_fold_hint(&sonar, cones, ir_bank_latched(ib)));
+	ir_poll(heading_cdeg, fusion_fold_hint(&sonar, cones, ir_bank_latched(ib)));
 	for (uint8_t k = 0; k < IR_COUNT; k++)
 		fusion_add_ir(&sonar, cones[k], ib->s[k].cm);
 }
@@ -183,25 +184,38 @@ static uint8_t sonar_has_verdicts(uint32_t now)
 	return 1;
 }
 
-static void read_pose(void)
+/* The odometry's pose now, in the navigation's form. */
+static NOINLINE void read_pose(nav_pose_t *pose)
 {
 	odometry_pose_t p;
 	odometry_get(&odo, &p);
-	cmd_status.pose.x_mm = p.x_mm;
-	cmd_status.pose.y_mm = p.y_mm;
-	cmd_status.pose.heading_cdeg = p.heading_cdeg;
+	pose->x_mm = p.x_mm;
+	pose->y_mm = p.y_mm;
+	pose->heading_cdeg = p.heading_cdeg;
+}
+
+/* What `status` and `link` show (cmd_report_fn): the pose now, the last step's state, the
+ * link's counters. Asked for when they run, so that no copy of them is kept. */
+static void report_status(cmd_status_t *s)
+{
+	read_pose(&s->pose);
+	s->nav_state = out.state;
+	s->nav_why = out.why;
+	s->tx_dropped = uart_tx_dropped();
+	s->rx_lost = uart_rx_lost();
 }
 
 /* Through a pointer (noclone: gcc would propagate the constant address back in): Z-relative
  * stores are half the size of absolute ones. */
-static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_snapshot_t *s, const motor_status_t *ms)
+static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_snapshot_t *s, const motor_status_t *ms,
+                                                                 const nav_pose_t *pose)
 {
 	s->seq++;                            /* odd: being written */
 	s->state = out.state;
 	s->side = out.side;
-	s->odo_x_mm = cmd_status.pose.x_mm;
-	s->odo_y_mm = cmd_status.pose.y_mm;
-	s->odo_heading_cdeg = cmd_status.pose.heading_cdeg;
+	s->odo_x_mm = pose->x_mm;
+	s->odo_y_mm = pose->y_mm;
+	s->odo_heading_cdeg = pose->heading_cdeg;
 	const sonar_bank_t *b = sonar_bank();
 	for (uint8_t i = 0; i < SNAPSHOT_SONARS; i++)
 		s->sonar_cm[i] = b->r[i].cm;         /* the sonar's own; the fused picture is */
@@ -225,7 +239,7 @@ static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_s
 
 /* What follows a navigation step: the event to send, the snapshot, `status`. Out of line,
  * so that its locals are not on the stack under the navigation's (the deepest chain). */
-static NOINLINE void after_step(void)
+static NOINLINE void after_step(const nav_pose_t *pose)
 {
 	if (out.state != last_state &&
 	    (out.state == NAV_REACHED || out.state == NAV_BLOCKED || out.state == NAV_FAULT)) {
@@ -234,15 +248,13 @@ static NOINLINE void after_step(void)
 	}
 	motor_status_t ms;
 	motor_get_status(&ms);
-	publish_snapshot(&robot_snapshot, &ms);
-	cmd_status.nav_state = out.state;
-	cmd_status.nav_why = out.why;
+	publish_snapshot(&robot_snapshot, &ms, pose);
 }
 
 /* Movers: the robot waits while something comes nearer faster than its own motion explains
  * (approach.h), from the sonar bank's last readings of each sensor. Out of line, so that
  * its readings are not on the stack under the navigation's. */
-static NOINLINE void give_way(void)
+static NOINLINE void give_way(int16_t heading_cdeg)
 {
 	const sonar_bank_t *b = sonar_bank();
 	approach_input_t in;
@@ -262,22 +274,24 @@ static NOINLINE void give_way(void)
 	}
 	if (in.look_mask)
 		in.scan_us = sonar_scan_us(b);
-	approach_step(&approach, &in, nav_running(&nav), cmd_status.pose.heading_cdeg, &out);
+	approach_step(&approach, &in, nav_running(&nav), heading_cdeg, &out);
 }
 
-/* One control step: pose and ranges in, wheel commands out. */
+/* One control step: pose and ranges in, wheel commands out. The pose is the step's own (the
+ * snapshot keeps it for the debugger and the simulator). */
 static NOINLINE void control_step(uint32_t now, uint8_t updated)
 {
+	nav_pose_t pose;
 	sonar_picture(&sonar, updated);
-	read_pose();
-	fuse_ir();
-	nav_step(&nav, &cmd_status.pose, &sonar, now, &out);
-	give_way();
+	read_pose(&pose);
+	fuse_ir(pose.heading_cdeg);
+	nav_step(&nav, &pose, &sonar, now, &out);
+	give_way(pose.heading_cdeg);
 	if (nav_running(&nav))
 		motor_drive(out.v_mm_s, out.omega_cdeg_s, now);
 	else if ((last_state != out.state || out.state != NAV_IDLE) && !motor_calibrating())
 		motor_stop(now);                 /* reached, fault, idle: brake to rest, bridge off */
-	after_step();
+	after_step(&pose);
 	ir_start();                          /* the infrared's samples for the next step */
 }
 
@@ -305,7 +319,6 @@ static NOINLINE void apply_commands(uint32_t now)
 	cmd_state.events = 0;
 	if (ev & CMD_EV_POSE) {
 		odometry_set(&odo, cmd_state.pose_x_mm, cmd_state.pose_y_mm, cmd_state.pose_h_cdeg);
-		read_pose();
 	}
 	if (ev & CMD_EV_RUN) {
 		/* A `go` read before a stop line that has already arrived waits for it. */
@@ -346,8 +359,6 @@ static NOINLINE void poll_link(void)
 				loop.link_wait = 1;
 				return;
 			}
-			cmd_status.tx_dropped = uart_tx_dropped();   /* for `link` */
-			cmd_status.rx_lost = uart_rx_lost();
 			uart_text_begin(&t, 0);
 		}
 		uart_getc();
@@ -460,7 +471,9 @@ static NOINLINE uint8_t send_telemetry(uint32_t now, uint8_t part)
 	for (uint8_t i = 0; i < SONAR_COUNT; i++)
 		own.range_cm[i] = robot_snapshot.sonar_cm[i];
 	own.fault_mask = sonar.fault_mask;
-	telemetry_frame_t f = { now, &cmd_status.pose, &own, &out, nav.has_goal, ms.target[0],
+	nav_pose_t pose;                     /* x= y= h=: the odometry's now */
+	read_pose(&pose);
+	telemetry_frame_t f = { now, &pose, &own, &out, nav.has_goal, ms.target[0],
 	                        ms.target[1], far, &sonar, ir_fitted() ? ir_bank() : NULL };
 	/* Leave room for a command's answer: telemetry is the first thing to give way. A line
 	 * that does not fit is not sent (and not counted: the next one comes soon). */
@@ -527,7 +540,7 @@ int main(void)
 	settings_init(&settings, &nav);
 	uint8_t effects;
 	uint8_t settings_boot = settings_load(&settings, settings_ee_read, &effects);
-	cmd_init(&cmd, &cmd_state, &cmd_status);
+	cmd_init(&cmd, &cmd_state, report_status);
 	cmd_state.events = CMD_EV_TELEMETRY;   /* the saved rate, from the first pass on */
 	sonar_init(NULL);
 	sonar_set_temperature_dC(settings.temperature_dC);

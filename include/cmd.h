@@ -95,7 +95,8 @@ typedef struct {
 	int16_t pose_h_cdeg;       /* wrapped, (-18000, 18000] */
 } cmd_state_t;
 
-/* What `status` and `link` report, kept current by the main loop. */
+/* What `status` and `link` report: asked for when one of them runs (cmd_report_fn), so
+ * that nobody keeps a copy of the robot's state for them. */
 typedef struct {
 	nav_pose_t pose;           /* odometry */
 	uint8_t nav_state;         /* nav_state_t */
@@ -103,6 +104,9 @@ typedef struct {
 	uint16_t tx_dropped;       /* lines the UART dropped (uart_tx_dropped()) */
 	uint16_t rx_lost;          /* bytes the UART lost (uart_rx_lost()) */
 } cmd_status_t;
+
+/* Fills *s with the robot's state now (the application's: odometry, navigation, link). */
+typedef void cmd_report_fn(cmd_status_t *s);
 
 /* The parser: the line being received. */
 typedef struct {
@@ -112,14 +116,15 @@ typedef struct {
 	uint16_t bad_lines;        /* lines refused so far (any reason) */
 	uint8_t more;              /* lines still to send after an answer (cmd_more_put()) */
 	cmd_state_t *st;
-	const cmd_status_t *status;
+	cmd_report_fn *report;     /* what `status` and `link` show */
 } cmd_t;
 
-/* Prepares the parser and the state: stopped, no events; status is kept by pointer. The
+/* Prepares the parser and the state: stopped, no events; report is called by `status` and
+ * `link` (never NULL). The
  * settings (settings.h's `settings`, bound to the navigation by settings_init()) are the
  * commands' other state; without a navigation bound, get and set know no names and goal,
  * go and calibrate answer no-goal. */
-void cmd_init(cmd_t *c, cmd_state_t *st, const cmd_status_t *status);
+void cmd_init(cmd_t *c, cmd_state_t *st, cmd_report_fn *report);
 
 /* Feeds one received byte (0..255, CMD_LOST or CMD_STOP).
  * When it completes a non-blank line, executes it, writes the answer (NUL-terminated, at

@@ -363,13 +363,24 @@ static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *
 		st->run = (cmd == C_GO);
 		st->events |= CMD_EV_RUN;
 		break;
-	case C_STATUS: {
-		const cmd_status_t *s = c->status;
+	case C_STATUS:
+	case C_LINK: {
+		cmd_status_t s;
+		c->report(&s);
+		if (cmd == C_LINK) {
+			link_text_key(t, LINK_STR("txdrop"));
+			link_text_uint(t, s.tx_dropped);
+			link_text_key(t, LINK_STR("rxlost"));
+			link_text_uint(t, s.rx_lost);
+			link_text_key(t, LINK_STR("bad"));
+			link_text_uint(t, c->bad_lines);
+			break;
+		}
 		link_text_key(t, LINK_STR("st"));
-		link_text_str(t, nav_state_name(s->nav_state));
-		link_text_mm(t, k_x, s->pose.x_mm);
-		link_text_mm(t, k_y, s->pose.y_mm);
-		link_text_cdeg(t, k_h, s->pose.heading_cdeg);
+		link_text_str(t, nav_state_name(s.nav_state));
+		link_text_mm(t, k_x, s.pose.x_mm);
+		link_text_mm(t, k_y, s.pose.y_mm);
+		link_text_cdeg(t, k_h, s.pose.heading_cdeg);
 		if (nav && nav->has_goal) {
 			link_text_mm(t, LINK_STR("gx"), nav->goal_x_mm);
 			link_text_mm(t, LINK_STR("gy"), nav->goal_y_mm);
@@ -377,17 +388,9 @@ static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *
 			link_text_str(t, LINK_STR(" gx=- gy=-"));
 		}
 		link_text_key(t, LINK_STR("why"));
-		link_text_hex(t, s->nav_why, 4);
+		link_text_hex(t, s.nav_why, 4);
 		break;
 	}
-	case C_LINK:
-		link_text_key(t, LINK_STR("txdrop"));
-		link_text_uint(t, c->status->tx_dropped);
-		link_text_key(t, LINK_STR("rxlost"));
-		link_text_uint(t, c->status->rx_lost);
-		link_text_key(t, LINK_STR("bad"));
-		link_text_uint(t, c->bad_lines);
-		break;
 	case C_TELEMETRY: {
 		if (args == 2 && !word_is(w->w[2], k_plot))
 			return reply_err(c, t, E_UNKNOWN_NAME);
@@ -500,7 +503,7 @@ void cmd_more_sent(cmd_t *c)
 
 /* ---- Lines ---------------------------------------------------------------------------------- */
 
-void cmd_init(cmd_t *c, cmd_state_t *st, const cmd_status_t *status)
+void cmd_init(cmd_t *c, cmd_state_t *st, cmd_report_fn *report)
 {
 	uint8_t *b = (uint8_t *)st;
 	for (uint8_t i = 0; i < sizeof *st; i++)
@@ -511,7 +514,7 @@ void cmd_init(cmd_t *c, cmd_state_t *st, const cmd_status_t *status)
 	c->more = 0;
 	c->line[0] = '\0';
 	c->st = st;
-	c->status = status;
+	c->report = report;
 }
 
 /* Executes c->line (len characters) with what is known about it (flags); the answer goes

@@ -21,16 +21,19 @@ static void require(int cond)
 		abort();
 }
 
+static void report(cmd_status_t *s)
+{
+	memset(s, 0, sizeof *s);
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	static nav_t nav;
 	static cmd_state_t st;
-	static cmd_status_t status;
 	static cmd_t c;
 	nav_init(&nav);
 	settings_init(&settings, &nav);
-	memset(&status, 0, sizeof status);
-	cmd_init(&c, &st, &status);
+	cmd_init(&c, &st, report);
 	char reply[CMD_REPLY_MAX];
 	for (size_t i = 0; i < size; i++) {
 		int16_t byte = data[i];

@@ -20,12 +20,21 @@ typedef struct {
 	char reply[CMD_REPLY_MAX];
 } fx_t;
 
+/* The fixture whose status `status` and `link` report (one test at a time). */
+static const fx_t *fx_reporting;
+
+static void fx_report(cmd_status_t *s)
+{
+	*s = fx_reporting->status;
+}
+
 static void fx_init(fx_t *f)
 {
 	memset(f, 0, sizeof *f);
 	nav_init(&f->nav);
 	settings_init(&settings, &f->nav);
-	cmd_init(&f->cmd, &f->st, &f->status);
+	cmd_init(&f->cmd, &f->st, fx_report);
+	fx_reporting = f;
 }
 
 /* Everything a command may change, for "nothing changed" checks. */

@@ -460,6 +460,12 @@ TEST(test_world_cli_uart_script_refusals)
 
 /* The world's goal, as robotsim sends it, must be one the robot's parser takes; the range
  * robotsim checks is the parser's own. */
+/* `status` and `link` are not asked here: a robot at rest at the origin. */
+static void report_rest(cmd_status_t *s)
+{
+	memset(s, 0, sizeof *s);
+}
+
 TEST(test_world_cli_world_checked_against_the_link)
 {
 	static world_t w;
@@ -480,11 +486,10 @@ TEST(test_world_cli_world_checked_against_the_link)
 
 	static cmd_t c;
 	static cmd_state_t st;
-	static cmd_status_t status;
 	static nav_t nav;
 	nav_init(&nav);
 	settings_init(&settings, &nav);
-	cmd_init(&c, &st, &status);
+	cmd_init(&c, &st, report_rest);
 	char reply[CMD_REPLY_MAX], line[64];
 	const double tols[] = { LINK_GOAL_TOL_MIN_CM, LINK_GOAL_TOL_MAX_CM,
 	                        LINK_GOAL_TOL_MIN_CM - 0.1, LINK_GOAL_TOL_MAX_CM + 0.1 };

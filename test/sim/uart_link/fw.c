@@ -36,10 +36,20 @@ volatile uint8_t mb_hold, mb_cli_ms, mb_stops;
 
 static cmd_t cmd;
 static cmd_state_t cmd_state;
-static cmd_status_t cmd_status;
 static nav_t nav;               /* the settings' home (get/set), and the goal's */
 static char reply[CMD_REPLY_MAX + 2];
 static uint8_t reply_len;
+
+/* `link`'s counters: the driver's, as the robot's firmware reports them. */
+static void report(cmd_status_t *s)
+{
+	s->pose.x_mm = s->pose.y_mm = 0;
+	s->pose.heading_cdeg = 0;
+	s->nav_state = 0;
+	s->nav_why = 0;
+	s->tx_dropped = uart_tx_dropped();
+	s->rx_lost = uart_rx_lost();
+}
 
 /* Reads what the link received, executes complete lines, queues their answers. Bounded: at
  * most `budget` bytes per call (UART_RX_SIZE in the main loop). */
@@ -87,7 +97,7 @@ int main(void)
 	DDRG = (1 << PG0) | (1 << PG1);
 	nav_init(&nav);
 	settings_init(&settings, &nav);
-	cmd_init(&cmd, &cmd_state, &cmd_status);
+	cmd_init(&cmd, &cmd_state, report);
 	clock_init();
 	uart_init();
 	sei();
@@ -100,8 +110,8 @@ int main(void)
 		if (!mb_hold)
 			link_poll(UART_RX_SIZE);
 		cmd_state.events = 0; /* a robot would apply them here */
-		cmd_status.tx_dropped = mb_tx_dropped = uart_tx_dropped();
-		cmd_status.rx_lost = mb_rx_lost = uart_rx_lost();
+		mb_tx_dropped = uart_tx_dropped();
+		mb_rx_lost = uart_rx_lost();
 		if (mb_burst) {
 			burst(mb_burst);
 			mb_burst = 0;
