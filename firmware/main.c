@@ -205,6 +205,15 @@ static void report_status(cmd_status_t *s)
 	s->rx_lost = uart_rx_lost();
 }
 
+/* `pose X Y H`, at once: the odometry is the main loop's, as the parser is (within the
+ * range odometry_set() accepts: the link's coordinates are far smaller). */
+static void set_pose(int32_t x_mm, int32_t y_mm, int16_t h_cdeg)
+{
+	odometry_set(&odo, x_mm, y_mm, h_cdeg);
+}
+
+static const FLASH cmd_hooks_t cmd_hooks = { report_status, set_pose };
+
 /* Through a pointer (noclone: gcc would propagate the constant address back in): Z-relative
  * stores are half the size of absolute ones. */
 static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_snapshot_t *s, const motor_status_t *ms,
@@ -312,14 +321,11 @@ static NOINLINE void stop_robot(uint32_t now)
 	motor_stop(now);
 }
 
-/* Applies what the commands changed, in the order cmd.h asks: pose, goal, run. */
+/* Applies what the commands changed (a pose and a goal are set at once). */
 static NOINLINE void apply_commands(uint32_t now)
 {
 	uint8_t ev = cmd_state.events;
 	cmd_state.events = 0;
-	if (ev & CMD_EV_POSE) {
-		odometry_set(&odo, cmd_state.pose_x_mm, cmd_state.pose_y_mm, cmd_state.pose_h_cdeg);
-	}
 	if (ev & CMD_EV_RUN) {
 		/* A `go` read before a stop line that has already arrived waits for it. */
 		if (cmd_state.run && loop.nav_ok && !uart_stop_ahead())
@@ -540,7 +546,7 @@ int main(void)
 	settings_init(&settings, &nav);
 	uint8_t effects;
 	uint8_t settings_boot = settings_load(&settings, settings_ee_read, &effects);
-	cmd_init(&cmd, &cmd_state, report_status);
+	cmd_init(&cmd, &cmd_state, &cmd_hooks);
 	cmd_state.events = CMD_EV_TELEMETRY;   /* the saved rate, from the first pass on */
 	sonar_init(NULL);
 	sonar_set_temperature_dC(settings.temperature_dC);

@@ -76,7 +76,6 @@
 
 /* cmd_state_t.events: what commands changed since the main loop last cleared them. */
 enum {
-	CMD_EV_POSE = 1u << 0,     /* pose_*: set odometry to this pose */
 	CMD_EV_CALIBRATE = 1u << 1, /* calibrate motors: start it (settings is busy already) */
 	CMD_EV_RUN = 1u << 2,      /* run: go (1) or stop (0), the last one given */
 	CMD_EV_TELEMETRY = 1u << 3, /* settings.telemetry_hz changed */
@@ -85,14 +84,12 @@ enum {
 	CMD_EV_TEMPERATURE = 1u << 6 /* settings.temperature_dC changed: tell the sonar */
 };
 
-/* The robot command state: written by commands, applied by the main loop. Apply in this
- * order: pose, run; then clear events. (A goal goes to the navigation at once.) */
+/* The robot command state: written by commands, applied by the main loop; then clear
+ * events. (A goal goes to the navigation at once, a pose to cmd_hooks_t.set_pose.) */
 typedef struct {
 	uint8_t events;            /* CMD_EV_* */
 	uint8_t run;               /* 1 after go, 0 after stop */
 	uint8_t telemetry_plot;    /* 1: Teleplot lines (telemetry_put_plot), 0: key=value */
-	int32_t pose_x_mm, pose_y_mm;
-	int16_t pose_h_cdeg;       /* wrapped, (-18000, 18000] */
 } cmd_state_t;
 
 /* What `status` and `link` report: asked for when one of them runs (cmd_report_fn), so
@@ -105,8 +102,14 @@ typedef struct {
 	uint16_t rx_lost;          /* bytes the UART lost (uart_rx_lost()) */
 } cmd_status_t;
 
-/* Fills *s with the robot's state now (the application's: odometry, navigation, link). */
-typedef void cmd_report_fn(cmd_status_t *s);
+/* What the parser asks of the application, at once (nothing is kept for it meanwhile). */
+typedef struct {
+	/* Fills *s with the robot's state now (odometry, navigation, link): `status`, `link`. */
+	void (*report)(cmd_status_t *s);
+	/* `pose X Y H`: set the odometry to x, y (mm, |.| <= LINK_COORD_MAX_CM x 10) and h
+	 * (cdeg, wrapped to (-18000, 18000]). */
+	void (*set_pose)(int32_t x_mm, int32_t y_mm, int16_t h_cdeg);
+} cmd_hooks_t;
 
 /* The parser: the line being received. */
 typedef struct {
@@ -116,15 +119,14 @@ typedef struct {
 	uint16_t bad_lines;        /* lines refused so far (any reason) */
 	uint8_t more;              /* lines still to send after an answer (cmd_more_put()) */
 	cmd_state_t *st;
-	cmd_report_fn *report;     /* what `status` and `link` show */
+	const FLASH cmd_hooks_t *hooks; /* in program memory on the AVR; neither of them NULL */
 } cmd_t;
 
-/* Prepares the parser and the state: stopped, no events; report is called by `status` and
- * `link` (never NULL). The
+/* Prepares the parser and the state: stopped, no events; hooks are the application's. The
  * settings (settings.h's `settings`, bound to the navigation by settings_init()) are the
  * commands' other state; without a navigation bound, get and set know no names and goal,
  * go and calibrate answer no-goal. */
-void cmd_init(cmd_t *c, cmd_state_t *st, cmd_report_fn *report);
+void cmd_init(cmd_t *c, cmd_state_t *st, const FLASH cmd_hooks_t *hooks);
 
 /* Feeds one received byte (0..255, CMD_LOST or CMD_STOP).
  * When it completes a non-blank line, executes it, writes the answer (NUL-terminated, at

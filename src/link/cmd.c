@@ -337,13 +337,10 @@ static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *
 	link_text_str(t, d->name);
 	switch (cmd) {
 	case C_POSE:
-		st->pose_x_mm = v[0];
-		st->pose_y_mm = v[1];
-		st->pose_h_cdeg = fx_wrap_cdeg(v[2]);
-		st->events |= CMD_EV_POSE;
+		c->hooks->set_pose(v[0], v[1], fx_wrap_cdeg(v[2]));
 		link_text_mm(t, k_x, v[0]);
 		link_text_mm(t, k_y, v[1]);
-		link_text_cdeg(t, k_h, st->pose_h_cdeg);
+		link_text_cdeg(t, k_h, fx_wrap_cdeg(v[2]));
 		break;
 	case C_GOAL:
 		if (!nav)
@@ -366,7 +363,7 @@ static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *
 	case C_STATUS:
 	case C_LINK: {
 		cmd_status_t s;
-		c->report(&s);
+		c->hooks->report(&s);
 		if (cmd == C_LINK) {
 			link_text_key(t, LINK_STR("txdrop"));
 			link_text_uint(t, s.tx_dropped);
@@ -503,7 +500,7 @@ void cmd_more_sent(cmd_t *c)
 
 /* ---- Lines ---------------------------------------------------------------------------------- */
 
-void cmd_init(cmd_t *c, cmd_state_t *st, cmd_report_fn *report)
+void cmd_init(cmd_t *c, cmd_state_t *st, const FLASH cmd_hooks_t *hooks)
 {
 	uint8_t *b = (uint8_t *)st;
 	for (uint8_t i = 0; i < sizeof *st; i++)
@@ -514,7 +511,7 @@ void cmd_init(cmd_t *c, cmd_state_t *st, cmd_report_fn *report)
 	c->more = 0;
 	c->line[0] = '\0';
 	c->st = st;
-	c->report = report;
+	c->hooks = hooks;
 }
 
 /* Executes c->line (len characters) with what is known about it (flags); the answer goes

@@ -26,6 +26,16 @@ static void report(cmd_status_t *s)
 	memset(s, 0, sizeof *s);
 }
 
+/* Every pose the parser sets is within the link's range, its heading wrapped. */
+static void set_pose(int32_t x_mm, int32_t y_mm, int16_t h_cdeg)
+{
+	require(h_cdeg > -18000 && h_cdeg <= 18000);
+	require(x_mm >= -100000 && x_mm <= 100000);
+	require(y_mm >= -100000 && y_mm <= 100000);
+}
+
+static const cmd_hooks_t hooks = { report, set_pose };
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	static nav_t nav;
@@ -33,7 +43,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	static cmd_t c;
 	nav_init(&nav);
 	settings_init(&settings, &nav);
-	cmd_init(&c, &st, report);
+	cmd_init(&c, &st, &hooks);
 	char reply[CMD_REPLY_MAX];
 	for (size_t i = 0; i < size; i++) {
 		int16_t byte = data[i];
@@ -52,8 +62,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		require(strncmp(reply, "ok", 2) == 0 || strncmp(reply, "err ", 4) == 0);
 		require(memchr(reply, '\n', n) == NULL);
 		require(settings.telemetry_hz <= TELEMETRY_MAX_HZ);
-		require(st.pose_h_cdeg > -18000 && st.pose_h_cdeg <= 18000);
-		require(st.pose_x_mm >= -100000 && st.pose_x_mm <= 100000);
 		require(nav.goal_x_mm >= -100000 && nav.goal_x_mm <= 100000);
 		require(nav.goal_tol_mm <= 2000);
 		require(!st.run || nav.has_goal);

@@ -28,18 +28,38 @@ static void fx_report(cmd_status_t *s)
 	*s = fx_reporting->status;
 }
 
+/* What `pose` set last (set_pose), and how many times it was called. */
+static struct {
+	int32_t x_mm, y_mm;
+	int16_t h_cdeg;
+	unsigned calls;
+} fx_pose;
+
+static void fx_set_pose(int32_t x_mm, int32_t y_mm, int16_t h_cdeg)
+{
+	fx_pose.x_mm = x_mm;
+	fx_pose.y_mm = y_mm;
+	fx_pose.h_cdeg = h_cdeg;
+	fx_pose.calls++;
+}
+
+static const cmd_hooks_t fx_hooks = { fx_report, fx_set_pose };
+
 static void fx_init(fx_t *f)
 {
 	memset(f, 0, sizeof *f);
 	nav_init(&f->nav);
 	settings_init(&settings, &f->nav);
-	cmd_init(&f->cmd, &f->st, fx_report);
+	cmd_init(&f->cmd, &f->st, &fx_hooks);
 	fx_reporting = f;
+	memset(&fx_pose, 0, sizeof fx_pose);
 }
 
 /* Everything a command may change, for "nothing changed" checks. */
 typedef struct {
 	cmd_state_t st;
+	int32_t pose[3];
+	unsigned pose_calls;
 	nav_t nav;
 	settings_t settings;
 	motor_cal_t cal;
@@ -50,6 +70,10 @@ static void snap(const fx_t *f, snap_t *s)
 {
 	memset(s, 0, sizeof *s);
 	memcpy(&s->st, &f->st, sizeof s->st);
+	s->pose[0] = fx_pose.x_mm;
+	s->pose[1] = fx_pose.y_mm;
+	s->pose[2] = fx_pose.h_cdeg;
+	s->pose_calls = fx_pose.calls;
 	memcpy(&s->nav, &f->nav, sizeof s->nav);
 	memcpy(&s->settings, &settings, sizeof s->settings);
 	memcpy(&s->cal, &motor_cal, sizeof s->cal);
@@ -125,20 +149,20 @@ TEST(test_cmd_good_forms)
 	CHECK_EQ(f.st.events, 0);
 
 	EXPECT(&f, "pose 12.5 -30 90", "ok pose x=12.5 y=-30.0 h=90.0");
-	CHECK_EQ(f.st.pose_x_mm, 125);
-	CHECK_EQ(f.st.pose_y_mm, -300);
-	CHECK_EQ(f.st.pose_h_cdeg, 9000);
-	CHECK_EQ(f.st.events, CMD_EV_POSE);
-	f.st.events = 0;
+	CHECK_EQ(fx_pose.x_mm, 125);
+	CHECK_EQ(fx_pose.y_mm, -300);
+	CHECK_EQ(fx_pose.h_cdeg, 9000);
+	CHECK_EQ(fx_pose.calls, 1);
+	CHECK_EQ(f.st.events, 0);
 	EXPECT(&f, "pose -0.04 +0.05 -270", "ok pose x=0.0 y=0.1 h=90.0"); /* wrapped heading */
-	CHECK_EQ(f.st.pose_x_mm, 0);
-	CHECK_EQ(f.st.pose_y_mm, 1);
-	CHECK_EQ(f.st.pose_h_cdeg, 9000);
+	CHECK_EQ(fx_pose.x_mm, 0);
+	CHECK_EQ(fx_pose.y_mm, 1);
+	CHECK_EQ(fx_pose.h_cdeg, 9000);
 	EXPECT(&f, "pose 0 0 -180", "ok pose x=0.0 y=0.0 h=180.0");
 	EXPECT(&f, "pose 10000 -10000 360", "ok pose x=10000.0 y=-10000.0 h=0.0");
 	EXPECT(&f, "pose 1.234 2.345 3.456", "ok pose x=1.2 y=2.3 h=3.5");
-	CHECK_EQ(f.st.pose_h_cdeg, 346);
-	CHECK_EQ(f.st.pose_y_mm, 23); /* 23.45 mm: rounded once */
+	CHECK_EQ(fx_pose.h_cdeg, 346);
+	CHECK_EQ(fx_pose.y_mm, 23); /* 23.45 mm: rounded once */
 	EXPECT(&f, "pose 0.0049999 -0.00051 0.0049999", "ok pose x=0.0 y=0.0 h=0.0");
 	EXPECT(&f, "pose 00000000000000000001 0 0", "ok pose x=1.0 y=0.0 h=0.0");
 

@@ -460,11 +460,20 @@ TEST(test_world_cli_uart_script_refusals)
 
 /* The world's goal, as robotsim sends it, must be one the robot's parser takes; the range
  * robotsim checks is the parser's own. */
-/* `status` and `link` are not asked here: a robot at rest at the origin. */
+/* `status`, `link` and `pose` are not sent here: a robot at rest at the origin. */
 static void report_rest(cmd_status_t *s)
 {
 	memset(s, 0, sizeof *s);
 }
+
+static void ignore_pose(int32_t x_mm, int32_t y_mm, int16_t h_cdeg)
+{
+	(void)x_mm;
+	(void)y_mm;
+	(void)h_cdeg;
+}
+
+static const cmd_hooks_t rest_hooks = { report_rest, ignore_pose };
 
 TEST(test_world_cli_world_checked_against_the_link)
 {
@@ -489,7 +498,7 @@ TEST(test_world_cli_world_checked_against_the_link)
 	static nav_t nav;
 	nav_init(&nav);
 	settings_init(&settings, &nav);
-	cmd_init(&c, &st, report_rest);
+	cmd_init(&c, &st, &rest_hooks);
 	char reply[CMD_REPLY_MAX], line[64];
 	const double tols[] = { LINK_GOAL_TOL_MIN_CM, LINK_GOAL_TOL_MAX_CM,
 	                        LINK_GOAL_TOL_MIN_CM - 0.1, LINK_GOAL_TOL_MAX_CM + 0.1 };

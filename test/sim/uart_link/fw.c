@@ -51,6 +51,16 @@ static void report(cmd_status_t *s)
 	s->rx_lost = uart_rx_lost();
 }
 
+/* No odometry here: a pose is answered and forgotten. */
+static void set_pose(int32_t x_mm, int32_t y_mm, int16_t h_cdeg)
+{
+	(void)x_mm;
+	(void)y_mm;
+	(void)h_cdeg;
+}
+
+static const FLASH cmd_hooks_t hooks = { report, set_pose };
+
 /* Reads what the link received, executes complete lines, queues their answers. Bounded: at
  * most `budget` bytes per call (UART_RX_SIZE in the main loop). */
 static void link_poll(uint8_t budget)
@@ -97,7 +107,7 @@ int main(void)
 	DDRG = (1 << PG0) | (1 << PG1);
 	nav_init(&nav);
 	settings_init(&settings, &nav);
-	cmd_init(&cmd, &cmd_state, report);
+	cmd_init(&cmd, &cmd_state, &hooks);
 	clock_init();
 	uart_init();
 	sei();
