@@ -38,10 +38,13 @@
  * byte; other interrupts (tick, encoders, the UART sender) wake the CPU for a three-test
  * check only. Everything but the navigation step takes about 6 % of the CPU: the motor
  * loop and odometry 3.1 %, the glue of a control step 0.8 %, interrupts 0.7 %, the loop and
- * its wake-ups about 1 %. Stack: no buffer on it; the deepest chain is main (10 B) ->
- * control_step (about 28 B: the step's pose and saved registers) -> the navigation, with an
- * ISR (at most 24 B) on top. `status`, `link` and telemetry ask for the pose and the
- * counters when they run (report_status, read_pose): no copy of them is kept.
+ * its wake-ups about 1 %. Stack: no buffer on it; the two deepest chains are main (10 B) ->
+ * control_step (about 50 B: the step's pose and navigation output, saved registers) -> the
+ * navigation, and main -> send_telemetry (the pose, the last step's output rebuilt from the
+ * snapshot, the sonar's ranges) -> the formatting, with an ISR (at most 24 B) on top. The
+ * pose and the output are per step: `status`, `link` and telemetry take the pose and the
+ * counters when they run (report_status, read_pose) and the step's results from the
+ * snapshot, so no copy of them is kept.
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
@@ -73,7 +76,12 @@ static odometry_t odo;
 static cmd_t cmd;
 static cmd_state_t cmd_state;
 static nav_sonar_t sonar;                /* what the navigation sees: sonar and infrared fused */
-static nav_output_t out;
+/* What telemetry shows of the last step besides what the snapshot holds (the rest of the
+ * step's nav_output_t, a local of control_step, is not needed after the step). */
+static struct {
+	uint32_t goal_dist_mm;
+	uint8_t blind_mask;
+} last_step;
 static approach_t approach;              /* giving way to movers (approach.h) */
 /* The loop's yes/no state, one bit each in one byte (all main-loop context). */
 static struct {
@@ -199,8 +207,8 @@ static NOINLINE void read_pose(nav_pose_t *pose)
 static void report_status(cmd_status_t *s)
 {
 	read_pose(&s->pose);
-	s->nav_state = out.state;
-	s->nav_why = out.why;
+	s->nav_state = robot_snapshot.state;     /* the last step's */
+	s->nav_why = robot_snapshot.why;
 	s->tx_dropped = uart_tx_dropped();
 	s->rx_lost = uart_rx_lost();
 }
@@ -216,12 +224,12 @@ static const FLASH cmd_hooks_t cmd_hooks = { report_status, set_pose };
 
 /* Through a pointer (noclone: gcc would propagate the constant address back in): Z-relative
  * stores are half the size of absolute ones. */
-static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_snapshot_t *s, const motor_status_t *ms,
-                                                                 const nav_pose_t *pose)
+static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_snapshot_t *s, const nav_pose_t *pose,
+                                                                 const nav_output_t *out)
 {
 	s->seq++;                            /* odd: being written */
-	s->state = out.state;
-	s->side = out.side;
+	s->state = out->state;
+	s->side = out->side;
 	s->odo_x_mm = pose->x_mm;
 	s->odo_y_mm = pose->y_mm;
 	s->odo_heading_cdeg = pose->heading_cdeg;
@@ -233,37 +241,37 @@ static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_s
 	for (uint8_t k = 0; k < IR_COUNT; k++)
 		s->ir_cm[k] = ib->s[k].cm;
 	s->ir_flags = (uint8_t)(ir_bank_fault_mask(ib) | (ib->verdict << SNAPSHOT_IR_VERDICT_SHIFT));
-	s->has_p = out.has_p;
-	s->d_mm = out.d_mm;
-	s->alpha_cdeg = out.alpha_cdeg;
-	s->theta_cdeg = out.theta_cdeg;
-	s->left_cmd_mm_s = ms->target[0];
-	s->right_cmd_mm_s = ms->target[1];
-	s->v_cmd_mm_s = out.v_mm_s;
-	s->omega_cmd_cdeg_s = out.omega_cdeg_s;
-	s->why = out.why;
-	s->heading_cmd_cdeg = out.heading_cmd_cdeg;
+	s->has_p = out->has_p;
+	s->d_mm = out->d_mm;
+	s->alpha_cdeg = out->alpha_cdeg;
+	s->theta_cdeg = out->theta_cdeg;
+	s->left_cmd_mm_s = motor_target(MOTOR_LEFT);
+	s->right_cmd_mm_s = motor_target(MOTOR_RIGHT);
+	s->v_cmd_mm_s = out->v_mm_s;
+	s->omega_cmd_cdeg_s = out->omega_cdeg_s;
+	s->why = out->why;
+	s->heading_cmd_cdeg = out->heading_cmd_cdeg;
 	s->seq++;                            /* even: complete */
 }
 
 /* What follows a navigation step: the event to send, the snapshot, `status`. Out of line,
  * so that its locals are not on the stack under the navigation's (the deepest chain). */
-static NOINLINE void after_step(const nav_pose_t *pose)
+static NOINLINE void after_step(const nav_pose_t *pose, const nav_output_t *out)
 {
-	if (out.state != last_state &&
-	    (out.state == NAV_REACHED || out.state == NAV_BLOCKED || out.state == NAV_FAULT)) {
-		event_state = out.state;         /* sent by send_event(), as soon as it fits */
-		event_why = out.why;
+	if (out->state != last_state &&
+	    (out->state == NAV_REACHED || out->state == NAV_BLOCKED || out->state == NAV_FAULT)) {
+		event_state = out->state;         /* sent by send_event(), as soon as it fits */
+		event_why = out->why;
 	}
-	motor_status_t ms;
-	motor_get_status(&ms);
-	publish_snapshot(&robot_snapshot, &ms, pose);
+	publish_snapshot(&robot_snapshot, pose, out);
+	last_step.goal_dist_mm = out->goal_dist_mm;
+	last_step.blind_mask = out->blind_mask;
 }
 
 /* Movers: the robot waits while something comes nearer faster than its own motion explains
  * (approach.h), from the sonar bank's last readings of each sensor. Out of line, so that
  * its readings are not on the stack under the navigation's. */
-static NOINLINE void give_way(int16_t heading_cdeg)
+static NOINLINE void give_way(int16_t heading_cdeg, nav_output_t *out)
 {
 	const sonar_bank_t *b = sonar_bank();
 	approach_input_t in;
@@ -283,24 +291,26 @@ static NOINLINE void give_way(int16_t heading_cdeg)
 	}
 	if (in.look_mask)
 		in.scan_us = sonar_scan_us(b);
-	approach_step(&approach, &in, nav_running(&nav), heading_cdeg, &out);
+	approach_step(&approach, &in, nav_running(&nav), heading_cdeg, out);
 }
 
-/* One control step: pose and ranges in, wheel commands out. The pose is the step's own (the
- * snapshot keeps it for the debugger and the simulator). */
+/* One control step: pose and ranges in, wheel commands out. The pose and the navigation's
+ * output are the step's own: the snapshot keeps them for telemetry, `status`, the debugger
+ * and the simulator (in gdb, `finish` from nav_step lands here: `print out.d_mm`). */
 static NOINLINE void control_step(uint32_t now, uint8_t updated)
 {
 	nav_pose_t pose;
+	nav_output_t out;
 	sonar_picture(&sonar, updated);
 	read_pose(&pose);
 	fuse_ir(pose.heading_cdeg);
 	nav_step(&nav, &pose, &sonar, now, &out);
-	give_way(pose.heading_cdeg);
+	give_way(pose.heading_cdeg, &out);
 	if (nav_running(&nav))
 		motor_drive(out.v_mm_s, out.omega_cdeg_s, now);
 	else if ((last_state != out.state || out.state != NAV_IDLE) && !motor_calibrating())
 		motor_stop(now);                 /* reached, fault, idle: brake to rest, bridge off */
-	after_step(&pose);
+	after_step(&pose, &out);
 	ir_start();                          /* the infrared's samples for the next step */
 }
 
@@ -456,6 +466,27 @@ static NOINLINE void poll_settings(void)
 	}
 }
 
+/* The last step's navigation output, as telemetry shows it: from the snapshot and
+ * last_step (p_sensor and path_mm, which telemetry does not show, are not kept). */
+static NOINLINE void last_output(nav_output_t *o)
+{
+	volatile const robot_snapshot_t *s = &robot_snapshot;
+	o->v_mm_s = s->v_cmd_mm_s;
+	o->omega_cdeg_s = s->omega_cmd_cdeg_s;
+	o->state = s->state;
+	o->why = s->why;
+	o->has_p = s->has_p;
+	o->p_sensor = 0;
+	o->d_mm = s->d_mm;
+	o->alpha_cdeg = s->alpha_cdeg;
+	o->theta_cdeg = s->theta_cdeg;
+	o->side = s->side;
+	o->heading_cmd_cdeg = s->heading_cmd_cdeg;
+	o->goal_dist_mm = last_step.goal_dist_mm;
+	o->path_mm = NAV_PATH_CLEAR;
+	o->blind_mask = last_step.blind_mask;
+}
+
 /* 1 when infrared rangers are fitted (the bank's verdict). */
 static uint8_t ir_fitted(void)
 {
@@ -466,8 +497,6 @@ static uint8_t ir_fitted(void)
  * infrared rangers, the ranges line; in plot mode the two parts of it. 1 when sent. */
 static NOINLINE uint8_t send_telemetry(uint32_t now, uint8_t part)
 {
-	motor_status_t ms;
-	motor_get_status(&ms);
 	const sonar_bank_t *b = sonar_bank();
 	uint8_t far = 0;                     /* readings at the sensor's range: no echo */
 	for (uint8_t i = 0; i < SONAR_COUNT; i++)
@@ -479,8 +508,10 @@ static NOINLINE uint8_t send_telemetry(uint32_t now, uint8_t part)
 	own.fault_mask = sonar.fault_mask;
 	nav_pose_t pose;                     /* x= y= h=: the odometry's now */
 	read_pose(&pose);
-	telemetry_frame_t f = { now, &pose, &own, &out, nav.has_goal, ms.target[0],
-	                        ms.target[1], far, &sonar, ir_fitted() ? ir_bank() : NULL };
+	nav_output_t last;                   /* the last step's output */
+	last_output(&last);
+	telemetry_frame_t f = { now, &pose, &own, &last, nav.has_goal,
+	                        motor_target(MOTOR_LEFT), motor_target(MOTOR_RIGHT), far, &sonar, ir_fitted() ? ir_bank() : NULL };
 	/* Leave room for a command's answer: telemetry is the first thing to give way. A line
 	 * that does not fit is not sent (and not counted: the next one comes soon). */
 	link_text_t t;

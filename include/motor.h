@@ -235,6 +235,10 @@ uint8_t motor_idle_ms(uint32_t now_ms);
 /* The controller's state. */
 void motor_get_status(motor_status_t *s);
 
+/* One wheel's commanded speed (MOTOR_LEFT/RIGHT), mm/s: motor_get_status()'s target alone,
+ * for callers that want no motor_status_t on their stack. */
+int16_t motor_target(uint8_t side);
+
 /* ---- 2. Controller (portable; motor_ctl.c) -------------------------------------------- */
 
 /* Wheel speeds for a forward speed (mm/s) and turn rate (cdeg/s): left = v - w T/2,

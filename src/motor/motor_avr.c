@@ -111,3 +111,8 @@ void motor_get_status(motor_status_t *s)
 {
 	motor_ctl_status(&ctl, s);
 }
+
+int16_t motor_target(uint8_t side)
+{
+	return ctl.w[side].target;
+}
