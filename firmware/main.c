@@ -74,7 +74,6 @@ volatile robot_snapshot_t robot_snapshot;
 static nav_t nav;
 static odometry_t odo;
 static cmd_t cmd;
-static cmd_state_t cmd_state;
 static nav_sonar_t sonar;                /* what the navigation sees: sonar and infrared fused */
 /* What telemetry shows of the last step besides what the snapshot holds (the rest of the
  * step's nav_output_t, a local of control_step, is not needed after the step). */
@@ -334,11 +333,11 @@ static NOINLINE void stop_robot(uint32_t now)
 /* Applies what the commands changed (a pose and a goal are set at once). */
 static NOINLINE void apply_commands(uint32_t now)
 {
-	uint8_t ev = cmd_state.events;
-	cmd_state.events = 0;
+	uint8_t ev = cmd.st.events;
+	cmd.st.events = 0;
 	if (ev & CMD_EV_RUN) {
 		/* A `go` read before a stop line that has already arrived waits for it. */
-		if (cmd_state.run && loop.nav_ok && !uart_stop_ahead())
+		if (cmd.st.run && loop.nav_ok && !uart_stop_ahead())
 			nav_go(&nav);
 		else
 			stop_robot(now);
@@ -516,7 +515,7 @@ static NOINLINE uint8_t send_telemetry(uint32_t now, uint8_t part)
 	 * that does not fit is not sent (and not counted: the next one comes soon). */
 	link_text_t t;
 	uart_text_begin(&t, CMD_REPLY_MAX);
-	uint8_t n = cmd_state.telemetry_plot ? telemetry_put_plot(&t, &f, part)
+	uint8_t n = cmd.st.telemetry_plot ? telemetry_put_plot(&t, &f, part)
 	          : part ? telemetry_put_ranges(&t, &f) : telemetry_put(&t, &f);
 	return n && uart_text_send(&t);
 }
@@ -577,8 +576,8 @@ int main(void)
 	settings_init(&settings, &nav);
 	uint8_t effects;
 	uint8_t settings_boot = settings_load(&settings, settings_ee_read, &effects);
-	cmd_init(&cmd, &cmd_state, &cmd_hooks);
-	cmd_state.events = CMD_EV_TELEMETRY;   /* the saved rate, from the first pass on */
+	cmd_init(&cmd, &cmd_hooks);
+	cmd.st.events = CMD_EV_TELEMETRY;   /* the saved rate, from the first pass on */
 	sonar_init(NULL);
 	sonar_set_temperature_dC(settings.temperature_dC);
 	uart_init();
@@ -598,7 +597,7 @@ int main(void)
 		uint8_t rx = uart_rx_poll((uint8_t)now);
 		if (rx)
 			service_link(now, rx);
-		if (cmd_state.events)
+		if (cmd.st.events)
 			apply_commands(now);
 		motor_update(now, &odo);
 		if (sonar_fresh())
@@ -617,7 +616,7 @@ int main(void)
 		if (telemetry_period_ms && ms_since(now, last_telemetry_ms) >= telemetry_period_ms) {
 			last_telemetry_ms = (uint16_t)now;
 			send_telemetry(now, 0);
-			loop.plot_rest = cmd_state.telemetry_plot || ir_fitted();   /* its second part */
+			loop.plot_rest = cmd.st.telemetry_plot || ir_fitted();   /* its second part */
 		} else if (loop.plot_rest && send_telemetry(now, 1)) {
 			loop.plot_rest = 0;
 		}

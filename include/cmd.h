@@ -118,7 +118,7 @@ typedef struct {
 	uint8_t flags;             /* private: what is wrong with the line so far */
 	uint16_t bad_lines;        /* lines refused so far (any reason) */
 	uint8_t more;              /* lines still to send after an answer (cmd_more_put()) */
-	cmd_state_t *st;
+	cmd_state_t st;            /* what the commands changed, for the main loop */
 	const FLASH cmd_hooks_t *hooks; /* in program memory on the AVR; neither of them NULL */
 } cmd_t;
 
@@ -126,7 +126,7 @@ typedef struct {
  * settings (settings.h's `settings`, bound to the navigation by settings_init()) are the
  * commands' other state; without a navigation bound, get and set know no names and goal,
  * go and calibrate answer no-goal. */
-void cmd_init(cmd_t *c, cmd_state_t *st, const FLASH cmd_hooks_t *hooks);
+void cmd_init(cmd_t *c, const FLASH cmd_hooks_t *hooks);
 
 /* Feeds one received byte (0..255, CMD_LOST or CMD_STOP).
  * When it completes a non-blank line, executes it, writes the answer (NUL-terminated, at

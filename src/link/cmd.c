@@ -298,7 +298,7 @@ static __attribute__((noinline)) uint8_t calibrate_ir(cmd_t *c, const words_t *w
 
 static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *t)
 {
-	cmd_state_t *st = c->st;
+	cmd_state_t *st = &c->st;
 	nav_t *nav = settings.nav;
 	uint8_t cmd = 0;
 	while (cmd < C_COUNT && !word_is(w->w[0], commands[cmd].name))
@@ -500,17 +500,16 @@ void cmd_more_sent(cmd_t *c)
 
 /* ---- Lines ---------------------------------------------------------------------------------- */
 
-void cmd_init(cmd_t *c, cmd_state_t *st, const FLASH cmd_hooks_t *hooks)
+void cmd_init(cmd_t *c, const FLASH cmd_hooks_t *hooks)
 {
-	uint8_t *b = (uint8_t *)st;
-	for (uint8_t i = 0; i < sizeof *st; i++)
-		b[i] = 0;
+	c->st.events = 0;
+	c->st.run = 0;
+	c->st.telemetry_plot = 0;
 	c->len = 0;
 	c->flags = 0;
 	c->bad_lines = 0;
 	c->more = 0;
 	c->line[0] = '\0';
-	c->st = st;
 	c->hooks = hooks;
 }
 

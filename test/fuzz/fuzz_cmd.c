@@ -39,11 +39,10 @@ static const cmd_hooks_t hooks = { report, set_pose };
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	static nav_t nav;
-	static cmd_state_t st;
 	static cmd_t c;
 	nav_init(&nav);
 	settings_init(&settings, &nav);
-	cmd_init(&c, &st, &hooks);
+	cmd_init(&c, &hooks);
 	char reply[CMD_REPLY_MAX];
 	for (size_t i = 0; i < size; i++) {
 		int16_t byte = data[i];
@@ -64,9 +63,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		require(settings.telemetry_hz <= TELEMETRY_MAX_HZ);
 		require(nav.goal_x_mm >= -100000 && nav.goal_x_mm <= 100000);
 		require(nav.goal_tol_mm <= 2000);
-		require(!st.run || nav.has_goal);
+		require(!c.st.run || nav.has_goal);
 		if (byte == CMD_STOP)
-			require(strcmp(reply, "ok stop") == 0 && !st.run);
+			require(strcmp(reply, "ok stop") == 0 && !c.st.run);
 		if (byte == CMD_LOST)
 			require(strcmp(reply, "err overrun") == 0);
 		/* Whatever was accepted, the settings obey their rules. */

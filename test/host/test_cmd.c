@@ -14,7 +14,6 @@
 
 typedef struct {
 	cmd_t cmd;
-	cmd_state_t st;
 	nav_t nav;
 	cmd_status_t status;
 	char reply[CMD_REPLY_MAX];
@@ -50,7 +49,7 @@ static void fx_init(fx_t *f)
 	memset(f, 0, sizeof *f);
 	nav_init(&f->nav);
 	settings_init(&settings, &f->nav);
-	cmd_init(&f->cmd, &f->st, &fx_hooks);
+	cmd_init(&f->cmd, &fx_hooks);
 	fx_reporting = f;
 	memset(&fx_pose, 0, sizeof fx_pose);
 }
@@ -69,7 +68,7 @@ typedef struct {
 static void snap(const fx_t *f, snap_t *s)
 {
 	memset(s, 0, sizeof *s);
-	memcpy(&s->st, &f->st, sizeof s->st);
+	memcpy(&s->st, &f->cmd.st, sizeof s->st);
 	s->pose[0] = fx_pose.x_mm;
 	s->pose[1] = fx_pose.y_mm;
 	s->pose[2] = fx_pose.h_cdeg;
@@ -146,14 +145,14 @@ TEST(test_cmd_good_forms)
 	fx_t f;
 	fx_init(&f);
 	CHECK_EQ(settings.telemetry_hz, TELEMETRY_DEFAULT_HZ);
-	CHECK_EQ(f.st.events, 0);
+	CHECK_EQ(f.cmd.st.events, 0);
 
 	EXPECT(&f, "pose 12.5 -30 90", "ok pose x=12.5 y=-30.0 h=90.0");
 	CHECK_EQ(fx_pose.x_mm, 125);
 	CHECK_EQ(fx_pose.y_mm, -300);
 	CHECK_EQ(fx_pose.h_cdeg, 9000);
 	CHECK_EQ(fx_pose.calls, 1);
-	CHECK_EQ(f.st.events, 0);
+	CHECK_EQ(f.cmd.st.events, 0);
 	EXPECT(&f, "pose -0.04 +0.05 -270", "ok pose x=0.0 y=0.1 h=90.0"); /* wrapped heading */
 	CHECK_EQ(fx_pose.x_mm, 0);
 	CHECK_EQ(fx_pose.y_mm, 1);
@@ -177,27 +176,27 @@ TEST(test_cmd_good_forms)
 	EXPECT(&f, "goal 0 0 1", "ok goal x=0.0 y=0.0 tol=1.0");
 	EXPECT(&f, "goal 0 0 200", "ok goal x=0.0 y=0.0 tol=200.0");
 
-	f.st.events = 0;
+	f.cmd.st.events = 0;
 	EXPECT(&f, "go", "ok go");
-	CHECK_EQ(f.st.run, 1);
-	CHECK_EQ(f.st.events, CMD_EV_RUN);
+	CHECK_EQ(f.cmd.st.run, 1);
+	CHECK_EQ(f.cmd.st.events, CMD_EV_RUN);
 	EXPECT(&f, "stop", "ok stop");
-	CHECK_EQ(f.st.run, 0);
+	CHECK_EQ(f.cmd.st.run, 0);
 
 	EXPECT(&f, "telemetry 5", "ok telemetry 5");
 	CHECK_EQ(settings.telemetry_hz, 5);
-	CHECK(f.st.events & CMD_EV_TELEMETRY);
+	CHECK(f.cmd.st.events & CMD_EV_TELEMETRY);
 	EXPECT(&f, "telemetry 0", "ok telemetry 0");
 	EXPECT(&f, "telemetry 10.00", "ok telemetry 10");
 	EXPECT(&f, "get telemetry", "ok get telemetry=10");
-	CHECK_EQ(f.st.telemetry_plot, 0);
+	CHECK_EQ(f.cmd.st.telemetry_plot, 0);
 	EXPECT(&f, "telemetry 10 PLOT", "ok telemetry 10 plot");
-	CHECK_EQ(f.st.telemetry_plot, 1);
+	CHECK_EQ(f.cmd.st.telemetry_plot, 1);
 	EXPECT(&f, "telemetry 2 graph", "err unknown-name");   /* refused: nothing changes */
-	CHECK_EQ(f.st.telemetry_plot, 1);
+	CHECK_EQ(f.cmd.st.telemetry_plot, 1);
 	CHECK_EQ(settings.telemetry_hz, 10);
 	EXPECT(&f, "telemetry 3", "ok telemetry 3");
-	CHECK_EQ(f.st.telemetry_plot, 0);
+	CHECK_EQ(f.cmd.st.telemetry_plot, 0);
 
 	EXPECT(&f, "help", "ok help n=14");
 	char lines[64][CMD_REPLY_MAX];
@@ -210,10 +209,10 @@ TEST(test_cmd_good_forms)
 	EXPECT(&f, "get reflex", "ok get reflex=10");
 	EXPECT(&f, "get kp", "ok get kp=3.00");
 	EXPECT(&f, "get wmax", "ok get wmax=120.0");
-	f.st.events = 0;
+	f.cmd.st.events = 0;
 	EXPECT(&f, "set vmax 20", "ok set vmax=20.0");
 	CHECK_EQ(f.nav.params.v_max_mm_s, 200);
-	CHECK_EQ(f.st.events, CMD_EV_SETTINGS);
+	CHECK_EQ(f.cmd.st.events, CMD_EV_SETTINGS);
 	EXPECT(&f, "set radius 100.04", "ok set radius=100.0");
 	CHECK_EQ(f.nav.params.search_radius_mm, 1000);
 	EXPECT(&f, "set kp 2.5", "ok set kp=2.50");
@@ -224,9 +223,9 @@ TEST(test_cmd_good_forms)
 	EXPECT(&f, "set tol 5", "ok set tol=5.0");
 	EXPECT(&f, "goal 1 2", "ok goal x=1.0 y=2.0 tol=5.0"); /* default tolerance follows */
 
-	f.st.events = 0;
+	f.cmd.st.events = 0;
 	EXPECT(&f, "selftest watchdog", "ok selftest watchdog");
-	CHECK_EQ(f.st.events, CMD_EV_SELFTEST_WATCHDOG);
+	CHECK_EQ(f.cmd.st.events, CMD_EV_SELFTEST_WATCHDOG);
 
 	/* Case, blanks and tabs. */
 	EXPECT(&f, "  GoAl\t3   4  ", "ok goal x=3.0 y=4.0 tol=5.0");
@@ -345,7 +344,7 @@ TEST(test_cmd_malformed_lines_change_nothing)
 	line(&f, "pose 1 2 3");
 	line(&f, "goal 4 5 6");
 	line(&f, "telemetry 2");
-	f.st.events = 0;
+	f.cmd.st.events = 0;
 	snap_t s0;
 	snap(&f, &s0);
 	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
@@ -372,7 +371,7 @@ TEST(test_cmd_malformed_lines_change_nothing)
 	for (size_t i = 0; i < sizeof rule / sizeof rule[0]; i++) {
 		line(&f, rule[i].first);
 		CHECK_MSG(strncmp(f.reply, "ok set ", 7) == 0, "'%s' -> '%s'", rule[i].first, f.reply);
-		f.st.events = 0;
+		f.cmd.st.events = 0;
 		snap(&f, &s0);
 		char want[64];
 		snprintf(want, sizeof want, "err %s", rule[i].reason);
@@ -432,7 +431,7 @@ TEST(test_cmd_get_dump_replays)
 	/* Everything back: the dump has every setting to its full resolution. (defaults set the
 	 * drop-tail flag, which the comparison leaves out.) */
 	settings.flags &= (uint8_t)~SETTINGS_F_DROP_TAIL;
-	f.st.events = s0.st.events;
+	f.cmd.st.events = s0.st.events;
 	CHECK(same(&f, &s0));
 	/* A second get restarts the lines; a command between lines is answered as usual. */
 	EXPECT(&f, "get", want_n);
@@ -462,7 +461,7 @@ TEST(test_cmd_busy)
 	EXPECT(&f, "stop", "ok stop");
 	settings.save_pos = 0;                       /* as when the save has ended */
 	EXPECT(&f, "calibrate motors", "ok calibrate motors");
-	CHECK(f.st.events & CMD_EV_CALIBRATE);
+	CHECK(f.cmd.st.events & CMD_EV_CALIBRATE);
 	CHECK(settings.flags & SETTINGS_F_CALIBRATING);
 	EXPECT(&f, "set ff_l 40", "err busy");
 	EXPECT(&f, "go", "err busy");
@@ -547,13 +546,13 @@ TEST(test_cmd_line_framing)
 	 * it did keep: one stop, answered as usual. */
 	line(&f, "goal 1 2");
 	line(&f, "go");
-	CHECK_EQ(f.st.run, 1);
-	f.st.events = 0;
+	CHECK_EQ(f.cmd.st.run, 1);
+	f.cmd.st.events = 0;
 	feed(&f, "st", 2);
 	CHECK(cmd_feed(&f.cmd, CMD_STOP, f.reply, sizeof f.reply) > 0);
 	CHECK(strcmp(f.reply, "ok stop") == 0);
-	CHECK_EQ(f.st.run, 0);
-	CHECK_EQ(f.st.events, CMD_EV_RUN);
+	CHECK_EQ(f.cmd.st.run, 0);
+	CHECK_EQ(f.cmd.st.events, CMD_EV_RUN);
 	CHECK(line(&f, "status") > 0);
 	CHECK(strncmp(f.reply, "ok status", 9) == 0);
 	/* Any other negative value is no byte and no event: nothing happens. */

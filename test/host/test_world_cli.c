@@ -494,11 +494,10 @@ TEST(test_world_cli_world_checked_against_the_link)
 	CHECK_EQ(world_cli_check_link(&w, err, sizeof err), 0);
 
 	static cmd_t c;
-	static cmd_state_t st;
 	static nav_t nav;
 	nav_init(&nav);
 	settings_init(&settings, &nav);
-	cmd_init(&c, &st, &rest_hooks);
+	cmd_init(&c, &rest_hooks);
 	char reply[CMD_REPLY_MAX], line[64];
 	const double tols[] = { LINK_GOAL_TOL_MIN_CM, LINK_GOAL_TOL_MAX_CM,
 	                        LINK_GOAL_TOL_MIN_CM - 0.1, LINK_GOAL_TOL_MAX_CM + 0.1 };

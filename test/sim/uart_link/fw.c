@@ -35,7 +35,6 @@ volatile uint16_t mb_tx_dropped, mb_rx_lost;
 volatile uint8_t mb_hold, mb_cli_ms, mb_stops;
 
 static cmd_t cmd;
-static cmd_state_t cmd_state;
 static nav_t nav;               /* the settings' home (get/set), and the goal's */
 static char reply[CMD_REPLY_MAX + 2];
 static uint8_t reply_len;
@@ -107,7 +106,7 @@ int main(void)
 	DDRG = (1 << PG0) | (1 << PG1);
 	nav_init(&nav);
 	settings_init(&settings, &nav);
-	cmd_init(&cmd, &cmd_state, &hooks);
+	cmd_init(&cmd, &hooks);
 	clock_init();
 	uart_init();
 	sei();
@@ -119,7 +118,7 @@ int main(void)
 		}
 		if (!mb_hold)
 			link_poll(UART_RX_SIZE);
-		cmd_state.events = 0; /* a robot would apply them here */
+		cmd.st.events = 0; /* a robot would apply them here */
 		mb_tx_dropped = uart_tx_dropped();
 		mb_rx_lost = uart_rx_lost();
 		if (mb_burst) {
