@@ -5,7 +5,9 @@
  * comes back in the caller's buffer: "ok ..." or "err <reason>" (no line end: the caller
  * appends "\r\n"). Commands change a plain cmd_state_t, which the main loop applies
  * (cmd_state_t.events says what changed), the settings (settings.h: set, defaults, save,
- * telemetry) and the navigation's goal (goal, through settings.nav). `get` without a name
+ * telemetry), the navigation's goal (goal, through settings.nav) and, through the
+ * application's hooks (cmd_hooks_t), the odometry's pose; `status` and `link` ask the hooks
+ * for what they show. `get` without a name
  * and `help` answer with one line, then more lines that the main loop sends when the
  * transmit ring has room (cmd_more_put()).
  *
