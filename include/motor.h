@@ -85,15 +85,6 @@ typedef struct {
 	int16_t duty;              /* DRIVE: -1024..1024, sign = direction; else 0 */
 } motor_output_t;
 
-/* A wheel's time without an encoder count is only ever compared with MOTOR_STILL_MS, so it
- * stops growing there (motor_ctl_step): at most MOTOR_STILL_MS - 1 + MOTOR_DT_MAX_MS, which
- * fits a byte with the defaults (50 + 50 ms). */
-#if MOTOR_STILL_MS - 1 + MOTOR_DT_MAX_MS <= 255
-typedef uint8_t motor_still_ms_t;
-#else
-typedef uint16_t motor_still_ms_t;
-#endif
-
 /* One wheel's loop state. */
 typedef struct {
 	int16_t target;            /* commanded speed, mm/s */
@@ -106,8 +97,7 @@ typedef struct {
 		int32_t cal_counts[2]; /* CALIBRATE: counts at the low and the high duty, both ways */
 	};
 	int16_t drive;             /* slew-limited drive before the dead band, -1024..1024 */
-	motor_still_ms_t still_ms; /* time since this wheel's last encoder count, up to
-	                              MOTOR_STILL_MS (then it stays there or above) */
+	uint16_t still_ms;         /* time since this wheel's last encoder count (saturates) */
 	uint16_t stall_ms;         /* time driven with >= MOTOR_STALL_DRIVE and no count */
 	motor_output_t out;        /* what the bridge was last told */
 } motor_wheel_t;

@@ -594,8 +594,8 @@ void motor_ctl_step(motor_ctl_t *c, uint32_t now_ms, int16_t dl, int16_t dr,
 		int16_t mag = w->drive < 0 ? (int16_t)-w->drive : w->drive; /* drive of the interval */
 		if (n[i] != 0)
 			w->still_ms = 0;
-		else if (w->still_ms < MOTOR_STILL_MS)
-			w->still_ms = (motor_still_ms_t)(w->still_ms + dt);   /* dt <= MOTOR_DT_MAX_MS */
+		else if (w->still_ms < 60000u)
+			w->still_ms = (uint16_t)(w->still_ms + dt);
 		if (n[i] != 0 || mag < MOTOR_STALL_DRIVE)
 			w->stall_ms = 0;
 		else if (w->stall_ms < 60000u)
