@@ -26,7 +26,6 @@ static const struct {
 	"degrees; and the firmware stops as soon as its odometry is within the goal's tolerance, at its " \
 	"edge, so a few cm of error already miss the goal"
 	{ "test_scenario_offset", "real", ODOMETRY_DRIFT },
-	{ "test_scenario_dead_ahead", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_staggered", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_demo", "real", ODOMETRY_DRIFT },
 	{ "test_fault_garbage_on_link_during_run", "real", ODOMETRY_DRIFT " (staggered)" },
@@ -46,7 +45,7 @@ static const struct {
 	{ "test_movers_corridor_walker_is_passed_and_reached", "real", ODOMETRY_DRIFT },
 	{ "test_ir_scenario_thin_post_with_the_centre_sonar_dead", "real", ODOMETRY_DRIFT },
 	{ "test_ir_scenario_thin_post_with_the_centre_sonar_stuck", "real", ODOMETRY_DRIFT },
-	{ "test_ir_scenario_oblique_wall", "real", ODOMETRY_DRIFT },
+	{ "test_ir_scenario_dark_posts", "real", ODOMETRY_DRIFT },
 	{ "test_ir_scenario_glass_wall_with_a_door", "real", ODOMETRY_DRIFT " (it goes round the glass wall's far end, not through the door: 25 cm of drift after 5 m)" },
 	{ "test_ir_scenario_rangers_failing_mid_run", "real", ODOMETRY_DRIFT " (clutter)" },
 #undef ODOMETRY_DRIFT
