@@ -38,8 +38,13 @@
  * byte; other interrupts (tick, encoders, the UART sender) wake the CPU for a three-test
  * check only. Everything but the navigation step takes about 6 % of the CPU: the motor
  * loop and odometry 3.1 %, the glue of a control step 0.8 %, interrupts 0.7 %, the loop and
- * its wake-ups about 1 %. Stack: no buffer on it; the deepest chain is main (10 B) ->
- * control_step (12 B) -> the navigation, with an ISR (at most 24 B) on top.
+ * its wake-ups about 1 %. Stack: no buffer on it; the two deepest chains are main (10 B) ->
+ * control_step (about 50 B: the step's pose and navigation output, saved registers) -> the
+ * navigation, and main -> send_telemetry (the pose, the last step's output rebuilt from the
+ * snapshot, the sonar's ranges) -> the formatting, with an ISR (at most 24 B) on top. The
+ * pose and the output are per step: `status`, `link` and telemetry take the pose and the
+ * counters when they run (report_status, read_pose) and the step's results from the
+ * snapshot, so no copy of them is kept.
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
@@ -63,19 +68,32 @@
 #define NOINLINE __attribute__((noinline))
 
 /* ---- state of the robot (all in the main loop's context) ---------------------------- */
+/* What a debugger or the simulator reads (include/snapshot.h). Read back here only for the
+ * last step's state and, in telemetry, the sonar's ranges it shows: no copies of those. */
+volatile robot_snapshot_t robot_snapshot;
 static nav_t nav;
 static odometry_t odo;
 static cmd_t cmd;
-static cmd_state_t cmd_state;
-static cmd_status_t cmd_status;          /* .pose is the pose the navigation steps with */
 static nav_sonar_t sonar;                /* what the navigation sees: sonar and infrared fused */
-static nav_output_t out;
+/* What telemetry shows of the last step besides what the snapshot holds (the rest of the
+ * step's nav_output_t, a local of control_step, is not needed after the step). */
+static struct {
+	uint32_t goal_dist_mm;
+	uint8_t blind_mask;
+} last_step;
 static approach_t approach;              /* giving way to movers (approach.h) */
-static uint8_t nav_ok;                   /* the fuzzy tables passed fuzzy_init() */
-static uint8_t sonar_ready;              /* every sensor has had a verdict (or the wait ran out) */
+/* The loop's yes/no state, one bit each in one byte (all main-loop context). */
+static struct {
+	uint8_t nav_ok : 1;                  /* the fuzzy tables passed fuzzy_init() */
+	uint8_t sonar_ready : 1;             /* every sensor has had a verdict (or the wait ran out) */
+	uint8_t link_wait : 1;               /* a command waits for room for its answer */
+	uint8_t plot_rest : 1;               /* the frame's second part is due (plot mode, or the
+	                                        infrared ranges line) */
+} loop;
 static uint8_t fresh_acc;                /* sensors updated since the last control step */
-static uint8_t link_wait;                /* a command waits for room for its answer */
-static uint8_t last_state = NAV_IDLE;
+/* The state of the last step is the snapshot's (robot_snapshot.state, NAV_IDLE = 0 before
+ * the first step): no copy of it here. */
+#define last_state (robot_snapshot.state)
 static uint8_t event_state;              /* an event line to send (NAV_*), 0: none */
 static uint16_t event_why;
 static uint8_t settings_note;            /* a settings line to send (NOTE_*), 0: none */
@@ -84,8 +102,6 @@ static uint8_t settings_note;            /* a settings line to send (NOTE_*), 0:
  * while on, every period, and it restarts from now when switched on), so their ages never
  * wrap. */
 static uint16_t last_step_ms, last_telemetry_ms;
-static uint8_t plot_rest;                /* the frame's second part is due (plot mode, or the
-                                            infrared ranges line) */
 
 /* The telemetry period (ms, 0: off) of the rate setting, 1000 / Hz: a table, not a byte of
  * RAM or a division per pass. */
@@ -94,8 +110,6 @@ _Static_assert(sizeof telemetry_periods / sizeof telemetry_periods[0] == TELEMET
                "one period per telemetry rate");
 #define telemetry_period_ms (telemetry_periods[settings.telemetry_hz])
 
-/* What a debugger or the simulator reads (include/snapshot.h); never read back here. */
-volatile robot_snapshot_t robot_snapshot;
 
 /* Reset cause, from MCUCSR before anything clears it; in .noinit, or the C runtime would
  * zero it after early_init() has read it. */
@@ -131,7 +145,7 @@ static void boot_banner(uint8_t settings_boot)
 	link_text_str(&t, settings_boot_name(settings_boot));
 	if (link_text_line(&t))
 		uart_text_send(&t);
-	if (!nav_ok)
+	if (!loop.nav_ok)
 		send_text(LINK_STR("err fuzzy-tables: rejected by fuzzy_init, robot stays still"));
 }
 
@@ -153,7 +167,7 @@ static void sonar_picture(nav_sonar_t *p, uint8_t updated)
 
 /* The infrared rangers' last samples filtered (with the sonar's fold-back hints, taken
  * before fusing) and fused into the navigation's picture (fusion.h). */
-static NOINLINE void fuse_ir(void)
+static NOINLINE void fuse_ir(int16_t heading_cdeg)
 {
 	const ir_bank_t *ib = ir_bank();
 	if (ib->verdict == IR_BANK_ABSENT)
@@ -161,7 +175,7 @@ static NOINLINE void fuse_ir(void)
 	uint8_t cones[IR_COUNT];             /* the bearings are settings: asked each step */
 	for (uint8_t k = 0; k < IR_COUNT; k++)
 		cones[k] = fusion_ir_cones(nav.bearing_deg, k);
-	ir_poll(cmd_status.pose.heading_cdeg, fusion_fold_hint(&sonar, cones, ir_bank_latched(ib)));
+	ir_poll(heading_cdeg, fusion_fold_hint(&sonar, cones, ir_bank_latched(ib)));
 	for (uint8_t k = 0; k < IR_COUNT; k++)
 		fusion_add_ir(&sonar, cones[k], ib->s[k].cm);
 }
@@ -178,25 +192,48 @@ static uint8_t sonar_has_verdicts(uint32_t now)
 	return 1;
 }
 
-static void read_pose(void)
+/* The odometry's pose now, in the navigation's form. */
+static NOINLINE void read_pose(nav_pose_t *pose)
 {
 	odometry_pose_t p;
 	odometry_get(&odo, &p);
-	cmd_status.pose.x_mm = p.x_mm;
-	cmd_status.pose.y_mm = p.y_mm;
-	cmd_status.pose.heading_cdeg = p.heading_cdeg;
+	pose->x_mm = p.x_mm;
+	pose->y_mm = p.y_mm;
+	pose->heading_cdeg = p.heading_cdeg;
 }
+
+/* What `status` and `link` show (cmd_report_fn): the pose now, the last step's state, the
+ * link's counters. Asked for when they run, so that no copy of them is kept. */
+static void report_status(cmd_status_t *s)
+{
+	read_pose(&s->pose);
+	s->nav_state = robot_snapshot.state;     /* the last step's */
+	s->nav_why = robot_snapshot.why;
+	s->tx_dropped = uart_tx_dropped();
+	s->rx_lost = uart_rx_lost();
+}
+
+/* `pose X Y H`, at once: the odometry is the main loop's, as the parser is (within the
+ * range odometry_set() accepts: the link's coordinates are far smaller). */
+static void set_pose(int32_t x_mm, int32_t y_mm, int16_t h_cdeg)
+{
+	odometry_set(&odo, x_mm, y_mm, h_cdeg);
+	nav_forget(&nav);                    /* its points are in the old frame */
+}
+
+static const FLASH cmd_hooks_t cmd_hooks = { report_status, set_pose };
 
 /* Through a pointer (noclone: gcc would propagate the constant address back in): Z-relative
  * stores are half the size of absolute ones. */
-static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_snapshot_t *s, const motor_status_t *ms)
+static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_snapshot_t *s, const nav_pose_t *pose,
+                                                                 const nav_output_t *out)
 {
 	s->seq++;                            /* odd: being written */
-	s->state = out.state;
-	s->side = out.side;
-	s->odo_x_mm = cmd_status.pose.x_mm;
-	s->odo_y_mm = cmd_status.pose.y_mm;
-	s->odo_heading_cdeg = cmd_status.pose.heading_cdeg;
+	s->state = out->state;
+	s->side = out->side;
+	s->odo_x_mm = pose->x_mm;
+	s->odo_y_mm = pose->y_mm;
+	s->odo_heading_cdeg = pose->heading_cdeg;
 	const sonar_bank_t *b = sonar_bank();
 	for (uint8_t i = 0; i < SNAPSHOT_SONARS; i++)
 		s->sonar_cm[i] = b->r[i].cm;         /* the sonar's own; the fused picture is */
@@ -205,40 +242,37 @@ static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_s
 	for (uint8_t k = 0; k < IR_COUNT; k++)
 		s->ir_cm[k] = ib->s[k].cm;
 	s->ir_flags = (uint8_t)(ir_bank_fault_mask(ib) | (ib->verdict << SNAPSHOT_IR_VERDICT_SHIFT));
-	s->has_p = out.has_p;
-	s->d_mm = out.d_mm;
-	s->alpha_cdeg = out.alpha_cdeg;
-	s->theta_cdeg = out.theta_cdeg;
-	s->left_cmd_mm_s = ms->target[0];
-	s->right_cmd_mm_s = ms->target[1];
-	s->v_cmd_mm_s = out.v_mm_s;
-	s->omega_cmd_cdeg_s = out.omega_cdeg_s;
-	s->why = out.why;
-	s->heading_cmd_cdeg = out.heading_cmd_cdeg;
+	s->has_p = out->has_p;
+	s->d_mm = out->d_mm;
+	s->alpha_cdeg = out->alpha_cdeg;
+	s->theta_cdeg = out->theta_cdeg;
+	s->left_cmd_mm_s = motor_target(MOTOR_LEFT);
+	s->right_cmd_mm_s = motor_target(MOTOR_RIGHT);
+	s->v_cmd_mm_s = out->v_mm_s;
+	s->omega_cmd_cdeg_s = out->omega_cdeg_s;
+	s->why = out->why;
+	s->heading_cmd_cdeg = out->heading_cmd_cdeg;
 	s->seq++;                            /* even: complete */
 }
 
 /* What follows a navigation step: the event to send, the snapshot, `status`. Out of line,
  * so that its locals are not on the stack under the navigation's (the deepest chain). */
-static NOINLINE void after_step(void)
+static NOINLINE void after_step(const nav_pose_t *pose, const nav_output_t *out)
 {
-	if (out.state != last_state &&
-	    (out.state == NAV_REACHED || out.state == NAV_BLOCKED || out.state == NAV_FAULT)) {
-		event_state = out.state;         /* sent by send_event(), as soon as it fits */
-		event_why = out.why;
+	if (out->state != last_state &&
+	    (out->state == NAV_REACHED || out->state == NAV_BLOCKED || out->state == NAV_FAULT)) {
+		event_state = out->state;         /* sent by send_event(), as soon as it fits */
+		event_why = out->why;
 	}
-	last_state = out.state;
-	motor_status_t ms;
-	motor_get_status(&ms);
-	publish_snapshot(&robot_snapshot, &ms);
-	cmd_status.nav_state = out.state;
-	cmd_status.nav_why = out.why;
+	publish_snapshot(&robot_snapshot, pose, out);
+	last_step.goal_dist_mm = out->goal_dist_mm;
+	last_step.blind_mask = out->blind_mask;
 }
 
 /* Movers: the robot waits while something comes nearer faster than its own motion explains
  * (approach.h), from the sonar bank's last readings of each sensor. Out of line, so that
  * its readings are not on the stack under the navigation's. */
-static NOINLINE void give_way(void)
+static NOINLINE void give_way(int16_t heading_cdeg, nav_output_t *out)
 {
 	const sonar_bank_t *b = sonar_bank();
 	approach_input_t in;
@@ -258,22 +292,26 @@ static NOINLINE void give_way(void)
 	}
 	if (in.look_mask)
 		in.scan_us = sonar_scan_us(b);
-	approach_step(&approach, &in, nav_running(&nav), cmd_status.pose.heading_cdeg, &out);
+	approach_step(&approach, &in, nav_running(&nav), heading_cdeg, out);
 }
 
-/* One control step: pose and ranges in, wheel commands out. */
+/* One control step: pose and ranges in, wheel commands out. The pose and the navigation's
+ * output are the step's own: the snapshot keeps them for telemetry, `status`, the debugger
+ * and the simulator (in gdb, `finish` from nav_step lands here: `print out.d_mm`). */
 static NOINLINE void control_step(uint32_t now, uint8_t updated)
 {
+	nav_pose_t pose;
+	nav_output_t out;
 	sonar_picture(&sonar, updated);
-	read_pose();
-	fuse_ir();
-	nav_step(&nav, &cmd_status.pose, &sonar, now, &out);
-	give_way();
+	read_pose(&pose);
+	fuse_ir(pose.heading_cdeg);
+	nav_step(&nav, &pose, &sonar, now, &out);
+	give_way(pose.heading_cdeg, &out);
 	if (nav_running(&nav))
 		motor_drive(out.v_mm_s, out.omega_cdeg_s, now);
 	else if ((last_state != out.state || out.state != NAV_IDLE) && !motor_calibrating())
 		motor_stop(now);                 /* reached, fault, idle: brake to rest, bridge off */
-	after_step();
+	after_step(&pose, &out);
 	ir_start();                          /* the infrared's samples for the next step */
 }
 
@@ -294,19 +332,14 @@ static NOINLINE void stop_robot(uint32_t now)
 	motor_stop(now);
 }
 
-/* Applies what the commands changed, in the order cmd.h asks: pose, goal, run. */
+/* Applies what the commands changed (a pose and a goal are set at once). */
 static NOINLINE void apply_commands(uint32_t now)
 {
-	uint8_t ev = cmd_state.events;
-	cmd_state.events = 0;
-	if (ev & CMD_EV_POSE) {
-		odometry_set(&odo, cmd_state.pose_x_mm, cmd_state.pose_y_mm, cmd_state.pose_h_cdeg);
-		read_pose();
-		nav_forget(&nav);                /* its points are in the old frame */
-	}
+	uint8_t ev = cmd.st.events;
+	cmd.st.events = 0;
 	if (ev & CMD_EV_RUN) {
 		/* A `go` read before a stop line that has already arrived waits for it. */
-		if (cmd_state.run && nav_ok && !uart_stop_ahead())
+		if (cmd.st.run && loop.nav_ok && !uart_stop_ahead())
 			nav_go(&nav);
 		else
 			stop_robot(now);
@@ -330,21 +363,19 @@ static NOINLINE void apply_commands(uint32_t now)
 
 /* Feeds the received bytes to the parser. A line's end ('\n', or the receiver's UART_LOST
  * and UART_STOP) is taken only when the TX ring has room for its widest answer; until then
- * it stays in the RX ring (link_wait), and so does everything after it. Bounded: at most
+ * it stays in the RX ring (loop.link_wait), and so does everything after it. Bounded: at most
  * the RX ring's content a call. */
 static NOINLINE void poll_link(void)
 {
 	int16_t c;
-	link_wait = 0;
+	loop.link_wait = 0;
 	while ((c = uart_peek()) != UART_NONE) {
 		link_text_t t;
 		if (c == '\n' || c < 0) {
 			if (uart_tx_free() < CMD_REPLY_MAX) {
-				link_wait = 1;
+				loop.link_wait = 1;
 				return;
 			}
-			cmd_status.tx_dropped = uart_tx_dropped();   /* for `link` */
-			cmd_status.rx_lost = uart_rx_lost();
 			uart_text_begin(&t, 0);
 		}
 		uart_getc();
@@ -436,6 +467,27 @@ static NOINLINE void poll_settings(void)
 	}
 }
 
+/* The last step's navigation output, as telemetry shows it: from the snapshot and
+ * last_step (p_sensor and path_mm, which telemetry does not show, are not kept). */
+static NOINLINE void last_output(nav_output_t *o)
+{
+	volatile const robot_snapshot_t *s = &robot_snapshot;
+	o->v_mm_s = s->v_cmd_mm_s;
+	o->omega_cdeg_s = s->omega_cmd_cdeg_s;
+	o->state = s->state;
+	o->why = s->why;
+	o->has_p = s->has_p;
+	o->p_sensor = 0;
+	o->d_mm = s->d_mm;
+	o->alpha_cdeg = s->alpha_cdeg;
+	o->theta_cdeg = s->theta_cdeg;
+	o->side = s->side;
+	o->heading_cmd_cdeg = s->heading_cmd_cdeg;
+	o->goal_dist_mm = last_step.goal_dist_mm;
+	o->path_mm = NAV_PATH_CLEAR;
+	o->blind_mask = last_step.blind_mask;
+}
+
 /* 1 when infrared rangers are fitted (the bank's verdict). */
 static uint8_t ir_fitted(void)
 {
@@ -446,20 +498,22 @@ static uint8_t ir_fitted(void)
  * infrared rangers, the ranges line; in plot mode the two parts of it. 1 when sent. */
 static NOINLINE uint8_t send_telemetry(uint32_t now, uint8_t part)
 {
-	motor_status_t ms;
-	motor_get_status(&ms);
 	uint8_t far = sonar_bank()->no_echo; /* the sonar's no echo (not a range) */
 	nav_sonar_t own;                     /* s=: the sonar's own ranges at the last step */
 	for (uint8_t i = 0; i < SONAR_COUNT; i++)
 		own.range_cm[i] = robot_snapshot.sonar_cm[i];
 	own.fault_mask = sonar.fault_mask;
-	telemetry_frame_t f = { now, &cmd_status.pose, &own, &out, nav.has_goal, ms.target[0],
-	                        ms.target[1], far, &sonar, ir_fitted() ? ir_bank() : NULL };
+	nav_pose_t pose;                     /* x= y= h=: the odometry's now */
+	read_pose(&pose);
+	nav_output_t last;                   /* the last step's output */
+	last_output(&last);
+	telemetry_frame_t f = { now, &pose, &own, &last, nav.has_goal,
+	                        motor_target(MOTOR_LEFT), motor_target(MOTOR_RIGHT), far, &sonar, ir_fitted() ? ir_bank() : NULL };
 	/* Leave room for a command's answer: telemetry is the first thing to give way. A line
 	 * that does not fit is not sent (and not counted: the next one comes soon). */
 	link_text_t t;
 	uart_text_begin(&t, CMD_REPLY_MAX);
-	uint8_t n = cmd_state.telemetry_plot ? telemetry_put_plot(&t, &f, part)
+	uint8_t n = cmd.st.telemetry_plot ? telemetry_put_plot(&t, &f, part)
 	          : part ? telemetry_put_ranges(&t, &f) : telemetry_put(&t, &f);
 	return n && uart_text_send(&t);
 }
@@ -485,7 +539,7 @@ static uint8_t ms_left(uint32_t now, uint16_t last, uint16_t period)
 static NOINLINE uint8_t sleep_ms(uint32_t now)
 {
 	uint8_t w = motor_idle_ms(now);
-	if (nav_ok && sonar_ready) {
+	if (loop.nav_ok && loop.sonar_ready) {
 		uint8_t c = ms_left(now, last_step_ms, CONTROL_MAX_PERIOD_MS);
 		if (c < w)
 			w = c;
@@ -495,8 +549,8 @@ static NOINLINE uint8_t sleep_ms(uint32_t now)
 		if (t < w)
 			w = t;
 	}
-	if (event_state || link_wait || !sonar_ready || plot_rest || settings_note || cmd.more ||
-	    settings.save_pos)
+	if (event_state || loop.link_wait || !loop.sonar_ready || loop.plot_rest || settings_note ||
+	    cmd.more || settings.save_pos)
 		w = 1;
 	return w ? w : 1;
 }
@@ -516,12 +570,12 @@ int main(void)
 	odometry_init(&odo);
 	clock_init();
 	ir_init();                           /* before the settings: they hold its calibration */
-	nav_ok = (nav_init(&nav) == FUZZY_OK);
+	loop.nav_ok = (nav_init(&nav) == FUZZY_OK);
 	settings_init(&settings, &nav);
 	uint8_t effects;
 	uint8_t settings_boot = settings_load(&settings, settings_ee_read, &effects);
-	cmd_init(&cmd, &cmd_state, &cmd_status);
-	cmd_state.events = CMD_EV_TELEMETRY;   /* the saved rate, from the first pass on */
+	cmd_init(&cmd, &cmd_hooks);
+	cmd.st.events = CMD_EV_TELEMETRY;   /* the saved rate, from the first pass on */
 	sonar_init(NULL);
 	sonar_set_temperature_dC(settings.temperature_dC);
 	uart_init();
@@ -531,7 +585,7 @@ int main(void)
 	boot_banner(settings_boot);
 #if defined(DEFAULT_GOAL_X_CM) && defined(DEFAULT_GOAL_Y_CM)
 	nav_set_goal(&nav, (int32_t)(DEFAULT_GOAL_X_CM) * 10, (int32_t)(DEFAULT_GOAL_Y_CM) * 10, 0);
-	if (nav_ok)
+	if (loop.nav_ok)
 		nav_go(&nav);
 #endif
 
@@ -541,14 +595,14 @@ int main(void)
 		uint8_t rx = uart_rx_poll((uint8_t)now);
 		if (rx)
 			service_link(now, rx);
-		if (cmd_state.events)
+		if (cmd.st.events)
 			apply_commands(now);
 		motor_update(now, &odo);
 		if (sonar_fresh())
 			fresh_acc |= sonar_poll();
-		if (!sonar_ready)
-			sonar_ready = sonar_has_verdicts(now);
-		if (nav_ok && sonar_ready &&
+		if (!loop.sonar_ready)
+			loop.sonar_ready = sonar_has_verdicts(now);
+		if (loop.nav_ok && loop.sonar_ready &&
 		    (fresh_acc || ms_since(now, last_step_ms) >= CONTROL_MAX_PERIOD_MS)) {
 			last_step_ms = (uint16_t)now;
 			control_step(now, fresh_acc);
@@ -560,9 +614,9 @@ int main(void)
 		if (telemetry_period_ms && ms_since(now, last_telemetry_ms) >= telemetry_period_ms) {
 			last_telemetry_ms = (uint16_t)now;
 			send_telemetry(now, 0);
-			plot_rest = cmd_state.telemetry_plot || ir_fitted();   /* its second part */
-		} else if (plot_rest && send_telemetry(now, 1)) {
-			plot_rest = 0;
+			loop.plot_rest = cmd.st.telemetry_plot || ir_fitted();   /* its second part */
+		} else if (loop.plot_rest && send_telemetry(now, 1)) {
+			loop.plot_rest = 0;
 		}
 		/* Sleep until the next piece of work is due (the next motor step, control step or
 		 * telemetry line), unless a sonar result or a byte (one that can be taken now) is
@@ -573,7 +627,7 @@ int main(void)
 		uint8_t tick = (uint8_t)now;
 		cli();
 		while ((uint8_t)(clock_ms8() - tick) < wait && !sonar_fresh() &&
-		       (link_wait || !uart_rx_pending())) {
+		       (loop.link_wait || !uart_rx_pending())) {
 			sleep_enable();
 			sei();
 			sleep_cpu();

@@ -298,7 +298,7 @@ static __attribute__((noinline)) uint8_t calibrate_ir(cmd_t *c, const words_t *w
 
 static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *t)
 {
-	cmd_state_t *st = c->st;
+	cmd_state_t *st = &c->st;
 	nav_t *nav = settings.nav;
 	uint8_t cmd = 0;
 	while (cmd < C_COUNT && !word_is(w->w[0], commands[cmd].name))
@@ -337,13 +337,10 @@ static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *
 	link_text_str(t, d->name);
 	switch (cmd) {
 	case C_POSE:
-		st->pose_x_mm = v[0];
-		st->pose_y_mm = v[1];
-		st->pose_h_cdeg = fx_wrap_cdeg(v[2]);
-		st->events |= CMD_EV_POSE;
+		c->hooks->set_pose(v[0], v[1], fx_wrap_cdeg(v[2]));
 		link_text_mm(t, k_x, v[0]);
 		link_text_mm(t, k_y, v[1]);
-		link_text_cdeg(t, k_h, st->pose_h_cdeg);
+		link_text_cdeg(t, k_h, fx_wrap_cdeg(v[2]));
 		break;
 	case C_GOAL:
 		if (!nav)
@@ -363,13 +360,24 @@ static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *
 		st->run = (cmd == C_GO);
 		st->events |= CMD_EV_RUN;
 		break;
-	case C_STATUS: {
-		const cmd_status_t *s = c->status;
+	case C_STATUS:
+	case C_LINK: {
+		cmd_status_t s;
+		c->hooks->report(&s);
+		if (cmd == C_LINK) {
+			link_text_key(t, LINK_STR("txdrop"));
+			link_text_uint(t, s.tx_dropped);
+			link_text_key(t, LINK_STR("rxlost"));
+			link_text_uint(t, s.rx_lost);
+			link_text_key(t, LINK_STR("bad"));
+			link_text_uint(t, c->bad_lines);
+			break;
+		}
 		link_text_key(t, LINK_STR("st"));
-		link_text_str(t, nav_state_name(s->nav_state));
-		link_text_mm(t, k_x, s->pose.x_mm);
-		link_text_mm(t, k_y, s->pose.y_mm);
-		link_text_cdeg(t, k_h, s->pose.heading_cdeg);
+		link_text_str(t, nav_state_name(s.nav_state));
+		link_text_mm(t, k_x, s.pose.x_mm);
+		link_text_mm(t, k_y, s.pose.y_mm);
+		link_text_cdeg(t, k_h, s.pose.heading_cdeg);
 		if (nav && nav->has_goal) {
 			link_text_mm(t, LINK_STR("gx"), nav->goal_x_mm);
 			link_text_mm(t, LINK_STR("gy"), nav->goal_y_mm);
@@ -377,17 +385,9 @@ static __attribute__((noinline)) uint8_t run(cmd_t *c, words_t *w, link_text_t *
 			link_text_str(t, LINK_STR(" gx=- gy=-"));
 		}
 		link_text_key(t, LINK_STR("why"));
-		link_text_hex(t, s->nav_why, 4);
+		link_text_hex(t, s.nav_why, 4);
 		break;
 	}
-	case C_LINK:
-		link_text_key(t, LINK_STR("txdrop"));
-		link_text_uint(t, c->status->tx_dropped);
-		link_text_key(t, LINK_STR("rxlost"));
-		link_text_uint(t, c->status->rx_lost);
-		link_text_key(t, LINK_STR("bad"));
-		link_text_uint(t, c->bad_lines);
-		break;
 	case C_TELEMETRY: {
 		if (args == 2 && !word_is(w->w[2], k_plot))
 			return reply_err(c, t, E_UNKNOWN_NAME);
@@ -500,18 +500,17 @@ void cmd_more_sent(cmd_t *c)
 
 /* ---- Lines ---------------------------------------------------------------------------------- */
 
-void cmd_init(cmd_t *c, cmd_state_t *st, const cmd_status_t *status)
+void cmd_init(cmd_t *c, const FLASH cmd_hooks_t *hooks)
 {
-	uint8_t *b = (uint8_t *)st;
-	for (uint8_t i = 0; i < sizeof *st; i++)
-		b[i] = 0;
+	c->st.events = 0;
+	c->st.run = 0;
+	c->st.telemetry_plot = 0;
 	c->len = 0;
 	c->flags = 0;
 	c->bad_lines = 0;
 	c->more = 0;
 	c->line[0] = '\0';
-	c->st = st;
-	c->status = status;
+	c->hooks = hooks;
 }
 
 /* Executes c->line (len characters) with what is known about it (flags); the answer goes

@@ -460,6 +460,21 @@ TEST(test_world_cli_uart_script_refusals)
 
 /* The world's goal, as robotsim sends it, must be one the robot's parser takes; the range
  * robotsim checks is the parser's own. */
+/* `status`, `link` and `pose` are not sent here: a robot at rest at the origin. */
+static void report_rest(cmd_status_t *s)
+{
+	memset(s, 0, sizeof *s);
+}
+
+static void ignore_pose(int32_t x_mm, int32_t y_mm, int16_t h_cdeg)
+{
+	(void)x_mm;
+	(void)y_mm;
+	(void)h_cdeg;
+}
+
+static const cmd_hooks_t rest_hooks = { report_rest, ignore_pose };
+
 TEST(test_world_cli_world_checked_against_the_link)
 {
 	static world_t w;
@@ -479,12 +494,10 @@ TEST(test_world_cli_world_checked_against_the_link)
 	CHECK_EQ(world_cli_check_link(&w, err, sizeof err), 0);
 
 	static cmd_t c;
-	static cmd_state_t st;
-	static cmd_status_t status;
 	static nav_t nav;
 	nav_init(&nav);
 	settings_init(&settings, &nav);
-	cmd_init(&c, &st, &status);
+	cmd_init(&c, &rest_hooks);
 	char reply[CMD_REPLY_MAX], line[64];
 	const double tols[] = { LINK_GOAL_TOL_MIN_CM, LINK_GOAL_TOL_MAX_CM,
 	                        LINK_GOAL_TOL_MIN_CM - 0.1, LINK_GOAL_TOL_MAX_CM + 0.1 };
