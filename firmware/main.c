@@ -194,7 +194,8 @@ static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_s
 static NOINLINE void after_step(void)
 {
 	if (out.state != last_state &&
-	    (out.state == NAV_REACHED || out.state == NAV_BLOCKED || out.state == NAV_FAULT)) {
+	    (out.state == NAV_REACHED || out.state == NAV_BLOCKED || out.state == NAV_FAULT ||
+	     out.state == NAV_UNREACHABLE)) {
 		event_state = out.state;         /* sent by send_event(), as soon as it fits */
 		event_why = out.why;
 	}

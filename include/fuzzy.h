@@ -176,6 +176,13 @@ enum { FUZZY_NB, FUZZY_NM, FUZZY_NS, FUZZY_ZE, FUZZY_PS, FUZZY_PM, FUZZY_PB, FUZ
 #define FUZZY_ALPHA_PER_DEG 100
 extern const FLASH fuzzy_system_t fuzzy_obstacle_system;
 
+/* The supervisor's boundary-following rule base (supervisor.h): lateral and front
+ * clearance in mm (0..2000), the turn toward the wall out, in cdeg; plain Mamdani on θ's
+ * output terms. */
+enum { FUZZY_LAT_TIGHT, FUZZY_LAT_NEAR, FUZZY_LAT_WIDE, FUZZY_LAT_LOST, FUZZY_LAT_TERMS };
+enum { FUZZY_FRONT_BLOCKED, FUZZY_FRONT_CLOSE, FUZZY_FRONT_FREE, FUZZY_FRONT_TERMS };
+extern const FLASH fuzzy_system_t fuzzy_boundary_system;
+
 /* A distance in mm as the engine's d, saturated at 400 cm (the universe's end). */
 static inline int16_t fuzzy_d_from_mm(uint16_t d_mm)
 {

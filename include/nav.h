@@ -76,6 +76,7 @@
 #include "flash.h"
 #include "fuzzy.h"
 #include "nav_config.h"
+#include "supervisor.h"
 
 #define NAV_SONAR_COUNT 5
 #define NAV_RANGE_NONE  0xFFFFu   /* range_cm value for "no echo" (so is anything > 400 cm) */
@@ -117,6 +118,8 @@ typedef enum {
 	NAV_REACHED,      /* within the goal tolerance: stopped until the next nav_go() */
 	NAV_BLOCKED,      /* the reflex holds forward motion: a front return is too close */
 	NAV_FAULT,        /* stopped: the front (or every sensor) is blind */
+	NAV_FOLLOWING,    /* the supervisor follows an obstacle's boundary (supervisor.h) */
+	NAV_UNREACHABLE,  /* stopped: the supervisor proved the goal unreachable (latched) */
 	NAV_STATE_COUNT
 } nav_state_t;
 
@@ -206,6 +209,7 @@ typedef struct {
 			nav_point_t best;          /* one sensor's best candidate for P (find_p) */
 		};
 		fuzzy_result_t fz;
+		sup_scratch_t sup;             /* the supervisor's inference (after deflect()) */
 	};
 } nav_work_t;
 
@@ -232,6 +236,7 @@ typedef struct {
 	nav_sensor_t sensor[NAV_SONAR_COUNT];
 	int8_t bearing_deg[NAV_SONAR_COUNT]; /* each sensor's bearing (its axis is sensor[]) */
 	fuzzy_engine_t engine;
+	sup_t sup;                         /* the supervisor's memory (supervisor.h) */
 	nav_work_t work;                   /* private: one step's scratch (see nav_work_t) */
 } nav_t;
 
@@ -314,7 +319,7 @@ int16_t nav_apf_direction(const nav_t *n, const nav_sonar_t *s, uint8_t faulty, 
                           int16_t goal_s, nav_apf_force_t *f);
 
 /* Short lower-case name of a nav_state_t ("idle", "drive", "avoid", "turn", "reached",
- * "blocked", "fault"); "?" for anything else. */
+ * "blocked", "fault", "follow", "unreachable"); "?" for anything else. */
 const FLASH char *nav_state_name(uint8_t state);
 
 #endif

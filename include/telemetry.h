@@ -66,7 +66,8 @@ uint8_t telemetry_put(link_text_t *t, const telemetry_frame_t *f);
 uint8_t telemetry_put_plot(link_text_t *t, const telemetry_frame_t *f, uint8_t part);
 
 /* Formats an event line "ev=STATE t=MS why=XXXX\r\n", to send when the navigation state
- * changes to reached, blocked or fault. Returns its length, or 0 when it does not fit. */
+ * changes to reached, blocked, fault or unreachable. Returns its length, or 0 when it does
+ * not fit. */
 uint8_t telemetry_format_event(char *buf, uint8_t size, uint32_t t_ms, uint8_t state,
                                uint16_t why);
 

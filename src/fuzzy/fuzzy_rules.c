@@ -64,3 +64,43 @@ const FLASH fuzzy_system_t fuzzy_obstacle_system = {
 	.out = { deflection_terms, FUZZY_A_TERMS, -90, 90, 100, 0 }, /* 0: with the side rule */
 	.rules = obstacle_rules,
 };
+
+/* ---- The supervisor's boundary-following rule base (supervisor.h) ---------------------
+ * Inputs in mm from the robot's centre: the wall side's lateral clearance (across the
+ * heading) and the front clearance (along it). Output: the turn from the current heading
+ * toward the wall (degrees, + toward it), on θ's own seven terms, so that the paper's
+ * engine runs it with the tables it already derived (sup_check()). Plain Mamdani: every
+ * cell names one term, and the two sides of a desired distance (NEAR and WIDE cross at
+ * 260 mm: 16 cm from the rim, room for a return to come back from a wall met at an angle)
+ * balance to no turn. The supervisor mirrors the output for a wall on the right. */
+static const FLASH fuzzy_in_term_t lateral_terms[FUZZY_LAT_TERMS] = {
+	[FUZZY_LAT_TIGHT] = FUZZY_IN_TERM(0, 0, 150, 220),
+	[FUZZY_LAT_NEAR]  = FUZZY_IN_TERM(150, 220, 220, 300),
+	[FUZZY_LAT_WIDE]  = FUZZY_IN_TERM(220, 300, 300, 450),
+	[FUZZY_LAT_LOST]  = FUZZY_IN_TERM(300, 450, 2000, 2000),
+};
+
+static const FLASH fuzzy_in_term_t front_terms[FUZZY_FRONT_TERMS] = {
+	[FUZZY_FRONT_BLOCKED] = FUZZY_IN_TERM(0, 0, 250, 400),
+	[FUZZY_FRONT_CLOSE]   = FUZZY_IN_TERM(250, 400, 400, 600),
+	[FUZZY_FRONT_FREE]    = FUZZY_IN_TERM(400, 600, 2000, 2000),
+};
+
+/* IF lateral IS row AND front IS column THEN turn IS cell: away from the wall when it is
+ * near or something is ahead, toward it when it falls behind or is lost (round a corner). */
+static const FLASH fuzzy_rule_t boundary_rules[FUZZY_LAT_TERMS * FUZZY_FRONT_TERMS] = {
+	/*           BLOCKED         CLOSE           FREE */
+	/* TIGHT */ R(1, FUZZY_NB),  R(2, FUZZY_NB),  R(3, FUZZY_NM),
+	/* NEAR  */ R(4, FUZZY_NB),  R(5, FUZZY_NM),  R(6, FUZZY_NS),
+	/* WIDE  */ R(7, FUZZY_NM),  R(8, FUZZY_NS),  R(9, FUZZY_PS),
+	/* LOST  */ R(10, FUZZY_NM), R(11, FUZZY_NS), R(12, FUZZY_PM),
+};
+
+const FLASH fuzzy_system_t fuzzy_boundary_system = {
+	.in = {
+		{ lateral_terms, FUZZY_LAT_TERMS, 0, 2000 },
+		{ front_terms, FUZZY_FRONT_TERMS, 0, 2000 },
+	},
+	.out = { deflection_terms, FUZZY_A_TERMS, -90, 90, 100, 1 }, /* 1: plain Mamdani */
+	.rules = boundary_rules,
+};

@@ -54,7 +54,7 @@ _Static_assert(sizeof default_bearing_deg == NAV_SONAR_COUNT, "robot.h must give
 #define CENTRE_SENSOR (NAV_SONAR_COUNT / 2)
 #define R_BODY        ((int16_t)ROBOT_BODY_RADIUS_MM)
 
-enum { MODE_IDLE, MODE_RUN, MODE_REACHED };
+enum { MODE_IDLE, MODE_RUN, MODE_REACHED, MODE_UNREACHABLE };
 
 /* After this long (ms) the last escape turn matters no more (its drive and its memory). */
 #define ESCAPE_FORGET_MS (NAV_ESCAPE_MEMORY_MS > NAV_ESCAPE_DRIVE_MS ? NAV_ESCAPE_MEMORY_MS \
@@ -516,7 +516,9 @@ fuzzy_status_t nav_init(nav_t *n)
 	nav_default_bearings(deg);
 	nav_set_bearings(n, deg);
 	nav_set_p_cone(n, NAV_P_CONE_CDEG);
-	return fuzzy_init(&n->engine, &fuzzy_obstacle_system);
+	sup_reset(&n->sup);
+	fuzzy_status_t st = fuzzy_init(&n->engine, &fuzzy_obstacle_system);
+	return st != FUZZY_OK ? st : sup_check(&n->engine, &n->work.sup);
 }
 
 void nav_default_bearings(int8_t deg[NAV_SONAR_COUNT])
@@ -566,7 +568,8 @@ void nav_set_goal(nav_t *n, int32_t x_mm, int32_t y_mm, uint16_t tol_mm)
 	n->goal_tol_mm = tol_mm ? tol_mm : n->params.goal_tol_mm;
 	n->has_goal = 1;
 	n->side_hold = 0;
-	if (n->mode == MODE_REACHED)
+	sup_reset(&n->sup);
+	if (n->mode == MODE_REACHED || n->mode == MODE_UNREACHABLE)
 		n->mode = MODE_IDLE;
 }
 
@@ -581,6 +584,7 @@ uint8_t nav_go(nav_t *n)
 	n->turn_dir = 0;
 	n->escape = 0;
 	n->escape_last = 0;
+	sup_reset(&n->sup);
 	return 1;
 }
 
@@ -686,10 +690,53 @@ static __attribute__((noinline)) void deflect(nav_t *n, const nav_sonar_t *s, st
 	out->heading_cmd_cdeg = fx_wrap_cdeg((int32_t)st->beta + alpha + th);
 }
 
-/* Steps 4-6 of nav.h: ω, v and the stops, while driving. */
-static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, const step_t *st,
-                                              uint32_t now_ms, nav_output_t *out)
+/* What supervise() tells control(): the supervisor's mode, SUP_HOLD to turn in place, and
+ * SUP_WALL_LEFT when the boundary followed is on the left. */
+#define SUP_HOLD      0x80u
+#define SUP_WALL_LEFT 0x40u
+#define SUP_MODE_BITS 0x03u
+
+/* The supervisor (supervisor.h), while driving: it may replace the heading command (boundary
+ * following, a look toward the goal) or stop the run (goal unreachable). Its view is built
+ * here, in a frame of its own that lives only for this call. Returns its mode | SUP_HOLD. */
+static __attribute__((noinline)) uint8_t supervise(nav_t *n, const nav_pose_t *pose,
+                                                   const nav_sonar_t *s, step_t *st,
+                                                   uint32_t now_ms, nav_output_t *out)
 {
+	sup_view_t v;
+	sup_cmd_t c;
+	v.x_mm = pose->x_mm;
+	v.y_mm = pose->y_mm;
+	v.heading_cdeg = st->heading;
+	v.beta_cdeg = st->beta;
+	v.goal_mm = out->goal_dist_mm;
+	v.has_p = out->has_p;
+	v.p_mm = out->d_mm;
+	v.radius_mm = n->params.search_radius_mm;
+	v.range_cm = s->range_cm;
+	v.bearing_deg = n->bearing_deg;
+	v.blind = out->blind_mask;
+	v.sigma = n->side;
+	v.now_ms = (uint16_t)now_ms;
+	sup_step(&n->sup, &v, &n->engine, &st->sup, &c);
+	if (c.mode == SUP_UNREACHABLE) {
+		n->mode = MODE_UNREACHABLE;
+		out->state = NAV_UNREACHABLE;
+		return SUP_UNREACHABLE;
+	}
+	if (c.mode != SUP_GOAL)
+		out->heading_cmd_cdeg = c.heading_cdeg;
+	return (uint8_t)(c.mode | (c.hold ? SUP_HOLD : 0) |
+	                 (sup_wall_side(&n->sup) > 0 ? SUP_WALL_LEFT : 0));
+}
+
+/* Steps 4-6 of nav.h: ω, v and the stops, while driving; sup: what supervise() said. */
+static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, const step_t *st,
+                                              uint32_t now_ms, uint8_t sup, nav_output_t *out)
+{
+	/* Following a boundary, the collision point on the line to the goal is the wall being
+	 * followed: it neither slows the robot (the swept path does) nor holds an escape drive. */
+	uint8_t seeking = (sup & SUP_MODE_BITS) == SUP_GOAL;
 	const nav_params_t *pr = &n->params;
 	uint8_t faulty = out->blind_mask;
 	uint16_t why = out->why;
@@ -734,7 +781,7 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 		n->escape_heading = st->heading;
 		n->escape_ms = (uint16_t)now_ms;
 	}
-	if (!held && n->escape_last != 0 &&
+	if (!held && seeking && n->escape_last != 0 &&
 	    (uint16_t)((uint16_t)now_ms - n->escape_ms) < NAV_ESCAPE_DRIVE_MS) {
 		out->heading_cmd_cdeg = n->escape_heading;
 		why |= NAV_WHY_ESCAPE_DRIVE;
@@ -761,7 +808,7 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 	/* Speed schedule: the smallest of the limits. */
 	int16_t v = (int16_t)pr->v_max_mm_s, lim;
 	uint16_t obst = out->path_mm;
-	if (st->p.found && out->d_mm < obst)
+	if (seeking && st->p.found && out->d_mm < obst)
 		obst = out->d_mm;
 	if (obst < pr->slow_mm && (lim = ramp(pr, obst, pr->stop_mm, pr->slow_mm)) < v) {
 		v = lim;
@@ -778,7 +825,7 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 		if (v > (int16_t)NAV_V_FAULT_MM_S)
 			v = (int16_t)NAV_V_FAULT_MM_S;
 	}
-	uint8_t hold = 0;
+	uint8_t hold = (sup & SUP_HOLD) != 0;
 	if (err > (int16_t)NAV_TURN_IN_PLACE_CDEG || err < -(int16_t)NAV_TURN_IN_PLACE_CDEG) {
 		hold = 1;
 		why |= NAV_WHY_HEADING;
@@ -798,7 +845,9 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 		int16_t esc = (int16_t)NAV_OMEGA_ESCAPE_CDEG_S;
 		if (n->escape == 0) {
 			int16_t py = st->path_y;
-			if (path_stop && (py > NAV_ESCAPE_SIDE_MM || py < -NAV_ESCAPE_SIDE_MM))
+			if (!seeking)   /* following a boundary: away from it, round the inner corner */
+				n->escape = (sup & SUP_WALL_LEFT) ? -1 : 1;
+			else if (path_stop && (py > NAV_ESCAPE_SIDE_MM || py < -NAV_ESCAPE_SIDE_MM))
 				n->escape = (py > 0) ? -1 : 1;
 			else if (n->escape_last != 0 &&
 			    (uint16_t)((uint16_t)now_ms - n->escape_ms) < NAV_ESCAPE_MEMORY_MS)
@@ -819,7 +868,8 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 		why |= NAV_WHY_REFLEX;
 		out->state = NAV_BLOCKED;
 	} else {
-		out->state = hold ? NAV_TURNING : st->p.found ? NAV_AVOIDING : NAV_DRIVING;
+		out->state = hold ? NAV_TURNING : !seeking ? NAV_FOLLOWING
+		           : st->p.found ? NAV_AVOIDING : NAV_DRIVING;
 	}
 	out->v_mm_s = (hold || v < 0) ? 0 : v;
 	out->omega_cdeg_s = w;
@@ -839,7 +889,8 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	uint8_t *o = (uint8_t *)out;
 	for (uint8_t i = 0; i < sizeof *out; i++)
 		o[i] = 0;
-	out->state = (n->mode == MODE_REACHED) ? NAV_REACHED : NAV_IDLE;
+	out->state = (n->mode == MODE_REACHED) ? NAV_REACHED
+	           : (n->mode == MODE_UNREACHABLE) ? NAV_UNREACHABLE : NAV_IDLE;
 	out->why = stale ? NAV_WHY_STALE : 0;
 	out->side = n->side;
 	out->heading_cmd_cdeg = st->heading;
@@ -877,8 +928,11 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	side_update(n, pose, s, out->blind_mask, &st->p, st->beta, st->cb, st->sb, now_ms, out);
 	out->side = n->side;
 	deflect(n, s, st, out);
+	if (n->mode != MODE_RUN)
+		return;
+	uint8_t sup = supervise(n, pose, s, st, now_ms, out);
 	if (n->mode == MODE_RUN)
-		control(n, s, st, now_ms, out);
+		control(n, s, st, now_ms, sup, out);
 }
 
 static const FLASH char name_idle[] = "idle";
@@ -888,11 +942,14 @@ static const FLASH char name_turn[] = "turn";
 static const FLASH char name_reached[] = "reached";
 static const FLASH char name_blocked[] = "blocked";
 static const FLASH char name_fault[] = "fault";
+static const FLASH char name_follow[] = "follow";
+static const FLASH char name_unreachable[] = "unreachable";
 static const FLASH char name_unknown[] = "?";
 static const FLASH char *const FLASH state_names[NAV_STATE_COUNT] = {
 	[NAV_IDLE] = name_idle,       [NAV_DRIVING] = name_drive, [NAV_AVOIDING] = name_avoid,
 	[NAV_TURNING] = name_turn,    [NAV_REACHED] = name_reached,
 	[NAV_BLOCKED] = name_blocked, [NAV_FAULT] = name_fault,
+	[NAV_FOLLOWING] = name_follow, [NAV_UNREACHABLE] = name_unreachable,
 };
 
 const FLASH char *nav_state_name(uint8_t state)
