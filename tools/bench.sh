@@ -102,6 +102,16 @@ for profile in real ideal; do
 	fi
 done
 
+# ---- per level 1-8 in real (tools/bench_levels.sh): traps, mazes and no-path worlds too;
+# levels 1-3 reuse the runs above. BENCH_LEVEL_WORLDS worlds per level (default 30).
+level_worlds=${BENCH_LEVEL_WORLDS:-30}
+level_start=$(date +%s)
+tools/bench_levels.sh "$build" fuzzy "$build/avr/robot.elf" "$level_worlds" | tee "$out/levels_fuzzy.txt"
+if [ -f "$build/avr/robot_apf.elf" ] && avr-nm "$build/avr/robot_apf.elf" | grep -q ' nav_apf_'; then
+	tools/bench_levels.sh "$build" apf "$build/avr/robot_apf.elf" "$level_worlds" | tee "$out/levels_apf.txt"
+fi
+echo "levels_wall_s=$(($(date +%s) - level_start))"
+
 # ---- growth: simulation speed and planning time against the size of the world
 # Generated fields of N obstacles (one per square metre, sim/world/world_gen.h), run one at a
 # time so that the speed is not shared with other runs: speed_x from robotsim's stats over
@@ -150,6 +160,14 @@ done
 		done
 	done
 	echo
+	for c in fuzzy apf; do
+		[ -f "$out/levels_$c.md" ] || continue
+		echo "Per level, $c, real profile ($level_worlds worlds a level; level 8 has no path, success"
+		echo "there is the unreachable verdict; time score: success x t_opt / clamp(t, 2 t_opt, 8 t_opt)):"
+		echo
+		cat "$out/levels_$c.md"
+		echo
+	done
 	echo "Growth (generated fields, one obstacle per square metre; speed over ${growth_sim_s} simulated s):"
 	echo
 	echo "| obstacles | simulation speed (x real time) | planning time s | planner |"

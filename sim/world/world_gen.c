@@ -30,7 +30,7 @@ typedef struct {
 	double gap;                  /* least distance between obstacles */
 } level_t;
 
-static const level_t levels[WORLD_GEN_LEVEL_MAX] = {
+static const level_t levels[WORLD_GEN_LEVEL_RANDOM_MAX] = {
 	{ 400, 300, 3, 5, 1, 1.00, 0.00, 10, 25, 0, 0, 0, 0, 0, 0, 60 },
 	{ 400, 300, 6, 10, 2, 0.60, 0.40, 10, 30, 15, 60, 0, 0, 0, 0, 45 },
 	{ 500, 400, 14, 22, 3, 0.40, 0.35, 8, 30, 15, 60, 40, 120, 2, 5, 35 },
@@ -179,8 +179,260 @@ static void draw_field(world_t *w, world_rng_t *r, const level_t *lv)
 		}
 }
 
+/* ---- Levels 4-8: worlds built from a plan, with random sizes, places and angles ------- */
+
+static void add_wall(world_t *w, double x0, double y0, double x1, double y1, double t)
+{
+	world_add_wall(w, q(x0), q(y0), q(x1), q(y1), q(t));
+}
+
+/* A local frame: origin o, axis u (unit), v = u turned left; local (a, b) -> world. */
+typedef struct {
+	geom_vec_t o, u, v;
+} frame_t;
+
+static frame_t frame(double ox, double oy, double angle_deg)
+{
+	frame_t f;
+	f.o = geom_v(ox, oy);
+	f.u = geom_dir(angle_deg * GEOM_DEG);
+	f.v = geom_v(-f.u.y, f.u.x);
+	return f;
+}
+
+static geom_vec_t at(const frame_t *f, double a, double b)
+{
+	return geom_add(f->o, geom_add(geom_scale(f->u, a), geom_scale(f->v, b)));
+}
+
+static void fwall(world_t *w, const frame_t *f, double a0, double b0, double a1, double b1, double t)
+{
+	geom_vec_t p = at(f, a0, b0), e = at(f, a1, b1);
+	add_wall(w, p.x, p.y, e.x, e.y, t);
+}
+
+/* Start on the left heading roughly at the goal on the right. */
+static void start_goal(world_t *w, world_rng_t *r, double sx, double sy, double gx, double gy)
+{
+	double bearing = atan2(gy - sy, gx - sx) / GEOM_DEG;
+	world_set_start(w, q(sx), q(sy), round(bearing + world_rng_uniform(r, -20, 20)));
+	world_set_goal(w, q(gx), q(gy), WORLD_GOAL_TOL_DEFAULT_CM);
+}
+
+/* Level 4: posts and crates on staggered rows, every gap 24.5..31.5 cm (1.2-1.6 body
+ * diameters), between a clear start zone and a clear goal zone. */
+static void draw_dense(world_t *w, world_rng_t *r)
+{
+	double h = 300;
+	start_goal(w, r, 30, world_rng_uniform(r, 110, 190), 400, world_rng_uniform(r, 110, 190));
+	double row_pitch = world_rng_uniform(r, 47, 50);
+	int row = 0;
+	for (double y = world_rng_uniform(r, 0, 20); y < h; y += row_pitch, row++) {
+		double x = 95 + (row & 1) * 24 + world_rng_uniform(r, -4, 4), prev_half = 0;
+		for (;;) {
+			double size = world_rng_uniform(r, 16, 24);
+			x += prev_half + world_rng_uniform(r, 24.5, 31.5) + size / 2;
+			if (x + size / 2 > 335)
+				break;
+			prev_half = size / 2;
+			double cy = y + world_rng_uniform(r, -3, 3);
+			int idx = world_rng_uniform(r, 0, 1) < 0.5
+			              ? world_add_circle(w, q(x), q(cy), q(size / 2))
+			              : world_add_box(w, q(x - size / 2), q(cy - size / 2), q(x + size / 2), q(cy + size / 2));
+			level_t lv = { 440, h + 30, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 24.5 };
+			if (idx >= 0 && !fits(w, idx, &lv, -10, -10))
+				w->n_obstacles--;
+		}
+	}
+}
+
+/* Level 5: one or two long walls across the line at 20-50° from square to it, each with
+ * an opening 55-75 cm wide 100-170 cm off the line. */
+static void draw_walls(world_t *w, world_rng_t *r)
+{
+	double gy = world_rng_uniform(r, 150, 250);
+	start_goal(w, r, 40, world_rng_uniform(r, 150, 250), 470, gy);
+	int n = world_rng_int(r, 1, 2);
+	for (int i = 0; i < n; i++) {
+		double cx = n == 1 ? world_rng_uniform(r, 220, 280) : 170 + 160 * i + world_rng_uniform(r, -15, 15);
+		double tilt = world_rng_uniform(r, 20, 50) * (world_rng_int(r, 0, 1) ? 1 : -1);
+		frame_t f = frame(cx, 200, 90 + tilt);     /* a along the wall, b across it */
+		double off = world_rng_uniform(r, 100, 170) * (world_rng_int(r, 0, 1) ? 1 : -1);
+		double half = world_rng_uniform(r, 55, 75) / 2, len = 320, t = world_rng_uniform(r, 2, 5);
+		fwall(w, &f, -len, 0, off - half, 0, t);
+		fwall(w, &f, off + half, 0, len, 0, t);
+	}
+}
+
+/* Level 6: a concave trap on the line, opening toward the start, the goal behind it: U, V,
+ * bottle, cul-de-sac or horseshoe, turned up to 15° and shifted up to 20 cm off the line. */
+static void draw_trap(world_t *w, world_rng_t *r)
+{
+	start_goal(w, r, 40, 200, 430, world_rng_uniform(r, 180, 220));
+	frame_t f = frame(world_rng_uniform(r, 250, 280), 200 + world_rng_uniform(r, -20, 20),
+	                  world_rng_uniform(r, -15, 15)); /* a toward the goal, b to its left */
+	double t = world_rng_uniform(r, 2, 5);
+	double depth = world_rng_uniform(r, 70, 110), hw = world_rng_uniform(r, 55, 90);
+	switch (world_rng_int(r, 0, 4)) {
+	case 0: /* U */
+		fwall(w, &f, 0, -hw, 0, hw, t);
+		fwall(w, &f, -depth, hw, 0, hw, t);
+		fwall(w, &f, -depth, -hw, 0, -hw, t);
+		break;
+	case 1: /* V: apex toward the goal */
+		fwall(w, &f, -depth, hw, 0, 0, t);
+		fwall(w, &f, -depth, -hw, 0, 0, t);
+		break;
+	case 2: { /* bottle: a U whose mouth narrows to a neck */
+		double neck = world_rng_uniform(r, 40, 55) / 2;
+		fwall(w, &f, 0, -hw, 0, hw, t);
+		fwall(w, &f, -depth, hw, 0, hw, t);
+		fwall(w, &f, -depth, -hw, 0, -hw, t);
+		fwall(w, &f, -depth, hw, -depth - 25, neck, t);
+		fwall(w, &f, -depth, -hw, -depth - 25, -neck, t);
+		break;
+	}
+	case 3: { /* cul-de-sac: a long corridor closed at the far end */
+		double half = world_rng_uniform(r, 50, 70) / 2, len = world_rng_uniform(r, 120, 180);
+		fwall(w, &f, 0, -half - t, 0, half + t, t);
+		fwall(w, &f, -len, half, 0, half, t);
+		fwall(w, &f, -len, -half, 0, -half, t);
+		break;
+	}
+	default: { /* horseshoe: an arc of 10 walls, open toward the start */
+		double rad = world_rng_uniform(r, 60, 90), span = world_rng_uniform(r, 110, 140);
+		for (int k = 0; k < 10; k++) {
+			double a0 = (-span + 2 * span * k / 10) * GEOM_DEG, a1 = (-span + 2 * span * (k + 1) / 10) * GEOM_DEG;
+			fwall(w, &f, rad * cos(a0) - rad, rad * sin(a0), rad * cos(a1) - rad, rad * sin(a1), t);
+		}
+		break;
+	}
+	}
+}
+
+/* Level 7: a room whose door is behind the start (the goal is outside, ahead), or a small
+ * maze of 4 x 3 cells of 75-85 cm (a random spanning tree: every cell reached one way). */
+static void draw_rooms(world_t *w, world_rng_t *r)
+{
+	double t = world_rng_uniform(r, 2, 5);
+	if (world_rng_int(r, 0, 1) == 0) {
+		double x0 = 100, x1 = x0 + world_rng_uniform(r, 180, 240);
+		double y0 = 100, y1 = y0 + world_rng_uniform(r, 160, 220), yc = (y0 + y1) / 2;
+		double door = world_rng_uniform(r, 60, 80) / 2, dy = yc + world_rng_uniform(r, -30, 30);
+		start_goal(w, r, x1 - 50, yc + world_rng_uniform(r, -30, 30), x1 + world_rng_uniform(r, 70, 110),
+		           yc + world_rng_uniform(r, -40, 40));
+		add_wall(w, x1, y0, x1, y1, t);          /* the front wall, toward the goal */
+		add_wall(w, x0, y1, x1, y1, t);
+		add_wall(w, x0, y0, x1, y0, t);
+		add_wall(w, x0, y0, x0, dy - door, t);   /* the back wall, with the door */
+		add_wall(w, x0, dy + door, x0, y1, t);
+		return;
+	}
+	enum { NX = 4, NY = 3 };
+	double cell = world_rng_uniform(r, 75, 85);
+	/* open[k]: bit 0 the wall to the right of cell k is open, bit 1 the wall above it. */
+	unsigned char open[NX * NY] = { 0 }, seen[NX * NY] = { 0 };
+	int stack[NX * NY], top = 0;
+	stack[top++] = 0;
+	seen[0] = 1;
+	while (top > 0) {
+		int k = stack[top - 1], cx = k % NX, cy = k / NX, nb[4], nn = 0;
+		if (cx > 0 && !seen[k - 1]) nb[nn++] = k - 1;
+		if (cx < NX - 1 && !seen[k + 1]) nb[nn++] = k + 1;
+		if (cy > 0 && !seen[k - NX]) nb[nn++] = k - NX;
+		if (cy < NY - 1 && !seen[k + NX]) nb[nn++] = k + NX;
+		if (nn == 0) {
+			top--;
+			continue;
+		}
+		int m = nb[world_rng_int(r, 0, nn - 1)];
+		int lo = m < k ? m : k;
+		open[lo] |= (m - k == 1 || k - m == 1) ? 1 : 2;
+		seen[m] = 1;
+		stack[top++] = m;
+	}
+	double ox = 40, oy = 60;
+	for (int k = 0; k < NX * NY; k++) {
+		int cx = k % NX, cy = k / NX;
+		double x = ox + cx * cell, y = oy + cy * cell;
+		if (cx < NX - 1 && !(open[k] & 1))
+			add_wall(w, x + cell, y, x + cell, y + cell, t);
+		if (cy < NY - 1 && !(open[k] & 2))
+			add_wall(w, x, y + cell, x + cell, y + cell, t);
+	}
+	add_wall(w, ox, oy, ox + NX * cell, oy, t);
+	add_wall(w, ox, oy + NY * cell, ox + NX * cell, oy + NY * cell, t);
+	add_wall(w, ox, oy, ox, oy + NY * cell, t);
+	add_wall(w, ox + NX * cell, oy, ox + NX * cell, oy + NY * cell, t);
+	int sy = world_rng_int(r, 0, NY - 1), gyc = world_rng_int(r, 0, NY - 1);
+	start_goal(w, r, ox + cell / 2, oy + (sy + 0.5) * cell, ox + (NX - 0.5) * cell, oy + (gyc + 0.5) * cell);
+}
+
+/* Level 8: no path: the goal inside a closed ring (four walls, or posts closer than the
+ * body), a few obstacles of level 2 on the way. */
+static void draw_enclosed(world_t *w, world_rng_t *r)
+{
+	double gx = world_rng_uniform(r, 320, 360), gy = world_rng_uniform(r, 120, 180);
+	start_goal(w, r, 40, world_rng_uniform(r, 100, 200), gx, gy);
+	double half = world_rng_uniform(r, 40, 70), t = world_rng_uniform(r, 2, 5);
+	if (world_rng_int(r, 0, 1) == 0) {
+		frame_t f = frame(gx, gy, world_rng_uniform(r, 0, 90));
+		fwall(w, &f, -half, -half, half, -half, t);
+		fwall(w, &f, half, -half, half, half, t);
+		fwall(w, &f, half, half, -half, half, t);
+		fwall(w, &f, -half, half, -half, -half, t);
+	} else {
+		double pr = world_rng_uniform(r, 6, 10);
+		int n = (int)ceil(2 * GEOM_PI * half / (2 * pr + 15)); /* gaps below 15 cm */
+		for (int k = 0; k < n; k++) {
+			double a = 2 * GEOM_PI * k / n;
+			world_add_circle(w, q(gx + half * cos(a)), q(gy + half * sin(a)), q(pr));
+		}
+	}
+	int extra = world_rng_int(r, 2, 4);
+	for (int k = 0; k < extra; k++) {
+		double cx = world_rng_uniform(r, 120, 250), cy = world_rng_uniform(r, 60, 240);
+		int idx = world_add_circle(w, q(cx), q(cy), q(world_rng_uniform(r, 10, 25)));
+		level_t lv = { 420, 300, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 45 };
+		if (idx >= 0 && !fits(w, idx, &lv, -10, -10))
+			w->n_obstacles--;
+	}
+}
+
+static void draw_structured(world_t *w, world_rng_t *r, int level)
+{
+	w->n_obstacles = 0;
+	switch (level) {
+	case 4: draw_dense(w, r); break;
+	case 5: draw_walls(w, r); break;
+	case 6: draw_trap(w, r); break;
+	case 7: draw_rooms(w, r); break;
+	default: draw_enclosed(w, r); break;
+	}
+}
+
 /* Fills w, named name, with the first world drawn from the stream of stream_seed that has a
- * path (and start and goal clear); field: a field, else a level's world. */
+ * path (and start and goal clear); field: a field, else a level's world. Level 4-8 worlds
+ * (lv NULL, structured > 0) are built by draw_structured(); level 8 wants no path. */
+static int generate_structured(world_t *w, const char *name, uint64_t stream_seed, int level)
+{
+	world_free(w);
+	world_init(w, name);
+	world_rng_t r;
+	world_rng_seed(&r, stream_seed);
+	for (int attempt = 0; attempt < WORLD_GEN_ATTEMPTS; attempt++) {
+		draw_structured(w, &r, level);
+		world_reindex(w);
+		path_result_t p;
+		path_status_t st = path_shortest(w, &p);
+		path_free(&p);
+		if (st == (level == WORLD_GEN_LEVEL_NO_PATH ? PATH_NONE : PATH_OK) &&
+		    world_check(w, NULL, 0) == 0)
+			return 0;
+	}
+	return -1;
+}
+
 static int generate(world_t *w, const char *name, uint64_t stream_seed, const level_t *lv,
                     int field)
 {
@@ -210,7 +462,7 @@ int world_generate_field(world_t *w, uint64_t seed, int n, char *err, size_t err
 	if (n < 1 || n > WORLD_GEN_FIELD_MAX)
 		return world_errorf(err, errlen, "world_generate_field", 0, "%d obstacles outside 1..%d", n,
 		                    WORLD_GEN_FIELD_MAX);
-	level_t lv = levels[WORLD_GEN_LEVEL_MAX - 1];
+	level_t lv = levels[WORLD_GEN_LEVEL_RANDOM_MAX - 1];
 	lv.w = lv.h = round(100.0 * sqrt((double)n));
 	lv.n_min = lv.n_max = n;
 	lv.on_line = 0;
@@ -230,7 +482,9 @@ int world_generate(world_t *w, uint64_t seed, int level, char *err, size_t errle
 	char name[64];
 	snprintf(name, sizeof name, "gen-L%d-s%llu", level, (unsigned long long)seed);
 	/* Different levels of one seed are different worlds. */
-	if (generate(w, name, seed ^ (0xD1B54A32D192ED03ull * (uint64_t)level), &levels[level - 1], 0) == 0)
+	uint64_t stream = seed ^ (0xD1B54A32D192ED03ull * (uint64_t)level);
+	if (level > WORLD_GEN_LEVEL_RANDOM_MAX ? generate_structured(w, name, stream, level) == 0
+	                                       : generate(w, name, stream, &levels[level - 1], 0) == 0)
 		return 0;
 	return world_errorf(err, errlen, "world_generate", 0, "no feasible world for seed %llu level %d",
 	                    (unsigned long long)seed, level);

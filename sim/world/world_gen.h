@@ -11,6 +11,15 @@
  * The start is near the left edge, the goal near the right; the first 1, 2 or 3 obstacles
  * sit on the straight line between them (each blocks it for the body), so that every
  * world needs avoiding.
+ * Levels 4-8 are built from a plan (sizes, places and angles random), for the supervisor:
+ *   4  dense clutter: posts and crates on staggered rows, every gap 24.5-31.5 cm (narrower
+ *      than 1.6 body diameters, wider than 1.2)
+ *   5  one or two long walls 20-50° from square to the line, the opening (55-75 cm) 1-1.7 m
+ *      off it
+ *   6  a concave trap on the line facing the start, the goal behind: U, V, bottle,
+ *      cul-de-sac or horseshoe
+ *   7  a room with its door behind the start, or a 4 x 3 maze of 75-85 cm cells
+ *   8  no path: the goal inside a closed ring of walls or of posts (path.h finds none)
  *
  * Fields, for worlds of any size (the benchmark's growth table): N obstacles of level 3's
  * kinds, sizes and gaps (>= 35 cm, so the body passes between any two) on a square of about
@@ -25,7 +34,9 @@
 #include "world/world.h"
 
 #define WORLD_GEN_LEVEL_MIN 1
-#define WORLD_GEN_LEVEL_MAX 3
+#define WORLD_GEN_LEVEL_MAX 8
+#define WORLD_GEN_LEVEL_RANDOM_MAX 3   /* levels 1-3: random obstacles; 4-8: plans */
+#define WORLD_GEN_LEVEL_NO_PATH 8      /* the level whose worlds have no path */
 #define WORLD_GEN_FIELD_MAX 40000     /* obstacles of the largest field (200 m square) */
 #define WORLD_GEN_START_CLEAR_CM 25.0  /* body clearance at start and goal, at least */
 #define WORLD_GEN_ATTEMPTS 100         /* worlds drawn before giving up on a (seed, level) */
@@ -45,8 +56,9 @@ double world_rng_uniform(world_rng_t *r, double lo, double hi);
 int world_rng_int(world_rng_t *r, int lo, int hi);
 
 /* Fills *w with the world of (seed, level), named "gen-L<level>-s<seed>". Returns 0, or
- * -1 with a message in err for a level outside 1..3 or when no feasible world was found
- * in WORLD_GEN_ATTEMPTS draws (not seen in practice). */
+ * -1 with a message in err for a level outside 1..8 or when no world of the level's kind
+ * (a path, or for level 8 none) was found in WORLD_GEN_ATTEMPTS draws (not seen in
+ * practice). */
 int world_generate(world_t *w, uint64_t seed, int level, char *err, size_t errlen);
 /* Fills *w with the field of n obstacles (1..WORLD_GEN_FIELD_MAX) of seed, named
  * "gen-F<n>-s<seed>"; as world_generate(). */

@@ -93,7 +93,7 @@ static const FLASH fuzzy_rule_t boundary_rules[FUZZY_LAT_TERMS * FUZZY_FRONT_TER
 	/* TIGHT */ R(1, FUZZY_NB),  R(2, FUZZY_NB),  R(3, FUZZY_NM),
 	/* NEAR  */ R(4, FUZZY_NB),  R(5, FUZZY_NM),  R(6, FUZZY_NS),
 	/* WIDE  */ R(7, FUZZY_NM),  R(8, FUZZY_NS),  R(9, FUZZY_PS),
-	/* LOST  */ R(10, FUZZY_NM), R(11, FUZZY_NS), R(12, FUZZY_PM),
+	/* LOST  */ R(10, FUZZY_NM), R(11, FUZZY_NS), R(12, FUZZY_PS),
 };
 
 const FLASH fuzzy_system_t fuzzy_boundary_system = {

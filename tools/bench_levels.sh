@@ -1,0 +1,92 @@
+#!/bin/sh
+# The benchmark per level of the world generator (1-8), in robotsim's `real` profile: per
+# level and controller, key=value lines and a markdown table (docs/design.md, "Supervisor").
+#
+#   tools/bench_levels.sh BUILD NAME ELF [WORLDS_PER_LEVEL [LEVELS]]
+#
+# Runs WORLDS_PER_LEVEL (default 30) seeded worlds of each level in LEVELS (default
+# "1 2 3 4 5 6 7 8") with the firmware ELF, noise 1 cm and 2 % dropouts as the rest of make
+# bench, both cores (BENCH_JOBS), timeout BENCH_TIMEOUT_S (120 s). Runs already in
+# BUILD/bench/runs/NAME.txt (tools/bench.sh's levels 1-3, same seeds and options) are
+# reused. Prints, for each level L:
+#   NAME_L<L>_worlds, _success_pct, _collision_pct, _timeout_pct, _stopped_pct,
+#   _unreachable_pct (the correct end on level 8, a failure elsewhere), _path_ratio_mean,
+#   _time_mean_s (reached runs), _time_score (mean over the level's worlds of
+#   success x t_opt / clamp(t, 2 t_opt, 8 t_opt), t_opt = shortest path / 50 cm/s; on
+#   level 8 success is the unreachable verdict and the score is not defined)
+# and appends the level table to BUILD/bench/levels_NAME.md.
+set -eu
+build=$1
+name=$2
+elf=$3
+per_level=${4:-30}
+levels=${5:-"1 2 3 4 5 6 7 8"}
+jobs=${BENCH_JOBS:-$(nproc 2>/dev/null || echo 2)}
+timeout_s=${BENCH_TIMEOUT_S:-120}
+out="$build/bench"
+mkdir -p "$out/worlds" "$out/runs"
+robotsim="$build/sim/robotsim"
+worldgen="$build/sim/worldgen"
+runs="$out/runs/levels_$name.txt"
+reuse="$out/runs/$name.txt"
+: >"$runs"
+
+todo="$out/runs/levels_$name.todo"
+: >"$todo"
+for level in $levels; do
+	s=1
+	while [ "$s" -le "$per_level" ]; do
+		seed=$((level * 1000 + s))
+		base="L${level}_s${seed}"
+		f="$out/worlds/$base.world"
+		[ -f "$f" ] || "$worldgen" "$seed" "$level" "$f"
+		if [ -f "$reuse" ] && grep -q "^$base " "$reuse"; then
+			grep "^$base " "$reuse" | head -n 1 >>"$runs"
+		else
+			echo "$f" >>"$todo"
+		fi
+		s=$((s + 1))
+	done
+done
+xargs -P "$jobs" -I{} sh -c '
+	w={}; seed=$(basename "$w" .world | sed "s/.*_s//")
+	line=$("$0" --firmware "$1" --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
+	echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" <"$todo" >>"$runs"
+rm -f "$todo"
+
+table="$out/levels_$name.md"
+{
+	echo "| level | worlds | success % | collision % | timeout % | stopped % | unreachable % | path ratio | time s | time score |"
+	echo "|---|---|---|---|---|---|---|---|---|---|"
+} >"$table"
+for level in $levels; do
+	grep "^L${level}_" "$runs" | awk -v p="$name" -v L="$level" -v tab="$table" '
+		{ n++; delete v; for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
+		  r = v["result"]
+		  if (r == "reached") { ok++; ratio += v["ratio"]; t += v["time_s"] }
+		  else if (r == "collision" || r == "hit_while_stopped") coll++;
+		  else if (r == "stopped") stp++;
+		  else if (r == "unreachable") unr++; else tmo++;
+		  if (L != 8 && r == "reached" && v["shortest_cm"] != "none") {
+		      topt = v["shortest_cm"] / 50.0; tt = v["time_s"]
+		      if (tt < 2 * topt) tt = 2 * topt
+		      if (tt > 8 * topt) tt = 8 * topt
+		      score += topt / tt } }
+		END {
+		  succ = (L == 8) ? unr : ok
+		  printf "%s_L%d_worlds=%d\n", p, L, n
+		  printf "%s_L%d_success_pct=%.1f\n", p, L, n ? 100 * succ / n : 0
+		  printf "%s_L%d_collision_pct=%.1f\n", p, L, n ? 100 * coll / n : 0
+		  printf "%s_L%d_timeout_pct=%.1f\n", p, L, n ? 100 * tmo / n : 0
+		  printf "%s_L%d_stopped_pct=%.1f\n", p, L, n ? 100 * stp / n : 0
+		  printf "%s_L%d_unreachable_pct=%.1f\n", p, L, n ? 100 * unr / n : 0
+		  printf "%s_L%d_path_ratio_mean=%.3f\n", p, L, ok ? ratio / ok : 0
+		  printf "%s_L%d_time_mean_s=%.1f\n", p, L, ok ? t / ok : 0
+		  if (L == 8) printf "%s_L%d_time_score=none\n", p, L
+		  else printf "%s_L%d_time_score=%.3f\n", p, L, n ? score / n : 0
+		  printf "| %d | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.3f | %.1f | %s |\n", L, n,
+		         n ? 100 * succ / n : 0, n ? 100 * coll / n : 0, n ? 100 * tmo / n : 0,
+		         n ? 100 * stp / n : 0, n ? 100 * unr / n : 0, ok ? ratio / ok : 0,
+		         ok ? t / ok : 0, L == 8 ? "-" : sprintf("%.3f", n ? score / n : 0) >>tab
+		}'
+done
