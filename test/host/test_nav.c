@@ -437,7 +437,8 @@ TEST(test_nav_idle_until_go_and_no_goal)
 
 TEST(test_nav_state_names)
 {
-	static const char *want[] = { "idle", "drive", "avoid", "turn", "reached", "blocked", "fault" };
+	static const char *want[] = { "idle", "drive", "avoid", "turn", "reached", "blocked", "fault",
+		                          "follow", "unreachable" };
 	for (int i = 0; i < NAV_STATE_COUNT; i++)
 		CHECK_MSG(strcmp(nav_state_name((uint8_t)i), want[i]) == 0, "state %d: %s", i,
 		          nav_state_name((uint8_t)i));

@@ -123,10 +123,45 @@ TEST(test_world_gen_worlds_are_feasible_and_graded)
 	CHECK(mean_n[1] < mean_n[2] && mean_n[2] < mean_n[3]);
 }
 
+/* Levels 4-8: reproducible, read back identically, start and goal clear, a path on 4-7
+ * and none on 8; level 4's gaps are 1.2-1.6 body diameters, level 6-7's paths long. */
+TEST(test_world_gen_structured_levels)
+{
+	char err[WORLD_ERR_MAX];
+	for (int level = 4; level <= WORLD_GEN_LEVEL_MAX; level++) {
+		double ratio = 0;
+		for (int s = 1; s <= 6; s++) {
+			CHECK_MSG(world_generate(&a, (uint64_t)s, level, err, sizeof err) == 0, "%s", err);
+			CHECK(world_generate(&b, (uint64_t)s, level, err, sizeof err) == 0);
+			CHECK_MSG(same_world(&a, &b), "level %d seed %d differs between two calls", level, s);
+			CHECK(world_clearance(&a, a.x, a.y, a.body_r, NULL) > 0);
+			CHECK(world_clearance(&a, a.goal_x, a.goal_y, a.body_r, NULL) > 0);
+			path_result_t p;
+			path_status_t st = path_shortest(&a, &p);
+			CHECK_MSG(st == (level == WORLD_GEN_LEVEL_NO_PATH ? PATH_NONE : PATH_OK),
+			          "level %d seed %d: path status %d", level, s, st);
+			if (st == PATH_OK)
+				ratio += p.length_cm / hypot(a.goal_x - a.x, a.goal_y - a.y) / 6;
+			path_free(&p);
+			if (level == 4) {
+				int tight = 0;
+				for (int i = 0; i < a.n_obstacles; i++)
+					for (int j = 0; j < i; j++)
+						tight += world_obstacle_distance(&a.obs[i], &a.obs[j]) < 2 * a.body_r * 1.2;
+				CHECK_EQ(tight, 0);
+				CHECK(a.n_obstacles >= 20);
+			}
+		}
+		printf("  level %d: shortest / straight %.3f\n", level, ratio);
+		if (level == 6 || level == 7)
+			CHECK(ratio > 1.05);
+	}
+}
+
 TEST(test_world_gen_files_read_back_identically)
 {
 	char err[WORLD_ERR_MAX];
-	for (int level = 1; level <= 3; level++) {
+	for (int level = 1; level <= WORLD_GEN_LEVEL_MAX; level++) {
 		CHECK(world_generate(&a, 77, level, err, sizeof err) == 0);
 		char *text = NULL;
 		size_t len = 0;
@@ -148,8 +183,8 @@ TEST(test_world_gen_refuses_bad_levels)
 {
 	char err[WORLD_ERR_MAX];
 	CHECK(world_generate(&a, 1, 0, err, sizeof err) == -1);
-	CHECK_MSG(strcmp(err, "world_generate: level 0 outside 1..3") == 0, "%s", err);
-	CHECK(world_generate(&a, 1, 4, err, sizeof err) == -1);
+	CHECK_MSG(strcmp(err, "world_generate: level 0 outside 1..8") == 0, "%s", err);
+	CHECK(world_generate(&a, 1, 9, err, sizeof err) == -1);
 	CHECK(world_generate(&a, 1, -1, NULL, 0) == -1);
 }
 

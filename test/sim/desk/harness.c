@@ -608,8 +608,9 @@ TEST(test_desk_csv_states_and_masks_as_the_link_shows_them)
 		if (k != 29)
 			continue;
 		rows++;
-		static const char *const states[] = { "idle", "drive", "avoid", "turn", "reached", "blocked", "fault" };
-		for (int s = 0; s < 7; s++)
+		static const char *const states[] = { "idle", "drive", "avoid", "turn", "reached", "blocked", "fault",
+		                                      "follow", "unreachable" };
+		for (int s = 0; s < 9; s++)
 			named += strcmp(col[25], states[s]) == 0;
 		masked += strcmp(col[26], "02") == 0 && strlen(col[27]) == 4;
 		dead_empty += col[13][0] == '\0';   /* sonar1: the dead sensor */

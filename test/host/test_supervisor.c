@@ -1,0 +1,298 @@
+/* Host tests of the supervisor (src/nav/supervisor.c): the hit on lost progress, the side
+ * it follows, DistBug's range rule, the look, the boundary rule base's turns, the loop
+ * closure that proves the goal unreachable, and what must not close a loop. */
+#include <string.h>
+
+#include "fixmath.h"
+#include "nav.h"
+#include "supervisor.h"
+#include "testlib.h"
+
+static nav_t nav;   /* for the paper's engine and the sensors' bearings */
+static sup_t sup;
+static sup_scratch_t scratch;
+static uint16_t ranges[5];
+static sup_view_t view;
+static sup_cmd_t cmd;
+
+static void setup(void)
+{
+	CHECK_EQ(nav_init(&nav), FUZZY_OK);
+	sup_reset(&sup);
+	for (int i = 0; i < 5; i++)
+		ranges[i] = NAV_RANGE_NONE;
+	memset(&view, 0, sizeof view);
+	view.range_cm = ranges;
+	view.bearing_deg = nav.bearing_deg;
+	view.radius_mm = 1500;
+	view.sigma = FUZZY_SIDE_L;
+}
+
+/* The robot at (x, y) mm heading h cdeg, the goal at (gx, gy) mm, at time t ms. */
+static void at(int32_t x, int32_t y, int16_t h, int32_t gx, int32_t gy, uint16_t t)
+{
+	view.x_mm = x;
+	view.y_mm = y;
+	view.heading_cdeg = fx_wrap_cdeg(h);
+	view.beta_cdeg = fx_atan2_cdeg(gy - y, gx - x);
+	view.goal_mm = fx_isqrt32((uint32_t)((gx - x) * (gx - x) + (gy - y) * (gy - y)));
+	view.now_ms = t;
+	sup_step(&sup, &view, &nav.engine, &scratch, &cmd);
+}
+
+TEST(test_supervisor_checks_its_rule_base)
+{
+	setup();
+	CHECK_EQ(sup_check(&nav.engine, &scratch), FUZZY_OK);
+	CHECK_EQ(sizeof(sup_t), 12u);
+}
+
+TEST(test_supervisor_hit_after_no_progress_follows_the_side_sigma_passes)
+{
+	setup();
+	uint16_t t = 0;
+	/* Progress: 10 cm a second toward the goal at (5 m, 0): no hit. */
+	for (int k = 0; k < 100; k++, t += 100)
+		at(k * 10, 0, 0, 5000, 0, t);
+	CHECK_EQ(sup_mode(&sup), SUP_GOAL);
+	CHECK_EQ(cmd.mode, SUP_GOAL);
+	/* Stuck at 1 m for SUP_HIT_MS, something on the line ahead: a hit, following with the
+	 * wall on the right (σ = L). */
+	view.has_p = 1;
+	view.p_mm = 200;
+	int k;
+	for (k = 0; k < 400 && sup_mode(&sup) == SUP_GOAL; k++, t += 20)
+		at(1000, 0, 0, 5000, 0, t);
+	CHECK_EQ(sup_mode(&sup), SUP_FOLLOW);
+	/* The last progress was at most half a second (one quantum) before it stopped. */
+	CHECK_MSG(k * 20 >= SUP_HIT_MS - 600 && k * 20 <= SUP_HIT_MS + 60, "hit after %d ms", k * 20);
+	CHECK_EQ(sup_wall_side(&sup), -1);
+	/* σ = R: the wall on the left. */
+	setup();
+	view.sigma = FUZZY_SIDE_R;
+	view.has_p = 1;
+	view.p_mm = 200;
+	for (t = 0, k = 0; k < 400 && sup_mode(&sup) == SUP_GOAL; k++, t += 20)
+		at(1000, 0, 0, 5000, 0, t);
+	CHECK_EQ(sup_mode(&sup), SUP_FOLLOW);
+	CHECK_EQ(sup_wall_side(&sup), 1);
+}
+
+/* Brings the supervisor into FOLLOW at (x, y) heading h, goal (gx, gy); returns the time. */
+static uint16_t hit_at(int32_t x, int32_t y, int16_t h, int32_t gx, int32_t gy, uint8_t sigma)
+{
+	setup();
+	view.sigma = sigma;
+	ranges[2] = 20;   /* something ahead, on the line to the goal: the range rule cannot leave */
+	view.has_p = 1;
+	view.p_mm = 200;
+	uint16_t t = 0;
+	while (sup_mode(&sup) == SUP_GOAL && t < 20000) {
+		at(x, y, h, gx, gy, t);
+		t += 20;
+	}
+	CHECK(sup_mode(&sup) == SUP_FOLLOW || sup_mode(&sup) == SUP_LOOK);
+	return t;
+}
+
+TEST(test_supervisor_boundary_rule_base_turns)
+{
+	uint16_t t = hit_at(0, 0, 0, 5000, 0, FUZZY_SIDE_R);  /* wall on the left */
+	CHECK_EQ(sup_wall_side(&sup), 1);
+	uint16_t lat, front;
+	/* A wall close on the left (sensor 4 at 60°, 5 cm), nothing ahead: turn right. */
+	for (int i = 0; i < 5; i++)
+		ranges[i] = NAV_RANGE_NONE;
+	ranges[4] = 5;
+	sup_boundary_inputs(&view, 1, &lat, &front);
+	CHECK(lat > 120 && lat < 140);   /* (100 + 50) sin 60° = 130 mm */
+	CHECK_EQ(front, SUP_FAR_MM);
+	view.goal_mm = 5000;
+	view.beta_cdeg = 0;
+	at(0, 0, 0, 5000, 0, t += 20);
+	CHECK_EQ(cmd.mode, SUP_FOLLOW);
+	CHECK_MSG(cmd.heading_cdeg < -1500, "turn %d", cmd.heading_cdeg);
+	/* The wall at the following distance: about straight on. */
+	ranges[4] = 20;    /* (100 + 200) sin 60° = 260 mm */
+	at(0, 0, 0, 5000, 0, t += 20);
+	CHECK_MSG(cmd.heading_cdeg > -600 && cmd.heading_cdeg < 600, "turn %d", cmd.heading_cdeg);
+	/* Lost: turn toward it (left). */
+	ranges[4] = NAV_RANGE_NONE;
+	at(0, 0, 0, 5000, 0, t += 20);
+	CHECK_MSG(cmd.heading_cdeg > 1000, "turn %d", cmd.heading_cdeg);
+	/* Something ahead: away from the wall, hard. */
+	ranges[2] = 15;
+	at(0, 0, 0, 5000, 0, t += 20);
+	CHECK_MSG(cmd.heading_cdeg <= -3500, "turn %d", cmd.heading_cdeg);
+	/* The same, mirrored, for a wall on the right. */
+	t = hit_at(0, 0, 0, 5000, 0, FUZZY_SIDE_L);
+	for (int i = 0; i < 5; i++)
+		ranges[i] = NAV_RANGE_NONE;
+	ranges[0] = 5;
+	ranges[2] = 100;
+	at(0, 0, 0, 5000, 0, t += 20);
+	CHECK_MSG(cmd.heading_cdeg > 1500, "turn %d", cmd.heading_cdeg);
+	/* A blind sensor is not a wall. */
+	view.blind = 0x01;
+	sup_boundary_inputs(&view, -1, &lat, &front);
+	CHECK_EQ(lat, SUP_FAR_MM);
+}
+
+TEST(test_supervisor_range_rule_leaves_only_for_progress)
+{
+	uint16_t t = hit_at(0, 0, 0, 3000, 0, FUZZY_SIDE_L);   /* d_min = 3 m */
+	for (int i = 0; i < 5; i++)
+		ranges[i] = NAV_RANGE_NONE;
+	/* Moved aside to (0, 500), facing the goal; a return 40 cm ahead on the line: F = 10 cm
+	 * after the approach, d = 3.04 m, d - F > d_min - Step: stay. */
+	view.has_p = 1;
+	view.p_mm = 400;
+	ranges[2] = 30;
+	at(0, 500, fx_atan2_cdeg(-500, 3000), 3000, 0, t += 20);
+	CHECK_EQ(sup_mode(&sup), SUP_FOLLOW);
+	/* The line free for the search radius: F = 1.5 m, d - F < d_min - Step: leave. */
+	view.has_p = 0;
+	ranges[2] = NAV_RANGE_NONE;
+	at(0, 500, fx_atan2_cdeg(-500, 3000), 3000, 0, t += 20);
+	CHECK_EQ(sup_mode(&sup), SUP_GOAL);
+	CHECK_EQ(cmd.mode, SUP_GOAL);
+	/* Unknown is never free: with the sensors that look along the line blind, F = 0. */
+	view.blind = 0x1F;
+	CHECK_EQ(sup_free_mm(&view), 0);
+	view.blind = 0;
+	CHECK_EQ(sup_free_mm(&view), 1500);
+	/* The goal behind the robot: no sensor looks there. */
+	view.heading_cdeg = 18000;
+	CHECK_EQ(sup_free_mm(&view), 0);
+}
+
+TEST(test_supervisor_a_leave_without_progress_resumes_the_same_boundary)
+{
+	uint16_t t = hit_at(0, 0, 0, 3000, 0, FUZZY_SIDE_R);
+	CHECK_EQ(sup_wall_side(&sup), 1);
+	for (int i = 0; i < 5; i++)
+		ranges[i] = NAV_RANGE_NONE;
+	view.has_p = 0;
+	at(0, 500, fx_atan2_cdeg(-500, 3000), 3000, 0, t += 20);   /* leaves */
+	CHECK_EQ(sup_mode(&sup), SUP_GOAL);
+	/* No progress: the next hit follows the same wall side from the same H, even though σ
+	 * now says the other side. */
+	view.sigma = FUZZY_SIDE_L;
+	ranges[2] = 20;
+	view.has_p = 1;
+	int k;
+	for (k = 0; k < 400 && sup_mode(&sup) == SUP_GOAL; k++)
+		at(0, 500, 0, 3000, 0, t += 20);
+	CHECK_EQ(sup_mode(&sup), SUP_FOLLOW);
+	CHECK_EQ(sup_wall_side(&sup), 1);
+	CHECK_EQ(sup.hit_x, 0);
+	CHECK_EQ(sup.hit_y, 0);
+}
+
+/* Drives round a circle of radius r mm about (cx, cy), counter-clockwise when dir > 0,
+ * starting at angle a0 (cdeg), in steps of 2°, heading along the circle; stops when the
+ * supervisor leaves FOLLOW. Returns the number of steps taken. */
+static int circle(int32_t cx, int32_t cy, int32_t r, int dir, int32_t a0, int steps, uint16_t *t,
+                  int32_t gx, int32_t gy)
+{
+	int k;
+	for (k = 0; k < steps; k++) {
+		int32_t a = a0 + dir * 200 * k;
+		int32_t x = cx + fx_mul_q15(r, fx_cos_q15(a)), y = cy + fx_mul_q15(r, fx_sin_q15(a));
+		at(x, y, (int16_t)fx_wrap_cdeg(a + dir * 9000), gx, gy, *t += 100);
+		if (sup_mode(&sup) == SUP_GOAL || sup_mode(&sup) == SUP_UNREACHABLE)
+			break;
+	}
+	return k;
+}
+
+TEST(test_supervisor_closed_boundary_proves_the_goal_unreachable)
+{
+	/* The goal at the centre of a ring of radius 60 cm; the robot follows its outside at
+	 * 90 cm, the ring on its left (counter-clockwise), nothing ever free toward the goal. */
+	uint16_t t = hit_at(-900, 0, -9000, 0, 0, FUZZY_SIDE_R);
+	CHECK_EQ(sup_wall_side(&sup), 1);
+	ranges[2] = NAV_RANGE_NONE;
+	ranges[4] = 20;   /* the ring, on the left */
+	view.p_mm = 150;  /* the goal's line meets the ring a hand's breadth away */
+	/* Counter-clockwise round the centre, heading = angle + 90°: the ring on the left. */
+	int k = circle(0, 0, 900, 1, 18000, 200, &t, 0, 0);
+	CHECK_EQ(sup_mode(&sup), SUP_UNREACHABLE);
+	CHECK_EQ(cmd.mode, SUP_UNREACHABLE);
+	CHECK(cmd.hold);
+	CHECK_MSG(k > 150 && k < 190, "closed after %d of 180 steps", k);
+	/* It stays so. */
+	at(0, 900, 0, 0, 0, t += 100);
+	CHECK_EQ(cmd.mode, SUP_UNREACHABLE);
+}
+
+TEST(test_supervisor_no_false_closure)
+{
+	/* Spinning in place at H never closes a loop (never away from H). */
+	uint16_t t = hit_at(0, 0, 0, 3000, 0, FUZZY_SIDE_R);
+	ranges[2] = 20;
+	for (int k = 0; k < 400; k++)
+		at(0, 0, (int16_t)fx_wrap_cdeg(k * 500), 3000, 0, t += 20);
+	CHECK(sup_mode(&sup) != SUP_UNREACHABLE);
+	/* Round a circle the wrong way for the wall side (the wall on the left, going
+	 * clockwise: round free space, not round the wall) does not close either. */
+	t = hit_at(-900, 0, 9000, 0, 0, FUZZY_SIDE_R);
+	ranges[2] = 20;
+	int k = circle(0, 0, 900, -1, 18000, 200, &t, 0, -3000);
+	CHECK_EQ(k, 200);
+	CHECK(sup_mode(&sup) == SUP_FOLLOW || sup_mode(&sup) == SUP_LOOK);
+	/* Out and back along a line (the other side of a thin wall): half a turn, no closure. */
+	t = hit_at(0, 0, 0, 0, 3000, FUZZY_SIDE_R);
+	ranges[2] = 20;
+	for (int k2 = 0; k2 < 50; k2++)
+		at(k2 * 40, 0, 0, 0, 3000, t += 100);
+	for (int k2 = 0; k2 < 90; k2++)
+		at(2000, 0, (int16_t)(k2 * 200), 0, 3000, t += 20);
+	for (int k2 = 50; k2 >= 0; k2--)
+		at(k2 * 40, 300, 18000, 0, 3000, t += 100);
+	CHECK(sup_mode(&sup) != SUP_UNREACHABLE);
+}
+
+TEST(test_supervisor_looks_when_the_goal_passes_out_of_view)
+{
+	/* Following a wall on the left heading +x, the goal falls behind on the right (the open
+	 * side): a look turns toward it, holding forward motion. */
+	uint16_t t = hit_at(0, 0, 0, 0, -2000, FUZZY_SIDE_R);
+	CHECK_EQ(sup_wall_side(&sup), 1);
+	for (int i = 0; i < 5; i++)
+		ranges[i] = NAV_RANGE_NONE;
+	ranges[4] = 20;
+	view.has_p = 1;
+	view.p_mm = 200;
+	at(0, 0, 0, 0, -2000, t += 20);   /* the goal at -90°: out of view on the open side */
+	CHECK_EQ(sup_mode(&sup), SUP_LOOK);
+	CHECK(cmd.hold);
+	CHECK_EQ(cmd.heading_cdeg, -9000);
+	/* Turned toward it, a fresh scan: the way is free for the search radius: leave. */
+	view.has_p = 0;
+	at(0, 0, -9000, 0, -2000, t += 20);
+	CHECK_EQ(sup_mode(&sup), SUP_LOOK);
+	at(0, 0, -9000, 0, -2000, t += SUP_LOOK_SETTLE_MS + 40);
+	CHECK_EQ(sup_mode(&sup), SUP_GOAL);
+	/* A look that finds the way blocked follows on, and does not look again from there. */
+	t = hit_at(0, 0, 0, 0, -2000, FUZZY_SIDE_R);
+	ranges[2] = NAV_RANGE_NONE;
+	view.has_p = 1;
+	view.p_mm = 200;
+	at(0, 0, 0, 0, -2000, t += 20);
+	CHECK_EQ(sup_mode(&sup), SUP_LOOK);
+	at(0, 0, -9000, 0, -2000, t += 20);
+	at(0, 0, -9000, 0, -2000, t += SUP_LOOK_SETTLE_MS + 40);
+	CHECK_EQ(sup_mode(&sup), SUP_FOLLOW);
+	at(0, 0, 0, 0, -2000, t += 20);
+	CHECK_EQ(sup_mode(&sup), SUP_FOLLOW);
+}
+
+TEST(test_supervisor_reset_forgets)
+{
+	uint16_t t = hit_at(0, 0, 0, 3000, 0, FUZZY_SIDE_R);
+	(void)t;
+	sup_reset(&sup);
+	CHECK_EQ(sup_mode(&sup), SUP_GOAL);
+	CHECK_EQ(sup.dmin, 0xFFFFu);
+}
