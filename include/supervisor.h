@@ -26,7 +26,7 @@
  *    (the heading, summed while following, has turned by 360° ± SUP_WIND_SLACK_DEG
  *    counter-clockwise round a wall on the left, clockwise round one on the right: the
  *    wall is an obstacle that closes on itself) and the robot is
- *    back within SUP_LOOP_MM + a quarter of its farthest distance from H (odometry drift)
+ *    back within SUP_LOOP_MM + half its farthest distance from H (odometry drift)
  *    of H, after having been more than twice SUP_LOOP_MM away: the boundary closed on
  *    itself without a leave point, so the goal is enclosed (or the robot is). The
  *    navigation stops and reports it. The turn count comes from the heading, whose drift
@@ -61,14 +61,14 @@
 #ifndef SUP_APPROACH_MM
 #define SUP_APPROACH_MM 300
 #endif
-/* Loop closure: back within this (mm, plus a quarter of the farthest distance from H, for
+/* Loop closure: back within this (mm, plus half the farthest distance from H, for
  * the odometry's drift) of the hit point, having been twice as far, with the heading
  * turned by a full turn give or take SUP_WIND_SLACK_DEG. */
 #ifndef SUP_LOOP_MM
 #define SUP_LOOP_MM 300
 #endif
 #ifndef SUP_WIND_SLACK_DEG
-#define SUP_WIND_SLACK_DEG 60
+#define SUP_WIND_SLACK_DEG 90
 #endif
 /* A look ends when the heading is within this (cdeg) of the goal and a full scan has
  * been read since (SUP_LOOK_SETTLE_MS); one not aligned within SUP_LOOK_MAX_MS gives up. */

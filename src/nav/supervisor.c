@@ -203,8 +203,9 @@ static void seek(sup_t *s, const sup_view_t *v, uint16_t d)
 }
 
 /* Back near H after having been away, the heading turned by a full turn: the boundary
- * closed on itself. "Near": SUP_LOOP_MM plus a quarter of the farthest distance from H,
- * the position's drift over a loop that size. Distances in 8 mm units; |dx|, |dy| are
+ * closed on itself. "Near": SUP_LOOP_MM plus half the farthest distance from H, which
+ * covers a position drift of 15 % of a round loop's length (its length is about π times
+ * that distance; the uncalibrated robot drifts about 10 %, docs/design.md). Distances in 8 mm units; |dx|, |dy| are
  * capped at 2^14 first so that the squares fit. */
 static uint8_t loop_closed(sup_t *s, const sup_view_t *v)
 {
@@ -226,8 +227,8 @@ static uint8_t loop_closed(sup_t *s, const sup_view_t *v)
 		s->flags |= F_LEFT_H;
 	if (!(s->flags & F_LEFT_H))
 		return 0;
-	/* far·64 mm / 4 = far·2 in 8 mm units */
-	if (r > LOOP_U + 2u * s->far)
+	/* far·64 mm / 2 = far·4 in 8 mm units */
+	if (r > LOOP_U + 4u * s->far)
 		return 0;
 	/* Round an obstacle kept on the left the heading turns counter-clockwise: +1 turn for a
 	 * wall on the left, -1 for one on the right. */

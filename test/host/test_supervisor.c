@@ -220,7 +220,7 @@ TEST(test_supervisor_closed_boundary_proves_the_goal_unreachable)
 	CHECK_EQ(sup_mode(&sup), SUP_UNREACHABLE);
 	CHECK_EQ(cmd.mode, SUP_UNREACHABLE);
 	CHECK(cmd.hold);
-	CHECK_MSG(k > 150 && k < 190, "closed after %d of 180 steps", k);
+	CHECK_MSG(k > 130 && k < 190, "closed after %d of 180 steps", k);
 	/* It stays so. */
 	at(0, 900, 0, 0, 0, t += 100);
 	CHECK_EQ(cmd.mode, SUP_UNREACHABLE);
