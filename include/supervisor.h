@@ -150,9 +150,9 @@ uint8_t sup_mode(const sup_t *s);
 int8_t sup_wall_side(const sup_t *s);
 
 /* The boundary rule base's inputs for the wall on side wall (+1 left, -1 right): the
- * nearest wall-side return across the heading (lateral) and along it (front: the centre
- * sensor and the wall side's forward ones), mm from the centre, from every working sensor
- * with an echo; SUP_FAR_MM when none. */
+ * nearest wall-side return across the heading (lateral), and the nearest return along it
+ * within the body's width + 5 cm (front: the forward sensors), mm from the centre, from
+ * every working sensor with an echo; SUP_FAR_MM when none. */
 #define SUP_FAR_MM 2000
 void sup_boundary_inputs(const sup_view_t *v, int8_t wall, uint16_t *lateral_mm,
                          uint16_t *front_mm);

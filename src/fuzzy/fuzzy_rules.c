@@ -71,13 +71,13 @@ const FLASH fuzzy_system_t fuzzy_obstacle_system = {
  * toward the wall (degrees, + toward it), on θ's own seven terms, so that the paper's
  * engine runs it with the tables it already derived (sup_check()). Plain Mamdani: every
  * cell names one term, and the two sides of a desired distance (NEAR and WIDE cross at
- * 260 mm: 16 cm from the rim, room for a return to come back from a wall met at an angle)
+ * 220 mm: 12 cm from the rim, so that the robot also keeps it in a 60 cm corridor)
  * balance to no turn. The supervisor mirrors the output for a wall on the right. */
 static const FLASH fuzzy_in_term_t lateral_terms[FUZZY_LAT_TERMS] = {
-	[FUZZY_LAT_TIGHT] = FUZZY_IN_TERM(0, 0, 150, 220),
-	[FUZZY_LAT_NEAR]  = FUZZY_IN_TERM(150, 220, 220, 300),
-	[FUZZY_LAT_WIDE]  = FUZZY_IN_TERM(220, 300, 300, 450),
-	[FUZZY_LAT_LOST]  = FUZZY_IN_TERM(300, 450, 2000, 2000),
+	[FUZZY_LAT_TIGHT] = FUZZY_IN_TERM(0, 0, 120, 180),
+	[FUZZY_LAT_NEAR]  = FUZZY_IN_TERM(120, 180, 180, 260),
+	[FUZZY_LAT_WIDE]  = FUZZY_IN_TERM(180, 260, 260, 400),
+	[FUZZY_LAT_LOST]  = FUZZY_IN_TERM(260, 400, 2000, 2000),
 };
 
 static const FLASH fuzzy_in_term_t front_terms[FUZZY_FRONT_TERMS] = {

@@ -32,11 +32,16 @@
  * the sonars' view (their cones end at ±75°): a look may start. */
 #define PASSED_CDEG 8000
 
+/* Half width of the strip ahead whose returns count as the front clearance (mm): the body
+ * and 5 cm. */
+#define SUP_FRONT_HALF_MM (ROBOT_BODY_RADIUS_MM + 50)
+
 _Static_assert(2 * SUP_PROGRESS_MM >= SUP_STEP_MM, "two progress quanta confirm a leave");
 #define TICKS(ms)  ((uint8_t)((ms) >> 5))
-/* FOLLOW keeps in mark the goal distance of the last look, in 128 mm units (LOOK_NONE: no
+/* FOLLOW keeps in mark d_min as it was at the last look, in 128 mm units (LOOK_NONE: no
  * look yet; distances from 32 m on saturate below it, and look no more): a new look needs
- * the distance to have fallen a unit since, so that looks are finitely many per boundary. */
+ * a new d_min a unit below it, so that looks are finitely many per boundary and a robot
+ * dithering in a dead end does not look again and again. */
 #define LOOK_NONE  255u
 static uint8_t look_level(uint16_t d_u8mm)
 {
@@ -118,14 +123,15 @@ void sup_boundary_inputs(const sup_view_t *v, int8_t wall, uint16_t *lateral_mm,
 		if (r < ROBOT_SONAR_MIN_CM)
 			r = ROBOT_SONAR_MIN_CM;
 		int16_t bc = (int16_t)(b * 100);
-		if (b != 0 && (b > 0) != (wall > 0))
-			continue;   /* the open side's sensors do not see this wall */
-		if (b != 0) {
-			uint16_t l = clear_mm(r, abs16(fx_sin_q15(bc)));
-			if (l < lat)
-				lat = l;
-		}
-		if (b >= -45 && b <= 45) {
+		uint16_t across = clear_mm(r, abs16(fx_sin_q15(bc)));
+		/* Lateral: the wall side's sensors (the open side's do not see this wall). */
+		if (b != 0 && (b > 0) == (wall > 0) && across < lat)
+			lat = across;
+		/* Front: the centre's return, and the wall side's forward one when it lies in the
+		 * strip ahead of the body (beside it, it is the wall being followed). The open
+		 * side's are left to the swept path's stop: read as "blocked ahead", they would
+		 * turn the robot away from its wall, toward them. */
+		if (b >= -45 && b <= 45 && (b == 0 || (b > 0) == (wall > 0)) && across <= SUP_FRONT_HALF_MM) {
 			uint16_t f = clear_mm(r, fx_cos_q15(bc));
 			if (f < front)
 				front = f;
@@ -288,7 +294,7 @@ static void look(sup_t *s, const sup_view_t *v, sup_cmd_t *cmd)
 			s->mark = TICKS(v->now_ms);
 		} else if (since >= TICKS(SUP_LOOK_MAX_MS)) {
 			set_mode(s, SUP_FOLLOW);   /* cannot face the goal: follow on */
-			s->mark = look_level(sat_u8mm(v->goal_mm));
+			s->mark = look_level(s->dmin);
 		}
 		return;
 	}
@@ -301,7 +307,7 @@ static void look(sup_t *s, const sup_view_t *v, sup_cmd_t *cmd)
 	} else {
 		s->flags &= (uint8_t)~F_ALIGNED;
 		set_mode(s, SUP_FOLLOW);
-		s->mark = look_level(sat_u8mm(v->goal_mm));
+		s->mark = look_level(s->dmin);
 	}
 }
 

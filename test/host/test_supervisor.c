@@ -113,7 +113,7 @@ TEST(test_supervisor_boundary_rule_base_turns)
 	CHECK_EQ(cmd.mode, SUP_FOLLOW);
 	CHECK_MSG(cmd.heading_cdeg < -1500, "turn %d", cmd.heading_cdeg);
 	/* The wall at the following distance: about straight on. */
-	ranges[4] = 20;    /* (100 + 200) sin 60° = 260 mm */
+	ranges[4] = 15;    /* (100 + 150) sin 60° = 217 mm */
 	at(0, 0, 0, 5000, 0, t += 20);
 	CHECK_MSG(cmd.heading_cdeg > -600 && cmd.heading_cdeg < 600, "turn %d", cmd.heading_cdeg);
 	/* Lost: turn toward it (left). */
@@ -213,7 +213,7 @@ TEST(test_supervisor_closed_boundary_proves_the_goal_unreachable)
 	uint16_t t = hit_at(-900, 0, -9000, 0, 0, FUZZY_SIDE_R);
 	CHECK_EQ(sup_wall_side(&sup), 1);
 	ranges[2] = NAV_RANGE_NONE;
-	ranges[4] = 20;   /* the ring, on the left */
+	ranges[4] = 15;   /* the ring, on the left, at the following distance */
 	view.p_mm = 150;  /* the goal's line meets the ring a hand's breadth away */
 	/* Counter-clockwise round the centre, heading = angle + 90°: the ring on the left. */
 	int k = circle(0, 0, 900, 1, 18000, 200, &t, 0, 0);
