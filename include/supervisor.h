@@ -23,7 +23,7 @@
  *  - A leave that does not bring d_min down by SUP_STEP_MM before the next hit does not
  *    count: that hit resumes the same boundary, same side, same H.
  *  - UNREACHABLE: the boundary followed since H has wound a full turn round the wall side
- *    (the heading, summed while following, has turned by 360° ± SUP_WIND_SLACK_DEG
+ *    (the heading, summed since H, has turned by 360° ± SUP_WIND_SLACK_DEG
  *    counter-clockwise round a wall on the left, clockwise round one on the right: the
  *    wall is an obstacle that closes on itself) and the robot is
  *    back within SUP_LOOP_MM + half its farthest distance from H (odometry drift)

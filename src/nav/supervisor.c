@@ -316,8 +316,9 @@ void sup_step(sup_t *s, const sup_view_t *v, const fuzzy_engine_t *paper, sup_sc
 {
 	uint16_t d = sat_u8mm(v->goal_mm);
 	int8_t h = heading_256(v->heading_cdeg);
-	if (sup_mode(s) == SUP_FOLLOW)   /* the boundary's turning, not the excursions' */
-		s->wind = (int16_t)(s->wind + (int8_t)(h - s->heading));
+	/* The path's turning since H, excursions after a leave that did not pay included: they
+	 * are part of the way round (a new H starts it again). */
+	s->wind = (int16_t)(s->wind + (int8_t)(h - s->heading));
 	s->heading = h;
 	cmd->mode = SUP_GOAL;
 	cmd->hold = 0;

@@ -3,9 +3,10 @@
  * in worlds/, through build/sim/robotsim exactly as a builder runs it. Each asserts
  * "reached, no collision, within a time limit" from robotsim's exit status and summary
  * line, in the `ideal` and in the `real` physics profile (failures in `real` that the
- * navigation does not handle yet are the known limits of robotsim_run.c). u_trap is the
- * documented known limit of a reactive controller (the robot follows the line into the
- * U): there only "no collision" is asserted.
+ * navigation does not handle yet are the known limits of robotsim_run.c). The traps, the
+ * room with its door behind, the dense clutter and the oblique wall need the supervisor
+ * (a memoryless controller is held there); goal_enclosed has no path and must end with
+ * result=unreachable.
  *
  *   test_scenarios BUILD/avr/robot.elf      (robotsim is found beside it: BUILD/sim/robotsim)
  */
@@ -48,16 +49,34 @@ SCENARIO(test_scenario_demo, "demo", NULL, 60)
 SCENARIO(test_scenario_staggered_noise_dropout, "staggered", "--noise 2 --dropout 0.05 --seed 7", 45)
 SCENARIO(test_scenario_clutter_noise_dropout, "clutter", "--noise 2 --dropout 0.05 --seed 11", 60)
 
-static void u_trap_body(void)
+/* Worlds a memoryless controller cannot finish: the supervisor's (docs/design.md). */
+SCENARIO(test_scenario_u_trap, "u_trap", NULL, 90)
+SCENARIO(test_scenario_v_trap, "v_trap", NULL, 90)
+SCENARIO(test_scenario_bottle, "bottle", NULL, 100)
+SCENARIO(test_scenario_cul_de_sac, "cul_de_sac", NULL, 90)
+SCENARIO(test_scenario_horseshoe, "horseshoe", NULL, 90)
+SCENARIO(test_scenario_room_door_behind, "room_door_behind", NULL, 90)
+SCENARIO(test_scenario_dense_clutter, "dense_clutter", NULL, 80)
+SCENARIO(test_scenario_oblique_wall, "oblique_wall", NULL, 90)
+
+/* No path: the run must end with the supervisor's verdict (exit 4), not by the timeout,
+ * and without touching anything. */
+static void expect_unreachable(const char *world, double limit_s)
 {
+	char path[128], opts[64];
 	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/u_trap.world", "--timeout 60", &r) == 0);
-	CHECK_MSG(robotsim_ran(&r), "u_trap: robotsim failed, exit %d", r.exit_code);
-	ROBOTSIM_EXPECT(r.exit_code == 0 || r.exit_code == 2, "u_trap: exit %d (%s)", r.exit_code, r.summary);
-	ROBOTSIM_EXPECT(r.min_clearance_cm >= 0.0, "u_trap: collision (%s)", r.summary);
+	snprintf(path, sizeof path, "worlds/%s.world", world);
+	snprintf(opts, sizeof opts, "--timeout %.0f", limit_s + 5.0);
+	CHECK_MSG(robotsim_run(path, opts, &r) == 0, "%s: robotsim gave no summary line", world);
+	CHECK_MSG(robotsim_ran(&r), "%s: robotsim failed, exit %d", world, r.exit_code);
+	ROBOTSIM_EXPECT(r.exit_code == 4 && strcmp(r.result, "unreachable") == 0, "%s: exit %d (%s)", world,
+	                r.exit_code, r.summary);
+	ROBOTSIM_EXPECT(r.min_clearance_cm >= 0.0, "%s: the body touched an obstacle (%s)", world, r.summary);
+	ROBOTSIM_EXPECT(r.time_s <= limit_s, "%s: %.1f s, limit %.1f s", world, r.time_s, limit_s);
 }
 
-TEST(test_scenario_u_trap_known_limit_no_collision) { robotsim_in_profiles("test_scenario_u_trap", u_trap_body); }
+static void goal_enclosed_body(void) { expect_unreachable("goal_enclosed", 90); }
+TEST(test_scenario_goal_enclosed_unreachable) { robotsim_in_profiles("test_scenario_goal_enclosed_unreachable", goal_enclosed_body); }
 
 /* harsh runs end normally (no simulator error); the firmware is not judged there. */
 TEST(test_scenario_harsh_profile_runs)
