@@ -24,10 +24,26 @@ static const struct {
 	{ "test_scenario_open_field", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_dead_ahead", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_wall_door", "real", ODOMETRY_DRIFT },
-	{ "test_scenario_corridor_posts", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_goal_behind", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_demo", "real", ODOMETRY_DRIFT },
-	{ "test_scenario_staggered_noise_dropout", "real", ODOMETRY_DRIFT },
+	{ "test_scenario_offset", "real", ODOMETRY_DRIFT },
+	{ "test_scenario_staggered", "real", ODOMETRY_DRIFT },
+#define TRAP_DRIFT ODOMETRY_DRIFT "; the supervisor gets the robot out (it stops where its odometry " \
+	"puts the goal), but the way out takes many turns in place, each adding to the drift"
+	{ "test_scenario_u_trap", "real", TRAP_DRIFT },
+	{ "test_scenario_v_trap", "real", TRAP_DRIFT },
+	{ "test_scenario_cul_de_sac", "real", TRAP_DRIFT },
+	{ "test_scenario_horseshoe", "real", TRAP_DRIFT },
+	{ "test_scenario_room_door_behind", "real", TRAP_DRIFT },
+	{ "test_scenario_oblique_wall", "real", TRAP_DRIFT },
+	{ "test_scenario_dense_clutter", "real", ODOMETRY_DRIFT },
+	{ "test_scenario_bottle", "real",
+	  "timeout: inside the bottle its smooth walls, met at grazing angles, return nothing; the range "
+	  "rule reads that silence as free space, leaves, and meets the wall again, until the timeout" },
+	{ "test_scenario_goal_enclosed_unreachable", "real",
+	  "late: the square's smooth walls return nothing at grazing angles, so the range rule leaves "
+	  "toward the goal several times on the way round; the verdict comes after 127 s, not within 90" },
+#undef TRAP_DRIFT
 	{ "test_scenario_clutter_noise_dropout", "real",
 	  "collision: turning beside a box, the robot's left side sweeps into its face, which the left "
 	  "sensors meet at grazing angles (no echo) and then closer than their 2 cm minimum" },
