@@ -67,6 +67,11 @@
  *     takes over.
  *  6. Blind front (see nav_config.h) or every sensor faulty: stop (v = ω = 0), state fault.
  *     Within the goal tolerance: stop, state reached (latched until the next nav_go()).
+ *  7. The supervisor (supervisor.h), between 3 and 4 while driving: when progress toward the
+ *     goal stops it replaces the heading command by its boundary following (state follow)
+ *     or a look toward the goal (turning in place), and back; when the boundary closes on
+ *     itself it stops the run, state unreachable (latched like reached). While following,
+ *     P does not slow the robot and the escape turn goes away from the wall.
  */
 #ifndef NAV_H
 #define NAV_H
