@@ -45,6 +45,7 @@
 #include <sim_cycle_timers.h>
 #include <sim_vcd_file.h>
 
+#include "cpu_tasks.h"
 #include "eeprom_file.h"
 #include "parts/motor_hbridge.h"
 #include "parts/wheel_encoder.h"
@@ -489,6 +490,16 @@ static void wire_parts(void)
 	avr_cycle_timer_register(avr, (avr_cycle_count_t)(PHYS_DT_S * avr->frequency), physics_step, NULL);
 }
 
+/* --cpu-tasks: one sample of the PC, then the next at a pseudo-random interval. */
+static cpu_tasks_t cpu_tasks;
+
+static avr_cycle_count_t sample_cpu(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+	(void)param;
+	cpu_tasks_sample(&cpu_tasks, avr->state == cpu_Sleeping, (uint32_t)avr->pc);
+	return when + cpu_tasks_next_cycles(&cpu_tasks, avr->frequency);
+}
+
 /* A reset of the MCU (the watchdog) also wiped simavr's cycle timers. The world goes on:
  * re-arm the physics and the pending link lines and failures; a ping in flight is lost, as
  * it would be if the module missed it. The robot is not sent its goal again: after a reset
@@ -501,6 +512,8 @@ static void on_mcu_reset(void *ctx)
 		fprintf(sim.uart_log, "%.3f # robotsim: MCU reset\n", now_s());
 	sim.stop_armed = 0;   /* a reset is no fault report: the robot waits for a new go */
 	avr_cycle_timer_register(avr, 1, physics_step, NULL);
+	if (sim.opt.cpu_tasks)
+		avr_cycle_timer_register(avr, 1, sample_cpu, NULL);
 	for (int i = 0; i < SONAR_COUNT; i++)
 		hcsr04_set_mode(&sim.sonar.sensor[i], sim.sonar.sensor[i].mode);
 	if (sim.next_line < sim.script.n)
@@ -826,6 +839,11 @@ int main(int argc, char **argv)
 		       (unsigned long long)sim.opt.robot_seed, info);
 	}
 	wire_parts();
+	if (sim.opt.cpu_tasks) {
+		if (cpu_tasks_load(&cpu_tasks, fw) != 0)
+			return WORLD_EXIT_USAGE;
+		avr_cycle_timer_register(sim.board.avr, 1, sample_cpu, NULL);
+	}
 	if (sim.opt.vcd && start_vcd(sim.opt.vcd) != 0) {
 		fprintf(stderr, "robotsim: --vcd %s: %s\n", sim.opt.vcd, strerror(errno));
 		return WORLD_EXIT_USAGE;
@@ -868,6 +886,15 @@ int main(int argc, char **argv)
 	unsigned ghosts = 0;   /* pings ended by another sensor's echo (crosstalk) */
 	for (int i = 0; i < SONAR_COUNT; i++)
 		ghosts += sim.sonar.sensor[i].foreign_echoes;
+	if (sim.opt.cpu_tasks && cpu_tasks.total) {
+		printf("cpu_tasks:");
+		for (int t = 0; t < CPU_TASK_COUNT; t++)
+			printf(" %s_pct=%.2f", cpu_tasks_name((cpu_task_t)t),
+			       100.0 * (double)cpu_tasks.samples[t] / (double)cpu_tasks.total);
+		printf(" idle_pct=%.2f samples=%llu\n", 100.0 * (double)cpu_tasks.asleep / (double)cpu_tasks.total,
+		       (unsigned long long)cpu_tasks.total);
+		cpu_tasks_free(&cpu_tasks);
+	}
 	printf("stats: profile=%s sim_s=%.2f wall_s=%.2f speed_x=%.1f cpu_load_pct=%.2f stack_peak_bytes=%u "
 	       "ram_static_bytes=%u ghost_echoes=%u\n",
 	       world_profile_name(sim.opt.profile), sim.t_end, wall, wall > 0 ? sim.t_end / wall : 0.0,

@@ -17,12 +17,15 @@
 #define LINK_UART_NAME ('0' + LINK_USART_NUM)
 
 /* simavr 1.6 sleeps wall-clock time while the MCU sleeps; we want to run ahead of it. The
- * cycles the MCU spends asleep are counted instead: the firmware's CPU load. */
+ * cycles the MCU spends asleep are counted instead: the firmware's CPU load. Each turn of
+ * simavr's loop while asleep advances the clock by how_long + 1 cycles (up to the next cycle
+ * timer, and one more): all of them asleep. Counting only how_long made every timer event
+ * during sleep (tens of thousands a second) an awake cycle. */
 static void no_wall_clock_sleep(avr_t *avr, avr_cycle_count_t how_long)
 {
 	simboard_t *b = avr->custom.data;
 	if (b)
-		b->sleep_cycles += how_long;
+		b->sleep_cycles += how_long + 1;
 }
 
 /* simavr's default logger prints every message of the ELF loader (which has no avr to take a

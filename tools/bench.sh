@@ -44,6 +44,14 @@ echo "stack_peak_bytes_ideal=$(kvi stack_peak_bytes)"
 echo "cpu_load_pct_ideal=$(kvi cpu_load_pct)"
 echo "sim_speed_x_ideal=$(kvi speed_x)"
 
+# ---- CPU share per task over the demo run in real (robotsim --cpu-tasks samples the PC
+# about once a millisecond; sim/cpu_tasks.h says which functions make each task). A run of
+# its own: the sampler's timer events shift the simulated timing slightly.
+tasks=$("$robotsim" --firmware "$build/avr/robot.elf" --cpu-tasks worlds/demo.world 2>/dev/null | grep '^cpu_tasks:' || true)
+for kvt in $(echo "$tasks" | tr ' ' '\n' | grep '_pct='); do
+	echo "cpu_task_$kvt"
+done
+
 # ---- navigation over random worlds
 i=0
 for level in 1 2 3; do
@@ -147,6 +155,7 @@ done
 	echo "| stack peak (demo run, real / ideal) | $(kv stack_peak_bytes) / $(kvi stack_peak_bytes) bytes |"
 	echo "| CPU load (demo run, real / ideal) | $(kv cpu_load_pct) / $(kvi cpu_load_pct) % |"
 	echo "| simulation speed (demo run, real / ideal) | $(kv speed_x) / $(kvi speed_x) x real time |"
+	echo "| CPU share per task (demo run, real) | $(echo "$tasks" | sed 's/^cpu_tasks: //; s/_pct=/ /g; s/ samples=[0-9]*//; s/\([0-9]\) /\1 %, /g') % |"
 	echo
 	echo "| controller | profile | worlds | success % | collision % | timeout % | path ratio | time s | min clearance cm |"
 	echo "|---|---|---|---|---|---|---|---|---|"

@@ -14,7 +14,8 @@
 #include "world/world.h"
 
 enum opt_kind { O_FILE, O_SEED, O_TIMEOUT, O_NOISE, O_DROPOUT, O_DEAD, O_STUCK, O_FAIL_AT,
-                O_PTY, O_GDB, O_PROFILE, O_ROBOT_SEED, O_TEMP, O_FLAG_ROBOT_INFO };
+                O_PTY, O_GDB, O_PROFILE, O_ROBOT_SEED, O_TEMP, O_FLAG_ROBOT_INFO,
+                O_FLAG_CPU_TASKS };
 
 typedef struct {
 	const char *name;            /* without the leading "--" */
@@ -49,6 +50,8 @@ static const opt_t opts[] = {
 	{ "robot-seed", O_ROBOT_SEED, "N", 0 },
 	{ "temp", O_TEMP, "C", 0 },
 	{ "robot-info", O_FLAG_ROBOT_INFO, NULL, 0 },
+	/* The firmware's CPU time per task (sim/cpu_tasks.h). */
+	{ "cpu-tasks", O_FLAG_CPU_TASKS, NULL, 0 },
 };
 #define N_OPTS ((int)(sizeof opts / sizeof opts[0]))
 
@@ -176,6 +179,9 @@ static int apply(world_cli_t *o, const opt_t *op, const char *v, char *err, size
 	case O_FLAG_ROBOT_INFO:
 		o->robot_info = 1;
 		return 0;
+	case O_FLAG_CPU_TASKS:
+		o->cpu_tasks = 1;
+		return 0;
 	}
 	return WORLD_EXIT_USAGE;
 }
@@ -302,6 +308,7 @@ void world_cli_usage(FILE *f, const char *prog)
 	        "  --robot-seed N    the robot's spread of motors and wheels (default %u)\n"
 	        "  --temp C          air temperature, %g..%g C (default %g)\n"
 	        "  --robot-info      print the robot's true drive parameters before the run\n"
+	        "  --cpu-tasks       the firmware's CPU time per task (a cpu_tasks: line before stats:)\n"
 	        "  --help, -h        this text\n"
 	        "\n"
 	        "Early ends: result=unreachable (exit 4) on ev=unreachable from the firmware;\n"

@@ -23,6 +23,7 @@
  *     --robot-seed N    the robot's spread of motors and wheels, 0..2^64-1 (default 1)
  *     --temp C          air temperature, -40..85 C (default 20): the speed of sound
  *     --robot-info      print the robot's true drive parameters before the run
+ *     --cpu-tasks       sample the firmware's PC: CPU time per task (sim/cpu_tasks.h)
  *     --help, -h        usage
  * Each option also takes the form --opt=VALUE. "--" ends the options.
  *
@@ -87,6 +88,7 @@ typedef struct {
 	uint64_t robot_seed;               /* --robot-seed */
 	double temp_c;                     /* --temp */
 	int robot_info;                    /* --robot-info given */
+	int cpu_tasks;                     /* --cpu-tasks given */
 	int help;                          /* --help given: print usage, exit 0 */
 	/* The desk: the robot on a terminal, in a debugger, replayed in a browser. */
 	int pty;                           /* --pty given */

@@ -1,0 +1,212 @@
+/*
+ * cpu_tasks.c: the CPU time per task of cpu_tasks.h.
+ */
+#include "cpu_tasks.h"
+
+#include <fcntl.h>
+#include <gelf.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static const char *const names[CPU_TASK_COUNT] = {
+	"sonar", "speed", "nav", "link", "main", "tick", "shared", "other",
+};
+
+const char *cpu_tasks_name(cpu_task_t t)
+{
+	return (unsigned)t < CPU_TASK_COUNT ? names[t] : "?";
+}
+
+static int starts(const char *s, const char *prefix)
+{
+	return strncmp(s, prefix, strlen(prefix)) == 0;
+}
+
+/* The ATmega128's interrupt vectors, by number (the datasheet's table less one: avr-libc's
+ * __vector_N), as include/pins_avr.h wires them. */
+static cpu_task_t vector_task(int n)
+{
+	switch (n) {
+	case 5: case 6:                  return CPU_TASK_SPEED;  /* INT4, INT5: the encoders */
+	case 15:                         return CPU_TASK_TICK;   /* TIMER0_COMP */
+	case 22:                         return CPU_TASK_LINK;   /* EE_READY: a settings save */
+	case 25: case 26: case 27: case 28: case 29:
+	                                 return CPU_TASK_SONAR;  /* TIMER3 capture, compare */
+	case 30: case 31: case 32:       return CPU_TASK_LINK;   /* USART1 */
+	default:                         return CPU_TASK_OTHER;
+	}
+}
+
+static cpu_task_t by_file(const char *f)
+{
+	if (strstr(f, "sonar"))
+		return CPU_TASK_SONAR;
+	if (strstr(f, "motor") || strstr(f, "odometry"))
+		return CPU_TASK_SPEED;
+	if (strstr(f, "nav") || strstr(f, "fuzzy") || strstr(f, "supervisor"))
+		return CPU_TASK_NAV;
+	if (strstr(f, "cmd") || strstr(f, "link") || strstr(f, "telemetry") || strstr(f, "uart") ||
+	    strstr(f, "settings"))
+		return CPU_TASK_LINK;
+	if (strcmp(f, "main.c") == 0)
+		return CPU_TASK_MAIN;
+	if (strstr(f, "clock"))
+		return CPU_TASK_TICK;
+	if (strstr(f, "fixmath") || f[0] == '_' || starts(f, "lib"))
+		return CPU_TASK_SHARED;   /* libgcc's objects are named _mulsi3.o and the like */
+	return CPU_TASK_OTHER;
+}
+
+cpu_task_t cpu_tasks_classify(const char *name, const char *file)
+{
+	if (starts(name, "__vector_"))
+		return vector_task(atoi(name + 9));
+	if (file)
+		return by_file(file);
+	static const struct {
+		const char *prefix;
+		cpu_task_t task;
+	} prefixes[] = {
+		{ "nav_", CPU_TASK_NAV },        { "fuzzy_", CPU_TASK_NAV },       { "sup_", CPU_TASK_NAV },
+		{ "sonar_", CPU_TASK_SONAR },    { "motor_", CPU_TASK_SPEED },     { "odometry_", CPU_TASK_SPEED },
+		{ "cmd_", CPU_TASK_LINK },       { "link_", CPU_TASK_LINK },       { "telemetry_", CPU_TASK_LINK },
+		{ "uart_", CPU_TASK_LINK },      { "settings_", CPU_TASK_LINK },   { "clock_", CPU_TASK_TICK },
+		{ "fx_", CPU_TASK_SHARED },      { "__", CPU_TASK_SHARED },        { "mem", CPU_TASK_SHARED },
+		{ "str", CPU_TASK_SHARED },      { "eeprom_", CPU_TASK_LINK },
+	};
+	for (size_t i = 0; i < sizeof prefixes / sizeof prefixes[0]; i++)
+		if (starts(name, prefixes[i].prefix))
+			return prefixes[i].task;
+	if (strcmp(name, "main") == 0)
+		return CPU_TASK_MAIN;
+	return CPU_TASK_OTHER;
+}
+
+static int by_addr(const void *a, const void *b)
+{
+	const cpu_func_t *x = a, *y = b;
+	return (x->addr > y->addr) - (x->addr < y->addr);
+}
+
+/* A function: C's are typed STT_FUNC; libgcc's assembly routines (multiply, divide) are
+ * untyped, sized symbols in an executable section. PROGMEM tables are objects: not code. */
+static int is_code(Elf *e, const GElf_Sym *s)
+{
+	int type = GELF_ST_TYPE(s->st_info);
+	if (type == STT_FUNC)
+		return 1;
+	if (type != STT_NOTYPE || s->st_shndx == SHN_UNDEF || s->st_shndx >= SHN_LORESERVE)
+		return 0;
+	GElf_Shdr sh;
+	Elf_Scn *scn = elf_getscn(e, s->st_shndx);
+	return scn && gelf_getshdr(scn, &sh) && (sh.sh_flags & SHF_EXECINSTR);
+}
+
+int cpu_tasks_load(cpu_tasks_t *c, const char *path)
+{
+	memset(c, 0, sizeof *c);
+	c->rng = 0x9E3779B97F4A7C15ull;
+	if (elf_version(EV_CURRENT) == EV_NONE)
+		return -1;
+	int fd = open(path, O_RDONLY);
+	if (fd < 0) {
+		fprintf(stderr, "robotsim: --cpu-tasks: cannot open %s\n", path);
+		return -1;
+	}
+	Elf *e = elf_begin(fd, ELF_C_READ, NULL);
+	Elf_Scn *scn = NULL;
+	int rc = -1;
+	while (e && (scn = elf_nextscn(e, scn)) != NULL) {
+		GElf_Shdr sh;
+		if (!gelf_getshdr(scn, &sh) || sh.sh_type != SHT_SYMTAB)
+			continue;
+		Elf_Data *d = elf_getdata(scn, NULL);
+		size_t n = sh.sh_entsize ? sh.sh_size / sh.sh_entsize : 0;
+		c->func = calloc(n ? n : 1, sizeof *c->func);
+		if (!d || !c->func)
+			break;
+		const char *file = NULL;
+		for (size_t i = 0; i < n; i++) {
+			GElf_Sym s;
+			if (!gelf_getsym(d, (int)i, &s))
+				continue;
+			const char *name = elf_strptr(e, sh.sh_link, s.st_name);
+			if (!name)
+				continue;
+			if (GELF_ST_TYPE(s.st_info) == STT_FILE) {
+				file = name;
+				continue;
+			}
+			if (s.st_size == 0 || !is_code(e, &s))
+				continue;
+			cpu_func_t *f = &c->func[c->n_func++];
+			f->addr = (uint32_t)s.st_value;
+			f->size = (uint32_t)s.st_size;
+			snprintf(f->name, sizeof f->name, "%s", name);
+			f->task = (uint8_t)cpu_tasks_classify(name, GELF_ST_BIND(s.st_info) == STB_LOCAL ? file : NULL);
+		}
+		qsort(c->func, (size_t)c->n_func, sizeof *c->func, by_addr);
+		rc = 0;
+		break;
+	}
+	if (rc != 0)
+		fprintf(stderr, "robotsim: --cpu-tasks: no symbol table in %s\n", path);
+	if (e)
+		elf_end(e);
+	close(fd);
+	return rc;
+}
+
+cpu_task_t cpu_tasks_of(const cpu_tasks_t *c, uint32_t pc)
+{
+	int lo = 0, hi = c->n_func - 1;
+	while (lo <= hi) {
+		int mid = (lo + hi) / 2;
+		const cpu_func_t *f = &c->func[mid];
+		if (pc < f->addr)
+			hi = mid - 1;
+		else if (pc >= f->addr + f->size)
+			lo = mid + 1;
+		else
+			return (cpu_task_t)f->task;
+	}
+	return CPU_TASK_OTHER;
+}
+
+const cpu_func_t *cpu_tasks_find(const cpu_tasks_t *c, const char *name)
+{
+	for (int i = 0; i < c->n_func; i++)
+		if (strcmp(c->func[i].name, name) == 0)
+			return &c->func[i];
+	return NULL;
+}
+
+void cpu_tasks_sample(cpu_tasks_t *c, int asleep, uint32_t pc)
+{
+	c->total++;
+	if (asleep)
+		c->asleep++;
+	else
+		c->samples[cpu_tasks_of(c, pc)]++;
+}
+
+uint64_t cpu_tasks_next_cycles(cpu_tasks_t *c, uint32_t f_cpu)
+{
+	/* xorshift64: cheap, and enough to break the lock-step with the firmware's timers. The
+	 * interval is drawn in cycles, not µs, so that the samples do not fall on a µs lattice
+	 * fixed to the tick: a short ISR would be seen too often or too seldom. */
+	c->rng ^= c->rng << 13;
+	c->rng ^= c->rng >> 7;
+	c->rng ^= c->rng << 17;
+	uint64_t ms = f_cpu / 1000u;
+	return ms / 2u + c->rng % (ms + 1u);
+}
+
+void cpu_tasks_free(cpu_tasks_t *c)
+{
+	free(c->func);
+	c->func = NULL;
+	c->n_func = 0;
+}

@@ -1,0 +1,78 @@
+/*
+ * cpu_tasks.h: the firmware's CPU time per task, measured in simavr by sampling the program
+ * counter (robotsim --cpu-tasks, make bench).
+ *
+ * At pseudo-random intervals (0.5-1.5 ms of simulated time, drawn in cycles, so that the
+ * samples do not lock onto the 1 kHz tick or the 20 ms sonar slots) the sampler reads the
+ * PC: asleep, or in a function of the firmware's ELF. Each function belongs to a task by its source file (local
+ * functions follow their file's symbol in the symbol table) or by its module prefix (global
+ * ones), and the interrupt vectors by the ATmega128's vector numbers (include/pins_avr.h
+ * names them by role):
+ *   sonar   sonar_*, sonar*.c, TIMER3 capture and compare
+ *   speed   motor_*, odometry_*, motor*.c, odometry.c, INT4/INT5 (the encoders)
+ *   nav     nav_*, fuzzy_*, sup_*, nav*.c, fuzzy*, supervisor.c
+ *   link    cmd_*, link_*, telemetry_*, uart_*, settings_*, their files, USART1, EE_READY
+ *   main    main.c (the loop itself)
+ *   tick    clock_*, clock_avr.c, TIMER0 compare (the 1 kHz tick)
+ *   shared  fixmath (fx_*) and the C library (libgcc's multiply and divide, mem*): called
+ *           by several tasks, not split between them
+ *   other   anything else
+ * A share is (samples in the task) / (all samples), so the shares and the idle share add up
+ * to 100 %; the awake shares together estimate robotsim's cpu_load_pct.
+ */
+#ifndef CPU_TASKS_H
+#define CPU_TASKS_H
+
+#include <stdint.h>
+
+typedef enum {
+	CPU_TASK_SONAR,
+	CPU_TASK_SPEED,
+	CPU_TASK_NAV,
+	CPU_TASK_LINK,
+	CPU_TASK_MAIN,
+	CPU_TASK_TICK,
+	CPU_TASK_SHARED,
+	CPU_TASK_OTHER,
+	CPU_TASK_COUNT
+} cpu_task_t;
+
+typedef struct {
+	uint32_t addr, size;   /* flash bytes */
+	uint8_t task;
+	char name[40];         /* the symbol's name (cut to fit) */
+} cpu_func_t;
+
+typedef struct {
+	cpu_func_t *func;      /* sorted by address */
+	int n_func;
+	uint64_t samples[CPU_TASK_COUNT];
+	uint64_t asleep, total;
+	uint64_t rng;
+} cpu_tasks_t;
+
+/* Reads the functions of the AVR ELF at path; 0, or -1 (message on stderr). */
+int cpu_tasks_load(cpu_tasks_t *c, const char *path);
+
+/* The task of the function at flash byte address pc (CPU_TASK_OTHER when none). */
+cpu_task_t cpu_tasks_of(const cpu_tasks_t *c, uint32_t pc);
+
+/* The task a function belongs to, by its name and its source file's (NULL: a global). */
+cpu_task_t cpu_tasks_classify(const char *name, const char *file);
+
+/* The function named name (NULL when the ELF has none). */
+const cpu_func_t *cpu_tasks_find(const cpu_tasks_t *c, const char *name);
+
+/* One sample: asleep, or awake at pc. */
+void cpu_tasks_sample(cpu_tasks_t *c, int asleep, uint32_t pc);
+
+/* The next sampling interval in cycles of a clock of f_cpu Hz: 0.5..1.5 ms, pseudo-random. */
+uint64_t cpu_tasks_next_cycles(cpu_tasks_t *c, uint32_t f_cpu);
+
+/* Short lower-case name of a task ("sonar", "speed", ...). */
+const char *cpu_tasks_name(cpu_task_t t);
+
+/* Frees what cpu_tasks_load() allocated. */
+void cpu_tasks_free(cpu_tasks_t *c);
+
+#endif
