@@ -174,10 +174,10 @@ typedef struct {
 	int16_t ax, ay;
 } nav_sensor_t;
 
-/* Private to nav.c: one step's working values. They live in nav_t, not on the stack, so
- * that nav_step() needs little stack (nav_step's painted peak in test_nav_avr); what the
- * step's nav_output_t holds already (the faulty mask, the goal distance) is read there, not
- * copied here. */
+/* Private to nav.c: one step's working values. They live on nav_step()'s stack, not in
+ * nav_t: static RAM is scarcer than stack, and the phases, called one after another from
+ * nav_step(), share the union's bytes; what the step's nav_output_t holds already (the
+ * faulty mask, the goal distance) is read there, not copied here. */
 typedef struct {
 	uint8_t found, sensor;
 	uint8_t on_axis;                   /* the point is on the sensor's axis (P's default) */
@@ -258,7 +258,8 @@ typedef struct {
 	int8_t bearing_deg[NAV_SONAR_COUNT]; /* each sensor's bearing (its axis is sensor[]) */
 	fuzzy_engine_t engine;
 	sup_t sup;                         /* the supervisor's memory (supervisor.h) */
-	nav_work_t work;                   /* private: one step's scratch (see nav_work_t) */
+	nav_work_t *work;                  /* private: one step's scratch (see nav_work_t), on
+	                                      nav_step()'s stack, valid only during the step */
 } nav_t;
 
 /* Fills p with the defaults of nav_config.h. */
@@ -316,8 +317,8 @@ uint8_t nav_running(const nav_t *n);
  * kept in 16 bits: steps must be less than 65536 - stale_ms ms apart); P is re-derived from
  * the current pose each time.
  * Time on the ATmega128 at 16 MHz (test_nav_avr --bench, 20000 random steps, defaults):
- * mean 7200 cycles (0.45 ms), worst 16700 (1.04 ms); stack 113 bytes, the fuzzy inference
- * included (one step's scratch is in nav_t's work area instead). */
+ * mean 10600 cycles (0.66 ms), worst 19800 (1.24 ms); stack 181 bytes, the fuzzy inference
+ * and the step's scratch (nav_work_t) included. */
 void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *sonar, uint32_t now_ms,
               nav_output_t *out);
 

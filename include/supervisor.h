@@ -114,6 +114,10 @@ typedef struct {
 	uint8_t blind;              /* sensors to ignore (faulty or stale) */
 	uint8_t sigma;              /* the fuzzy controller's side σ (FUZZY_SIDE_L/R) */
 	uint16_t now_ms;            /* low 16 bits of the ms clock */
+	/* Returns the sonars no longer see but the navigation remembers (a wall met at a
+	 * grazing angle falls silent): the wall side's nearest across the heading and ahead
+	 * in the strip of the body, mm from the centre; 0: none. */
+	uint16_t mem_lateral_mm, mem_front_mm;
 } sup_view_t;
 
 /* What the step decides: in GOAL the navigation's own command stands; otherwise it steers
@@ -124,10 +128,13 @@ typedef struct {
 	int16_t heading_cdeg;
 } sup_cmd_t;
 
-/* Scratch for the boundary rule base's inference (nav_t's work area holds it). */
+/* Scratch for the boundary rule base's inference (the navigation's step scratch holds it):
+ * sup_decide() leaves the inputs and the wall side here, sup_follow_turn() infers. */
 typedef struct {
 	fuzzy_engine_t engine;
 	fuzzy_result_t result;
+	uint16_t lateral_mm, front_mm;
+	int8_t wall;                /* 0: no inference due; else the wall side, +1 left */
 } sup_scratch_t;
 
 /* Forgets everything: GOAL, no hit point, d_min unknown. Call on a new goal or a new go. */
@@ -139,9 +146,19 @@ void sup_reset(sup_t *s);
 fuzzy_status_t sup_check(const fuzzy_engine_t *paper, sup_scratch_t *w);
 
 /* One control step, while driving: updates s from v and fills *cmd. paper: the paper's
- * engine (its derived tables serve the boundary rule base, sup_check()). */
+ * engine (its derived tables serve the boundary rule base, sup_check()). It is
+ * sup_decide(), then sup_follow_turn() when w->wall says an inference is due. */
 void sup_step(sup_t *s, const sup_view_t *v, const fuzzy_engine_t *paper, sup_scratch_t *w,
               sup_cmd_t *cmd);
+
+/* sup_step() less the boundary rule base's inference: when following asks for one it
+ * leaves its inputs in w (w->wall != 0) and cmd->heading_cdeg at the current heading.
+ * For a caller that runs the inference from a shallower stack (the navigation's step). */
+void sup_decide(sup_t *s, const sup_view_t *v, sup_scratch_t *w, sup_cmd_t *cmd);
+
+/* The inference sup_decide() left due in w (nothing when w->wall is 0): the boundary rule
+ * base's turn, added to cmd->heading_cdeg toward or away from the wall. */
+void sup_follow_turn(const fuzzy_engine_t *paper, sup_scratch_t *w, sup_cmd_t *cmd);
 
 /* The current mode (SUP_*). */
 uint8_t sup_mode(const sup_t *s);
@@ -152,7 +169,8 @@ int8_t sup_wall_side(const sup_t *s);
 /* The boundary rule base's inputs for the wall on side wall (+1 left, -1 right): the
  * nearest wall-side return across the heading (lateral), and the nearest return along it
  * within the body's width + 5 cm (front: the forward sensors), mm from the centre, from
- * every working sensor with an echo; SUP_FAR_MM when none. */
+ * every working sensor with an echo and the remembered returns (v's mem_*); SUP_FAR_MM
+ * when none. */
 #define SUP_FAR_MM 2000
 void sup_boundary_inputs(const sup_view_t *v, int8_t wall, uint16_t *lateral_mm,
                          uint16_t *front_mm);

@@ -240,11 +240,11 @@ static __attribute__((noinline)) void p_try(const region_t *g, point_t *best, in
  * beside the corridor (its ends' y, 2 multiplies after the rotation's y parts). */
 /* One sensor's candidates for P when P may lie on a part of the arc (p_cone_cdeg > 0):
  * the arc's ends, its crossing of the line and its extreme y; the smallest |y| of an arc is
- * at one of them. Fills n->work.best. Out of find_p's loop, so that the loop keeps few
+ * at one of them. Fills n->work->best. Out of find_p's loop, so that the loop keeps few
  * values live (the stack frame). */
 static __attribute__((noinline)) void p_arc(nav_t *n, uint8_t i, int16_t r)
 {
-	nav_work_t *w = &n->work;
+	nav_work_t *w = n->work;
 	region_t *g = &w->region;
 	arc_t *a = &w->arc;
 	point_t *best = &w->best;
@@ -286,7 +286,7 @@ static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s, uin
                                              uint32_t goal_dist)
 {
 	const nav_params_t *pr = &n->params;
-	nav_work_t *w = &n->work;
+	nav_work_t *w = n->work;
 	region_t *g = &w->region;
 	point_t *p = &w->p, *best = &w->best;
 	int16_t hw = (int16_t)(R_BODY + pr->corridor_margin_mm);
@@ -343,7 +343,7 @@ static __attribute__((noinline)) uint16_t path_clear_mm(nav_t *n, const nav_sona
 		if (fx_mul16(near, near) > far2)
 			continue;
 		const nav_sensor_t *k = &n->sensor[i];
-		arc_t *a = &n->work.arc;
+		arc_t *a = &n->work->arc;
 		a->r = r;
 		a->cos_half = COS_HALF;
 		a->c = k->ax;
@@ -462,6 +462,28 @@ static __attribute__((noinline)) void memory_update(nav_t *n, const nav_pose_t *
  * point (one no longer seen live) when that is nearer (st->path_y then its side). A point
  * stands for its reading's whole arc: a disc of radius r·sin 15° around it, in the strip
  * when it reaches |y| <= hw, at its nearest x (0 when it reaches beside the body). */
+/* Remembered point i from the robot (world frame, mm); returns the radius of the disc it
+ * stands for (its reading's arc, r·sin 15°). robot_x()/robot_y() turn (dx, dy) into the
+ * robot's frame (x ahead, y to the left), each only when needed: two multiplies each. */
+static int16_t memory_offset(const nav_t *n, uint8_t i, const nav_pose_t *pose, int16_t *dx,
+                             int16_t *dy)
+{
+	const nav_memory_t *m = &n->mem[i];
+	*dx = wdiff(m->x, pose->x_mm);
+	*dy = wdiff(m->y, pose->y_mm);
+	return mq((int16_t)(10 * m->r_cm), SIN_HALF);
+}
+
+static int16_t robot_y(const step_t *st, int16_t dx, int16_t dy)
+{
+	return (int16_t)(mq(dy, st->ch) - mq(dx, st->sh));
+}
+
+static int16_t robot_x(const step_t *st, int16_t dx, int16_t dy)
+{
+	return (int16_t)(mq(dx, st->ch) + mq(dy, st->sh));
+}
+
 static __attribute__((noinline)) uint16_t memory_path_mm(const nav_t *n, const nav_pose_t *pose,
                                                          step_t *st, int16_t hw, uint16_t path_mm)
 {
@@ -470,13 +492,12 @@ static __attribute__((noinline)) uint16_t memory_path_mm(const nav_t *n, const n
 	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
 		if (!(remembered & bit))
 			continue;
-		const nav_memory_t *m = &n->mem[i];
-		int16_t dx = wdiff(m->x, pose->x_mm), dy = wdiff(m->y, pose->y_mm);
-		int16_t y = (int16_t)(mq(dy, st->ch) - mq(dx, st->sh));
-		int16_t rho = mq((int16_t)(10 * m->r_cm), SIN_HALF);
+		int16_t dx, dy;
+		int16_t rho = memory_offset(n, i, pose, &dx, &dy);
+		int16_t y = robot_y(st, dx, dy);
 		if (y > hw + rho || y < -hw - rho)
 			continue;
-		int16_t x = (int16_t)(mq(dx, st->ch) + mq(dy, st->sh));
+		int16_t x = robot_x(st, dx, dy);
 		if (x + rho < 0)
 			continue;
 		int16_t xn = (int16_t)(x - rho < 0 ? 0 : x - rho);
@@ -642,7 +663,8 @@ fuzzy_status_t nav_init(nav_t *n)
 	nav_forget(n);
 	sup_reset(&n->sup);
 	fuzzy_status_t st = fuzzy_init(&n->engine, &fuzzy_obstacle_system);
-	return st != FUZZY_OK ? st : sup_check(&n->engine, &n->work.sup);
+	sup_scratch_t scratch;
+	return st != FUZZY_OK ? st : sup_check(&n->engine, &scratch);
 }
 
 void nav_default_bearings(int8_t deg[NAV_SONAR_COUNT])
@@ -833,9 +855,41 @@ static __attribute__((noinline)) void deflect(nav_t *n, const nav_sonar_t *s, st
 #define SUP_WALL_LEFT 0x40u
 #define SUP_MODE_BITS 0x03u
 
+/* The remembered returns (memory_path_mm()'s: no longer seen live) on the wall side of v:
+ * the nearest across the heading beside or just ahead of the body, and the nearest ahead in
+ * the strip of the body + 5 cm, mm from the centre (each point's disc, as memory_path_mm()
+ * reads it), 0 for none. */
+static __attribute__((noinline)) void remembered_wall(const nav_t *n, const nav_pose_t *pose,
+                                                      const step_t *st, sup_view_t *v)
+{
+	int8_t wall = sup_wall_side(&n->sup);
+	uint8_t remembered = (uint8_t)(n->mem_used & ~n->mem_live);
+	uint16_t lat = 0, front = 0;
+	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
+		if (!(remembered & bit))
+			continue;
+		int16_t dx, dy;
+		int16_t rho = memory_offset(n, i, pose, &dx, &dy);
+		int16_t y = robot_y(st, dx, dy), x = robot_x(st, dx, dy);
+		int16_t ay = (int16_t)((y < 0 ? -y : y) - rho);
+		if (ay < 0)
+			ay = 0;
+		if ((y > 0) == (wall > 0) && x >= -R_BODY && x <= 4 * R_BODY &&
+		    (lat == 0 || (uint16_t)ay < lat))
+			lat = (uint16_t)(ay ? ay : 1);
+		int16_t ax = (int16_t)(x - rho);
+		if (ax > 0 && ay <= R_BODY + 50 && (front == 0 || (uint16_t)ax < front))
+			front = (uint16_t)ax;
+	}
+	v->mem_lateral_mm = lat;
+	v->mem_front_mm = front;
+}
+
 /* The supervisor (supervisor.h), while driving: it may replace the heading command (boundary
  * following, a look toward the goal) or stop the run (goal unreachable). Its view is built
- * here, in a frame of its own that lives only for this call. Returns its mode | SUP_HOLD. */
+ * here, in a frame of its own that lives only for this call; the boundary rule base's
+ * inference, when due, is left in st->sup for follow_turn(), called from nav_step() so
+ * that the engine's frame does not stack on this one. Returns its mode | SUP_HOLD. */
 static __attribute__((noinline)) uint8_t supervise(nav_t *n, const nav_pose_t *pose,
                                                    const nav_sonar_t *s, step_t *st,
                                                    uint32_t now_ms, nav_output_t *out)
@@ -855,7 +909,10 @@ static __attribute__((noinline)) uint8_t supervise(nav_t *n, const nav_pose_t *p
 	v.blind = out->blind_mask;
 	v.sigma = n->side;
 	v.now_ms = (uint16_t)now_ms;
-	sup_step(&n->sup, &v, &n->engine, &st->sup, &c);
+	v.mem_lateral_mm = v.mem_front_mm = 0;
+	if (sup_mode(&n->sup) == SUP_FOLLOW)   /* only following reads them */
+		remembered_wall(n, pose, st, &v);
+	sup_decide(&n->sup, &v, &st->sup, &c);
 	if (c.mode == SUP_UNREACHABLE) {
 		n->mode = MODE_UNREACHABLE;
 		out->state = NAV_UNREACHABLE;
@@ -865,6 +922,15 @@ static __attribute__((noinline)) uint8_t supervise(nav_t *n, const nav_pose_t *p
 		out->heading_cmd_cdeg = c.heading_cdeg;
 	return (uint8_t)(c.mode | (c.hold ? SUP_HOLD : 0) |
 	                 (sup_wall_side(&n->sup) > 0 ? SUP_WALL_LEFT : 0));
+}
+
+/* The boundary rule base's turn that supervise() left due, onto the heading command. */
+static __attribute__((noinline)) void follow_turn(const nav_t *n, step_t *st, nav_output_t *out)
+{
+	sup_cmd_t c;
+	c.heading_cdeg = out->heading_cmd_cdeg;
+	sup_follow_turn(&n->engine, &st->sup, &c);
+	out->heading_cmd_cdeg = c.heading_cdeg;
 }
 
 /* ---- Control: steps 4-6 of nav.h, while driving ------------------------------------------- */
@@ -1178,7 +1244,9 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 {
 	/* One phase after another, each called from here, so that the stack holds one phase's
 	 * frame at a time. */
-	step_t *st = &n->work;
+	step_t work;
+	step_t *st = &work;
+	n->work = st;
 	st->heading = fx_wrap_cdeg(pose->heading_cdeg);
 	perceive(n, s, now_ms, st, out);
 	int16_t hw = (int16_t)(R_BODY + n->params.path_margin_mm);
@@ -1207,8 +1275,11 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	if (n->mode != MODE_RUN)
 		return;
 	uint8_t sup = supervise(n, pose, s, st, now_ms, out);
-	if (n->mode == MODE_RUN)
-		control(n, s, st, now_ms, sup, out);
+	if (n->mode != MODE_RUN)
+		return;
+	if (st->sup.wall != 0)
+		follow_turn(n, st, out);
+	control(n, s, st, now_ms, sup, out);
 }
 
 static const FLASH char name_idle[] = "idle";

@@ -137,6 +137,12 @@ void sup_boundary_inputs(const sup_view_t *v, int8_t wall, uint16_t *lateral_mm,
 				front = f;
 		}
 	}
+	/* What the sonars no longer see is still there: a smooth wall beside the robot falls
+	 * silent, and read as lost it would turn the robot into it. */
+	if (v->mem_lateral_mm && v->mem_lateral_mm < lat)
+		lat = v->mem_lateral_mm;
+	if (v->mem_front_mm && v->mem_front_mm < front)
+		front = v->mem_front_mm;
 	*lateral_mm = lat;
 	*front_mm = front;
 }
@@ -242,8 +248,7 @@ static uint8_t loop_closed(sup_t *s, const sup_view_t *v)
 	return w >= WIND_FULL - WIND_SLACK && w <= WIND_FULL + WIND_SLACK;
 }
 
-static void follow(sup_t *s, const sup_view_t *v, uint16_t d, const fuzzy_engine_t *paper,
-                   sup_scratch_t *w, sup_cmd_t *cmd)
+static void follow(sup_t *s, const sup_view_t *v, uint16_t d, sup_scratch_t *w, sup_cmd_t *cmd)
 {
 	if (d < s->dmin)
 		s->dmin = d;
@@ -272,14 +277,20 @@ static void follow(sup_t *s, const sup_view_t *v, uint16_t d, const fuzzy_engine
 		cmd->heading_cdeg = v->beta_cdeg;
 		return;
 	}
-	uint16_t lat, front;
-	sup_boundary_inputs(v, wall, &lat, &front);
+	sup_boundary_inputs(v, wall, &w->lateral_mm, &w->front_mm);
+	w->wall = wall;
+	cmd->mode = SUP_FOLLOW;
+}
+
+void sup_follow_turn(const fuzzy_engine_t *paper, sup_scratch_t *w, sup_cmd_t *cmd)
+{
+	if (w->wall == 0)
+		return;
 	w->engine = *paper;
 	w->engine.sys = &fuzzy_boundary_system;
-	fuzzy_eval(&w->engine, (int16_t)lat, (int16_t)front, FUZZY_SIDE_L, &w->result);
+	fuzzy_eval(&w->engine, (int16_t)w->lateral_mm, (int16_t)w->front_mm, FUZZY_SIDE_L, &w->result);
 	int16_t turn = w->result.out;
-	cmd->mode = SUP_FOLLOW;
-	cmd->heading_cdeg = fx_wrap_cdeg((int32_t)v->heading_cdeg + (wall > 0 ? turn : -turn));
+	cmd->heading_cdeg = fx_wrap_cdeg((int32_t)cmd->heading_cdeg + (w->wall > 0 ? turn : -turn));
 }
 
 static void look(sup_t *s, const sup_view_t *v, sup_cmd_t *cmd)
@@ -314,6 +325,12 @@ static void look(sup_t *s, const sup_view_t *v, sup_cmd_t *cmd)
 void sup_step(sup_t *s, const sup_view_t *v, const fuzzy_engine_t *paper, sup_scratch_t *w,
               sup_cmd_t *cmd)
 {
+	sup_decide(s, v, w, cmd);
+	sup_follow_turn(paper, w, cmd);
+}
+
+void sup_decide(sup_t *s, const sup_view_t *v, sup_scratch_t *w, sup_cmd_t *cmd)
+{
 	uint16_t d = sat_u8mm(v->goal_mm);
 	int8_t h = heading_256(v->heading_cdeg);
 	/* The path's turning since H, excursions after a leave that did not pay included: they
@@ -323,14 +340,15 @@ void sup_step(sup_t *s, const sup_view_t *v, const fuzzy_engine_t *paper, sup_sc
 	cmd->mode = SUP_GOAL;
 	cmd->hold = 0;
 	cmd->heading_cdeg = v->heading_cdeg;
+	w->wall = 0;
 	switch (sup_mode(s)) {
 	case SUP_GOAL:
 		seek(s, v, d);
 		if (sup_mode(s) == SUP_FOLLOW)
-			follow(s, v, d, paper, w, cmd);
+			follow(s, v, d, w, cmd);
 		break;
 	case SUP_FOLLOW:
-		follow(s, v, d, paper, w, cmd);
+		follow(s, v, d, w, cmd);
 		break;
 	case SUP_LOOK:
 		look(s, v, cmd);

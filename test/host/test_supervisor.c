@@ -138,6 +138,41 @@ TEST(test_supervisor_boundary_rule_base_turns)
 	CHECK_EQ(lat, SUP_FAR_MM);
 }
 
+/* sup_decide() then sup_follow_turn() is sup_step(): the navigation runs the inference from
+ * its own frame. Following, the inference is left due (wall side, inputs) and the heading
+ * at the current one until the turn is added; in the other modes nothing is due. */
+TEST(test_supervisor_decide_then_turn_is_the_step)
+{
+	uint16_t t = hit_at(0, 0, 0, 5000, 0, FUZZY_SIDE_R);
+	for (int i = 0; i < 5; i++)
+		ranges[i] = NAV_RANGE_NONE;
+	ranges[4] = 5;
+	sup_t before = sup;
+	at(0, 0, 0, 5000, 0, t += 20);   /* sup_step() */
+	sup_cmd_t whole = cmd;
+	sup_t after = sup;
+	sup = before;
+	sup_cmd_t split;
+	sup_decide(&sup, &view, &scratch, &split);
+	CHECK_EQ(split.mode, SUP_FOLLOW);
+	CHECK_EQ(scratch.wall, 1);
+	CHECK_EQ(split.heading_cdeg, view.heading_cdeg);
+	sup_follow_turn(&nav.engine, &scratch, &split);
+	CHECK_EQ(split.mode, whole.mode);
+	CHECK_EQ(split.hold, whole.hold);
+	CHECK_EQ(split.heading_cdeg, whole.heading_cdeg);
+	CHECK(memcmp(&sup, &after, sizeof sup) == 0);
+	/* Seeking the goal: nothing due, and sup_follow_turn() leaves the command alone. */
+	setup();
+	at(0, 0, 0, 5000, 0, 20);
+	sup_decide(&sup, &view, &scratch, &split);
+	CHECK_EQ(split.mode, SUP_GOAL);
+	CHECK_EQ(scratch.wall, 0);
+	int16_t h = split.heading_cdeg;
+	sup_follow_turn(&nav.engine, &scratch, &split);
+	CHECK_EQ(split.heading_cdeg, h);
+}
+
 TEST(test_supervisor_range_rule_leaves_only_for_progress)
 {
 	uint16_t t = hit_at(0, 0, 0, 3000, 0, FUZZY_SIDE_L);   /* d_min = 3 m */

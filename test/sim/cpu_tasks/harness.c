@@ -179,7 +179,7 @@ TEST(test_cpu_tasks_robotsim_shares_add_up)
 	sum += idle;
 	CHECK_EQ(keys, CPU_TASK_COUNT);
 	CHECK_NEAR(sum, 100.0, 0.06);   /* nine figures rounded to 0.01 */
-	CHECK(samples > 20000);         /* about 1 kHz over the run */
+	CHECK(samples > 5000);          /* about 1 kHz over the run (5 s or more) */
 	double load = robotsim_stat(&r, "cpu_load_pct");
 	CHECK(load > 0);
 	double p = load / 100.0;

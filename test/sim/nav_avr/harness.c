@@ -216,9 +216,10 @@ TEST(test_nav_avr_is_bit_identical_to_host)
 	CHECK_EQ(r.mismatches, 0);
 	CHECK(r.cyc_max > 0);
 	/* The budgets (simulated cycles, deterministic): a step within 20000 cycles (1.25 ms,
-	 * 6 % of a 20 ms control period), within 120 bytes of stack. */
+	 * 6 % of a 20 ms control period), within 190 bytes of stack (the step's 68-byte
+	 * scratch is on it: static RAM is the scarcer of the two). */
 	CHECK_MSG(r.cyc_max <= 20000, "worst step %llu cycles, budget 20000", (unsigned long long)r.cyc_max);
-	CHECK_MSG(step_stack(&r) <= 120, "nav_step stack %u B, budget 120", step_stack(&r));
+	CHECK_MSG(step_stack(&r) <= 190, "nav_step stack %u B, budget 190", step_stack(&r));
 	printf("  %d steps; cycles per nav_step min %llu mean %llu max %llu (%.2f ms); stack %u B "
 	       "(painted peak %u B); nav_t %u B\n", r.steps, (unsigned long long)r.cyc_min,
 	       (unsigned long long)(r.steps ? r.cyc_sum / (uint64_t)r.steps : 0),
