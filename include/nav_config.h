@@ -162,6 +162,22 @@
 #define NAV_BLIND_TURN_CDEG_PER_MM 40
 #endif
 
+/* Looking round a blind front cone (sensor 1, 2 or 3; all three blind is a fault stop):
+ * the heading command swings by a triangle of ±NAV_LOOK_CDEG (cdeg) over
+ * NAV_LOOK_PERIOD_MS (ms, a power of 2), so that the working neighbours sweep the
+ * direction the blind cone would have seen. Why: a post straight ahead lies 30° off both
+ * neighbours' axes, outside their beams beyond half a metre, and a smooth wall faces a
+ * sensor only within about 20° of its normal, so with a front cone blind some posts and
+ * walls in the path are seen by no sensor at all while the robot drives straight; swung by
+ * 25°, a neighbour looks within 5° of the course, and what it sees there stays in the
+ * memory. */
+#ifndef NAV_LOOK_CDEG
+#define NAV_LOOK_CDEG 2500
+#endif
+#ifndef NAV_LOOK_PERIOD_MS
+#define NAV_LOOK_PERIOD_MS 2048
+#endif
+
 /* A hold by an obstacle that turning in place cannot resolve ends in a stop, state
  * blocked (latched until the next nav_go()): the robot turned a full circle held, or could
  * not turn at all for this long (ms). */
@@ -170,22 +186,23 @@
 #endif
 
 /* ---- Blindness -------------------------------------------------------------------------
- * Forward motion needs every sensor of NAV_FRONT_NEED_MASK and at least one of
- * NAV_FRONT_ANY_MASK (when that mask is not empty); otherwise the front is blind and the
- * robot stops (state fault). Default: blind when the three front sensors (1, 2, 3) are all
- * faulty; with some of them working the robot goes on at NAV_V_FAULT_MM_S. In a closed-loop
- * check with the centre sensor dead it reached 98-100 % of cluttered worlds, no collision.
- * The risk it leaves: with ±15° cones only the centre cone sees the path's centre line near
- * the robot (the ±30° cones look outward and meet the path's edges beyond ~27 cm), so a
- * post thinner than ~15 cm straight ahead is unseen while the centre sensor is dead. Where
- * that matters, require the centre: NAV_FRONT_NEED_MASK 0x04, NAV_FRONT_ANY_MASK 0x0A
- * (centre and one neighbour). A sensor whose data is older than NAV_STALE_MS counts as
- * faulty. */
+ * Forward motion needs every sensor of NAV_FRONT_NEED_MASK and at least NAV_FRONT_ANY_MIN
+ * of NAV_FRONT_ANY_MASK (when that mask is not empty); otherwise the front is blind and the
+ * robot stops (state fault, a reason on the link). Default: two of the three front
+ * sensors (1, 2, 3). Why two: each front cone covers only part of the swept path near the
+ * robot (a ±15° cone is 13 cm wide at 25 cm, the path 36 cm), smooth walls answer only
+ * near their normal, and the look (NAV_LOOK_CDEG) lets one working neighbour cover one
+ * blind cone's part of the course, not two: with two front cones blind, posts and walls in
+ * the path are seen by no sensor until they are too close to stop for. A sensor whose data
+ * is older than NAV_STALE_MS counts as faulty. */
 #ifndef NAV_FRONT_NEED_MASK
 #define NAV_FRONT_NEED_MASK 0x00
 #endif
 #ifndef NAV_FRONT_ANY_MASK
 #define NAV_FRONT_ANY_MASK 0x0E
+#endif
+#ifndef NAV_FRONT_ANY_MIN
+#define NAV_FRONT_ANY_MIN 2
 #endif
 
 /* A sensor not fresh for this long (ms) is treated as faulty. A full scan of five
@@ -310,11 +327,18 @@
 #if NAV_SIDE_FREE_CDEG > 2000
 #error "nav_config.h: NAV_SIDE_FREE_CDEG must lie within the ZE band (2000 cdeg)"
 #endif
+#if NAV_FRONT_ANY_MIN < 1 || NAV_FRONT_ANY_MIN > 5
+#error "nav_config.h: NAV_FRONT_ANY_MIN must be 1..5"
+#endif
 #if (NAV_REFLEX_MASK | NAV_FRONT_NEED_MASK | NAV_FRONT_ANY_MASK) > 0x1F
 #error "nav_config.h: sensor masks have one bit per sensor 0..4"
 #endif
 #if NAV_MEMORY_RANGE_CM > 255 || NAV_MEMORY_KEEP_MM > 30000
 #error "nav_config.h: NAV_MEMORY_RANGE_CM must be <= 255 (a byte), NAV_MEMORY_KEEP_MM <= 30000"
+#endif
+#if (NAV_LOOK_PERIOD_MS & (NAV_LOOK_PERIOD_MS - 1)) != 0 || NAV_LOOK_PERIOD_MS < 256 || \
+    NAV_LOOK_PERIOD_MS > 16384 || NAV_LOOK_CDEG > 4500
+#error "nav_config.h: NAV_LOOK_PERIOD_MS must be a power of 2, 256..16384, NAV_LOOK_CDEG <= 4500"
 #endif
 #if NAV_APF_INFLUENCE_CM < 3 || NAV_APF_INFLUENCE_CM > 200 || NAV_APF_GAIN_CM3 > 65535
 #error "nav_config.h: NAV_APF_INFLUENCE_CM must be 3..200 cm, NAV_APF_GAIN_CM3 below 65536"

@@ -11,9 +11,15 @@
 #   the generator's three levels, noise on (1 cm, 2 % dropouts), run by each controller's
 #   firmware: fuzzy (robot.elf) and the artificial potential field baseline
 #   (robot_apf.elf, when built). Runs use both cores.
+# - faults: the fault matrix (tools/fault-matrix.sh) in real and harsh, by default 5 worlds
+#   per cell (FAULT_WORLDS_PER_CELL; FAULT_MATRIX_FULL=1: all of it)
 # - growth: simulation speed and planning time on generated fields of 10 .. 10,000 obstacles
 # - physics: every closed-loop figure twice, in robotsim's `real` profile (the default: the
 #   keys without a suffix) and in `ideal` (the same keys ending in _ideal).
+# - calibration: in `real` the robot is robot seed 1 calibrated as a builder would (make
+#   calibrate's BUILD/calib/robot-1-real.eep, a copy for each run); the navigation figures
+#   again with the robot out of the box, keys ending in _uncalibrated (what calibration
+#   changes). `ideal`'s robot has the nominal geometry: nothing to calibrate.
 set -eu
 build=${1:-build}
 per_level=${2:-34}
@@ -23,6 +29,9 @@ out="$build/bench"
 mkdir -p "$out/worlds" "$out/runs"
 robotsim="$build/sim/robotsim"
 worldgen="$build/sim/worldgen"
+calibrated="$build/calib/robot-1-real.eep"
+[ -f "$calibrated" ] || { echo "bench: no $calibrated (make calibrate builds it)" >&2; exit 1; }
+mkdir -p "$out/eeprom"
 
 # ---- firmware size and the demo run's stack and load
 size_line=$(avr-size -C --mcu=atmega128 "$build/avr/robot.elf")
@@ -30,10 +39,13 @@ flash=$(echo "$size_line" | sed -n 's/^Program: *\([0-9]*\).*/\1/p')
 ram=$(echo "$size_line" | sed -n 's/^Data: *\([0-9]*\).*/\1/p')
 echo "flash_bytes=$flash"
 echo "ram_bytes=$ram"
-demo_stats() { # PROFILE
-	"$robotsim" --firmware "$build/avr/robot.elf" --profile "$1" worlds/demo.world 2>/dev/null | grep '^stats:' || true
+demo_stats() { # PROFILE [EEPROM]
+	ee=""
+	if [ -n "${2:-}" ]; then cp "$2" "$out/eeprom/demo.eep"; ee="--eeprom $out/eeprom/demo.eep"; fi
+	# shellcheck disable=SC2086 # ee is empty or two words
+	"$robotsim" --firmware "$build/avr/robot.elf" --profile "$1" $ee worlds/demo.world 2>/dev/null | grep '^stats:' || true
 }
-stats=$(demo_stats real)
+stats=$(demo_stats real "$calibrated")
 stats_ideal=$(demo_stats ideal)
 kv() { echo "$stats" | tr ' ' '\n' | sed -n "s/^$1=//p"; }
 kvi() { echo "$stats_ideal" | tr ' ' '\n' | sed -n "s/^$1=//p"; }
@@ -47,38 +59,35 @@ echo "sim_speed_x_ideal=$(kvi speed_x)"
 # ---- CPU share per task over the demo run in real (robotsim --cpu-tasks samples the PC
 # about once a millisecond; sim/cpu_tasks.h says which functions make each task). A run of
 # its own: the sampler's timer events shift the simulated timing slightly.
-tasks=$("$robotsim" --firmware "$build/avr/robot.elf" --cpu-tasks worlds/demo.world 2>/dev/null | grep '^cpu_tasks:' || true)
+cp "$calibrated" "$out/eeprom/tasks.eep"
+tasks=$("$robotsim" --firmware "$build/avr/robot.elf" --eeprom "$out/eeprom/tasks.eep" --cpu-tasks \
+	worlds/demo.world 2>/dev/null | grep '^cpu_tasks:' || true)
 for kvt in $(echo "$tasks" | tr ' ' '\n' | grep '_pct='); do
 	echo "cpu_task_$kvt"
 done
 
 # ---- navigation over random worlds
-i=0
-for level in 1 2 3; do
-	s=1
-	while [ "$s" -le "$per_level" ]; do
-		seed=$((level * 1000 + s))
-		f="$out/worlds/L${level}_s${seed}.world"
-		[ -f "$f" ] || "$worldgen" "$seed" "$level" "$f"
-		s=$((s + 1))
-		i=$((i + 1))
-	done
-done
+i=$(tools/gen-worlds.sh "$worldgen" "$out/worlds" "$per_level" | wc -l)
 
-run_controller() { # NAME ELF PROFILE: keys NAME_nav_*, with _ideal at the end in ideal
+run_controller() { # NAME ELF PROFILE [EEPROM]: keys NAME_nav_*, ending _ideal in ideal and
+	# _uncalibrated in real without EEPROM (each run gets its own copy of EEPROM)
 	name=$1
 	elf=$2
 	profile=$3
+	eeprom=${4:-}
 	suffix=""
 	[ "$profile" = real ] || suffix="_$profile"
+	[ "$profile" != real ] || [ -n "$eeprom" ] || suffix="_uncalibrated"
 	runs="$out/runs/$name$suffix.txt"
 	: >"$runs"
 	for f in "$out"/worlds/*.world; do
 		echo "$f"
 	done | xargs -P "$jobs" -I{} sh -c '
-		w={}; seed=$(basename "$w" .world | sed "s/.*_s//")
-		line=$("$0" --firmware "$1" --profile "$3" --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
-		echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$profile" >>"$runs"
+		w={}; seed=$(basename "$w" .world | sed "s/.*_s//"); ee=""
+		if [ -n "$4" ]; then ee="$5/$(basename "$w" .world)-$6.eep"; cp "$4" "$ee"; ee="--eeprom $ee"; fi
+		line=$("$0" --firmware "$1" --profile "$3" $ee --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
+		echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$profile" "$eeprom" "$out/eeprom" \
+		"$name" >>"$runs"
 	awk -v p="$name" -v s="$suffix" '
 		{ n++; for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
 		  if (v["result"] == "reached") { ok++; ratio += v["ratio"]; t += v["time_s"] }
@@ -99,14 +108,19 @@ run_controller() { # NAME ELF PROFILE: keys NAME_nav_*, with _ideal at the end i
 		}' "$runs"
 }
 
-for profile in real ideal; do
-	sfx=""
-	[ "$profile" = real ] || sfx="_$profile"
-	run_controller fuzzy "$build/avr/robot.elf" "$profile" | tee "$out/fuzzy$sfx.txt"
+for variant in real ideal uncalibrated; do
+	profile=$variant
+	sfx="_$variant"
+	ee=""
+	case $variant in
+	real) sfx=""; ee=$calibrated ;;
+	uncalibrated) profile=real ;;
+	esac
+	run_controller fuzzy "$build/avr/robot.elf" "$profile" "$ee" | tee "$out/fuzzy$sfx.txt"
 	# The baseline firmware is built from the same sources with NAV_CONTROLLER_APF; it counts
 	# only once the potential-field law is in it (its functions are named nav_apf_*).
 	if [ -f "$build/avr/robot_apf.elf" ] && avr-nm "$build/avr/robot_apf.elf" | grep -q ' nav_apf_'; then
-		run_controller apf "$build/avr/robot_apf.elf" "$profile" | tee "$out/apf$sfx.txt"
+		run_controller apf "$build/avr/robot_apf.elf" "$profile" "$ee" | tee "$out/apf$sfx.txt"
 	fi
 done
 
@@ -114,11 +128,26 @@ done
 # levels 1-3 reuse the runs above. BENCH_LEVEL_WORLDS worlds per level (default 30).
 level_worlds=${BENCH_LEVEL_WORLDS:-30}
 level_start=$(date +%s)
+export BENCH_LEVEL_EEPROM="$calibrated"   # the calibrated robot, as the runs above
 tools/bench_levels.sh "$build" fuzzy "$build/avr/robot.elf" "$level_worlds" | tee "$out/levels_fuzzy.txt"
 if [ -f "$build/avr/robot_apf.elf" ] && avr-nm "$build/avr/robot_apf.elf" | grep -q ' nav_apf_'; then
 	tools/bench_levels.sh "$build" apf "$build/avr/robot_apf.elf" "$level_worlds" | tee "$out/levels_apf.txt"
 fi
 echo "levels_wall_s=$(($(date +%s) - level_start))"
+# ---- the fault matrix: every sensor fault of tools/fault-matrix.sh, in real and harsh
+# By default each of its cells runs FAULT_WORLDS_PER_CELL (5) worlds of a pool of 30
+# generated worlds per level plus the scenario worlds, the cells taking turns through the
+# pool (about 10 minutes on 2 cores); FAULT_MATRIX_FULL=1 runs every cell on every world of
+# the pool (hours).
+fault_per_cell=${FAULT_WORLDS_PER_CELL:-5}
+[ "${FAULT_MATRIX_FULL:-0}" = 1 ] && fault_per_cell=0
+for profile in real harsh; do
+	FAULT_WORLDS_PER_CELL=$fault_per_cell tools/fault-matrix.sh "$build" "$build/avr/robot.elf" \
+		"$profile" 30 | tee "$out/faults_$profile.txt"
+done
+fault_cover="each cell on $fault_per_cell worlds of the pool (30 generated per level + worlds/), in turn"
+[ "$fault_per_cell" -gt 0 ] || fault_cover="each cell on every world of the pool (30 generated per level + worlds/)"
+echo "faults_worlds_per_cell=$fault_per_cell"  # 0: every world of the pool
 
 # ---- growth: simulation speed and planning time against the size of the world
 # Generated fields of N obstacles (one per square metre, sim/world/world_gen.h), run one at a
@@ -160,10 +189,13 @@ done
 	echo "| controller | profile | worlds | success % | collision % | timeout % | path ratio | time s | min clearance cm |"
 	echo "|---|---|---|---|---|---|---|---|---|"
 	for c in fuzzy apf; do
-		for sfx in "" _ideal; do
+		for sfx in "" _uncalibrated _ideal; do
 			[ -f "$out/$c$sfx.txt" ] || continue
-			prof=real
-			[ -z "$sfx" ] || prof=ideal
+			case $sfx in
+			"") prof="real, calibrated" ;;
+			_uncalibrated) prof="real, out of the box" ;;
+			*) prof=ideal ;;
+			esac
 			g() { sed -n "s/^${c}_nav_$1$sfx=//p" "$out/$c$sfx.txt"; }
 			echo "| $c | $prof | $(g worlds) | $(g success_pct) | $(g collision_pct) | $(g timeout_pct) | $(g path_ratio_mean) | $(g time_mean_s) | $(g min_clearance_mean_cm) |"
 		done
@@ -186,10 +218,26 @@ done
 		echo "| $n | $(gv speed_x) | $(gv plan_s) | $(gv plan_method) |"
 	done
 	echo
+	echo "Fault matrix ($fault_cover; tools/fault-matrix.sh): runs reached / collided /"
+	echo "stopped safely / timed out, per cell."
+	echo
+	echo "| cell | real | harsh |"
+	echo "|---|---|---|"
+	sed -n 's/^faults_real_\(.*\)_runs=.*/\1/p' "$out/faults_real.txt" | while read -r c; do
+		fv() { sed -n "s/^faults_$1_${c}_$2=//p" "$out/faults_$1.txt"; }
+		fc() { echo "$(fv "$1" runs) runs: $(fv "$1" reached) / $(fv "$1" collisions) / $(fv "$1" stopped) / $(fv "$1" timeouts)"; }
+		echo "| $c | $(fc real) | $(fc harsh) |"
+	done
+	echo
+	echo "Fault-matrix collisions:"
+	echo
+	grep -h 'result=collision\|result=hit_while_stopped' "$out/faults/real.txt" "$out/faults/harsh.txt" |
+		sed 's/^/- /' || true
+	echo
 	echo "Runs that did not reach the goal:"
 	echo
 	for c in fuzzy apf; do
-		for sfx in "" _ideal; do
+		for sfx in "" _uncalibrated _ideal; do
 			[ -f "$out/runs/$c$sfx.txt" ] || continue
 			grep -v 'result=reached' "$out/runs/$c$sfx.txt" | sed "s/^/- $c${sfx:-_real}: /" || true
 		done
