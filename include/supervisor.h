@@ -131,7 +131,6 @@ typedef struct {
 /* Scratch for the boundary rule base's inference (the navigation's step scratch holds it):
  * sup_decide() leaves the inputs and the wall side here, sup_follow_turn() infers. */
 typedef struct {
-	fuzzy_engine_t engine;
 	fuzzy_result_t result;
 	uint16_t lateral_mm, front_mm;
 	int8_t wall;                /* 0: no inference due; else the wall side, +1 left */
@@ -143,7 +142,7 @@ void sup_reset(sup_t *s);
 /* Checks that the boundary rule base can run on an engine prepared for the paper's rule
  * base (same output terms); returns fuzzy_init()'s status for it, or FUZZY_ERR_DERIVED when
  * the two engines would differ. paper: an engine fuzzy_init() accepted. */
-fuzzy_status_t sup_check(const fuzzy_engine_t *paper, sup_scratch_t *w);
+fuzzy_status_t sup_check(const fuzzy_engine_t *paper);
 
 /* One control step, while driving: updates s from v and fills *cmd. paper: the paper's
  * engine (its derived tables serve the boundary rule base, sup_check()). It is

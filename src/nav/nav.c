@@ -238,20 +238,26 @@ static __attribute__((noinline)) void p_try(const region_t *g, point_t *best, in
  * and its extreme y; the smallest |y| of an arc is at one of them. Cheap rejections first:
  * a range whose every point is beyond R (d >= r + R_body·cos(half)), then an arc wholly
  * beside the corridor (its ends' y, 2 multiplies after the rotation's y parts). */
+/* cos of the half angle of P's part of the cone, Q15 (a table look-up only off the
+ * default, P on the axis). */
+static int16_t p_cos_half(const nav_t *n)
+{
+	return n->p_cone_cdeg ? fx_cos_q15(n->p_cone_cdeg) : (int16_t)FX_Q15_ONE;
+}
+
 /* One sensor's candidates for P when P may lie on a part of the arc (p_cone_cdeg > 0):
  * the arc's ends, its crossing of the line and its extreme y; the smallest |y| of an arc is
- * at one of them. Fills n->work->best. Out of find_p's loop, so that the loop keeps few
+ * at one of them. Fills *best. Out of find_p's loop, so that the loop keeps few
  * values live (the stack frame). */
-static __attribute__((noinline)) void p_arc(nav_t *n, uint8_t i, int16_t r)
+static __attribute__((noinline)) void p_arc(nav_t *n, uint8_t i, int16_t r, const region_t *g,
+                                            point_t *best)
 {
 	nav_work_t *w = n->work;
-	region_t *g = &w->region;
 	arc_t *a = &w->arc;
-	point_t *best = &w->best;
 	const nav_sensor_t *k = &n->sensor[i];
 	int16_t cg = w->cg, sg = w->sg;
 	a->r = r;
-	a->cos_half = n->p_cos_half;
+	a->cos_half = p_cos_half(n);
 	a->s = rot_y(k->ax, k->ay, cg, sg);
 	a->c = rot_x(k->ax, k->ay, cg, sg);
 	a->sy = mq(R_BODY, a->s);
@@ -288,12 +294,12 @@ static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s, uin
 	const nav_params_t *pr = &n->params;
 	nav_work_t *w = n->work;
 	region_t *g = &w->region;
-	point_t *p = &w->p, *best = &w->best;
+	point_t candidate, *p = &w->p, *best = &candidate;
 	int16_t hw = (int16_t)(R_BODY + pr->corridor_margin_mm);
 	g->half_width = hw;
 	g->x_max = (int16_t)(goal_dist > 0x7FFF ? 0x7FFF : goal_dist);
 	g->r2 = (int32_t)pr->search_radius_mm * pr->search_radius_mm;
-	int16_t r_max = (int16_t)(pr->search_radius_mm - mq(R_BODY, n->p_cos_half));
+	int16_t r_max = (int16_t)(pr->search_radius_mm - mq(R_BODY, p_cos_half(n)));
 	p->found = 0;
 	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
 		int16_t r = range_mm(s->range_cm[i]);
@@ -312,7 +318,7 @@ static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s, uin
 			p_try(g, best, mq(rr, rot_x(k->ax, k->ay, w->cg, w->sg)), y);
 		} else {
 			best->on_axis = 0;
-			p_arc(n, i, r);
+			p_arc(n, i, r, g, best);
 		}
 		if (best->found && (!p->found || best->d2 < p->d2))
 			*p = *best;
@@ -574,7 +580,7 @@ static __attribute__((noinline)) void side_update(nav_t *n, const nav_pose_t *po
 	 * r·sin 15° when it moves to a neighbouring cone, so the allowance grows with d. */
 	uint8_t same = 0;
 	if (n->side_hold) {
-		int32_t dx = wx - n->band_x_mm, dy = wy - n->band_y_mm;
+		int32_t dx = -(int32_t)wdiff(n->band_x_mm, wx), dy = -(int32_t)wdiff(n->band_y_mm, wy);
 		int32_t lim = (int32_t)NAV_SIDE_SAME_MM + (int32_t)(d_mm / 2u);
 		same = abs32(dx) < lim && abs32(dy) < lim && dx * dx + dy * dy < lim * lim; /* < 2^31 */
 	}
@@ -593,8 +599,8 @@ static __attribute__((noinline)) void side_update(nav_t *n, const nav_pose_t *po
 		*why |= NAV_WHY_SIDE_CHOSEN;
 	}
 	n->side_hold = 1;
-	n->band_x_mm = wx;
-	n->band_y_mm = wy;
+	n->band_x_mm = (uint16_t)wx;
+	n->band_y_mm = (uint16_t)wy;
 	n->band_ms = (uint16_t)now_ms;
 }
 
@@ -663,8 +669,7 @@ fuzzy_status_t nav_init(nav_t *n)
 	nav_forget(n);
 	sup_reset(&n->sup);
 	fuzzy_status_t st = fuzzy_init(&n->engine, &fuzzy_obstacle_system);
-	sup_scratch_t scratch;
-	return st != FUZZY_OK ? st : sup_check(&n->engine, &scratch);
+	return st != FUZZY_OK ? st : sup_check(&n->engine);
 }
 
 void nav_default_bearings(int8_t deg[NAV_SONAR_COUNT])
@@ -704,7 +709,6 @@ void nav_set_p_cone(nav_t *n, int16_t half_cdeg)
 	if (half_cdeg > CONE_CDEG)
 		half_cdeg = CONE_CDEG;
 	n->p_cone_cdeg = half_cdeg;
-	n->p_cos_half = fx_cos_q15(half_cdeg);
 }
 
 void nav_set_goal(nav_t *n, int32_t x_mm, int32_t y_mm, uint16_t tol_mm)
@@ -1138,9 +1142,10 @@ static uint8_t boxed_in(nav_t *n, const step_t *st, uint8_t held, int16_t w, uin
 
 /* Looking round a blind front cone (nav_config.h, NAV_LOOK_CDEG): the heading command
  * swings by a triangle of ±NAV_LOOK_CDEG over NAV_LOOK_PERIOD_MS while a front cone is
- * blind, so that its neighbours sweep the direction it would have seen. Not in the goal
- * approach (control()): there the speed falls to the goal, and a swing would make the
- * robot circle the goal instead of reaching its centre. */
+ * blind, so that its neighbours sweep the direction it would have seen. Only while driving
+ * freely (control()): not with a collision point P, where the swing could aim the swept
+ * path at P, and not in the goal approach, where the speed falls to the goal and a swing
+ * would make the robot circle the goal instead of reaching its centre. */
 static int16_t look_offset(uint8_t faulty, uint32_t now_ms)
 {
 	if (!(faulty & NAV_REFLEX_MASK))
@@ -1173,7 +1178,7 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 	uint8_t held = path_stop || close >= 0;
 
 	escape_drive(n, st, held, seeking, now_ms, out, &why);
-	if (!held && !(why & NAV_WHY_ESCAPE_DRIVE) && out->goal_dist_mm > n->params.goal_slow_mm)
+	if (!held && !st->p.found && !(why & NAV_WHY_ESCAPE_DRIVE) && out->goal_dist_mm > n->params.goal_slow_mm)
 		out->heading_cmd_cdeg = fx_wrap_cdeg((int32_t)out->heading_cmd_cdeg +
 		                                     look_offset(out->blind_mask, now_ms));
 	int16_t err;

@@ -90,16 +90,17 @@ int8_t sup_wall_side(const sup_t *s)
 	return (s->flags & F_WALL_L) ? 1 : -1;
 }
 
-fuzzy_status_t sup_check(const fuzzy_engine_t *paper, sup_scratch_t *w)
+fuzzy_status_t sup_check(const fuzzy_engine_t *paper)
 {
-	fuzzy_status_t st = fuzzy_init(&w->engine, &fuzzy_boundary_system);
+	fuzzy_engine_t e;
+	fuzzy_status_t st = fuzzy_init(&e, &fuzzy_boundary_system);
 	if (st != FUZZY_OK)
 		return st;
-	if (w->engine.left_terms != paper->left_terms ||
+	if (e.left_terms != paper->left_terms ||
 	    fuzzy_boundary_system.out.terms != paper->sys->out.terms)
 		return FUZZY_ERR_DERIVED;
 	for (uint8_t k = 0; k < FUZZY_MAX_TERMS - 1; k++)
-		if (w->engine.pair_peak[k] != paper->pair_peak[k])
+		if (e.pair_peak[k] != paper->pair_peak[k])
 			return FUZZY_ERR_DERIVED;
 	return FUZZY_OK;
 }
@@ -286,9 +287,9 @@ void sup_follow_turn(const fuzzy_engine_t *paper, sup_scratch_t *w, sup_cmd_t *c
 {
 	if (w->wall == 0)
 		return;
-	w->engine = *paper;
-	w->engine.sys = &fuzzy_boundary_system;
-	fuzzy_eval(&w->engine, (int16_t)w->lateral_mm, (int16_t)w->front_mm, FUZZY_SIDE_L, &w->result);
+	fuzzy_engine_t e = *paper;   /* the paper's derived tables serve both (sup_check()) */
+	e.sys = &fuzzy_boundary_system;
+	fuzzy_eval(&e, (int16_t)w->lateral_mm, (int16_t)w->front_mm, FUZZY_SIDE_L, &w->result);
 	int16_t turn = w->result.out;
 	cmd->heading_cdeg = fx_wrap_cdeg((int32_t)cmd->heading_cdeg + (w->wall > 0 ? turn : -turn));
 }

@@ -43,7 +43,7 @@ static void at(int32_t x, int32_t y, int16_t h, int32_t gx, int32_t gy, uint16_t
 TEST(test_supervisor_checks_its_rule_base)
 {
 	setup();
-	CHECK_EQ(sup_check(&nav.engine, &scratch), FUZZY_OK);
+	CHECK_EQ(sup_check(&nav.engine), FUZZY_OK);
 	CHECK_EQ(sizeof(sup_t), 12u);
 }
 

@@ -216,7 +216,7 @@ TEST(test_nav_avr_is_bit_identical_to_host)
 	CHECK_EQ(r.mismatches, 0);
 	CHECK(r.cyc_max > 0);
 	/* The budgets (simulated cycles, deterministic): a step within 20000 cycles (1.25 ms,
-	 * 6 % of a 20 ms control period), within 190 bytes of stack (the step's 68-byte
+	 * 6 % of a 20 ms control period), within 190 bytes of stack (the step's 60-byte
 	 * scratch is on it: static RAM is the scarcer of the two). */
 	CHECK_MSG(r.cyc_max <= 20000, "worst step %llu cycles, budget 20000", (unsigned long long)r.cyc_max);
 	CHECK_MSG(step_stack(&r) <= 190, "nav_step stack %u B, budget 190", step_stack(&r));
