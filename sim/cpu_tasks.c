@@ -31,6 +31,7 @@ static cpu_task_t vector_task(int n)
 	switch (n) {
 	case 5: case 6:                  return CPU_TASK_SPEED;  /* INT4, INT5: the encoders */
 	case 15:                         return CPU_TASK_TICK;   /* TIMER0_COMP */
+	case 21:                         return CPU_TASK_SONAR;  /* ADC: the infrared rangers */
 	case 22:                         return CPU_TASK_LINK;   /* EE_READY: a settings save */
 	case 25: case 26: case 27: case 28: case 29:
 	                                 return CPU_TASK_SONAR;  /* TIMER3 capture, compare */
@@ -41,8 +42,8 @@ static cpu_task_t vector_task(int n)
 
 static cpu_task_t by_file(const char *f)
 {
-	if (strstr(f, "sonar"))
-		return CPU_TASK_SONAR;
+	if (strstr(f, "sonar") || starts(f, "ir") || strstr(f, "fusion"))
+		return CPU_TASK_SONAR;   /* the ranging: sonars, infrared rangers, their fusion */
 	if (strstr(f, "motor") || strstr(f, "odometry"))
 		return CPU_TASK_SPEED;
 	if (strstr(f, "nav") || strstr(f, "fuzzy") || strstr(f, "supervisor"))
@@ -70,6 +71,7 @@ cpu_task_t cpu_tasks_classify(const char *name, const char *file)
 		cpu_task_t task;
 	} prefixes[] = {
 		{ "nav_", CPU_TASK_NAV },        { "fuzzy_", CPU_TASK_NAV },       { "sup_", CPU_TASK_NAV },
+		{ "ir_", CPU_TASK_SONAR },       { "fusion_", CPU_TASK_SONAR },
 		{ "sonar_", CPU_TASK_SONAR },    { "motor_", CPU_TASK_SPEED },     { "odometry_", CPU_TASK_SPEED },
 		{ "cmd_", CPU_TASK_LINK },       { "link_", CPU_TASK_LINK },       { "telemetry_", CPU_TASK_LINK },
 		{ "uart_", CPU_TASK_LINK },      { "settings_", CPU_TASK_LINK },   { "clock_", CPU_TASK_TICK },

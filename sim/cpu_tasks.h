@@ -8,7 +8,8 @@
  * functions follow their file's symbol in the symbol table) or by its module prefix (global
  * ones), and the interrupt vectors by the ATmega128's vector numbers (include/pins_avr.h
  * names them by role):
- *   sonar   sonar_*, sonar*.c, TIMER3 capture and compare
+ *   sonar   the ranging: sonar_*, ir_*, fusion_*, their files, TIMER3 capture and compare,
+ *           the ADC (the infrared rangers)
  *   speed   motor_*, odometry_*, motor*.c, odometry.c, INT4/INT5 (the encoders)
  *   nav     nav_*, fuzzy_*, sup_*, nav*.c, fuzzy*, supervisor.c
  *   link    cmd_*, link_*, telemetry_*, uart_*, settings_*, their files, USART1, EE_READY

@@ -96,6 +96,13 @@ static int16_t range_mm(uint16_t cm)
 	return (int16_t)(cm * 10u);
 }
 
+/* The sensors whose ranges a step ignores: the faulty or stale ones, except a faulty cone
+ * with a narrow beam's return in it (nav_sonar_t.partial_mask), which is an obstacle. */
+static uint8_t ignored(uint8_t faulty, const nav_sonar_t *s)
+{
+	return (uint8_t)(faulty & (uint8_t)~s->partial_mask);
+}
+
 /* Which edge cones are blind: sensor 0 (the right edge) and sensor 4 (the left). */
 enum { EDGE_NONE = 0, EDGE_RIGHT = 1, EDGE_LEFT = 2, EDGE_BOTH = 3 };
 
@@ -249,10 +256,10 @@ static int16_t p_cos_half(const nav_t *n)
  * the arc's ends, its crossing of the line and its extreme y; the smallest |y| of an arc is
  * at one of them. Fills *best. Out of find_p's loop, so that the loop keeps few
  * values live (the stack frame). */
-static __attribute__((noinline)) void p_arc(nav_t *n, uint8_t i, int16_t r, const region_t *g,
+static __attribute__((noinline)) void p_arc(const nav_t *n, nav_work_t *w, uint8_t i, int16_t r,
+                                            const region_t *g,
                                             point_t *best)
 {
-	nav_work_t *w = n->work;
 	arc_t *a = &w->arc;
 	const nav_sensor_t *k = &n->sensor[i];
 	int16_t cg = w->cg, sg = w->sg;
@@ -288,11 +295,11 @@ static __attribute__((noinline)) void p_arc(nav_t *n, uint8_t i, int16_t r, cons
 		p_try(g, best, a->sx, (int16_t)(a->sy + (a->s > 0 ? a->r : -a->r)));
 }
 
-static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s, uint8_t faulty,
+static __attribute__((noinline)) void find_p(nav_t *n, nav_work_t *w, const nav_sonar_t *s,
+                                             uint8_t faulty,
                                              uint32_t goal_dist)
 {
 	const nav_params_t *pr = &n->params;
-	nav_work_t *w = n->work;
 	region_t *g = &w->region;
 	point_t candidate, *p = &w->p, *best = &candidate;
 	int16_t hw = (int16_t)(R_BODY + pr->corridor_margin_mm);
@@ -318,7 +325,7 @@ static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s, uin
 			p_try(g, best, mq(rr, rot_x(k->ax, k->ay, w->cg, w->sg)), y);
 		} else {
 			best->on_axis = 0;
-			p_arc(n, i, r, g, best);
+			p_arc(n, w, i, r, g, best);
 		}
 		if (best->found && (!p->found || best->d2 < p->d2))
 			*p = *best;
@@ -332,8 +339,9 @@ static __attribute__((noinline)) void find_p(nav_t *n, const nav_sonar_t *s, uin
  * so the smallest x inside the strip is at an arc end or at a crossing of the strip's
  * edges: exact. A return every strip point of which is beyond look_mm is skipped first
  * (a strip point's x >= sqrt((r + R_body·cos 15°)² - hw²)). */
-static __attribute__((noinline)) uint16_t path_clear_mm(nav_t *n, const nav_sonar_t *s,
-                                                        uint8_t faulty, int16_t hw, uint16_t look_mm,
+static __attribute__((noinline)) uint16_t path_clear_mm(const nav_t *n, nav_work_t *w,
+                                                        const nav_sonar_t *s, uint8_t faulty,
+                                                        int16_t hw, uint16_t look_mm,
                                                         int16_t *y_out)
 {
 	int16_t best = 0x7FFF, best_y = 0;
@@ -349,7 +357,7 @@ static __attribute__((noinline)) uint16_t path_clear_mm(nav_t *n, const nav_sona
 		if (fx_mul16(near, near) > far2)
 			continue;
 		const nav_sensor_t *k = &n->sensor[i];
-		arc_t *a = &n->work->arc;
+		arc_t *a = &w->arc;
 		a->r = r;
 		a->cos_half = COS_HALF;
 		a->c = k->ax;
@@ -792,7 +800,7 @@ static __attribute__((noinline)) void locate_p(nav_t *n, const nav_sonar_t *s, s
 	int16_t gamma = fx_wrap_cdeg((int32_t)st->heading - st->beta);
 	st->cg = fx_cos_q15(gamma);
 	st->sg = fx_sin_q15(gamma);
-	find_p(n, s, out->blind_mask, out->goal_dist_mm);
+	find_p(n, st, s, ignored(out->blind_mask, s), out->goal_dist_mm);
 	if (!p->found)
 		return;
 	out->has_p = 1;
@@ -818,7 +826,7 @@ static __attribute__((noinline)) void deflect(nav_t *n, const nav_sonar_t *s, st
 	 * θ from P's bearing, so that the clamp below applies to it as to the fuzzy θ. The
 	 * goal's direction in the robot's frame is -γ. */
 	int16_t cmd = fx_wrap_cdeg((int32_t)st->heading +
-	                           nav_apf_direction(n, s, out->blind_mask, st->cg, (int16_t)-st->sg, NULL));
+	                           nav_apf_direction(n, s, ignored(out->blind_mask, s), st->cg, (int16_t)-st->sg, NULL));
 	out->heading_cmd_cdeg = cmd;
 	if (!st->p.found)
 		return;
@@ -960,7 +968,7 @@ static int8_t reflex_sensor(const nav_t *n, const nav_sonar_t *s, uint8_t faulty
 	int8_t close = -1;
 	uint16_t close_cm = n->params.reflex_cm;
 	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
-		if ((NAV_REFLEX_MASK & ~faulty & bit) && s->range_cm[i] < close_cm) {
+		if ((NAV_REFLEX_MASK & ~ignored(faulty, s) & bit) && s->range_cm[i] < close_cm) {
 			close_cm = s->range_cm[i];
 			close = (int8_t)i;
 		}
@@ -1272,11 +1280,11 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	 * frame at a time. */
 	step_t work;
 	step_t *st = &work;
-	n->work = st;
 	st->heading = fx_wrap_cdeg(pose->heading_cdeg);
 	perceive(n, s, now_ms, st, out);
 	int16_t hw = (int16_t)(R_BODY + n->params.path_margin_mm);
-	out->path_mm = path_clear_mm(n, s, out->blind_mask, hw, n->params.slow_mm, &st->path_y);
+	out->path_mm = path_clear_mm(n, st, s, ignored(out->blind_mask, s), hw, n->params.slow_mm,
+	                             &st->path_y);
 	if (n->has_goal) {
 		goal_line(n, pose, st, out);
 		locate_p(n, s, st, out);

@@ -52,6 +52,9 @@ TEST(test_cpu_tasks_classify_by_name_file_and_vector)
 	CHECK_EQ(cpu_tasks_classify("__vector_26", NULL), CPU_TASK_SONAR);  /* TIMER3_COMPA */
 	CHECK_EQ(cpu_tasks_classify("__vector_30", NULL), CPU_TASK_LINK);   /* USART1_RX */
 	CHECK_EQ(cpu_tasks_classify("__vector_31", NULL), CPU_TASK_LINK);   /* USART1_UDRE */
+	CHECK_EQ(cpu_tasks_classify("__vector_21", NULL), CPU_TASK_SONAR);  /* ADC: infrared */
+	CHECK_EQ(cpu_tasks_classify("ir_poll", NULL), CPU_TASK_SONAR);
+	CHECK_EQ(cpu_tasks_classify("fusion_add_ir", NULL), CPU_TASK_SONAR);
 	CHECK_EQ(cpu_tasks_classify("__vector_1", NULL), CPU_TASK_OTHER);   /* INT0: unused */
 	for (int t = 0; t < CPU_TASK_COUNT; t++)
 		CHECK(strcmp(cpu_tasks_name((cpu_task_t)t), "?") != 0);

@@ -57,7 +57,7 @@ SCENARIO(test_scenario_cul_de_sac, "cul_de_sac", NULL, 90)
 SCENARIO(test_scenario_horseshoe, "horseshoe", NULL, 90)
 SCENARIO(test_scenario_room_door_behind, "room_door_behind", NULL, 90)
 SCENARIO(test_scenario_dense_clutter, "dense_clutter", NULL, 80)
-SCENARIO(test_scenario_oblique_wall, "oblique_wall", NULL, 90)
+SCENARIO(test_scenario_long_oblique_wall, "long_oblique_wall", NULL, 90)
 
 /* No path: the run must end with the supervisor's verdict (exit 4), not by the timeout,
  * and without touching anything. */
