@@ -197,7 +197,8 @@ static __attribute__((noinline, noclone)) void publish_snapshot(volatile robot_s
 	s->odo_heading_cdeg = cmd_status.pose.heading_cdeg;
 	const sonar_bank_t *b = sonar_bank();
 	for (uint8_t i = 0; i < SNAPSHOT_SONARS; i++)
-		s->sonar_cm[i] = b->r[i].cm;         /* the sonar's own; the fused picture is */
+		s->sonar_cm[i] = (b->no_echo & (1u << i)) ? NAV_RANGE_NONE   /* the sonar's own, as */
+		               : b->r[i].cm;          /* the navigation reads it; the fused picture is */
 	s->fault_mask = sonar.fault_mask;        /* these and ir_cm, fused again (fusion.h) */
 	const ir_bank_t *ib = ir_bank();
 	for (uint8_t k = 0; k < IR_COUNT; k++)

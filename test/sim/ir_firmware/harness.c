@@ -155,7 +155,7 @@ TEST(test_ir_firmware_fuses_what_each_kind_sees)
 	CHECK_EQ(r.snap.ir_flags >> SNAPSHOT_IR_VERDICT_SHIFT, IR_BANK_PRESENT);
 	CHECK_EQ(r.snap.ir_flags & 7, 0);
 	CHECK_NEAR(r.snap.ir_cm[k], 40, 2);
-	CHECK_EQ(r.snap.sonar_cm[c], SONAR_MAX_CM);      /* the sonar's own: no echo */
+	CHECK_EQ(r.snap.sonar_cm[c], NAV_RANGE_NONE);    /* the sonar's own: no echo, no range */
 	CHECK_NEAR(r.nav_in.range_cm[c], 40, 2);         /* what the navigation sees */
 	CHECK_NEAR(r.nav_in.range_cm[0], 35, 1);         /* the glass: the sonar's */
 	if (c != 0)

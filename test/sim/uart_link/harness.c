@@ -112,7 +112,9 @@ static avr_cycle_count_t sample_loops(avr_t *avr, avr_cycle_count_t when, void *
 	(void)avr;
 	run_t *r = param;
 	uint32_t loops = peek32(r, r->a_loops);
-	if (r->samples++ > 0 && loops - r->last_loops < r->min_loops_per_sample)
+	/* From the loop's first iteration on: the boot before it (nav_init() checks both fuzzy
+	 * rule bases) is no main loop. */
+	if (r->samples++ > 0 && r->last_loops > 0 && loops - r->last_loops < r->min_loops_per_sample)
 		r->min_loops_per_sample = loops - r->last_loops;
 	r->last_loops = loops;
 	return when + SIMBOARD_F_CPU / 500; /* every 2 ms */
