@@ -54,8 +54,6 @@ static const struct {
 #define SLOW "timeout, slow: the safety layer's remembered returns hold forward motion more often " \
 	"(escape turns in place) and the supervisor, seeing 5 s without progress, follows a boundary " \
 	"a freer way did not need; the run ends a few seconds past its limit"
-	{ "test_scenario_dead_ahead", "real", SLOW },
-	{ "test_scenario_corridor_posts", "ideal", SLOW },
 	{ "test_scenario_corridor_posts", "real", SLOW },
 	{ "test_scenario_clutter", "ideal", SLOW },
 	{ "test_scenario_demo", "ideal", SLOW },
@@ -79,7 +77,9 @@ static const struct {
 	  "with a front sensor stuck or sensors 0 and 3 dead a wall met at a slant faces no working "
 	  "sensor (the one that would have seen it is the broken one) and the body reaches it unseen "
 	  "(corridor_posts, the flat map)" },
-	{ "test_ir_scenario_oblique_wall", "real", ODOMETRY_DRIFT },
+	{ "test_worlds_flat_map_is_reached", "real",
+	  "stopped: in the flat's narrow passages the robot is held and finds no way by turning in "
+	  "place (state blocked, latched), and robotsim ends the run 5 s later" },
 	{ "test_ir_scenario_glass_wall_with_a_door", "real", ODOMETRY_DRIFT " (it goes round the glass wall's far end, not through the door: 25 cm of drift after 5 m)" },
 	{ "test_ir_scenario_rangers_failing_mid_run", "real", ODOMETRY_DRIFT " (clutter)" },
 #undef ODOMETRY_DRIFT

@@ -178,14 +178,15 @@ TEST(test_robotsim_io_script_waits_for_the_robot_and_ends_the_run)
 	          "ev=reached at %.3f s, the status after it at %.3f s", t_reached, t_status);
 	CHECK_MSG(r.time_s >= t_status - 0.01 && r.time_s < t_status + 0.1, "run ended at %.2f s, status at %.3f s",
 	          r.time_s, t_status);
-	/* The note under the last answer: the truth beside the odometry (x=59..60 after a 60 cm
-	 * goal with 1 cm tolerance), a few cm apart at most on this robot. */
+	/* The note under the last answer: the truth beside the odometry (x=59..61 after a 60 cm
+	 * goal with 1 cm tolerance: reached at its centre, or passing it inside the tolerance),
+	 * a few cm apart at most on this robot. */
 	double ox = 0, oy = 0, tx = 0, ty = 0;
 	CHECK(end && sscanf(end, "%*f ok status st=reached x=%lf y=%lf", &ox, &oy) == 2);
 	const char *note = end ? strstr(end, "# robotsim: true pose ") : NULL;
 	CHECK(note && sscanf(note, "# robotsim: true pose x=%lf y=%lf", &tx, &ty) == 2);
 	printf("  odometry (%.1f, %.1f), true (%.2f, %.2f); ended at %.2f s\n", ox, oy, tx, ty, r.time_s);
-	CHECK(ox >= 59.0 && ox <= 60.0 && fabs(tx - ox) < 3.0 && fabs(ty - oy) < 3.0);
+	CHECK(ox >= 59.0 && ox <= 61.0 && fabs(tx - ox) < 3.0 && fabs(ty - oy) < 3.0);
 	/* The first status, at rest at the start: the note says (0, 0). */
 	CHECK(strstr(log, "# robotsim: true pose x=0.00 y=0.00 h=0.00\n") != NULL);
 	/* --uart-end needs a script. */
