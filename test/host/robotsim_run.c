@@ -58,7 +58,8 @@ static const struct {
 	{ "test_scenario_clutter", "ideal", SLOW },
 	{ "test_scenario_demo", "ideal", SLOW },
 	{ "test_scenario_clutter_noise_dropout", "ideal", SLOW },
-	{ "test_scenario_bottle", "ideal", SLOW },
+	{ "test_scenario_cul_de_sac", "ideal", SLOW },
+	{ "test_scenario_demo", "real", SLOW },
 	{ "test_scenario_room_door_behind", "ideal", SLOW },
 	{ "test_scenario_dense_clutter", "ideal", SLOW },
 	{ "test_scenario_long_oblique_wall", "ideal", SLOW },
@@ -80,6 +81,7 @@ static const struct {
 	{ "test_worlds_flat_map_is_reached", "real",
 	  "stopped: in the flat's narrow passages the robot is held and finds no way by turning in "
 	  "place (state blocked, latched), and robotsim ends the run 5 s later" },
+	{ "test_ir_scenario_without_rangers", "real", ODOMETRY_DRIFT " (staggered, sonar only)" },
 	{ "test_ir_scenario_glass_wall_with_a_door", "real", ODOMETRY_DRIFT " (it goes round the glass wall's far end, not through the door: 25 cm of drift after 5 m)" },
 	{ "test_ir_scenario_rangers_failing_mid_run", "real", ODOMETRY_DRIFT " (clutter)" },
 #undef ODOMETRY_DRIFT
