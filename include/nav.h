@@ -68,6 +68,11 @@
  *     takes over.
  *  6. Blind front (see nav_config.h) or every sensor faulty: stop (v = ω = 0), state fault.
  *     Within the goal tolerance: stop, state reached (latched until the next nav_go()).
+ *  7. The supervisor (supervisor.h), between 3 and 4 while driving: when progress toward the
+ *     goal stops it replaces the heading command by its boundary following (state follow)
+ *     or a look toward the goal (turning in place), and back; when the boundary closes on
+ *     itself it stops the run, state unreachable (latched like reached). While following,
+ *     P does not slow the robot and the escape turn goes away from the wall.
  */
 #ifndef NAV_H
 #define NAV_H
@@ -77,6 +82,7 @@
 #include "flash.h"
 #include "fuzzy.h"
 #include "nav_config.h"
+#include "supervisor.h"
 
 #define NAV_SONAR_COUNT 5
 #define NAV_RANGE_NONE  0xFFFFu   /* range_cm value for "no echo" (so is anything > 400 cm) */
@@ -125,6 +131,8 @@ typedef enum {
 	NAV_BLOCKED,      /* the reflex holds forward motion: a front return is too close */
 	NAV_FAULT,        /* stopped: the front (or every sensor) is blind */
 	NAV_YIELD,        /* waiting: something moving comes nearer (approach.h) */
+	NAV_FOLLOWING,    /* the supervisor follows an obstacle's boundary (supervisor.h) */
+	NAV_UNREACHABLE,  /* stopped: the supervisor proved the goal unreachable (latched) */
 	NAV_STATE_COUNT
 } nav_state_t;
 
@@ -213,6 +221,7 @@ typedef struct {
 	union {
 		nav_arc_t arc;
 		fuzzy_result_t fz;
+		sup_scratch_t sup;             /* the supervisor's inference (after deflect()) */
 	};
 } nav_work_t;
 
@@ -254,6 +263,7 @@ typedef struct {
 	nav_sensor_t sensor[NAV_SONAR_COUNT];
 	int8_t bearing_deg[NAV_SONAR_COUNT]; /* each sensor's bearing (its axis is sensor[]) */
 	fuzzy_engine_t engine;
+	sup_t sup;                         /* the supervisor's memory (supervisor.h) */
 } nav_t;
 
 /* Fills p with the defaults of nav_config.h. */
@@ -311,8 +321,8 @@ uint8_t nav_running(const nav_t *n);
  * kept in 16 bits: steps must be less than 65536 - stale_ms ms apart); P is re-derived from
  * the current pose each time.
  * Time on the ATmega128 at 16 MHz (test_nav_avr --bench, 20000 random steps, defaults):
- * mean 7200 cycles (0.45 ms), worst 16700 (1.04 ms); stack 113 bytes, the fuzzy inference
- * included (one step's scratch is in nav_t's work area instead). */
+ * mean 10600 cycles (0.66 ms), worst 19800 (1.24 ms); stack 173 bytes, the fuzzy inference
+ * and the step's scratch (nav_work_t) included. */
 void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *sonar, uint32_t now_ms,
               nav_output_t *out);
 
@@ -339,7 +349,7 @@ int16_t nav_apf_direction(const nav_t *n, const nav_sonar_t *s, uint8_t faulty, 
                           int16_t goal_s, nav_apf_force_t *f);
 
 /* Short lower-case name of a nav_state_t ("idle", "drive", "avoid", "turn", "reached",
- * "blocked", "fault", "yield"); "?" for anything else. */
+ * "blocked", "fault", "yield", "follow", "unreachable"); "?" for anything else. */
 const FLASH char *nav_state_name(uint8_t state);
 
 #endif

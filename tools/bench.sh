@@ -60,6 +60,16 @@ echo "stack_peak_bytes_ideal=$(kvi stack_peak_bytes)"
 echo "cpu_load_pct_ideal=$(kvi cpu_load_pct)"
 echo "sim_speed_x_ideal=$(kvi speed_x)"
 
+# ---- CPU share per task over the demo run in real (robotsim --cpu-tasks samples the PC
+# about once a millisecond; sim/cpu_tasks.h says which functions make each task). A run of
+# its own: the sampler's timer events shift the simulated timing slightly.
+cp "$calibrated" "$out/eeprom/tasks.eep"
+tasks=$("$robotsim" --firmware "$build/avr/robot.elf" --eeprom "$out/eeprom/tasks.eep" --cpu-tasks \
+	worlds/demo.world 2>/dev/null | grep '^cpu_tasks:' || true)
+for kvt in $(echo "$tasks" | tr ' ' '\n' | grep '_pct='); do
+	echo "cpu_task_$kvt"
+done
+
 # ---- navigation over random worlds
 i=$(tools/gen-worlds.sh "$worldgen" "$out/worlds" "$per_level" | wc -l)
 
@@ -122,6 +132,17 @@ for variant in real ideal uncalibrated; do
 		run_controller apf "$build/avr/robot_apf.elf" "$profile" "$ee" | tee "$out/apf$sfx.txt"
 	fi
 done
+
+# ---- per level 1-8 in real (tools/bench_levels.sh): traps, mazes and no-path worlds too;
+# levels 1-3 reuse the runs above. BENCH_LEVEL_WORLDS worlds per level (default 30).
+level_worlds=${BENCH_LEVEL_WORLDS:-30}
+level_start=$(date +%s)
+export BENCH_LEVEL_EEPROM="$calibrated"   # the calibrated robot, as the runs above
+tools/bench_levels.sh "$build" fuzzy "$build/avr/robot.elf" "$level_worlds" | tee "$out/levels_fuzzy.txt"
+if [ -f "$build/avr/robot_apf.elf" ] && avr-nm "$build/avr/robot_apf.elf" | grep -q ' nav_apf_'; then
+	tools/bench_levels.sh "$build" apf "$build/avr/robot_apf.elf" "$level_worlds" | tee "$out/levels_apf.txt"
+fi
+echo "levels_wall_s=$(($(date +%s) - level_start))"
 
 # ---- the fault matrix: every sensor fault of tools/fault-matrix.sh, in real and harsh
 # By default each of its cells runs FAULT_WORLDS_PER_CELL (5) worlds of a pool of 30
@@ -226,6 +247,7 @@ done
 	echo "| stack peak (demo run, real / ideal) | $(kv stack_peak_bytes) / $(kvi stack_peak_bytes) bytes |"
 	echo "| CPU load (demo run, real / ideal) | $(kv cpu_load_pct) / $(kvi cpu_load_pct) % |"
 	echo "| simulation speed (demo run, real / ideal) | $(kv speed_x) / $(kvi speed_x) x real time |"
+	echo "| CPU share per task (demo run, real) | $(echo "$tasks" | sed 's/^cpu_tasks: //; s/_pct=/ /g; s/ samples=[0-9]*//; s/\([0-9]\) /\1 %, /g') % |"
 	echo
 	echo "| controller | profile | worlds | success % | collision % | timeout % | path ratio | time s | min clearance cm |"
 	echo "|---|---|---|---|---|---|---|---|---|"
@@ -242,6 +264,14 @@ done
 		done
 	done
 	echo
+	for c in fuzzy apf; do
+		[ -f "$out/levels_$c.md" ] || continue
+		echo "Per level, $c, real profile ($level_worlds worlds a level; level 8 has no path, success"
+		echo "there is the unreachable verdict; time score: success x t_opt / clamp(t, 2 t_opt, 8 t_opt)):"
+		echo
+		cat "$out/levels_$c.md"
+		echo
+	done
 	echo "Growth (generated fields, one obstacle per square metre; speed over ${growth_sim_s} simulated s):"
 	echo
 	echo "| obstacles | simulation speed (x real time) | planning time s | planner |"

@@ -15,7 +15,7 @@
 
 enum opt_kind { O_FILE, O_SEED, O_TIMEOUT, O_NOISE, O_DROPOUT, O_DEAD, O_STUCK, O_FAIL_AT,
                 O_PTY, O_GDB, O_IR, O_IR_DEAD, O_IR_STUCK, O_PROFILE, O_ROBOT_SEED, O_TEMP,
-                O_FLAG_ROBOT_INFO, O_FLAG_LIFTED, O_FLAG_UART_END };
+                O_FLAG_ROBOT_INFO, O_FLAG_CPU_TASKS, O_FLAG_LIFTED, O_FLAG_UART_END };
 
 typedef struct {
 	const char *name;            /* without the leading "--" */
@@ -54,6 +54,8 @@ static const opt_t opts[] = {
 	{ "robot-seed", O_ROBOT_SEED, "N", 0 },
 	{ "temp", O_TEMP, "C", 0 },
 	{ "robot-info", O_FLAG_ROBOT_INFO, NULL, 0 },
+	/* The firmware's CPU time per task (sim/cpu_tasks.h). */
+	{ "cpu-tasks", O_FLAG_CPU_TASKS, NULL, 0 },
 	/* Calibration at the desk (flags). */
 	{ "lifted", O_FLAG_LIFTED, NULL, 0 },
 	{ "uart-end", O_FLAG_UART_END, NULL, 0 },
@@ -193,6 +195,9 @@ static int apply(world_cli_t *o, const opt_t *op, const char *v, char *err, size
 		return parse_range(op->name, v, WORLD_CLI_TEMP_MIN_C, 0, WORLD_CLI_TEMP_MAX_C, &o->temp_c, err, errlen);
 	case O_FLAG_ROBOT_INFO:
 		o->robot_info = 1;
+		return 0;
+	case O_FLAG_CPU_TASKS:
+		o->cpu_tasks = 1;
 		return 0;
 	case O_FLAG_LIFTED:
 		o->lifted = 1;
@@ -343,6 +348,7 @@ void world_cli_usage(FILE *f, const char *prog)
 	        "  --robot-seed N    the robot's spread of motors and wheels (default %u)\n"
 	        "  --temp C          air temperature, %g..%g C (default %g)\n"
 	        "  --robot-info      print the robot's true drive parameters before the run\n"
+	        "  --cpu-tasks       the firmware's CPU time per task (a cpu_tasks: line before stats:)\n"
 	        "  --lifted          the robot stands on a box: its wheels turn freely, the body stays\n"
 	        "  --help, -h        this text\n"
 	        "\n"

@@ -54,7 +54,7 @@ _Static_assert(sizeof default_bearing_deg == NAV_SONAR_COUNT, "robot.h must give
 #define CENTRE_SENSOR (NAV_SONAR_COUNT / 2)
 #define R_BODY        ((int16_t)ROBOT_BODY_RADIUS_MM)
 
-enum { MODE_IDLE, MODE_RUN, MODE_REACHED, MODE_BLOCKED };
+enum { MODE_IDLE, MODE_RUN, MODE_REACHED, MODE_BLOCKED, MODE_UNREACHABLE };
 
 /* After this long (ms) the last escape turn matters no more (its drive and its memory). */
 #define ESCAPE_FORGET_MS (NAV_ESCAPE_MEMORY_MS > NAV_ESCAPE_DRIVE_MS ? NAV_ESCAPE_MEMORY_MS \
@@ -294,8 +294,9 @@ static __attribute__((noinline)) void p_arc(const nav_t *n, nav_work_t *w, uint8
 		p_try(g, best, a->sx, (int16_t)(a->sy + (a->s > 0 ? a->r : -a->r)));
 }
 
-static __attribute__((noinline)) void find_p(const nav_t *n, nav_work_t *w, const nav_sonar_t *s,
-                                             uint8_t faulty, uint32_t goal_dist)
+static __attribute__((noinline)) void find_p(nav_t *n, nav_work_t *w, const nav_sonar_t *s,
+                                             uint8_t faulty,
+                                             uint32_t goal_dist)
 {
 	const nav_params_t *pr = &n->params;
 	region_t *g = &w->region;
@@ -473,6 +474,28 @@ static __attribute__((noinline)) void memory_update(nav_t *n, const nav_pose_t *
  * point (one no longer seen live) when that is nearer (st->path_y then its side). A point
  * stands for its reading's whole arc: a disc of radius r·sin 15° around it, in the strip
  * when it reaches |y| <= hw, at its nearest x (0 when it reaches beside the body). */
+/* Remembered point i from the robot (world frame, mm); returns the radius of the disc it
+ * stands for (its reading's arc, r·sin 15°). robot_x()/robot_y() turn (dx, dy) into the
+ * robot's frame (x ahead, y to the left), each only when needed: two multiplies each. */
+static int16_t memory_offset(const nav_t *n, uint8_t i, const nav_pose_t *pose, int16_t *dx,
+                             int16_t *dy)
+{
+	const nav_memory_t *m = &n->mem[i];
+	*dx = wdiff(m->x, pose->x_mm);
+	*dy = wdiff(m->y, pose->y_mm);
+	return mq((int16_t)(10 * m->r_cm), SIN_HALF);
+}
+
+static int16_t robot_y(const step_t *st, int16_t dx, int16_t dy)
+{
+	return (int16_t)(mq(dy, st->ch) - mq(dx, st->sh));
+}
+
+static int16_t robot_x(const step_t *st, int16_t dx, int16_t dy)
+{
+	return (int16_t)(mq(dx, st->ch) + mq(dy, st->sh));
+}
+
 static __attribute__((noinline)) uint16_t memory_path_mm(const nav_t *n, const nav_pose_t *pose,
                                                          step_t *st, int16_t hw, uint16_t path_mm)
 {
@@ -481,13 +504,12 @@ static __attribute__((noinline)) uint16_t memory_path_mm(const nav_t *n, const n
 	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
 		if (!(remembered & bit))
 			continue;
-		const nav_memory_t *m = &n->mem[i];
-		int16_t dx = wdiff(m->x, pose->x_mm), dy = wdiff(m->y, pose->y_mm);
-		int16_t y = (int16_t)(mq(dy, st->ch) - mq(dx, st->sh));
-		int16_t rho = mq((int16_t)(10 * m->r_cm), SIN_HALF);
+		int16_t dx, dy;
+		int16_t rho = memory_offset(n, i, pose, &dx, &dy);
+		int16_t y = robot_y(st, dx, dy);
 		if (y > hw + rho || y < -hw - rho)
 			continue;
-		int16_t x = (int16_t)(mq(dx, st->ch) + mq(dy, st->sh));
+		int16_t x = robot_x(st, dx, dy);
 		if (x + rho < 0)
 			continue;
 		int16_t xn = (int16_t)(x - rho < 0 ? 0 : x - rho);
@@ -651,7 +673,9 @@ fuzzy_status_t nav_init(nav_t *n)
 	nav_set_bearings(n, deg);
 	nav_set_p_cone(n, NAV_P_CONE_CDEG);
 	nav_forget(n);
-	return fuzzy_init(&n->engine, &fuzzy_obstacle_system);
+	sup_reset(&n->sup);
+	fuzzy_status_t st = fuzzy_init(&n->engine, &fuzzy_obstacle_system);
+	return st != FUZZY_OK ? st : sup_check(&n->engine);
 }
 
 void nav_default_bearings(int8_t deg[NAV_SONAR_COUNT])
@@ -701,7 +725,8 @@ void nav_set_goal(nav_t *n, int32_t x_mm, int32_t y_mm, uint16_t tol_mm)
 	n->has_goal = 1;
 	n->side_hold = 0;
 	n->goal_best_mm = 0xFFFF;
-	if (n->mode == MODE_REACHED || n->mode == MODE_BLOCKED)
+	sup_reset(&n->sup);
+	if (n->mode == MODE_REACHED || n->mode == MODE_BLOCKED || n->mode == MODE_UNREACHABLE)
 		n->mode = MODE_IDLE;
 }
 
@@ -720,6 +745,7 @@ uint8_t nav_go(nav_t *n)
 	n->turn_dir = 0;
 	n->escape = 0;
 	n->escape_last = 0;
+	sup_reset(&n->sup);
 	return 1;
 }
 
@@ -831,6 +857,92 @@ static __attribute__((noinline)) void deflect(nav_t *n, const nav_sonar_t *s, st
 	out->heading_cmd_cdeg = fx_wrap_cdeg((int32_t)st->beta + alpha + th);
 }
 
+/* ---- The supervisor's hook ---------------------------------------------------------------- */
+
+/* What supervise() tells control(): the supervisor's mode, SUP_HOLD to turn in place, and
+ * SUP_WALL_LEFT when the boundary followed is on the left. */
+#define SUP_HOLD      0x80u
+#define SUP_WALL_LEFT 0x40u
+#define SUP_MODE_BITS 0x03u
+
+/* The remembered returns (memory_path_mm()'s: no longer seen live) on the wall side of v:
+ * the nearest across the heading beside or just ahead of the body, and the nearest ahead in
+ * the strip of the body + 5 cm, mm from the centre (each point's disc, as memory_path_mm()
+ * reads it), 0 for none. */
+static __attribute__((noinline)) void remembered_wall(const nav_t *n, const nav_pose_t *pose,
+                                                      const step_t *st, sup_view_t *v)
+{
+	int8_t wall = sup_wall_side(&n->sup);
+	uint8_t remembered = (uint8_t)(n->mem_used & ~n->mem_live);
+	uint16_t lat = 0, front = 0;
+	for (uint8_t i = 0, bit = 1; i < NAV_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
+		if (!(remembered & bit))
+			continue;
+		int16_t dx, dy;
+		int16_t rho = memory_offset(n, i, pose, &dx, &dy);
+		int16_t y = robot_y(st, dx, dy), x = robot_x(st, dx, dy);
+		int16_t ay = (int16_t)((y < 0 ? -y : y) - rho);
+		if (ay < 0)
+			ay = 0;
+		if ((y > 0) == (wall > 0) && x >= -R_BODY && x <= 4 * R_BODY &&
+		    (lat == 0 || (uint16_t)ay < lat))
+			lat = (uint16_t)(ay ? ay : 1);
+		int16_t ax = (int16_t)(x - rho);
+		if (ax > 0 && ay <= R_BODY + 50 && (front == 0 || (uint16_t)ax < front))
+			front = (uint16_t)ax;
+	}
+	v->mem_lateral_mm = lat;
+	v->mem_front_mm = front;
+}
+
+/* The supervisor (supervisor.h), while driving: it may replace the heading command (boundary
+ * following, a look toward the goal) or stop the run (goal unreachable). Its view is built
+ * here, in a frame of its own that lives only for this call; the boundary rule base's
+ * inference, when due, is left in st->sup for follow_turn(), called from nav_step() so
+ * that the engine's frame does not stack on this one. Returns its mode | SUP_HOLD. */
+static __attribute__((noinline)) uint8_t supervise(nav_t *n, const nav_pose_t *pose,
+                                                   const nav_sonar_t *s, step_t *st,
+                                                   uint32_t now_ms, nav_output_t *out)
+{
+	sup_view_t v;
+	sup_cmd_t c;
+	v.x_mm = pose->x_mm;
+	v.y_mm = pose->y_mm;
+	v.heading_cdeg = st->heading;
+	v.beta_cdeg = st->beta;
+	v.goal_mm = out->goal_dist_mm;
+	v.has_p = out->has_p;
+	v.p_mm = out->d_mm;
+	v.radius_mm = n->params.search_radius_mm;
+	v.range_cm = s->range_cm;
+	v.bearing_deg = n->bearing_deg;
+	v.blind = out->blind_mask;
+	v.sigma = n->side;
+	v.now_ms = (uint16_t)now_ms;
+	v.mem_lateral_mm = v.mem_front_mm = 0;
+	if (sup_mode(&n->sup) == SUP_FOLLOW)   /* only following reads them */
+		remembered_wall(n, pose, st, &v);
+	sup_decide(&n->sup, &v, &st->sup, &c);
+	if (c.mode == SUP_UNREACHABLE) {
+		n->mode = MODE_UNREACHABLE;
+		out->state = NAV_UNREACHABLE;
+		return SUP_UNREACHABLE;
+	}
+	if (c.mode != SUP_GOAL)
+		out->heading_cmd_cdeg = c.heading_cdeg;
+	return (uint8_t)(c.mode | (c.hold ? SUP_HOLD : 0) |
+	                 (sup_wall_side(&n->sup) > 0 ? SUP_WALL_LEFT : 0));
+}
+
+/* The boundary rule base's turn that supervise() left due, onto the heading command. */
+static __attribute__((noinline)) void follow_turn(const nav_t *n, step_t *st, nav_output_t *out)
+{
+	sup_cmd_t c;
+	c.heading_cdeg = out->heading_cmd_cdeg;
+	sup_follow_turn(&n->engine, &st->sup, &c);
+	out->heading_cmd_cdeg = c.heading_cdeg;
+}
+
 /* ---- Control: steps 4-6 of nav.h, while driving ------------------------------------------- */
 
 /* Step 6's stop: the front blind (nav_config.h's masks) or every sensor blind. Sets the
@@ -865,9 +977,10 @@ static int8_t reflex_sensor(const nav_t *n, const nav_sonar_t *s, uint8_t faulty
 /* The escape drive (nav.h step 5): an escape turn that has found a way hands over to it,
  * which holds the heading found for a while, so that a command pointing back into the
  * obstacle does not turn the robot straight back. The last escape is forgotten once
- * neither its drive nor its memory reads it: its time is kept in 16 bits. */
-static void escape_drive(nav_t *n, const step_t *st, uint8_t held, uint32_t now_ms,
-                         nav_output_t *out, uint16_t *why)
+ * neither its drive nor its memory reads it: its time is kept in 16 bits. Following a
+ * boundary (not seeking), the supervisor's heading is not overridden. */
+static void escape_drive(nav_t *n, const step_t *st, uint8_t held, uint8_t seeking,
+                         uint32_t now_ms, nav_output_t *out, uint16_t *why)
 {
 	if (n->escape_last != 0 && (uint16_t)((uint16_t)now_ms - n->escape_ms) >= ESCAPE_FORGET_MS)
 		n->escape_last = 0;
@@ -877,7 +990,7 @@ static void escape_drive(nav_t *n, const step_t *st, uint8_t held, uint32_t now_
 		n->escape_heading = st->heading;
 		n->escape_ms = (uint16_t)now_ms;
 	}
-	if (!held && n->escape_last != 0 &&
+	if (!held && seeking && n->escape_last != 0 &&
 	    (uint16_t)((uint16_t)now_ms - n->escape_ms) < NAV_ESCAPE_DRIVE_MS) {
 		out->heading_cmd_cdeg = n->escape_heading;
 		*why |= NAV_WHY_ESCAPE_DRIVE;
@@ -908,14 +1021,15 @@ static int16_t heading_rate(nav_t *n, const step_t *st, int16_t heading_cmd, int
 }
 
 /* Speed schedule (nav.h step 4): the smallest of the limits, then v·cos(heading error), or
- * *hold = 1 (turn in place) beyond NAV_TURN_IN_PLACE_CDEG. */
+ * *hold = 1 (turn in place) beyond NAV_TURN_IN_PLACE_CDEG. Following a boundary, P (on the
+ * line to the goal) is the wall being followed: the swept path alone slows the robot. */
 static int16_t speed_limit(const nav_t *n, const step_t *st, const nav_output_t *out,
-                           int16_t err, uint8_t *hold, uint16_t *why)
+                           uint8_t seeking, int16_t err, uint8_t *hold, uint16_t *why)
 {
 	const nav_params_t *pr = &n->params;
 	int16_t v = (int16_t)pr->v_max_mm_s, lim;
 	uint16_t obst = out->path_mm;
-	if (st->p.found && out->d_mm < obst)
+	if (seeking && st->p.found && out->d_mm < obst)
 		obst = out->d_mm;
 	if (obst < pr->slow_mm && (lim = ramp(pr, obst, pr->stop_mm, pr->slow_mm)) < v) {
 		v = lim;
@@ -947,10 +1061,11 @@ static int16_t speed_limit(const nav_t *n, const step_t *st, const nav_output_t 
  * last escape's if it was recent (repeated escapes go round the obstacle), else the
  * controller's if it is turning hard, else away from the reflex's return, else toward σ.
  * Kept while held, whatever the controller says next: with obstacles on both sides its
- * command can flip every step. Turning in place is always safe for a round body. Returns
+ * command can flip every step. Following a boundary (sup, what supervise() said), the way
+ * is away from the wall followed. Turning in place is always safe for a round body. Returns
  * the turn rate. */
 static int16_t escape_turn(nav_t *n, const step_t *st, uint8_t faulty, uint8_t path_stop,
-                           int8_t close, int16_t w, uint32_t now_ms)
+                           int8_t close, int16_t w, uint8_t sup, uint32_t now_ms)
 {
 	int16_t esc = (int16_t)NAV_OMEGA_ESCAPE_CDEG_S;
 	uint8_t edge = edges_blind(faulty);
@@ -960,7 +1075,9 @@ static int16_t escape_turn(nav_t *n, const step_t *st, uint8_t faulty, uint8_t p
 		n->escape = -1;
 	if (n->escape == 0) {
 		int16_t py = st->path_y;
-		if (path_stop && (py > NAV_ESCAPE_SIDE_MM || py < -NAV_ESCAPE_SIDE_MM))
+		if ((sup & SUP_MODE_BITS) != SUP_GOAL)  /* following: away from the wall, round it */
+			n->escape = (sup & SUP_WALL_LEFT) ? -1 : 1;
+		else if (path_stop && (py > NAV_ESCAPE_SIDE_MM || py < -NAV_ESCAPE_SIDE_MM))
 			n->escape = (py > 0) ? -1 : 1;
 		else if (n->escape_last != 0 &&
 		    (uint16_t)((uint16_t)now_ms - n->escape_ms) < NAV_ESCAPE_MEMORY_MS)
@@ -1049,10 +1166,11 @@ static int16_t look_offset(uint8_t faulty, uint32_t now_ms)
 	return (int16_t)(t * NAV_LOOK_CDEG / q);
 }
 
-/* Steps 4-6 of nav.h: ω, v and the stops, while driving. */
+/* Steps 4-6 of nav.h: ω, v and the stops, while driving; sup: what supervise() said. */
 static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, const step_t *st,
-                                              uint32_t now_ms, nav_output_t *out)
+                                              uint32_t now_ms, uint8_t sup, nav_output_t *out)
 {
+	uint8_t seeking = (sup & SUP_MODE_BITS) == SUP_GOAL;
 	uint16_t why = out->why;
 	if (blind_stop(out->blind_mask, &why)) {
 		out->state = NAV_FAULT;
@@ -1068,16 +1186,16 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 	int8_t close = reflex_sensor(n, s, out->blind_mask);
 	uint8_t held = path_stop || close >= 0;
 
-	escape_drive(n, st, held, now_ms, out, &why);
+	escape_drive(n, st, held, seeking, now_ms, out, &why);
 	if (!held && !st->p.found && !(why & NAV_WHY_ESCAPE_DRIVE) && out->goal_dist_mm > n->params.goal_slow_mm)
 		out->heading_cmd_cdeg = fx_wrap_cdeg((int32_t)out->heading_cmd_cdeg +
 		                                     look_offset(out->blind_mask, now_ms));
 	int16_t err;
 	int16_t w = heading_rate(n, st, out->heading_cmd_cdeg, &err);
-	uint8_t hold = 0;
-	int16_t v = speed_limit(n, st, out, err, &hold, &why);
+	uint8_t hold = (sup & SUP_HOLD) != 0;
+	int16_t v = speed_limit(n, st, out, seeking, err, &hold, &why);
 	if (held) {
-		w = escape_turn(n, st, out->blind_mask, path_stop, close, w, now_ms);
+		w = escape_turn(n, st, out->blind_mask, path_stop, close, w, sup, now_ms);
 		why |= NAV_WHY_ESCAPE;
 		hold = 1;
 	}
@@ -1092,7 +1210,8 @@ static __attribute__((noinline)) void control(nav_t *n, const nav_sonar_t *s, co
 		out->why = why;
 		return;
 	}
-	out->state = v == 0 ? NAV_TURNING : st->p.found ? NAV_AVOIDING : NAV_DRIVING;
+	out->state = v == 0 ? NAV_TURNING : !seeking ? NAV_FOLLOWING
+	           : st->p.found ? NAV_AVOIDING : NAV_DRIVING;
 	out->v_mm_s = v;
 	out->omega_cdeg_s = w;
 	out->why = why;
@@ -1113,7 +1232,7 @@ static __attribute__((noinline)) void perceive(nav_t *n, const nav_sonar_t *s, u
 	for (uint8_t i = 0; i < sizeof *out; i++)
 		o[i] = 0;
 	out->state = (n->mode == MODE_REACHED) ? NAV_REACHED : (n->mode == MODE_BLOCKED) ? NAV_BLOCKED
-	                                                                                : NAV_IDLE;
+	           : (n->mode == MODE_UNREACHABLE) ? NAV_UNREACHABLE : NAV_IDLE;
 	out->why = stale ? NAV_WHY_STALE : 0;
 	out->side = n->side;
 	out->heading_cmd_cdeg = st->heading;
@@ -1186,8 +1305,14 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	side_update(n, pose, s, out->blind_mask, &st->p, st->beta, st->cb, st->sb, now_ms, out);
 	out->side = n->side;
 	deflect(n, s, st, out);
-	if (n->mode == MODE_RUN)
-		control(n, s, st, now_ms, out);
+	if (n->mode != MODE_RUN)
+		return;
+	uint8_t sup = supervise(n, pose, s, st, now_ms, out);
+	if (n->mode != MODE_RUN)
+		return;
+	if (st->sup.wall != 0)
+		follow_turn(n, st, out);
+	control(n, s, st, now_ms, sup, out);
 }
 
 static const FLASH char name_idle[] = "idle";
@@ -1198,12 +1323,15 @@ static const FLASH char name_reached[] = "reached";
 static const FLASH char name_blocked[] = "blocked";
 static const FLASH char name_fault[] = "fault";
 static const FLASH char name_yield[] = "yield";
+static const FLASH char name_follow[] = "follow";
+static const FLASH char name_unreachable[] = "unreachable";
 static const FLASH char name_unknown[] = "?";
 static const FLASH char *const FLASH state_names[NAV_STATE_COUNT] = {
 	[NAV_IDLE] = name_idle,       [NAV_DRIVING] = name_drive, [NAV_AVOIDING] = name_avoid,
 	[NAV_TURNING] = name_turn,    [NAV_REACHED] = name_reached,
 	[NAV_BLOCKED] = name_blocked, [NAV_FAULT] = name_fault,
 	[NAV_YIELD] = name_yield,
+	[NAV_FOLLOWING] = name_follow, [NAV_UNREACHABLE] = name_unreachable,
 };
 
 const FLASH char *nav_state_name(uint8_t state)

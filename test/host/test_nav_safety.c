@@ -199,10 +199,13 @@ TEST(test_nav_reflex_escape_turn)
 	f.sonar.range_cm[2] = 5;
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.omega_cdeg_s, -NAV_OMEGA_ESCAPE_CDEG_S);
-	/* ... and, once that is long ago, toward σ (L: nothing has set it yet). */
+	/* ... and, once that is long ago, toward σ (L: nothing has set it yet). Meanwhile the
+	 * robot drives on toward the goal: standing still for seconds would be a hit point,
+	 * and the supervisor's boundary following would choose the way (tested apart). */
 	navfx_clear(&f);
 	nav_forget(&f.nav);
 	navfx_step(&f, 50);
+	f.pose.x_mm += 300;
 	navfx_step(&f, NAV_ESCAPE_MEMORY_MS);
 	f.sonar.range_cm[2] = 5;
 	navfx_step(&f, 50);
@@ -471,7 +474,8 @@ TEST(test_nav_partial_cone_return_is_an_obstacle)
 	CHECK_EQ(f.out.p_sensor, 2);
 	CHECK(f.out.path_mm < 450);
 	CHECK(f.out.v_mm_s <= NAV_V_FAULT_MM_S);
-	/* Nearer than the reflex distance: held, turning in place (the reflex). */
+	/* Nearer than the reflex distance: held, an escape turn in place (the reflex is a turn,
+	 * state turn; blocked is for a hold that turning cannot resolve). */
 	f.sonar.range_cm[2] = 5;
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.state, NAV_TURNING);

@@ -698,7 +698,7 @@ TEST(test_desk_csv_states_and_masks_as_the_link_shows_them)
 			continue;
 		rows++;
 		static const char *const states[] = { "idle", "drive", "avoid", "turn", "reached", "blocked", "fault",
-		                                      "yield" };
+		                                      "yield", "follow", "unreachable" };
 		for (int s = 0; s < (int)(sizeof states / sizeof states[0]); s++)
 			named += strcmp(col[25], states[s]) == 0;
 		masked += strcmp(col[26], "02") == 0 && strlen(col[27]) == 4;
