@@ -46,7 +46,7 @@ static cpu_task_t by_file(const char *f)
 		return CPU_TASK_SONAR;   /* the ranging: sonars, infrared rangers, their fusion */
 	if (strstr(f, "motor") || strstr(f, "odometry"))
 		return CPU_TASK_SPEED;
-	if (strstr(f, "nav") || strstr(f, "fuzzy") || strstr(f, "supervisor"))
+	if (strstr(f, "nav") || strstr(f, "fuzzy") || strstr(f, "supervisor") || strstr(f, "approach"))
 		return CPU_TASK_NAV;
 	if (strstr(f, "cmd") || strstr(f, "link") || strstr(f, "telemetry") || strstr(f, "uart") ||
 	    strstr(f, "settings"))
@@ -71,6 +71,7 @@ cpu_task_t cpu_tasks_classify(const char *name, const char *file)
 		cpu_task_t task;
 	} prefixes[] = {
 		{ "nav_", CPU_TASK_NAV },        { "fuzzy_", CPU_TASK_NAV },       { "sup_", CPU_TASK_NAV },
+		{ "approach_", CPU_TASK_NAV },
 		{ "ir_", CPU_TASK_SONAR },       { "fusion_", CPU_TASK_SONAR },
 		{ "sonar_", CPU_TASK_SONAR },    { "motor_", CPU_TASK_SPEED },     { "odometry_", CPU_TASK_SPEED },
 		{ "cmd_", CPU_TASK_LINK },       { "link_", CPU_TASK_LINK },       { "telemetry_", CPU_TASK_LINK },

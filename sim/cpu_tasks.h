@@ -11,7 +11,7 @@
  *   sonar   the ranging: sonar_*, ir_*, fusion_*, their files, TIMER3 capture and compare,
  *           the ADC (the infrared rangers)
  *   speed   motor_*, odometry_*, motor*.c, odometry.c, INT4/INT5 (the encoders)
- *   nav     nav_*, fuzzy_*, sup_*, nav*.c, fuzzy*, supervisor.c
+ *   nav     nav_*, fuzzy_*, sup_*, approach_*, nav*.c, fuzzy*, supervisor.c, approach.c
  *   link    cmd_*, link_*, telemetry_*, uart_*, settings_*, their files, USART1, EE_READY
  *   main    main.c (the loop itself)
  *   tick    clock_*, clock_avr.c, TIMER0 compare (the 1 kHz tick)

@@ -117,13 +117,16 @@ TEST(test_movers_corridor_walker_is_passed_and_reached)
 
 /* Variants: a person crossing at 60 or 100 cm/s, from either side, on a 6 or 8 m track;
  * a walker coming down the corridor at 40 or 60 cm/s on its axis or 20 cm to either side;
- * in both profiles, and once more with sonar noise and dropouts. */
+ * in both profiles (real: robot 1 calibrated), and once more with sonar noise and dropouts. A
+ * contact the robot caused fails the test unless the known-limits list holds it. */
 TEST(test_movers_never_the_robots_doing)
 {
-	static const char *const profiles[] = { "ideal", "real", "real --noise 1 --dropout 0.02 --seed 3" };
-	int runs = 0, hits = 0, reached = 0;
+	static const char *const profiles[] = { "ideal", "real", "real" };
+	static const char *const extra[] = { "", "", "--noise 1 --dropout 0.02 --seed 3" };
+	int runs = 0, hits = 0, reached = 0, collisions = 0;
 	char hit_list[2048] = "";
 	for (int p = 0; p < 3; p++) {
+		robotsim_begin("test_movers_never_the_robots_doing", profiles[p]);
 		for (int v = 0; v < 14; v++) {
 			char world[512], name[64], path[128], opts[160];
 			if (v < 8) {
@@ -139,12 +142,13 @@ TEST(test_movers_never_the_robots_doing)
 			}
 			snprintf(path, sizeof path, TMP "/%s.world", name);
 			robotsim_write_file(path, world);
-			snprintf(opts, sizeof opts, "--profile %s --timeout 30", profiles[p]);
+			snprintf(opts, sizeof opts, "--timeout 30 %s", extra[p]);
 			robotsim_result_t r;
 			CHECK(robotsim_run(path, opts, &r) == 0);
 			CHECK_MSG(robotsim_ran(&r), "%s: exit %d", name, r.exit_code);
-			CHECK_MSG(strcmp(r.result, "collision") != 0, "%s (%s): the robot ran into something (%s)\n%s", name,
-			          profiles[p], r.summary, r.messages);
+			ROBOTSIM_EXPECT(strcmp(r.result, "collision") != 0, "%s (%s %s): the robot ran into something (%s)\n%s",
+			                name, profiles[p], extra[p], r.summary, r.messages);
+			collisions += strcmp(r.result, "collision") == 0;
 			runs++;
 			reached += strcmp(r.result, "reached") == 0;
 			if (strcmp(r.result, "hit_while_stopped") == 0) {
@@ -153,7 +157,8 @@ TEST(test_movers_never_the_robots_doing)
 				         profiles[p], r.time_s);
 			}
 		}
+		robotsim_end();
 	}
-	printf("  movers: %d runs, 0 collisions, %d reached, %d hit_while_stopped:%s\n", runs, reached, hits,
-	       hits ? hit_list : " none");
+	printf("  movers: %d runs, %d collisions, %d reached, %d hit_while_stopped:%s\n", runs, collisions, reached,
+	       hits, hits ? hit_list : " none");
 }
