@@ -61,10 +61,10 @@ EFUSE      ?= 0xFF
 FUZZY_SYSTEM ?=
 BUILD   ?= build$(if $(FUZZY_SYSTEM),/fuzzy-$(basename $(notdir $(FUZZY_SYSTEM))))
 # ONLY="word ..." builds and tests just the sources whose path contains one of the words
-# (plus the core: fuzzy, sys, math, simboard, testlib), e.g. `make ONLY=sonar BUILD=build/sonar test`
+# (plus the core: fuzzy, sys, math, simboard, testlib, the simulator's parts, world and physics), e.g. `make ONLY=sonar BUILD=build/sonar test`
 # while other parts are in progress. Empty (the default) means everything.
 ONLY    ?=
-CORE    := fuzzy sys/ math/ fixmath simboard testlib sim/parts/
+CORE    := fuzzy sys/ math/ fixmath simboard testlib sim/parts/ sim/world/ sim/physics/
 only     = $(if $(strip $(ONLY)),$(foreach f,$(1),$(if $(strip $(foreach w,$(ONLY) $(CORE),$(findstring $(w),$(f)))),$(f))),$(1))
 AVR_DIR := $(BUILD)/avr
 HOST_DIR:= $(BUILD)/host
