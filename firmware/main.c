@@ -297,13 +297,14 @@ static NOINLINE void give_way(int16_t heading_cdeg, nav_output_t *out)
 	approach_step(&approach, &in, nav_running(&nav), heading_cdeg, out);
 }
 
-/* One control step: pose and ranges in, wheel commands out. The pose and the navigation's
- * output are the step's own: the snapshot keeps them for telemetry, `status`, the debugger
- * and the simulator (in gdb, `finish` from nav_step lands here: `print out.d_mm`). */
+/* One control step: pose and ranges in, wheel commands out. The pose is the step's own;
+ * the snapshot keeps what telemetry, `status`, the debugger and the simulator read. The
+ * navigation's output is static, not a local: nav_step() (its scratch on the stack) is the
+ * deepest call chain, and the output's bytes there would take the stack past its budget. */
 static NOINLINE void control_step(uint32_t now, uint8_t updated)
 {
 	nav_pose_t pose;
-	nav_output_t out;
+	static nav_output_t out;
 	sonar_picture(&sonar, updated);
 	read_pose(&pose);
 	fuse_ir(pose.heading_cdeg);
