@@ -25,16 +25,13 @@ static const struct {
 	"and the gentle arcs of an avoidance or a 180 deg turn's slow end: the heading drifts a few " \
 	"degrees, and the robot stops where its odometry puts the goal's centre: beyond 7.5 cm of error " \
 	"(of a 10 cm tolerance) it misses the goal"
-	{ "test_scenario_staggered", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_demo", "real", ODOMETRY_DRIFT },
-	{ "test_fault_garbage_on_link_during_run", "real", ODOMETRY_DRIFT " (staggered)" },
 	{ "test_scenario_wall_door", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_clutter", "real", ODOMETRY_DRIFT },
 	{ "test_scenario_goal_behind", "real", ODOMETRY_DRIFT },
 #define TRAP_DRIFT ODOMETRY_DRIFT "; the supervisor gets the robot out (it stops where its odometry " \
 	"puts the goal), but the way out takes many turns in place, each adding to the drift"
 	{ "test_scenario_u_trap", "real", TRAP_DRIFT },
-	{ "test_scenario_v_trap", "real", TRAP_DRIFT },
 	{ "test_scenario_cul_de_sac", "real", TRAP_DRIFT },
 	{ "test_scenario_horseshoe", "real", TRAP_DRIFT },
 	{ "test_scenario_room_door_behind", "real", TRAP_DRIFT },
@@ -43,9 +40,6 @@ static const struct {
 	{ "test_scenario_bottle", "real",
 	  "timeout: inside the bottle its smooth walls, met at grazing angles, return nothing; the range "
 	  "rule reads that silence as free space, leaves, and meets the wall again, until the timeout" },
-	{ "test_scenario_goal_enclosed_unreachable", "real",
-	  "late: the square's smooth walls return nothing at grazing angles, so the range rule leaves "
-	  "toward the goal several times on the way round; the verdict comes after 127 s, not within 90" },
 	{ "test_scenario_clutter_noise_dropout", "real",
 	  "collision: turning beside a box, the robot's left side sweeps into its face, which the left "
 	  "sensors meet at grazing angles (no echo) and then closer than their 2 cm minimum" },
@@ -61,9 +55,10 @@ static const struct {
 	{ "test_scenario_demo", "ideal", SLOW },
 	{ "test_scenario_clutter_noise_dropout", "ideal", SLOW },
 	{ "test_scenario_cul_de_sac", "ideal", SLOW },
+	{ "test_scenario_dense_clutter", "real", SLOW },
+	{ "test_worlds_flat_map_is_reached", "ideal", SLOW },
 	{ "test_scenario_bottle", "ideal", SLOW },
 	{ "test_scenario_room_door_behind", "ideal", SLOW },
-	{ "test_scenario_dense_clutter", "ideal", SLOW },
 	{ "test_scenario_long_oblique_wall", "ideal", SLOW },
 	{ "test_scenario_goal_enclosed_unreachable", "ideal", SLOW " (the verdict comes late)" },
 #undef SLOW
@@ -72,6 +67,7 @@ static const struct {
 	  "sensor's live neighbour and the robot grazes it" },
 	{ "test_movers_corridor_walker_is_passed_and_reached", "real", ODOMETRY_DRIFT },
 	{ "test_worlds_flat_map_is_reached", "real", ODOMETRY_DRIFT },
+	{ "test_ir_scenario_oblique_wall", "real", ODOMETRY_DRIFT },
 	{ "test_ir_scenario_glass_wall_with_a_door", "real", ODOMETRY_DRIFT " (it goes round the glass wall's far end, not through the door: 25 cm of drift after 5 m)" },
 	{ "test_ir_scenario_rangers_failing_mid_run", "real", ODOMETRY_DRIFT " (clutter)" },
 #define SLOW_IN_CLUTTER "too slow in clutter, not a collision: the memory keeps a post or a wall " \

@@ -328,7 +328,7 @@ TEST(test_desk_gdb_breaks_in_nav_step_and_reads_the_firmware)
 	snprintf(cmd, sizeof cmd,
 	         "avr-gdb -batch -nx -ex 'target remote :%u' -ex 'break nav_step' -ex continue -ex continue "
 	         "-ex 'print robot_snapshot.seq' -ex 'print nav.goal_x_mm' -ex 'print nav.has_goal' "
-	         "-ex 'delete' -ex 'break after_step' -ex continue -ex 'print robot_snapshot.seq' "
+	         "-ex 'delete' -ex 'break publish_snapshot' -ex continue -ex 'print robot_snapshot.seq' "
 	         "-ex 'print out->state' -ex 'delete' "
 	         "'%s' 2>&1",
 	         port, robotsim_firmware());
@@ -350,16 +350,16 @@ TEST(test_desk_gdb_breaks_in_nav_step_and_reads_the_firmware)
 	printf("%s", all);
 	CHECK_MSG(grc == 0, "avr-gdb failed (%d)", grc);
 	CHECK_EQ(hits, 2);
-	CHECK_MSG(strstr(all, "Breakpoint 2, after_step") != NULL, "no stop in after_step");
+	CHECK_MSG(strstr(all, "Breakpoint 2, publish_snapshot") != NULL, "no stop in publish_snapshot");
 	CHECK_EQ(n_values, 5);
 	if (n_values == 5) {
 		/* At the second step: one step published (seq +2 a step); the goal robotsim sent
-		 * (dead_ahead: 300 cm) is in the navigation; in after_step (the step's output handed
-		 * on), before it publishes the step. */
+		 * (dead_ahead: 300 cm) is in the navigation; in publish_snapshot, before it counts
+		 * the step. */
 		CHECK_EQ(values[0], 2);
 		CHECK_EQ(values[1], 3000);
 		CHECK_EQ(values[2], 1);
-		CHECK_EQ(values[3], 2);   /* after_step publishes it */
+		CHECK_EQ(values[3], 2);   /* publish_snapshot is about to count it */
 		CHECK_MSG(values[4] >= 1 && values[4] <= 3, "state %ld: driving, avoiding or turning", values[4]);
 	}
 	/* Once gdb is gone the world runs to the end of the run. */
