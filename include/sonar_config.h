@@ -5,7 +5,8 @@
  * time sonar_params_default() copies these into a sonar_params_t, which a program may change
  * before sonar_init() (sonar_bank_init() then checks it as the checks below check these).
  *
- * A slot is the fixed time one sensor owns the echo line (SPEC §4: one sensor at a time):
+ * A slot is the fixed time one sensor owns the echo line (one sensor at a time: docs/design.md
+ * §10):
  *
  *   slot start   trigger      echo must rise        echo high: 58 us per cm    guard  next slot
  *   |-- trig --|------ within RISE_TIMEOUT ------|---- up to (max + 0.5 cm) ----|------|
