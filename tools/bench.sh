@@ -73,6 +73,33 @@ done
 # ---- navigation over random worlds
 i=$(tools/gen-worlds.sh "$worldgen" "$out/worlds" "$per_level" | wc -l)
 
+# summarise PREFIX SUFFIX RUNS [hits]: the navigation keys of a file of runs (a world's name,
+# then robotsim's summary line). With "hits", hit_while_stopped is counted apart (movers);
+# without, it counts with the timeouts and other ends.
+summarise() {
+	awk -v p="$1" -v s="$2" -v hits="${4:+1}" '
+		{ n++; for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
+		  r = v["result"]
+		  if (r == "reached") { ok++; ratio += v["ratio"]; t += v["time_s"] }
+		  else if (r == "collision") coll++;
+		  else if (hits && r == "hit_while_stopped") hit++;
+		  else if (r == "stopped") stp++;
+		  else if (r == "unreachable") unr++; else tmo++;
+		  if (v["min_clearance_cm"] != "inf") { clr += v["min_clearance_cm"]; nclr++ } }
+		END {
+		  printf "%s_nav_worlds%s=%d\n", p, s, n
+		  printf "%s_nav_success_pct%s=%.1f\n", p, s, n ? 100 * ok / n : 0
+		  printf "%s_nav_collision_pct%s=%.1f\n", p, s, n ? 100 * coll / n : 0
+		  if (hits) printf "%s_nav_hit_while_stopped_pct%s=%.1f\n", p, s, n ? 100 * hit / n : 0
+		  printf "%s_nav_timeout_pct%s=%.1f\n", p, s, n ? 100 * tmo / n : 0
+		  printf "%s_nav_stopped_pct%s=%.1f\n", p, s, n ? 100 * stp / n : 0
+		  printf "%s_nav_unreachable_pct%s=%.1f\n", p, s, n ? 100 * unr / n : 0
+		  printf "%s_nav_path_ratio_mean%s=%.3f\n", p, s, ok ? ratio / ok : 0
+		  printf "%s_nav_time_mean_s%s=%.1f\n", p, s, ok ? t / ok : 0
+		  printf "%s_nav_min_clearance_mean_cm%s=%.1f\n", p, s, nclr ? clr / nclr : 0
+		}' "$3"
+}
+
 run_controller() { # NAME ELF PROFILE [EEPROM [ROBOTSIM OPTIONS...]]: keys NAME_nav_*, ending _ideal in ideal and
 	# _uncalibrated in real without EEPROM (each run gets its own copy of EEPROM)
 	name=$1
@@ -93,24 +120,7 @@ run_controller() { # NAME ELF PROFILE [EEPROM [ROBOTSIM OPTIONS...]]: keys NAME_
 		line=$("$0" --firmware "$1" --profile "$3" $ee $7 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
 		echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$profile" "$eeprom" "$out/eeprom" \
 		"$name" "$*" >>"$runs"
-	awk -v p="$name" -v s="$suffix" '
-		{ n++; for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
-		  if (v["result"] == "reached") { ok++; ratio += v["ratio"]; t += v["time_s"] }
-		  else if (v["result"] == "collision") coll++;
-		  else if (v["result"] == "stopped") stp++;
-		  else if (v["result"] == "unreachable") unr++; else tmo++;
-		  if (v["min_clearance_cm"] != "inf") { clr += v["min_clearance_cm"]; nclr++ } }
-		END {
-		  printf "%s_nav_worlds%s=%d\n", p, s, n
-		  printf "%s_nav_success_pct%s=%.1f\n", p, s, n ? 100 * ok / n : 0
-		  printf "%s_nav_collision_pct%s=%.1f\n", p, s, n ? 100 * coll / n : 0
-		  printf "%s_nav_timeout_pct%s=%.1f\n", p, s, n ? 100 * tmo / n : 0
-		  printf "%s_nav_stopped_pct%s=%.1f\n", p, s, n ? 100 * stp / n : 0
-		  printf "%s_nav_unreachable_pct%s=%.1f\n", p, s, n ? 100 * unr / n : 0
-		  printf "%s_nav_path_ratio_mean%s=%.3f\n", p, s, ok ? ratio / ok : 0
-		  printf "%s_nav_time_mean_s%s=%.1f\n", p, s, ok ? t / ok : 0
-		  printf "%s_nav_min_clearance_mean_cm%s=%.1f\n", p, s, nclr ? clr / nclr : 0
-		}' "$runs"
+	summarise "$name" "$suffix" "$runs"
 }
 
 for variant in real ideal uncalibrated; do
@@ -205,25 +215,7 @@ run_movers() { # NAME ELF PROFILE
 		w={}; seed=$(basename "$w" .world | sed "s/.*_s//")
 		line=$("$0" --firmware "$1" --profile "$3" --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
 		echo "$(basename "$w" .world) $line"' "$robotsim" "$2" "$timeout_s" "$3" >"$runs"
-	awk -v p="level9_$name" -v s="$suffix" '
-		{ n++; for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
-		  r = v["result"]
-		  if (r == "reached") { ok++; ratio += v["ratio"]; t += v["time_s"] }
-		  else if (r == "collision") coll++; else if (r == "hit_while_stopped") hit++;
-		  else if (r == "stopped") stp++; else if (r == "unreachable") unr++; else tmo++
-		  if (v["min_clearance_cm"] != "inf") { clr += v["min_clearance_cm"]; nclr++ } }
-		END {
-		  printf "%s_nav_worlds%s=%d\n", p, s, n
-		  printf "%s_nav_success_pct%s=%.1f\n", p, s, n ? 100 * ok / n : 0
-		  printf "%s_nav_collision_pct%s=%.1f\n", p, s, n ? 100 * coll / n : 0
-		  printf "%s_nav_hit_while_stopped_pct%s=%.1f\n", p, s, n ? 100 * hit / n : 0
-		  printf "%s_nav_timeout_pct%s=%.1f\n", p, s, n ? 100 * tmo / n : 0
-		  printf "%s_nav_stopped_pct%s=%.1f\n", p, s, n ? 100 * stp / n : 0
-		  printf "%s_nav_unreachable_pct%s=%.1f\n", p, s, n ? 100 * unr / n : 0
-		  printf "%s_nav_path_ratio_mean%s=%.3f\n", p, s, ok ? ratio / ok : 0
-		  printf "%s_nav_time_mean_s%s=%.1f\n", p, s, ok ? t / ok : 0
-		  printf "%s_nav_min_clearance_mean_cm%s=%.1f\n", p, s, nclr ? clr / nclr : 0
-		}' "$runs"
+	summarise "level9_$name" "$suffix" "$runs" hits
 }
 : >"$out/level9.txt"
 for profile in real ideal; do
