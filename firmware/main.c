@@ -571,7 +571,9 @@ NAKED USED SECTION(".init3") static void early_init(void)
 	wdt_disable();
 }
 
-int main(void)
+/* Everything up: the bridge off first, then the settings (the infrared calibration and the
+ * navigation's tuning live there), the link and the interrupts; the banner says what loaded. */
+static void boot(void)
 {
 	motor_init();                        /* bridge off first: before anything can go wrong */
 	odometry_init(&odo);
@@ -595,7 +597,61 @@ int main(void)
 	if (loop.nav_ok)
 		nav_go(&nav);
 #endif
+}
 
+/* A control step when a sonar result came in and CONTROL_MIN_PERIOD_MS passed, or when
+ * CONTROL_MAX_PERIOD_MS passed without one (a robot whose sensors fall silent still stops). */
+static void step_when_due(uint32_t now)
+{
+	if (sonar_fresh())
+		fresh_acc |= sonar_poll();
+	if (!loop.sonar_ready)
+		loop.sonar_ready = sonar_has_verdicts(now);
+	uint16_t since_step = ms_since(now, last_step_ms);
+	if (loop.nav_ok && loop.sonar_ready &&
+	    ((fresh_acc && since_step >= CONTROL_MIN_PERIOD_MS) || since_step >= CONTROL_MAX_PERIOD_MS)) {
+		last_step_ms = (uint16_t)now;
+		control_step(now, fresh_acc);
+		fresh_acc = 0;
+	}
+}
+
+/* A telemetry line on its period; a line in two parts sends its second part on a later
+ * pass, when the transmitter has room. */
+static void telemetry_when_due(uint32_t now)
+{
+	if (telemetry_period_ms && ms_since(now, last_telemetry_ms) >= telemetry_period_ms) {
+		last_telemetry_ms = (uint16_t)now;
+		send_telemetry(now, 0);
+		loop.plot_rest = cmd.st.telemetry_plot || ir_fitted();   /* its second part */
+	} else if (loop.plot_rest && send_telemetry(now, 1)) {
+		loop.plot_rest = 0;
+	}
+}
+
+/* Sleep until the next piece of work is due (the next motor step, control step or telemetry
+ * line), unless a sonar result or a byte (one that can be taken now) is already waiting.
+ * Tested with interrupts off, so none slips in between; other interrupts (the tick,
+ * encoders, the UART sender) wake the CPU for these tests only. */
+static void sleep_until_due(uint32_t now)
+{
+	uint8_t wait = sleep_ms(now);
+	uint8_t tick = (uint8_t)now;
+	cli();
+	while ((uint8_t)(clock_ms8() - tick) < wait && !sonar_fresh() &&
+	       (loop.link_wait || !uart_rx_pending())) {
+		sleep_enable();
+		sei();
+		sleep_cpu();
+		sleep_disable();
+		cli();
+	}
+	sei();
+}
+
+int main(void)
+{
+	boot();
 	for (;;) {
 		wdt_reset();
 		uint32_t now = clock_ms();
@@ -605,43 +661,11 @@ int main(void)
 		if (cmd.st.events)
 			apply_commands(now);
 		motor_update(now, &odo);
-		if (sonar_fresh())
-			fresh_acc |= sonar_poll();
-		if (!loop.sonar_ready)
-			loop.sonar_ready = sonar_has_verdicts(now);
-		uint16_t since_step = ms_since(now, last_step_ms);
-		if (loop.nav_ok && loop.sonar_ready &&
-		    ((fresh_acc && since_step >= CONTROL_MIN_PERIOD_MS) || since_step >= CONTROL_MAX_PERIOD_MS)) {
-			last_step_ms = (uint16_t)now;
-			control_step(now, fresh_acc);
-			fresh_acc = 0;
-		}
+		step_when_due(now);
 		if (event_state)
 			send_event(now);
 		poll_settings();
-		if (telemetry_period_ms && ms_since(now, last_telemetry_ms) >= telemetry_period_ms) {
-			last_telemetry_ms = (uint16_t)now;
-			send_telemetry(now, 0);
-			loop.plot_rest = cmd.st.telemetry_plot || ir_fitted();   /* its second part */
-		} else if (loop.plot_rest && send_telemetry(now, 1)) {
-			loop.plot_rest = 0;
-		}
-		/* Sleep until the next piece of work is due (the next motor step, control step or
-		 * telemetry line), unless a sonar result or a byte (one that can be taken now) is
-		 * already waiting. Tested with interrupts off, so none slips in between; other
-		 * interrupts (the tick, encoders, the UART sender) wake the CPU for these tests
-		 * only. */
-		uint8_t wait = sleep_ms(now);
-		uint8_t tick = (uint8_t)now;
-		cli();
-		while ((uint8_t)(clock_ms8() - tick) < wait && !sonar_fresh() &&
-		       (loop.link_wait || !uart_rx_pending())) {
-			sleep_enable();
-			sei();
-			sleep_cpu();
-			sleep_disable();
-			cli();
-		}
-		sei();
+		telemetry_when_due(now);
+		sleep_until_due(now);
 	}
 }

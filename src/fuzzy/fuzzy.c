@@ -171,66 +171,60 @@ static int16_t centroid(int32_t moment, uint32_t area, uint16_t scale)
 	return neg ? (int16_t)-(int16_t)q : (int16_t)q;
 }
 
-void fuzzy_eval(const fuzzy_engine_t *e, int16_t in0, int16_t in1, uint8_t side,
-                fuzzy_result_t *r)
+/* Step 1 for the (up to) 2 x 2 rules the active terms select: each rule's strength (the min
+ * of its two memberships) into r->fired, the highest strength per output term into height[]
+ * (a bit per term in the returned mask), FUZZY_FLAG_TWO_SIDED in *flags when a fired rule's
+ * output depends on the side. */
+static uint8_t fire_rules(const fuzzy_system_t *sys, fuzzy_mu_t mu[2][2], uint8_t first0,
+                          uint8_t first1, uint8_t side, fuzzy_mu_t height[FUZZY_MAX_TERMS],
+                          uint8_t *flags, fuzzy_result_t *r)
 {
-	const fuzzy_system_t *sys = e->sys;
-	fuzzy_mu_t mu[2][2], height[FUZZY_MAX_TERMS];
-
-	side = r->side = (side == FUZZY_SIDE_R) ? FUZZY_SIDE_R : FUZZY_SIDE_L;
-
-	/* 0. Fuzzify. */
-	uint8_t first0 = fuzzify(mu[0], &sys->in[0], in0);
-	uint8_t first1 = fuzzify(mu[1], &sys->in[1], in1);
-
-	/* 1. Fire. */
-	uint8_t n_cols = sys->in[1].n_terms, mask = 0, flags = 0, n = 0;
+	uint8_t n_cols = sys->in[1].n_terms, mask = 0, n_fired = 0;
 	for (uint8_t i = 0; i < 2; i++) {
 		if (!mu[0][i])
 			continue; /* also keeps a missing last row unread */
 		const fuzzy_rule_t *cell = &sys->rules[(first0 + i) * n_cols + first1];
 		for (uint8_t j = 0; j < 2; j++, cell++) {
-			fuzzy_mu_t w = mu[0][i] < mu[1][j] ? mu[0][i] : mu[1][j];
-			if (!w)
+			fuzzy_mu_t strength = mu[0][i] < mu[1][j] ? mu[0][i] : mu[1][j];
+			if (!strength)
 				continue;
-			uint8_t k = cell->out[side];
-			if (k == FUZZY_NO_TERM)
+			uint8_t term = cell->out[side];
+			if (term == FUZZY_NO_TERM)
 				continue;
 			if (cell->out[FUZZY_SIDE_L] != cell->out[FUZZY_SIDE_R])
-				flags |= FUZZY_FLAG_TWO_SIDED;
-			r->fired[n].number = cell->number;
-			r->fired[n].strength = w;
-			n++;
-			uint8_t bit = (uint8_t)(1u << k);
-			if (!(mask & bit) || w > height[k])
-				height[k] = w;
+				*flags |= FUZZY_FLAG_TWO_SIDED;
+			r->fired[n_fired].number = cell->number;
+			r->fired[n_fired].strength = strength;
+			n_fired++;
+			uint8_t bit = (uint8_t)(1u << term);
+			if (!(mask & bit) || strength > height[term])
+				height[term] = strength;
 			mask |= bit;
 		}
 	}
-	r->n_fired = n;
+	r->n_fired = n_fired;
+	return mask;
+}
 
-	/* 2. The side rule. */
-	uint8_t left = mask & e->left_terms;
-	if (left && left != mask && !sys->out.mamdani_only) {
-		flags |= FUZZY_FLAG_SPLIT;
-		mask = side ? (uint8_t)(mask ^ left) : left;
-	}
-
-	/* 3. Area and moment. */
-	sums_t s = { 0, 0 };
-	const fuzzy_out_term_t *t = sys->out.terms;
-	uint8_t carried = 0; /* p's left edge came from term k-1 */
-	piece_t p = { 0, 0, 0, 0 };
+/* Step 3: 6·area and 6·moment of the aggregated set of the terms in mask, piece by piece as
+ * described above: each fired term, less its overlap with a fired right neighbour clipped at
+ * hv = min(h_k, h_k+1, pair_peak[k]). */
+static sums_t aggregate(const fuzzy_engine_t *e, uint8_t mask, const fuzzy_mu_t height[FUZZY_MAX_TERMS])
+{
+	sums_t sums = { 0, 0 };
+	const fuzzy_out_term_t *t = e->sys->out.terms;
+	uint8_t carried = 0; /* piece's left edge came from term k-1 */
+	piece_t piece = { 0, 0, 0, 0 };
 	for (uint8_t k = 0; mask; k++, t++, mask >>= 1) {
 		if (!(mask & 1))
 			continue;
 		uint16_t h = height[k];
 		if (!carried) {
-			p.x0 = t->a;
-			p.x1 = t->b;
+			piece.x0 = t->a;
+			piece.x1 = t->b;
 		}
-		p.x2 = t->c;
-		p.x3 = t->d;
+		piece.x2 = t->c;
+		piece.x3 = t->d;
 		carried = 0;
 		if (mask & 2) {
 			uint16_t h_next = height[k + 1], hv = e->pair_peak[k];
@@ -243,28 +237,52 @@ void fuzzy_eval(const fuzzy_engine_t *e, int16_t in0, int16_t in1, uint8_t side,
 				if (h == h_next)
 					continue; /* one piece with k+1 */
 			} else if (hv == h) {
-				p.x2 = t[1].b;
-				p.x3 = t[1].a;
+				piece.x2 = t[1].b;
+				piece.x3 = t[1].a;
 			} else if (hv) {
-				piece_t v = { t->d, t->c, t[1].b, t[1].a };
-				add_piece(&s, hv, v);
+				piece_t valley = { t->d, t->c, t[1].b, t[1].a };
+				add_piece(&sums, hv, valley);
 			}
 		}
-		add_piece(&s, h, p);
+		add_piece(&sums, h, piece);
 		if (carried) {
-			p.x0 = t->d;
-			p.x1 = t->c;
+			piece.x0 = t->d;
+			piece.x1 = t->c;
 		}
 	}
+	return sums;
+}
 
-	/* 4. The centroid. */
-	if ((int32_t)s.area6 <= 0) {
+void fuzzy_eval(const fuzzy_engine_t *e, int16_t in0, int16_t in1, uint8_t side,
+                fuzzy_result_t *r)
+{
+	const fuzzy_system_t *sys = e->sys;
+	fuzzy_mu_t mu[2][2], height[FUZZY_MAX_TERMS];
+
+	side = r->side = (side == FUZZY_SIDE_R) ? FUZZY_SIDE_R : FUZZY_SIDE_L;
+
+	/* 0. Fuzzify; 1. fire. */
+	uint8_t first0 = fuzzify(mu[0], &sys->in[0], in0);
+	uint8_t first1 = fuzzify(mu[1], &sys->in[1], in1);
+	uint8_t flags = 0;
+	uint8_t mask = fire_rules(sys, mu, first0, first1, side, height, &flags, r);
+
+	/* 2. The side rule: of a set with terms on both sides, only the robot's side's terms. */
+	uint8_t left = mask & e->left_terms;
+	if (left && left != mask && !sys->out.mamdani_only) {
+		flags |= FUZZY_FLAG_SPLIT;
+		mask = side ? (uint8_t)(mask ^ left) : left;
+	}
+
+	/* 3. Area and moment; 4. the centroid. */
+	sums_t sums = aggregate(e, mask, height);
+	if ((int32_t)sums.area6 <= 0) {
 		r->flags = flags | FUZZY_FLAG_NONE_FIRED;
 		r->out = 0;
 		return;
 	}
 	r->flags = flags;
-	r->out = centroid((int32_t)s.moment6, s.area6, sys->out.scale);
+	r->out = centroid((int32_t)sums.moment6, sums.area6, sys->out.scale);
 }
 
 #endif

@@ -575,35 +575,36 @@ static NOINLINE void cal_step(motor_ctl_t *c, uint32_t now_ms, const int16_t n[M
 void motor_ctl_step(motor_ctl_t *c, uint32_t now_ms, int16_t dl, int16_t dr,
                     motor_output_t out[MOTOR_SIDES])
 {
-	uint16_t el = (uint16_t)((uint16_t)now_ms - c->last_step_ms);
-	uint16_t dt = MOTOR_PERIOD_MS;
+	uint16_t elapsed_ms = (uint16_t)((uint16_t)now_ms - c->last_step_ms);
+	uint16_t dt_ms = MOTOR_PERIOD_MS;
 	if (c->stepped)
-		dt = (uint16_t)(el < 1 ? 1 : (el > MOTOR_DT_MAX_MS ? MOTOR_DT_MAX_MS : el));
+		dt_ms = (uint16_t)(elapsed_ms < 1 ? 1
+		                   : (elapsed_ms > MOTOR_DT_MAX_MS ? MOTOR_DT_MAX_MS : elapsed_ms));
 	c->stepped = 1;
 	c->last_step_ms = (uint16_t)now_ms;
-	step_k_t k = step_constants(dt);
-
-	int16_t n[MOTOR_SIDES] = { dl, dr };
+	step_k_t k = step_constants(dt_ms);
+	int16_t counts[MOTOR_SIDES] = { dl, dr };
 	int32_t travel[MOTOR_SIDES];
-	uint8_t still = 1;
+	uint8_t still = 1;   /* both wheels still for MOTOR_STILL_MS */
 	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
-		motor_wheel_t *w = &c->w[i];
-		n[i] = (int16_t)clamp32(n[i], -COUNTS_MAX, COUNTS_MAX);
-		travel[i] = n[i] * motor_cal.um_per_count_q8[i];               /* <= 2^30 */
-		w->speed = (int16_t)per_dt(travel[i], &k, 4000);
-		int16_t mag = w->drive < 0 ? (int16_t)-w->drive : w->drive; /* drive of the interval */
-		if (n[i] != 0)
-			w->still_ms = 0;
-		else if (w->still_ms < 60000u)
-			w->still_ms = (uint16_t)(w->still_ms + dt);
-		if (n[i] != 0 || mag < MOTOR_STALL_DRIVE)
-			w->stall_ms = 0;
-		else if (w->stall_ms < 60000u)
-			w->stall_ms = (uint16_t)(w->stall_ms + dt);
-		if (w->still_ms < MOTOR_STILL_MS)
+		motor_wheel_t *wheel = &c->w[i];
+		counts[i] = (int16_t)clamp32(counts[i], -COUNTS_MAX, COUNTS_MAX);
+		travel[i] = counts[i] * motor_cal.um_per_count_q8[i];          /* <= 2^30 */
+		wheel->speed = (int16_t)per_dt(travel[i], &k, 4000);
+		/* A wheel driven above MOTOR_STALL_DRIVE over the interval that counts nothing is
+		 * stalling. */
+		int16_t drive_mag = wheel->drive < 0 ? (int16_t)-wheel->drive : wheel->drive;
+		if (counts[i] != 0)
+			wheel->still_ms = 0;
+		else if (wheel->still_ms < 60000u)
+			wheel->still_ms = (uint16_t)(wheel->still_ms + dt_ms);
+		if (counts[i] != 0 || drive_mag < MOTOR_STALL_DRIVE)
+			wheel->stall_ms = 0;
+		else if (wheel->stall_ms < 60000u)
+			wheel->stall_ms = (uint16_t)(wheel->stall_ms + dt_ms);
+		if (wheel->still_ms < MOTOR_STILL_MS)
 			still = 0;
 	}
-
 	if (c->state == MOTOR_STATE_RUN &&
 	    (uint16_t)((uint16_t)now_ms - c->last_cmd_ms) >= MOTOR_CMD_TIMEOUT_MS) {
 		c->faults |= MOTOR_FAULT_TIMEOUT;
@@ -624,7 +625,7 @@ void motor_ctl_step(motor_ctl_t *c, uint32_t now_ms, int16_t dl, int16_t dr,
 			wheel_step(c, i, &k, travel[i]);
 		break;
 	case MOTOR_STATE_CALIBRATE:
-		cal_step(c, now_ms, n);
+		cal_step(c, now_ms, counts);
 		break;
 	case MOTOR_STATE_STOPPING:
 		if (still || (uint16_t)((uint16_t)now_ms - c->phase_ms) >= MOTOR_BRAKE_MAX_MS)
