@@ -139,6 +139,7 @@ typedef struct {
 
 	/* Early ends: the firmware's own verdicts on the link. */
 	int stop_armed;             /* the last event was ev=fault or ev=blocked */
+	char last_event[16];        /* the state of the firmware's last ev= line ("none": none) */
 	double stop_event_s;        /* ... sent at this time */
 	double last_motion_s;       /* the body last moved at this time */
 
@@ -523,6 +524,15 @@ static void script_resume(void)
 static void on_event(const char *state)
 {
 	size_t n = strcspn(state, " ");
+	/* Only a known word (the firmware's NAV states are short lowercase words): a garbled line
+	 * must not put spaces or an unbounded string into the stats line. */
+	size_t w = 0;
+	while (w < n && w < sizeof sim.last_event - 1 && state[w] >= 'a' && state[w] <= 'z')
+		w++;
+	if (w == n && n > 0) {
+		memcpy(sim.last_event, state, n);
+		sim.last_event[n] = '\0';
+	}
 	if (n == 11 && strncmp(state, "unreachable", n) == 0) {
 		finish(WORLD_RESULT_UNREACHABLE);
 	} else if ((n == 5 && strncmp(state, "fault", n) == 0) ||
@@ -1003,6 +1013,7 @@ int main(int argc, char **argv)
 	sim.heading_rad = remainder(sim.world->heading_deg, 360.0) * PI / 180.0;
 	sim.min_clear_cm = world_clearance_at(sim.world, 0.0, sim.x, sim.y, sim.world->body_r, NULL);
 	sim.odo_error_cm = -1.0;
+	strcpy(sim.last_event, "none");
 	drive_params_robot(&sim.drive, sim.opt.profile == WORLD_PROFILE_HARSH, sim.opt.robot_seed);
 	if (sim.opt.lifted)
 		sim.drive.traction_n = 1e-9;   /* wheels off the ground: no grip, no load */
@@ -1079,10 +1090,11 @@ int main(int argc, char **argv)
 	if (sim.odo_error_cm >= 0.0)
 		snprintf(odo_error, sizeof odo_error, "%.1f", sim.odo_error_cm);
 	printf("stats: profile=%s sim_s=%.2f wall_s=%.2f speed_x=%.1f cpu_load_pct=%.2f stack_peak_bytes=%u "
-	       "ram_static_bytes=%u ghost_echoes=%u odo_error_cm=%s\n",
+	       "ram_static_bytes=%u ghost_echoes=%u odo_error_cm=%s last_event=%s\n",
 	       world_profile_name(sim.opt.profile), sim.t_end, wall, wall > 0 ? sim.t_end / wall : 0.0,
 	       cycles ? 100.0 * (double)(cycles - sim.board.sleep_cycles) / (double)cycles : 0.0,
-	       simboard_stack_peak(&sim.board), (unsigned)(sim.board.data_end - 0x100), ghosts, odo_error);
+	       simboard_stack_peak(&sim.board), (unsigned)(sim.board.data_end - 0x100), ghosts, odo_error,
+	       sim.last_event);
 
 	world_summary_t s = { sim.result, sim.t_end, sim.path_cm,
 	                      sim.shortest.status == PATH_OK ? sim.shortest.length_cm : INFINITY,

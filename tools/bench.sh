@@ -19,7 +19,11 @@
 # - level 9: BENCH_MOVER_WORLDS (default 30) generated worlds with 1-5 movers, the same
 #   figures per controller and profile, hit_while_stopped apart from collisions
 # - physics: every closed-loop figure twice, in robotsim's `real` profile (the default: the
-#   keys without a suffix) and in `ideal` (the same keys ending in _ideal).
+#   keys without a suffix) and in `ideal` (the same keys ending in _ideal); the navigation
+#   over random worlds also in `harsh` (keys ending in _harsh, robot 1 calibrated in harsh).
+# - timeouts: *_nav_odometry_miss_pct counts the timed-out runs whose firmware said it had
+#   reached the goal (robotsim's last_event=reached): its odometry put it there, the truth
+#   was outside the tolerance.
 # - calibration: in `real` the robot is robot seed 1 calibrated as a builder would (make
 #   calibrate's BUILD/calib/robot-1-real.eep, a copy for each run); the navigation figures
 #   again with the robot out of the box, keys ending in _uncalibrated (what calibration
@@ -85,6 +89,7 @@ summarise() {
 		  else if (hits && r == "hit_while_stopped") hit++;
 		  else if (r == "stopped") stp++;
 		  else if (r == "unreachable") unr++; else tmo++;
+		  if (r == "timeout" && v["last_event"] == "reached") miss++;
 		  if (v["min_clearance_cm"] != "inf") { clr += v["min_clearance_cm"]; nclr++ } }
 		END {
 		  printf "%s_nav_worlds%s=%d\n", p, s, n
@@ -92,6 +97,9 @@ summarise() {
 		  printf "%s_nav_collision_pct%s=%.1f\n", p, s, n ? 100 * coll / n : 0
 		  if (hits) printf "%s_nav_hit_while_stopped_pct%s=%.1f\n", p, s, n ? 100 * hit / n : 0
 		  printf "%s_nav_timeout_pct%s=%.1f\n", p, s, n ? 100 * tmo / n : 0
+		  # of those, the runs whose firmware stopped at the goal by its odometry (ev=reached)
+		  # outside the tolerance: dead reckoning missed, not the navigation
+		  printf "%s_nav_odometry_miss_pct%s=%.1f\n", p, s, n ? 100 * miss / n : 0
 		  printf "%s_nav_stopped_pct%s=%.1f\n", p, s, n ? 100 * stp / n : 0
 		  printf "%s_nav_unreachable_pct%s=%.1f\n", p, s, n ? 100 * unr / n : 0
 		  printf "%s_nav_path_ratio_mean%s=%.3f\n", p, s, ok ? ratio / ok : 0
@@ -117,18 +125,22 @@ run_controller() { # NAME ELF PROFILE [EEPROM [ROBOTSIM OPTIONS...]]: keys NAME_
 	done | xargs -P "$jobs" -I{} sh -c '
 		w={}; seed=$(basename "$w" .world | sed "s/.*_s//"); ee=""
 		if [ -n "$4" ]; then ee="$5/$(basename "$w" .world)-$6.eep"; cp "$4" "$ee"; ee="--eeprom $ee"; fi
-		line=$("$0" --firmware "$1" --profile "$3" $ee $7 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
-		echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$profile" "$eeprom" "$out/eeprom" \
+		run=$("$0" --firmware "$1" --profile "$3" $ee $7 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null)
+		ev=$(echo "$run" | sed -n "s/^stats:.* last_event=\([a-z]*\).*/\1/p")
+		echo "$(basename "$w" .world) $(echo "$run" | tail -n 1) last_event=$ev"' "$robotsim" "$elf" "$timeout_s" "$profile" "$eeprom" "$out/eeprom" \
 		"$name" "$*" >>"$runs"
 	summarise "$name" "$suffix" "$runs"
 }
 
-for variant in real ideal uncalibrated; do
+calibrated_harsh="$build/calib/robot-1-harsh.eep"
+[ -f "$calibrated_harsh" ] || { echo "bench: no $calibrated_harsh (make calibrate PROFILE=harsh builds it)" >&2; exit 1; }
+for variant in real ideal harsh uncalibrated; do
 	profile=$variant
 	sfx="_$variant"
 	ee=""
 	case $variant in
 	real) sfx=""; ee=$calibrated ;;
+	harsh) ee=$calibrated_harsh ;;
 	uncalibrated) profile=real ;;
 	esac
 	run_controller fuzzy "$build/avr/robot.elf" "$profile" "$ee" | tee "$out/fuzzy$sfx.txt"
@@ -241,18 +253,19 @@ done
 	echo "| simulation speed (demo run, real / ideal) | $(kv speed_x) / $(kvi speed_x) x real time |"
 	echo "| CPU share per task (demo run, real) | $(echo "$tasks" | sed 's/^cpu_tasks: //; s/_pct=/ /g; s/ samples=[0-9]*//; s/\([0-9]\) /\1 %, /g') % |"
 	echo
-	echo "| controller | profile | worlds | success % | collision % | timeout % | path ratio | time s | min clearance cm |"
-	echo "|---|---|---|---|---|---|---|---|---|"
+	echo "| controller | profile | worlds | success % | collision % | timeout % | of which odometry miss % | path ratio | time s | min clearance cm |"
+	echo "|---|---|---|---|---|---|---|---|---|---|"
 	for c in fuzzy fuzzy_sonar_only apf; do
-		for sfx in "" _uncalibrated _ideal; do
+		for sfx in "" _uncalibrated _harsh _ideal; do
 			[ -f "$out/$c$sfx.txt" ] || continue
 			case $sfx in
 			"") prof="real, calibrated" ;;
 			_uncalibrated) prof="real, out of the box" ;;
+			_harsh) prof="harsh, calibrated" ;;
 			*) prof=ideal ;;
 			esac
 			g() { sed -n "s/^${c}_nav_$1$sfx=//p" "$out/$c$sfx.txt"; }
-			echo "| $c | $prof | $(g worlds) | $(g success_pct) | $(g collision_pct) | $(g timeout_pct) | $(g path_ratio_mean) | $(g time_mean_s) | $(g min_clearance_mean_cm) |"
+			echo "| $c | $prof | $(g worlds) | $(g success_pct) | $(g collision_pct) | $(g timeout_pct) | $(g odometry_miss_pct) | $(g path_ratio_mean) | $(g time_mean_s) | $(g min_clearance_mean_cm) |"
 		done
 	done
 	echo

@@ -72,6 +72,8 @@ TEST(test_robotsim_io_long_uart_script_arrives_whole)
 	CHECK_EQ(link, 1);
 	CHECK_EQ(stop, 1);
 	CHECK_EQ(errs, 1);
+	/* Driving, then stopped by the link: no ev= line, and the stats line says so. */
+	CHECK_MSG(strstr(r.stats, " last_event=none") != NULL, "stats: %s", r.stats);
 }
 
 /* Each refused before the run: exit 3, its message, and no run (no stats line). */
@@ -191,6 +193,9 @@ TEST(test_robotsim_io_script_waits_for_the_robot_and_ends_the_run)
 	double odo_error = robotsim_stat(&r, "odo_error_cm");
 	CHECK_MSG(fabs(odo_error - hypot(tx - ox, ty - oy)) < 0.3, "odo_error_cm=%.2f, the note's %.2f", odo_error,
 	          hypot(tx - ox, ty - oy));
+	/* The firmware's last event, as the stats line names it: this run's was ev=reached (a
+	 * run without any event says none: test_robotsim_io_long_uart_script_arrives_whole). */
+	CHECK_MSG(strstr(r.stats, " last_event=reached") != NULL, "stats: %s", r.stats);
 	/* The first status, at rest at the start: the note says (0, 0). */
 	CHECK(strstr(log, "# robotsim: true pose x=0.00 y=0.00 h=0.00\n") != NULL);
 	/* --uart-end needs a script. */
