@@ -17,7 +17,7 @@
  *
  * Inputs have their pull-ups off (PORT bit 0): the encoder drives them (use modules with
  * push-pull outputs or their own pull-up resistors), and in simavr 1.6 a pull-up would
- * override the simulated encoder (trap 7).
+ * override the simulated encoder (docs/simavr.md, trap 7).
  *
  * External interrupt bits: this module sets ISC41:40 = 01 and ISC51:50 = 01 in EICRB,
  * INT4 and INT5 in EIMSK, and clears INTF4/INTF5 in EIFR; it leaves INT6/INT7 alone (INT7
