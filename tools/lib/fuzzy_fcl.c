@@ -101,170 +101,252 @@ static int method_is(fzp_t *p, const char *s, size_t kw, const char *want, const
 	return 0;
 }
 
+#define FCL_DECL_MAX 8 /* declarations a file may hold */
+
+/* The reader's state across the lines of one file. */
+typedef struct {
+	fzp_t *p;
+	fzm_model_t *model;
+	decl_t *decl; /* FCL_DECL_MAX entries */
+	int n_decl;
+	section_t sec;
+	fzm_var_t *var; /* the variable of the open FUZZIFY/DEFUZZIFY block */
+	int line;
+} fcl_reader_t;
+
+/* Removes comments from the line in place: (* ... *) across lines (in_comment carries the
+ * state to the next line), // to the end. */
+static void strip_comments(char *buf, int *in_comment)
+{
+	char *kept = buf;
+	for (char *r = buf; *r;) {
+		if (*in_comment) {
+			if (r[0] == '*' && r[1] == ')') {
+				*in_comment = 0;
+				r += 2;
+			} else {
+				r++;
+			}
+		} else if (r[0] == '(' && r[1] == '*') {
+			*in_comment = 1;
+			r += 2;
+		} else if (r[0] == '/' && r[1] == '/') {
+			break;
+		} else {
+			*kept++ = *r++;
+		}
+	}
+	*kept = '\0';
+}
+
+/* Drops trailing blanks and the statement's ';'. */
+static void trim_statement(char *buf)
+{
+	size_t n = strlen(buf);
+	while (n && (isspace((unsigned char)buf[n - 1]) || buf[n - 1] == ';'))
+		buf[--n] = '\0';
+}
+
+/* "NAME : REAL" inside VAR_INPUT or VAR_OUTPUT, or the END_VAR that closes it. */
+static int read_declaration(fcl_reader_t *r, const char *k)
+{
+	if (starts(k, "END_VAR")) {
+		r->sec = S_BLOCK;
+		return 0;
+	}
+	size_t nl = strcspn(k, " \t:");
+	const char *type = skip(k + nl);
+	if (*type != ':' || !starts(skip(type + 1), "REAL"))
+		return fzp_fail(r->p, r->line, "expected 'NAME : REAL;'");
+	if (r->n_decl == FCL_DECL_MAX)
+		return fzp_fail(r->p, r->line, "more than two inputs and two outputs");
+	decl_t *d = &r->decl[r->n_decl];
+	if (fzp_name(r->p, d->name, k, nl, r->line))
+		return -1;
+	d->output = r->sec == S_VAR_OUT;
+	d->line = r->line;
+	r->n_decl++;
+	return 0;
+}
+
+/* FUZZIFY NAME or DEFUZZIFY NAME: the declared variable's block opens. Variables are added
+ * in the declarations' order, whatever the order of the blocks. */
+static int open_variable_block(fcl_reader_t *r, const char *k)
+{
+	int output = starts(k, "DEFUZZIFY");
+	const char *name = skip(k + (output ? 9 : 7));
+	int i;
+	for (i = 0; i < r->n_decl && strcmp(r->decl[i].name, name); i++)
+		;
+	if (i == r->n_decl)
+		return fzp_fail(r->p, r->line, "'%s' is not declared in VAR_%s", name, output ? "OUTPUT" : "INPUT");
+	if (r->decl[i].output != output)
+		return fzp_fail(r->p, r->line, "'%s' is declared as an %s", name, output ? "input" : "output");
+	int rc = 0;
+	for (int j = 0; j < r->n_decl && rc == 0; j++) {
+		int o, idx;
+		if (r->decl[j].output == output && !fzp_find_var(r->p, r->decl[j].name, &o, &idx) &&
+		    !fzp_add_var(r->p, output, r->decl[j].name, r->decl[j].line))
+			rc = -1;
+	}
+	int o, idx;
+	r->var = rc ? NULL : fzp_find_var(r->p, name, &o, &idx);
+	r->sec = output ? S_DEFUZZIFY : S_FUZZIFY;
+	return rc;
+}
+
+/* A statement of the function block itself: a section opens, or the block ends. */
+static int read_block_statement(fcl_reader_t *r, const char *k)
+{
+	if (starts(k, "VAR_INPUT") || starts(k, "VAR_OUTPUT"))
+		r->sec = starts(k, "VAR_INPUT") ? S_VAR_IN : S_VAR_OUT;
+	else if (starts(k, "FUZZIFY") || starts(k, "DEFUZZIFY"))
+		return open_variable_block(r, k);
+	else if (starts(k, "RULEBLOCK"))
+		r->sec = S_RULES;
+	else if (starts(k, "END_FUNCTION_BLOCK"))
+		r->sec = S_END;
+	else
+		return fzp_fail(r->p, r->line, "unexpected '%s'", k);
+	return 0;
+}
+
+/* "RANGE := (MIN .. MAX)" of the open variable. */
+static int read_range(fcl_reader_t *r, const char *k)
+{
+	const char *q = setting_value(k, 5);
+	if (*q++ != '(' || fzp_number(&q, &r->var->min, ".") || strncmp(q = skip(q), "..", 2) ||
+	    (q += 2, fzp_number(&q, &r->var->max, ")")) || *skip(q) != ')')
+		return fzp_fail(r->p, r->line, "expected 'RANGE := (MIN .. MAX);'");
+	return 0;
+}
+
+/* "DEFAULT := VALUE" of the output (nan or NC: no value). */
+static int read_default(fcl_reader_t *r, const char *k)
+{
+	const char *q = setting_value(k, 7);
+	if (!strcasecmp(q, "nan") || !strcasecmp(q, "NC"))
+		r->model->out_default = NAN;
+	else if (fzp_number(&q, &r->model->out_default, "") || *skip(q))
+		return fzp_fail(r->p, r->line, "expected 'DEFAULT := VALUE;'");
+	return 0;
+}
+
+/* A statement inside FUZZIFY or DEFUZZIFY: terms, the range, the output's methods. */
+static int read_variable_statement(fcl_reader_t *r, const char *k)
+{
+	int output = r->sec == S_DEFUZZIFY;
+	if (starts(k, output ? "END_DEFUZZIFY" : "END_FUZZIFY")) {
+		r->sec = S_BLOCK;
+		return 0;
+	}
+	if (starts(k, "TERM"))
+		return read_term(r->p, r->var, k, r->line);
+	if (starts(k, "RANGE"))
+		return read_range(r, k);
+	if (output && starts(k, "METHOD"))
+		return method_is(r->p, k, 6, "COG", "the engine's defuzzifier is the centre of gravity", r->line);
+	if (output && starts(k, "ACCU"))
+		return method_is(r->p, k, 4, "MAX", "the engine aggregates by the maximum", r->line);
+	if (output && starts(k, "DEFAULT"))
+		return read_default(r, k);
+	if (output && starts(k, "LOCK"))
+		return fzp_fail(r->p, r->line, "LOCK: the engine keeps no previous output");
+	return fzp_fail(r->p, r->line, "unexpected '%s'", k);
+}
+
+/* A statement inside RULEBLOCK: a rule or one of the block's methods. */
+static int read_rules_statement(fcl_reader_t *r, const char *k)
+{
+	if (starts(k, "END_RULEBLOCK")) {
+		r->sec = S_BLOCK;
+		return 0;
+	}
+	if (starts(k, "RULE")) {
+		const char *q = strchr(k, ':');
+		if (!q)
+			return fzp_fail(r->p, r->line, "expected 'RULE N : IF ...;'");
+		return fzp_rule_text(r->p, skip(q + 1), r->line);
+	}
+	if (starts(k, "AND"))
+		return method_is(r->p, k, 3, "MIN", "the engine's AND is the minimum", r->line);
+	if (starts(k, "ACT"))
+		return method_is(r->p, k, 3, "MIN", "the engine clips (minimum)", r->line);
+	if (starts(k, "ACCU"))
+		return method_is(r->p, k, 4, "MAX", "the engine aggregates by the maximum", r->line);
+	if (starts(k, "OR"))
+		return 0; /* no rule may use OR */
+	return fzp_fail(r->p, r->line, "unexpected '%s'", k);
+}
+
+/* One statement (comments and the ';' removed), read in the section it belongs to. */
+static int read_statement(fcl_reader_t *r, const char *k)
+{
+	switch (r->sec) {
+	case S_END:
+		return fzp_fail(r->p, r->line, "text after END_FUNCTION_BLOCK");
+	case S_TOP:
+		if (!starts(k, "FUNCTION_BLOCK"))
+			return fzp_fail(r->p, r->line, "expected FUNCTION_BLOCK");
+		fzp_system_name(r->p, skip(k + 14));
+		r->sec = S_BLOCK;
+		return 0;
+	case S_VAR_IN:
+	case S_VAR_OUT:
+		return read_declaration(r, k);
+	case S_BLOCK:
+		return read_block_statement(r, k);
+	case S_FUZZIFY:
+	case S_DEFUZZIFY:
+		return read_variable_statement(r, k);
+	case S_RULES:
+		return read_rules_statement(r, k);
+	}
+	return 0;
+}
+
+/* Every declared variable got its FUZZIFY or DEFUZZIFY block. */
+static int check_declared_have_blocks(const fcl_reader_t *r)
+{
+	for (int i = 0; i < r->n_decl; i++) {
+		int o, idx;
+		if (!fzp_find_var(r->p, r->decl[i].name, &o, &idx))
+			return fzp_fail(r->p, r->decl[i].line, "'%s' has no %s block", r->decl[i].name,
+			                r->decl[i].output ? "DEFUZZIFY" : "FUZZIFY");
+	}
+	return 0;
+}
+
 int fzm_fcl_read(fzm_model_t *m, const char *text, const char *file, fzm_error_t *err)
 {
-	fzp_t *p = calloc(1, sizeof *p);
-	decl_t *decl = calloc(8, sizeof *decl);
-	if (!p || !decl) {
-		free(p);
-		free(decl);
+	fcl_reader_t r = { .p = calloc(1, sizeof *r.p), .model = m, .decl = calloc(FCL_DECL_MAX, sizeof *r.decl),
+	                   .sec = S_TOP };
+	if (!r.p || !r.decl) {
+		free(r.p);
+		free(r.decl);
 		return fzm_fail(err, file, 0, "out of memory");
 	}
-	int n_decl = 0;
-	fzp_begin(p, m, file, err);
-	section_t sec = S_TOP;
-	fzm_var_t *v = NULL;
-	int line = 0, rc = 0, in_comment = 0;
+	fzp_begin(r.p, m, file, err);
+	int rc = 0, in_comment = 0;
 	const char *s = text;
 	char buf[FZP_LINE_MAX];
-	while (rc == 0 && fzp_next_line(p, &s, buf, &line, NULL, &rc)) {
-		/* Comments: (* ... *) across lines, // to the end. */
-		char *w = buf;
-		for (char *r = buf; *r;) {
-			if (in_comment) {
-				if (r[0] == '*' && r[1] == ')') {
-					in_comment = 0;
-					r += 2;
-				} else {
-					r++;
-				}
-			} else if (r[0] == '(' && r[1] == '*') {
-				in_comment = 1;
-				r += 2;
-			} else if (r[0] == '/' && r[1] == '/') {
-				break;
-			} else {
-				*w++ = *r++;
-			}
-		}
-		*w = '\0';
-		size_t n = strlen(buf);
-		while (n && (isspace((unsigned char)buf[n - 1]) || buf[n - 1] == ';'))
-			buf[--n] = '\0';
+	while (rc == 0 && fzp_next_line(r.p, &s, buf, &r.line, NULL, &rc)) {
+		strip_comments(buf, &in_comment);
+		trim_statement(buf);
 		const char *k = skip(buf);
-		if (!*k)
-			continue;
-		if (sec == S_END) {
-			rc = fzp_fail(p, line, "text after END_FUNCTION_BLOCK");
-		} else if (sec == S_TOP) {
-			if (!starts(k, "FUNCTION_BLOCK")) {
-				rc = fzp_fail(p, line, "expected FUNCTION_BLOCK");
-			} else {
-				fzp_system_name(p, skip(k + 14));
-				sec = S_BLOCK;
-			}
-		} else if (sec == S_VAR_IN || sec == S_VAR_OUT) {
-			if (starts(k, "END_VAR")) {
-				sec = S_BLOCK;
-				continue;
-			}
-			size_t nl = strcspn(k, " \t:");
-			const char *type = skip(k + nl);
-			if (*type != ':' || !starts(skip(type + 1), "REAL")) {
-				rc = fzp_fail(p, line, "expected 'NAME : REAL;'");
-			} else if (n_decl == 8) {
-				rc = fzp_fail(p, line, "more than two inputs and two outputs");
-			} else if (fzp_name(p, decl[n_decl].name, k, nl, line) == 0) {
-				decl[n_decl].output = sec == S_VAR_OUT;
-				decl[n_decl].line = line;
-				n_decl++;
-			} else {
-				rc = -1;
-			}
-		} else if (sec == S_BLOCK) {
-			if (starts(k, "VAR_INPUT") || starts(k, "VAR_OUTPUT")) {
-				sec = starts(k, "VAR_INPUT") ? S_VAR_IN : S_VAR_OUT;
-			} else if (starts(k, "FUZZIFY") || starts(k, "DEFUZZIFY")) {
-				int output = starts(k, "DEFUZZIFY");
-				const char *name = skip(k + (output ? 9 : 7));
-				int i;
-				for (i = 0; i < n_decl && strcmp(decl[i].name, name); i++)
-					;
-				if (i == n_decl)
-					rc = fzp_fail(p, line, "'%s' is not declared in VAR_%s", name, output ? "OUTPUT" : "INPUT");
-				else if (decl[i].output != output)
-					rc = fzp_fail(p, line, "'%s' is declared as an %s", name, output ? "input" : "output");
-				else {
-					/* Variables take the declarations' order. */
-					for (int j = 0; j < n_decl && rc == 0; j++) {
-						int o, idx;
-						if (decl[j].output == output && !fzp_find_var(p, decl[j].name, &o, &idx) &&
-						    !fzp_add_var(p, output, decl[j].name, decl[j].line))
-							rc = -1;
-					}
-					int o, idx;
-					v = rc ? NULL : fzp_find_var(p, name, &o, &idx);
-					sec = output ? S_DEFUZZIFY : S_FUZZIFY;
-				}
-			} else if (starts(k, "RULEBLOCK")) {
-				sec = S_RULES;
-			} else if (starts(k, "END_FUNCTION_BLOCK")) {
-				sec = S_END;
-			} else {
-				rc = fzp_fail(p, line, "unexpected '%s'", k);
-			}
-		} else if (sec == S_FUZZIFY || sec == S_DEFUZZIFY) {
-			if (starts(k, sec == S_FUZZIFY ? "END_FUZZIFY" : "END_DEFUZZIFY")) {
-				sec = S_BLOCK;
-			} else if (starts(k, "TERM")) {
-				rc = read_term(p, v, k, line);
-			} else if (starts(k, "RANGE")) {
-				const char *q = setting_value(k, 5);
-				if (*q++ != '(' || fzp_number(&q, &v->min, ".") || strncmp(q = skip(q), "..", 2) ||
-				    (q += 2, fzp_number(&q, &v->max, ")")) || *skip(q) != ')')
-					rc = fzp_fail(p, line, "expected 'RANGE := (MIN .. MAX);'");
-			} else if (sec == S_DEFUZZIFY && starts(k, "METHOD")) {
-				rc = method_is(p, k, 6, "COG", "the engine's defuzzifier is the centre of gravity", line);
-			} else if (sec == S_DEFUZZIFY && starts(k, "ACCU")) {
-				rc = method_is(p, k, 4, "MAX", "the engine aggregates by the maximum", line);
-			} else if (sec == S_DEFUZZIFY && starts(k, "DEFAULT")) {
-				const char *q = setting_value(k, 7);
-				if (!strcasecmp(q, "nan") || !strcasecmp(q, "NC"))
-					m->out_default = NAN;
-				else if (fzp_number(&q, &m->out_default, "") || *skip(q))
-					rc = fzp_fail(p, line, "expected 'DEFAULT := VALUE;'");
-			} else if (sec == S_DEFUZZIFY && starts(k, "LOCK")) {
-				rc = fzp_fail(p, line, "LOCK: the engine keeps no previous output");
-			} else {
-				rc = fzp_fail(p, line, "unexpected '%s'", k);
-			}
-		} else if (sec == S_RULES) {
-			if (starts(k, "END_RULEBLOCK")) {
-				sec = S_BLOCK;
-			} else if (starts(k, "RULE")) {
-				const char *q = strchr(k, ':');
-				if (!q)
-					rc = fzp_fail(p, line, "expected 'RULE N : IF ...;'");
-				else
-					rc = fzp_rule_text(p, skip(q + 1), line);
-			} else if (starts(k, "AND")) {
-				rc = method_is(p, k, 3, "MIN", "the engine's AND is the minimum", line);
-			} else if (starts(k, "ACT")) {
-				rc = method_is(p, k, 3, "MIN", "the engine clips (minimum)", line);
-			} else if (starts(k, "ACCU")) {
-				rc = method_is(p, k, 4, "MAX", "the engine aggregates by the maximum", line);
-			} else if (starts(k, "OR")) {
-				continue; /* no rule may use OR */
-			} else {
-				rc = fzp_fail(p, line, "unexpected '%s'", k);
-			}
-		}
+		if (*k)
+			rc = read_statement(&r, k);
 	}
 	if (rc == 0 && in_comment)
-		rc = fzp_fail(p, line, "unterminated (* comment");
-	if (rc == 0 && sec != S_END)
-		rc = fzp_fail(p, line, "no END_FUNCTION_BLOCK");
+		rc = fzp_fail(r.p, r.line, "unterminated (* comment");
+	if (rc == 0 && r.sec != S_END)
+		rc = fzp_fail(r.p, r.line, "no END_FUNCTION_BLOCK");
 	if (rc == 0)
-		for (int i = 0; i < n_decl && rc == 0; i++) {
-			int o, idx;
-			if (!fzp_find_var(p, decl[i].name, &o, &idx))
-				rc = fzp_fail(p, decl[i].line, "'%s' has no %s block", decl[i].name,
-				              decl[i].output ? "DEFUZZIFY" : "FUZZIFY");
-		}
+		rc = check_declared_have_blocks(&r);
 	if (rc == 0)
-		rc = fzp_finish(p);
-	free(decl);
-	free(p);
+		rc = fzp_finish(r.p);
+	free(r.decl);
+	free(r.p);
 	return rc;
 }
 
