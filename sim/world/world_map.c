@@ -65,130 +65,181 @@ static int yaml_scalar(const char *v, size_t len, char *out, size_t size)
 	return 0;
 }
 
+/* Where the reader is, for its messages. */
+typedef struct {
+	const char *name;
+	char *err;
+	size_t errlen;
+	int line;
+} yaml_reader_t;
+
+/* A refusal at the reader's line. */
+#define yaml_fail(r, ...) map_fail((r)->err, (r)->errlen, (r)->name, (r)->line, __VA_ARGS__)
+
+/* Refuses a line too long or holding a control character (tabs are blanks). */
+static int yaml_check_line(const yaml_reader_t *r, const char *s, size_t l)
+{
+	if (l > WORLD_MAX_LINE)
+		return yaml_fail(r, "line longer than %d characters", WORLD_MAX_LINE);
+	for (size_t i = 0; i < l; i++)
+		if ((unsigned char)s[i] < 0x20 && s[i] != '\t')
+			return yaml_fail(r, "control character 0x%02X in column %zu",
+			                (unsigned char)s[i], i + 1);
+	return 0;
+}
+
+/* The line's length without its comment: one starts at '#' at the line's start or after a blank. */
+static size_t yaml_uncommented_length(const char *s, size_t l)
+{
+	for (size_t i = 0; i < l; i++)
+		if (s[i] == '#' && (i == 0 || s[i - 1] == ' ' || s[i - 1] == '\t'))
+			return i;
+	return l;
+}
+
+/* The key of s[0..kl-1], or K_COUNT for none. */
+static int yaml_key(const char *s, size_t kl)
+{
+	int k;
+	for (k = 0; k < K_COUNT; k++)
+		if (strlen(keys[k]) == kl && memcmp(keys[k], s, kl) == 0)
+			break;
+	return k;
+}
+
+/* origin: "[x, y, yaw]", metres and radians, within the world's limits. */
+static int yaml_read_origin(world_map_yaml_t *m, const yaml_reader_t *r, const char *v, size_t vl)
+{
+	char q[160], val[WORLD_MAX_LINE + 1];
+	if (v[0] != '[' || v[vl - 1] != ']')
+		return yaml_fail(r, "origin: expected [X, Y, YAW], got '%s'",
+		                safe(v, vl, q, sizeof q));
+	const char *p = v + 1, *end = v + vl - 1;
+	for (int i = 0; i < 3; i++) {
+		const char *c = memchr(p, ',', (size_t)(end - p));
+		const char *stop = i < 2 ? c : end;
+		if (!stop || (i == 2 && memchr(p, ',', (size_t)(end - p))))
+			return yaml_fail(r, "origin: expected [X, Y, YAW], got '%s'",
+			                safe(v, vl, q, sizeof q));
+		size_t il = (size_t)(stop - p);
+		const char *item = trim(p, &il);
+		if (il >= sizeof val || (memcpy(val, item, il), val[il] = '\0', yaml_number(val, &m->origin_m[i])))
+			return yaml_fail(r, "origin: '%s' is not a number",
+			                safe(item, il, q, sizeof q));
+		p = stop + 1;
+	}
+	for (int i = 0; i < 2; i++)
+		if (fabs(m->origin_m[i]) > WORLD_COORD_LIMIT_CM / 100.0)
+			return yaml_fail(r, "origin: %g m is beyond the world's limit of +-%g m",
+			                m->origin_m[i], WORLD_COORD_LIMIT_CM / 100.0);
+	if (fabs(m->origin_m[2]) > 2.0 * GEOM_PI)
+		return yaml_fail(r, "origin: yaw %g is beyond +-2 pi radians",
+		                m->origin_m[2]);
+	return 0;
+}
+
+/* The value of a scalar key (every key but origin), checked against its range. */
+static int yaml_read_scalar(world_map_yaml_t *m, const yaml_reader_t *r, int k, const char *val)
+{
+	char q[160];
+	double x;
+	switch (k) {
+	case K_IMAGE:
+		snprintf(m->image, sizeof m->image, "%s", val);
+		m->image_line = r->line;
+		break;
+	case K_RESOLUTION:
+		if (yaml_number(val, &x))
+			return yaml_fail(r, "resolution: '%s' is not a number", safe(val, strlen(val), q, sizeof q));
+		if (!(x >= WORLD_MAP_MIN_RES_M) || x > WORLD_MAP_MAX_RES_M)
+			return yaml_fail(r, "resolution: %g m per pixel is outside %g..%g", x,
+			                WORLD_MAP_MIN_RES_M, WORLD_MAP_MAX_RES_M);
+		m->resolution_m = x;
+		break;
+	case K_NEGATE:
+		if (strcmp(val, "0") == 0 || strcmp(val, "false") == 0)
+			m->negate = 0;
+		else if (strcmp(val, "1") == 0 || strcmp(val, "true") == 0)
+			m->negate = 1;
+		else
+			return yaml_fail(r, "negate: '%s' is not 0 or 1", safe(val, strlen(val), q, sizeof q));
+		break;
+	case K_OCC:
+	case K_FREE:
+		if (yaml_number(val, &x))
+			return yaml_fail(r, "%s: '%s' is not a number", keys[k], safe(val, strlen(val), q, sizeof q));
+		if (x < 0.0 || x > 1.0)
+			return yaml_fail(r, "%s: %g is outside 0..1", keys[k], x);
+		*(k == K_OCC ? &m->occupied_thresh : &m->free_thresh) = x;
+		break;
+	case K_MODE:
+		if (strcmp(val, "trinary") == 0)
+			m->mode = WORLD_MAP_TRINARY;
+		else if (strcmp(val, "scale") == 0)
+			m->mode = WORLD_MAP_SCALE;
+		else if (strcmp(val, "raw") == 0)
+			return yaml_fail(r, "mode: raw is not supported (use trinary or scale)");
+		else
+			return yaml_fail(r, "mode: '%s' is not trinary or scale", safe(val, strlen(val), q, sizeof q));
+		break;
+	}
+	return 0;
+}
+
+/* One "key: value" line (comment and blanks removed): each key once, with a value. */
+static int yaml_read_pair(world_map_yaml_t *m, const yaml_reader_t *r, int line_of[K_COUNT], const char *s,
+                          size_t l)
+{
+	char q[160], val[WORLD_MAX_LINE + 1];
+	const char *colon = memchr(s, ':', l);
+	if (!colon || colon == s)
+		return yaml_fail(r, "expected 'key: value', got '%s'", safe(s, l, q, sizeof q));
+	size_t kl = (size_t)(colon - s), vl = l - kl - 1;
+	const char *v = trim(colon + 1, &vl);
+	int k = yaml_key(s, kl);
+	if (k == K_COUNT)
+		return map_fail(r->err, r->errlen, r->name, r->line,
+		                "unknown key '%s' (expected image, resolution, origin, negate, "
+		                "occupied_thresh, free_thresh or mode)", safe(s, kl, q, sizeof q));
+	if (line_of[k])
+		return yaml_fail(r, "duplicate key '%s' (first given at line %d)",
+		                keys[k], line_of[k]);
+	line_of[k] = r->line;
+	if (vl == 0)
+		return yaml_fail(r, "%s: no value", keys[k]);
+	if (k == K_ORIGIN)
+		return yaml_read_origin(m, r, v, vl);
+	if (yaml_scalar(v, vl, val, sizeof val) < 0)
+		return yaml_fail(r, "%s: bad value '%s'", keys[k], safe(v, vl, q, sizeof q));
+	return yaml_read_scalar(m, r, k, val);
+}
+
 int world_map_parse_yaml(world_map_yaml_t *m, const char *name, const char *text, size_t len,
                          char *err, size_t errlen)
 {
 	memset(m, 0, sizeof *m);
+	yaml_reader_t r = { name, err, errlen, 0 };
 	int line_of[K_COUNT] = { 0 };
-	char q[160], val[WORLD_MAX_LINE + 1];
 	size_t pos = 0;
-	int line = 0;
 	while (pos < len) {
 		const char *s = text + pos, *nl = memchr(s, '\n', len - pos);
 		size_t l = nl ? (size_t)(nl - s) : len - pos;
 		pos += l + 1;
-		line++;
+		r.line++;
 		if (l > 0 && s[l - 1] == '\r')
 			l--;
-		if (l > WORLD_MAX_LINE)
-			return map_fail(err, errlen, name, line, "line longer than %d characters", WORLD_MAX_LINE);
-		for (size_t i = 0; i < l; i++)
-			if ((unsigned char)s[i] < 0x20 && s[i] != '\t')
-				return map_fail(err, errlen, name, line, "control character 0x%02X in column %zu",
-				                (unsigned char)s[i], i + 1);
-		/* A comment starts at '#' at the line's start or after a blank. */
-		for (size_t i = 0; i < l; i++)
-			if (s[i] == '#' && (i == 0 || s[i - 1] == ' ' || s[i - 1] == '\t')) {
-				l = i;
-				break;
-			}
+		if (yaml_check_line(&r, s, l))
+			return -1;
+		l = yaml_uncommented_length(s, l);
 		s = trim(s, &l);
 		if (l == 0 || (l == 3 && (memcmp(s, "---", 3) == 0 || memcmp(s, "...", 3) == 0)))
 			continue;
-		const char *colon = memchr(s, ':', l);
-		if (!colon || colon == s)
-			return map_fail(err, errlen, name, line, "expected 'key: value', got '%s'", safe(s, l, q, sizeof q));
-		size_t kl = (size_t)(colon - s), vl = l - kl - 1;
-		const char *v = trim(colon + 1, &vl);
-		int k;
-		for (k = 0; k < K_COUNT; k++)
-			if (strlen(keys[k]) == kl && memcmp(keys[k], s, kl) == 0)
-				break;
-		if (k == K_COUNT)
-			return map_fail(err, errlen, name, line,
-			                "unknown key '%s' (expected image, resolution, origin, negate, "
-			                "occupied_thresh, free_thresh or mode)", safe(s, kl, q, sizeof q));
-		if (line_of[k])
-			return map_fail(err, errlen, name, line, "duplicate key '%s' (first given at line %d)",
-			                keys[k], line_of[k]);
-		line_of[k] = line;
-		if (vl == 0)
-			return map_fail(err, errlen, name, line, "%s: no value", keys[k]);
-		if (k == K_ORIGIN) {
-			/* [x, y, yaw] */
-			if (v[0] != '[' || v[vl - 1] != ']')
-				return map_fail(err, errlen, name, line, "origin: expected [X, Y, YAW], got '%s'",
-				                safe(v, vl, q, sizeof q));
-			const char *p = v + 1, *end = v + vl - 1;
-			for (int i = 0; i < 3; i++) {
-				const char *c = memchr(p, ',', (size_t)(end - p));
-				const char *stop = i < 2 ? c : end;
-				if (!stop || (i == 2 && memchr(p, ',', (size_t)(end - p))))
-					return map_fail(err, errlen, name, line, "origin: expected [X, Y, YAW], got '%s'",
-					                safe(v, vl, q, sizeof q));
-				size_t il = (size_t)(stop - p);
-				const char *item = trim(p, &il);
-				if (il >= sizeof val || (memcpy(val, item, il), val[il] = '\0', yaml_number(val, &m->origin_m[i])))
-					return map_fail(err, errlen, name, line, "origin: '%s' is not a number",
-					                safe(item, il, q, sizeof q));
-				p = stop + 1;
-			}
-			for (int i = 0; i < 2; i++)
-				if (fabs(m->origin_m[i]) > WORLD_COORD_LIMIT_CM / 100.0)
-					return map_fail(err, errlen, name, line, "origin: %g m is beyond the world's limit of +-%g m",
-					                m->origin_m[i], WORLD_COORD_LIMIT_CM / 100.0);
-			if (fabs(m->origin_m[2]) > 2.0 * GEOM_PI)
-				return map_fail(err, errlen, name, line, "origin: yaw %g is beyond +-2 pi radians",
-				                m->origin_m[2]);
-			continue;
-		}
-		if (yaml_scalar(v, vl, val, sizeof val) < 0)
-			return map_fail(err, errlen, name, line, "%s: bad value '%s'", keys[k], safe(v, vl, q, sizeof q));
-		double x;
-		switch (k) {
-		case K_IMAGE:
-			snprintf(m->image, sizeof m->image, "%s", val);
-			m->image_line = line;
-			break;
-		case K_RESOLUTION:
-			if (yaml_number(val, &x))
-				return map_fail(err, errlen, name, line, "resolution: '%s' is not a number", safe(val, strlen(val), q, sizeof q));
-			if (!(x >= WORLD_MAP_MIN_RES_M) || x > WORLD_MAP_MAX_RES_M)
-				return map_fail(err, errlen, name, line, "resolution: %g m per pixel is outside %g..%g", x,
-				                WORLD_MAP_MIN_RES_M, WORLD_MAP_MAX_RES_M);
-			m->resolution_m = x;
-			break;
-		case K_NEGATE:
-			if (strcmp(val, "0") == 0 || strcmp(val, "false") == 0)
-				m->negate = 0;
-			else if (strcmp(val, "1") == 0 || strcmp(val, "true") == 0)
-				m->negate = 1;
-			else
-				return map_fail(err, errlen, name, line, "negate: '%s' is not 0 or 1", safe(val, strlen(val), q, sizeof q));
-			break;
-		case K_OCC:
-		case K_FREE:
-			if (yaml_number(val, &x))
-				return map_fail(err, errlen, name, line, "%s: '%s' is not a number", keys[k], safe(val, strlen(val), q, sizeof q));
-			if (x < 0.0 || x > 1.0)
-				return map_fail(err, errlen, name, line, "%s: %g is outside 0..1", keys[k], x);
-			*(k == K_OCC ? &m->occupied_thresh : &m->free_thresh) = x;
-			break;
-		case K_MODE:
-			if (strcmp(val, "trinary") == 0)
-				m->mode = WORLD_MAP_TRINARY;
-			else if (strcmp(val, "scale") == 0)
-				m->mode = WORLD_MAP_SCALE;
-			else if (strcmp(val, "raw") == 0)
-				return map_fail(err, errlen, name, line, "mode: raw is not supported (use trinary or scale)");
-			else
-				return map_fail(err, errlen, name, line, "mode: '%s' is not trinary or scale", safe(val, strlen(val), q, sizeof q));
-			break;
-		}
+		if (yaml_read_pair(m, &r, line_of, s, l))
+			return -1;
 	}
 	for (int k = 0; k < K_COUNT; k++)
 		if (!line_of[k] && k != K_MODE)
-			return map_fail(err, errlen, name, line > 0 ? line : 1, "missing key '%s'", keys[k]);
+			return map_fail(err, errlen, name, r.line > 0 ? r.line : 1, "missing key '%s'", keys[k]);
 	if (m->free_thresh > m->occupied_thresh)
 		return map_fail(err, errlen, name, line_of[K_FREE], "free_thresh %g is above occupied_thresh %g",
 		                m->free_thresh, m->occupied_thresh);
