@@ -258,32 +258,31 @@ static const char *status_reason(fuzzy_status_t s, int output)
 	}
 }
 
-int fzm_to_tables(const fzm_model_t *m, const fzm_units_t *u, fzm_tables_t *t, fzm_error_t *err)
+/* The input variables' terms in engine units, in order of position. */
+static void build_input_tables(const fzm_model_t *m, const fzm_units_t *u, fzm_tables_t *t,
+                               int order[3][FUZZY_MAX_TERMS])
 {
-	memset(t, 0, sizeof *t);
-	t->units = *u;
-	int order[3][FUZZY_MAX_TERMS], rank[3][FUZZY_MAX_TERMS];
-	const fzm_var_t *vars[3] = { &m->in[0], &m->in[1], &m->out };
-	for (int v = 0; v < 3; v++) {
-		sort_terms(vars[v], order[v]);
-		for (int k = 0; k < vars[v]->n_terms; k++)
-			rank[v][order[v][k]] = k;
-	}
 	for (int v = 0; v < 2; v++) {
-		const fzm_var_t *var = vars[v];
-		double s = u->in_scale[v];
+		const fzm_var_t *var = &m->in[v];
+		double scale = u->in_scale[v];
 		for (int k = 0; k < var->n_terms; k++) {
 			const fzm_term_t *f = &var->terms[order[v][k]];
-			int16_t a = (int16_t)units_of(f->a, s, 0), b = (int16_t)units_of(f->b, s, 0);
-			int16_t c = (int16_t)units_of(f->c, s, 0), d = (int16_t)units_of(f->d, s, 0);
+			int16_t a = (int16_t)units_of(f->a, scale, 0), b = (int16_t)units_of(f->b, scale, 0);
+			int16_t c = (int16_t)units_of(f->c, scale, 0), d = (int16_t)units_of(f->d, scale, 0);
 			fuzzy_in_term_t term = FUZZY_IN_TERM(a, b, c, d);
 			t->in_terms[v][k] = term;
 		}
 		t->sys.in[v].terms = t->in_terms[v];
 		t->sys.in[v].n_terms = (uint8_t)var->n_terms;
-		t->sys.in[v].min = (int16_t)units_of(var->min, s, 0);
-		t->sys.in[v].max = (int16_t)units_of(var->max, s, 0);
+		t->sys.in[v].min = (int16_t)units_of(var->min, scale, 0);
+		t->sys.in[v].max = (int16_t)units_of(var->max, scale, 0);
 	}
+}
+
+/* The output variable's terms in engine units, in order of position, and its range. */
+static void build_output_table(const fzm_model_t *m, const fzm_units_t *u, fzm_tables_t *t,
+                               int order[3][FUZZY_MAX_TERMS])
+{
 	for (int k = 0; k < m->out.n_terms; k++) {
 		const fzm_term_t *f = &m->out.terms[order[2][k]];
 		int8_t a = (int8_t)units_of(f->a, u->out_unit, u->out_offset);
@@ -299,43 +298,52 @@ int fzm_to_tables(const fzm_model_t *m, const fzm_units_t *u, fzm_tables_t *t, f
 	t->sys.out.max = (int8_t)units_of(m->out.max, u->out_unit, u->out_offset);
 	t->sys.out.scale = (uint16_t)u->out_scale;
 	t->sys.out.mamdani_only = !m->side_rule;
+}
+
+/* The rule table, by the terms' ranks; refuses consequents the side rule cannot split. */
+static int build_rule_table(const fzm_model_t *m, const fzm_units_t *u, fzm_tables_t *t,
+                            int rank[3][FUZZY_MAX_TERMS], fzm_error_t *err)
+{
 	int cols = m->in[1].n_terms;
 	for (int i = 0; i < m->in[0].n_terms * cols; i++)
 		t->rules[i] = (fuzzy_rule_t){ { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 };
 	for (int i = 0; i < m->in[0].n_terms; i++)
 		for (int j = 0; j < cols; j++) {
-			const fzm_cell_t *c = &m->cell[i][j];
-			if (!c->used)
+			const fzm_cell_t *cell = &m->cell[i][j];
+			if (!cell->used)
 				continue;
-			fuzzy_rule_t *r = &t->rules[rank[0][i] * cols + rank[1][j]];
-			for (int s = 0; s < 2; s++) {
-				const fzm_term_t *o = &m->out.terms[c->term[s]];
+			fuzzy_rule_t *rule = &t->rules[rank[0][i] * cols + rank[1][j]];
+			for (int side = 0; side < 2; side++) {
+				const fzm_term_t *o = &m->out.terms[cell->term[side]];
 				double a = o->a - u->out_offset, d = o->d - u->out_offset;
 				if (a < 0 && d > 0)
-					return fzm_fail(err, m->file, c->line, "output term '%s' reaches across 0 "
+					return fzm_fail(err, m->file, cell->line, "output term '%s' reaches across 0 "
 					                "(%g..%g): the engine's consequents lie on one side of 0, "
 					                "where the side rule splits", o->name, o->a, o->d);
-				r->out[s] = (uint8_t)rank[2][c->term[s]];
+				rule->out[side] = (uint8_t)rank[2][cell->term[side]];
 			}
-			if (c->term[0] != c->term[1] && (m->out.terms[c->term[0]].a < u->out_offset ||
-			                                 m->out.terms[c->term[1]].d > u->out_offset))
-				return fzm_fail(err, m->file, c->line, "the σ = L consequent must lie at or above "
+			if (cell->term[0] != cell->term[1] && (m->out.terms[cell->term[0]].a < u->out_offset ||
+			                                       m->out.terms[cell->term[1]].d > u->out_offset))
+				return fzm_fail(err, m->file, cell->line, "the σ = L consequent must lie at or above "
 				                "0 and the σ = R one at or below");
-			r->number = (uint8_t)c->number;
+			rule->number = (uint8_t)cell->number;
 		}
 	t->sys.rules = t->rules;
+	return 0;
+}
 
-	/* The engine's own check; on a refusal, find the term at fault: the engine checks each
-	 * variable's first k terms alone, beside stand-ins for the others and no rules. */
-	fuzzy_engine_t e;
-	fuzzy_status_t st = fuzzy_init(&e, &t->sys);
-	if (st == FUZZY_OK)
-		return 0;
+/* After fuzzy_init() refused t (status st), names the term at fault: the engine checks each
+ * variable's first k terms alone, beside stand-ins for the others and no rules. */
+static int explain_refusal(const fzm_model_t *m, const fzm_tables_t *t, int order[3][FUZZY_MAX_TERMS],
+                           fuzzy_status_t st, fzm_error_t *err)
+{
+	const fzm_var_t *vars[3] = { &m->in[0], &m->in[1], &m->out };
 	static const fuzzy_in_term_t stand_in[1] = { FUZZY_IN_TERM(0, 0, 1, 1) };
 	static const fuzzy_out_term_t stand_out[1] = { FUZZY_OUT_TERM(0, 0, 1, 1) };
 	static fuzzy_rule_t no_rules[FUZZY_MAX_TERMS * FUZZY_MAX_TERMS];
 	for (int i = 0; i < FUZZY_MAX_TERMS * FUZZY_MAX_TERMS; i++)
 		no_rules[i] = (fuzzy_rule_t){ { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 };
+	fuzzy_engine_t engine;
 	for (int v = 0; v < 3; v++)
 		for (int k = 1; k <= vars[v]->n_terms; k++) {
 			fuzzy_system_t probe = t->sys;
@@ -349,7 +357,7 @@ int fzm_to_tables(const fzm_model_t *m, const fzm_units_t *u, fzm_tables_t *t, f
 				probe.in[v].n_terms = (uint8_t)k;
 			else
 				probe.out.n_terms = (uint8_t)k;
-			fuzzy_status_t ps = fuzzy_init(&e, &probe);
+			fuzzy_status_t ps = fuzzy_init(&engine, &probe);
 			if (ps != FUZZY_OK) {
 				const fzm_term_t *f = &vars[v]->terms[order[v][k - 1]];
 				return fzm_fail(err, m->file, f->line, "term '%s' of '%s': %s", f->name,
@@ -357,6 +365,29 @@ int fzm_to_tables(const fzm_model_t *m, const fzm_units_t *u, fzm_tables_t *t, f
 			}
 		}
 	return fzm_fail(err, m->file, 0, "refused by the engine (fuzzy_init status %d)", st);
+}
+
+int fzm_to_tables(const fzm_model_t *m, const fzm_units_t *u, fzm_tables_t *t, fzm_error_t *err)
+{
+	memset(t, 0, sizeof *t);
+	t->units = *u;
+	/* order[v][k]: the term of variable v at position k; rank[v][term]: its position. */
+	int order[3][FUZZY_MAX_TERMS], rank[3][FUZZY_MAX_TERMS];
+	const fzm_var_t *vars[3] = { &m->in[0], &m->in[1], &m->out };
+	for (int v = 0; v < 3; v++) {
+		sort_terms(vars[v], order[v]);
+		for (int k = 0; k < vars[v]->n_terms; k++)
+			rank[v][order[v][k]] = k;
+	}
+	build_input_tables(m, u, t, order);
+	build_output_table(m, u, t, order);
+	if (build_rule_table(m, u, t, rank, err))
+		return -1;
+	fuzzy_engine_t engine;
+	fuzzy_status_t st = fuzzy_init(&engine, &t->sys);
+	if (st == FUZZY_OK)
+		return 0;
+	return explain_refusal(m, t, order, st, err);
 }
 
 /* ---- From the engine's tables ------------------------------------------------------------ */
