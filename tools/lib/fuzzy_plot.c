@@ -153,99 +153,154 @@ static void contour(FILE *out, double (*z)[GRID_X + 1], double c, double x0, dou
 	fprintf(out, "\"/>\n");
 }
 
-static void surface(FILE *out, const fzm_model_t *m, const fzm_tables_t *t, int side, double top)
+/* Where the control surface is drawn and how its values map to bands. */
+typedef struct {
+	const fzm_var_t *vx, *vy;          /* the inputs along x and y */
+	double xlo, xhi, ylo, yhi;         /* their ranges drawn */
+	double centre, span, band;         /* the output's middle band edge, half range, band width */
+	double x0, y0, cw, ch;             /* the map's bottom left corner and a cell's size */
+} surface_frame_t;
+
+/* The frame of the surface of m at the panel's top; the bands are a twentieth of the
+ * output's span, centred on 0 when the output reaches both sides of it. */
+static surface_frame_t surface_frame(const fzm_model_t *m, double top)
 {
-	static double z[GRID_Y + 1][GRID_X + 1];
-	const fzm_var_t *vx = &m->in[0], *vy = &m->in[1];
-	double xlo = vx->min, xhi = x_high(vx, 1), ylo = vy->min, yhi = vy->max;
-	double olo = m->out.min, ohi = m->out.max, span = fabs(olo) > fabs(ohi) ? fabs(olo) : fabs(ohi);
-	double centre = m->side_rule || (olo < 0 && ohi > 0) ? 0 : (olo + ohi) / 2;
-	if (centre != 0)
-		span = (ohi - olo) / 2;
+	surface_frame_t f;
+	f.vx = &m->in[0];
+	f.vy = &m->in[1];
+	f.xlo = f.vx->min;
+	f.xhi = x_high(f.vx, 1);
+	f.ylo = f.vy->min;
+	f.yhi = f.vy->max;
+	double olo = m->out.min, ohi = m->out.max;
+	f.span = fabs(olo) > fabs(ohi) ? fabs(olo) : fabs(ohi);
+	f.centre = m->side_rule || (olo < 0 && ohi > 0) ? 0 : (olo + ohi) / 2;
+	if (f.centre != 0)
+		f.span = (ohi - olo) / 2;
+	f.band = tick_step(2 * f.span, 20);
+	f.x0 = MARGIN_L;
+	f.y0 = top + MARGIN_T + MAP_H;
+	f.cw = (double)MAP_W / GRID_X;
+	f.ch = (double)MAP_H / GRID_Y;
+	return f;
+}
+
+/* The engine's output on the grid's corners (the centre where nothing fires). */
+static void sample_surface(const fzm_model_t *m, const fzm_tables_t *t, int side, const surface_frame_t *f,
+                           double (*z)[GRID_X + 1])
+{
 	for (int j = 0; j <= GRID_Y; j++)
 		for (int i = 0; i <= GRID_X; i++) {
 			fuzzy_result_t r;
-			double v = fzm_eval(t, m, xlo + (xhi - xlo) * i / GRID_X, ylo + (yhi - ylo) * j / GRID_Y, side, &r);
-			z[j][i] = isnan(v) ? centre : v;
+			double v = fzm_eval(t, m, f->xlo + (f->xhi - f->xlo) * i / GRID_X,
+			                    f->ylo + (f->yhi - f->ylo) * j / GRID_Y, side, &r);
+			z[j][i] = isnan(v) ? f->centre : v;
 		}
-	double x0 = MARGIN_L, y0 = top + MARGIN_T + MAP_H, cw = (double)MAP_W / GRID_X, ch = (double)MAP_H / GRID_Y;
-	fprintf(out, "<text x=\"%d\" y=\"%.1f\" font-weight=\"bold\">Control surface %s(%s, %s)%s</text>\n",
-	        MARGIN_L, top + 14, m->out.name, vx->name, vy->name,
-	        !m->side_rule ? "" : side == FUZZY_SIDE_L ? ", side σ = L" : ", side σ = R");
-	/* Bands of a twentieth of the output's span: runs of one band along each row. */
-	double band = tick_step(2 * span, 20);
+}
+
+/* The heat map: runs of one band along each row, one rectangle a run. */
+static void draw_bands(FILE *out, double (*z)[GRID_X + 1], const surface_frame_t *f)
+{
 	fprintf(out, "<g shape-rendering=\"crispEdges\">\n");
 	for (int j = 0; j < GRID_Y; j++) {
 		int i = 0;
 		while (i < GRID_X) {
 			double zc = (z[j][i] + z[j][i + 1] + z[j + 1][i] + z[j + 1][i + 1]) / 4;
-			long b = lround(floor((zc - centre) / band));
+			long b = lround(floor((zc - f->centre) / f->band));
 			int k = i + 1;
 			for (; k < GRID_X; k++) {
 				double zk = (z[j][k] + z[j][k + 1] + z[j + 1][k] + z[j + 1][k + 1]) / 4;
-				if (lround(floor((zk - centre) / band)) != b)
+				if (lround(floor((zk - f->centre) / f->band)) != b)
 					break;
 			}
 			char col[8];
-			band_colour(((double)b + 0.5) * band / span, col);
+			band_colour(((double)b + 0.5) * f->band / f->span, col);
 			fprintf(out, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"%s\"/>\n",
-			        x0 + i * cw, y0 - (j + 1) * ch, (k - i) * cw + 0.5, ch + 0.5, col);
+			        f->x0 + i * f->cw, f->y0 - (j + 1) * f->ch, (k - i) * f->cw + 0.5, f->ch + 0.5, col);
 			i = k;
 		}
 	}
 	fprintf(out, "</g>\n");
-	for (double c = centre - span + band; c < centre + span - band / 2; c += band)
-		contour(out, z, c, x0, y0, cw, ch);
-	/* The rule grid: the inputs' term cores, dashed, named. */
-	for (int i = 0; i < vx->n_terms; i++) {
-		const fzm_term_t *tm = &vx->terms[i];
+}
+
+/* The rule grid: the inputs' term cores, dashed, named. */
+static void draw_rule_grid(FILE *out, const surface_frame_t *f)
+{
+	for (int i = 0; i < f->vx->n_terms; i++) {
+		const fzm_term_t *tm = &f->vx->terms[i];
 		double mid = (tm->b + tm->c) / 2;
-		if (mid > xhi)
-			mid = (tm->b + xhi) / 2;
-		double x = x0 + (mid - xlo) / (xhi - xlo) * MAP_W;
+		if (mid > f->xhi)
+			mid = (tm->b + f->xhi) / 2;
+		double x = f->x0 + (mid - f->xlo) / (f->xhi - f->xlo) * MAP_W;
 		fprintf(out, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#000\" "
 		             "stroke-dasharray=\"4 3\" stroke-width=\"0.8\"/><text x=\"%.1f\" y=\"%.1f\" "
 		             "text-anchor=\"middle\">%s</text>\n",
-		        x, y0, x, y0 - MAP_H, x, y0 - MAP_H - 4, tm->name);
+		        x, f->y0, x, f->y0 - MAP_H, x, f->y0 - MAP_H - 4, tm->name);
 	}
-	for (int j = 0; j < vy->n_terms; j++) {
-		const fzm_term_t *tm = &vy->terms[j];
-		double y = y0 - ((tm->b + tm->c) / 2 - ylo) / (yhi - ylo) * MAP_H;
+	for (int j = 0; j < f->vy->n_terms; j++) {
+		const fzm_term_t *tm = &f->vy->terms[j];
+		double y = f->y0 - ((tm->b + tm->c) / 2 - f->ylo) / (f->yhi - f->ylo) * MAP_H;
 		fprintf(out, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#000\" "
 		             "stroke-dasharray=\"4 3\" stroke-width=\"0.8\"/><text x=\"%.1f\" y=\"%.1f\">%s</text>\n",
-		        x0, y, x0 + MAP_W, y, x0 + MAP_W + 4, y + 4, tm->name);
+		        f->x0, y, f->x0 + MAP_W, y, f->x0 + MAP_W + 4, y + 4, tm->name);
 	}
+}
+
+/* The map's frame and both axes, with the note where the x axis is cut short. */
+static void draw_surface_axes(FILE *out, const surface_frame_t *f)
+{
+	double x0 = f->x0, y0 = f->y0;
 	fprintf(out, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"#000\"/>\n",
 	        x0, y0 - MAP_H, MAP_W, MAP_H);
-	axis_x(out, x0, y0, MAP_W, xlo, xhi, vx->name);
-	if (xhi < vx->max)
+	axis_x(out, x0, y0, MAP_W, f->xlo, f->xhi, f->vx->name);
+	if (f->xhi < f->vx->max)
 		fprintf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%s to %g: as at %g</text>\n",
-		        x0 + MAP_W, y0 + 32, vx->name, vx->max, xhi);
-	double step = tick_step(yhi - ylo, 6);
-	for (double v = ceil(ylo / step) * step; v <= yhi + step * 1e-9; v += step) {
-		double y = y0 - (v - ylo) / (yhi - ylo) * MAP_H;
+		        x0 + MAP_W, y0 + 32, f->vx->name, f->vx->max, f->xhi);
+	double step = tick_step(f->yhi - f->ylo, 6);
+	for (double v = ceil(f->ylo / step) * step; v <= f->yhi + step * 1e-9; v += step) {
+		double y = y0 - (v - f->ylo) / (f->yhi - f->ylo) * MAP_H;
 		fprintf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%g</text>\n", x0 - 6, y + 4,
 		        fabs(v) < step * 1e-9 ? 0.0 : v);
 	}
 	fprintf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" transform=\"rotate(-90 %.1f %.1f)\">%s</text>\n",
-	        x0 - 44, y0 - MAP_H / 2, x0 - 44, y0 - MAP_H / 2, vy->name);
-	/* Legend: the bands' colours with their values. */
-	double lx = x0 + MAP_W + 60;
-	int n_bands = (int)lround(2 * span / band);
+	        x0 - 44, y0 - MAP_H / 2, x0 - 44, y0 - MAP_H / 2, f->vy->name);
+}
+
+/* Legend: the bands' colours with their values. */
+static void draw_legend(FILE *out, const surface_frame_t *f, const char *out_name)
+{
+	double lx = f->x0 + MAP_W + 60, y0 = f->y0;
+	int n_bands = (int)lround(2 * f->span / f->band);
 	double lh = (double)MAP_H / n_bands;
 	for (int b = 0; b < n_bands; b++) {
 		char col[8];
-		double lo_v = centre - span + b * band;
-		band_colour((lo_v + band / 2 - centre) / span, col);
+		double lo_v = f->centre - f->span + b * f->band;
+		band_colour((lo_v + f->band / 2 - f->centre) / f->span, col);
 		fprintf(out, "<rect x=\"%.1f\" y=\"%.1f\" width=\"14\" height=\"%.1f\" fill=\"%s\"/>\n", lx,
 		        y0 - (b + 1) * lh, lh + 0.5, col);
 		if (b % 2 == 0)
 			fprintf(out, "<text x=\"%.1f\" y=\"%.1f\">%g</text>\n", lx + 18, y0 - b * lh + 4,
-			        fabs(lo_v) < band * 1e-9 ? 0.0 : lo_v);
+			        fabs(lo_v) < f->band * 1e-9 ? 0.0 : lo_v);
 	}
-	fprintf(out, "<text x=\"%.1f\" y=\"%.1f\">%g</text>\n", lx + 18, y0 - n_bands * lh + 4, centre + span);
+	fprintf(out, "<text x=\"%.1f\" y=\"%.1f\">%g</text>\n", lx + 18, y0 - n_bands * lh + 4, f->centre + f->span);
 	fprintf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%s</text>\n", lx + 10, y0 - MAP_H - 8,
-	        m->out.name);
+	        out_name);
+}
+
+static void surface(FILE *out, const fzm_model_t *m, const fzm_tables_t *t, int side, double top)
+{
+	static double z[GRID_Y + 1][GRID_X + 1];
+	surface_frame_t f = surface_frame(m, top);
+	sample_surface(m, t, side, &f, z);
+	fprintf(out, "<text x=\"%d\" y=\"%.1f\" font-weight=\"bold\">Control surface %s(%s, %s)%s</text>\n",
+	        MARGIN_L, top + 14, m->out.name, f.vx->name, f.vy->name,
+	        !m->side_rule ? "" : side == FUZZY_SIDE_L ? ", side σ = L" : ", side σ = R");
+	draw_bands(out, z, &f);
+	for (double c = f.centre - f.span + f.band; c < f.centre + f.span - f.band / 2; c += f.band)
+		contour(out, z, c, f.x0, f.y0, f.cw, f.ch);
+	draw_rule_grid(out, &f);
+	draw_surface_axes(out, &f);
+	draw_legend(out, &f, m->out.name);
 }
 
 int fzm_plot_svg(const fzm_model_t *m, const fzm_tables_t *t, int parts, FILE *out)
