@@ -210,7 +210,8 @@ static int apply(world_cli_t *o, const opt_t *op, const char *v, char *err, size
 	return WORLD_EXIT_USAGE;
 }
 
-int world_cli_parse(world_cli_t *o, int argc, char *const argv[], char *err, size_t errlen)
+/* The defaults of every option. */
+static void set_defaults(world_cli_t *o)
 {
 	memset(o, 0, sizeof *o);
 	o->seed = WORLD_CLI_SEED_DEFAULT;
@@ -219,6 +220,92 @@ int world_cli_parse(world_cli_t *o, int argc, char *const argv[], char *err, siz
 	o->profile = WORLD_PROFILE_REAL;
 	o->robot_seed = WORLD_CLI_ROBOT_SEED_DEFAULT;
 	o->temp_c = WORLD_CLI_TEMP_DEFAULT_C;
+}
+
+/* The index in opts of the option named name[0..nlen-1], or N_OPTS. */
+static int find_option(const char *name, size_t nlen)
+{
+	int k;
+	for (k = 0; k < N_OPTS; k++)
+		if (strlen(opts[k].name) == nlen && strncmp(opts[k].name, name, nlen) == 0)
+			break;
+	return k;
+}
+
+/* One "--name", "--name=value" or "--name value" at argv[*i] (*i moves past a separate
+ * value); given counts each option's uses. 0 or WORLD_EXIT_USAGE with the reason in err. */
+static int read_option(world_cli_t *o, int argc, char *const argv[], int *i, int given[N_OPTS], char *err,
+                       size_t errlen)
+{
+	const char *name = argv[*i] + 2, *eq = strchr(name, '=');
+	size_t nlen = eq ? (size_t)(eq - name) : strlen(name);
+	int k = find_option(name, nlen);
+	if (k == N_OPTS) {
+		if (nlen == 4 && strncmp(name, "help", 4) == 0)
+			return usage_error(err, errlen, "--help takes no value");
+		return usage_error(err, errlen, "unknown option '--%.*s' (see --help)", (int)nlen, name);
+	}
+	const opt_t *op = &opts[k];
+	if (!op->meta) {                 /* a flag */
+		if (eq)
+			return usage_error(err, errlen, "--%s takes no value", op->name);
+		if (given[k]++)
+			return usage_error(err, errlen, "--%s given twice", op->name);
+		apply(o, op, NULL, err, errlen);
+		return 0;
+	}
+	const char *v;
+	if (eq) {
+		v = eq + 1;
+	} else {
+		if (*i + 1 >= argc || !argv[*i + 1])
+			return usage_error(err, errlen, "--%s needs a value (%s)", op->name, op->meta);
+		v = argv[++*i];
+		if (v[0] == '-' && v[1] == '-')
+			return usage_error(err, errlen, "--%s needs a value (%s), got option '%s'",
+			                   op->name, op->meta, v);
+	}
+	if (!*v)
+		return usage_error(err, errlen, "--%s: empty value (want %s)", op->name, op->meta);
+	if (given[k]++)
+		return usage_error(err, errlen, "--%s given twice", op->name);
+	int rc = apply(o, op, v, err, errlen);
+	if (rc)
+		return rc;
+	if (op->kind == O_TIMEOUT)
+		o->timeout_given = 1;
+	return 0;
+}
+
+/* The lowest bit set in a mask that is not 0. */
+static int lowest_bit(unsigned mask)
+{
+	int s = 0;
+	while (!(mask & (1u << s)))
+		s++;
+	return s;
+}
+
+/* The options that contradict each other: no WORLD, a sensor or ranger both dead and stuck,
+ * rangers faulted but switched off. */
+static int check_combination(const world_cli_t *o, char *err, size_t errlen)
+{
+	if (!o->world)
+		return usage_error(err, errlen, "missing WORLD (the world file to run; see --help)");
+	unsigned both = o->dead_mask & o->stuck_mask;
+	if (both)
+		return usage_error(err, errlen, "sensor %d is both --dead and --stuck", lowest_bit(both));
+	both = o->ir_dead_mask & o->ir_stuck_mask;
+	if (both)
+		return usage_error(err, errlen, "ranger %d is both --ir-dead and --ir-stuck", lowest_bit(both));
+	if (o->ir == 0 && (o->ir_dead_mask | o->ir_stuck_mask))
+		return usage_error(err, errlen, "--ir-dead and --ir-stuck need the rangers (--ir off given)");
+	return 0;
+}
+
+int world_cli_parse(world_cli_t *o, int argc, char *const argv[], char *err, size_t errlen)
+{
+	set_defaults(o);
 	if (err && errlen)
 		err[0] = '\0';
 	int given[N_OPTS] = { 0 };
@@ -245,66 +332,11 @@ int world_cli_parse(world_cli_t *o, int argc, char *const argv[], char *err, siz
 		}
 		if (a[1] != '-')
 			return usage_error(err, errlen, "unknown option '%s' (see --help)", a);
-		const char *name = a + 2, *eq = strchr(name, '=');
-		size_t nlen = eq ? (size_t)(eq - name) : strlen(name);
-		int k;
-		for (k = 0; k < N_OPTS; k++)
-			if (strlen(opts[k].name) == nlen && strncmp(opts[k].name, name, nlen) == 0)
-				break;
-		if (k == N_OPTS) {
-			if (nlen == 4 && strncmp(name, "help", 4) == 0)
-				return usage_error(err, errlen, "--help takes no value");
-			return usage_error(err, errlen, "unknown option '--%.*s' (see --help)", (int)nlen, name);
-		}
-		const opt_t *op = &opts[k];
-		const char *v;
-		if (!op->meta) {                 /* a flag */
-			if (eq)
-				return usage_error(err, errlen, "--%s takes no value", op->name);
-			if (given[k]++)
-				return usage_error(err, errlen, "--%s given twice", op->name);
-			apply(o, op, NULL, err, errlen);
-			continue;
-		}
-		if (eq) {
-			v = eq + 1;
-		} else {
-			if (i + 1 >= argc || !argv[i + 1])
-				return usage_error(err, errlen, "--%s needs a value (%s)", op->name, op->meta);
-			v = argv[++i];
-			if (v[0] == '-' && v[1] == '-')
-				return usage_error(err, errlen, "--%s needs a value (%s), got option '%s'",
-				                   op->name, op->meta, v);
-		}
-		if (!*v)
-			return usage_error(err, errlen, "--%s: empty value (want %s)", op->name, op->meta);
-		if (given[k]++)
-			return usage_error(err, errlen, "--%s given twice", op->name);
-		int rc = apply(o, op, v, err, errlen);
+		int rc = read_option(o, argc, argv, &i, given, err, errlen);
 		if (rc)
 			return rc;
-		if (op->kind == O_TIMEOUT)
-			o->timeout_given = 1;
 	}
-	if (!o->world)
-		return usage_error(err, errlen, "missing WORLD (the world file to run; see --help)");
-	unsigned both = o->dead_mask & o->stuck_mask;
-	if (both) {
-		int s = 0;
-		while (!(both & (1u << s)))
-			s++;
-		return usage_error(err, errlen, "sensor %d is both --dead and --stuck", s);
-	}
-	both = o->ir_dead_mask & o->ir_stuck_mask;
-	if (both) {
-		int s = 0;
-		while (!(both & (1u << s)))
-			s++;
-		return usage_error(err, errlen, "ranger %d is both --ir-dead and --ir-stuck", s);
-	}
-	if (o->ir == 0 && (o->ir_dead_mask | o->ir_stuck_mask))
-		return usage_error(err, errlen, "--ir-dead and --ir-stuck need the rangers (--ir off given)");
-	return 0;
+	return check_combination(o, err, errlen);
 }
 
 void world_cli_usage(FILE *f, const char *prog)
