@@ -584,6 +584,97 @@ static int add_uart_line(world_uart_script_t *s, size_t *cap, double at_s, const
 	return 0;
 }
 
+/* Where the script's reader is, for its messages, and what earlier lines set. */
+typedef struct {
+	const char *path;
+	int lineno;
+	char *err;
+	size_t errlen;
+	double last_at;    /* the last "@SECONDS" time (-1: none yet) */
+	int timed;         /* a timed line was seen: every later one must be */
+} uart_reader_t;
+
+/* When a line is sent: at at_s, at_s after the previous one, or when the robot sends a line
+ * starting with awaits. */
+typedef struct {
+	double at_s;
+	world_uart_when_t when;
+	const char *awaits;
+} uart_timing_t;
+
+/* "@when PREFIX [text]" after the "@when " (at *text): the prefix is the next word, or
+ * "in quotes" when it has blanks; *text moves to the line's text. */
+static int read_when_prefix(const uart_reader_t *r, char **text, uart_timing_t *t)
+{
+	char *s = *text;
+	int quoted = s[0] == '"';
+	char *p = quoted ? strchr(s + 1, '"') : s + strcspn(s, " ");
+	if (!p || p == s + quoted || (quoted && p[1] != '\0' && p[1] != ' '))
+		return usage_error(r->err, r->errlen, "%s:%d: expected \"@when PREFIX text\" (the start "
+		                   "of a line the robot sends, e.g. ev=reached or \"ok status\")",
+		                   r->path, r->lineno);
+	t->when = WORLD_UART_WHEN;
+	t->awaits = s + quoted;
+	s = p + quoted;
+	if (*s == ' ')
+		s++;
+	*p = '\0';
+	t->at_s = 0.0;
+	*text = s;
+	return 0;
+}
+
+/* The line's "@..." timing, if any, cut off the line (NUL-terminated at line_end): *text
+ * moves to the text sent. Untimed lines may only come before the first timed one. */
+static int read_timing(uart_reader_t *r, char **text, char *line_end, uart_timing_t *t)
+{
+	t->at_s = -1.0;
+	t->when = WORLD_UART_AT;
+	t->awaits = NULL;
+	if ((*text)[0] != '@') {
+		if (r->timed)
+			return usage_error(r->err, r->errlen, "%s:%d: untimed line after a timed one", r->path, r->lineno);
+		return 0;
+	}
+	char *sp = strchr(*text, ' ');
+	if (sp)
+		*sp = '\0';
+	const char *cond = *text + 1;
+	*text = sp ? sp + 1 : line_end;
+	if (strcmp(cond, "when") == 0) {
+		int rc = read_when_prefix(r, text, t);
+		if (rc)
+			return rc;
+	} else if (cond[0] == '+') {
+		t->when = WORLD_UART_AFTER;
+		if (world_parse_number(cond + 1, &t->at_s) != WORLD_NUM_OK || t->at_s < 0 ||
+		    cond[1] == '+' || cond[1] == '-')
+			return usage_error(r->err, r->errlen, "%s:%d: expected \"@+SECONDS text\" (a wait of "
+			                   "SECONDS >= 0)", r->path, r->lineno);
+	} else {
+		if (world_parse_number(cond, &t->at_s) != WORLD_NUM_OK || t->at_s < 0 || t->at_s < r->last_at)
+			return usage_error(r->err, r->errlen, "%s:%d: expected \"@SECONDS text\" with times in "
+			                   "order", r->path, r->lineno);
+		r->last_at = t->at_s;
+	}
+	r->timed = 1;
+	return 0;
+}
+
+/* Appends the line text[0..len-1] with its timing to s. */
+static int store_uart_line(world_uart_script_t *s, size_t *cap, const uart_reader_t *r, const uart_timing_t *t,
+                           const char *text, size_t len)
+{
+	if (add_uart_line(s, cap, t->at_s, text, len) != 0)
+		return usage_error(r->err, r->errlen, "%s:%d: out of memory", r->path, r->lineno);
+	world_uart_line_t *l = &s->lines[s->n - 1];
+	l->when = t->when;
+	l->wait_only = t->when != WORLD_UART_AT && len == 0;
+	if (t->awaits && !(l->awaits = strdup(t->awaits)))
+		return usage_error(r->err, r->errlen, "%s:%d: out of memory", r->path, r->lineno);
+	return 0;
+}
+
 int world_uart_load(world_uart_script_t *s, const char *path, char *err, size_t errlen)
 {
 	s->lines = NULL;
@@ -593,16 +684,16 @@ int world_uart_load(world_uart_script_t *s, const char *path, char *err, size_t 
 	if (!buf)
 		return WORLD_EXIT_USAGE;
 	size_t cap = 0;
-	int lineno = 0, rc = 0, timed = 0;
-	double last_at = -1.0;
+	int rc = 0;
+	uart_reader_t r = { path, 0, err, errlen, -1.0, 0 };
 	for (size_t at = 0; at < size && rc == 0;) {
-		lineno++;
+		r.lineno++;
 		size_t end = at;
 		while (end < size && buf[end] != '\n' && buf[end] != '\0')
 			end++;
 		if (end < size && buf[end] == '\0') {
 			rc = usage_error(err, errlen, "%s:%d: NUL byte: a --uart script is text lines "
-			                 "(a binary file?)", path, lineno);
+			                 "(a binary file?)", path, r.lineno);
 			break;
 		}
 		size_t next = end < size ? end + 1 : end;
@@ -610,66 +701,10 @@ int world_uart_load(world_uart_script_t *s, const char *path, char *err, size_t 
 			end--;                              /* a CRLF line end */
 		buf[end] = '\0';
 		char *text = buf + at;
-		double at_s = -1.0;
-		world_uart_when_t when = WORLD_UART_AT;
-		const char *awaits = NULL;
-		if (text[0] == '@') {
-			char *sp = strchr(text, ' ');
-			if (sp)
-				*sp = '\0';
-			const char *cond = text + 1;
-			text = sp ? sp + 1 : buf + end;
-			if (strcmp(cond, "when") == 0) {
-				/* "@when PREFIX [text]": the prefix is the next word, or "in quotes" when it
-				 * has blanks. */
-				int quoted = text[0] == '"';
-				char *p = quoted ? strchr(text + 1, '"') : text + strcspn(text, " ");
-				if (!p || p == text + quoted || (quoted && p[1] != '\0' && p[1] != ' ')) {
-					rc = usage_error(err, errlen, "%s:%d: expected \"@when PREFIX text\" (the start "
-					                 "of a line the robot sends, e.g. ev=reached or \"ok status\")",
-					                 path, lineno);
-					break;
-				}
-				when = WORLD_UART_WHEN;
-				awaits = text + quoted;
-				text = p + quoted;
-				if (*text == ' ')
-					text++;
-				*p = '\0';
-				at_s = 0.0;
-			} else if (cond[0] == '+') {
-				when = WORLD_UART_AFTER;
-				if (world_parse_number(cond + 1, &at_s) != WORLD_NUM_OK || at_s < 0 ||
-				    cond[1] == '+' || cond[1] == '-') {
-					rc = usage_error(err, errlen, "%s:%d: expected \"@+SECONDS text\" (a wait of "
-					                 "SECONDS >= 0)", path, lineno);
-					break;
-				}
-			} else {
-				if (world_parse_number(cond, &at_s) != WORLD_NUM_OK || at_s < 0 || at_s < last_at) {
-					rc = usage_error(err, errlen, "%s:%d: expected \"@SECONDS text\" with times in "
-					                 "order", path, lineno);
-					break;
-				}
-				last_at = at_s;
-			}
-			timed = 1;
-		} else if (timed) {
-			rc = usage_error(err, errlen, "%s:%d: untimed line after a timed one", path, lineno);
-			break;
-		}
-		size_t len = (size_t)(buf + end - text);
-		if (add_uart_line(s, &cap, at_s, text, len) != 0) {
-			rc = usage_error(err, errlen, "%s:%d: out of memory", path, lineno);
-			break;
-		}
-		world_uart_line_t *l = &s->lines[s->n - 1];
-		l->when = when;
-		l->wait_only = when != WORLD_UART_AT && len == 0;
-		if (awaits && !(l->awaits = strdup(awaits))) {
-			rc = usage_error(err, errlen, "%s:%d: out of memory", path, lineno);
-			break;
-		}
+		uart_timing_t timing;
+		rc = read_timing(&r, &text, buf + end, &timing);
+		if (rc == 0)
+			rc = store_uart_line(s, &cap, &r, &timing, text, (size_t)(buf + end - text));
 		at = next;
 	}
 	free(buf);
