@@ -534,19 +534,19 @@ static int parse_cm(const char *v, double lo, double hi, double *out)
 	return 0;
 }
 
-int main(int argc, char **argv)
+/* Reads the command line into c; returns -1 to go on, or the exit code (0 after --help). */
+static int parse_options(calib_t *c, int argc, char **argv)
 {
-	static calib_t c;
-	c.profile = "real";
-	c.robot_seed = "1";
-	c.runs = 5;
-	c.rounds = 3;
-	c.side_cm = 100.0;
-	c.straight_cm = 200.0;
+	c->profile = "real";
+	c->robot_seed = "1";
+	c->runs = 5;
+	c->rounds = 3;
+	c->side_cm = 100.0;
+	c->straight_cm = 200.0;
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
 		if (strcmp(a, "--robot-info") == 0) {
-			c.robot_info = 1;
+			c->robot_info = 1;
 			continue;
 		}
 		if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)
@@ -556,60 +556,108 @@ int main(int argc, char **argv)
 		i++;
 		char *end;
 		if (strcmp(a, "--eeprom") == 0)
-			c.eeprom = v;
+			c->eeprom = v;
 		else if (strcmp(a, "--profile") == 0 && (!strcmp(v, "real") || !strcmp(v, "harsh") || !strcmp(v, "ideal")))
-			c.profile = v;
+			c->profile = v;
 		else if (strcmp(a, "--robot-seed") == 0 && v[0] >= '0' && v[0] <= '9' && (strtoull(v, &end, 10), !*end))
-			c.robot_seed = v;
-		else if (strcmp(a, "--runs") == 0 && parse_int(v, 1, RUNS_MAX, &c.runs) == 0)
+			c->robot_seed = v;
+		else if (strcmp(a, "--runs") == 0 && parse_int(v, 1, RUNS_MAX, &c->runs) == 0)
 			;
-		else if (strcmp(a, "--rounds") == 0 && parse_int(v, 1, ROUNDS_MAX, &c.rounds) == 0)
+		else if (strcmp(a, "--rounds") == 0 && parse_int(v, 1, ROUNDS_MAX, &c->rounds) == 0)
 			;
-		else if (strcmp(a, "--side") == 0 && parse_cm(v, 50.0, 300.0, &c.side_cm) == 0)
+		else if (strcmp(a, "--side") == 0 && parse_cm(v, 50.0, 300.0, &c->side_cm) == 0)
 			;
-		else if (strcmp(a, "--straight") == 0 && parse_cm(v, 50.0, 500.0, &c.straight_cm) == 0)
+		else if (strcmp(a, "--straight") == 0 && parse_cm(v, 50.0, 500.0, &c->straight_cm) == 0)
 			;
 		else if (strcmp(a, "--logs") == 0)
-			c.logs = v;
+			c->logs = v;
 		else if (strcmp(a, "--robotsim") == 0)
-			c.robotsim = v;
+			c->robotsim = v;
 		else if (strcmp(a, "--firmware") == 0)
-			c.firmware = v;
+			c->firmware = v;
 		else {
 			char msg[256];
 			snprintf(msg, sizeof msg, "bad option or value: %s %s", a, v);
 			return usage(msg);
 		}
 	}
-	if (!c.eeprom)
+	if (!c->eeprom)
 		return usage("--eeprom FILE is required");
-	if (!c.robotsim) {
-		const char *slash = strrchr(argv[0], '/');
-		snprintf(c.robotsim_buf, sizeof c.robotsim_buf, "%.*srobotsim", slash ? (int)(slash - argv[0] + 1) : 0,
-		         argv[0]);
-		c.robotsim = c.robotsim_buf;
+	return -1;
+}
+
+/* Finds robotsim (beside this tool unless given), makes the logs directory (FILE's name +
+ * -logs unless given) and writes the empty floor's world there; returns -1 to go on, or the
+ * exit code. */
+static int prepare_files(calib_t *c, const char *argv0)
+{
+	if (!c->robotsim) {
+		const char *slash = strrchr(argv0, '/');
+		snprintf(c->robotsim_buf, sizeof c->robotsim_buf, "%.*srobotsim", slash ? (int)(slash - argv0 + 1) : 0,
+		         argv0);
+		c->robotsim = c->robotsim_buf;
 	}
-	if (access(c.robotsim, X_OK) != 0) {
-		fprintf(stderr, TOOL ": %s: %s (build it: make)\n", c.robotsim, strerror(errno));
+	if (access(c->robotsim, X_OK) != 0) {
+		fprintf(stderr, TOOL ": %s: %s (build it: make)\n", c->robotsim, strerror(errno));
 		return EXIT_USAGE;
 	}
-	if (!c.logs) {
-		const char *base = strrchr(c.eeprom, '/'), *dot = strrchr(c.eeprom, '.');
-		int len = (dot && (!base || dot > base)) ? (int)(dot - c.eeprom) : (int)strlen(c.eeprom);
-		snprintf(c.logs_buf, sizeof c.logs_buf, "%.*s-logs", len, c.eeprom);
-		c.logs = c.logs_buf;
+	if (!c->logs) {
+		const char *base = strrchr(c->eeprom, '/'), *dot = strrchr(c->eeprom, '.');
+		int len = (dot && (!base || dot > base)) ? (int)(dot - c->eeprom) : (int)strlen(c->eeprom);
+		snprintf(c->logs_buf, sizeof c->logs_buf, "%.*s-logs", len, c->eeprom);
+		c->logs = c->logs_buf;
 	}
-	if (mkdir(c.logs, 0777) != 0 && errno != EEXIST) {
-		fprintf(stderr, TOOL ": --logs %s: %s\n", c.logs, strerror(errno));
+	if (mkdir(c->logs, 0777) != 0 && errno != EEXIST) {
+		fprintf(stderr, TOOL ": --logs %s: %s\n", c->logs, strerror(errno));
 		return EXIT_USAGE;
 	}
-	snprintf(c.world, sizeof c.world, "%s/floor.world", c.logs);
-	snprintf(c.work_eeprom, sizeof c.work_eeprom, "%s/measure.eep", c.logs);
+	snprintf(c->world, sizeof c->world, "%s/floor.world", c->logs);
+	snprintf(c->work_eeprom, sizeof c->work_eeprom, "%s/measure.eep", c->logs);
 	static const char floor[] =
 	        "# An empty floor for build/sim/calibrate. robotsim sends this far goal and go after the\n"
 	        "# boot banner; the script stops the robot before it moves and drives its own goals.\n"
 	        "start 0 0 0\ngoal 0 -9000 10\n";
-	write_file(c.world, floor, sizeof floor - 1);
+	write_file(c->world, floor, sizeof floor - 1);
+	return -1;
+}
+
+/* UMBmark's corrections, one round after another, until the rounds run out, E_max is
+ * within the measurement's spread or it shrank enough; last is the last round's squares.
+ * Returns the number of corrections made. */
+static int correct_squares(calib_t *c, geometry_t *g, const square_t *first, square_t *last)
+{
+	*last = *first;
+	int round = 0;
+	while (round < c->rounds && last->emax > EMAX_FLOOR_CM &&
+	       !(round > 0 && last->emax <= first->emax / SHRINK_WANTED)) {
+		umb_fit_t fit;
+		if (umb_fit(last->cg_cw, last->cg_ccw, c->side_cm, g->track, &fit) != 0)
+			fail("the square's errors are too large for UMBmark's formulas (alpha %.1f, beta %.1f deg): "
+			     "check the encoders' wiring, counts and the wheel settings",
+			     fit.alpha_rad * 180.0 / M_PI, fit.beta_rad * 180.0 / M_PI);
+		umb_correct(&fit, &g->wheel_l, &g->wheel_r, &g->track);
+		round++;
+		printf("correction %d: alpha %.3f deg, beta %.3f deg, R %.0f cm -> E_b %.5f, E_d %.5f\n", round,
+		       fit.alpha_rad * 180.0 / M_PI, fit.beta_rad * 180.0 / M_PI, fit.radius_cm, fit.e_b, fit.e_d);
+		char name[32];
+		snprintf(name, sizeof name, "square-%d", round);
+		step_squares(c, g, name, last);
+		int done = round == c->rounds || last->emax <= EMAX_FLOOR_CM || last->emax <= first->emax / SHRINK_WANTED;
+		print_squares(c, done ? "after" : "measured", g, last);
+	}
+	if (round == 0)
+		printf("nothing to correct: E_max is within the measurement's spread (%.1f cm)\n", EMAX_FLOOR_CM);
+	return round;
+}
+
+int main(int argc, char **argv)
+{
+	static calib_t c;
+	int rc = parse_options(&c, argc, argv);
+	if (rc < 0)
+		rc = prepare_files(&c, argv[0]);
+	if (rc >= 0)
+		return rc;
 
 	printf("calibrate: robot seed %s, profile %s, into %s (logs in %s)\n", c.robot_seed, c.profile, c.eeprom,
 	       c.logs);
@@ -617,41 +665,22 @@ int main(int argc, char **argv)
 	double scale = step_distance(&c, &g);
 	g.wheel_l *= scale;
 	g.wheel_r *= scale;
-	square_t first, q;
+	square_t first, last;
 	step_squares(&c, &g, "square-0", &first);
 	printf("UMBmark, a %.0f cm square, %d runs each way:\n", c.side_cm, c.runs);
 	print_squares(&c, "before", &g, &first);
-	q = first;
-	int round = 0;
-	while (round < c.rounds && q.emax > EMAX_FLOOR_CM && !(round > 0 && q.emax <= first.emax / SHRINK_WANTED)) {
-		umb_fit_t f;
-		if (umb_fit(q.cg_cw, q.cg_ccw, c.side_cm, g.track, &f) != 0)
-			fail("the square's errors are too large for UMBmark's formulas (alpha %.1f, beta %.1f deg): "
-			     "check the encoders' wiring, counts and the wheel settings",
-			     f.alpha_rad * 180.0 / M_PI, f.beta_rad * 180.0 / M_PI);
-		umb_correct(&f, &g.wheel_l, &g.wheel_r, &g.track);
-		round++;
-		printf("correction %d: alpha %.3f deg, beta %.3f deg, R %.0f cm -> E_b %.5f, E_d %.5f\n", round,
-		       f.alpha_rad * 180.0 / M_PI, f.beta_rad * 180.0 / M_PI, f.radius_cm, f.e_b, f.e_d);
-		char name[32];
-		snprintf(name, sizeof name, "square-%d", round);
-		step_squares(&c, &g, name, &q);
-		int last = round == c.rounds || q.emax <= EMAX_FLOOR_CM || q.emax <= first.emax / SHRINK_WANTED;
-		print_squares(&c, last ? "after" : "measured", &g, &q);
-	}
-	if (round == 0)
-		printf("nothing to correct: E_max is within the measurement's spread (%.1f cm)\n", EMAX_FLOOR_CM);
+	int corrections = correct_squares(&c, &g, &first, &last);
 	step_save(&c, &g);
 	unlink(c.work_eeprom);
 	printf("saved: set wheel_l %.2f, set wheel_r %.2f, set track %.2f\n", g.wheel_l, g.wheel_r, g.track);
 	printf("E_max %.2f cm before, %.2f cm after: %.1f times smaller (UMBmark reports at least 10)\n", first.emax,
-	       q.emax, first.emax / q.emax);
+	       last.emax, first.emax / last.emax);
 	if (c.robot_info)
 		print_truth(&c);
 	printf("calib_robot_seed=%s\ncalib_profile=%s\ncalib_distance_scale=%.5f\ncalib_corrections=%d\n"
 	       "calib_emax_before_cm=%.2f\ncalib_emax_after_cm=%.2f\ncalib_shrink=%.1f\n"
 	       "calib_wheel_l_mm=%.2f\ncalib_wheel_r_mm=%.2f\ncalib_track_mm=%.2f\n",
-	       c.robot_seed, c.profile, scale, round, first.emax, q.emax, first.emax / q.emax, g.wheel_l, g.wheel_r,
-	       g.track);
+	       c.robot_seed, c.profile, scale, corrections, first.emax, last.emax, first.emax / last.emax, g.wheel_l,
+	       g.wheel_r, g.track);
 	return 0;
 }
