@@ -645,18 +645,87 @@ static int parse_mover(parse_ctx_t *c, char **tok, int n)
 }
 
 /* One item line, already split into tokens (tok[0] the keyword, n counted in full). */
+/* The index in items of a keyword, or ITEM_COUNT. */
+static int find_item(const char *keyword)
+{
+	int k;
+	for (k = 0; k < ITEM_COUNT; k++)
+		if (strcmp(keyword, items[k].keyword) == 0)
+			break;
+	return k;
+}
+
+/* Surface words close an obstacle line: the first word-like token after the required fields
+ * ("inf" and "nan" stay numbers, to be refused as such). Sets *fields to the number fields
+ * before them and *surface to what they say. */
+static int read_surface_words(parse_ctx_t *c, const item_syntax_t *it, char **tok, int n, int *fields,
+                              unsigned *surface)
+{
+	for (int i = 1 + it->min_fields; i < n; i++) {
+		if (isalpha((unsigned char)tok[i][0]) && !looks_non_finite(tok[i])) {
+			char why[256];
+			if (world_parse_surface(tok + i, n - i, surface, why, sizeof why) < 0)
+				return failf(c->err, c->errlen, c->name, c->line, "%s: %s", it->keyword, why);
+			*fields = i - 1;
+			break;
+		}
+	}
+	return 0;
+}
+
+/* The item's number fields: as many as its syntax wants, each within its range. */
+static int read_fields(parse_ctx_t *c, const item_syntax_t *it, char **tok, int fields, double v[MAX_FIELDS])
+{
+	char q[128];
+	if (fields < it->min_fields)
+		return failf(c->err, c->errlen, c->name, c->line, "%s: missing field %s (usage: %s)",
+		             it->keyword, it->field[fields], it->usage);
+	if (fields > it->max_fields)
+		return failf(c->err, c->errlen, c->name, c->line, "%s: extra field '%s' (usage: %s)",
+		             it->keyword, quoted(tok[1 + it->max_fields], q, sizeof q), it->usage);
+	for (int i = 0; i < fields; i++)
+		if (parse_field(c, it, i, tok[1 + i], &v[i]) < 0)
+			return -1;
+	return 0;
+}
+
+/* A circle, box or wall added to the world, once its shape is checked. */
+static int add_obstacle(parse_ctx_t *c, int k, const double v[MAX_FIELDS], int fields, unsigned surface)
+{
+	world_t *w = c->w;
+	if (w->n_obstacles >= WORLD_MAX_OBSTACLES)
+		return failf(c->err, c->errlen, c->name, c->line,
+		             "too many obstacles (at most %d)", WORLD_MAX_OBSTACLES);
+	if (k == ITEM_BOX && (v[0] == v[2] || v[1] == v[3]))
+		return failf(c->err, c->errlen, c->name, c->line,
+		             "box: zero %s (X0 == X1 or Y0 == Y1)", v[0] == v[2] ? "width" : "height");
+	if (k == ITEM_WALL && v[0] == v[2] && v[1] == v[3])
+		return failf(c->err, c->errlen, c->name, c->line,
+		             "wall: zero length (both ends at %g, %g)", v[0], v[1]);
+	int idx;
+	if (k == ITEM_CIRCLE)
+		idx = world_add_circle(w, v[0], v[1], v[2]);
+	else if (k == ITEM_BOX)
+		idx = world_add_box(w, v[0], v[1], v[2], v[3]);
+	else
+		idx = world_add_wall(w, v[0], v[1], v[2], v[3],
+		                     fields > 4 ? v[4] : WORLD_WALL_THICK_DEFAULT_CM);
+	if (idx < 0) /* only out of memory, after the checks above */
+		return failf(c->err, c->errlen, c->name, c->line, "%s: out of memory", items[k].keyword);
+	w->obs[idx].line = c->line;
+	w->obs[idx].surface = surface;
+	return 0;
+}
+
 static int parse_item(parse_ctx_t *c, char **tok, int n)
 {
 	char q[128];
 	world_t *w = c->w;
-	int k;
 	if (strcmp(tok[0], "map") == 0)
 		return parse_map(c, tok, n);
 	if (strcmp(tok[0], "mover") == 0)
 		return parse_mover(c, tok, n);
-	for (k = 0; k < ITEM_COUNT; k++)
-		if (strcmp(tok[0], items[k].keyword) == 0)
-			break;
+	int k = find_item(tok[0]);
 	if (k == ITEM_COUNT)
 		return failf(c->err, c->errlen, c->name, c->line,
 		             "unknown keyword '%s' (expected start, goal, circle, box, wall, map or mover)",
@@ -664,31 +733,13 @@ static int parse_item(parse_ctx_t *c, char **tok, int n)
 	const item_syntax_t *it = &items[k];
 	int fields = n - 1;
 	unsigned surface = 0;
-	if (k == ITEM_CIRCLE || k == ITEM_BOX || k == ITEM_WALL) {
-		/* Surface words close an obstacle line: the first word-like token after the
-		 * required fields ("inf" and "nan" stay numbers, to be refused as such). */
-		for (int i = 1 + it->min_fields; i < n; i++) {
-			if (isalpha((unsigned char)tok[i][0]) && !looks_non_finite(tok[i])) {
-				char why[256];
-				if (world_parse_surface(tok + i, n - i, &surface, why, sizeof why) < 0)
-					return failf(c->err, c->errlen, c->name, c->line, "%s: %s", it->keyword, why);
-				fields = i - 1;
-				break;
-			}
-		}
-	}
-	if (fields < it->min_fields)
-		return failf(c->err, c->errlen, c->name, c->line, "%s: missing field %s (usage: %s)",
-		             it->keyword, it->field[fields], it->usage);
-	if (fields > it->max_fields)
-		return failf(c->err, c->errlen, c->name, c->line, "%s: extra field '%s' (usage: %s)",
-		             it->keyword, quoted(tok[1 + it->max_fields], q, sizeof q), it->usage);
+	if ((k == ITEM_CIRCLE || k == ITEM_BOX || k == ITEM_WALL) &&
+	    read_surface_words(c, it, tok, n, &fields, &surface) < 0)
+		return -1;
 	double v[MAX_FIELDS];
-	for (int i = 0; i < fields; i++)
-		if (parse_field(c, it, i, tok[1 + i], &v[i]) < 0)
-			return -1;
+	if (read_fields(c, it, tok, fields, v) < 0)
+		return -1;
 
-	int idx = 0;
 	switch (k) {
 	case ITEM_START:
 		if (w->has_start)
@@ -707,27 +758,7 @@ static int parse_item(parse_ctx_t *c, char **tok, int n)
 	case ITEM_CIRCLE:
 	case ITEM_BOX:
 	case ITEM_WALL:
-		if (w->n_obstacles >= WORLD_MAX_OBSTACLES)
-			return failf(c->err, c->errlen, c->name, c->line,
-			             "too many obstacles (at most %d)", WORLD_MAX_OBSTACLES);
-		if (k == ITEM_BOX && (v[0] == v[2] || v[1] == v[3]))
-			return failf(c->err, c->errlen, c->name, c->line,
-			             "box: zero %s (X0 == X1 or Y0 == Y1)", v[0] == v[2] ? "width" : "height");
-		if (k == ITEM_WALL && v[0] == v[2] && v[1] == v[3])
-			return failf(c->err, c->errlen, c->name, c->line,
-			             "wall: zero length (both ends at %g, %g)", v[0], v[1]);
-		if (k == ITEM_CIRCLE)
-			idx = world_add_circle(w, v[0], v[1], v[2]);
-		else if (k == ITEM_BOX)
-			idx = world_add_box(w, v[0], v[1], v[2], v[3]);
-		else
-			idx = world_add_wall(w, v[0], v[1], v[2], v[3],
-			                     fields > 4 ? v[4] : WORLD_WALL_THICK_DEFAULT_CM);
-		if (idx < 0) /* only out of memory, after the checks above */
-			return failf(c->err, c->errlen, c->name, c->line, "%s: out of memory", it->keyword);
-		w->obs[idx].line = c->line;
-		w->obs[idx].surface = surface;
-		return 0;
+		return add_obstacle(c, k, v, fields, surface);
 	}
 	return -1;
 }
