@@ -207,31 +207,21 @@ static int count_nodes(int n)
 	return nodes;
 }
 
-world_index_t *world_index_build(const world_obstacle_t *obs, int n)
+/* The obstacles' centres, to be sorted into the tree (item: the obstacle's index). */
+static void item_centres(build_item_t *a, const world_obstacle_t *obs, int n)
 {
-	world_index_t *ix = calloc(1, sizeof *ix);
-	if (!ix)
-		return NULL;
-	if (n <= 0)
-		return ix;
-	ix->n = n;
-	ix->item = malloc((size_t)n * sizeof *ix->item);
-	ix->box = malloc((size_t)n * sizeof *ix->box);
-	ix->node = malloc((size_t)count_nodes(n) * sizeof *ix->node);
-	build_item_t *a = malloc((size_t)n * sizeof *a);
-	if (!ix->item || !ix->box || !ix->node || !a) {
-		free(a);
-		world_index_free(ix);
-		return NULL;
-	}
 	for (int i = 0; i < n; i++) {
 		a[i].c[0] = 0.5 * (obs[i].bb[0] + obs[i].bb[2]);
 		a[i].c[1] = 0.5 * (obs[i].bb[1] + obs[i].bb[3]);
 		a[i].item = i;
 	}
-	/* Top down: split each node's items at the median centre along the longer side of
-	 * their centres' extent (in any order when all centres coincide). A parent always gets
-	 * a lower number than its children. */
+}
+
+/* Top down: split each node's items at the median centre along the longer side of their
+ * centres' extent (in any order when all centres coincide). A parent always gets a lower
+ * number than its children. */
+static void split_nodes(world_index_t *ix, build_item_t *a, int n)
+{
 	struct { int node, first, count; } stack[MAX_DEPTH];
 	int top = 0;
 	ix->n_node = 1;
@@ -271,12 +261,11 @@ world_index_t *world_index_build(const world_obstacle_t *obs, int n)
 		stack[top].count = count - half;
 		top++;
 	}
-	for (int i = 0; i < n; i++) {
-		ix->item[i] = a[i].item;
-		memcpy(ix->box[i], obs[a[i].item].bb, sizeof ix->box[i]);
-	}
-	free(a);
-	/* Boxes bottom up: children before their parents. */
+}
+
+/* The nodes' boxes bottom up: children before their parents. */
+static void node_boxes(world_index_t *ix)
+{
 	for (int id = ix->n_node - 1; id >= 0; id--) {
 		node_t *nd = &ix->node[id];
 		double bb[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
@@ -289,6 +278,34 @@ world_index_t *world_index_build(const world_obstacle_t *obs, int n)
 		}
 		memcpy(nd->bb, bb, sizeof bb);
 	}
+}
+
+world_index_t *world_index_build(const world_obstacle_t *obs, int n)
+{
+	world_index_t *ix = calloc(1, sizeof *ix);
+	if (!ix)
+		return NULL;
+	if (n <= 0)
+		return ix;
+	ix->n = n;
+	ix->item = malloc((size_t)n * sizeof *ix->item);
+	ix->box = malloc((size_t)n * sizeof *ix->box);
+	ix->node = malloc((size_t)count_nodes(n) * sizeof *ix->node);
+	build_item_t *a = malloc((size_t)n * sizeof *a);
+	if (!ix->item || !ix->box || !ix->node || !a) {
+		free(a);
+		world_index_free(ix);
+		return NULL;
+	}
+	item_centres(a, obs, n);
+	split_nodes(ix, a, n);
+	/* The leaves' items in tree order, with their boxes. */
+	for (int i = 0; i < n; i++) {
+		ix->item[i] = a[i].item;
+		memcpy(ix->box[i], obs[a[i].item].bb, sizeof ix->box[i]);
+	}
+	free(a);
+	node_boxes(ix);
 	return ix;
 }
 
