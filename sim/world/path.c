@@ -472,39 +472,35 @@ static void emit_edge(const graph_t *g, const edge_t *e, int from, geom_vec_t *p
 	pts[(*np)++] = g->node[to].p;
 }
 
-/* Dijkstra from node 0 (start) to node 1 (goal); on PATH_OK g->hops and g->length hold the
- * path. */
-static path_status_t search(graph_t *g)
+/* Compressed adjacency of g's nodes: deg[v]..deg[v+1] index adj, which holds edge numbers
+ * (deg zeroed, nn + 1 entries; adj 2 * ne). 0, or -1 out of memory. */
+static int build_adjacency(const graph_t *g, int *deg, int *adj)
 {
 	int nn = g->n_node, ne = g->n_edge;
-	int *deg = calloc((size_t)nn + 1, sizeof *deg);
-	int *adj = malloc((size_t)(2 * ne + 1) * sizeof *adj);
-	double *dist = malloc((size_t)nn * sizeof *dist);
-	int *prev = malloc((size_t)nn * sizeof *prev);
-	heap_item_t *heap = malloc((size_t)(2 * ne + 2) * sizeof *heap);
-	path_status_t st = PATH_NO_MEMORY;
-	if (!deg || !adj || !dist || !prev || !heap)
-		goto done;
-
-	/* Compressed adjacency: deg[v]..deg[v+1] index adj, which holds edge numbers. */
 	for (int e = 0; e < ne; e++) {
 		deg[g->edge[e].a + 1]++;
 		deg[g->edge[e].b + 1]++;
 	}
 	for (int v = 0; v < nn; v++)
 		deg[v + 1] += deg[v];
-	{
-		int *fill = calloc((size_t)nn, sizeof *fill);
-		if (!fill)
-			goto done;
-		for (int e = 0; e < ne; e++) {
-			int a = g->edge[e].a, b = g->edge[e].b;
-			adj[deg[a] + fill[a]++] = e;
-			adj[deg[b] + fill[b]++] = e;
-		}
-		free(fill);
+	int *fill = calloc((size_t)nn, sizeof *fill);
+	if (!fill)
+		return -1;
+	for (int e = 0; e < ne; e++) {
+		int a = g->edge[e].a, b = g->edge[e].b;
+		adj[deg[a] + fill[a]++] = e;
+		adj[deg[b] + fill[b]++] = e;
 	}
-	for (int v = 0; v < nn; v++) {
+	free(fill);
+	return 0;
+}
+
+/* Dijkstra's distances from node 0 until node 1 is settled: dist[v] and prev[v] (the edge
+ * it was reached by, -1: none); heap holds 2 * ne + 2 items. */
+static void shortest_distances(const graph_t *g, const int *deg, const int *adj, double *dist, int *prev,
+                               heap_item_t *heap)
+{
+	for (int v = 0; v < g->n_node; v++) {
 		dist[v] = INFINITY;
 		prev[v] = -1;
 	}
@@ -528,10 +524,11 @@ static path_status_t search(graph_t *g)
 			}
 		}
 	}
-	if (!isfinite(dist[1])) {
-		st = PATH_NONE;
-		goto done;
-	}
+}
+
+/* The path's edges into g->hops, start to goal, walked back from the goal through prev. */
+static path_status_t record_hops(graph_t *g, const int *prev, double length)
+{
 	int hops = 0;
 	for (int v = 1; v != 0; hops++) {
 		const edge_t *e = &g->edge[prev[v]];
@@ -539,7 +536,7 @@ static path_status_t search(graph_t *g)
 	}
 	g->hops = malloc((size_t)(hops > 0 ? hops : 1) * sizeof *g->hops);
 	if (!g->hops)
-		goto done;
+		return PATH_NO_MEMORY;
 	int h = hops;
 	for (int v = 1; v != 0;) {
 		g->hops[--h] = prev[v];
@@ -547,9 +544,25 @@ static path_status_t search(graph_t *g)
 		v = e->a == v ? e->b : e->a;
 	}
 	g->n_hops = hops;
-	g->length = dist[1];
-	st = PATH_OK;
-done:
+	g->length = length;
+	return PATH_OK;
+}
+
+/* Dijkstra from node 0 (start) to node 1 (goal); on PATH_OK g->hops and g->length hold the
+ * path. */
+static path_status_t search(graph_t *g)
+{
+	int nn = g->n_node, ne = g->n_edge;
+	int *deg = calloc((size_t)nn + 1, sizeof *deg);
+	int *adj = malloc((size_t)(2 * ne + 1) * sizeof *adj);
+	double *dist = malloc((size_t)nn * sizeof *dist);
+	int *prev = malloc((size_t)nn * sizeof *prev);
+	heap_item_t *heap = malloc((size_t)(2 * ne + 2) * sizeof *heap);
+	path_status_t st = PATH_NO_MEMORY;
+	if (deg && adj && dist && prev && heap && build_adjacency(g, deg, adj) == 0) {
+		shortest_distances(g, deg, adj, dist, prev, heap);
+		st = isfinite(dist[1]) ? record_hops(g, prev, dist[1]) : PATH_NONE;
+	}
 	free(deg);
 	free(adj);
 	free(dist);
