@@ -765,101 +765,142 @@ static int world_sees(const void *ctx, geom_vec_t a, geom_vec_t b)
 	return seg_free(s->full, a, b);
 }
 
+/* The corridor method's working state, released in one place. */
+typedef struct {
+	const world_t *w;
+	geom_vec_t from, to;
+	double body_r;
+	path_grid_t grid;              /* the whole world's grid */
+	path_grid_t sgrid;             /* the subset's own blocked cells */
+	subset_t s;                    /* the obstacles planned over */
+	world_t sub;                   /* the subset as a world */
+	graph_t sg;                    /* the last exact plan */
+	graph_t full;                  /* the whole world, for its clearance checks */
+	geom_vec_t *route;             /* the grid route */
+} big_plan_t;
+
+/* The corridor rounds: exact plans over the obstacles near the grid route (n points), grown
+ * by those the last plan's path met, until a path is clear in the whole world. Returns 1
+ * when the plan is over (*st its status), 0 to fall back to the grid route. */
+static int plan_corridor(big_plan_t *b, const path_options_t *opt, path_result_t *out, int n, path_status_t *st)
+{
+	sight_t sight = { &b->grid, &b->full };
+	n = pull_string(b->route, n, grid_sees, &sight);
+	subset_add_polyline(&b->s, b->route, n, PATH_CORRIDOR_CM);
+	for (int round = 1; round <= opt->max_rounds && b->s.n <= opt->max_obstacles && !b->s.oom; round++) {
+		out->rounds = round;
+		out->n_considered = b->s.n;
+		if (subset_world(&b->s, &b->sub) < 0)
+			return 1;
+		/* The subset's own blocked cells, a little deeper than the planner's contact
+		 * tolerance so that rounding never refuses a segment seg_free() would take. */
+		path_grid_free(&b->sgrid);
+		if (path_grid_build_like(&b->sgrid, &b->grid, &b->sub, b->body_r, 4.0 * PATH_EPS_CM) < 0)
+			return 1;
+		graph_free(&b->sg);
+		*st = plan_exact(&b->sub, b->from, b->to, b->body_r, &b->sgrid, &b->sg);
+		if (*st != PATH_OK)
+			return 1;   /* PATH_NONE: none among fewer obstacles, so none at all */
+		out->lower_cm = b->sg.length;
+		out->n_nodes = b->sg.n_node;
+		out->n_edges = b->sg.n_edge;
+		if (verify_against_world(&b->sg, &b->s, &b->s, PATH_CORRIDOR_CM) == 0) {
+			*st = emit_path(&b->sg, out);
+			out->method = PATH_METHOD_CORRIDOR;
+			return 1;
+		}
+	}
+	if (b->s.oom)
+		return 1;
+	free(b->route);
+	b->route = NULL;
+	return 0;
+}
+
+/* Fallback: a route through free cells, shortened where the world allows. Returns 1 when
+ * the plan is over (*st its status), 0 when the start or goal is too near an obstacle for
+ * the free cells. */
+static int plan_grid_route(big_plan_t *b, path_result_t *out, path_status_t *st)
+{
+	int n = path_grid_route(&b->grid, PATH_CELL_NEAR, b->from, b->to, &b->route);
+	if (n < 0)
+		return 1;
+	if (n >= 2 && seg_free(&b->full, b->route[0], b->route[1]) &&
+	    seg_free(&b->full, b->route[n - 2], b->route[n - 1])) {
+		sight_t sight = { &b->grid, &b->full };
+		n = pull_string(b->route, n, world_sees, &sight);
+		out->points = b->route;
+		out->n_points = n;
+		b->route = NULL;
+		out->length_cm = polyline_length(out->points, n);
+		out->method = PATH_METHOD_GRID;
+		*st = PATH_OK;
+		return 1;
+	}
+	return 0;
+}
+
+/* The last resort: the exact planner over the whole world. */
+static path_status_t plan_whole_world(big_plan_t *b, path_result_t *out)
+{
+	graph_free(&b->sg);
+	path_status_t st = plan_exact(b->w, b->from, b->to, b->body_r, NULL, &b->sg);
+	if (st == PATH_OK) {
+		st = emit_path(&b->sg, out);
+		out->method = PATH_METHOD_EXACT;
+		out->n_nodes = b->sg.n_node;
+		out->n_edges = b->sg.n_edge;
+		out->n_considered = b->w->n_obstacles;
+	}
+	return st;
+}
+
+/* The grid, its route, then the corridor rounds, the grid route or the whole world. */
+static path_status_t plan_big_steps(big_plan_t *b, const path_options_t *opt, path_result_t *out)
+{
+	path_status_t st = PATH_NO_MEMORY;
+	out->lower_cm = geom_dist(b->from, b->to);
+	if (path_grid_build(&b->grid, b->w, b->body_r, PATH_EPS_CM, b->from, b->to, PATH_GRID_MAX_CELLS) < 0)
+		return st;
+	out->grid_cm = b->grid.h;
+	b->s.in = calloc((size_t)b->w->n_obstacles + 1, 1);
+	if (!b->s.in)
+		return st;
+	int n = path_grid_route(&b->grid, PATH_CELL_INSIDE, b->from, b->to, &b->route);
+	if (n < 0)
+		return st;
+	if (n == 0)
+		return PATH_NONE; /* not even the relaxation has a route */
+	if (opt->method != PATH_METHOD_GRID && plan_corridor(b, opt, out, n, &st))
+		return st;
+	if (plan_grid_route(b, out, &st))
+		return st;
+	/* Start or goal too near an obstacle for the free cells: plan the whole world. */
+	return plan_whole_world(b, out);
+}
+
 /* The corridor method (path.h): exact whenever it returns PATH_METHOD_CORRIDOR. */
 static path_status_t plan_big(const world_t *w, geom_vec_t from, geom_vec_t to, double body_r,
                               const path_options_t *opt, path_result_t *out)
 {
-	path_grid_t grid, sgrid;
-	memset(&sgrid, 0, sizeof sgrid);
-	subset_t s = { w, NULL, NULL, 0, 0, 0 };
-	geom_vec_t *route = NULL;
-	world_t sub;
-	world_init(&sub, w->name);
-	graph_t sg;
-	memset(&sg, 0, sizeof sg);
-	graph_t full;
-	memset(&full, 0, sizeof full);
-	full.w = w;
-	full.body_r = body_r;
-	path_status_t st = PATH_NO_MEMORY;
-	out->lower_cm = geom_dist(from, to);
-	if (path_grid_build(&grid, w, body_r, PATH_EPS_CM, from, to, PATH_GRID_MAX_CELLS) < 0)
-		goto done;
-	out->grid_cm = grid.h;
-	s.in = calloc((size_t)w->n_obstacles + 1, 1);
-	if (!s.in)
-		goto done;
-	int n = path_grid_route(&grid, PATH_CELL_INSIDE, from, to, &route);
-	if (n < 0)
-		goto done;
-	if (n == 0) {
-		st = PATH_NONE; /* not even the relaxation has a route */
-		goto done;
-	}
-	sight_t sight = { &grid, &full };
-	if (opt->method != PATH_METHOD_GRID) {
-		n = pull_string(route, n, grid_sees, &sight);
-		subset_add_polyline(&s, route, n, PATH_CORRIDOR_CM);
-		for (int round = 1; round <= opt->max_rounds && s.n <= opt->max_obstacles && !s.oom; round++) {
-			out->rounds = round;
-			out->n_considered = s.n;
-			if (subset_world(&s, &sub) < 0)
-				goto done;
-			/* The subset's own blocked cells, a little deeper than the planner's contact
-			 * tolerance so that rounding never refuses a segment seg_free() would take. */
-			path_grid_free(&sgrid);
-			if (path_grid_build_like(&sgrid, &grid, &sub, body_r, 4.0 * PATH_EPS_CM) < 0)
-				goto done;
-			graph_free(&sg);
-			st = plan_exact(&sub, from, to, body_r, &sgrid, &sg);
-			if (st != PATH_OK)
-				goto done;   /* PATH_NONE: none among fewer obstacles, so none at all */
-			out->lower_cm = sg.length;
-			out->n_nodes = sg.n_node;
-			out->n_edges = sg.n_edge;
-			if (verify_against_world(&sg, &s, &s, PATH_CORRIDOR_CM) == 0) {
-				st = emit_path(&sg, out);
-				out->method = PATH_METHOD_CORRIDOR;
-				goto done;
-			}
-		}
-		if (s.oom)
-			goto done;
-		free(route);
-		route = NULL;
-	}
-	/* Fallback: a route through free cells, shortened where the world allows. */
-	n = path_grid_route(&grid, PATH_CELL_NEAR, from, to, &route);
-	if (n < 0)
-		goto done;
-	if (n >= 2 && seg_free(&full, route[0], route[1]) && seg_free(&full, route[n - 2], route[n - 1])) {
-		n = pull_string(route, n, world_sees, &sight);
-		out->points = route;
-		out->n_points = n;
-		route = NULL;
-		out->length_cm = polyline_length(out->points, n);
-		out->method = PATH_METHOD_GRID;
-		st = PATH_OK;
-		goto done;
-	}
-	/* Start or goal too near an obstacle for the free cells: plan the whole world. */
-	graph_free(&sg);
-	st = plan_exact(w, from, to, body_r, NULL, &sg);
-	if (st == PATH_OK) {
-		st = emit_path(&sg, out);
-		out->method = PATH_METHOD_EXACT;
-		out->n_nodes = sg.n_node;
-		out->n_edges = sg.n_edge;
-		out->n_considered = w->n_obstacles;
-	}
-done:
-	path_grid_free(&grid);
-	path_grid_free(&sgrid);
-	free(route);
-	free(s.in);
-	free(s.member);
-	world_free(&sub);
-	graph_free(&sg);
+	big_plan_t b;
+	memset(&b, 0, sizeof b);
+	b.w = w;
+	b.from = from;
+	b.to = to;
+	b.body_r = body_r;
+	b.s.w = w;
+	world_init(&b.sub, w->name);
+	b.full.w = w;
+	b.full.body_r = body_r;
+	path_status_t st = plan_big_steps(&b, opt, out);
+	path_grid_free(&b.grid);
+	path_grid_free(&b.sgrid);
+	free(b.route);
+	free(b.s.in);
+	free(b.s.member);
+	world_free(&b.sub);
+	graph_free(&b.sg);
 	return st;
 }
 
