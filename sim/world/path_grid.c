@@ -201,86 +201,116 @@ static float octile(int dx, int dy)
 	return (float)((hi - lo + 1.41421356 * lo) * (1.0 + 1.0 / 1024.0));
 }
 
-int path_grid_route(const path_grid_t *g, int limit, geom_vec_t from, geom_vec_t to,
-                    geom_vec_t **pts)
+/* A* over the grid's cells: the goal, the arrays per cell and the open list. */
+typedef struct {
+	const path_grid_t *g;
+	int limit;                     /* cells of this state or above are closed */
+	int goal, tx, ty;              /* the goal's cell, and its column and row */
+	float *cost;                   /* the cost so far of each cell (INFINITY: not reached) */
+	int *parent;                   /* the cell each was reached from (-1: the start) */
+	unsigned char *done;           /* settled */
+	heap_t open;
+} astar_t;
+
+/* Opens the neighbours of cell c that a cheaper way reaches (8 of them, no corner
+ * cutting). 0, or -1 out of memory. */
+static int expand_cell(astar_t *s, int c)
 {
-	*pts = NULL;
-	size_t n = (size_t)g->nx * (size_t)g->ny;
-	int sx = cell_x(g, from.x), sy = cell_y(g, from.y), tx = cell_x(g, to.x), ty = cell_y(g, to.y);
-	int start = sy * g->nx + sx, goal = ty * g->nx + tx;
-	float *cost = malloc(n * sizeof *cost);
-	int *parent = malloc(n * sizeof *parent);
-	unsigned char *done = calloc(n, 1);
-	heap_t open = { NULL, 0, 0 };
-	int rc = -1;
-	if (!cost || !parent || !done)
-		goto out;
-	for (size_t i = 0; i < n; i++)
-		cost[i] = INFINITY;
-	cost[start] = 0.0f;
-	parent[start] = -1;
-	if (heap_push(&open, (open_t){ octile(tx - sx, ty - sy), start }) < 0)
-		goto out;
 	static const int dx[8] = { 1, -1, 0, 0, 1, 1, -1, -1 }, dy[8] = { 0, 0, 1, -1, 1, -1, 1, -1 };
-	int found = 0;
-	while (open.n > 0) {
-		int c = heap_pop(&open).cell;
-		if (done[c])
+	const path_grid_t *g = s->g;
+	int cx = c % g->nx, cy = c / g->nx;
+	int ok[4] = { 0, 0, 0, 0 };
+	for (int k = 0; k < 8; k++) {
+		int x = cx + dx[k], y = cy + dy[k];
+		int nb = y * g->nx + x;
+		int allowed = x >= 0 && y >= 0 && x < g->nx && y < g->ny &&
+		              (g->state[nb] < s->limit || nb == s->goal);
+		if (k < 4) {
+			ok[k] = allowed;
+		} else if (!(ok[dx[k] > 0 ? 0 : 1] && ok[dy[k] > 0 ? 2 : 3])) {
+			continue; /* no corner cutting: both straight neighbours must be open */
+		}
+		if (!allowed || s->done[nb])
 			continue;
-		done[c] = 1;
-		if (c == goal) {
-			found = 1;
-			break;
-		}
-		int cx = c % g->nx, cy = c / g->nx;
-		int ok[4] = { 0, 0, 0, 0 };
-		for (int k = 0; k < 8; k++) {
-			int x = cx + dx[k], y = cy + dy[k];
-			int nb = y * g->nx + x;
-			int allowed = x >= 0 && y >= 0 && x < g->nx && y < g->ny &&
-			              (g->state[nb] < limit || nb == goal);
-			if (k < 4) {
-				ok[k] = allowed;
-			} else if (!(ok[dx[k] > 0 ? 0 : 1] && ok[dy[k] > 0 ? 2 : 3])) {
-				continue; /* no corner cutting: both straight neighbours must be open */
-			}
-			if (!allowed || done[nb])
-				continue;
-			float nc = cost[c] + (k < 4 ? 1.0f : 1.41421356f);
-			if (nc < cost[nb]) {
-				cost[nb] = nc;
-				parent[nb] = c;
-				if (heap_push(&open, (open_t){ nc + octile(tx - x, ty - y), nb }) < 0)
-					goto out;
-			}
+		float nc = s->cost[c] + (k < 4 ? 1.0f : 1.41421356f);
+		if (nc < s->cost[nb]) {
+			s->cost[nb] = nc;
+			s->parent[nb] = c;
+			if (heap_push(&s->open, (open_t){ nc + octile(s->tx - x, s->ty - y), nb }) < 0)
+				return -1;
 		}
 	}
-	if (!found) {
-		rc = 0;
-		goto out;
+	return 0;
+}
+
+/* A* from the start cell (column sx, row sy) until the goal is settled: 1 found, 0 no
+ * route, -1 out of memory. */
+static int find_route(astar_t *s, int start, int sx, int sy)
+{
+	size_t n = (size_t)s->g->nx * (size_t)s->g->ny;
+	for (size_t i = 0; i < n; i++)
+		s->cost[i] = INFINITY;
+	s->cost[start] = 0.0f;
+	s->parent[start] = -1;
+	if (heap_push(&s->open, (open_t){ octile(s->tx - sx, s->ty - sy), start }) < 0)
+		return -1;
+	while (s->open.n > 0) {
+		int c = heap_pop(&s->open).cell;
+		if (s->done[c])
+			continue;
+		s->done[c] = 1;
+		if (c == s->goal)
+			return 1;
+		if (expand_cell(s, c) < 0)
+			return -1;
 	}
+	return 0;
+}
+
+/* The route's points into *pts: from, the centres of the cells strictly between, to.
+ * Returns their count, or -1 out of memory. */
+static int route_points(const astar_t *s, int start, geom_vec_t from, geom_vec_t to, geom_vec_t **pts)
+{
+	const path_grid_t *g = s->g;
 	int count = 1;
-	for (int c = goal; c != start; c = parent[c])
+	for (int c = s->goal; c != start; c = s->parent[c])
 		count++;
-	/* from, the centres of the cells strictly between, to. */
 	geom_vec_t *p = malloc((size_t)(count + 1) * sizeof *p);
 	if (!p)
-		goto out;
+		return -1;
 	int k = count;
 	p[k] = to;
-	for (int c = parent[goal]; k > 1 && c != start && c >= 0; c = parent[c])
+	for (int c = s->parent[s->goal]; k > 1 && c != start && c >= 0; c = s->parent[c])
 		p[--k] = geom_v(g->x0 + (c % g->nx + 0.5) * g->h, g->y0 + (c / g->nx + 0.5) * g->h);
 	p[--k] = from;
 	/* k is 0 now unless start == goal (count 1): then the route is from, to. */
 	if (k > 0)
 		memmove(p, p + k, (size_t)(count + 1 - k) * sizeof *p);
 	*pts = p;
-	rc = count + 1 - k;
-out:
-	free(cost);
-	free(parent);
-	free(done);
-	free(open.a);
+	return count + 1 - k;
+}
+
+int path_grid_route(const path_grid_t *g, int limit, geom_vec_t from, geom_vec_t to,
+                    geom_vec_t **pts)
+{
+	*pts = NULL;
+	size_t n = (size_t)g->nx * (size_t)g->ny;
+	int sx = cell_x(g, from.x), sy = cell_y(g, from.y), tx = cell_x(g, to.x), ty = cell_y(g, to.y);
+	int start = sy * g->nx + sx;
+	astar_t s = { g, limit, ty * g->nx + tx, tx, ty, malloc(n * sizeof(float)), malloc(n * sizeof(int)),
+	              calloc(n, 1), { NULL, 0, 0 } };
+	int rc = -1;
+	if (s.cost && s.parent && s.done) {
+		int found = find_route(&s, start, sx, sy);
+		if (found == 0)
+			rc = 0;
+		else if (found > 0)
+			rc = route_points(&s, start, from, to, pts);
+	}
+	free(s.cost);
+	free(s.parent);
+	free(s.done);
+	free(s.open.a);
 	return rc;
 }
 
