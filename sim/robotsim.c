@@ -943,61 +943,70 @@ static int start_desk(const char *fw)
 	return 0;
 }
 
-int main(int argc, char **argv)
+/* The options robotsim refuses together, once world_cli_parse() took each alone; --pty's
+ * own default timeout. 0, or -1 after the message. */
+static int check_run_options(void)
 {
-	char err[WORLD_ERR_MAX];
-	if (world_cli_parse(&sim.opt, argc, argv, err, sizeof err) != 0) {
-		fprintf(stderr, "%s\n", err);
-		return WORLD_EXIT_USAGE;
-	}
-	if (sim.opt.help) {
-		world_cli_usage(stdout, argv[0]);
-		return 0;
-	}
 	if (sim.opt.pty && !sim.opt.timeout_given)
 		sim.opt.timeout_s = WORLD_CLI_PTY_TIMEOUT_DEFAULT_S;
 	if (sim.opt.pty && sim.opt.uart) {
 		fprintf(stderr, "robotsim: --pty and --uart both feed the command link: give one\n");
-		return WORLD_EXIT_USAGE;
+		return -1;
 	}
 	if (sim.opt.uart_end && !sim.opt.uart) {
 		fprintf(stderr, "robotsim: --uart-end ends the run with the --uart script: give one\n");
-		return WORLD_EXIT_USAGE;
+		return -1;
 	}
+	return 0;
+}
+
+/* The world, checked against the link, and the --uart script. 0, or -1 after the message. */
+static int load_world_and_script(void)
+{
+	char err[WORLD_ERR_MAX];
 	sim.world = calloc(1, sizeof *sim.world);
 	sim.traj = calloc(MAX_TRAJ, sizeof *sim.traj);
 	sim.hits = calloc(MAX_HITS, sizeof *sim.hits);
 	if (!sim.world || !sim.traj || !sim.hits) {
 		fprintf(stderr, "robotsim: out of memory\n");
-		return WORLD_EXIT_USAGE;
+		return -1;
 	}
 	if (world_load(sim.world, sim.opt.world, err, sizeof err) != 0) {
 		fprintf(stderr, "%s\n", err);
-		return WORLD_EXIT_USAGE;
+		return -1;
 	}
 	/* Every input and output checked before anything runs. */
 	if (world_cli_check_link(sim.world, err, sizeof err) != 0) {
 		fprintf(stderr, "%s\n", err);
-		return WORLD_EXIT_USAGE;
+		return -1;
 	}
 	if (sim.opt.uart && world_uart_load(&sim.script, sim.opt.uart, err, sizeof err) != 0) {
 		fprintf(stderr, "robotsim: --uart %s\n", err);
-		return WORLD_EXIT_USAGE;
+		return -1;
 	}
-	char fw_buf[4096];
-	const char *fw = sim.opt.firmware ? sim.opt.firmware
-	                                  : world_cli_default_firmware(argv[0], fw_buf, sizeof fw_buf);
+	return 0;
+}
+
+/* The firmware into the simulated board, with its EEPROM; the stack painted. 0 or -1. */
+static int load_firmware(const char *fw)
+{
 	if (check_input("--firmware", fw) != 0 || open_outputs(fw) != 0)
-		return WORLD_EXIT_USAGE;
+		return -1;
 	path_shortest(sim.world, &sim.shortest);
 	if (simboard_load(&sim.board, fw) != 0)
-		return WORLD_EXIT_USAGE;
+		return -1;
 	if (sim.opt.eeprom && load_eeprom() != 0)
-		return WORLD_EXIT_USAGE;
+		return -1;
 	simboard_paint_stack(&sim.board);
 	sim.snap_addr = simboard_symbol(&sim.board, "robot_snapshot");
 	if (sim.snap_addr < 0 && sim.opt.csv)
 		fprintf(stderr, "robotsim: %s has no robot_snapshot: the CSV stays empty\n", fw);
+	return 0;
+}
+
+/* The robot at the world's start, with its drive (the profile's motors, lifted or not). */
+static void place_robot(void)
+{
 	sim.x = sim.world->x;
 	sim.y = sim.world->y;
 	sim.heading_rad = remainder(sim.world->heading_deg, 360.0) * PI / 180.0;
@@ -1007,30 +1016,42 @@ int main(int argc, char **argv)
 	if (sim.opt.lifted)
 		sim.drive.traction_n = 1e-9;   /* wheels off the ground: no grip, no load */
 	drive_state_init(&sim.drive, &sim.drive_state);
-	if (sim.opt.robot_info) {
-		char info[1024];
-		if (sim.opt.profile == WORLD_PROFILE_IDEAL)
-			snprintf(info, sizeof info, "identical motors full_mm_s=%d deadband=0.100 tau_s=0.100 wheel_mm=%.3f",
-			         ROBOT_MAX_WHEEL_SPEED_MM_S, ROBOT_WHEEL_DIAMETER_UM / 1000.0);
-		else
-			drive_describe(&sim.drive, info, sizeof info);
-		printf("robot: profile=%s robot_seed=%llu %s\n", world_profile_name(sim.opt.profile),
-		       (unsigned long long)sim.opt.robot_seed, info);
-	}
-	wire_parts();
+}
+
+/* --robot-info: the simulated robot's true parameters. */
+static void print_robot_info(void)
+{
+	char info[1024];
+	if (sim.opt.profile == WORLD_PROFILE_IDEAL)
+		snprintf(info, sizeof info, "identical motors full_mm_s=%d deadband=0.100 tau_s=0.100 wheel_mm=%.3f",
+		         ROBOT_MAX_WHEEL_SPEED_MM_S, ROBOT_WHEEL_DIAMETER_UM / 1000.0);
+	else
+		drive_describe(&sim.drive, info, sizeof info);
+	printf("robot: profile=%s robot_seed=%llu %s\n", world_profile_name(sim.opt.profile),
+	       (unsigned long long)sim.opt.robot_seed, info);
+}
+
+/* What watches the run: the CPU task sampler, the VCD trace, the desk. 0 or -1. */
+static int start_watchers(const char *fw)
+{
 	if (sim.opt.cpu_tasks) {
 		if (cpu_tasks_load(&cpu_tasks, fw) != 0)
-			return WORLD_EXIT_USAGE;
+			return -1;
 		avr_cycle_timer_register(sim.board.avr, 1, sample_cpu, NULL);
 	}
 	if (sim.opt.vcd && start_vcd(sim.opt.vcd) != 0) {
 		fprintf(stderr, "robotsim: --vcd %s: %s\n", sim.opt.vcd, strerror(errno));
-		return WORLD_EXIT_USAGE;
+		return -1;
 	}
 	if (start_desk(fw) != 0)
-		return WORLD_EXIT_USAGE;
+		return -1;
+	return 0;
+}
 
-	clock_t wall0 = clock();
+/* Runs the firmware and the world until the run ends: a result, a signal, the firmware
+ * stopped, the physics stalled or no boot banner. */
+static void run_until_done(const char *fw)
+{
 	int state = cpu_Running;
 	/* Paced runs go in short slices, so that typed commands and Ctrl-C act at once. */
 	double slice_s = sim.desk.paced ? 0.005 : 0.1;
@@ -1059,9 +1080,13 @@ int main(int argc, char **argv)
 			finish(WORLD_RESULT_TIMEOUT);
 		}
 	}
-	double wall = (double)(clock() - wall0) / CLOCKS_PER_SEC;
+}
+
+/* Figures for make bench, key=value like the summary: the CPU's tasks (--cpu-tasks) and
+ * the stats line; wall is the run's CPU time in seconds. */
+static void print_stats(double wall)
+{
 	uint64_t cycles = sim.board.avr->cycle;
-	/* Figures for make bench, key=value like the summary below. */
 	unsigned ghosts = 0;   /* pings ended by another sensor's echo (crosstalk) */
 	for (int i = 0; i < ROBOT_SONAR_COUNT; i++)
 		ghosts += sim.sonar.sensor[i].foreign_echoes;
@@ -1083,17 +1108,47 @@ int main(int argc, char **argv)
 	       world_profile_name(sim.opt.profile), sim.t_end, wall, wall > 0 ? sim.t_end / wall : 0.0,
 	       cycles ? 100.0 * (double)(cycles - sim.board.sleep_cycles) / (double)cycles : 0.0,
 	       simboard_stack_peak(&sim.board), (unsigned)(sim.board.data_end - 0x100), ghosts, odo_error);
+}
+
+int main(int argc, char **argv)
+{
+	char err[WORLD_ERR_MAX];
+	if (world_cli_parse(&sim.opt, argc, argv, err, sizeof err) != 0) {
+		fprintf(stderr, "%s\n", err);
+		return WORLD_EXIT_USAGE;
+	}
+	if (sim.opt.help) {
+		world_cli_usage(stdout, argv[0]);
+		return 0;
+	}
+	if (check_run_options() != 0 || load_world_and_script() != 0)
+		return WORLD_EXIT_USAGE;
+	char fw_buf[4096];
+	const char *fw = sim.opt.firmware ? sim.opt.firmware
+	                                  : world_cli_default_firmware(argv[0], fw_buf, sizeof fw_buf);
+	if (load_firmware(fw) != 0)
+		return WORLD_EXIT_USAGE;
+	place_robot();
+	if (sim.opt.robot_info)
+		print_robot_info();
+	wire_parts();
+	if (start_watchers(fw) != 0)
+		return WORLD_EXIT_USAGE;
+
+	clock_t wall0 = clock();
+	run_until_done(fw);
+	print_stats((double)(clock() - wall0) / CLOCKS_PER_SEC);
 
 	world_summary_t s = { sim.result, sim.t_end, sim.path_cm,
 	                      sim.shortest.status == PATH_OK ? sim.shortest.length_cm : INFINITY,
 	                      sim.min_clear_cm };
 	char summary[256];
 	world_summary_format(summary, sizeof summary, &s);
-	int out = write_outputs(summary);
+	int outputs_rc = write_outputs(summary);
 	desk_close(&sim.desk);
 	printf("%s\n", summary);
 	fflush(stdout);
-	if (out != 0)
+	if (outputs_rc != 0)
 		return WORLD_EXIT_USAGE;
 	return world_result_exit(sim.result);
 }
