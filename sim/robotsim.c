@@ -1139,11 +1139,11 @@ int main(int argc, char **argv)
 	run_until_done(fw);
 	print_stats((double)(clock() - wall0) / CLOCKS_PER_SEC);
 
-	world_summary_t s = { sim.result, sim.t_end, sim.path_cm,
+	world_summary_t run_summary = { sim.result, sim.t_end, sim.path_cm,
 	                      sim.shortest.status == PATH_OK ? sim.shortest.length_cm : INFINITY,
 	                      sim.min_clear_cm };
 	char summary[256];
-	world_summary_format(summary, sizeof summary, &s);
+	world_summary_format(summary, sizeof summary, &run_summary);
 	int outputs_rc = write_outputs(summary);
 	desk_close(&sim.desk);
 	printf("%s\n", summary);

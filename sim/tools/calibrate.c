@@ -544,40 +544,42 @@ static int parse_options(calib_t *c, int argc, char **argv)
 	c->side_cm = 100.0;
 	c->straight_cm = 200.0;
 	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-		if (strcmp(a, "--robot-info") == 0) {
+		const char *arg = argv[i], *value = i + 1 < argc ? argv[i + 1] : NULL;
+		if (strcmp(arg, "--robot-info") == 0) {
 			c->robot_info = 1;
 			continue;
 		}
-		if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)
+		if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0)
 			return usage(NULL), 0;
-		if (!v)
+		if (!value)
 			return usage("every option but --robot-info takes a value");
 		i++;
 		char *end;
-		if (strcmp(a, "--eeprom") == 0)
-			c->eeprom = v;
-		else if (strcmp(a, "--profile") == 0 && (!strcmp(v, "real") || !strcmp(v, "harsh") || !strcmp(v, "ideal")))
-			c->profile = v;
-		else if (strcmp(a, "--robot-seed") == 0 && v[0] >= '0' && v[0] <= '9' && (strtoull(v, &end, 10), !*end))
-			c->robot_seed = v;
-		else if (strcmp(a, "--runs") == 0 && parse_int(v, 1, RUNS_MAX, &c->runs) == 0)
+		if (strcmp(arg, "--eeprom") == 0)
+			c->eeprom = value;
+		else if (strcmp(arg, "--profile") == 0 &&
+		         (!strcmp(value, "real") || !strcmp(value, "harsh") || !strcmp(value, "ideal")))
+			c->profile = value;
+		else if (strcmp(arg, "--robot-seed") == 0 && value[0] >= '0' && value[0] <= '9' &&
+		         (strtoull(value, &end, 10), !*end))
+			c->robot_seed = value;
+		else if (strcmp(arg, "--runs") == 0 && parse_int(value, 1, RUNS_MAX, &c->runs) == 0)
 			;
-		else if (strcmp(a, "--rounds") == 0 && parse_int(v, 1, ROUNDS_MAX, &c->rounds) == 0)
+		else if (strcmp(arg, "--rounds") == 0 && parse_int(value, 1, ROUNDS_MAX, &c->rounds) == 0)
 			;
-		else if (strcmp(a, "--side") == 0 && parse_cm(v, 50.0, 300.0, &c->side_cm) == 0)
+		else if (strcmp(arg, "--side") == 0 && parse_cm(value, 50.0, 300.0, &c->side_cm) == 0)
 			;
-		else if (strcmp(a, "--straight") == 0 && parse_cm(v, 50.0, 500.0, &c->straight_cm) == 0)
+		else if (strcmp(arg, "--straight") == 0 && parse_cm(value, 50.0, 500.0, &c->straight_cm) == 0)
 			;
-		else if (strcmp(a, "--logs") == 0)
-			c->logs = v;
-		else if (strcmp(a, "--robotsim") == 0)
-			c->robotsim = v;
-		else if (strcmp(a, "--firmware") == 0)
-			c->firmware = v;
+		else if (strcmp(arg, "--logs") == 0)
+			c->logs = value;
+		else if (strcmp(arg, "--robotsim") == 0)
+			c->robotsim = value;
+		else if (strcmp(arg, "--firmware") == 0)
+			c->firmware = value;
 		else {
 			char msg[256];
-			snprintf(msg, sizeof msg, "bad option or value: %s %s", a, v);
+			snprintf(msg, sizeof msg, "bad option or value: %s %s", arg, value);
 			return usage(msg);
 		}
 	}

@@ -476,17 +476,17 @@ static void emit_edge(const graph_t *g, const edge_t *e, int from, geom_vec_t *p
  * (deg zeroed, nn + 1 entries; adj 2 * ne). 0, or -1 out of memory. */
 static int build_adjacency(const graph_t *g, int *deg, int *adj)
 {
-	int nn = g->n_node, ne = g->n_edge;
-	for (int e = 0; e < ne; e++) {
+	int n_nodes = g->n_node, n_edges = g->n_edge;
+	for (int e = 0; e < n_edges; e++) {
 		deg[g->edge[e].a + 1]++;
 		deg[g->edge[e].b + 1]++;
 	}
-	for (int v = 0; v < nn; v++)
+	for (int v = 0; v < n_nodes; v++)
 		deg[v + 1] += deg[v];
-	int *fill = calloc((size_t)nn, sizeof *fill);
+	int *fill = calloc((size_t)n_nodes, sizeof *fill);
 	if (!fill)
 		return -1;
-	for (int e = 0; e < ne; e++) {
+	for (int e = 0; e < n_edges; e++) {
 		int a = g->edge[e].a, b = g->edge[e].b;
 		adj[deg[a] + fill[a]++] = e;
 		adj[deg[b] + fill[b]++] = e;
@@ -504,23 +504,23 @@ static void shortest_distances(const graph_t *g, const int *deg, const int *adj,
 		dist[v] = INFINITY;
 		prev[v] = -1;
 	}
-	int hn = 0;
+	int heap_n = 0;
 	dist[0] = 0.0;
-	heap_push(heap, &hn, (heap_item_t){ 0.0, 0 });
-	while (hn > 0) {
-		heap_item_t it = heap_pop(heap, &hn);
-		if (it.d > dist[it.node])
+	heap_push(heap, &heap_n, (heap_item_t){ 0.0, 0 });
+	while (heap_n > 0) {
+		heap_item_t top = heap_pop(heap, &heap_n);
+		if (top.d > dist[top.node])
 			continue;
-		if (it.node == 1)
+		if (top.node == 1)
 			break;
-		for (int k = deg[it.node]; k < deg[it.node + 1]; k++) {
+		for (int k = deg[top.node]; k < deg[top.node + 1]; k++) {
 			const edge_t *e = &g->edge[adj[k]];
-			int to = e->a == it.node ? e->b : e->a;
-			double nd = it.d + e->len;
-			if (nd < dist[to]) {
-				dist[to] = nd;
+			int to = e->a == top.node ? e->b : e->a;
+			double next_dist = top.d + e->len;
+			if (next_dist < dist[to]) {
+				dist[to] = next_dist;
 				prev[to] = adj[k];
-				heap_push(heap, &hn, (heap_item_t){ nd, to });
+				heap_push(heap, &heap_n, (heap_item_t){ next_dist, to });
 			}
 		}
 	}
@@ -537,9 +537,9 @@ static path_status_t record_hops(graph_t *g, const int *prev, double length)
 	g->hops = malloc((size_t)(hops > 0 ? hops : 1) * sizeof *g->hops);
 	if (!g->hops)
 		return PATH_NO_MEMORY;
-	int h = hops;
+	int slot = hops;
 	for (int v = 1; v != 0;) {
-		g->hops[--h] = prev[v];
+		g->hops[--slot] = prev[v];
 		const edge_t *e = &g->edge[prev[v]];
 		v = e->a == v ? e->b : e->a;
 	}
@@ -552,23 +552,23 @@ static path_status_t record_hops(graph_t *g, const int *prev, double length)
  * path. */
 static path_status_t search(graph_t *g)
 {
-	int nn = g->n_node, ne = g->n_edge;
-	int *deg = calloc((size_t)nn + 1, sizeof *deg);
-	int *adj = malloc((size_t)(2 * ne + 1) * sizeof *adj);
-	double *dist = malloc((size_t)nn * sizeof *dist);
-	int *prev = malloc((size_t)nn * sizeof *prev);
-	heap_item_t *heap = malloc((size_t)(2 * ne + 2) * sizeof *heap);
-	path_status_t st = PATH_NO_MEMORY;
+	int n_nodes = g->n_node, n_edges = g->n_edge;
+	int *deg = calloc((size_t)n_nodes + 1, sizeof *deg);
+	int *adj = malloc((size_t)(2 * n_edges + 1) * sizeof *adj);
+	double *dist = malloc((size_t)n_nodes * sizeof *dist);
+	int *prev = malloc((size_t)n_nodes * sizeof *prev);
+	heap_item_t *heap = malloc((size_t)(2 * n_edges + 2) * sizeof *heap);
+	path_status_t status = PATH_NO_MEMORY;
 	if (deg && adj && dist && prev && heap && build_adjacency(g, deg, adj) == 0) {
 		shortest_distances(g, deg, adj, dist, prev, heap);
-		st = isfinite(dist[1]) ? record_hops(g, prev, dist[1]) : PATH_NONE;
+		status = isfinite(dist[1]) ? record_hops(g, prev, dist[1]) : PATH_NONE;
 	}
 	free(deg);
 	free(adj);
 	free(dist);
 	free(prev);
 	free(heap);
-	return st;
+	return status;
 }
 
 /* The drawing polyline of the path search() found, into out. */
@@ -771,10 +771,10 @@ typedef struct {
 	geom_vec_t from, to;
 	double body_r;
 	path_grid_t grid;              /* the whole world's grid */
-	path_grid_t sgrid;             /* the subset's own blocked cells */
-	subset_t s;                    /* the obstacles planned over */
+	path_grid_t sub_grid;          /* the subset's own blocked cells */
+	subset_t subset;               /* the obstacles planned over */
 	world_t sub;                   /* the subset as a world */
-	graph_t sg;                    /* the last exact plan */
+	graph_t sub_graph;             /* the last exact plan */
 	graph_t full;                  /* the whole world, for its clearance checks */
 	geom_vec_t *route;             /* the grid route */
 } big_plan_t;
@@ -782,126 +782,129 @@ typedef struct {
 /* The corridor rounds: exact plans over the obstacles near the grid route (n points), grown
  * by those the last plan's path met, until a path is clear in the whole world. Returns 1
  * when the plan is over (*st its status), 0 to fall back to the grid route. */
-static int plan_corridor(big_plan_t *b, const path_options_t *opt, path_result_t *out, int n, path_status_t *st)
+static int plan_corridor(big_plan_t *plan, const path_options_t *opt, path_result_t *out, int n,
+                         path_status_t *status)
 {
-	sight_t sight = { &b->grid, &b->full };
-	n = pull_string(b->route, n, grid_sees, &sight);
-	subset_add_polyline(&b->s, b->route, n, PATH_CORRIDOR_CM);
-	for (int round = 1; round <= opt->max_rounds && b->s.n <= opt->max_obstacles && !b->s.oom; round++) {
+	sight_t sight = { &plan->grid, &plan->full };
+	n = pull_string(plan->route, n, grid_sees, &sight);
+	subset_add_polyline(&plan->subset, plan->route, n, PATH_CORRIDOR_CM);
+	for (int round = 1; round <= opt->max_rounds && plan->subset.n <= opt->max_obstacles && !plan->subset.oom;
+	     round++) {
 		out->rounds = round;
-		out->n_considered = b->s.n;
-		if (subset_world(&b->s, &b->sub) < 0)
+		out->n_considered = plan->subset.n;
+		if (subset_world(&plan->subset, &plan->sub) < 0)
 			return 1;
 		/* The subset's own blocked cells, a little deeper than the planner's contact
 		 * tolerance so that rounding never refuses a segment seg_free() would take. */
-		path_grid_free(&b->sgrid);
-		if (path_grid_build_like(&b->sgrid, &b->grid, &b->sub, b->body_r, 4.0 * PATH_EPS_CM) < 0)
+		path_grid_free(&plan->sub_grid);
+		if (path_grid_build_like(&plan->sub_grid, &plan->grid, &plan->sub, plan->body_r, 4.0 * PATH_EPS_CM) < 0)
 			return 1;
-		graph_free(&b->sg);
-		*st = plan_exact(&b->sub, b->from, b->to, b->body_r, &b->sgrid, &b->sg);
-		if (*st != PATH_OK)
+		graph_free(&plan->sub_graph);
+		*status = plan_exact(&plan->sub, plan->from, plan->to, plan->body_r, &plan->sub_grid, &plan->sub_graph);
+		if (*status != PATH_OK)
 			return 1;   /* PATH_NONE: none among fewer obstacles, so none at all */
-		out->lower_cm = b->sg.length;
-		out->n_nodes = b->sg.n_node;
-		out->n_edges = b->sg.n_edge;
-		if (verify_against_world(&b->sg, &b->s, &b->s, PATH_CORRIDOR_CM) == 0) {
-			*st = emit_path(&b->sg, out);
+		out->lower_cm = plan->sub_graph.length;
+		out->n_nodes = plan->sub_graph.n_node;
+		out->n_edges = plan->sub_graph.n_edge;
+		if (verify_against_world(&plan->sub_graph, &plan->subset, &plan->subset, PATH_CORRIDOR_CM) == 0) {
+			*status = emit_path(&plan->sub_graph, out);
 			out->method = PATH_METHOD_CORRIDOR;
 			return 1;
 		}
 	}
-	if (b->s.oom)
+	if (plan->subset.oom)
 		return 1;
-	free(b->route);
-	b->route = NULL;
+	free(plan->route);
+	plan->route = NULL;
 	return 0;
 }
 
 /* Fallback: a route through free cells, shortened where the world allows. Returns 1 when
  * the plan is over (*st its status), 0 when the start or goal is too near an obstacle for
  * the free cells. */
-static int plan_grid_route(big_plan_t *b, path_result_t *out, path_status_t *st)
+static int plan_grid_route(big_plan_t *plan, path_result_t *out, path_status_t *status)
 {
-	int n = path_grid_route(&b->grid, PATH_CELL_NEAR, b->from, b->to, &b->route);
+	int n = path_grid_route(&plan->grid, PATH_CELL_NEAR, plan->from, plan->to, &plan->route);
 	if (n < 0)
 		return 1;
-	if (n >= 2 && seg_free(&b->full, b->route[0], b->route[1]) &&
-	    seg_free(&b->full, b->route[n - 2], b->route[n - 1])) {
-		sight_t sight = { &b->grid, &b->full };
-		n = pull_string(b->route, n, world_sees, &sight);
-		out->points = b->route;
+	if (n >= 2 && seg_free(&plan->full, plan->route[0], plan->route[1]) &&
+	    seg_free(&plan->full, plan->route[n - 2], plan->route[n - 1])) {
+		sight_t sight = { &plan->grid, &plan->full };
+		n = pull_string(plan->route, n, world_sees, &sight);
+		out->points = plan->route;
 		out->n_points = n;
-		b->route = NULL;
+		plan->route = NULL;
 		out->length_cm = polyline_length(out->points, n);
 		out->method = PATH_METHOD_GRID;
-		*st = PATH_OK;
+		*status = PATH_OK;
 		return 1;
 	}
 	return 0;
 }
 
 /* The last resort: the exact planner over the whole world. */
-static path_status_t plan_whole_world(big_plan_t *b, path_result_t *out)
+static path_status_t plan_whole_world(big_plan_t *plan, path_result_t *out)
 {
-	graph_free(&b->sg);
-	path_status_t st = plan_exact(b->w, b->from, b->to, b->body_r, NULL, &b->sg);
-	if (st == PATH_OK) {
-		st = emit_path(&b->sg, out);
+	graph_free(&plan->sub_graph);
+	path_status_t status = plan_exact(plan->w, plan->from, plan->to, plan->body_r, NULL, &plan->sub_graph);
+	if (status == PATH_OK) {
+		status = emit_path(&plan->sub_graph, out);
 		out->method = PATH_METHOD_EXACT;
-		out->n_nodes = b->sg.n_node;
-		out->n_edges = b->sg.n_edge;
-		out->n_considered = b->w->n_obstacles;
+		out->n_nodes = plan->sub_graph.n_node;
+		out->n_edges = plan->sub_graph.n_edge;
+		out->n_considered = plan->w->n_obstacles;
 	}
-	return st;
+	return status;
 }
 
 /* The grid, its route, then the corridor rounds, the grid route or the whole world. */
-static path_status_t plan_big_steps(big_plan_t *b, const path_options_t *opt, path_result_t *out)
+static path_status_t plan_big_steps(big_plan_t *plan, const path_options_t *opt, path_result_t *out)
 {
-	path_status_t st = PATH_NO_MEMORY;
-	out->lower_cm = geom_dist(b->from, b->to);
-	if (path_grid_build(&b->grid, b->w, b->body_r, PATH_EPS_CM, b->from, b->to, PATH_GRID_MAX_CELLS) < 0)
-		return st;
-	out->grid_cm = b->grid.h;
-	b->s.in = calloc((size_t)b->w->n_obstacles + 1, 1);
-	if (!b->s.in)
-		return st;
-	int n = path_grid_route(&b->grid, PATH_CELL_INSIDE, b->from, b->to, &b->route);
-	if (n < 0)
-		return st;
-	if (n == 0)
+	path_status_t status = PATH_NO_MEMORY;
+	out->lower_cm = geom_dist(plan->from, plan->to);
+	if (path_grid_build(&plan->grid, plan->w, plan->body_r, PATH_EPS_CM, plan->from, plan->to,
+	                    PATH_GRID_MAX_CELLS) < 0)
+		return status;
+	out->grid_cm = plan->grid.h;
+	plan->subset.in = calloc((size_t)plan->w->n_obstacles + 1, 1);
+	if (!plan->subset.in)
+		return status;
+	int n_route = path_grid_route(&plan->grid, PATH_CELL_INSIDE, plan->from, plan->to, &plan->route);
+	if (n_route < 0)
+		return status;
+	if (n_route == 0)
 		return PATH_NONE; /* not even the relaxation has a route */
-	if (opt->method != PATH_METHOD_GRID && plan_corridor(b, opt, out, n, &st))
-		return st;
-	if (plan_grid_route(b, out, &st))
-		return st;
+	if (opt->method != PATH_METHOD_GRID && plan_corridor(plan, opt, out, n_route, &status))
+		return status;
+	if (plan_grid_route(plan, out, &status))
+		return status;
 	/* Start or goal too near an obstacle for the free cells: plan the whole world. */
-	return plan_whole_world(b, out);
+	return plan_whole_world(plan, out);
 }
 
 /* The corridor method (path.h): exact whenever it returns PATH_METHOD_CORRIDOR. */
 static path_status_t plan_big(const world_t *w, geom_vec_t from, geom_vec_t to, double body_r,
                               const path_options_t *opt, path_result_t *out)
 {
-	big_plan_t b;
-	memset(&b, 0, sizeof b);
-	b.w = w;
-	b.from = from;
-	b.to = to;
-	b.body_r = body_r;
-	b.s.w = w;
-	world_init(&b.sub, w->name);
-	b.full.w = w;
-	b.full.body_r = body_r;
-	path_status_t st = plan_big_steps(&b, opt, out);
-	path_grid_free(&b.grid);
-	path_grid_free(&b.sgrid);
-	free(b.route);
-	free(b.s.in);
-	free(b.s.member);
-	world_free(&b.sub);
-	graph_free(&b.sg);
-	return st;
+	big_plan_t plan;
+	memset(&plan, 0, sizeof plan);
+	plan.w = w;
+	plan.from = from;
+	plan.to = to;
+	plan.body_r = body_r;
+	plan.subset.w = w;
+	world_init(&plan.sub, w->name);
+	plan.full.w = w;
+	plan.full.body_r = body_r;
+	path_status_t status = plan_big_steps(&plan, opt, out);
+	path_grid_free(&plan.grid);
+	path_grid_free(&plan.sub_grid);
+	free(plan.route);
+	free(plan.subset.in);
+	free(plan.subset.member);
+	world_free(&plan.sub);
+	graph_free(&plan.sub_graph);
+	return status;
 }
 
 void path_default_options(path_options_t *opt)

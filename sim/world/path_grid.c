@@ -214,29 +214,29 @@ typedef struct {
 
 /* Opens the neighbours of cell c that a cheaper way reaches (8 of them, no corner
  * cutting). 0, or -1 out of memory. */
-static int expand_cell(astar_t *s, int c)
+static int expand_cell(astar_t *astar, int cell)
 {
 	static const int dx[8] = { 1, -1, 0, 0, 1, 1, -1, -1 }, dy[8] = { 0, 0, 1, -1, 1, -1, 1, -1 };
-	const path_grid_t *g = s->g;
-	int cx = c % g->nx, cy = c / g->nx;
+	const path_grid_t *g = astar->g;
+	int cx = cell % g->nx, cy = cell / g->nx;
 	int ok[4] = { 0, 0, 0, 0 };
 	for (int k = 0; k < 8; k++) {
 		int x = cx + dx[k], y = cy + dy[k];
-		int nb = y * g->nx + x;
+		int next = y * g->nx + x;
 		int allowed = x >= 0 && y >= 0 && x < g->nx && y < g->ny &&
-		              (g->state[nb] < s->limit || nb == s->goal);
+		              (g->state[next] < astar->limit || next == astar->goal);
 		if (k < 4) {
 			ok[k] = allowed;
 		} else if (!(ok[dx[k] > 0 ? 0 : 1] && ok[dy[k] > 0 ? 2 : 3])) {
 			continue; /* no corner cutting: both straight neighbours must be open */
 		}
-		if (!allowed || s->done[nb])
+		if (!allowed || astar->done[next])
 			continue;
-		float nc = s->cost[c] + (k < 4 ? 1.0f : 1.41421356f);
-		if (nc < s->cost[nb]) {
-			s->cost[nb] = nc;
-			s->parent[nb] = c;
-			if (heap_push(&s->open, (open_t){ nc + octile(s->tx - x, s->ty - y), nb }) < 0)
+		float next_cost = astar->cost[cell] + (k < 4 ? 1.0f : 1.41421356f);
+		if (next_cost < astar->cost[next]) {
+			astar->cost[next] = next_cost;
+			astar->parent[next] = cell;
+			if (heap_push(&astar->open, (open_t){ next_cost + octile(astar->tx - x, astar->ty - y), next }) < 0)
 				return -1;
 		}
 	}
@@ -245,23 +245,23 @@ static int expand_cell(astar_t *s, int c)
 
 /* A* from the start cell (column sx, row sy) until the goal is settled: 1 found, 0 no
  * route, -1 out of memory. */
-static int find_route(astar_t *s, int start, int sx, int sy)
+static int find_route(astar_t *astar, int start, int sx, int sy)
 {
-	size_t n = (size_t)s->g->nx * (size_t)s->g->ny;
+	size_t n = (size_t)astar->g->nx * (size_t)astar->g->ny;
 	for (size_t i = 0; i < n; i++)
-		s->cost[i] = INFINITY;
-	s->cost[start] = 0.0f;
-	s->parent[start] = -1;
-	if (heap_push(&s->open, (open_t){ octile(s->tx - sx, s->ty - sy), start }) < 0)
+		astar->cost[i] = INFINITY;
+	astar->cost[start] = 0.0f;
+	astar->parent[start] = -1;
+	if (heap_push(&astar->open, (open_t){ octile(astar->tx - sx, astar->ty - sy), start }) < 0)
 		return -1;
-	while (s->open.n > 0) {
-		int c = heap_pop(&s->open).cell;
-		if (s->done[c])
+	while (astar->open.n > 0) {
+		int cell = heap_pop(&astar->open).cell;
+		if (astar->done[cell])
 			continue;
-		s->done[c] = 1;
-		if (c == s->goal)
+		astar->done[cell] = 1;
+		if (cell == astar->goal)
 			return 1;
-		if (expand_cell(s, c) < 0)
+		if (expand_cell(astar, cell) < 0)
 			return -1;
 	}
 	return 0;
@@ -269,24 +269,24 @@ static int find_route(astar_t *s, int start, int sx, int sy)
 
 /* The route's points into *pts: from, the centres of the cells strictly between, to.
  * Returns their count, or -1 out of memory. */
-static int route_points(const astar_t *s, int start, geom_vec_t from, geom_vec_t to, geom_vec_t **pts)
+static int route_points(const astar_t *astar, int start, geom_vec_t from, geom_vec_t to, geom_vec_t **pts)
 {
-	const path_grid_t *g = s->g;
+	const path_grid_t *g = astar->g;
 	int count = 1;
-	for (int c = s->goal; c != start; c = s->parent[c])
+	for (int c = astar->goal; c != start; c = astar->parent[c])
 		count++;
-	geom_vec_t *p = malloc((size_t)(count + 1) * sizeof *p);
-	if (!p)
+	geom_vec_t *points = malloc((size_t)(count + 1) * sizeof *points);
+	if (!points)
 		return -1;
 	int k = count;
-	p[k] = to;
-	for (int c = s->parent[s->goal]; k > 1 && c != start && c >= 0; c = s->parent[c])
-		p[--k] = geom_v(g->x0 + (c % g->nx + 0.5) * g->h, g->y0 + (c / g->nx + 0.5) * g->h);
-	p[--k] = from;
+	points[k] = to;
+	for (int c = astar->parent[astar->goal]; k > 1 && c != start && c >= 0; c = astar->parent[c])
+		points[--k] = geom_v(g->x0 + (c % g->nx + 0.5) * g->h, g->y0 + (c / g->nx + 0.5) * g->h);
+	points[--k] = from;
 	/* k is 0 now unless start == goal (count 1): then the route is from, to. */
 	if (k > 0)
-		memmove(p, p + k, (size_t)(count + 1 - k) * sizeof *p);
-	*pts = p;
+		memmove(points, points + k, (size_t)(count + 1 - k) * sizeof *points);
+	*pts = points;
 	return count + 1 - k;
 }
 
@@ -297,20 +297,20 @@ int path_grid_route(const path_grid_t *g, int limit, geom_vec_t from, geom_vec_t
 	size_t n = (size_t)g->nx * (size_t)g->ny;
 	int sx = cell_x(g, from.x), sy = cell_y(g, from.y), tx = cell_x(g, to.x), ty = cell_y(g, to.y);
 	int start = sy * g->nx + sx;
-	astar_t s = { g, limit, ty * g->nx + tx, tx, ty, malloc(n * sizeof(float)), malloc(n * sizeof(int)),
+	astar_t astar = { g, limit, ty * g->nx + tx, tx, ty, malloc(n * sizeof(float)), malloc(n * sizeof(int)),
 	              calloc(n, 1), { NULL, 0, 0 } };
 	int rc = -1;
-	if (s.cost && s.parent && s.done) {
-		int found = find_route(&s, start, sx, sy);
+	if (astar.cost && astar.parent && astar.done) {
+		int found = find_route(&astar, start, sx, sy);
 		if (found == 0)
 			rc = 0;
 		else if (found > 0)
-			rc = route_points(&s, start, from, to, pts);
+			rc = route_points(&astar, start, from, to, pts);
 	}
-	free(s.cost);
-	free(s.parent);
-	free(s.done);
-	free(s.open.a);
+	free(astar.cost);
+	free(astar.parent);
+	free(astar.done);
+	free(astar.open.a);
 	return rc;
 }
 

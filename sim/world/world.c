@@ -658,14 +658,14 @@ static int find_item(const char *keyword)
 /* Surface words close an obstacle line: the first word-like token after the required fields
  * ("inf" and "nan" stay numbers, to be refused as such). Sets *fields to the number fields
  * before them and *surface to what they say. */
-static int read_surface_words(parse_ctx_t *c, const item_syntax_t *it, char **tok, int n, int *fields,
+static int read_surface_words(parse_ctx_t *c, const item_syntax_t *syntax, char **tok, int n, int *fields,
                               unsigned *surface)
 {
-	for (int i = 1 + it->min_fields; i < n; i++) {
+	for (int i = 1 + syntax->min_fields; i < n; i++) {
 		if (isalpha((unsigned char)tok[i][0]) && !looks_non_finite(tok[i])) {
 			char why[256];
 			if (world_parse_surface(tok + i, n - i, surface, why, sizeof why) < 0)
-				return failf(c->err, c->errlen, c->name, c->line, "%s: %s", it->keyword, why);
+				return failf(c->err, c->errlen, c->name, c->line, "%s: %s", syntax->keyword, why);
 			*fields = i - 1;
 			break;
 		}
@@ -674,91 +674,92 @@ static int read_surface_words(parse_ctx_t *c, const item_syntax_t *it, char **to
 }
 
 /* The item's number fields: as many as its syntax wants, each within its range. */
-static int read_fields(parse_ctx_t *c, const item_syntax_t *it, char **tok, int fields, double v[MAX_FIELDS])
+static int read_fields(parse_ctx_t *c, const item_syntax_t *syntax, char **tok, int fields,
+                       double value[MAX_FIELDS])
 {
-	char q[128];
-	if (fields < it->min_fields)
+	char quote[128];
+	if (fields < syntax->min_fields)
 		return failf(c->err, c->errlen, c->name, c->line, "%s: missing field %s (usage: %s)",
-		             it->keyword, it->field[fields], it->usage);
-	if (fields > it->max_fields)
+		             syntax->keyword, syntax->field[fields], syntax->usage);
+	if (fields > syntax->max_fields)
 		return failf(c->err, c->errlen, c->name, c->line, "%s: extra field '%s' (usage: %s)",
-		             it->keyword, quoted(tok[1 + it->max_fields], q, sizeof q), it->usage);
+		             syntax->keyword, quoted(tok[1 + syntax->max_fields], quote, sizeof quote), syntax->usage);
 	for (int i = 0; i < fields; i++)
-		if (parse_field(c, it, i, tok[1 + i], &v[i]) < 0)
+		if (parse_field(c, syntax, i, tok[1 + i], &value[i]) < 0)
 			return -1;
 	return 0;
 }
 
 /* A circle, box or wall added to the world, once its shape is checked. */
-static int add_obstacle(parse_ctx_t *c, int k, const double v[MAX_FIELDS], int fields, unsigned surface)
+static int add_obstacle(parse_ctx_t *c, int item, const double value[MAX_FIELDS], int fields, unsigned surface)
 {
 	world_t *w = c->w;
 	if (w->n_obstacles >= WORLD_MAX_OBSTACLES)
 		return failf(c->err, c->errlen, c->name, c->line,
 		             "too many obstacles (at most %d)", WORLD_MAX_OBSTACLES);
-	if (k == ITEM_BOX && (v[0] == v[2] || v[1] == v[3]))
+	if (item == ITEM_BOX && (value[0] == value[2] || value[1] == value[3]))
 		return failf(c->err, c->errlen, c->name, c->line,
-		             "box: zero %s (X0 == X1 or Y0 == Y1)", v[0] == v[2] ? "width" : "height");
-	if (k == ITEM_WALL && v[0] == v[2] && v[1] == v[3])
+		             "box: zero %s (X0 == X1 or Y0 == Y1)", value[0] == value[2] ? "width" : "height");
+	if (item == ITEM_WALL && value[0] == value[2] && value[1] == value[3])
 		return failf(c->err, c->errlen, c->name, c->line,
-		             "wall: zero length (both ends at %g, %g)", v[0], v[1]);
-	int idx;
-	if (k == ITEM_CIRCLE)
-		idx = world_add_circle(w, v[0], v[1], v[2]);
-	else if (k == ITEM_BOX)
-		idx = world_add_box(w, v[0], v[1], v[2], v[3]);
+		             "wall: zero length (both ends at %g, %g)", value[0], value[1]);
+	int obstacle;
+	if (item == ITEM_CIRCLE)
+		obstacle = world_add_circle(w, value[0], value[1], value[2]);
+	else if (item == ITEM_BOX)
+		obstacle = world_add_box(w, value[0], value[1], value[2], value[3]);
 	else
-		idx = world_add_wall(w, v[0], v[1], v[2], v[3],
-		                     fields > 4 ? v[4] : WORLD_WALL_THICK_DEFAULT_CM);
-	if (idx < 0) /* only out of memory, after the checks above */
-		return failf(c->err, c->errlen, c->name, c->line, "%s: out of memory", items[k].keyword);
-	w->obs[idx].line = c->line;
-	w->obs[idx].surface = surface;
+		obstacle = world_add_wall(w, value[0], value[1], value[2], value[3],
+		                     fields > 4 ? value[4] : WORLD_WALL_THICK_DEFAULT_CM);
+	if (obstacle < 0) /* only out of memory, after the checks above */
+		return failf(c->err, c->errlen, c->name, c->line, "%s: out of memory", items[item].keyword);
+	w->obs[obstacle].line = c->line;
+	w->obs[obstacle].surface = surface;
 	return 0;
 }
 
 static int parse_item(parse_ctx_t *c, char **tok, int n)
 {
-	char q[128];
+	char quote[128];
 	world_t *w = c->w;
 	if (strcmp(tok[0], "map") == 0)
 		return parse_map(c, tok, n);
 	if (strcmp(tok[0], "mover") == 0)
 		return parse_mover(c, tok, n);
-	int k = find_item(tok[0]);
-	if (k == ITEM_COUNT)
+	int item = find_item(tok[0]);
+	if (item == ITEM_COUNT)
 		return failf(c->err, c->errlen, c->name, c->line,
 		             "unknown keyword '%s' (expected start, goal, circle, box, wall, map or mover)",
-		             quoted(tok[0], q, sizeof q));
-	const item_syntax_t *it = &items[k];
+		             quoted(tok[0], quote, sizeof quote));
+	const item_syntax_t *syntax = &items[item];
 	int fields = n - 1;
 	unsigned surface = 0;
-	if ((k == ITEM_CIRCLE || k == ITEM_BOX || k == ITEM_WALL) &&
-	    read_surface_words(c, it, tok, n, &fields, &surface) < 0)
+	if ((item == ITEM_CIRCLE || item == ITEM_BOX || item == ITEM_WALL) &&
+	    read_surface_words(c, syntax, tok, n, &fields, &surface) < 0)
 		return -1;
-	double v[MAX_FIELDS];
-	if (read_fields(c, it, tok, fields, v) < 0)
+	double value[MAX_FIELDS];
+	if (read_fields(c, syntax, tok, fields, value) < 0)
 		return -1;
 
-	switch (k) {
+	switch (item) {
 	case ITEM_START:
 		if (w->has_start)
 			return failf(c->err, c->errlen, c->name, c->line,
 			             "duplicate start (first given at line %d)", w->start_line);
-		world_set_start(w, v[0], v[1], v[2]);
+		world_set_start(w, value[0], value[1], value[2]);
 		w->start_line = c->line;
 		return 0;
 	case ITEM_GOAL:
 		if (w->has_goal)
 			return failf(c->err, c->errlen, c->name, c->line,
 			             "duplicate goal (first given at line %d)", w->goal_line);
-		world_set_goal(w, v[0], v[1], fields > 2 ? v[2] : WORLD_GOAL_TOL_DEFAULT_CM);
+		world_set_goal(w, value[0], value[1], fields > 2 ? value[2] : WORLD_GOAL_TOL_DEFAULT_CM);
 		w->goal_line = c->line;
 		return 0;
 	case ITEM_CIRCLE:
 	case ITEM_BOX:
 	case ITEM_WALL:
-		return add_obstacle(c, k, v, fields, surface);
+		return add_obstacle(c, item, value, fields, surface);
 	}
 	return -1;
 }

@@ -237,42 +237,42 @@ static int find_option(const char *name, size_t nlen)
 static int read_option(world_cli_t *o, int argc, char *const argv[], int *i, int given[N_OPTS], char *err,
                        size_t errlen)
 {
-	const char *name = argv[*i] + 2, *eq = strchr(name, '=');
-	size_t nlen = eq ? (size_t)(eq - name) : strlen(name);
-	int k = find_option(name, nlen);
+	const char *name = argv[*i] + 2, *equals = strchr(name, '=');
+	size_t name_len = equals ? (size_t)(equals - name) : strlen(name);
+	int k = find_option(name, name_len);
 	if (k == N_OPTS) {
-		if (nlen == 4 && strncmp(name, "help", 4) == 0)
+		if (name_len == 4 && strncmp(name, "help", 4) == 0)
 			return usage_error(err, errlen, "--help takes no value");
-		return usage_error(err, errlen, "unknown option '--%.*s' (see --help)", (int)nlen, name);
+		return usage_error(err, errlen, "unknown option '--%.*s' (see --help)", (int)name_len, name);
 	}
-	const opt_t *op = &opts[k];
-	if (!op->meta) {                 /* a flag */
-		if (eq)
-			return usage_error(err, errlen, "--%s takes no value", op->name);
+	const opt_t *opt = &opts[k];
+	if (!opt->meta) {                 /* a flag */
+		if (equals)
+			return usage_error(err, errlen, "--%s takes no value", opt->name);
 		if (given[k]++)
-			return usage_error(err, errlen, "--%s given twice", op->name);
-		apply(o, op, NULL, err, errlen);
+			return usage_error(err, errlen, "--%s given twice", opt->name);
+		apply(o, opt, NULL, err, errlen);
 		return 0;
 	}
-	const char *v;
-	if (eq) {
-		v = eq + 1;
+	const char *value;
+	if (equals) {
+		value = equals + 1;
 	} else {
 		if (*i + 1 >= argc || !argv[*i + 1])
-			return usage_error(err, errlen, "--%s needs a value (%s)", op->name, op->meta);
-		v = argv[++*i];
-		if (v[0] == '-' && v[1] == '-')
+			return usage_error(err, errlen, "--%s needs a value (%s)", opt->name, opt->meta);
+		value = argv[++*i];
+		if (value[0] == '-' && value[1] == '-')
 			return usage_error(err, errlen, "--%s needs a value (%s), got option '%s'",
-			                   op->name, op->meta, v);
+			                   opt->name, opt->meta, value);
 	}
-	if (!*v)
-		return usage_error(err, errlen, "--%s: empty value (want %s)", op->name, op->meta);
+	if (!*value)
+		return usage_error(err, errlen, "--%s: empty value (want %s)", opt->name, opt->meta);
 	if (given[k]++)
-		return usage_error(err, errlen, "--%s given twice", op->name);
-	int rc = apply(o, op, v, err, errlen);
+		return usage_error(err, errlen, "--%s given twice", opt->name);
+	int rc = apply(o, opt, value, err, errlen);
 	if (rc)
 		return rc;
-	if (op->kind == O_TIMEOUT)
+	if (opt->kind == O_TIMEOUT)
 		o->timeout_given = 1;
 	return 0;
 }
@@ -312,26 +312,26 @@ int world_cli_parse(world_cli_t *o, int argc, char *const argv[], char *err, siz
 	int options_ended = 0;
 
 	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i];
-		if (!a)
+		const char *arg = argv[i];
+		if (!arg)
 			break;
-		if (!options_ended && strcmp(a, "--") == 0) {
+		if (!options_ended && strcmp(arg, "--") == 0) {
 			options_ended = 1;
 			continue;
 		}
-		if (!options_ended && (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)) {
+		if (!options_ended && (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0)) {
 			o->help = 1;
 			return 0;
 		}
-		if (options_ended || a[0] != '-' || a[1] == '\0') {
+		if (options_ended || arg[0] != '-' || arg[1] == '\0') {
 			if (o->world)
 				return usage_error(err, errlen, "only one WORLD expected, got '%s' and '%s'",
-				                   o->world, a);
-			o->world = a;
+				                   o->world, arg);
+			o->world = arg;
 			continue;
 		}
-		if (a[1] != '-')
-			return usage_error(err, errlen, "unknown option '%s' (see --help)", a);
+		if (arg[1] != '-')
+			return usage_error(err, errlen, "unknown option '%s' (see --help)", arg);
 		int rc = read_option(o, argc, argv, &i, given, err, errlen);
 		if (rc)
 			return rc;
@@ -604,74 +604,76 @@ typedef struct {
 
 /* "@when PREFIX [text]" after the "@when " (at *text): the prefix is the next word, or
  * "in quotes" when it has blanks; *text moves to the line's text. */
-static int read_when_prefix(const uart_reader_t *r, char **text, uart_timing_t *t)
+static int read_when_prefix(const uart_reader_t *reader, char **text, uart_timing_t *timing)
 {
-	char *s = *text;
-	int quoted = s[0] == '"';
-	char *p = quoted ? strchr(s + 1, '"') : s + strcspn(s, " ");
-	if (!p || p == s + quoted || (quoted && p[1] != '\0' && p[1] != ' '))
-		return usage_error(r->err, r->errlen, "%s:%d: expected \"@when PREFIX text\" (the start "
+	char *at = *text;
+	int quoted = at[0] == '"';
+	char *close = quoted ? strchr(at + 1, '"') : at + strcspn(at, " ");
+	if (!close || close == at + quoted || (quoted && close[1] != '\0' && close[1] != ' '))
+		return usage_error(reader->err, reader->errlen, "%s:%d: expected \"@when PREFIX text\" (the start "
 		                   "of a line the robot sends, e.g. ev=reached or \"ok status\")",
-		                   r->path, r->lineno);
-	t->when = WORLD_UART_WHEN;
-	t->awaits = s + quoted;
-	s = p + quoted;
-	if (*s == ' ')
-		s++;
-	*p = '\0';
-	t->at_s = 0.0;
-	*text = s;
+		                   reader->path, reader->lineno);
+	timing->when = WORLD_UART_WHEN;
+	timing->awaits = at + quoted;
+	at = close + quoted;
+	if (*at == ' ')
+		at++;
+	*close = '\0';
+	timing->at_s = 0.0;
+	*text = at;
 	return 0;
 }
 
 /* The line's "@..." timing, if any, cut off the line (NUL-terminated at line_end): *text
  * moves to the text sent. Untimed lines may only come before the first timed one. */
-static int read_timing(uart_reader_t *r, char **text, char *line_end, uart_timing_t *t)
+static int read_timing(uart_reader_t *reader, char **text, char *line_end, uart_timing_t *timing)
 {
-	t->at_s = -1.0;
-	t->when = WORLD_UART_AT;
-	t->awaits = NULL;
+	timing->at_s = -1.0;
+	timing->when = WORLD_UART_AT;
+	timing->awaits = NULL;
 	if ((*text)[0] != '@') {
-		if (r->timed)
-			return usage_error(r->err, r->errlen, "%s:%d: untimed line after a timed one", r->path, r->lineno);
+		if (reader->timed)
+			return usage_error(reader->err, reader->errlen, "%s:%d: untimed line after a timed one", reader->path,
+			                   reader->lineno);
 		return 0;
 	}
-	char *sp = strchr(*text, ' ');
-	if (sp)
-		*sp = '\0';
+	char *space = strchr(*text, ' ');
+	if (space)
+		*space = '\0';
 	const char *cond = *text + 1;
-	*text = sp ? sp + 1 : line_end;
+	*text = space ? space + 1 : line_end;
 	if (strcmp(cond, "when") == 0) {
-		int rc = read_when_prefix(r, text, t);
+		int rc = read_when_prefix(reader, text, timing);
 		if (rc)
 			return rc;
 	} else if (cond[0] == '+') {
-		t->when = WORLD_UART_AFTER;
-		if (world_parse_number(cond + 1, &t->at_s) != WORLD_NUM_OK || t->at_s < 0 ||
+		timing->when = WORLD_UART_AFTER;
+		if (world_parse_number(cond + 1, &timing->at_s) != WORLD_NUM_OK || timing->at_s < 0 ||
 		    cond[1] == '+' || cond[1] == '-')
-			return usage_error(r->err, r->errlen, "%s:%d: expected \"@+SECONDS text\" (a wait of "
-			                   "SECONDS >= 0)", r->path, r->lineno);
+			return usage_error(reader->err, reader->errlen, "%s:%d: expected \"@+SECONDS text\" (a wait of "
+			                   "SECONDS >= 0)", reader->path, reader->lineno);
 	} else {
-		if (world_parse_number(cond, &t->at_s) != WORLD_NUM_OK || t->at_s < 0 || t->at_s < r->last_at)
-			return usage_error(r->err, r->errlen, "%s:%d: expected \"@SECONDS text\" with times in "
-			                   "order", r->path, r->lineno);
-		r->last_at = t->at_s;
+		if (world_parse_number(cond, &timing->at_s) != WORLD_NUM_OK || timing->at_s < 0 ||
+		    timing->at_s < reader->last_at)
+			return usage_error(reader->err, reader->errlen, "%s:%d: expected \"@SECONDS text\" with times in "
+			                   "order", reader->path, reader->lineno);
+		reader->last_at = timing->at_s;
 	}
-	r->timed = 1;
+	reader->timed = 1;
 	return 0;
 }
 
 /* Appends the line text[0..len-1] with its timing to s. */
-static int store_uart_line(world_uart_script_t *s, size_t *cap, const uart_reader_t *r, const uart_timing_t *t,
-                           const char *text, size_t len)
+static int store_uart_line(world_uart_script_t *s, size_t *cap, const uart_reader_t *reader,
+                           const uart_timing_t *timing, const char *text, size_t len)
 {
-	if (add_uart_line(s, cap, t->at_s, text, len) != 0)
-		return usage_error(r->err, r->errlen, "%s:%d: out of memory", r->path, r->lineno);
-	world_uart_line_t *l = &s->lines[s->n - 1];
-	l->when = t->when;
-	l->wait_only = t->when != WORLD_UART_AT && len == 0;
-	if (t->awaits && !(l->awaits = strdup(t->awaits)))
-		return usage_error(r->err, r->errlen, "%s:%d: out of memory", r->path, r->lineno);
+	if (add_uart_line(s, cap, timing->at_s, text, len) != 0)
+		return usage_error(reader->err, reader->errlen, "%s:%d: out of memory", reader->path, reader->lineno);
+	world_uart_line_t *line = &s->lines[s->n - 1];
+	line->when = timing->when;
+	line->wait_only = timing->when != WORLD_UART_AT && len == 0;
+	if (timing->awaits && !(line->awaits = strdup(timing->awaits)))
+		return usage_error(reader->err, reader->errlen, "%s:%d: out of memory", reader->path, reader->lineno);
 	return 0;
 }
 
@@ -685,15 +687,15 @@ int world_uart_load(world_uart_script_t *s, const char *path, char *err, size_t 
 		return WORLD_EXIT_USAGE;
 	size_t cap = 0;
 	int rc = 0;
-	uart_reader_t r = { path, 0, err, errlen, -1.0, 0 };
+	uart_reader_t reader = { path, 0, err, errlen, -1.0, 0 };
 	for (size_t at = 0; at < size && rc == 0;) {
-		r.lineno++;
+		reader.lineno++;
 		size_t end = at;
 		while (end < size && buf[end] != '\n' && buf[end] != '\0')
 			end++;
 		if (end < size && buf[end] == '\0') {
 			rc = usage_error(err, errlen, "%s:%d: NUL byte: a --uart script is text lines "
-			                 "(a binary file?)", path, r.lineno);
+			                 "(a binary file?)", path, reader.lineno);
 			break;
 		}
 		size_t next = end < size ? end + 1 : end;
@@ -702,9 +704,9 @@ int world_uart_load(world_uart_script_t *s, const char *path, char *err, size_t 
 		buf[end] = '\0';
 		char *text = buf + at;
 		uart_timing_t timing;
-		rc = read_timing(&r, &text, buf + end, &timing);
+		rc = read_timing(&reader, &text, buf + end, &timing);
 		if (rc == 0)
-			rc = store_uart_line(s, &cap, &r, &timing, text, (size_t)(buf + end - text));
+			rc = store_uart_line(s, &cap, &reader, &timing, text, (size_t)(buf + end - text));
 		at = next;
 	}
 	free(buf);

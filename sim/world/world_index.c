@@ -208,19 +208,19 @@ static int count_nodes(int n)
 }
 
 /* The obstacles' centres, to be sorted into the tree (item: the obstacle's index). */
-static void item_centres(build_item_t *a, const world_obstacle_t *obs, int n)
+static void item_centres(build_item_t *items, const world_obstacle_t *obs, int n)
 {
 	for (int i = 0; i < n; i++) {
-		a[i].c[0] = 0.5 * (obs[i].bb[0] + obs[i].bb[2]);
-		a[i].c[1] = 0.5 * (obs[i].bb[1] + obs[i].bb[3]);
-		a[i].item = i;
+		items[i].c[0] = 0.5 * (obs[i].bb[0] + obs[i].bb[2]);
+		items[i].c[1] = 0.5 * (obs[i].bb[1] + obs[i].bb[3]);
+		items[i].item = i;
 	}
 }
 
 /* Top down: split each node's items at the median centre along the longer side of their
  * centres' extent (in any order when all centres coincide). A parent always gets a lower
  * number than its children. */
-static void split_nodes(world_index_t *ix, build_item_t *a, int n)
+static void split_nodes(world_index_t *ix, build_item_t *items, int n)
 {
 	struct { int node, first, count; } stack[MAX_DEPTH];
 	int top = 0;
@@ -232,31 +232,31 @@ static void split_nodes(world_index_t *ix, build_item_t *a, int n)
 	while (top > 0) {
 		top--;
 		int id = stack[top].node, first = stack[top].first, count = stack[top].count;
-		node_t *nd = &ix->node[id];
+		node_t *node = &ix->node[id];
 		if (count <= LEAF_ITEMS) {
-			nd->first = first;
-			nd->count = count;
+			node->first = first;
+			node->count = count;
 			continue;
 		}
-		double cb[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
+		double centres_box[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
 		for (int i = first; i < first + count; i++) {
-			cb[0] = lo2(cb[0], a[i].c[0]);
-			cb[1] = lo2(cb[1], a[i].c[1]);
-			cb[2] = hi2(cb[2], a[i].c[0]);
-			cb[3] = hi2(cb[3], a[i].c[1]);
+			centres_box[0] = lo2(centres_box[0], items[i].c[0]);
+			centres_box[1] = lo2(centres_box[1], items[i].c[1]);
+			centres_box[2] = hi2(centres_box[2], items[i].c[0]);
+			centres_box[3] = hi2(centres_box[3], items[i].c[1]);
 		}
-		int axis = cb[2] - cb[0] >= cb[3] - cb[1] ? 0 : 1;
+		int axis = centres_box[2] - centres_box[0] >= centres_box[3] - centres_box[1] ? 0 : 1;
 		int half = count / 2;
-		if (cb[axis + 2] > cb[axis])
-			select_kth(a, first, first + count, first + half, axis);
-		nd->first = ix->n_node;
-		nd->count = 0;
+		if (centres_box[axis + 2] > centres_box[axis])
+			select_kth(items, first, first + count, first + half, axis);
+		node->first = ix->n_node;
+		node->count = 0;
 		ix->n_node += 2;
-		stack[top].node = nd->first;
+		stack[top].node = node->first;
 		stack[top].first = first;
 		stack[top].count = half;
 		top++;
-		stack[top].node = nd->first + 1;
+		stack[top].node = node->first + 1;
 		stack[top].first = first + half;
 		stack[top].count = count - half;
 		top++;
@@ -267,16 +267,16 @@ static void split_nodes(world_index_t *ix, build_item_t *a, int n)
 static void node_boxes(world_index_t *ix)
 {
 	for (int id = ix->n_node - 1; id >= 0; id--) {
-		node_t *nd = &ix->node[id];
+		node_t *node = &ix->node[id];
 		double bb[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
-		if (nd->count > 0) {
-			for (int i = nd->first; i < nd->first + nd->count; i++)
+		if (node->count > 0) {
+			for (int i = node->first; i < node->first + node->count; i++)
 				box_union(bb, ix->box[i]);
 		} else {
-			box_union(bb, ix->node[nd->first].bb);
-			box_union(bb, ix->node[nd->first + 1].bb);
+			box_union(bb, ix->node[node->first].bb);
+			box_union(bb, ix->node[node->first + 1].bb);
 		}
-		memcpy(nd->bb, bb, sizeof bb);
+		memcpy(node->bb, bb, sizeof bb);
 	}
 }
 
@@ -291,20 +291,20 @@ world_index_t *world_index_build(const world_obstacle_t *obs, int n)
 	ix->item = malloc((size_t)n * sizeof *ix->item);
 	ix->box = malloc((size_t)n * sizeof *ix->box);
 	ix->node = malloc((size_t)count_nodes(n) * sizeof *ix->node);
-	build_item_t *a = malloc((size_t)n * sizeof *a);
-	if (!ix->item || !ix->box || !ix->node || !a) {
-		free(a);
+	build_item_t *items = malloc((size_t)n * sizeof *items);
+	if (!ix->item || !ix->box || !ix->node || !items) {
+		free(items);
 		world_index_free(ix);
 		return NULL;
 	}
-	item_centres(a, obs, n);
-	split_nodes(ix, a, n);
+	item_centres(items, obs, n);
+	split_nodes(ix, items, n);
 	/* The leaves' items in tree order, with their boxes. */
 	for (int i = 0; i < n; i++) {
-		ix->item[i] = a[i].item;
-		memcpy(ix->box[i], obs[a[i].item].bb, sizeof ix->box[i]);
+		ix->item[i] = items[i].item;
+		memcpy(ix->box[i], obs[items[i].item].bb, sizeof ix->box[i]);
 	}
-	free(a);
+	free(items);
 	node_boxes(ix);
 	return ix;
 }

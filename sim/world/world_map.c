@@ -77,169 +77,171 @@ typedef struct {
 #define yaml_fail(r, ...) map_fail((r)->err, (r)->errlen, (r)->name, (r)->line, __VA_ARGS__)
 
 /* Refuses a line too long or holding a control character (tabs are blanks). */
-static int yaml_check_line(const yaml_reader_t *r, const char *s, size_t l)
+static int yaml_check_line(const yaml_reader_t *reader, const char *text, size_t len)
 {
-	if (l > WORLD_MAX_LINE)
-		return yaml_fail(r, "line longer than %d characters", WORLD_MAX_LINE);
-	for (size_t i = 0; i < l; i++)
-		if ((unsigned char)s[i] < 0x20 && s[i] != '\t')
-			return yaml_fail(r, "control character 0x%02X in column %zu",
-			                (unsigned char)s[i], i + 1);
+	if (len > WORLD_MAX_LINE)
+		return yaml_fail(reader, "line longer than %d characters", WORLD_MAX_LINE);
+	for (size_t i = 0; i < len; i++)
+		if ((unsigned char)text[i] < 0x20 && text[i] != '\t')
+			return yaml_fail(reader, "control character 0x%02X in column %zu",
+			                 (unsigned char)text[i], i + 1);
 	return 0;
 }
 
 /* The line's length without its comment: one starts at '#' at the line's start or after a blank. */
-static size_t yaml_uncommented_length(const char *s, size_t l)
+static size_t yaml_uncommented_length(const char *text, size_t len)
 {
-	for (size_t i = 0; i < l; i++)
-		if (s[i] == '#' && (i == 0 || s[i - 1] == ' ' || s[i - 1] == '\t'))
+	for (size_t i = 0; i < len; i++)
+		if (text[i] == '#' && (i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t'))
 			return i;
-	return l;
+	return len;
 }
 
 /* The key of s[0..kl-1], or K_COUNT for none. */
-static int yaml_key(const char *s, size_t kl)
+static int yaml_key(const char *text, size_t key_len)
 {
 	int k;
 	for (k = 0; k < K_COUNT; k++)
-		if (strlen(keys[k]) == kl && memcmp(keys[k], s, kl) == 0)
+		if (strlen(keys[k]) == key_len && memcmp(keys[k], text, key_len) == 0)
 			break;
 	return k;
 }
 
 /* origin: "[x, y, yaw]", metres and radians, within the world's limits. */
-static int yaml_read_origin(world_map_yaml_t *m, const yaml_reader_t *r, const char *v, size_t vl)
+static int yaml_read_origin(world_map_yaml_t *m, const yaml_reader_t *reader, const char *value,
+                            size_t value_len)
 {
-	char q[160], val[WORLD_MAX_LINE + 1];
-	if (v[0] != '[' || v[vl - 1] != ']')
-		return yaml_fail(r, "origin: expected [X, Y, YAW], got '%s'",
-		                safe(v, vl, q, sizeof q));
-	const char *p = v + 1, *end = v + vl - 1;
+	char quote[160], number_text[WORLD_MAX_LINE + 1];
+	if (value[0] != '[' || value[value_len - 1] != ']')
+		return yaml_fail(reader, "origin: expected [X, Y, YAW], got '%s'",
+		                 safe(value, value_len, quote, sizeof quote));
+	const char *at = value + 1, *end = value + value_len - 1;
 	for (int i = 0; i < 3; i++) {
-		const char *c = memchr(p, ',', (size_t)(end - p));
-		const char *stop = i < 2 ? c : end;
-		if (!stop || (i == 2 && memchr(p, ',', (size_t)(end - p))))
-			return yaml_fail(r, "origin: expected [X, Y, YAW], got '%s'",
-			                safe(v, vl, q, sizeof q));
-		size_t il = (size_t)(stop - p);
-		const char *item = trim(p, &il);
-		if (il >= sizeof val || (memcpy(val, item, il), val[il] = '\0', yaml_number(val, &m->origin_m[i])))
-			return yaml_fail(r, "origin: '%s' is not a number",
-			                safe(item, il, q, sizeof q));
-		p = stop + 1;
+		const char *comma = memchr(at, ',', (size_t)(end - at));
+		const char *stop = i < 2 ? comma : end;
+		if (!stop || (i == 2 && memchr(at, ',', (size_t)(end - at))))
+			return yaml_fail(reader, "origin: expected [X, Y, YAW], got '%s'",
+			                 safe(value, value_len, quote, sizeof quote));
+		size_t item_len = (size_t)(stop - at);
+		const char *item = trim(at, &item_len);
+		if (item_len >= sizeof number_text ||
+		    (memcpy(number_text, item, item_len), number_text[item_len] = '\0',
+		     yaml_number(number_text, &m->origin_m[i])))
+			return yaml_fail(reader, "origin: '%s' is not a number",
+			                 safe(item, item_len, quote, sizeof quote));
+		at = stop + 1;
 	}
 	for (int i = 0; i < 2; i++)
 		if (fabs(m->origin_m[i]) > WORLD_COORD_LIMIT_CM / 100.0)
-			return yaml_fail(r, "origin: %g m is beyond the world's limit of +-%g m",
-			                m->origin_m[i], WORLD_COORD_LIMIT_CM / 100.0);
+			return yaml_fail(reader, "origin: %g m is beyond the world's limit of +-%g m",
+			                 m->origin_m[i], WORLD_COORD_LIMIT_CM / 100.0);
 	if (fabs(m->origin_m[2]) > 2.0 * GEOM_PI)
-		return yaml_fail(r, "origin: yaw %g is beyond +-2 pi radians",
-		                m->origin_m[2]);
+		return yaml_fail(reader, "origin: yaw %g is beyond +-2 pi radians",
+		                 m->origin_m[2]);
 	return 0;
 }
 
 /* The value of a scalar key (every key but origin), checked against its range. */
-static int yaml_read_scalar(world_map_yaml_t *m, const yaml_reader_t *r, int k, const char *val)
+static int yaml_read_scalar(world_map_yaml_t *m, const yaml_reader_t *reader, int key, const char *value)
 {
-	char q[160];
-	double x;
-	switch (k) {
+	char quote[160];
+	double number;
+	switch (key) {
 	case K_IMAGE:
-		snprintf(m->image, sizeof m->image, "%s", val);
-		m->image_line = r->line;
+		snprintf(m->image, sizeof m->image, "%s", value);
+		m->image_line = reader->line;
 		break;
 	case K_RESOLUTION:
-		if (yaml_number(val, &x))
-			return yaml_fail(r, "resolution: '%s' is not a number", safe(val, strlen(val), q, sizeof q));
-		if (!(x >= WORLD_MAP_MIN_RES_M) || x > WORLD_MAP_MAX_RES_M)
-			return yaml_fail(r, "resolution: %g m per pixel is outside %g..%g", x,
-			                WORLD_MAP_MIN_RES_M, WORLD_MAP_MAX_RES_M);
-		m->resolution_m = x;
+		if (yaml_number(value, &number))
+			return yaml_fail(reader, "resolution: '%s' is not a number", safe(value, strlen(value), quote, sizeof quote));
+		if (!(number >= WORLD_MAP_MIN_RES_M) || number > WORLD_MAP_MAX_RES_M)
+			return yaml_fail(reader, "resolution: %g m per pixel is outside %g..%g", number,
+			                 WORLD_MAP_MIN_RES_M, WORLD_MAP_MAX_RES_M);
+		m->resolution_m = number;
 		break;
 	case K_NEGATE:
-		if (strcmp(val, "0") == 0 || strcmp(val, "false") == 0)
+		if (strcmp(value, "0") == 0 || strcmp(value, "false") == 0)
 			m->negate = 0;
-		else if (strcmp(val, "1") == 0 || strcmp(val, "true") == 0)
+		else if (strcmp(value, "1") == 0 || strcmp(value, "true") == 0)
 			m->negate = 1;
 		else
-			return yaml_fail(r, "negate: '%s' is not 0 or 1", safe(val, strlen(val), q, sizeof q));
+			return yaml_fail(reader, "negate: '%s' is not 0 or 1", safe(value, strlen(value), quote, sizeof quote));
 		break;
 	case K_OCC:
 	case K_FREE:
-		if (yaml_number(val, &x))
-			return yaml_fail(r, "%s: '%s' is not a number", keys[k], safe(val, strlen(val), q, sizeof q));
-		if (x < 0.0 || x > 1.0)
-			return yaml_fail(r, "%s: %g is outside 0..1", keys[k], x);
-		*(k == K_OCC ? &m->occupied_thresh : &m->free_thresh) = x;
+		if (yaml_number(value, &number))
+			return yaml_fail(reader, "%s: '%s' is not a number", keys[key], safe(value, strlen(value), quote, sizeof quote));
+		if (number < 0.0 || number > 1.0)
+			return yaml_fail(reader, "%s: %g is outside 0..1", keys[key], number);
+		*(key == K_OCC ? &m->occupied_thresh : &m->free_thresh) = number;
 		break;
 	case K_MODE:
-		if (strcmp(val, "trinary") == 0)
+		if (strcmp(value, "trinary") == 0)
 			m->mode = WORLD_MAP_TRINARY;
-		else if (strcmp(val, "scale") == 0)
+		else if (strcmp(value, "scale") == 0)
 			m->mode = WORLD_MAP_SCALE;
-		else if (strcmp(val, "raw") == 0)
-			return yaml_fail(r, "mode: raw is not supported (use trinary or scale)");
+		else if (strcmp(value, "raw") == 0)
+			return yaml_fail(reader, "mode: raw is not supported (use trinary or scale)");
 		else
-			return yaml_fail(r, "mode: '%s' is not trinary or scale", safe(val, strlen(val), q, sizeof q));
+			return yaml_fail(reader, "mode: '%s' is not trinary or scale", safe(value, strlen(value), quote, sizeof quote));
 		break;
 	}
 	return 0;
 }
 
 /* One "key: value" line (comment and blanks removed): each key once, with a value. */
-static int yaml_read_pair(world_map_yaml_t *m, const yaml_reader_t *r, int line_of[K_COUNT], const char *s,
-                          size_t l)
+static int yaml_read_pair(world_map_yaml_t *m, const yaml_reader_t *reader, int line_of[K_COUNT],
+                          const char *text, size_t len)
 {
-	char q[160], val[WORLD_MAX_LINE + 1];
-	const char *colon = memchr(s, ':', l);
-	if (!colon || colon == s)
-		return yaml_fail(r, "expected 'key: value', got '%s'", safe(s, l, q, sizeof q));
-	size_t kl = (size_t)(colon - s), vl = l - kl - 1;
-	const char *v = trim(colon + 1, &vl);
-	int k = yaml_key(s, kl);
-	if (k == K_COUNT)
-		return map_fail(r->err, r->errlen, r->name, r->line,
-		                "unknown key '%s' (expected image, resolution, origin, negate, "
-		                "occupied_thresh, free_thresh or mode)", safe(s, kl, q, sizeof q));
-	if (line_of[k])
-		return yaml_fail(r, "duplicate key '%s' (first given at line %d)",
-		                keys[k], line_of[k]);
-	line_of[k] = r->line;
-	if (vl == 0)
-		return yaml_fail(r, "%s: no value", keys[k]);
-	if (k == K_ORIGIN)
-		return yaml_read_origin(m, r, v, vl);
-	if (yaml_scalar(v, vl, val, sizeof val) < 0)
-		return yaml_fail(r, "%s: bad value '%s'", keys[k], safe(v, vl, q, sizeof q));
-	return yaml_read_scalar(m, r, k, val);
+	char quote[160], scalar[WORLD_MAX_LINE + 1];
+	const char *colon = memchr(text, ':', len);
+	if (!colon || colon == text)
+		return yaml_fail(reader, "expected 'key: value', got '%s'", safe(text, len, quote, sizeof quote));
+	size_t key_len = (size_t)(colon - text), value_len = len - key_len - 1;
+	const char *value = trim(colon + 1, &value_len);
+	int key = yaml_key(text, key_len);
+	if (key == K_COUNT)
+		return yaml_fail(reader, "unknown key '%s' (expected image, resolution, origin, negate, "
+		                 "occupied_thresh, free_thresh or mode)", safe(text, key_len, quote, sizeof quote));
+	if (line_of[key])
+		return yaml_fail(reader, "duplicate key '%s' (first given at line %d)", keys[key], line_of[key]);
+	line_of[key] = reader->line;
+	if (value_len == 0)
+		return yaml_fail(reader, "%s: no value", keys[key]);
+	if (key == K_ORIGIN)
+		return yaml_read_origin(m, reader, value, value_len);
+	if (yaml_scalar(value, value_len, scalar, sizeof scalar) < 0)
+		return yaml_fail(reader, "%s: bad value '%s'", keys[key], safe(value, value_len, quote, sizeof quote));
+	return yaml_read_scalar(m, reader, key, scalar);
 }
 
 int world_map_parse_yaml(world_map_yaml_t *m, const char *name, const char *text, size_t len,
                          char *err, size_t errlen)
 {
 	memset(m, 0, sizeof *m);
-	yaml_reader_t r = { name, err, errlen, 0 };
+	yaml_reader_t reader = { name, err, errlen, 0 };
 	int line_of[K_COUNT] = { 0 };
 	size_t pos = 0;
 	while (pos < len) {
-		const char *s = text + pos, *nl = memchr(s, '\n', len - pos);
-		size_t l = nl ? (size_t)(nl - s) : len - pos;
-		pos += l + 1;
-		r.line++;
-		if (l > 0 && s[l - 1] == '\r')
-			l--;
-		if (yaml_check_line(&r, s, l))
+		const char *line_text = text + pos, *newline = memchr(line_text, '\n', len - pos);
+		size_t line_len = newline ? (size_t)(newline - line_text) : len - pos;
+		pos += line_len + 1;
+		reader.line++;
+		if (line_len > 0 && line_text[line_len - 1] == '\r')
+			line_len--;
+		if (yaml_check_line(&reader, line_text, line_len))
 			return -1;
-		l = yaml_uncommented_length(s, l);
-		s = trim(s, &l);
-		if (l == 0 || (l == 3 && (memcmp(s, "---", 3) == 0 || memcmp(s, "...", 3) == 0)))
+		line_len = yaml_uncommented_length(line_text, line_len);
+		line_text = trim(line_text, &line_len);
+		if (line_len == 0 ||
+		    (line_len == 3 && (memcmp(line_text, "---", 3) == 0 || memcmp(line_text, "...", 3) == 0)))
 			continue;
-		if (yaml_read_pair(m, &r, line_of, s, l))
+		if (yaml_read_pair(m, &reader, line_of, line_text, line_len))
 			return -1;
 	}
-	for (int k = 0; k < K_COUNT; k++)
-		if (!line_of[k] && k != K_MODE)
-			return map_fail(err, errlen, name, r.line > 0 ? r.line : 1, "missing key '%s'", keys[k]);
+	for (int key = 0; key < K_COUNT; key++)
+		if (!line_of[key] && key != K_MODE)
+			return map_fail(err, errlen, name, reader.line > 0 ? reader.line : 1, "missing key '%s'", keys[key]);
 	if (m->free_thresh > m->occupied_thresh)
 		return map_fail(err, errlen, name, line_of[K_FREE], "free_thresh %g is above occupied_thresh %g",
 		                m->free_thresh, m->occupied_thresh);

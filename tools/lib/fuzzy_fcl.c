@@ -105,7 +105,7 @@ static int method_is(fzp_t *p, const char *s, size_t kw, const char *want, const
 
 /* The reader's state across the lines of one file. */
 typedef struct {
-	fzp_t *p;
+	fzp_t *parser;
 	fzm_model_t *model;
 	decl_t *decl; /* FCL_DECL_MAX entries */
 	int n_decl;
@@ -114,26 +114,29 @@ typedef struct {
 	int line;
 } fcl_reader_t;
 
+/* A refusal at the reader's line. */
+#define fcl_fail(reader, ...) fzp_fail((reader)->parser, (reader)->line, __VA_ARGS__)
+
 /* Removes comments from the line in place: (* ... *) across lines (in_comment carries the
  * state to the next line), // to the end. */
 static void strip_comments(char *buf, int *in_comment)
 {
 	char *kept = buf;
-	for (char *r = buf; *r;) {
+	for (char *from = buf; *from;) {
 		if (*in_comment) {
-			if (r[0] == '*' && r[1] == ')') {
+			if (from[0] == '*' && from[1] == ')') {
 				*in_comment = 0;
-				r += 2;
+				from += 2;
 			} else {
-				r++;
+				from++;
 			}
-		} else if (r[0] == '(' && r[1] == '*') {
+		} else if (from[0] == '(' && from[1] == '*') {
 			*in_comment = 1;
-			r += 2;
-		} else if (r[0] == '/' && r[1] == '/') {
+			from += 2;
+		} else if (from[0] == '/' && from[1] == '/') {
 			break;
 		} else {
-			*kept++ = *r++;
+			*kept++ = *from++;
 		}
 	}
 	*kept = '\0';
@@ -148,205 +151,207 @@ static void trim_statement(char *buf)
 }
 
 /* "NAME : REAL" inside VAR_INPUT or VAR_OUTPUT, or the END_VAR that closes it. */
-static int read_declaration(fcl_reader_t *r, const char *k)
+static int read_declaration(fcl_reader_t *reader, const char *stmt)
 {
-	if (starts(k, "END_VAR")) {
-		r->sec = S_BLOCK;
+	if (starts(stmt, "END_VAR")) {
+		reader->sec = S_BLOCK;
 		return 0;
 	}
-	size_t nl = strcspn(k, " \t:");
-	const char *type = skip(k + nl);
+	size_t name_len = strcspn(stmt, " \t:");
+	const char *type = skip(stmt + name_len);
 	if (*type != ':' || !starts(skip(type + 1), "REAL"))
-		return fzp_fail(r->p, r->line, "expected 'NAME : REAL;'");
-	if (r->n_decl == FCL_DECL_MAX)
-		return fzp_fail(r->p, r->line, "more than two inputs and two outputs");
-	decl_t *d = &r->decl[r->n_decl];
-	if (fzp_name(r->p, d->name, k, nl, r->line))
+		return fcl_fail(reader, "expected 'NAME : REAL;'");
+	if (reader->n_decl == FCL_DECL_MAX)
+		return fcl_fail(reader, "more than two inputs and two outputs");
+	decl_t *decl = &reader->decl[reader->n_decl];
+	if (fzp_name(reader->parser, decl->name, stmt, name_len, reader->line))
 		return -1;
-	d->output = r->sec == S_VAR_OUT;
-	d->line = r->line;
-	r->n_decl++;
+	decl->output = reader->sec == S_VAR_OUT;
+	decl->line = reader->line;
+	reader->n_decl++;
 	return 0;
 }
 
 /* FUZZIFY NAME or DEFUZZIFY NAME: the declared variable's block opens. Variables are added
  * in the declarations' order, whatever the order of the blocks. */
-static int open_variable_block(fcl_reader_t *r, const char *k)
+static int open_variable_block(fcl_reader_t *reader, const char *stmt)
 {
-	int output = starts(k, "DEFUZZIFY");
-	const char *name = skip(k + (output ? 9 : 7));
+	int output = starts(stmt, "DEFUZZIFY");
+	const char *name = skip(stmt + (output ? 9 : 7));
 	int i;
-	for (i = 0; i < r->n_decl && strcmp(r->decl[i].name, name); i++)
+	for (i = 0; i < reader->n_decl && strcmp(reader->decl[i].name, name); i++)
 		;
-	if (i == r->n_decl)
-		return fzp_fail(r->p, r->line, "'%s' is not declared in VAR_%s", name, output ? "OUTPUT" : "INPUT");
-	if (r->decl[i].output != output)
-		return fzp_fail(r->p, r->line, "'%s' is declared as an %s", name, output ? "input" : "output");
+	if (i == reader->n_decl)
+		return fcl_fail(reader, "'%s' is not declared in VAR_%s", name, output ? "OUTPUT" : "INPUT");
+	if (reader->decl[i].output != output)
+		return fcl_fail(reader, "'%s' is declared as an %s", name, output ? "input" : "output");
 	int rc = 0;
-	for (int j = 0; j < r->n_decl && rc == 0; j++) {
-		int o, idx;
-		if (r->decl[j].output == output && !fzp_find_var(r->p, r->decl[j].name, &o, &idx) &&
-		    !fzp_add_var(r->p, output, r->decl[j].name, r->decl[j].line))
+	for (int j = 0; j < reader->n_decl && rc == 0; j++) {
+		int is_output, var_index;
+		const decl_t *decl = &reader->decl[j];
+		if (decl->output == output && !fzp_find_var(reader->parser, decl->name, &is_output, &var_index) &&
+		    !fzp_add_var(reader->parser, output, decl->name, decl->line))
 			rc = -1;
 	}
-	int o, idx;
-	r->var = rc ? NULL : fzp_find_var(r->p, name, &o, &idx);
-	r->sec = output ? S_DEFUZZIFY : S_FUZZIFY;
+	int is_output, var_index;
+	reader->var = rc ? NULL : fzp_find_var(reader->parser, name, &is_output, &var_index);
+	reader->sec = output ? S_DEFUZZIFY : S_FUZZIFY;
 	return rc;
 }
 
 /* A statement of the function block itself: a section opens, or the block ends. */
-static int read_block_statement(fcl_reader_t *r, const char *k)
+static int read_block_statement(fcl_reader_t *reader, const char *stmt)
 {
-	if (starts(k, "VAR_INPUT") || starts(k, "VAR_OUTPUT"))
-		r->sec = starts(k, "VAR_INPUT") ? S_VAR_IN : S_VAR_OUT;
-	else if (starts(k, "FUZZIFY") || starts(k, "DEFUZZIFY"))
-		return open_variable_block(r, k);
-	else if (starts(k, "RULEBLOCK"))
-		r->sec = S_RULES;
-	else if (starts(k, "END_FUNCTION_BLOCK"))
-		r->sec = S_END;
+	if (starts(stmt, "VAR_INPUT") || starts(stmt, "VAR_OUTPUT"))
+		reader->sec = starts(stmt, "VAR_INPUT") ? S_VAR_IN : S_VAR_OUT;
+	else if (starts(stmt, "FUZZIFY") || starts(stmt, "DEFUZZIFY"))
+		return open_variable_block(reader, stmt);
+	else if (starts(stmt, "RULEBLOCK"))
+		reader->sec = S_RULES;
+	else if (starts(stmt, "END_FUNCTION_BLOCK"))
+		reader->sec = S_END;
 	else
-		return fzp_fail(r->p, r->line, "unexpected '%s'", k);
+		return fcl_fail(reader, "unexpected '%s'", stmt);
 	return 0;
 }
 
 /* "RANGE := (MIN .. MAX)" of the open variable. */
-static int read_range(fcl_reader_t *r, const char *k)
+static int read_range(fcl_reader_t *reader, const char *stmt)
 {
-	const char *q = setting_value(k, 5);
-	if (*q++ != '(' || fzp_number(&q, &r->var->min, ".") || strncmp(q = skip(q), "..", 2) ||
-	    (q += 2, fzp_number(&q, &r->var->max, ")")) || *skip(q) != ')')
-		return fzp_fail(r->p, r->line, "expected 'RANGE := (MIN .. MAX);'");
+	const char *at = setting_value(stmt, 5);
+	if (*at++ != '(' || fzp_number(&at, &reader->var->min, ".") || strncmp(at = skip(at), "..", 2) ||
+	    (at += 2, fzp_number(&at, &reader->var->max, ")")) || *skip(at) != ')')
+		return fcl_fail(reader, "expected 'RANGE := (MIN .. MAX);'");
 	return 0;
 }
 
 /* "DEFAULT := VALUE" of the output (nan or NC: no value). */
-static int read_default(fcl_reader_t *r, const char *k)
+static int read_default(fcl_reader_t *reader, const char *stmt)
 {
-	const char *q = setting_value(k, 7);
-	if (!strcasecmp(q, "nan") || !strcasecmp(q, "NC"))
-		r->model->out_default = NAN;
-	else if (fzp_number(&q, &r->model->out_default, "") || *skip(q))
-		return fzp_fail(r->p, r->line, "expected 'DEFAULT := VALUE;'");
+	const char *at = setting_value(stmt, 7);
+	if (!strcasecmp(at, "nan") || !strcasecmp(at, "NC"))
+		reader->model->out_default = NAN;
+	else if (fzp_number(&at, &reader->model->out_default, "") || *skip(at))
+		return fcl_fail(reader, "expected 'DEFAULT := VALUE;'");
 	return 0;
 }
 
 /* A statement inside FUZZIFY or DEFUZZIFY: terms, the range, the output's methods. */
-static int read_variable_statement(fcl_reader_t *r, const char *k)
+static int read_variable_statement(fcl_reader_t *reader, const char *stmt)
 {
-	int output = r->sec == S_DEFUZZIFY;
-	if (starts(k, output ? "END_DEFUZZIFY" : "END_FUZZIFY")) {
-		r->sec = S_BLOCK;
+	int output = reader->sec == S_DEFUZZIFY;
+	if (starts(stmt, output ? "END_DEFUZZIFY" : "END_FUZZIFY")) {
+		reader->sec = S_BLOCK;
 		return 0;
 	}
-	if (starts(k, "TERM"))
-		return read_term(r->p, r->var, k, r->line);
-	if (starts(k, "RANGE"))
-		return read_range(r, k);
-	if (output && starts(k, "METHOD"))
-		return method_is(r->p, k, 6, "COG", "the engine's defuzzifier is the centre of gravity", r->line);
-	if (output && starts(k, "ACCU"))
-		return method_is(r->p, k, 4, "MAX", "the engine aggregates by the maximum", r->line);
-	if (output && starts(k, "DEFAULT"))
-		return read_default(r, k);
-	if (output && starts(k, "LOCK"))
-		return fzp_fail(r->p, r->line, "LOCK: the engine keeps no previous output");
-	return fzp_fail(r->p, r->line, "unexpected '%s'", k);
+	if (starts(stmt, "TERM"))
+		return read_term(reader->parser, reader->var, stmt, reader->line);
+	if (starts(stmt, "RANGE"))
+		return read_range(reader, stmt);
+	if (output && starts(stmt, "METHOD"))
+		return method_is(reader->parser, stmt, 6, "COG", "the engine's defuzzifier is the centre of gravity",
+		                 reader->line);
+	if (output && starts(stmt, "ACCU"))
+		return method_is(reader->parser, stmt, 4, "MAX", "the engine aggregates by the maximum", reader->line);
+	if (output && starts(stmt, "DEFAULT"))
+		return read_default(reader, stmt);
+	if (output && starts(stmt, "LOCK"))
+		return fcl_fail(reader, "LOCK: the engine keeps no previous output");
+	return fcl_fail(reader, "unexpected '%s'", stmt);
 }
 
 /* A statement inside RULEBLOCK: a rule or one of the block's methods. */
-static int read_rules_statement(fcl_reader_t *r, const char *k)
+static int read_rules_statement(fcl_reader_t *reader, const char *stmt)
 {
-	if (starts(k, "END_RULEBLOCK")) {
-		r->sec = S_BLOCK;
+	if (starts(stmt, "END_RULEBLOCK")) {
+		reader->sec = S_BLOCK;
 		return 0;
 	}
-	if (starts(k, "RULE")) {
-		const char *q = strchr(k, ':');
-		if (!q)
-			return fzp_fail(r->p, r->line, "expected 'RULE N : IF ...;'");
-		return fzp_rule_text(r->p, skip(q + 1), r->line);
+	if (starts(stmt, "RULE")) {
+		const char *at = strchr(stmt, ':');
+		if (!at)
+			return fcl_fail(reader, "expected 'RULE N : IF ...;'");
+		return fzp_rule_text(reader->parser, skip(at + 1), reader->line);
 	}
-	if (starts(k, "AND"))
-		return method_is(r->p, k, 3, "MIN", "the engine's AND is the minimum", r->line);
-	if (starts(k, "ACT"))
-		return method_is(r->p, k, 3, "MIN", "the engine clips (minimum)", r->line);
-	if (starts(k, "ACCU"))
-		return method_is(r->p, k, 4, "MAX", "the engine aggregates by the maximum", r->line);
-	if (starts(k, "OR"))
+	if (starts(stmt, "AND"))
+		return method_is(reader->parser, stmt, 3, "MIN", "the engine's AND is the minimum", reader->line);
+	if (starts(stmt, "ACT"))
+		return method_is(reader->parser, stmt, 3, "MIN", "the engine clips (minimum)", reader->line);
+	if (starts(stmt, "ACCU"))
+		return method_is(reader->parser, stmt, 4, "MAX", "the engine aggregates by the maximum", reader->line);
+	if (starts(stmt, "OR"))
 		return 0; /* no rule may use OR */
-	return fzp_fail(r->p, r->line, "unexpected '%s'", k);
+	return fcl_fail(reader, "unexpected '%s'", stmt);
 }
 
 /* One statement (comments and the ';' removed), read in the section it belongs to. */
-static int read_statement(fcl_reader_t *r, const char *k)
+static int read_statement(fcl_reader_t *reader, const char *stmt)
 {
-	switch (r->sec) {
+	switch (reader->sec) {
 	case S_END:
-		return fzp_fail(r->p, r->line, "text after END_FUNCTION_BLOCK");
+		return fcl_fail(reader, "text after END_FUNCTION_BLOCK");
 	case S_TOP:
-		if (!starts(k, "FUNCTION_BLOCK"))
-			return fzp_fail(r->p, r->line, "expected FUNCTION_BLOCK");
-		fzp_system_name(r->p, skip(k + 14));
-		r->sec = S_BLOCK;
+		if (!starts(stmt, "FUNCTION_BLOCK"))
+			return fcl_fail(reader, "expected FUNCTION_BLOCK");
+		fzp_system_name(reader->parser, skip(stmt + 14));
+		reader->sec = S_BLOCK;
 		return 0;
 	case S_VAR_IN:
 	case S_VAR_OUT:
-		return read_declaration(r, k);
+		return read_declaration(reader, stmt);
 	case S_BLOCK:
-		return read_block_statement(r, k);
+		return read_block_statement(reader, stmt);
 	case S_FUZZIFY:
 	case S_DEFUZZIFY:
-		return read_variable_statement(r, k);
+		return read_variable_statement(reader, stmt);
 	case S_RULES:
-		return read_rules_statement(r, k);
+		return read_rules_statement(reader, stmt);
 	}
 	return 0;
 }
 
 /* Every declared variable got its FUZZIFY or DEFUZZIFY block. */
-static int check_declared_have_blocks(const fcl_reader_t *r)
+static int check_declared_have_blocks(const fcl_reader_t *reader)
 {
-	for (int i = 0; i < r->n_decl; i++) {
-		int o, idx;
-		if (!fzp_find_var(r->p, r->decl[i].name, &o, &idx))
-			return fzp_fail(r->p, r->decl[i].line, "'%s' has no %s block", r->decl[i].name,
-			                r->decl[i].output ? "DEFUZZIFY" : "FUZZIFY");
+	for (int i = 0; i < reader->n_decl; i++) {
+		int is_output, var_index;
+		if (!fzp_find_var(reader->parser, reader->decl[i].name, &is_output, &var_index))
+			return fzp_fail(reader->parser, reader->decl[i].line, "'%s' has no %s block", reader->decl[i].name,
+			                reader->decl[i].output ? "DEFUZZIFY" : "FUZZIFY");
 	}
 	return 0;
 }
 
 int fzm_fcl_read(fzm_model_t *m, const char *text, const char *file, fzm_error_t *err)
 {
-	fcl_reader_t r = { .p = calloc(1, sizeof *r.p), .model = m, .decl = calloc(FCL_DECL_MAX, sizeof *r.decl),
-	                   .sec = S_TOP };
-	if (!r.p || !r.decl) {
-		free(r.p);
-		free(r.decl);
+	fcl_reader_t reader = { .parser = calloc(1, sizeof *reader.parser), .model = m,
+	                        .decl = calloc(FCL_DECL_MAX, sizeof *reader.decl), .sec = S_TOP };
+	if (!reader.parser || !reader.decl) {
+		free(reader.parser);
+		free(reader.decl);
 		return fzm_fail(err, file, 0, "out of memory");
 	}
-	fzp_begin(r.p, m, file, err);
+	fzp_begin(reader.parser, m, file, err);
 	int rc = 0, in_comment = 0;
-	const char *s = text;
+	const char *cursor = text;
 	char buf[FZP_LINE_MAX];
-	while (rc == 0 && fzp_next_line(r.p, &s, buf, &r.line, NULL, &rc)) {
+	while (rc == 0 && fzp_next_line(reader.parser, &cursor, buf, &reader.line, NULL, &rc)) {
 		strip_comments(buf, &in_comment);
 		trim_statement(buf);
-		const char *k = skip(buf);
-		if (*k)
-			rc = read_statement(&r, k);
+		const char *stmt = skip(buf);
+		if (*stmt)
+			rc = read_statement(&reader, stmt);
 	}
 	if (rc == 0 && in_comment)
-		rc = fzp_fail(r.p, r.line, "unterminated (* comment");
-	if (rc == 0 && r.sec != S_END)
-		rc = fzp_fail(r.p, r.line, "no END_FUNCTION_BLOCK");
+		rc = fzp_fail(reader.parser, reader.line, "unterminated (* comment");
+	if (rc == 0 && reader.sec != S_END)
+		rc = fzp_fail(reader.parser, reader.line, "no END_FUNCTION_BLOCK");
 	if (rc == 0)
-		rc = check_declared_have_blocks(&r);
+		rc = check_declared_have_blocks(&reader);
 	if (rc == 0)
-		rc = fzp_finish(r.p);
-	free(r.decl);
-	free(r.p);
+		rc = fzp_finish(reader.parser);
+	free(reader.decl);
+	free(reader.parser);
 	return rc;
 }
 

@@ -266,9 +266,9 @@ static void build_input_tables(const fzm_model_t *m, const fzm_units_t *u, fzm_t
 		const fzm_var_t *var = &m->in[v];
 		double scale = u->in_scale[v];
 		for (int k = 0; k < var->n_terms; k++) {
-			const fzm_term_t *f = &var->terms[order[v][k]];
-			int16_t a = (int16_t)units_of(f->a, scale, 0), b = (int16_t)units_of(f->b, scale, 0);
-			int16_t c = (int16_t)units_of(f->c, scale, 0), d = (int16_t)units_of(f->d, scale, 0);
+			const fzm_term_t *file_term = &var->terms[order[v][k]];
+			int16_t a = (int16_t)units_of(file_term->a, scale, 0), b = (int16_t)units_of(file_term->b, scale, 0);
+			int16_t c = (int16_t)units_of(file_term->c, scale, 0), d = (int16_t)units_of(file_term->d, scale, 0);
 			fuzzy_in_term_t term = FUZZY_IN_TERM(a, b, c, d);
 			t->in_terms[v][k] = term;
 		}
@@ -284,11 +284,11 @@ static void build_output_table(const fzm_model_t *m, const fzm_units_t *u, fzm_t
                                int order[3][FUZZY_MAX_TERMS])
 {
 	for (int k = 0; k < m->out.n_terms; k++) {
-		const fzm_term_t *f = &m->out.terms[order[2][k]];
-		int8_t a = (int8_t)units_of(f->a, u->out_unit, u->out_offset);
-		int8_t b = (int8_t)units_of(f->b, u->out_unit, u->out_offset);
-		int8_t c = (int8_t)units_of(f->c, u->out_unit, u->out_offset);
-		int8_t d = (int8_t)units_of(f->d, u->out_unit, u->out_offset);
+		const fzm_term_t *file_term = &m->out.terms[order[2][k]];
+		int8_t a = (int8_t)units_of(file_term->a, u->out_unit, u->out_offset);
+		int8_t b = (int8_t)units_of(file_term->b, u->out_unit, u->out_offset);
+		int8_t c = (int8_t)units_of(file_term->c, u->out_unit, u->out_offset);
+		int8_t d = (int8_t)units_of(file_term->d, u->out_unit, u->out_offset);
 		fuzzy_out_term_t term = FUZZY_OUT_TERM(a, b, c, d);
 		t->out_terms[k] = term;
 	}
@@ -314,12 +314,12 @@ static int build_rule_table(const fzm_model_t *m, const fzm_units_t *u, fzm_tabl
 				continue;
 			fuzzy_rule_t *rule = &t->rules[rank[0][i] * cols + rank[1][j]];
 			for (int side = 0; side < 2; side++) {
-				const fzm_term_t *o = &m->out.terms[cell->term[side]];
-				double a = o->a - u->out_offset, d = o->d - u->out_offset;
+				const fzm_term_t *out_term = &m->out.terms[cell->term[side]];
+				double a = out_term->a - u->out_offset, d = out_term->d - u->out_offset;
 				if (a < 0 && d > 0)
 					return fzm_fail(err, m->file, cell->line, "output term '%s' reaches across 0 "
 					                "(%g..%g): the engine's consequents lie on one side of 0, "
-					                "where the side rule splits", o->name, o->a, o->d);
+					                "where the side rule splits", out_term->name, out_term->a, out_term->d);
 				rule->out[side] = (uint8_t)rank[2][cell->term[side]];
 			}
 			if (cell->term[0] != cell->term[1] && (m->out.terms[cell->term[0]].a < u->out_offset ||
@@ -335,7 +335,7 @@ static int build_rule_table(const fzm_model_t *m, const fzm_units_t *u, fzm_tabl
 /* After fuzzy_init() refused t (status st), names the term at fault: the engine checks each
  * variable's first k terms alone, beside stand-ins for the others and no rules. */
 static int explain_refusal(const fzm_model_t *m, const fzm_tables_t *t, int order[3][FUZZY_MAX_TERMS],
-                           fuzzy_status_t st, fzm_error_t *err)
+                           fuzzy_status_t status, fzm_error_t *err)
 {
 	const fzm_var_t *vars[3] = { &m->in[0], &m->in[1], &m->out };
 	static const fuzzy_in_term_t stand_in[1] = { FUZZY_IN_TERM(0, 0, 1, 1) };
@@ -357,14 +357,14 @@ static int explain_refusal(const fzm_model_t *m, const fzm_tables_t *t, int orde
 				probe.in[v].n_terms = (uint8_t)k;
 			else
 				probe.out.n_terms = (uint8_t)k;
-			fuzzy_status_t ps = fuzzy_init(&engine, &probe);
-			if (ps != FUZZY_OK) {
-				const fzm_term_t *f = &vars[v]->terms[order[v][k - 1]];
-				return fzm_fail(err, m->file, f->line, "term '%s' of '%s': %s", f->name,
-				                vars[v]->name, status_reason(ps, v == 2));
+			fuzzy_status_t probe_status = fuzzy_init(&engine, &probe);
+			if (probe_status != FUZZY_OK) {
+				const fzm_term_t *file_term = &vars[v]->terms[order[v][k - 1]];
+				return fzm_fail(err, m->file, file_term->line, "term '%s' of '%s': %s", file_term->name,
+				                vars[v]->name, status_reason(probe_status, v == 2));
 			}
 		}
-	return fzm_fail(err, m->file, 0, "refused by the engine (fuzzy_init status %d)", st);
+	return fzm_fail(err, m->file, 0, "refused by the engine (fuzzy_init status %d)", status);
 }
 
 int fzm_to_tables(const fzm_model_t *m, const fzm_units_t *u, fzm_tables_t *t, fzm_error_t *err)
@@ -384,10 +384,10 @@ int fzm_to_tables(const fzm_model_t *m, const fzm_units_t *u, fzm_tables_t *t, f
 	if (build_rule_table(m, u, t, rank, err))
 		return -1;
 	fuzzy_engine_t engine;
-	fuzzy_status_t st = fuzzy_init(&engine, &t->sys);
-	if (st == FUZZY_OK)
+	fuzzy_status_t status = fuzzy_init(&engine, &t->sys);
+	if (status == FUZZY_OK)
 		return 0;
-	return explain_refusal(m, t, order, st, err);
+	return explain_refusal(m, t, order, status, err);
 }
 
 /* ---- From the engine's tables ------------------------------------------------------------ */

@@ -158,65 +158,66 @@ typedef struct {
 	const fzm_var_t *vx, *vy;          /* the inputs along x and y */
 	double xlo, xhi, ylo, yhi;         /* their ranges drawn */
 	double centre, span, band;         /* the output's middle band edge, half range, band width */
-	double x0, y0, cw, ch;             /* the map's bottom left corner and a cell's size */
+	double x0, y0, cell_w, cell_h;     /* the map's bottom left corner and a cell's size */
 } surface_frame_t;
 
 /* The frame of the surface of m at the panel's top; the bands are a twentieth of the
  * output's span, centred on 0 when the output reaches both sides of it. */
 static surface_frame_t surface_frame(const fzm_model_t *m, double top)
 {
-	surface_frame_t f;
-	f.vx = &m->in[0];
-	f.vy = &m->in[1];
-	f.xlo = f.vx->min;
-	f.xhi = x_high(f.vx, 1);
-	f.ylo = f.vy->min;
-	f.yhi = f.vy->max;
+	surface_frame_t frame;
+	frame.vx = &m->in[0];
+	frame.vy = &m->in[1];
+	frame.xlo = frame.vx->min;
+	frame.xhi = x_high(frame.vx, 1);
+	frame.ylo = frame.vy->min;
+	frame.yhi = frame.vy->max;
 	double olo = m->out.min, ohi = m->out.max;
-	f.span = fabs(olo) > fabs(ohi) ? fabs(olo) : fabs(ohi);
-	f.centre = m->side_rule || (olo < 0 && ohi > 0) ? 0 : (olo + ohi) / 2;
-	if (f.centre != 0)
-		f.span = (ohi - olo) / 2;
-	f.band = tick_step(2 * f.span, 20);
-	f.x0 = MARGIN_L;
-	f.y0 = top + MARGIN_T + MAP_H;
-	f.cw = (double)MAP_W / GRID_X;
-	f.ch = (double)MAP_H / GRID_Y;
-	return f;
+	frame.span = fabs(olo) > fabs(ohi) ? fabs(olo) : fabs(ohi);
+	frame.centre = m->side_rule || (olo < 0 && ohi > 0) ? 0 : (olo + ohi) / 2;
+	if (frame.centre != 0)
+		frame.span = (ohi - olo) / 2;
+	frame.band = tick_step(2 * frame.span, 20);
+	frame.x0 = MARGIN_L;
+	frame.y0 = top + MARGIN_T + MAP_H;
+	frame.cell_w = (double)MAP_W / GRID_X;
+	frame.cell_h = (double)MAP_H / GRID_Y;
+	return frame;
 }
 
 /* The engine's output on the grid's corners (the centre where nothing fires). */
-static void sample_surface(const fzm_model_t *m, const fzm_tables_t *t, int side, const surface_frame_t *f,
+static void sample_surface(const fzm_model_t *m, const fzm_tables_t *t, int side, const surface_frame_t *frame,
                            double (*z)[GRID_X + 1])
 {
 	for (int j = 0; j <= GRID_Y; j++)
 		for (int i = 0; i <= GRID_X; i++) {
 			fuzzy_result_t r;
-			double v = fzm_eval(t, m, f->xlo + (f->xhi - f->xlo) * i / GRID_X,
-			                    f->ylo + (f->yhi - f->ylo) * j / GRID_Y, side, &r);
-			z[j][i] = isnan(v) ? f->centre : v;
+			double v = fzm_eval(t, m, frame->xlo + (frame->xhi - frame->xlo) * i / GRID_X,
+			                    frame->ylo + (frame->yhi - frame->ylo) * j / GRID_Y, side, &r);
+			z[j][i] = isnan(v) ? frame->centre : v;
 		}
 }
 
 /* The heat map: runs of one band along each row, one rectangle a run. */
-static void draw_bands(FILE *out, double (*z)[GRID_X + 1], const surface_frame_t *f)
+static void draw_bands(FILE *out, double (*z)[GRID_X + 1], const surface_frame_t *frame)
 {
 	fprintf(out, "<g shape-rendering=\"crispEdges\">\n");
 	for (int j = 0; j < GRID_Y; j++) {
 		int i = 0;
 		while (i < GRID_X) {
-			double zc = (z[j][i] + z[j][i + 1] + z[j + 1][i] + z[j + 1][i + 1]) / 4;
-			long b = lround(floor((zc - f->centre) / f->band));
+			double cell_mean = (z[j][i] + z[j][i + 1] + z[j + 1][i] + z[j + 1][i + 1]) / 4;
+			long band_no = lround(floor((cell_mean - frame->centre) / frame->band));
 			int k = i + 1;
 			for (; k < GRID_X; k++) {
-				double zk = (z[j][k] + z[j][k + 1] + z[j + 1][k] + z[j + 1][k + 1]) / 4;
-				if (lround(floor((zk - f->centre) / f->band)) != b)
+				double next_mean = (z[j][k] + z[j][k + 1] + z[j + 1][k] + z[j + 1][k + 1]) / 4;
+				if (lround(floor((next_mean - frame->centre) / frame->band)) != band_no)
 					break;
 			}
-			char col[8];
-			band_colour(((double)b + 0.5) * f->band / f->span, col);
+			char colour[8];
+			band_colour(((double)band_no + 0.5) * frame->band / frame->span, colour);
 			fprintf(out, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"%s\"/>\n",
-			        f->x0 + i * f->cw, f->y0 - (j + 1) * f->ch, (k - i) * f->cw + 0.5, f->ch + 0.5, col);
+			        frame->x0 + i * frame->cell_w, frame->y0 - (j + 1) * frame->cell_h, (k - i) * frame->cell_w + 0.5,
+			        frame->cell_h + 0.5, colour);
 			i = k;
 		}
 	}
@@ -224,83 +225,85 @@ static void draw_bands(FILE *out, double (*z)[GRID_X + 1], const surface_frame_t
 }
 
 /* The rule grid: the inputs' term cores, dashed, named. */
-static void draw_rule_grid(FILE *out, const surface_frame_t *f)
+static void draw_rule_grid(FILE *out, const surface_frame_t *frame)
 {
-	for (int i = 0; i < f->vx->n_terms; i++) {
-		const fzm_term_t *tm = &f->vx->terms[i];
-		double mid = (tm->b + tm->c) / 2;
-		if (mid > f->xhi)
-			mid = (tm->b + f->xhi) / 2;
-		double x = f->x0 + (mid - f->xlo) / (f->xhi - f->xlo) * MAP_W;
+	for (int i = 0; i < frame->vx->n_terms; i++) {
+		const fzm_term_t *term = &frame->vx->terms[i];
+		double mid = (term->b + term->c) / 2;
+		if (mid > frame->xhi)
+			mid = (term->b + frame->xhi) / 2;
+		double x = frame->x0 + (mid - frame->xlo) / (frame->xhi - frame->xlo) * MAP_W;
 		fprintf(out, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#000\" "
 		             "stroke-dasharray=\"4 3\" stroke-width=\"0.8\"/><text x=\"%.1f\" y=\"%.1f\" "
 		             "text-anchor=\"middle\">%s</text>\n",
-		        x, f->y0, x, f->y0 - MAP_H, x, f->y0 - MAP_H - 4, tm->name);
+		        x, frame->y0, x, frame->y0 - MAP_H, x, frame->y0 - MAP_H - 4, term->name);
 	}
-	for (int j = 0; j < f->vy->n_terms; j++) {
-		const fzm_term_t *tm = &f->vy->terms[j];
-		double y = f->y0 - ((tm->b + tm->c) / 2 - f->ylo) / (f->yhi - f->ylo) * MAP_H;
+	for (int j = 0; j < frame->vy->n_terms; j++) {
+		const fzm_term_t *term = &frame->vy->terms[j];
+		double y = frame->y0 - ((term->b + term->c) / 2 - frame->ylo) / (frame->yhi - frame->ylo) * MAP_H;
 		fprintf(out, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#000\" "
 		             "stroke-dasharray=\"4 3\" stroke-width=\"0.8\"/><text x=\"%.1f\" y=\"%.1f\">%s</text>\n",
-		        f->x0, y, f->x0 + MAP_W, y, f->x0 + MAP_W + 4, y + 4, tm->name);
+		        frame->x0, y, frame->x0 + MAP_W, y, frame->x0 + MAP_W + 4, y + 4, term->name);
 	}
 }
 
 /* The map's frame and both axes, with the note where the x axis is cut short. */
-static void draw_surface_axes(FILE *out, const surface_frame_t *f)
+static void draw_surface_axes(FILE *out, const surface_frame_t *frame)
 {
-	double x0 = f->x0, y0 = f->y0;
+	double x0 = frame->x0, y0 = frame->y0;
 	fprintf(out, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"#000\"/>\n",
 	        x0, y0 - MAP_H, MAP_W, MAP_H);
-	axis_x(out, x0, y0, MAP_W, f->xlo, f->xhi, f->vx->name);
-	if (f->xhi < f->vx->max)
+	axis_x(out, x0, y0, MAP_W, frame->xlo, frame->xhi, frame->vx->name);
+	if (frame->xhi < frame->vx->max)
 		fprintf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%s to %g: as at %g</text>\n",
-		        x0 + MAP_W, y0 + 32, f->vx->name, f->vx->max, f->xhi);
-	double step = tick_step(f->yhi - f->ylo, 6);
-	for (double v = ceil(f->ylo / step) * step; v <= f->yhi + step * 1e-9; v += step) {
-		double y = y0 - (v - f->ylo) / (f->yhi - f->ylo) * MAP_H;
+		        x0 + MAP_W, y0 + 32, frame->vx->name, frame->vx->max, frame->xhi);
+	double step = tick_step(frame->yhi - frame->ylo, 6);
+	for (double v = ceil(frame->ylo / step) * step; v <= frame->yhi + step * 1e-9; v += step) {
+		double y = y0 - (v - frame->ylo) / (frame->yhi - frame->ylo) * MAP_H;
 		fprintf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%g</text>\n", x0 - 6, y + 4,
 		        fabs(v) < step * 1e-9 ? 0.0 : v);
 	}
 	fprintf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" transform=\"rotate(-90 %.1f %.1f)\">%s</text>\n",
-	        x0 - 44, y0 - MAP_H / 2, x0 - 44, y0 - MAP_H / 2, f->vy->name);
+	        x0 - 44, y0 - MAP_H / 2, x0 - 44, y0 - MAP_H / 2, frame->vy->name);
 }
 
 /* Legend: the bands' colours with their values. */
-static void draw_legend(FILE *out, const surface_frame_t *f, const char *out_name)
+static void draw_legend(FILE *out, const surface_frame_t *frame, const char *out_name)
 {
-	double lx = f->x0 + MAP_W + 60, y0 = f->y0;
-	int n_bands = (int)lround(2 * f->span / f->band);
-	double lh = (double)MAP_H / n_bands;
-	for (int b = 0; b < n_bands; b++) {
-		char col[8];
-		double lo_v = f->centre - f->span + b * f->band;
-		band_colour((lo_v + f->band / 2 - f->centre) / f->span, col);
-		fprintf(out, "<rect x=\"%.1f\" y=\"%.1f\" width=\"14\" height=\"%.1f\" fill=\"%s\"/>\n", lx,
-		        y0 - (b + 1) * lh, lh + 0.5, col);
-		if (b % 2 == 0)
-			fprintf(out, "<text x=\"%.1f\" y=\"%.1f\">%g</text>\n", lx + 18, y0 - b * lh + 4,
-			        fabs(lo_v) < f->band * 1e-9 ? 0.0 : lo_v);
+	double legend_x = frame->x0 + MAP_W + 60, y0 = frame->y0;
+	int n_bands = (int)lround(2 * frame->span / frame->band);
+	double band_h = (double)MAP_H / n_bands;
+	for (int band_no = 0; band_no < n_bands; band_no++) {
+		char colour[8];
+		double band_lo = frame->centre - frame->span + band_no * frame->band;
+		band_colour((band_lo + frame->band / 2 - frame->centre) / frame->span, colour);
+		fprintf(out, "<rect x=\"%.1f\" y=\"%.1f\" width=\"14\" height=\"%.1f\" fill=\"%s\"/>\n", legend_x,
+		        y0 - (band_no + 1) * band_h, band_h + 0.5, colour);
+		if (band_no % 2 == 0)
+			fprintf(out, "<text x=\"%.1f\" y=\"%.1f\">%g</text>\n", legend_x + 18, y0 - band_no * band_h + 4,
+			        fabs(band_lo) < frame->band * 1e-9 ? 0.0 : band_lo);
 	}
-	fprintf(out, "<text x=\"%.1f\" y=\"%.1f\">%g</text>\n", lx + 18, y0 - n_bands * lh + 4, f->centre + f->span);
-	fprintf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%s</text>\n", lx + 10, y0 - MAP_H - 8,
+	fprintf(out, "<text x=\"%.1f\" y=\"%.1f\">%g</text>\n", legend_x + 18, y0 - n_bands * band_h + 4,
+	        frame->centre + frame->span);
+	fprintf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%s</text>\n", legend_x + 10, y0 - MAP_H - 8,
 	        out_name);
 }
 
 static void surface(FILE *out, const fzm_model_t *m, const fzm_tables_t *t, int side, double top)
 {
 	static double z[GRID_Y + 1][GRID_X + 1];
-	surface_frame_t f = surface_frame(m, top);
-	sample_surface(m, t, side, &f, z);
+	surface_frame_t frame = surface_frame(m, top);
+	sample_surface(m, t, side, &frame, z);
 	fprintf(out, "<text x=\"%d\" y=\"%.1f\" font-weight=\"bold\">Control surface %s(%s, %s)%s</text>\n",
-	        MARGIN_L, top + 14, m->out.name, f.vx->name, f.vy->name,
+	        MARGIN_L, top + 14, m->out.name, frame.vx->name, frame.vy->name,
 	        !m->side_rule ? "" : side == FUZZY_SIDE_L ? ", side σ = L" : ", side σ = R");
-	draw_bands(out, z, &f);
-	for (double c = f.centre - f.span + f.band; c < f.centre + f.span - f.band / 2; c += f.band)
-		contour(out, z, c, f.x0, f.y0, f.cw, f.ch);
-	draw_rule_grid(out, &f);
-	draw_surface_axes(out, &f);
-	draw_legend(out, &f, m->out.name);
+	draw_bands(out, z, &frame);
+	for (double level = frame.centre - frame.span + frame.band; level < frame.centre + frame.span - frame.band / 2;
+	     level += frame.band)
+		contour(out, z, level, frame.x0, frame.y0, frame.cell_w, frame.cell_h);
+	draw_rule_grid(out, &frame);
+	draw_surface_axes(out, &frame);
+	draw_legend(out, &frame, m->out.name);
 }
 
 int fzm_plot_svg(const fzm_model_t *m, const fzm_tables_t *t, int parts, FILE *out)
