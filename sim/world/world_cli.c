@@ -210,7 +210,8 @@ static int apply(world_cli_t *o, const opt_t *op, const char *v, char *err, size
 	return WORLD_EXIT_USAGE;
 }
 
-int world_cli_parse(world_cli_t *o, int argc, char *const argv[], char *err, size_t errlen)
+/* The defaults of every option. */
+static void set_defaults(world_cli_t *o)
 {
 	memset(o, 0, sizeof *o);
 	o->seed = WORLD_CLI_SEED_DEFAULT;
@@ -219,92 +220,123 @@ int world_cli_parse(world_cli_t *o, int argc, char *const argv[], char *err, siz
 	o->profile = WORLD_PROFILE_REAL;
 	o->robot_seed = WORLD_CLI_ROBOT_SEED_DEFAULT;
 	o->temp_c = WORLD_CLI_TEMP_DEFAULT_C;
+}
+
+/* The index in opts of the option named name[0..nlen-1], or N_OPTS. */
+static int find_option(const char *name, size_t nlen)
+{
+	int k;
+	for (k = 0; k < N_OPTS; k++)
+		if (strlen(opts[k].name) == nlen && strncmp(opts[k].name, name, nlen) == 0)
+			break;
+	return k;
+}
+
+/* One "--name", "--name=value" or "--name value" at argv[*i] (*i moves past a separate
+ * value); given counts each option's uses. 0 or WORLD_EXIT_USAGE with the reason in err. */
+static int read_option(world_cli_t *o, int argc, char *const argv[], int *i, int given[N_OPTS], char *err,
+                       size_t errlen)
+{
+	const char *name = argv[*i] + 2, *equals = strchr(name, '=');
+	size_t name_len = equals ? (size_t)(equals - name) : strlen(name);
+	int k = find_option(name, name_len);
+	if (k == N_OPTS) {
+		if (name_len == 4 && strncmp(name, "help", 4) == 0)
+			return usage_error(err, errlen, "--help takes no value");
+		return usage_error(err, errlen, "unknown option '--%.*s' (see --help)", (int)name_len, name);
+	}
+	const opt_t *opt = &opts[k];
+	if (!opt->meta) {                 /* a flag */
+		if (equals)
+			return usage_error(err, errlen, "--%s takes no value", opt->name);
+		if (given[k]++)
+			return usage_error(err, errlen, "--%s given twice", opt->name);
+		apply(o, opt, NULL, err, errlen);
+		return 0;
+	}
+	const char *value;
+	if (equals) {
+		value = equals + 1;
+	} else {
+		if (*i + 1 >= argc || !argv[*i + 1])
+			return usage_error(err, errlen, "--%s needs a value (%s)", opt->name, opt->meta);
+		value = argv[++*i];
+		if (value[0] == '-' && value[1] == '-')
+			return usage_error(err, errlen, "--%s needs a value (%s), got option '%s'",
+			                   opt->name, opt->meta, value);
+	}
+	if (!*value)
+		return usage_error(err, errlen, "--%s: empty value (want %s)", opt->name, opt->meta);
+	if (given[k]++)
+		return usage_error(err, errlen, "--%s given twice", opt->name);
+	int rc = apply(o, opt, value, err, errlen);
+	if (rc)
+		return rc;
+	if (opt->kind == O_TIMEOUT)
+		o->timeout_given = 1;
+	return 0;
+}
+
+/* The lowest bit set in a mask that is not 0. */
+static int lowest_bit(unsigned mask)
+{
+	int s = 0;
+	while (!(mask & (1u << s)))
+		s++;
+	return s;
+}
+
+/* The options that contradict each other: no WORLD, a sensor or ranger both dead and stuck,
+ * rangers faulted but switched off. */
+static int check_combination(const world_cli_t *o, char *err, size_t errlen)
+{
+	if (!o->world)
+		return usage_error(err, errlen, "missing WORLD (the world file to run; see --help)");
+	unsigned both = o->dead_mask & o->stuck_mask;
+	if (both)
+		return usage_error(err, errlen, "sensor %d is both --dead and --stuck", lowest_bit(both));
+	both = o->ir_dead_mask & o->ir_stuck_mask;
+	if (both)
+		return usage_error(err, errlen, "ranger %d is both --ir-dead and --ir-stuck", lowest_bit(both));
+	if (o->ir == 0 && (o->ir_dead_mask | o->ir_stuck_mask))
+		return usage_error(err, errlen, "--ir-dead and --ir-stuck need the rangers (--ir off given)");
+	return 0;
+}
+
+int world_cli_parse(world_cli_t *o, int argc, char *const argv[], char *err, size_t errlen)
+{
+	set_defaults(o);
 	if (err && errlen)
 		err[0] = '\0';
 	int given[N_OPTS] = { 0 };
 	int options_ended = 0;
 
 	for (int i = 1; i < argc; i++) {
-		const char *a = argv[i];
-		if (!a)
+		const char *arg = argv[i];
+		if (!arg)
 			break;
-		if (!options_ended && strcmp(a, "--") == 0) {
+		if (!options_ended && strcmp(arg, "--") == 0) {
 			options_ended = 1;
 			continue;
 		}
-		if (!options_ended && (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)) {
+		if (!options_ended && (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0)) {
 			o->help = 1;
 			return 0;
 		}
-		if (options_ended || a[0] != '-' || a[1] == '\0') {
+		if (options_ended || arg[0] != '-' || arg[1] == '\0') {
 			if (o->world)
 				return usage_error(err, errlen, "only one WORLD expected, got '%s' and '%s'",
-				                   o->world, a);
-			o->world = a;
+				                   o->world, arg);
+			o->world = arg;
 			continue;
 		}
-		if (a[1] != '-')
-			return usage_error(err, errlen, "unknown option '%s' (see --help)", a);
-		const char *name = a + 2, *eq = strchr(name, '=');
-		size_t nlen = eq ? (size_t)(eq - name) : strlen(name);
-		int k;
-		for (k = 0; k < N_OPTS; k++)
-			if (strlen(opts[k].name) == nlen && strncmp(opts[k].name, name, nlen) == 0)
-				break;
-		if (k == N_OPTS) {
-			if (nlen == 4 && strncmp(name, "help", 4) == 0)
-				return usage_error(err, errlen, "--help takes no value");
-			return usage_error(err, errlen, "unknown option '--%.*s' (see --help)", (int)nlen, name);
-		}
-		const opt_t *op = &opts[k];
-		const char *v;
-		if (!op->meta) {                 /* a flag */
-			if (eq)
-				return usage_error(err, errlen, "--%s takes no value", op->name);
-			if (given[k]++)
-				return usage_error(err, errlen, "--%s given twice", op->name);
-			apply(o, op, NULL, err, errlen);
-			continue;
-		}
-		if (eq) {
-			v = eq + 1;
-		} else {
-			if (i + 1 >= argc || !argv[i + 1])
-				return usage_error(err, errlen, "--%s needs a value (%s)", op->name, op->meta);
-			v = argv[++i];
-			if (v[0] == '-' && v[1] == '-')
-				return usage_error(err, errlen, "--%s needs a value (%s), got option '%s'",
-				                   op->name, op->meta, v);
-		}
-		if (!*v)
-			return usage_error(err, errlen, "--%s: empty value (want %s)", op->name, op->meta);
-		if (given[k]++)
-			return usage_error(err, errlen, "--%s given twice", op->name);
-		int rc = apply(o, op, v, err, errlen);
+		if (arg[1] != '-')
+			return usage_error(err, errlen, "unknown option '%s' (see --help)", arg);
+		int rc = read_option(o, argc, argv, &i, given, err, errlen);
 		if (rc)
 			return rc;
-		if (op->kind == O_TIMEOUT)
-			o->timeout_given = 1;
 	}
-	if (!o->world)
-		return usage_error(err, errlen, "missing WORLD (the world file to run; see --help)");
-	unsigned both = o->dead_mask & o->stuck_mask;
-	if (both) {
-		int s = 0;
-		while (!(both & (1u << s)))
-			s++;
-		return usage_error(err, errlen, "sensor %d is both --dead and --stuck", s);
-	}
-	both = o->ir_dead_mask & o->ir_stuck_mask;
-	if (both) {
-		int s = 0;
-		while (!(both & (1u << s)))
-			s++;
-		return usage_error(err, errlen, "ranger %d is both --ir-dead and --ir-stuck", s);
-	}
-	if (o->ir == 0 && (o->ir_dead_mask | o->ir_stuck_mask))
-		return usage_error(err, errlen, "--ir-dead and --ir-stuck need the rangers (--ir off given)");
-	return 0;
+	return check_combination(o, err, errlen);
 }
 
 void world_cli_usage(FILE *f, const char *prog)
@@ -552,6 +584,99 @@ static int add_uart_line(world_uart_script_t *s, size_t *cap, double at_s, const
 	return 0;
 }
 
+/* Where the script's reader is, for its messages, and what earlier lines set. */
+typedef struct {
+	const char *path;
+	int lineno;
+	char *err;
+	size_t errlen;
+	double last_at;    /* the last "@SECONDS" time (-1: none yet) */
+	int timed;         /* a timed line was seen: every later one must be */
+} uart_reader_t;
+
+/* When a line is sent: at at_s, at_s after the previous one, or when the robot sends a line
+ * starting with awaits. */
+typedef struct {
+	double at_s;
+	world_uart_when_t when;
+	const char *awaits;
+} uart_timing_t;
+
+/* "@when PREFIX [text]" after the "@when " (at *text): the prefix is the next word, or
+ * "in quotes" when it has blanks; *text moves to the line's text. */
+static int read_when_prefix(const uart_reader_t *reader, char **text, uart_timing_t *timing)
+{
+	char *at = *text;
+	int quoted = at[0] == '"';
+	char *close = quoted ? strchr(at + 1, '"') : at + strcspn(at, " ");
+	if (!close || close == at + quoted || (quoted && close[1] != '\0' && close[1] != ' '))
+		return usage_error(reader->err, reader->errlen, "%s:%d: expected \"@when PREFIX text\" (the start "
+		                   "of a line the robot sends, e.g. ev=reached or \"ok status\")",
+		                   reader->path, reader->lineno);
+	timing->when = WORLD_UART_WHEN;
+	timing->awaits = at + quoted;
+	at = close + quoted;
+	if (*at == ' ')
+		at++;
+	*close = '\0';
+	timing->at_s = 0.0;
+	*text = at;
+	return 0;
+}
+
+/* The line's "@..." timing, if any, cut off the line (NUL-terminated at line_end): *text
+ * moves to the text sent. Untimed lines may only come before the first timed one. */
+static int read_timing(uart_reader_t *reader, char **text, char *line_end, uart_timing_t *timing)
+{
+	timing->at_s = -1.0;
+	timing->when = WORLD_UART_AT;
+	timing->awaits = NULL;
+	if ((*text)[0] != '@') {
+		if (reader->timed)
+			return usage_error(reader->err, reader->errlen, "%s:%d: untimed line after a timed one", reader->path,
+			                   reader->lineno);
+		return 0;
+	}
+	char *space = strchr(*text, ' ');
+	if (space)
+		*space = '\0';
+	const char *cond = *text + 1;
+	*text = space ? space + 1 : line_end;
+	if (strcmp(cond, "when") == 0) {
+		int rc = read_when_prefix(reader, text, timing);
+		if (rc)
+			return rc;
+	} else if (cond[0] == '+') {
+		timing->when = WORLD_UART_AFTER;
+		if (world_parse_number(cond + 1, &timing->at_s) != WORLD_NUM_OK || timing->at_s < 0 ||
+		    cond[1] == '+' || cond[1] == '-')
+			return usage_error(reader->err, reader->errlen, "%s:%d: expected \"@+SECONDS text\" (a wait of "
+			                   "SECONDS >= 0)", reader->path, reader->lineno);
+	} else {
+		if (world_parse_number(cond, &timing->at_s) != WORLD_NUM_OK || timing->at_s < 0 ||
+		    timing->at_s < reader->last_at)
+			return usage_error(reader->err, reader->errlen, "%s:%d: expected \"@SECONDS text\" with times in "
+			                   "order", reader->path, reader->lineno);
+		reader->last_at = timing->at_s;
+	}
+	reader->timed = 1;
+	return 0;
+}
+
+/* Appends the line text[0..len-1] with its timing to s. */
+static int store_uart_line(world_uart_script_t *s, size_t *cap, const uart_reader_t *reader,
+                           const uart_timing_t *timing, const char *text, size_t len)
+{
+	if (add_uart_line(s, cap, timing->at_s, text, len) != 0)
+		return usage_error(reader->err, reader->errlen, "%s:%d: out of memory", reader->path, reader->lineno);
+	world_uart_line_t *line = &s->lines[s->n - 1];
+	line->when = timing->when;
+	line->wait_only = timing->when != WORLD_UART_AT && len == 0;
+	if (timing->awaits && !(line->awaits = strdup(timing->awaits)))
+		return usage_error(reader->err, reader->errlen, "%s:%d: out of memory", reader->path, reader->lineno);
+	return 0;
+}
+
 int world_uart_load(world_uart_script_t *s, const char *path, char *err, size_t errlen)
 {
 	s->lines = NULL;
@@ -561,16 +686,16 @@ int world_uart_load(world_uart_script_t *s, const char *path, char *err, size_t 
 	if (!buf)
 		return WORLD_EXIT_USAGE;
 	size_t cap = 0;
-	int lineno = 0, rc = 0, timed = 0;
-	double last_at = -1.0;
+	int rc = 0;
+	uart_reader_t reader = { path, 0, err, errlen, -1.0, 0 };
 	for (size_t at = 0; at < size && rc == 0;) {
-		lineno++;
+		reader.lineno++;
 		size_t end = at;
 		while (end < size && buf[end] != '\n' && buf[end] != '\0')
 			end++;
 		if (end < size && buf[end] == '\0') {
 			rc = usage_error(err, errlen, "%s:%d: NUL byte: a --uart script is text lines "
-			                 "(a binary file?)", path, lineno);
+			                 "(a binary file?)", path, reader.lineno);
 			break;
 		}
 		size_t next = end < size ? end + 1 : end;
@@ -578,66 +703,10 @@ int world_uart_load(world_uart_script_t *s, const char *path, char *err, size_t 
 			end--;                              /* a CRLF line end */
 		buf[end] = '\0';
 		char *text = buf + at;
-		double at_s = -1.0;
-		world_uart_when_t when = WORLD_UART_AT;
-		const char *awaits = NULL;
-		if (text[0] == '@') {
-			char *sp = strchr(text, ' ');
-			if (sp)
-				*sp = '\0';
-			const char *cond = text + 1;
-			text = sp ? sp + 1 : buf + end;
-			if (strcmp(cond, "when") == 0) {
-				/* "@when PREFIX [text]": the prefix is the next word, or "in quotes" when it
-				 * has blanks. */
-				int quoted = text[0] == '"';
-				char *p = quoted ? strchr(text + 1, '"') : text + strcspn(text, " ");
-				if (!p || p == text + quoted || (quoted && p[1] != '\0' && p[1] != ' ')) {
-					rc = usage_error(err, errlen, "%s:%d: expected \"@when PREFIX text\" (the start "
-					                 "of a line the robot sends, e.g. ev=reached or \"ok status\")",
-					                 path, lineno);
-					break;
-				}
-				when = WORLD_UART_WHEN;
-				awaits = text + quoted;
-				text = p + quoted;
-				if (*text == ' ')
-					text++;
-				*p = '\0';
-				at_s = 0.0;
-			} else if (cond[0] == '+') {
-				when = WORLD_UART_AFTER;
-				if (world_parse_number(cond + 1, &at_s) != WORLD_NUM_OK || at_s < 0 ||
-				    cond[1] == '+' || cond[1] == '-') {
-					rc = usage_error(err, errlen, "%s:%d: expected \"@+SECONDS text\" (a wait of "
-					                 "SECONDS >= 0)", path, lineno);
-					break;
-				}
-			} else {
-				if (world_parse_number(cond, &at_s) != WORLD_NUM_OK || at_s < 0 || at_s < last_at) {
-					rc = usage_error(err, errlen, "%s:%d: expected \"@SECONDS text\" with times in "
-					                 "order", path, lineno);
-					break;
-				}
-				last_at = at_s;
-			}
-			timed = 1;
-		} else if (timed) {
-			rc = usage_error(err, errlen, "%s:%d: untimed line after a timed one", path, lineno);
-			break;
-		}
-		size_t len = (size_t)(buf + end - text);
-		if (add_uart_line(s, &cap, at_s, text, len) != 0) {
-			rc = usage_error(err, errlen, "%s:%d: out of memory", path, lineno);
-			break;
-		}
-		world_uart_line_t *l = &s->lines[s->n - 1];
-		l->when = when;
-		l->wait_only = when != WORLD_UART_AT && len == 0;
-		if (awaits && !(l->awaits = strdup(awaits))) {
-			rc = usage_error(err, errlen, "%s:%d: out of memory", path, lineno);
-			break;
-		}
+		uart_timing_t timing;
+		rc = read_timing(&reader, &text, buf + end, &timing);
+		if (rc == 0)
+			rc = store_uart_line(s, &cap, &reader, &timing, text, (size_t)(buf + end - text));
 		at = next;
 	}
 	free(buf);
