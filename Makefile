@@ -13,6 +13,7 @@
 #   make calibrate   the simulated robot calibrated as a builder would (ROBOT_SEED=1 PROFILE=real):
 #                    build/calib/robot-SEED-PROFILE.eep, its figures in .txt beside it
 #   make size        flash and RAM use of the firmware
+#   make format      rewrites the C sources and headers to .clang-format (make test checks it)
 #   make clean       removes BUILD (build/)
 #   make help        this list
 #
@@ -214,7 +215,7 @@ tests: $(HOST_TESTS) $(SIM_TEST_BINS) $(SIM_TEST_ELFS) $(if $(strip $(ONLY)),,$(
 
 _test: tests
 	@FUZZ_SECONDS=$(FUZZ_TEST_SECONDS) tools/run-tests.sh $(HOST_TESTS) $(SIM_TEST_BINS) $(FUZZERS) $(SAN_TESTS) \
-	  $(if $(strip $(ONLY)),,tools/lint.sh tools/flash-check.sh)
+	  $(if $(strip $(ONLY)),,tools/lint.sh tools/flash-check.sh tools/format-check.sh)
 
 # The flashing check (tools/flash-check.sh) needs avrdude (installed after the tests' other
 # groups: one apt-get at a time) and the EEPROM image.
@@ -223,6 +224,17 @@ deps-flash-test: deps-test
 	@tools/ensure-deps.sh --with-avrdude
 tests: $(if $(strip $(ONLY)),,$(EEPROM_IMAGE))
 tests: $(if $(strip $(ONLY)),,$(CALIB_IMAGES))
+
+# The style check (tools/format-check.sh) needs clang-format, installed after the other
+# groups (one apt-get at a time). make format rewrites the files in place.
+test: deps-format-test
+deps-format-test: deps-flash-test
+	@tools/ensure-deps.sh --with-format
+.PHONY: format deps-format deps-format-test
+format: deps-format
+	@tools/format-check.sh --fix
+deps-format:
+	@tools/ensure-deps.sh --with-format
 
 _fuzz: $(FUZZERS)
 	@FUZZ_SECONDS=$(FUZZ_SECONDS) tools/run-tests.sh $(FUZZERS)

@@ -4,7 +4,7 @@
 # Debian/Ubuntu: installs the missing packages with apt-get (update first, sudo when not root).
 # Elsewhere: names what to install and fails, so that a build never half-runs.
 # Usage: tools/ensure-deps.sh [--with-fuzz] [--with-gdb] [--with-browser] [--with-maps]
-#                             [--with-avrdude]
+#                             [--with-avrdude] [--with-format]
 #   --with-fuzz     clang, libFuzzer, cppcheck (make test, make fuzz), and fuzzylite (make
 #                   test's conformance test of the fuzzy engine)
 #   --with-maps     libpng, for the simulator's PNG occupancy-grid maps (every make target
@@ -12,6 +12,7 @@
 #   --with-gdb      avr-gdb (make debug, and make test's debugger test)
 #   --with-browser  Debian's chromium and libpng (make test's replay-page test, headless)
 #   --with-avrdude  avrdude (make flash, fuses, flash-eeprom, and make test's flash check)
+#   --with-format   clang-format (make format, and make test's format check)
 # --with-gdb and --with-browser are optional: where they cannot be installed (no apt-get, no
 # root, a failed install) this says so and succeeds; the tests that need them skip with a
 # message.
@@ -61,6 +62,18 @@ if [ $with_avrdude -eq 1 ]; then
 	need avrdude   have_cmd avrdude
 fi
 
+# clang-format: make format and make test's format check (tools/format-check.sh). The style
+# is pinned to clang-format 14 (Debian bookworm's); another major version is named here and
+# by the check (which then skips), not installed over.
+case " $* " in *" --with-format "*)
+	need clang-format have_cmd clang-format
+	cf_major=$(clang-format --version 2>/dev/null | sed -n 's/.*clang-format version \([0-9]*\).*/\1/p')
+	if [ -z "${CLANG_FORMAT:-}" ] && [ -n "$cf_major" ] && [ "$cf_major" != 14 ] &&
+	   ! command -v clang-format-14 >/dev/null 2>&1; then
+		echo "deps: clang-format $cf_major found, the code style needs 14: make test skips its check, make format refuses" >&2
+	fi ;;
+esac
+
 # The desk's tools, each its own group, optional.
 optional=""
 want() { # want PACKAGE TEST...
@@ -89,7 +102,8 @@ if ! command -v apt-get >/dev/null 2>&1; then
 deps: this is not a Debian-style system (no apt-get). Install these by hand:
       avr-gcc (5.4 or later), avr-libc, avr-binutils, simavr 1.6 with its headers
       and static library (libsimavr), libelf with headers$( [ "${1:-}" = "--with-fuzz" ] && echo ", clang, cppcheck, fuzzylite 6")$(
-      case " $* " in *" --with-maps "*) echo ", libpng with headers" ;; esac)$( [ $with_avrdude -eq 1 ] && echo ", avrdude (7.1 or later)")
+      case " $* " in *" --with-maps "*) echo ", libpng with headers" ;; esac)$( [ $with_avrdude -eq 1 ] && echo ", avrdude (7.1 or later)")$(
+      case " $* " in *" --with-format "*) echo ", clang-format 14 (Fedora: clang-tools-extra, Homebrew: llvm@14, Arch: clang14)" ;; esac)
       then run make again.
 EOF
 	exit 1
