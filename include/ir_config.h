@@ -60,6 +60,8 @@
  * four values, within 0.01 V. ADC codes (10 mV) falling from 10 cm to 80 cm; the firmware
  * interpolates linearly between points (within 0.8 cm of the law). A builder who measured
  * his own parts may put his points here, as long as codes fall and cm rise. */
+/* Hand layout: each code above its distance (clang-format keeps it). */
+/* clang-format off */
 #ifndef IR_CURVE_CODES
 #define IR_CURVE_CODES   { 230, 199, 166, 130, 108, 92, 72, 59, 51, 45, 40 }
 #endif
@@ -67,6 +69,7 @@
 #define IR_CURVE_CM      {  10,  12,  15,  20,  25, 30, 40, 50, 60, 70, 80 }
 #endif
 #define IR_CURVE_POINTS  11
+/* clang-format on */
 
 /* Per-part calibration (ir_bank_calibrate): the code a part reads at 80 cm, and its gain
  * against the typical curve, Q7 (128 = 1.0). The datasheet's spread is 0.25-0.55 V at

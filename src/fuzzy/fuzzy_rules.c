@@ -46,6 +46,8 @@ static const FLASH fuzzy_out_term_t deflection_terms[FUZZY_A_TERMS] = {
  * paper's six given rules out to 21:
  * θ = -sign(α) · max(|α|, clearance(d)), clearance FAR = S, MIDDLE = M, NEAR = B.
  * Numbering follows the paper: within a row PS, PM, PB, ZE, NS, NM, NB. */
+/* Hand layout: the rule matrix, one row per d term, a column per α term (clang-format keeps it). */
+/* clang-format off */
 #define R(n, t)         { { (t), (t) }, (n) }
 #define R2(n, tl, tr)   { { (tl), (tr) }, (n) }
 
@@ -55,6 +57,7 @@ static const FLASH fuzzy_rule_t obstacle_rules[FUZZY_D_TERMS * FUZZY_A_TERMS] = 
 	/* MIDDLE */ R(14, FUZZY_PB), R(13, FUZZY_PM), R(12, FUZZY_PM), R2(11, FUZZY_PM, FUZZY_NM), R(8, FUZZY_NM),  R(9, FUZZY_NM),  R(10, FUZZY_NB),
 	/* FAR    */ R(7, FUZZY_PB),  R(6, FUZZY_PM),  R(5, FUZZY_PS),  R2(4, FUZZY_PS, FUZZY_NS),  R(1, FUZZY_NS),  R(2, FUZZY_NM),  R(3, FUZZY_NB),
 };
+/* clang-format on */
 
 const FLASH fuzzy_system_t fuzzy_obstacle_system = {
 	.in = {

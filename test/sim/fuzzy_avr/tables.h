@@ -56,6 +56,8 @@ static const FLASH fuzzy_out_term_t fuzzy_avr_stress_out[8] = {
 	FUZZY_OUT_TERM(0, 5, 10, 30), FUZZY_OUT_TERM(20, 35, 40, 55),
 	FUZZY_OUT_TERM(50, 60, 60, 75), FUZZY_OUT_TERM(80, 80, 90, 90),
 };
+/* Hand layout: a rule matrix, one row per in0 term (clang-format keeps it). */
+/* clang-format off */
 #define FZ_R(n, t)       { { (t), (t) }, (n) }
 #define FZ_R2(n, tl, tr) { { (tl), (tr) }, (n) }
 #define FZ_EMPTY         { { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 }
@@ -64,6 +66,7 @@ static const FLASH fuzzy_rule_t fuzzy_avr_stress_rules[24] = {
 	FZ_R(9, 1), FZ_R(10, 0), FZ_R(11, 2), FZ_R(12, 1), FZ_R2(13, 5, 1), FZ_R(14, 5), FZ_R(15, 4), FZ_R(16, 7),
 	FZ_R(17, 2), FZ_R(18, 2), FZ_R(19, 1), FZ_EMPTY, FZ_R2(21, 6, 0), FZ_R(22, 6), FZ_R(23, 5), FZ_R(24, 4),
 };
+/* clang-format on */
 static const FLASH fuzzy_system_t fuzzy_avr_stress = {
 	.in = { { fuzzy_avr_stress_in0, 3, 0, 2000 }, { fuzzy_avr_stress_in1, 8, -100, 100 } },
 	.out = { fuzzy_avr_stress_out, 8, -90, 90, 360 },
