@@ -792,13 +792,17 @@ static int plan_corridor(big_plan_t *plan, const path_options_t *opt, path_resul
 	     round++) {
 		out->rounds = round;
 		out->n_considered = plan->subset.n;
-		if (subset_world(&plan->subset, &plan->sub) < 0)
+		if (subset_world(&plan->subset, &plan->sub) < 0) {
+			*status = PATH_NO_MEMORY;   /* not a round's status: the last one may be PATH_OK */
 			return 1;
+		}
 		/* The subset's own blocked cells, a little deeper than the planner's contact
 		 * tolerance so that rounding never refuses a segment seg_free() would take. */
 		path_grid_free(&plan->sub_grid);
-		if (path_grid_build_like(&plan->sub_grid, &plan->grid, &plan->sub, plan->body_r, 4.0 * PATH_EPS_CM) < 0)
+		if (path_grid_build_like(&plan->sub_grid, &plan->grid, &plan->sub, plan->body_r, 4.0 * PATH_EPS_CM) < 0) {
+			*status = PATH_NO_MEMORY;
 			return 1;
+		}
 		graph_free(&plan->sub_graph);
 		*status = plan_exact(&plan->sub, plan->from, plan->to, plan->body_r, &plan->sub_grid, &plan->sub_graph);
 		if (*status != PATH_OK)
@@ -812,8 +816,10 @@ static int plan_corridor(big_plan_t *plan, const path_options_t *opt, path_resul
 			return 1;
 		}
 	}
-	if (plan->subset.oom)
+	if (plan->subset.oom) {
+		*status = PATH_NO_MEMORY;
 		return 1;
+	}
 	free(plan->route);
 	plan->route = NULL;
 	return 0;
@@ -825,8 +831,10 @@ static int plan_corridor(big_plan_t *plan, const path_options_t *opt, path_resul
 static int plan_grid_route(big_plan_t *plan, path_result_t *out, path_status_t *status)
 {
 	int n = path_grid_route(&plan->grid, PATH_CELL_NEAR, plan->from, plan->to, &plan->route);
-	if (n < 0)
+	if (n < 0) {
+		*status = PATH_NO_MEMORY;
 		return 1;
+	}
 	if (n >= 2 && seg_free(&plan->full, plan->route[0], plan->route[1]) &&
 	    seg_free(&plan->full, plan->route[n - 2], plan->route[n - 1])) {
 		sight_t sight = { &plan->grid, &plan->full };

@@ -240,6 +240,8 @@ static const refusal_t refusals[] = {
 	  "COA" },
 	{ FZM_FCL, "FUNCTION_BLOCK f\nRULEBLOCK r\n AND : PROD;\n", 0, 3, "PROD" },
 	{ FZM_FCL, "FUNCTION_BLOCK f\n(* open comment\n", 0, 2, "unterminated" },
+	{ FZM_FCL, "FUNCTION_BLOCK f\nVAR_INPUT\n a : REAL;\n b : REAL;\n c : REAL;\n d : REAL;\n e : REAL;\n"
+	           " f : REAL;\n g : REAL;\n h : REAL;\n i : REAL;\n", 0, 11, "more than 8 variables declared" },
 };
 
 TEST(test_fuzzy_tool_refuses_with_file_line_and_reason)

@@ -162,7 +162,8 @@ static int read_declaration(fcl_reader_t *reader, const char *stmt)
 	if (*type != ':' || !starts(skip(type + 1), "REAL"))
 		return fcl_fail(reader, "expected 'NAME : REAL;'");
 	if (reader->n_decl == FCL_DECL_MAX)
-		return fcl_fail(reader, "more than two inputs and two outputs");
+		return fcl_fail(reader, "more than %d variables declared (the engine takes two inputs and two outputs)",
+		                FCL_DECL_MAX);
 	decl_t *decl = &reader->decl[reader->n_decl];
 	if (fzp_name(reader->parser, decl->name, stmt, name_len, reader->line))
 		return -1;
