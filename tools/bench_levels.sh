@@ -41,8 +41,10 @@ for level in $levels; do
 		base="L${level}_s${seed}"
 		f="$out/worlds/$base.world"
 		[ -f "$f" ] || "$worldgen" "$seed" "$level" "$f"
-		if [ -f "$reuse" ] && grep -q "^$base " "$reuse"; then
-			grep "^$base " "$reuse" | head -n 1 >>"$runs"
+		# (tools/bench.sh names a world's runs NAME+OFFSET by their noise seed's offset: the
+		# run at offset 0 is this one's)
+		if [ -f "$reuse" ] && grep -q "^$base\(+0\)\{0,1\} " "$reuse"; then
+			grep "^$base\(+0\)\{0,1\} " "$reuse" | head -n 1 | sed "s/^$base+0 /$base /" >>"$runs"
 		else
 			echo "$f" >>"$todo"
 		fi
