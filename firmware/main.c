@@ -90,8 +90,8 @@ static struct {
 	uint8_t nav_ok : 1;                  /* the fuzzy tables passed fuzzy_init() */
 	uint8_t sonar_ready : 1;             /* every sensor has had a verdict (or the wait ran out) */
 	uint8_t link_wait : 1;               /* a command waits for room for its answer */
-	uint8_t plot_rest : 1;               /* the frame's second part is due (plot mode, or the
-	                                        infrared ranges line) */
+	/* the frame's second part is due (plot mode, or the infrared ranges line) */
+	uint8_t plot_rest : 1;
 } loop;
 static uint8_t fresh_acc;                /* sensors updated since the last control step */
 /* The state of the last step is the snapshot's (robot_snapshot.state, NAV_IDLE = 0 before

@@ -64,12 +64,11 @@ typedef struct {
 
 /* What one step looks at (filled from the sonar bank: sonar_recent_cm()). */
 typedef struct {
-	uint16_t cm[ROBOT_SONAR_COUNT][APPROACH_READINGS]; /* the last readings of the sensors in
-	                                                    look_mask, newest first, cm (no
-	                                                    echo: its range) */
-	uint8_t look_mask;          /* bit i: cm[i] holds readings of consecutive scans of a
-	                               working sensor since its last fault, the newest one new
-	                               since the last step */
+	/* the last readings of the sensors in look_mask, newest first, cm (no echo: its range) */
+	uint16_t cm[ROBOT_SONAR_COUNT][APPROACH_READINGS];
+	/* bit i: cm[i] holds readings of consecutive scans of a working sensor since its last fault,
+	 * the newest one new since the last step */
+	uint8_t look_mask;
 	uint32_t scan_us;           /* time between two readings of one sensor */
 	const nav_sonar_t *now;     /* the ranges the navigation steps with (the freer side) */
 } approach_input_t;

@@ -86,8 +86,9 @@ typedef struct {
 	uint8_t n_terms;
 	int8_t min, max;                  /* universe, in units */
 	uint16_t scale;                   /* result counts per unit (θ: 100 = centidegrees) */
-	uint8_t mamdani_only;             /* 1: plain Mamdani, no side rule (and no two-sided
-	                                     cells); 0: the side rule, as for the paper's θ */
+	/* 1: plain Mamdani, no side rule (and no two-sided cells); 0: the side rule, as for the
+	 * paper's θ */
+	uint8_t mamdani_only;
 } fuzzy_output_t;
 
 /* A rule cell: IF in0 IS row AND in1 IS column THEN out IS out[σ]. Cells with the same
@@ -107,19 +108,20 @@ typedef struct {
 typedef enum {
 	FUZZY_OK = 0,
 	FUZZY_ERR_TERM_COUNT = -1,        /* no terms, or more than FUZZY_MAX_TERMS */
-	FUZZY_ERR_TERM_SHAPE = -2,        /* breakpoints not a <= b <= c <= d, zero width, or
-	                                     outside the universe */
+	/* breakpoints not a <= b <= c <= d, zero width, or outside the universe */
+	FUZZY_ERR_TERM_SHAPE = -2,
 	FUZZY_ERR_UNSORTED = -3,          /* terms not in ascending order (of a, then d, then b) */
-	FUZZY_ERR_OVERLAP = -4,           /* a term overlaps beyond its neighbours, or (output)
-	                                     neighbours overlap outside their facing edges */
+	/* a term overlaps beyond its neighbours, or (output) neighbours overlap outside their facing
+	 * edges */
+	FUZZY_ERR_OVERLAP = -4,
 	FUZZY_ERR_DERIVED = -5,           /* rise_inv/fall_inv disagree with the breakpoints */
 	FUZZY_ERR_RULE_TERM = -6,         /* a rule names a term the output does not have */
-	FUZZY_ERR_RULE_SIDE = -7,         /* a consequent straddles 0, or a two-sided cell's L
-	                                     term is not on the left (θ > 0) side or R not right,
-	                                     or a two-sided cell in a mamdani_only system */
+	/* a consequent straddles 0, or a two-sided cell's L term is not on the left (θ > 0) side or
+	 * R not right, or a two-sided cell in a mamdani_only system */
+	FUZZY_ERR_RULE_SIDE = -7,
 	FUZZY_ERR_RULE_NUMBER = -8,       /* rule number 0 or used twice */
-	FUZZY_ERR_OUTPUT_RANGE = -9       /* output breakpoints or scale beyond the limits, or
-	                                     mamdani_only neither 0 nor 1 */
+	/* output breakpoints or scale beyond the limits, or mamdani_only neither 0 nor 1 */
+	FUZZY_ERR_OUTPUT_RANGE = -9
 } fuzzy_status_t;
 
 /* Engine state derived from a validated system (RAM: 17 bytes). */

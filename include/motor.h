@@ -128,12 +128,12 @@ typedef struct {
 	uint16_t track_10um;                /* distance between the wheels' contact points, 0.01 mm */
 	uint16_t counts_per_rev;            /* decoded encoder counts per wheel revolution */
 	uint16_t deadband[MOTOR_SIDES];     /* duty (of 1024) below which the wheel does not turn */
-	uint16_t ff_q11[MOTOR_SIDES];       /* feed-forward, duty per mm/s x 2048: 1024 x 2048 /
-	                                       the wheel's speed at full duty */
+	/* feed-forward, duty per mm/s x 2048: 1024 x 2048 / the wheel's speed at full duty */
+	uint16_t ff_q11[MOTOR_SIDES];
 	/* Derived (motor_cal_update) */
 	int32_t um_per_count_q8[MOTOR_SIDES]; /* wheel travel of one count, um x 256 */
-	int32_t bam_per_count[MOTOR_SIDES];   /* heading change of one count of that wheel,
-	                                         binary angle (2^32 = a turn), even */
+	/* heading change of one count of that wheel, binary angle (2^32 = a turn), even */
+	int32_t bam_per_count[MOTOR_SIDES];
 	uint16_t mm_s_per_cdeg_s_q20;         /* half the wheel speed difference per cdeg/s, x 2^20 */
 } motor_cal_t;
 

@@ -98,14 +98,15 @@ typedef struct {
  * half angle), each range the nearest return of the rangers that look there (the sonar, and
  * the infrared rangers whose beams lie in that cone: fusion.h). */
 typedef struct {
-	uint16_t range_cm[ROBOT_SONAR_COUNT]; /* from the sensor; below ROBOT_SONAR_MIN_CM reads as
-	                                       that; > ROBOT_SONAR_MAX_CM or NAV_RANGE_NONE: no echo */
-	uint8_t fault_mask;                 /* bit i: cone i is not known as a whole (its sonar is
-	                                       faulty: dead, stuck, ...): never free */
+	/* from the sensor; below ROBOT_SONAR_MIN_CM reads as that; > ROBOT_SONAR_MAX_CM or
+	 * NAV_RANGE_NONE: no echo */
+	uint16_t range_cm[ROBOT_SONAR_COUNT];
+	/* bit i: cone i is not known as a whole (its sonar is faulty: dead, stuck, ...): never free */
+	uint8_t fault_mask;
 	uint8_t fresh_mask;                 /* bit i: range_cm[i] measured since the last step */
-	uint8_t partial_mask;               /* bit i: cone i is faulty, but range_cm[i] is a fresh
-	                                       return of a narrow beam inside it: an obstacle, used
-	                                       as such; the cone stays faulty for everything else */
+	/* bit i: cone i is faulty, but range_cm[i] is a fresh return of a narrow beam inside it: an
+	 * obstacle, used as such; the cone stays faulty for everything else */
+	uint8_t partial_mask;
 } nav_sonar_t;
 
 /* Runtime tunables (the settings, settings.h, and what tests vary); nav_params_default()
@@ -252,8 +253,9 @@ typedef struct {
 	uint16_t goal_tol_mm;
 	int32_t goal_x_mm, goal_y_mm;
 	nav_params_t params;               /* may be changed between steps (command link) */
-	uint16_t band_x_mm, band_y_mm;     /* the tracked obstacle: P when last seen (world mm,
-	                                      modulo 2^16 like the memory: exact within 32 m) */
+	/* the tracked obstacle: P when last seen (world mm, modulo 2^16 like the memory: exact
+	 * within 32 m) */
+	uint16_t band_x_mm, band_y_mm;
 	uint16_t band_ms;                  /* ... and when, low 16 bits */
 	uint16_t fresh_ms[ROBOT_SONAR_COUNT]; /* last time each sensor was fresh, low 16 bits */
 	int16_t p_cone_cdeg;               /* P's part of each cone (nav_set_p_cone()) */

@@ -221,21 +221,24 @@
  * or a wall turned to a grazing angle, never open space; a sensor that dies keeps what it
  * last saw near; and an obstacle passing from a working sensor's cone into a dead one's
  * stays known. */
+/* readings remembered: shorter than this (cm, <= 255); beyond it the swept path (NAV_SLOW_MM)
+ * has room */
 #ifndef NAV_MEMORY_RANGE_CM
-#define NAV_MEMORY_RANGE_CM 70         /* readings remembered: shorter than this (cm, <= 255);
-                                          beyond it the swept path (NAV_SLOW_MM) has room */
+#define NAV_MEMORY_RANGE_CM 70
 #endif
+/* + 1/8 of the range: a new reading this near the kept point is the same obstacle seen again
+ * (mm) */
 #ifndef NAV_MEMORY_SAME_MM
-#define NAV_MEMORY_SAME_MM 60          /* + 1/8 of the range: a new reading this near the kept
-                                          point is the same obstacle seen again (mm) */
+#define NAV_MEMORY_SAME_MM 60
 #endif
+/* a kept point this near the robot's centre gives way only to a nearer reading (or the same
+ * obstacle) */
 #ifndef NAV_MEMORY_NEAR_MM
-#define NAV_MEMORY_NEAR_MM 400         /* a kept point this near the robot's centre gives way
-                                          only to a nearer reading (or the same obstacle) */
+#define NAV_MEMORY_NEAR_MM 400
 #endif
+/* a point this far from the robot's centre, along x or y, is dropped (< 32768) */
 #ifndef NAV_MEMORY_KEEP_MM
-#define NAV_MEMORY_KEEP_MM 1000        /* a point this far from the robot's centre, along x or
-                                          y, is dropped (< 32768) */
+#define NAV_MEMORY_KEEP_MM 1000
 #endif
 
 /* ---- Heading controller ----------------------------------------------------------------- */

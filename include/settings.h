@@ -84,12 +84,13 @@ enum {
 
 /* How the settings were found at boot (the banner's settings=). */
 typedef enum {
-	SETTINGS_BOOT_DEFAULTS = 0,  /* no valid record (blank, corrupt), or one whose values
-	                                break the rules between settings: built-in values */
+	/* no valid record (blank, corrupt), or one whose values break the rules between settings:
+	 * built-in values */
+	SETTINGS_BOOT_DEFAULTS = 0,
 	SETTINGS_BOOT_EEPROM,        /* this firmware's record, every value used */
-	SETTINGS_BOOT_MIGRATED       /* a record of another version (fewer or more settings), or
-	                                one with a value this firmware does not accept: the rest
-	                                used, defaults for the others, until the next save */
+	/* a record of another version (fewer or more settings), or one with a value this firmware
+	 * does not accept: the rest used, defaults for the others, until the next save */
+	SETTINGS_BOOT_MIGRATED
 } settings_boot_t;
 
 /* Flags of settings_t.flags. */

@@ -27,8 +27,8 @@ typedef struct {
 	uint8_t side;                        /* σ: 0 = L, 1 = R (valid when has_p) */
 	int32_t odo_x_mm, odo_y_mm;          /* the firmware's own pose */
 	int16_t odo_heading_cdeg;
-	uint16_t sonar_cm[ROBOT_SONAR_COUNT];  /* the sonar's filtered ranges; the navigation used
-	                                        these fused with ir_cm (fusion.h) */
+	/* the sonar's filtered ranges; the navigation used these fused with ir_cm (fusion.h) */
+	uint16_t sonar_cm[ROBOT_SONAR_COUNT];
 	uint8_t fault_mask;                  /* bit i: sensor i faulty (dead, stuck, no data) */
 	uint8_t has_p;                       /* a collision point was found */
 	uint16_t d_mm;                       /* |P - robot| */
@@ -39,8 +39,8 @@ typedef struct {
 	uint16_t why;                        /* NAV_WHY_* bits */
 	int16_t heading_cmd_cdeg;            /* commanded heading (world frame of the odometry) */
 	uint8_t ir_cm[SNAPSHOT_IRS];         /* infrared ranges, cm, as ir.h codes them */
-	uint8_t ir_flags;                    /* bits 0-2: ranger k faulty; bits 6-7: the bank's
-	                                        verdict (IR_BANK_*: fitted or not) */
+	/* bits 0-2: ranger k faulty; bits 6-7: the bank's verdict (IR_BANK_*: fitted or not) */
+	uint8_t ir_flags;
 } robot_snapshot_t;
 
 #define SNAPSHOT_CHECK_(cond, name) typedef char snapshot_layout_##name[(cond) ? 1 : -1]

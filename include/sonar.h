@@ -44,16 +44,17 @@
 /* What went wrong with a configuration or a request (0 = accepted, nothing changed else). */
 typedef enum {
 	SONAR_OK = 0,
-	SONAR_ERR_ORDER = -1,        /* order empty, too long, names a sensor >= ROBOT_SONAR_COUNT, or
-	                                leaves one out */
+	/* order empty, too long, names a sensor >= ROBOT_SONAR_COUNT, or leaves one out */
+	SONAR_ERR_ORDER = -1,
 	SONAR_ERR_RANGE = -2,        /* a max range outside SONAR_MIN_CM+1 .. SONAR_MAX_CM_LIMIT */
-	SONAR_ERR_SLOT = -3,         /* a slot outside SONAR_SLOT_US_MIN..LIMIT, or too short for
-	                                its sensor's max-range echo (SONAR_SLOT_NEED_US) */
-	SONAR_ERR_REVISIT = -4,      /* the order fires a sensor again sooner than
-	                                SONAR_REVISIT_MIN_US after its previous trigger */
+	/* a slot outside SONAR_SLOT_US_MIN..LIMIT, or too short for its sensor's max-range echo
+	 * (SONAR_SLOT_NEED_US) */
+	SONAR_ERR_SLOT = -3,
+	/* the order fires a sensor again sooner than SONAR_REVISIT_MIN_US after its previous trigger */
+	SONAR_ERR_REVISIT = -4,
 	SONAR_ERR_TIMING = -5,       /* trigger not 10..100 us, or rise timeout out of range */
-	SONAR_ERR_FILTER = -6,       /* filter length not 1, 3 or 5, or above SONAR_FILTER_LEN
-	                                (the windows' size) */
+	/* filter length not 1, 3 or 5, or above SONAR_FILTER_LEN (the windows' size) */
+	SONAR_ERR_FILTER = -6,
 	SONAR_ERR_TEMPERATURE = -7   /* outside SONAR_TEMP_MIN_DC..SONAR_TEMP_MAX_DC */
 } sonar_err_t;
 
@@ -68,8 +69,9 @@ typedef enum {
 /* What one slot found (the ISRs' raw result). */
 typedef enum {
 	SONAR_RAW_ECHO = 0,          /* echo rose and fell: ticks = its width */
-	SONAR_RAW_NO_ECHO = 1,       /* echo rose and was still high at the end of the window:
-	                                nothing within range; ticks = the window listened */
+	/* echo rose and was still high at the end of the window: nothing within range; ticks = the
+	 * window listened */
+	SONAR_RAW_NO_ECHO = 1,
 	SONAR_RAW_DEAD = 2,          /* no rise within the rise timeout (ticks = 0) */
 	SONAR_RAW_STUCK = 3          /* echo high when due; not triggered (ticks = 0) */
 } sonar_raw_kind_t;
@@ -98,9 +100,9 @@ typedef struct {
 
 /* What navigation reads for one sensor (8 bytes on the AVR). */
 typedef struct {
-	uint16_t cm;                 /* median of the last filter_len readings, cm. Meaningful
-	                                when state == SONAR_STATE_OK; in a fault state it keeps the
-	                                last good value (0 if none) while t_ms ages. */
+	/* median of the last filter_len readings, cm. Meaningful when state == SONAR_STATE_OK; in a
+	 * fault state it keeps the last good value (0 if none) while t_ms ages. */
+	uint16_t cm;
 	uint8_t state;               /* sonar_state_t */
 	uint8_t last;                /* sonar_raw_kind_t of the sensor's latest result */
 	uint32_t t_ms;               /* ping time of the newest reading in cm's window */
@@ -116,8 +118,8 @@ typedef struct {
 	uint16_t scans;                   /* completed passes of the firing order (wraps) */
 	uint8_t updated;                  /* bit i: sensor i had a result in the last poll */
 	uint8_t no_echo;                  /* bit i: r[i] is "no echo" (its window held none) */
-	uint16_t too_close;               /* echoes shorter than SONAR_MIN_CM, read as that
-	                                     (saturating) */
+	/* echoes shorter than SONAR_MIN_CM, read as that (saturating) */
+	uint16_t too_close;
 	/* ---- configuration, as accepted ---- */
 	sonar_params_t p;
 	/* ---- derived (core private; the driver's ISRs read echo_ticks) ---- */

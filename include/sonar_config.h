@@ -66,21 +66,22 @@
 #ifndef SONAR_TRIG_US
 #define SONAR_TRIG_US           12      /* trigger pulse; the module needs >= 10 us */
 #endif
+/* echo must rise this soon after the trigger, else the sensor is dead. Genuine HC-SR04s rise
+ * ~0.45 ms after the trigger, some clones ~2.3 ms. */
 #ifndef SONAR_RISE_TIMEOUT_US
-#define SONAR_RISE_TIMEOUT_US   2400    /* echo must rise this soon after the trigger, else the
-                                           sensor is dead. Genuine HC-SR04s rise ~0.45 ms after
-                                           the trigger, some clones ~2.3 ms. */
+#define SONAR_RISE_TIMEOUT_US   2400
 #endif
 #define SONAR_RISE_TIMEOUT_US_MIN 500   /* accepted rise timeouts */
 #define SONAR_RISE_TIMEOUT_US_MAX 10000
+/* end of the echo window to the next slot: room for the ISRs that close one slot and open the
+ * next */
 #ifndef SONAR_GUARD_US
-#define SONAR_GUARD_US          100     /* end of the echo window to the next slot: room for
-                                           the ISRs that close one slot and open the next */
+#define SONAR_GUARD_US          100
 #endif
+/* least time between two triggers of one sensor: an HC-SR04 that hears nothing holds its echo
+ * high for about 38 ms and would read as stuck */
 #ifndef SONAR_REVISIT_MIN_US
-#define SONAR_REVISIT_MIN_US    40000   /* least time between two triggers of one sensor: an
-                                           HC-SR04 that hears nothing holds its echo high for
-                                           about 38 ms and would read as stuck */
+#define SONAR_REVISIT_MIN_US    40000
 #endif
 
 /* ---- Firing order ----------------------------------------------------------------------
@@ -92,23 +93,22 @@
 #ifndef SONAR_ORDER
 #define SONAR_ORDER             { 0, 1, 2, 3, 4 }
 #endif
-#define SONAR_ORDER_MAX         8       /* longest order accepted: the centre every other slot
-                                           ({ 2, 0, 2, 1, 2, 3, 2, 4 }) fits; 1 byte of RAM each */
+/* longest order accepted: the centre every other slot ({ 2, 0, 2, 1, 2, 3, 2, 4 }) fits; 1 byte
+ * of RAM each */
+#define SONAR_ORDER_MAX         8
 
 /* ---- Filter and mailbox ---------------------------------------------------------------- */
+/* median window (1, 3 or 5 readings); also the run of good readings a sensor needs to be OK
+ * again. The windows are sized for it (2 bytes of RAM per sensor and reading): a run-time
+ * filter_len may be shorter, never longer */
 #ifndef SONAR_FILTER_LEN
-#define SONAR_FILTER_LEN        3       /* median window (1, 3 or 5 readings); also the run of
-                                           good readings a sensor needs to be OK again. The
-                                           windows are sized for it (2 bytes of RAM per sensor
-                                           and reading): a run-time filter_len may be shorter,
-                                           never longer */
+#define SONAR_FILTER_LEN        3
 #endif
 #define SONAR_FILTER_MAX        5       /* the longest median the core computes */
+/* raw results the ISRs can hold for sonar_poll(): a power of 2; 4 slots = 80 ms of slack at
+ * defaults, 16 times the main loop's longest pass (5 bytes of RAM each) */
 #ifndef SONAR_MAILBOX_LEN
-#define SONAR_MAILBOX_LEN       4       /* raw results the ISRs can hold for sonar_poll(): a
-                                           power of 2; 4 slots = 80 ms of slack at defaults,
-                                           16 times the main loop's longest pass (5 bytes of
-                                           RAM each) */
+#define SONAR_MAILBOX_LEN       4
 #endif
 
 /* ---- Checks ---------------------------------------------------------------------------- */

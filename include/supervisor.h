@@ -87,16 +87,17 @@ enum { SUP_GOAL = 0, SUP_FOLLOW = 1, SUP_LOOK = 2, SUP_UNREACHABLE = 3 };
 
 /* State, one per navigation (nav_t.sup); sup_reset() prepares it. */
 typedef struct {
-	uint8_t flags;          /* mode (2 bits), wall side, left H, leave pending,
-	                           look aligned, progress since the leave (supervisor.c) */
+	/* mode (2 bits), wall side, left H, leave pending, look aligned, progress since the leave
+	 * (supervisor.c) */
+	uint8_t flags;
 	int8_t heading;         /* the last step's heading, 1/256 turn (for wind) */
-	uint8_t mark;           /* GOAL: when d_min last fell; LOOK: when the look began or
-	                           aligned (32 ms units, ms clock >> 5, low 8 bits); FOLLOW:
-	                           the goal distance at the last look (128 mm units) */
+	/* GOAL: when d_min last fell; LOOK: when the look began or aligned (32 ms units, ms clock >>
+	 * 5, low 8 bits); FOLLOW: the goal distance at the last look (128 mm units) */
+	uint8_t mark;
 	uint8_t far;            /* farthest distance from H so far, 64 mm units, saturated */
 	int16_t hit_x, hit_y;   /* H in the odometry frame, 8 mm units (a shift, no division) */
-	uint16_t dmin;          /* closest goal distance so far (DistBug's d_min), 8 mm units;
-	                           0xFFFF: none yet */
+	/* closest goal distance so far (DistBug's d_min), 8 mm units; 0xFFFF: none yet */
+	uint16_t dmin;
 	int16_t wind;           /* the heading's turning since H, 1/256 turn */
 } sup_t;
 

@@ -45,8 +45,8 @@ int16_t uart_peek(void);
 uint8_t uart_rx_pending(void);
 
 /* uart_rx_poll() results. */
-#define UART_RX_STOP  1u   /* a `stop` line arrived since the last call (however far the
-                              reader is behind it) */
+/* a `stop` line arrived since the last call (however far the reader is behind it) */
+#define UART_RX_STOP  1u
 #define UART_RX_INPUT 2u   /* uart_getc() has something to return */
 
 /* Call every main-loop pass with clock_ms8(). Ends a line damaged by lost input that has

@@ -37,8 +37,8 @@ typedef struct {
 	const char *title;                  /* e.g. robotsim's summary line; may be NULL */
 	const desk_frame_t *frames;         /* control steps, in time order */
 	int n_frames;
-	int truth;                          /* 1: frames hold the true pose (simulation); 0: the
-	                                       odometry only (a real robot's log) */
+	/* 1: frames hold the true pose (simulation); 0: the odometry only (a real robot's log) */
+	int truth;
 	const geom_vec_t *hits;             /* sonar hit points; may be NULL */
 	int n_hits;
 	const geom_vec_t *shortest;         /* the shortest path; may be NULL */

@@ -55,9 +55,9 @@ typedef struct {
 typedef struct {
 	double sensitivity_db;      /* added to every level (> 0: a more sensitive module) */
 	double specular_loss_db;    /* loss of a smooth face's specular return to a receiver */
-	double specular_angle_scale;/* a face's return sees the beam at this times its angle
-	                               (1: flat faces; > 1: uneven walls scatter off-normal
-	                               reflections away sooner) */
+	/* a face's return sees the beam at this times its angle (1: flat faces; > 1: uneven walls
+	 * scatter off-normal reflections away sooner) */
+	double specular_angle_scale;
 	double vertex_radius_cm;    /* a convex corner scatters like a post of this radius */
 	double rough_slope;         /* RMS facet slope of rough surfaces (tan) */
 	double rough_radius_cm;     /* strength of diffuse scattering (post-equivalent radius) */

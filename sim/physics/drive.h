@@ -55,8 +55,8 @@ typedef struct {
 	double slip_floor_m_s;      /* least speed a slip ratio is taken of (a tyre at rest) */
 	double rolling_n;           /* rolling resistance of the body */
 	double scrub_nm;            /* torque that resists turning in place (caster, tyre scrub) */
-	double scrub_curve;         /* curve (half track / radius) at which the scrub of a rolling
-	                               turn reaches 76 % of scrub_nm */
+	/* curve (half track / radius) at which the scrub of a rolling turn reaches 76 % of scrub_nm */
+	double scrub_curve;
 } drive_params_t;
 
 /* The drive state a simulator keeps. */

@@ -50,8 +50,9 @@ typedef struct {
 	int *hops;                     /* after search(): the path's edges, start to goal */
 	int n_hops;
 	double length;
-	const path_grid_t *blocked;    /* may be NULL: a grid of w's own obstacles whose INSIDE
-	                                * cells no free segment crosses (a quick refusal) */
+	/* may be NULL: a grid of w's own obstacles whose INSIDE cells no free segment crosses (a
+	 * quick refusal) */
+	const path_grid_t *blocked;
 } graph_t;
 
 const char *path_status_name(path_status_t s)

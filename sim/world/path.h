@@ -84,8 +84,8 @@ typedef struct {
 	int n_points;
 	int n_nodes, n_edges;     /* size of the (last) graph searched (for the curious) */
 	path_method_t method;     /* the method that gave the result */
-	double lower_cm;          /* the shortest path is at least this long (= length_cm
-	                           * unless method is PATH_METHOD_GRID) */
+	/* the shortest path is at least this long (= length_cm unless method is PATH_METHOD_GRID) */
+	double lower_cm;
 	int rounds;               /* corridor rounds run */
 	int n_considered;         /* obstacles the last exact plan looked at */
 	double grid_cm;           /* cell side of the grid, when one was used */

@@ -102,8 +102,8 @@ typedef struct {
 	const char *html;                  /* --html FILE (NULL when not given) */
 	int timeout_given;                 /* --timeout was given (--pty's default differs) */
 	/* The infrared rangers. */
-	int ir;                            /* --ir: 1 on, 0 off, -1 not given (on when the
-	                                      firmware has rangers) */
+	/* --ir: 1 on, 0 off, -1 not given (on when the firmware has rangers) */
+	int ir;
 	unsigned ir_dead_mask, ir_stuck_mask; /* bit k: ranger k (fail as --fail-at says) */
 	/* Calibration at the desk: wheels off the ground, a script that ends the run. */
 	int lifted;                        /* --lifted given */
@@ -163,8 +163,9 @@ int world_summary_format(char *buf, size_t size, const world_summary_t *s);
 typedef enum {
 	WORLD_UART_AT = 0,        /* at simulated time at_s ("@T text"; at_s < 0: right after boot) */
 	WORLD_UART_AFTER,         /* at_s seconds after the line before it was due ("@+S text") */
-	WORLD_UART_WHEN           /* once the robot sends a line that begins with `awaits`, after
-	                             the line before it was due ("@when PREFIX text") */
+	/* once the robot sends a line that begins with `awaits`, after the line before it was due
+	 * ("@when PREFIX text") */
+	WORLD_UART_WHEN
 } world_uart_when_t;
 
 /* One line of a --uart script. */

@@ -35,14 +35,14 @@ typedef struct {
 	double x, y;        /* line frame, mm */
 	double d, alpha_deg;
 	double runner_up_d; /* d of the next-nearest sensor's candidate (1e9: none) */
-	int cut;            /* a constraint other than the corridor (R, goal, x >= 0) cuts an
-	                       arc of a corridor-meeting sensor: the firmware resolves such cuts
-	                       only to its 5° sample spacing */
+	/* a constraint other than the corridor (R, goal, x >= 0) cuts an arc of a corridor-meeting
+	 * sensor: the firmware resolves such cuts only to its 5° sample spacing */
+	int cut;
 	double bound_margin; /* how far P is inside the goal and search-radius bounds (mm) */
 	double psi0;        /* the robot's heading in the line frame (deg) */
-	double edge_margin; /* how near the corridor's edge any sensor's decision is: the
-	                       smallest | |y| - half width | of the arcs' best (or, outside,
-	                       nearest-the-line) points ahead of the robot */
+	/* how near the corridor's edge any sensor's decision is: the smallest | |y| - half width |
+	 * of the arcs' best (or, outside, nearest-the-line) points ahead of the robot */
+	double edge_margin;
 } navref_p_t;
 
 /* P per nav.h (on the part of each arc within n's p_cone_cdeg of its axis), for the given pose (mm, degrees), goal (mm), ranges (cm) and faulty mask. */

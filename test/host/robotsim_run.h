@@ -10,8 +10,8 @@
 
 typedef struct {
 	int exit_code;            /* robotsim's exit status; -1 when it could not run */
-	char result[24];          /* reached | collision | timeout | unreachable | stopped | ...
-	                             ("" without a summary) */
+	/* reached | collision | timeout | unreachable | stopped | ... ("" without a summary) */
+	char result[24];
 	double time_s, path_cm, shortest_cm, ratio, min_clearance_cm; /* NAN for "none" */
 	char summary[256];        /* the summary line */
 	char stats[256];          /* the stats: line */

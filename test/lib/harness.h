@@ -55,10 +55,12 @@ typedef enum {
 
 typedef struct {
 	/* Set before the run: */
-	int calibrate;             /* 1: the firmware's first bracket is empty; its cycles (the
-	                              pin writes' own) are taken off every later bracket */
-	int paint_stack;           /* 1: at the first bracket's start, the free SRAM below the
-	                              stack pointer is painted (harness_bracket_stack()) */
+	/* 1: the firmware's first bracket is empty; its cycles (the pin writes' own) are taken off
+	 * every later bracket */
+	int calibrate;
+	/* 1: at the first bracket's start, the free SRAM below the stack pointer is painted
+	 * (harness_bracket_stack()) */
+	int paint_stack;
 	/* Kept by harness_bracket_edge(): */
 	int level;
 	uint64_t start, overhead;

@@ -31,8 +31,9 @@ typedef struct {
 	double line_t[MAX_LINES];
 	int n;
 	long a_snap;
-	double in_high_s;          /* first time a bridge direction input went high (-1: never):
-	                              a motor is driven only then (EN alone high is the brake) */
+	/* first time a bridge direction input went high (-1: never): a motor is driven only then (EN
+	 * alone high is the brake) */
+	double in_high_s;
 	double first_step_s;       /* first control step seen in robot_snapshot (-1: none) */
 	uint8_t first_step_faults; /* its fault mask */
 	uint8_t max_state;         /* highest nav state seen while polling */

@@ -48,9 +48,9 @@ typedef struct run {
 	uint8_t table;                    /* the firmware's current system */
 	harness_bracket_t bracket;        /* PG1: one fuzzy_eval(), the first one empty */
 	int request_level;                /* last seen PG0 level: act on real edges only */
-	unsigned eval_stack;              /* deepest use below the caller's SP, by fuzzy_eval() on
-	                                   * table 0 before the first switch of tables
-	                                   * (fuzzy_init() uses more) */
+	/* deepest use below the caller's SP, by fuzzy_eval() on table 0 before the first switch of
+	 * tables (fuzzy_init() uses more) */
+	unsigned eval_stack;
 } run_t;
 
 static void add_point(run_t *r, uint8_t table, int x0, int x1, uint8_t side)
