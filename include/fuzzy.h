@@ -58,8 +58,11 @@ typedef struct {
 	uint32_t rise_inv, fall_inv;
 } fuzzy_in_term_t;
 
-#define FUZZY_INV_(w) ((w) > 0 ? (uint32_t)((0x80000000UL + (uint32_t)(w) - 1u) / (uint32_t)((w) > 0 ? (w) : 1)) : 0u)
+#define FUZZY_INV_(w) ((w) > 0 ? (uint32_t)((0x80000000UL - 1u + (uint32_t)(w)) / (uint32_t)((w) > 0 ? (w) : 1)) : 0u)
+/* Braced initialiser: clang-format would lay its braces out as a block. */
+/* clang-format off */
 #define FUZZY_IN_TERM(a, b, c, d) { (a), (b), (c), (d), FUZZY_INV_((b) - (a)), FUZZY_INV_((d) - (c)) }
+/* clang-format on */
 
 /* An output term: trapezoid in whole output units, with the constants of its clipped area
  * and moment (derived; FUZZY_OUT_TERM computes them, fuzzy_init() checks them):
@@ -70,10 +73,13 @@ typedef struct {
 	int16_t l6, w3, k1, k2, k3;
 } fuzzy_out_term_t;
 
-#define FUZZY_OUT_TERM(a, b, c, d) {                                                      \
-	(a), (b), (c), (d), 6 * ((d) - (a)), 3 * (((b) - (a)) + ((d) - (c))),                 \
-	3 * ((d) * (d) - (a) * (a)), 3 * ((a) * ((b) - (a)) + (d) * ((d) - (c))),               \
+/* Braced initialiser: clang-format would lay its braces out as a block. */
+/* clang-format off */
+#define FUZZY_OUT_TERM(a, b, c, d) {                                          \
+	(a), (b), (c), (d), 6 * ((d) - (a)), 3 * (((b) - (a)) + ((d) - (c))),     \
+	3 * ((d) * (d) - (a) * (a)), 3 * ((a) * ((b) - (a)) + (d) * ((d) - (c))), \
 	((d) - (c)) * ((d) - (c)) - ((b) - (a)) * ((b) - (a)) }
+/* clang-format on */
 
 typedef struct {
 	const FLASH fuzzy_in_term_t *terms;

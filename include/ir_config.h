@@ -28,7 +28,10 @@
  * readings are fused into every sonar direction whose cone holds its axis (fusion.h).
  * Why these: docs/ir.md ("Where the rangers look"). */
 #ifndef IR_BEARINGS_DEG
+/* Braced initialiser: clang-format would lay its braces out as a block. */
+/* clang-format off */
 #define IR_BEARINGS_DEG { -30, 0, 30 }
+/* clang-format on */
 #endif
 
 /* Half angle of a ranger's beam (degrees): the simulator's beam; the firmware places a

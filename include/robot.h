@@ -18,9 +18,12 @@
  * i (0..ROBOT_SONAR_COUNT-1, right to left) sits on the body rim at bearing i of this list
  * (degrees, CCW from the heading). */
 #define ROBOT_SONAR_COUNT         5
-#define ROBOT_SONAR_BEARINGS_DEG  { -60, -30, 0, 30, 60 }
 #define ROBOT_SONAR_CONE_HALF_DEG 15    /* half-angle of a sensor's beam */
 #define ROBOT_SONAR_MIN_CM        2
 #define ROBOT_SONAR_MAX_CM        400   /* the HC-SR04's rated range */
+/* Braced initialiser: clang-format would lay its braces out as a block. */
+/* clang-format off */
+#define ROBOT_SONAR_BEARINGS_DEG   { -60, -30, 0, 30, 60 }
+/* clang-format on */
 
 #endif

@@ -91,7 +91,10 @@
  * (120 ms); { 0, 2, 4, 1, 3 } never fires neighbours back to back (less crosstalk between
  * overlapping cones). Keep the default until navigation shows that an order helps. */
 #ifndef SONAR_ORDER
-#define SONAR_ORDER             { 0, 1, 2, 3, 4 }
+/* Braced initialiser: clang-format would lay its braces out as a block. */
+/* clang-format off */
+#define SONAR_ORDER { 0, 1, 2, 3, 4 }
+/* clang-format on */
 #endif
 /* longest order accepted: the centre every other slot ({ 2, 0, 2, 1, 2, 3, 2, 4 }) fits; 1 byte
  * of RAM each */

@@ -25,7 +25,10 @@ typedef struct {
 	size_t off;                  /* O_FILE: offset of the const char * in world_cli_t */
 } opt_t;
 
+/* Braced initialiser: clang-format would lay its braces out as a block. */
+/* clang-format off */
 #define FILE_OPT(n, m, field) { n, O_FILE, m, offsetof(world_cli_t, field) }
+/* clang-format on */
 
 static const opt_t opts[] = {
 	FILE_OPT("svg", "FILE", svg),

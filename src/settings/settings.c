@@ -76,12 +76,15 @@ static const FLASH char n_ir2_v80[] = "ir2_v80", n_ir2_gain[] = "ir2_gain";
 static const FLASH char n_stale[] = "stale", n_goal_slow[] = "goalslow";
 #endif
 
+/* Braced initialisers: clang-format would lay their braces out as a block. */
+/* clang-format off */
 #define NAV(name, field, kind, lo, hi) { name, kind, W_NAV, offsetof(nav_params_t, field), lo, hi }
 #define MOT(name, field, kind, lo, hi) { name, kind, W_MOTOR, offsetof(motor_cal_t, field), lo, hi }
 #define BEARING(name, i) { name, K_INT, W_BEARING, i, -NAV_BEARING_MAX_DEG, NAV_BEARING_MAX_DEG }
 #define FF(name, side) { name, K_MM, W_FF, side, MOTOR_CAL_FF_MIN_MM_S, MOTOR_CAL_FF_MAX_MM_S }
 #define IR_V80(name, k) { name, K_10MV, W_IR_V80, k, IR_CAL_V80_MIN, IR_CAL_V80_MAX }
 #define IR_GAIN(name, k) { name, K_Q7, W_IR_GAIN, k, IR_CAL_GAIN_MIN, IR_CAL_GAIN_MAX }
+/* clang-format on */
 
 static const FLASH setting_t table[SETTINGS_COUNT] = {
 	[SET_VMAX] = NAV(n_vmax, v_max_mm_s, K_MM, 50,                 /* 5..50 cm/s */

@@ -3,7 +3,10 @@
  * library's (which has the default bearings). A beam on the edge between two cones feeds
  * both. */
 #define IR_COUNT 2
+/* Braced initialiser: clang-format would lay its braces out as a block. */
+/* clang-format off */
 #define IR_BEARINGS_DEG { -15, 15 }
+/* clang-format on */
 #include "../../src/fusion/fusion.c"
 
 #include <string.h>
