@@ -593,7 +593,7 @@ static void boot(void)
 	wdt_enable(WATCHDOG_TIMEOUT);
 	boot_banner(settings_boot);
 #if defined(DEFAULT_GOAL_X_CM) && defined(DEFAULT_GOAL_Y_CM)
-	nav_set_goal(&nav, (int32_t)(DEFAULT_GOAL_X_CM) * 10, (int32_t)(DEFAULT_GOAL_Y_CM) * 10, 0);
+	nav_set_goal(&nav, 10 * (int32_t)(DEFAULT_GOAL_X_CM), 10 * (int32_t)(DEFAULT_GOAL_Y_CM), 0);
 	if (loop.nav_ok)
 		nav_go(&nav);
 #endif

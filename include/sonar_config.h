@@ -118,9 +118,9 @@
 /* Microseconds a slot needs for a sensor of max range cm (see the top); sonar.c uses the
  * same expression at run time, so the defaults pass here iff they pass there. Echo time of
  * cm_x2 half-centimetres, rounded up; no casts, so that #if can evaluate them. */
-#define SONAR_ECHO_US(cm_x2)    (((cm_x2) * 1UL * SONAR_US_PER_CM_X100 + 199UL) / 200UL)
+#define SONAR_ECHO_US(cm_x2)    ((1UL * SONAR_US_PER_CM_X100 * (cm_x2) + 199UL) / 200UL)
 #define SONAR_SLOT_NEED_US(max_cm, trig_us, rise_us) \
-	((trig_us) * 1UL + 1UL + (rise_us) + SONAR_ECHO_US(2UL * (max_cm) + 1UL) + SONAR_GUARD_US)
+	(1UL * (trig_us) + 1UL + (rise_us) + SONAR_ECHO_US(2UL * (max_cm) + 1UL) + SONAR_GUARD_US)
 
 #if ROBOT_SONAR_COUNT != 5
 #error "sonar_config.h: the per-sensor lists (SONAR_MAX_CM_EACH, SONAR_SLOT_US_EACH) are written for five sensors"

@@ -168,7 +168,7 @@ static int16_t centroid(int32_t moment, uint32_t area, uint16_t scale)
 		if (2 * (num % area) >= area && q < 0x7FFF)
 			q++; /* round half up */
 	}
-	return neg ? (int16_t)-(int16_t)q : (int16_t)q;
+	return neg ? (int16_t)(-(int16_t)q) : (int16_t)q;
 }
 
 /* Step 1 for the (up to) 2 x 2 rules the active terms select: each rule's strength (the min

@@ -12,8 +12,8 @@
  */
 #include "fuzzy.h"
 
-#define CD(deg) ((deg) * FUZZY_ALPHA_PER_DEG) /* degrees -> centidegrees, for α */
-#define CM(cm) ((cm) * FUZZY_D_PER_CM)        /* cm -> eighths of a mm, for d */
+#define CD(deg) (FUZZY_ALPHA_PER_DEG * (deg)) /* degrees -> centidegrees, for α */
+#define CM(cm) (FUZZY_D_PER_CM * (cm))        /* cm -> eighths of a mm, for d */
 
 static const FLASH fuzzy_in_term_t distance_terms[FUZZY_D_TERMS] = {
 	[FUZZY_D_NEAR]   = FUZZY_IN_TERM(CM(0), CM(0), CM(20), CM(60)),
