@@ -238,10 +238,11 @@ static NOINLINE NOCLONE void publish_snapshot(volatile robot_snapshot_t *s, cons
 	s->odo_y_mm = pose->y_mm;
 	s->odo_heading_cdeg = pose->heading_cdeg;
 	const sonar_bank_t *b = sonar_bank();
+	/* The sonar's own, as the navigation reads it; the fused picture is these and ir_cm,
+	 * fused again (fusion.h). */
 	for (uint8_t i = 0; i < ROBOT_SONAR_COUNT; i++)
-		s->sonar_cm[i] = (b->no_echo & (1u << i)) ? NAV_RANGE_NONE   /* the sonar's own, as */
-		               : b->r[i].cm;          /* the navigation reads it; the fused picture is */
-	s->fault_mask = sonar.fault_mask;        /* these and ir_cm, fused again (fusion.h) */
+		s->sonar_cm[i] = (b->no_echo & (1u << i)) ? NAV_RANGE_NONE : b->r[i].cm;
+	s->fault_mask = sonar.fault_mask;
 	const ir_bank_t *ib = ir_bank();
 	for (uint8_t k = 0; k < IR_COUNT; k++)
 		s->ir_cm[k] = ib->s[k].cm;

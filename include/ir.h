@@ -65,7 +65,8 @@ typedef struct {
 
 /* The bank: filter windows (written by the driver), rangers, and the bank's own state. */
 typedef struct {
-	volatile uint8_t win[IR_COUNT][IR_FILTER_LEN]; /* raw codes, the driver's ring */
+	/* raw codes, the driver's ring */
+	volatile uint8_t win[IR_COUNT][IR_FILTER_LEN];
 	volatile uint8_t fill;    /* driver: IR_FILL_SLOT, _NEW, _BUSY, _FULL */
 	uint8_t verdict;          /* IR_BANK_* */
 	uint8_t sweep_ref;        /* heading (1/256 turn) at the last sweep point */

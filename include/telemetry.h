@@ -43,7 +43,8 @@ typedef struct {
 	const nav_sonar_t *sonar;  /* the sonar's own ranges (s=) */
 	const nav_output_t *nav;
 	uint8_t has_goal;
-	int16_t wheel_l_mm_s, wheel_r_mm_s;   /* wheel speed commands (motion) */
+	/* wheel speed commands (motion) */
+	int16_t wheel_l_mm_s, wheel_r_mm_s;
 	uint8_t no_echo_mask;      /* bit i: sensor i's reading is its maximum range (no echo) */
 	const nav_sonar_t *fused;  /* what the navigation sees (r=), sonar and infrared fused */
 	const ir_bank_t *ir;       /* the infrared rangers; NULL when none are fitted */

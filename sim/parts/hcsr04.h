@@ -110,7 +110,8 @@ typedef struct hcsr04 {
 	double last_range_cm;    /* range the last ping echoed (after noise), or NO_TARGET */
 	unsigned foreign_echoes; /* arrival mode: pings ended by another module's echo */
 	unsigned masked_arrivals;/* arrival mode: arrivals lost in the ringing (too close) */
-	avr_cycle_count_t last_trigger_cycle; /* falling edge of the last valid trigger */
+	/* falling edge of the last valid trigger */
+	avr_cycle_count_t last_trigger_cycle;
 } hcsr04_t;
 
 /* Sets up a part: NORMAL, no target, no noise; name (e.g. "sonar0") names its IRQs. */

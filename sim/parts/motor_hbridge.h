@@ -77,7 +77,8 @@ typedef struct motor_hbridge {
 	uint8_t en, in1, in2;              /* input levels */
 	avr_cycle_count_t t_change;        /* cycle of the last input change or step */
 	avr_cycle_count_t t_step;          /* cycle of the last step */
-	avr_cycle_count_t in_state[MOTOR_HBRIDGE_STATES]; /* cycles in each state this step */
+	/* cycles in each state this step */
+	avr_cycle_count_t in_state[MOTOR_HBRIDGE_STATES];
 	uint32_t en_rises;                 /* EN rising edges this step */
 
 	/* The last step's measurements. */

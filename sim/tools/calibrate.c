@@ -51,7 +51,8 @@
 #define RUNS_MAX 20
 #define ROUNDS_MAX 5
 #define REST_S 1.0             /* after ev=reached, before `status`: the robot has braked to rest */
-#define GOAL_TOL_CM 1          /* the corners' and the distance run's tolerance: the least the link takes */
+/* the corners' and the distance run's tolerance: the least the link takes */
+#define GOAL_TOL_CM 1
 #define SHRINK_WANTED 10.0     /* UMBmark's improvement, "at least one order of magnitude" */
 #define LEG_SPEED_CM_S 8.0     /* below the robot's slowest cruise: a run's time limit from it */
 /* E_max this small is the measurement's own spread (status reports 0.1 cm; runs differ

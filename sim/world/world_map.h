@@ -34,7 +34,8 @@
 #define WORLD_MAP_MAX_YAML_BYTES 65536L
 #define WORLD_MAP_MAX_SIDE       16384
 #define WORLD_MAP_MAX_PIXELS     (64L * 1024 * 1024)
-#define WORLD_MAP_MAX_IMAGE_BYTES (WORLD_MAP_MAX_PIXELS * 8 + 65536) /* a P2 file's worst */
+/* a P2 file's worst */
+#define WORLD_MAP_MAX_IMAGE_BYTES (WORLD_MAP_MAX_PIXELS * 8 + 65536)
 #define WORLD_MAP_MIN_RES_M      1e-4   /* 0.1 mm a pixel */
 #define WORLD_MAP_MAX_RES_M      10.0   /* a pixel wider than 10 m is not a map */
 

@@ -413,8 +413,9 @@ static void wheel_step(motor_ctl_t *c, uint8_t side, const step_k_t *k, int32_t 
 	int32_t err = clamp32(w->err + de, -ERR_MAX, ERR_MAX);            /* <= 2^30 + 2^29 */
 	int32_t i_q20 = (err >> 8) * KI_Q20;                               /* <= 2^30 */
 	int32_t u_i = (int16_t)(i_q20 >> 16) >> 4;                         /* = i_q20 >> 20 */
-	int32_t u_fi = u_ff + u_i;   /* feed-forward + integral: the saturation tests leave */
-	int32_t u = u_fi + u_p;      /* out the P term's quantisation noise */
+	/* feed-forward + integral: the saturation tests leave out the P term's quantisation noise */
+	int32_t u_fi = u_ff + u_i;
+	int32_t u = u_fi + u_p;
 	if (u_fi >= FULL || u_fi <= -FULL)
 		c->faults |= MOTOR_FAULT_SATURATED;
 	/* Anti-windup 1: at full duty the reference model waits where it is instead of running

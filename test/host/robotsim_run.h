@@ -12,7 +12,8 @@ typedef struct {
 	int exit_code;            /* robotsim's exit status; -1 when it could not run */
 	/* reached | collision | timeout | unreachable | stopped | ... ("" without a summary) */
 	char result[24];
-	double time_s, path_cm, shortest_cm, ratio, min_clearance_cm; /* NAN for "none" */
+	/* NAN for "none" */
+	double time_s, path_cm, shortest_cm, ratio, min_clearance_cm;
 	char summary[256];        /* the summary line */
 	char stats[256];          /* the stats: line */
 	char messages[2048];      /* every other line (errors, warnings), each ending "\n" */
