@@ -108,7 +108,9 @@ static uint16_t last_step_ms, last_telemetry_ms;
 
 /* The telemetry period (ms, 0: off) of the rate setting, 1000 / Hz: a table, not a byte of
  * RAM or a division per pass. */
-static const FLASH uint16_t telemetry_periods[] = { 0, 1000, 500, 333, 250, 200, 166, 142, 125, 111, 100 };
+static const FLASH uint16_t telemetry_periods[] = {
+	0, 1000, 500, 333, 250, 200, 166, 142, 125, 111, 100,
+};
 _Static_assert(sizeof telemetry_periods / sizeof telemetry_periods[0] == TELEMETRY_MAX_HZ + 1,
                "one period per telemetry rate");
 #define telemetry_period_ms (telemetry_periods[settings.telemetry_hz])

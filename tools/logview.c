@@ -476,8 +476,15 @@ static int write_svg(const log_t *g, const char *path, const char *log_path, con
 		for (int i = 0; i < g->n; i++)
 			traj[i] = (svg_pose_t){ g->frames[i].t_s, g->frames[i].x_cm, g->frames[i].y_cm,
 			                        g->frames[i].heading_deg };
-		svg_run_t run = { title, traj, g->n, g->hits, g->n_hits, NULL, 0, 1.0,
-		                  g->reached ? SVG_END_REACHED : SVG_END_NONE };
+		svg_run_t run = {
+			.title = title,
+			.traj = traj,
+			.n_traj = g->n,
+			.hits = g->hits,
+			.n_hits = g->n_hits,
+			.outline_every_s = 1.0,
+			.end = g->reached ? SVG_END_REACHED : SVG_END_NONE,
+		};
 		rc = svg_save(path, w, &run);
 	}
 	free(w);

@@ -266,8 +266,9 @@ TEST(test_odometry_get_rounds_every_um)
 				          p.y_mm, (long long)want_x, (long long)want_y);
 		}
 	}
-	static const int32_t far[] = { 2000000000, -2000000000, 2000000499, -2000000500, 1999999999,
-	                               INT32_MAX - 500, INT32_MIN + 1 };
+	static const int32_t far[] = {
+		2000000000, -2000000000, 2000000499, -2000000500, 1999999999, INT32_MAX - 500, INT32_MIN + 1,
+	};
 	for (size_t i = 0; i < sizeof far / sizeof far[0]; i++) {
 		o.x_um = far[i];
 		odometry_get(&o, &p);

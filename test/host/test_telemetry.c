@@ -96,7 +96,9 @@ TEST(test_telemetry_numbers_match_the_c_library)
 				values[n++] = (int32_t)(p + d);
 				values[n++] = (int32_t)(-(p + d));
 			}
-	const int32_t extra[] = { 0, 65535, 65536, -65535, -65536, 32767, -32768, INT32_MAX, INT32_MIN + 1 };
+	const int32_t extra[] = {
+		0, 65535, 65536, -65535, -65536, 32767, -32768, INT32_MAX, INT32_MIN + 1,
+	};
 	for (unsigned k = 0; k < sizeof extra / sizeof extra[0]; k++)
 		values[n++] = extra[k];
 	uint32_t x = 12345u;
