@@ -222,18 +222,20 @@ static const FLASH char c_pose[] = "pose", c_goal[] = "goal", c_go[] = "go", c_s
                         c_get[] = "get", c_set[] = "set", c_save[] = "save",
                         c_defaults[] = "defaults", c_calibrate[] = "calibrate",
                         c_selftest[] = "selftest", c_help[] = "help";
-static const FLASH char u_pose[] = " X Y H: set the odometry (cm, cm, deg)",
-                        u_goal[] = " X Y [TOL]: set the goal (cm)",
-                        u_go[] = ": drive to the goal", u_stop[] = ": stop now",
-                        u_status[] = ": state, pose, goal", u_link[] = ": the link's counters",
-                        u_telemetry[] = " HZ [plot]: telemetry lines a second (0-10)",
-                        u_get[] = " [NAME]: a setting; all of them as set lines",
-                        u_set[] = " NAME VALUE: change a setting (RAM)",
-                        u_save[] = ": settings to EEPROM",
-                        u_defaults[] = ": built-in settings (RAM)",
-                        u_calibrate[] = " motors | irK CM: motors (wheels up); ranger K, white target at CM",
-                        u_selftest[] = " watchdog: stall; expect a reset",
-                        u_help[] = ": this list";
+static const FLASH char u_pose[] = " X Y H: set the odometry (cm, cm, deg)";
+static const FLASH char u_goal[] = " X Y [TOL]: set the goal (cm)";
+static const FLASH char u_go[] = ": drive to the goal";
+static const FLASH char u_stop[] = ": stop now";
+static const FLASH char u_status[] = ": state, pose, goal";
+static const FLASH char u_link[] = ": the link's counters";
+static const FLASH char u_telemetry[] = " HZ [plot]: telemetry lines a second (0-10)";
+static const FLASH char u_get[] = " [NAME]: a setting; all of them as set lines";
+static const FLASH char u_set[] = " NAME VALUE: change a setting (RAM)";
+static const FLASH char u_save[] = ": settings to EEPROM";
+static const FLASH char u_defaults[] = ": built-in settings (RAM)";
+static const FLASH char u_calibrate[] = " motors | irK CM: motors (wheels up); ranger K, white target at CM";
+static const FLASH char u_selftest[] = " watchdog: stall; expect a reset";
+static const FLASH char u_help[] = ": this list";
 static const FLASH command_t commands[C_COUNT] = {
 	[C_POSE] = { c_pose, 3, 3, { A_XY, A_XY, A_DEG }, u_pose },
 	[C_GOAL] = { c_goal, 2, 3, { A_XY, A_XY, A_TOL }, u_goal },

@@ -820,8 +820,9 @@ static NOINLINE void deflect(nav_t *n, const nav_sonar_t *s, step_t *st,
 	/* The baseline: the field's direction is the command; with a P it is also read as a
 	 * θ from P's bearing, so that the clamp below applies to it as to the fuzzy θ. The
 	 * goal's direction in the robot's frame is -γ. */
+	uint8_t ignore = ignored(out->blind_mask, s);
 	int16_t cmd = fx_wrap_cdeg((int32_t)st->heading +
-	                           nav_apf_direction(n, s, ignored(out->blind_mask, s), st->cg, (int16_t)-st->sg, NULL));
+	                           nav_apf_direction(n, s, ignore, st->cg, (int16_t)-st->sg, NULL));
 	out->heading_cmd_cdeg = cmd;
 	if (!st->p.found)
 		return;
