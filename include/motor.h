@@ -141,7 +141,8 @@ typedef struct {
 enum {
 	MOTOR_CAL_OK = 0,
 	MOTOR_CAL_ERR_RANGE = -1,      /* a value outside MOTOR_CAL_*_MIN..MAX */
-	MOTOR_CAL_ERR_RESOLUTION = -2  /* a wheel travels more than MOTOR_CAL_MM_PER_COUNT_MAX per count */
+	/* a wheel travels more than MOTOR_CAL_MM_PER_COUNT_MAX per count */
+	MOTOR_CAL_ERR_RESOLUTION = -2
 };
 
 /* Accepted ranges (the settings' units). */

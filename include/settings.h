@@ -54,7 +54,8 @@ enum {
 	SET_WMAX, SET_TOL, SET_TELEMETRY, SET_TEMP, SET_WHEEL_L, SET_WHEEL_R, SET_TRACK,
 	SET_COUNTS, SET_DEADBAND_L, SET_DEADBAND_R, SET_FF_L, SET_FF_R, SET_BEARING0,
 	SET_BEARING4 = SET_BEARING0 + 4,
-	SET_IR0_V80, SET_IR0_GAIN,            /* each infrared ranger's calibration, ranger 0 .. */
+	/* each infrared ranger's calibration, ranger 0 .. */
+	SET_IR0_V80, SET_IR0_GAIN,
 	SET_IR_LAST = SET_IR0_V80 + 2 * IR_COUNT - 1,
 #if SETTINGS_TEST_NEWER
 	/* A later firmware's settings, built only for the migration test (the Makefile's

@@ -186,7 +186,8 @@ TEST(test_world_gen_refuses_bad_levels)
 	char err[WORLD_ERR_MAX];
 	CHECK(world_generate(&a, 1, 0, err, sizeof err) == -1);
 	CHECK_MSG(strcmp(err, "world_generate: level 0 outside 1..8") == 0, "%s", err);
-	CHECK(world_generate(&a, 1, WORLD_GEN_LEVEL_MOVERS + 1, err, sizeof err) == -1); /* 9 is the movers' */
+	/* 9 is the movers' */
+	CHECK(world_generate(&a, 1, WORLD_GEN_LEVEL_MOVERS + 1, err, sizeof err) == -1);
 	CHECK(world_generate(&a, 1, -1, NULL, 0) == -1);
 }
 
