@@ -517,8 +517,18 @@ static NOINLINE uint8_t send_telemetry(uint32_t now, uint8_t part)
 	read_pose(&pose);
 	nav_output_t last;                   /* the last step's output */
 	last_output(&last);
-	telemetry_frame_t f = { now, &pose, &own, &last, nav.has_goal,
-	                        motor_target(MOTOR_LEFT), motor_target(MOTOR_RIGHT), far, &sonar, ir_fitted() ? ir_bank() : NULL };
+	telemetry_frame_t f = {
+		.t_ms = now,
+		.pose = &pose,
+		.sonar = &own,
+		.nav = &last,
+		.has_goal = nav.has_goal,
+		.wheel_l_mm_s = motor_target(MOTOR_LEFT),
+		.wheel_r_mm_s = motor_target(MOTOR_RIGHT),
+		.no_echo_mask = far,
+		.fused = &sonar,
+		.ir = ir_fitted() ? ir_bank() : NULL,
+	};
 	/* Leave room for a command's answer: telemetry is the first thing to give way. A line
 	 * that does not fit is not sent (and not counted: the next one comes soon). */
 	link_text_t t;

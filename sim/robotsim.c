@@ -286,8 +286,9 @@ static void write_csv_row(const robot_snapshot_t *s)
 	static const uint16_t max_cm[ROBOT_SONAR_COUNT] = { SONAR_MAX_CM_EACH };
 	for (int i = 0; i < ROBOT_SONAR_COUNT; i++) {
 		r.true_cm[i] = range[i];
-		r.sonar_cm[i] = ((s->fault_mask >> i) & 1) || s->sonar_cm[i] >= max_cm[i] ||
-		                s->sonar_cm[i] < ROBOT_SONAR_MIN_CM ? NAN : (double)s->sonar_cm[i];
+		int unusable = ((s->fault_mask >> i) & 1) || s->sonar_cm[i] >= max_cm[i] ||
+		               s->sonar_cm[i] < ROBOT_SONAR_MIN_CM;
+		r.sonar_cm[i] = unusable ? NAN : (double)s->sonar_cm[i];
 	}
 	r.side = s->has_p ? (s->side ? 'R' : 'L') : 0;
 	r.d_cm = s->has_p ? s->d_mm / 10.0 : NAN;
@@ -698,6 +699,12 @@ static void on_mcu_reset(void *ctx)
 		                         fail_sensors, NULL);
 }
 
+/* One pin of the board as a one-bit VCD signal. */
+static void vcd_add_pin(char port, int bit, const char *name)
+{
+	avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, port, bit), 1, name);
+}
+
 /* Trigger, echo and PWM pins for gtkwave. */
 static int start_vcd(const char *path)
 {
@@ -707,19 +714,13 @@ static int start_vcd(const char *path)
 	char name[32];
 	for (int i = 0; i < ROBOT_SONAR_COUNT; i++) {
 		snprintf(name, sizeof name, "trig%d", i);
-		avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, BOARD_PORT_CHAR(PIN_SONAR_TRIG_PORT),
-		                                          PIN_SONAR_TRIG_BIT0 + i), 1, name);
+		vcd_add_pin(BOARD_PORT_CHAR(PIN_SONAR_TRIG_PORT), PIN_SONAR_TRIG_BIT0 + i, name);
 	}
-	avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, BOARD_PORT_CHAR(PIN_ECHO_PORT), PIN_ECHO_BIT),
-	                   1, "echo");
-	avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, BOARD_PORT_CHAR(PIN_MOTOR_L_EN_PORT),
-	                                          PIN_MOTOR_L_EN_BIT), 1, "pwm_left");
-	avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, BOARD_PORT_CHAR(PIN_MOTOR_R_EN_PORT),
-	                                          PIN_MOTOR_R_EN_BIT), 1, "pwm_right");
-	avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, BOARD_PORT_CHAR(PIN_ENC_L_A_PORT),
-	                                          PIN_ENC_L_A_BIT), 1, "enc_left_a");
-	avr_vcd_add_signal(&sim.vcd, simboard_pin(&sim.board, BOARD_PORT_CHAR(PIN_ENC_R_A_PORT),
-	                                          PIN_ENC_R_A_BIT), 1, "enc_right_a");
+	vcd_add_pin(BOARD_PORT_CHAR(PIN_ECHO_PORT), PIN_ECHO_BIT, "echo");
+	vcd_add_pin(BOARD_PORT_CHAR(PIN_MOTOR_L_EN_PORT), PIN_MOTOR_L_EN_BIT, "pwm_left");
+	vcd_add_pin(BOARD_PORT_CHAR(PIN_MOTOR_R_EN_PORT), PIN_MOTOR_R_EN_BIT, "pwm_right");
+	vcd_add_pin(BOARD_PORT_CHAR(PIN_ENC_L_A_PORT), PIN_ENC_L_A_BIT, "enc_left_a");
+	vcd_add_pin(BOARD_PORT_CHAR(PIN_ENC_R_A_PORT), PIN_ENC_R_A_BIT, "enc_right_a");
 	if (avr_vcd_start(&sim.vcd) != 0)
 		return -1;
 	sim.vcd_on = 1;
@@ -871,12 +872,21 @@ static int write_outputs(const char *summary)
 {
 	int status = 0;
 	if (sim.opt.svg) {
+		int hit = sim.result == WORLD_RESULT_COLLISION || sim.result == WORLD_RESULT_HIT_WHILE_STOPPED;
 		svg_end_t end = sim.result == WORLD_RESULT_REACHED ? SVG_END_REACHED
-		              : sim.result == WORLD_RESULT_COLLISION || sim.result == WORLD_RESULT_HIT_WHILE_STOPPED
-		              ? SVG_END_COLLISION : SVG_END_TIMEOUT;
-		svg_run_t run = { summary, sim.traj, sim.n_traj, sim.hits, sim.n_hits,
-		                  sim.shortest.status == PATH_OK ? sim.shortest.points : NULL,
-		                  sim.shortest.status == PATH_OK ? sim.shortest.n_points : 0, 1.0, end };
+		              : hit                                ? SVG_END_COLLISION
+		                                                   : SVG_END_TIMEOUT;
+		svg_run_t run = {
+			.title = summary,
+			.traj = sim.traj,
+			.n_traj = sim.n_traj,
+			.hits = sim.hits,
+			.n_hits = sim.n_hits,
+			.shortest = sim.shortest.status == PATH_OK ? sim.shortest.points : NULL,
+			.n_shortest = sim.shortest.status == PATH_OK ? sim.shortest.n_points : 0,
+			.outline_every_s = 1.0,
+			.end = end,
+		};
 		int bad = svg_write(sim.svg, sim.world, &run) != 0;
 		if (close_output("--svg", sim.opt.svg, sim.svg) != 0)
 			status = -1;
@@ -900,10 +910,19 @@ static int write_outputs(const char *summary)
 		avr_vcd_stop(&sim.vcd);
 	}
 	if (sim.opt.html) {
-		replay_run_t run = { summary, sim.desk.frames, sim.desk.n_frames, 1, sim.hits, sim.n_hits,
-		                     sim.shortest.status == PATH_OK ? sim.shortest.points : NULL,
-		                     sim.shortest.status == PATH_OK ? sim.shortest.n_points : 0,
-		                     sim.fw_has_goal, sim.fw_goal_x, sim.fw_goal_y };
+		replay_run_t run = {
+			.title = summary,
+			.frames = sim.desk.frames,
+			.n_frames = sim.desk.n_frames,
+			.truth = 1,
+			.hits = sim.hits,
+			.n_hits = sim.n_hits,
+			.shortest = sim.shortest.status == PATH_OK ? sim.shortest.points : NULL,
+			.n_shortest = sim.shortest.status == PATH_OK ? sim.shortest.n_points : 0,
+			.has_goal = sim.fw_has_goal,
+			.goal_x = sim.fw_goal_x,
+			.goal_y = sim.fw_goal_y,
+		};
 		if (replay_save_html(sim.opt.html, sim.world, &run) != 0) {
 			fprintf(stderr, "robotsim: cannot write %s\n", sim.opt.html);
 			status = -1;

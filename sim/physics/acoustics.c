@@ -719,8 +719,10 @@ static int mirrors_of(const search_t *s, const vx_t *x, vx_t *out)
 			if (2.0 * near > s->p->max_path_cm)
 				continue;
 			geom_vec_t q;
-			double off = crosses_face(x->p, geom_add(x->p, geom_scale(x->axis, s->p->max_path_cm)), a, b, &q)
-			             ? 0.0 : fmin(off_axis_deg(x->axis, x->p, a), off_axis_deg(x->axis, x->p, b));
+			geom_vec_t beam_end = geom_add(x->p, geom_scale(x->axis, s->p->max_path_cm));
+			double off = 0.0;
+			if (!crosses_face(x->p, beam_end, a, b, &q))
+				off = fmin(off_axis_deg(x->axis, x->p, a), off_axis_deg(x->axis, x->p, b));
 			double bound = -20.0 * log10(2.0 * near + EPS_CM) - 0.5 * acoustic_pattern_db(off) - s->ref +
 			               s->p->sensitivity_db;
 			if (bound < 0.0)

@@ -62,8 +62,13 @@ int main(int argc, char **argv)
 		char title[160];
 		snprintf(title, sizeof title, "%s: shortest path %s", file,
 		         st == PATH_OK ? "found" : path_status_name(st));
-		svg_run_t run = { title, NULL, 0, NULL, 0, st == PATH_OK ? p.points : NULL,
-		                  st == PATH_OK ? p.n_points : 0, 1.0, SVG_END_NONE };
+		svg_run_t run = {
+			.title = title,
+			.shortest = st == PATH_OK ? p.points : NULL,
+			.n_shortest = st == PATH_OK ? p.n_points : 0,
+			.outline_every_s = 1.0,
+			.end = SVG_END_NONE,
+		};
 		if (svg_save(svg, &w, &run) != 0) {
 			fprintf(stderr, "worldplan: cannot write %s\n", svg);
 			rc = 3;

@@ -22,6 +22,8 @@ typedef struct {
 	double x, y;
 } geom_vec_t;
 
+/* Hand layout: the vector operations one a line (clang-format: four lines each). */
+/* clang-format off */
 static inline geom_vec_t geom_v(double x, double y) { geom_vec_t r = { x, y }; return r; }
 static inline geom_vec_t geom_add(geom_vec_t a, geom_vec_t b) { return geom_v(a.x + b.x, a.y + b.y); }
 static inline geom_vec_t geom_sub(geom_vec_t a, geom_vec_t b) { return geom_v(a.x - b.x, a.y - b.y); }
@@ -32,6 +34,7 @@ static inline double geom_len(geom_vec_t a) { return hypot(a.x, a.y); }
 static inline double geom_dist(geom_vec_t a, geom_vec_t b) { return hypot(a.x - b.x, a.y - b.y); }
 /* Unit vector at angle a (radians). */
 static inline geom_vec_t geom_dir(double a) { return geom_v(cos(a), sin(a)); }
+/* clang-format on */
 
 /* Angle a reduced to [0, 2π). */
 double geom_wrap_2pi(double a);

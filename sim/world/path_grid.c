@@ -297,8 +297,17 @@ int path_grid_route(const path_grid_t *g, int limit, geom_vec_t from, geom_vec_t
 	size_t n = (size_t)g->nx * (size_t)g->ny;
 	int sx = cell_x(g, from.x), sy = cell_y(g, from.y), tx = cell_x(g, to.x), ty = cell_y(g, to.y);
 	int start = sy * g->nx + sx;
-	astar_t astar = { g, limit, ty * g->nx + tx, tx, ty, malloc(n * sizeof(float)), malloc(n * sizeof(int)),
-	              calloc(n, 1), { NULL, 0, 0 } };
+	astar_t astar = {
+		.g = g,
+		.limit = limit,
+		.goal = ty * g->nx + tx,
+		.tx = tx,
+		.ty = ty,
+		.cost = malloc(n * sizeof(float)),
+		.parent = malloc(n * sizeof(int)),
+		.done = calloc(n, 1),
+		.open = { NULL, 0, 0 },
+	};
 	int rc = -1;
 	if (astar.cost && astar.parent && astar.done) {
 		int found = find_route(&astar, start, sx, sy);

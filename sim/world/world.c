@@ -51,6 +51,8 @@ typedef struct {
 
 enum { ITEM_START, ITEM_GOAL, ITEM_CIRCLE, ITEM_BOX, ITEM_WALL, ITEM_COUNT };
 
+/* Hand layout: one item a row, its usage beside its fields (clang-format: a value a line). */
+/* clang-format off */
 static const item_syntax_t items[ITEM_COUNT] = {
 	[ITEM_START] = { "start", 3, 3, "start X Y HEADING", { "X", "Y", "HEADING" },
 	                 { F_COORD, F_COORD, F_HEADING } },
@@ -63,6 +65,7 @@ static const item_syntax_t items[ITEM_COUNT] = {
 	[ITEM_WALL] = { "wall", 4, 5, "wall X0 Y0 X1 Y1 [THICK]", { "X0", "Y0", "X1", "Y1", "THICK" },
 	                { F_COORD, F_COORD, F_COORD, F_COORD, F_SIZE } },
 };
+/* clang-format on */
 
 /* ---------------------------------------------------------------- model */
 

@@ -442,6 +442,8 @@ static sonar_err_t init_with(void (*edit)(sonar_params_t *))
 	return sonar_bank_init(&b, &p);
 }
 
+/* Hand layout: one edit a line, named for the rule it breaks (clang-format: four lines each). */
+/* clang-format off */
 static void order_missing(sonar_params_t *p) { p->order[4] = 3; }
 static void order_bad_index(sonar_params_t *p) { p->order[0] = ROBOT_SONAR_COUNT; }
 static void order_empty(sonar_params_t *p) { p->order_len = 0; }
@@ -454,6 +456,7 @@ static void trig_too_short(sonar_params_t *p) { p->trig_us = 9; }
 static void rise_too_short(sonar_params_t *p) { p->rise_timeout_us = SONAR_RISE_TIMEOUT_US_MIN - 1; }
 static void filter_even(sonar_params_t *p) { p->filter_len = 2; }
 static void too_cold(sonar_params_t *p) { p->temperature_dC = SONAR_TEMP_MIN_DC - 1; }
+/* clang-format on */
 /* Short slots and short ranges: a 25 ms scan would retrigger a sensor within its 38 ms
  * no-echo hold. */
 static void revisit_too_soon(sonar_params_t *p)
