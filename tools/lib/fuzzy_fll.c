@@ -82,16 +82,13 @@ static int setting(fzp_t *p, section_t sec, fzm_var_t *v, const char *key, const
 	}
 	if (sec == IN_RULES) {
 		if (!strcasecmp(key, "conjunction"))
-			return value_is(val, "Minimum") ? 0 : fzp_fail(p, line, "conjunction %s: the engine's "
-			                                               "AND is the minimum", val);
+			return value_is(val, "Minimum") ? 0 : fzp_fail(p, line, "conjunction %s: the engine's AND is the minimum", val);
 		if (!strcasecmp(key, "disjunction"))
 			return 0; /* no rule may use 'or' */
 		if (!strcasecmp(key, "implication"))
-			return value_is(val, "Minimum") ? 0 : fzp_fail(p, line, "implication %s: the engine "
-			                                               "clips (minimum)", val);
+			return value_is(val, "Minimum") ? 0 : fzp_fail(p, line, "implication %s: the engine clips (minimum)", val);
 		if (!strcasecmp(key, "activation"))
-			return value_is(val, "General") ? 0 : fzp_fail(p, line, "activation %s: the engine "
-			                                               "fires every rule (General)", val);
+			return value_is(val, "General") ? 0 : fzp_fail(p, line, "activation %s: the engine fires every rule (General)", val);
 		if (!strcasecmp(key, "rule"))
 			return fzp_rule_text(p, val, line);
 		return fzp_fail(p, line, "unknown RuleBlock setting '%s'", key);
@@ -104,15 +101,12 @@ static int setting(fzp_t *p, section_t sec, fzm_var_t *v, const char *key, const
 		return read_term(p, v, val, line);
 	if (sec == IN_OUTPUT) {
 		if (!strcasecmp(key, "aggregation"))
-			return value_is(val, "Maximum") ? 0 : fzp_fail(p, line, "aggregation %s: the engine "
-			                                               "aggregates by the maximum", val);
+			return value_is(val, "Maximum") ? 0 : fzp_fail(p, line, "aggregation %s: the engine aggregates by the maximum", val);
 		if (!strcasecmp(key, "accumulation")) /* fuzzylite 5's name */
-			return value_is(val, "Maximum") ? 0 : fzp_fail(p, line, "accumulation %s: the engine "
-			                                               "aggregates by the maximum", val);
+			return value_is(val, "Maximum") ? 0 : fzp_fail(p, line, "accumulation %s: the engine aggregates by the maximum", val);
 		if (!strcasecmp(key, "defuzzifier")) {
 			size_t n = strcspn(val, " \t");
-			return fzp_is(val, n, "Centroid") ? 0 : fzp_fail(p, line, "defuzzifier %.*s: the "
-			                                                 "engine's is the centroid", (int)n, val);
+			return fzp_is(val, n, "Centroid") ? 0 : fzp_fail(p, line, "defuzzifier %.*s: the engine's is the centroid", (int)n, val);
 		}
 		if (!strcasecmp(key, "default")) {
 			const char *s = val;
@@ -123,8 +117,7 @@ static int setting(fzp_t *p, section_t sec, fzm_var_t *v, const char *key, const
 			return 0;
 		}
 		if (!strcasecmp(key, "lock-previous") || !strcasecmp(key, "lock-valid"))
-			return value_is(val, "false") ? 0 : fzp_fail(p, line, "%s: the engine keeps no "
-			                                             "previous output", key);
+			return value_is(val, "false") ? 0 : fzp_fail(p, line, "%s: the engine keeps no previous output", key);
 	}
 	return fzp_fail(p, line, "unknown %s setting '%s'", sec == IN_OUTPUT ? "OutputVariable" : "InputVariable",
 	                key);
