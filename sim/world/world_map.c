@@ -582,7 +582,8 @@ long world_map_load(world_t *w, const char *yaml_path, unsigned surface, int lin
 	}
 	if (world_read_file(image_path, WORLD_MAP_MAX_IMAGE_BYTES, &data, &dlen, err, errlen) != 0)
 		goto done;
-	if (world_map_decode_image(&img, image_path, (const unsigned char *)data, dlen, err, errlen) != 0)
+	const unsigned char *bytes = (const unsigned char *)data;
+	if (world_map_decode_image(&img, image_path, bytes, dlen, err, errlen) != 0)
 		goto done;
 	rc = world_map_add(w, &m, &img, surface, line, image_path, err, errlen);
 done:

@@ -57,7 +57,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		return 0;
 	if ((data[0] & 1) == 0) {
 		world_map_yaml_t m;
-		if (world_map_parse_yaml(&m, "f.yaml", (const char *)data + 1, size - 1, err, sizeof err) != 0) {
+		const char *yaml = (const char *)data + 1;
+		if (world_map_parse_yaml(&m, "f.yaml", yaml, size - 1, err, sizeof err) != 0) {
 			require(strncmp(err, "f.yaml:", 7) == 0 && memchr(err, '\0', sizeof err) != NULL);
 			return 0;
 		}

@@ -64,7 +64,8 @@ TEST(test_link_rx_overflow_is_one_lost_ending_the_line)
 		put_str("status\n");          /* 140 bytes into 63 */
 	drain(out, sizeof out);
 	/* Nine whole lines fill the ring to its last byte; then the event: nothing after it. */
-	CHECK(strcmp(out, "status\nstatus\nstatus\nstatus\nstatus\nstatus\nstatus\nstatus\nstatus\n#") == 0);
+	CHECK(strcmp(out, "status\nstatus\nstatus\nstatus\nstatus\n"
+	                  "status\nstatus\nstatus\nstatus\n#") == 0);
 	CHECK_EQ(rx.lost, 140 - 63);
 	CHECK(!link_rx_pending(&rx));
 	/* The next line, seconds later, is clean. */
@@ -85,7 +86,8 @@ TEST(test_link_rx_lost_goes_before_the_next_byte)
 	put_str("x\n");
 	CHECK_EQ(rx.lost, 39);             /* a new stretch, merged with the pending one */
 	drain(out, sizeof out);
-	CHECK(strcmp(out, "bcdefghi\nabcdefghi\nabcdefghi\nabcdefghi\nabcdefghi\nabcdefghi\nabc#") == 0);
+	CHECK(strcmp(out, "bcdefghi\nabcdefghi\nabcdefghi\n"
+	                  "abcdefghi\nabcdefghi\nabcdefghi\nabc#") == 0);
 	put_str("y\n");
 	drain(out, sizeof out);
 	CHECK(strcmp(out, "y\n") == 0);
@@ -184,7 +186,8 @@ TEST(test_link_rx_stop_behind_a_full_ring)
 	CHECK(link_rx_take_stop(&rx));
 	CHECK(link_rx_stop_ahead(&rx));
 	drain(out, sizeof out);
-	CHECK(strcmp(out, "status\nstatus\nstatus\nstatus\nstatus\nstatus\nstatus\nstatus\nstatus\n#!") == 0);
+	CHECK(strcmp(out, "status\nstatus\nstatus\nstatus\nstatus\n"
+	                  "status\nstatus\nstatus\nstatus\n#!") == 0);
 	CHECK(!link_rx_stop_ahead(&rx));
 	/* The stop's own start kept, its end lost. */
 	link_rx_init(&rx);

@@ -136,7 +136,8 @@ static int sim_open(sim_t *s, int wired)
 		{ "rep_state", &s->a_state }, { "rep_median", &s->a_median },
 		{ "rep_verdict", &s->a_verdict }, { "rep_fault", &s->a_fault }, { "rep_steps", &s->a_steps },
 	};
-	if (harness_symbols(&s->board, syms, sizeof syms / sizeof syms[0], "test_ir_avr", firmware()) != 0)
+	size_t n_syms = sizeof syms / sizeof syms[0];
+	if (harness_symbols(&s->board, syms, n_syms, "test_ir_avr", firmware()) != 0)
 		return -1;
 	s->wired = wired;
 	if (wired) {

@@ -60,7 +60,8 @@ TEST(test_movers_contact_driving_into_a_mover_is_a_collision)
 	CHECK_MSG(r.min_clearance_cm < 0.0, "%s", r.summary);
 	CHECK_MSG(strstr(r.messages, "the robot drove into the mover of line 3"), "%s", r.messages);
 	/* The picture marks the end as a contact. */
-	CHECK(strstr(robotsim_slurp(TMP "/into.svg"), "id=\"end\" fill=\"none\" stroke=\"#d62728\"") != NULL);
+	const char *svg = robotsim_slurp(TMP "/into.svg");
+	CHECK(strstr(svg, "id=\"end\" fill=\"none\" stroke=\"#d62728\"") != NULL);
 }
 
 TEST(test_movers_contact_a_mover_running_into_a_robot_at_rest)
