@@ -58,7 +58,8 @@ static umb_error_t square(const robot_t *r, int left)
 	for (int leg = 0; leg < 4; leg++) {
 		double odo_mm = SIDE_CM * 10.0;   /* what both wheels' counts say */
 		move(&p, odo_mm * r->wheel_l / r->set_l, odo_mm * r->wheel_r / r->set_r, r->track);
-		double turn_mm = (left ? 1.0 : -1.0) * 0.5 * r->set_track * PI / 2.0;   /* each wheel's share of 90 deg */
+		/* each wheel's share of 90 deg */
+		double turn_mm = (left ? 1.0 : -1.0) * 0.5 * r->set_track * PI / 2.0;
 		if (leg < 3)
 			move(&p, -turn_mm * r->wheel_l / r->set_l, turn_mm * r->wheel_r / r->set_r, r->track);
 	}

@@ -424,7 +424,8 @@ TEST(test_world_map_line_in_world_files)
 	CHECK_EQ(path_shortest(&w, &p), PATH_OK);     /* around the post */
 	CHECK(p.length_cm > hypot(200, 200) + 1);
 	path_free(&p);
-	CHECK_MSG(load_world("start -100 -100 0\ngoal 100 100\nmap maps/room.yaml smooth\nmap maps/room.yaml\n") == 0,
+	CHECK_MSG(load_world("start -100 -100 0\ngoal 100 100\n"
+	                     "map maps/room.yaml smooth\nmap maps/room.yaml\n") == 0,
 	          "%s", msg());
 
 	static const struct {

@@ -221,12 +221,16 @@ TEST(test_world_mover_queries_at_a_time)
 	world_sonar_ranges(&w, 0, 0, 0, r5, NULL);
 	CHECK(isnan(r5[2]));
 	/* With a box nearer than the mover, the box; with the box farther, the mover. */
-	CHECK_MSG(parse("start 0 0 0\ngoal 300 0\nbox 50 -5 60 5\nmover 10 100 100 -100 100 100\n") == 0, "%s", err);
+	CHECK_MSG(parse("start 0 0 0\ngoal 300 0\n"
+	                "box 50 -5 60 5\nmover 10 100 100 -100 100 100\n") == 0,
+	          "%s", err);
 	CHECK_EQ(world_sonar_range_at(&w, 1.0, 10, 0, 0, 15, 400, &range, NULL), 1);
 	CHECK_NEAR(range, 40, 1e-9);
 	CHECK_NEAR(world_clearance_at(&w, 1.0, 30, 0, 10, &who), 10, 1e-9);
 	CHECK_EQ(who, -1);
-	CHECK_MSG(parse("start 0 0 0\ngoal 300 0\nbox 200 -5 210 5\nmover 10 100 100 -100 100 100\n") == 0, "%s", err);
+	CHECK_MSG(parse("start 0 0 0\ngoal 300 0\n"
+	                "box 200 -5 210 5\nmover 10 100 100 -100 100 100\n") == 0,
+	          "%s", err);
 	CHECK_EQ(world_sonar_range_at(&w, 1.0, 10, 0, 0, 15, 400, &range, NULL), 1);
 	CHECK_NEAR(range, 80, 1e-9);
 }
@@ -246,7 +250,9 @@ TEST(test_world_mover_shortest_path_ignores_movers)
 
 TEST(test_world_mover_copy_is_independent)
 {
-	CHECK_MSG(parse("start 0 0 0\ngoal 300 0\nmover 10 100 100 -100 100 100\nmover 5 10 0 50 10 50\n") == 0, "%s", err);
+	CHECK_MSG(parse("start 0 0 0\ngoal 300 0\n"
+	                "mover 10 100 100 -100 100 100\nmover 5 10 0 50 10 50\n") == 0,
+	          "%s", err);
 	static world_t c;
 	CHECK_EQ(world_copy(&c, &w), 0);
 	CHECK_EQ(c.n_movers, 2);

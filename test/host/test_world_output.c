@@ -356,6 +356,8 @@ TEST(test_world_csv_header_is_exact)
 
 TEST(test_world_csv_rows)
 {
+	/* Hand layout: each row's fields in the CSV's order, its two sensor arrays together. */
+	/* clang-format off */
 	csv_row_t rows[2] = {
 		{ 1.25, 10, -20.126, 359.999, 10.5, -20, 0.001,
 		  { 12.346, NAN, 400, 2, 0 }, { 12, NAN, NAN, 3.5, -0.001 },
@@ -363,6 +365,7 @@ TEST(test_world_csv_rows)
 		{ 2.0, 0, 0, 0, 0, 0, 0, { 1, 2, 3, 4, 5 }, { 1, 2, 3, 4, 5 },
 		  99, 99, 99, 0, 0.5, 1e-7 },   /* side 0: no collision point, d/α/θ ignored */
 	};
+	/* clang-format on */
 	static const char *const extra[] = { "clear" };
 	double ex[2] = { 3.25, NAN };
 	int rc;

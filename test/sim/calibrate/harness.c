@@ -173,7 +173,8 @@ static void check_robot(int seed)
 	double bound = (TRUE_TRACK_MM / 10.0) * after / (2.0 * SIDE_CM * SIDE_CM) + 0.001;
 	CHECK_MSG(fabs(ratio / ratio_true - 1.0) <= bound, "robot %d: ratio %.5f, true %.5f (bound %.4f)", seed, ratio,
 	          ratio_true, bound);
-	CHECK(fabs(ratio / ratio_true - 1.0) < fabs(1.0 / ratio_true - 1.0));   /* closer than the defaults */
+	/* closer than the defaults */
+	CHECK(fabs(ratio / ratio_true - 1.0) < fabs(1.0 / ratio_true - 1.0));
 	double mean_true = 0.5 * (wheel[0] + wheel[1]), mean = 0.5 * (wl + wr);
 	CHECK_MSG(mean <= mean_true * 1.0005 && mean >= mean_true * 0.99, "robot %d: mean %.3f, true %.3f", seed, mean,
 	          mean_true);
