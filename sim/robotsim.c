@@ -815,7 +815,8 @@ static int open_outputs(const char *fw)
 			}
 	}
 	FILE *vcd_probe = NULL;
-	FILE **files[] = { &sim.svg, &sim.csv_file, &sim.uart_log, &vcd_probe };  /* --html: the desk's */
+	/* --html: the desk's */
+	FILE **files[] = { &sim.svg, &sim.csv_file, &sim.uart_log, &vcd_probe };
 	for (int i = 0; i < (int)(sizeof files / sizeof files[0]); i++) {
 		if (out[i].path && !(*files[i] = fopen(out[i].path, "w"))) {
 			fprintf(stderr, "robotsim: %s %s: %s\n", out[i].opt, out[i].path, strerror(errno));

@@ -170,7 +170,8 @@ static void check_adc_discipline(const sim_t *s)
 	/* Bursts at least IR_SAMPLE_MS apart (the tick's resolution: 1 ms). */
 	CHECK(s->burst_min_gap == UINT64_MAX ||
 	      s->burst_min_gap >= (uint64_t)(IR_SAMPLE_MS - 1) * (SIMBOARD_F_CPU / 1000u));
-	CHECK(s->isr.entries == (uint64_t)s->conv || s->isr.entries == (uint64_t)s->conv - 1); /* the last may be under way */
+	/* the last may be under way */
+	CHECK(s->isr.entries == (uint64_t)s->conv || s->isr.entries == (uint64_t)s->conv - 1);
 	CHECK_MSG(s->isr.max <= ISR_BUDGET, "ADC ISR %llu cycles", (unsigned long long)s->isr.max);
 	uint64_t total = s->board.avr->cycle;
 	CHECK_MSG(sleep_cycles > total * 95 / 100, "awake %.2f %%", 100.0 * (double)(total - sleep_cycles) / (double)total);
