@@ -35,10 +35,13 @@ static void on_input(struct avr_irq_t *irq, uint32_t value, void *param)
 
 void mux151_init(avr_t *avr, mux151_t *m, const char *name)
 {
+	/* Hand layout: the data inputs on one line, the selects, enable and outputs on the next. */
+	/* clang-format off */
 	static const char *const pins[MUX151_IRQ_COUNT] = {
 		"<d0", "<d1", "<d2", "<d3", "<d4", "<d5", "<d6", "<d7",
 		"<s0", "<s1", "<s2", "<e_n", ">y", ">w_n"
 	};
+	/* clang-format on */
 	char buf[MUX151_IRQ_COUNT][48];
 	const char *names[MUX151_IRQ_COUNT];
 	for (int i = 0; i < MUX151_IRQ_COUNT; i++) {
