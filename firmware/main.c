@@ -90,8 +90,8 @@ static struct {
 	uint8_t nav_ok : 1;                  /* the fuzzy tables passed fuzzy_init() */
 	uint8_t sonar_ready : 1;             /* every sensor has had a verdict (or the wait ran out) */
 	uint8_t link_wait : 1;               /* a command waits for room for its answer */
-	uint8_t plot_rest : 1;               /* the frame's second part is due (plot mode, or the
-	                                        infrared ranges line) */
+	/* the frame's second part is due (plot mode, or the infrared ranges line) */
+	uint8_t plot_rest : 1;
 } loop;
 static uint8_t fresh_acc;                /* sensors updated since the last control step */
 /* The state of the last step is the snapshot's (robot_snapshot.state, NAV_IDLE = 0 before
@@ -108,7 +108,9 @@ static uint16_t last_step_ms, last_telemetry_ms;
 
 /* The telemetry period (ms, 0: off) of the rate setting, 1000 / Hz: a table, not a byte of
  * RAM or a division per pass. */
-static const FLASH uint16_t telemetry_periods[] = { 0, 1000, 500, 333, 250, 200, 166, 142, 125, 111, 100 };
+static const FLASH uint16_t telemetry_periods[] = {
+	0, 1000, 500, 333, 250, 200, 166, 142, 125, 111, 100,
+};
 _Static_assert(sizeof telemetry_periods / sizeof telemetry_periods[0] == TELEMETRY_MAX_HZ + 1,
                "one period per telemetry rate");
 #define telemetry_period_ms (telemetry_periods[settings.telemetry_hz])
@@ -238,10 +240,11 @@ static NOINLINE NOCLONE void publish_snapshot(volatile robot_snapshot_t *s, cons
 	s->odo_y_mm = pose->y_mm;
 	s->odo_heading_cdeg = pose->heading_cdeg;
 	const sonar_bank_t *b = sonar_bank();
+	/* The sonar's own, as the navigation reads it; the fused picture is these and ir_cm,
+	 * fused again (fusion.h). */
 	for (uint8_t i = 0; i < ROBOT_SONAR_COUNT; i++)
-		s->sonar_cm[i] = (b->no_echo & (1u << i)) ? NAV_RANGE_NONE   /* the sonar's own, as */
-		               : b->r[i].cm;          /* the navigation reads it; the fused picture is */
-	s->fault_mask = sonar.fault_mask;        /* these and ir_cm, fused again (fusion.h) */
+		s->sonar_cm[i] = (b->no_echo & (1u << i)) ? NAV_RANGE_NONE : b->r[i].cm;
+	s->fault_mask = sonar.fault_mask;
 	const ir_bank_t *ib = ir_bank();
 	for (uint8_t k = 0; k < IR_COUNT; k++)
 		s->ir_cm[k] = ib->s[k].cm;
@@ -514,8 +517,18 @@ static NOINLINE uint8_t send_telemetry(uint32_t now, uint8_t part)
 	read_pose(&pose);
 	nav_output_t last;                   /* the last step's output */
 	last_output(&last);
-	telemetry_frame_t f = { now, &pose, &own, &last, nav.has_goal,
-	                        motor_target(MOTOR_LEFT), motor_target(MOTOR_RIGHT), far, &sonar, ir_fitted() ? ir_bank() : NULL };
+	telemetry_frame_t f = {
+		.t_ms = now,
+		.pose = &pose,
+		.sonar = &own,
+		.nav = &last,
+		.has_goal = nav.has_goal,
+		.wheel_l_mm_s = motor_target(MOTOR_LEFT),
+		.wheel_r_mm_s = motor_target(MOTOR_RIGHT),
+		.no_echo_mask = far,
+		.fused = &sonar,
+		.ir = ir_fitted() ? ir_bank() : NULL,
+	};
 	/* Leave room for a command's answer: telemetry is the first thing to give way. A line
 	 * that does not fit is not sent (and not counted: the next one comes soon). */
 	link_text_t t;
@@ -593,7 +606,7 @@ static void boot(void)
 	wdt_enable(WATCHDOG_TIMEOUT);
 	boot_banner(settings_boot);
 #if defined(DEFAULT_GOAL_X_CM) && defined(DEFAULT_GOAL_Y_CM)
-	nav_set_goal(&nav, (int32_t)(DEFAULT_GOAL_X_CM) * 10, (int32_t)(DEFAULT_GOAL_Y_CM) * 10, 0);
+	nav_set_goal(&nav, 10 * (int32_t)(DEFAULT_GOAL_X_CM), 10 * (int32_t)(DEFAULT_GOAL_Y_CM), 0);
 	if (loop.nav_ok)
 		nav_go(&nav);
 #endif

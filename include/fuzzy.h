@@ -58,8 +58,11 @@ typedef struct {
 	uint32_t rise_inv, fall_inv;
 } fuzzy_in_term_t;
 
-#define FUZZY_INV_(w) ((w) > 0 ? (uint32_t)((0x80000000UL + (uint32_t)(w) - 1u) / (uint32_t)((w) > 0 ? (w) : 1)) : 0u)
+#define FUZZY_INV_(w) ((w) > 0 ? (uint32_t)((0x80000000UL - 1u + (uint32_t)(w)) / (uint32_t)((w) > 0 ? (w) : 1)) : 0u)
+/* Braced initialiser: clang-format would lay its braces out as a block. */
+/* clang-format off */
 #define FUZZY_IN_TERM(a, b, c, d) { (a), (b), (c), (d), FUZZY_INV_((b) - (a)), FUZZY_INV_((d) - (c)) }
+/* clang-format on */
 
 /* An output term: trapezoid in whole output units, with the constants of its clipped area
  * and moment (derived; FUZZY_OUT_TERM computes them, fuzzy_init() checks them):
@@ -70,10 +73,13 @@ typedef struct {
 	int16_t l6, w3, k1, k2, k3;
 } fuzzy_out_term_t;
 
-#define FUZZY_OUT_TERM(a, b, c, d) {                                                      \
-	(a), (b), (c), (d), 6 * ((d) - (a)), 3 * (((b) - (a)) + ((d) - (c))),                 \
-	3 * ((d) * (d) - (a) * (a)), 3 * ((a) * ((b) - (a)) + (d) * ((d) - (c))),               \
+/* Braced initialiser: clang-format would lay its braces out as a block. */
+/* clang-format off */
+#define FUZZY_OUT_TERM(a, b, c, d) {                                          \
+	(a), (b), (c), (d), 6 * ((d) - (a)), 3 * (((b) - (a)) + ((d) - (c))),     \
+	3 * ((d) * (d) - (a) * (a)), 3 * ((a) * ((b) - (a)) + (d) * ((d) - (c))), \
 	((d) - (c)) * ((d) - (c)) - ((b) - (a)) * ((b) - (a)) }
+/* clang-format on */
 
 typedef struct {
 	const FLASH fuzzy_in_term_t *terms;
@@ -86,8 +92,9 @@ typedef struct {
 	uint8_t n_terms;
 	int8_t min, max;                  /* universe, in units */
 	uint16_t scale;                   /* result counts per unit (θ: 100 = centidegrees) */
-	uint8_t mamdani_only;             /* 1: plain Mamdani, no side rule (and no two-sided
-	                                     cells); 0: the side rule, as for the paper's θ */
+	/* 1: plain Mamdani, no side rule (and no two-sided cells); 0: the side rule, as for the
+	 * paper's θ */
+	uint8_t mamdani_only;
 } fuzzy_output_t;
 
 /* A rule cell: IF in0 IS row AND in1 IS column THEN out IS out[σ]. Cells with the same
@@ -107,19 +114,20 @@ typedef struct {
 typedef enum {
 	FUZZY_OK = 0,
 	FUZZY_ERR_TERM_COUNT = -1,        /* no terms, or more than FUZZY_MAX_TERMS */
-	FUZZY_ERR_TERM_SHAPE = -2,        /* breakpoints not a <= b <= c <= d, zero width, or
-	                                     outside the universe */
+	/* breakpoints not a <= b <= c <= d, zero width, or outside the universe */
+	FUZZY_ERR_TERM_SHAPE = -2,
 	FUZZY_ERR_UNSORTED = -3,          /* terms not in ascending order (of a, then d, then b) */
-	FUZZY_ERR_OVERLAP = -4,           /* a term overlaps beyond its neighbours, or (output)
-	                                     neighbours overlap outside their facing edges */
+	/* a term overlaps beyond its neighbours, or (output) neighbours overlap outside their facing
+	 * edges */
+	FUZZY_ERR_OVERLAP = -4,
 	FUZZY_ERR_DERIVED = -5,           /* rise_inv/fall_inv disagree with the breakpoints */
 	FUZZY_ERR_RULE_TERM = -6,         /* a rule names a term the output does not have */
-	FUZZY_ERR_RULE_SIDE = -7,         /* a consequent straddles 0, or a two-sided cell's L
-	                                     term is not on the left (θ > 0) side or R not right,
-	                                     or a two-sided cell in a mamdani_only system */
+	/* a consequent straddles 0, or a two-sided cell's L term is not on the left (θ > 0) side or
+	 * R not right, or a two-sided cell in a mamdani_only system */
+	FUZZY_ERR_RULE_SIDE = -7,
 	FUZZY_ERR_RULE_NUMBER = -8,       /* rule number 0 or used twice */
-	FUZZY_ERR_OUTPUT_RANGE = -9       /* output breakpoints or scale beyond the limits, or
-	                                     mamdani_only neither 0 nor 1 */
+	/* output breakpoints or scale beyond the limits, or mamdani_only neither 0 nor 1 */
+	FUZZY_ERR_OUTPUT_RANGE = -9
 } fuzzy_status_t;
 
 /* Engine state derived from a validated system (RAM: 17 bytes). */
