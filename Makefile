@@ -35,15 +35,33 @@
 #   test/fuzz/fuzz_*.c     libFuzzer targets (clang) -> build/fuzz/fuzz_*, seeds in
 #                          test/fuzz/corpus/<name>/; make test runs each for FUZZ_TEST_SECONDS.
 
-MCU        ?= atmega128
+# BOARD: the board built for (include/board/BOARD.h): atmega128 (the robot's own board) or
+# mega2560 (an Arduino Mega 2560). The MCU, avrdude's part, the programmer's defaults and the
+# build directory follow from it; both boards' builds coexist (build/, build/mega2560/).
+BOARDS     := atmega128 mega2560
+BOARD      ?= atmega128
+ifeq ($(filter $(BOARD),$(BOARDS)),)
+$(error BOARD=$(BOARD) is not a board of this project: use one of $(BOARDS))
+endif
+BOARD_MCU_atmega128   := atmega128
+BOARD_MCU_mega2560    := atmega2560
+BOARD_PART_atmega128  := m128
+BOARD_PART_mega2560   := m2560
+BOARD_BUILD_atmega128 := build
+BOARD_BUILD_mega2560  := build/mega2560
+# The host build (simulator, harnesses) reads the same board header: this picks it.
+BOARD_HOST_DEFINE_mega2560 := -DBOARD_MEGA2560
+MCU        := $(BOARD_MCU_$(BOARD))
 F_CPU      ?= 16000000
 # avrdude: an ISP programmer on PDI/PDO (usbasp, avrisp2, stk500v2 PORT=/dev/ttyACM0, ...),
 # or MegaCore's urboot serial bootloader: PROGRAMMER=urclock PORT=/dev/ttyUSB0 (BAUD=).
 # BITCLOCK (avrdude -B, us): a factory-new chip runs at 1 MHz until `make fuses`; usbasp and
 # the like then need BITCLOCK=10 or slower.
-PROGRAMMER ?= usbasp
-PORT       ?= usb
-BAUD       ?=
+# The Arduino Mega 2560 is programmed through its stk500v2 bootloader over USB:
+# PROGRAMMER=wiring PORT=/dev/ttyACM0 at 115200 baud, without chip erase (-D).
+PROGRAMMER ?= $(if $(filter mega2560,$(BOARD)),wiring,usbasp)
+PORT       ?= $(if $(filter wiring,$(PROGRAMMER)),/dev/ttyACM0,usb)
+BAUD       ?= $(if $(filter wiring,$(PROGRAMMER)),115200)
 BITCLOCK   ?=
 # BOOTLOADER=urboot: the chip carries urboot (burnt once over ISP), whose fuses reserve the
 # smallest boot section (512 words) and start there; empty: reset starts the application.
@@ -52,16 +70,26 @@ BOOTLOADER ?=
 # kept through a chip erase (the settings survive reflashing), brown-out detection at 4.0 V,
 # ATmega103 compatibility off, watchdog under software control. Each bit is explained in
 # README.md ("Fuses").
+# The Arduino Mega 2560 (over ISP only: its bootloader cannot write fuses): the Arduino's own
+# fuses (16 MHz crystal, JTAG off, 4096-word boot section holding the stk500v2 bootloader,
+# reset into it) with the EEPROM kept through a chip erase and brown-out at 4.3 V (the
+# level nearest the ATmega128's 4.0 V).
+ifeq ($(BOARD),mega2560)
+LFUSE      ?= 0xFF
+HFUSE      ?= 0xD0
+EFUSE      ?= 0xFC
+else
 LFUSE      ?= 0x3F
 HFUSE      ?= $(if $(filter urboot,$(BOOTLOADER)),0xC6,0xC1)
 EFUSE      ?= 0xFF
+endif
 
 # FUZZY_SYSTEM=path/to/file.fll|.fis|.fcl: the firmware (robot.elf, robot_apf.elf) with that
 # fuzzy controller in place of the paper's tables, compiled by fuzzy_tool import --firmware
 # (refused with file:line when the engine cannot run it exactly; fuzzy_init() checks it again
 # at boot), built apart in build/fuzzy-NAME. Tests keep testing the paper's tables.
 FUZZY_SYSTEM ?=
-BUILD   ?= build$(if $(FUZZY_SYSTEM),/fuzzy-$(basename $(notdir $(FUZZY_SYSTEM))))
+BUILD   ?= $(BOARD_BUILD_$(BOARD))$(if $(FUZZY_SYSTEM),/fuzzy-$(basename $(notdir $(FUZZY_SYSTEM))))
 # ONLY="word ..." builds and tests just the sources whose path contains one of the words
 # (plus the core: fuzzy, sys, math, simboard, drive_rig, testlib, the simulator's parts, world and physics), e.g. `make ONLY=sonar BUILD=build/sonar test`
 # while other parts are in progress. Empty (the default) means everything.
@@ -90,7 +118,7 @@ EXTRA_AVR_FLAGS ?=
 AVR_FLAGS := -mmcu=$(MCU) -DF_CPU=$(F_CPU)UL -Os -g -ffunction-sections -fdata-sections \
              -fshort-enums -fno-common $(COMMON) $(EXTRA_AVR_FLAGS)
 AVR_LDFL  := -mmcu=$(MCU) -Wl,--gc-sections
-HOST_FLAGS:= -O2 -g -fno-common $(COMMON) -Itest/lib -Itest/host -Isim -Itools/lib -isystem /usr/include/simavr
+HOST_FLAGS:= -O2 -g -fno-common $(COMMON) $(BOARD_HOST_DEFINE_$(BOARD)) -Itest/lib -Itest/host -Isim -Itools/lib -isystem /usr/include/simavr
 # libpng: the simulator reads PNG occupancy-grid maps (sim/world/world_map.c).
 MAP_LIBS    := -lpng
 SIMAVR_LIBS := -lsimavr -lelf -lm $(MAP_LIBS)
@@ -99,7 +127,7 @@ DESK_LIBS   := -lsimavrparts -lpthread
 # Fuzz builds: the portable sources and the simulator's world code (no simavr) with sanitizers.
 FUZZ_SAN  := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_FLAGS:= -g -O1 $(FUZZ_SAN) -std=gnu99 -Wall -Wextra -Werror -Wno-unused-command-line-argument \
-             -Iinclude -Isim -Itest/lib -Itest/host -Itools/lib -MMD -MP
+             $(BOARD_HOST_DEFINE_$(BOARD)) -Iinclude -Isim -Itest/lib -Itest/host -Itools/lib -MMD -MP
 
 # ---------------------------------------------------------------- source sets
 LIB_SRCS      := $(call only,$(sort $(wildcard src/*/*.c)))
@@ -283,10 +311,11 @@ size: $(FIRMWARE)
 	@$(AVR_SIZE) -C --mcu=$(MCU) $(FIRMWARE) | grep -E 'Program|Data'
 
 # ---------------------------------------------------------------- flashing (avrdude)
-AVRDUDE_OPTS = -p m128 -c $(PROGRAMMER) -P $(PORT) $(if $(BAUD),-b $(BAUD)) $(if $(BITCLOCK),-B $(BITCLOCK))
+AVRDUDE_OPTS = -p $(BOARD_PART_$(BOARD)) -c $(PROGRAMMER) -P $(PORT) $(if $(BAUD),-b $(BAUD)) $(if $(BITCLOCK),-B $(BITCLOCK)) \
+               $(if $(filter wiring,$(PROGRAMMER)),-D)
 # A serial bootloader needs a serial port, and cannot write fuses.
-flash_port_check = @case "$(PROGRAMMER):$(PORT)" in urclock:usb) echo "make $@: PROGRAMMER=urclock needs \
-  the serial PORT of the board, e.g. PORT=/dev/ttyUSB0" >&2; exit 1;; esac
+flash_port_check = @case "$(PROGRAMMER):$(PORT)" in urclock:usb|wiring:usb) echo "make $@: PROGRAMMER=$(PROGRAMMER) needs \
+  the serial PORT of the board, e.g. PORT=$(if $(filter wiring,$(PROGRAMMER)),/dev/ttyACM0,/dev/ttyUSB0)" >&2; exit 1;; esac
 
 deps-flash:
 	@tools/ensure-deps.sh --with-avrdude
@@ -296,7 +325,7 @@ flash: deps-flash $(FIRMWARE:.elf=.hex)
 	$(AVRDUDE) $(AVRDUDE_OPTS) -U flash:w:$(FIRMWARE:.elf=.hex):i
 
 fuses: deps-flash
-	@case "$(PROGRAMMER)" in urclock) echo "make fuses: a bootloader cannot write fuses: use an ISP \
+	@case "$(PROGRAMMER)" in urclock|wiring) echo "make fuses: a bootloader ($(PROGRAMMER)) cannot write fuses: use an ISP \
 	  programmer (PROGRAMMER=usbasp, avrisp2, ...), with BOOTLOADER=urboot if the chip has it" >&2; exit 1;; esac
 	$(AVRDUDE) $(AVRDUDE_OPTS) -U lfuse:w:$(LFUSE):m -U hfuse:w:$(HFUSE):m -U efuse:w:$(EFUSE):m
 
@@ -466,4 +495,5 @@ $(SIM_TOOLS): $(SIM_DIR)/%: $(HOST_DIR)/obj/sim/tools/%.o $(SIM_LIB) $(HOST_LIB)
 	@mkdir -p $(@D)
 	$(HOST_CC) $^ $(SIMAVR_LIBS) -o $@
 
--include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
+# (Not another board's build nested below this one: build/mega2560 under build.)
+-include $(shell find $(BUILD) -path $(BUILD)/mega2560 -prune -o -name '*.d' -print 2>/dev/null)

@@ -40,6 +40,10 @@
 #define BOARD_ATMEGA128_H
 
 #define BOARD_NAME "atmega128"
+/* For the simulator: simavr's core, the ELF's AVR architecture (e_flags), SRAM's start. */
+#define BOARD_SIM_MCU     "atmega128"
+#define BOARD_ELF_ARCH    51         /* avr51: 128 KB of flash, 2-byte program counter */
+#define BOARD_SRAM_START  0x100
 
 /* ==== The builder's pins: free GPIO, move them here ===================================== */
 
@@ -73,25 +77,8 @@
 #define PIN_ECHO_PORT           E
 #define PIN_ECHO_BIT            7
 
-/* Motor enables: Timer1's compare outputs OC1A (left) and OC1B (right). */
-#define PIN_MOTOR_L_EN_PORT     B
-#define PIN_MOTOR_L_EN_BIT      5
-#define PIN_MOTOR_R_EN_PORT     B
-#define PIN_MOTOR_R_EN_BIT      6
-
-/* Encoder A channels: any-edge external interrupts INT4 and INT5 (INTn is PEn). */
-#define PIN_ENC_L_A_PORT        E
-#define PIN_ENC_L_A_BIT         4
-#define PIN_ENC_R_A_PORT        E
-#define PIN_ENC_R_A_BIT         5
-#define ENC_L_INT_NUM           4     /* external interrupt numbers of the A channels */
-#define ENC_R_INT_NUM           5
-
-/* Command link: USART1, RXD1 = PD2, TXD1 = PD3; 38400 8N1. */
-#define LINK_USART_NUM          1     /* simavr: AVR_IOCTL_UART_GETIRQ('0' + LINK_USART_NUM) */
-#define PIN_LINK_RX_PORT        D
-#define PIN_LINK_RX_BIT         2
-#define LINK_BAUD               38400UL
+/* Motor enables (OC1A/OC1B), encoder A channels (INT4/INT5), command link (USART1). */
+#include "board/megaavr_shared.h"
 
 /* Infrared rangers: Sharp GP2Y0A21 outputs on ADC inputs (ir_config.h: how many). Ranger k's
  * output on PF(PIN_IR_ADC_CH0 + k), ADC channel PIN_IR_ADC_CH0 + k (ADCn is PFn); PF0-PF3
@@ -103,18 +90,6 @@
 /* These are the chip's: another pin means another peripheral (and its part below). */
 #if PIN_ECHO_BIT != 7
 #error "board/atmega128.h: the echo is ICP3 = PE7"
-#endif
-#if PIN_MOTOR_L_EN_BIT != 5 || PIN_MOTOR_R_EN_BIT != 6
-#error "board/atmega128.h: the motor enables are OC1A (PB5) and OC1B (PB6)"
-#endif
-#if ENC_L_INT_NUM < 4 || ENC_L_INT_NUM > 7 || ENC_R_INT_NUM < 4 || ENC_R_INT_NUM > 7
-#error "board/atmega128.h: the encoder A channels need any-edge interrupts: INT4..INT7"
-#endif
-#if PIN_ENC_L_A_BIT != ENC_L_INT_NUM || PIN_ENC_R_A_BIT != ENC_R_INT_NUM
-#error "board/atmega128.h: INTn is pin PEn: the A channels' bits must equal their interrupt numbers"
-#endif
-#if LINK_USART_NUM != 1 || PIN_LINK_RX_BIT != 2
-#error "board/atmega128.h: the link is USART1, RXD1 = PD2"
 #endif
 
 /* ==== Interrupt vectors by role: avr-libc's __vector_N numbers ========================== */
@@ -152,69 +127,25 @@
 #define SONAR_TIMER_CAPTURE_vect   TIMER3_CAPT_vect
 #define SONAR_TIMER_COMPARE_vect   TIMER3_COMPA_vect
 /* The echo pin's external interrupt (INT7 shares PE7 with ICP3): its sense bits, set to an
- * edge mode and left disabled by the sonar driver. */
+ * edge mode (falling) and left disabled by the sonar driver. */
 #define SONAR_ECHO_INT_SENSE       EICRB
 #define SONAR_ECHO_INT_SENSE_0     ISC70
 #define SONAR_ECHO_INT_SENSE_1     ISC71
+#define SONAR_ECHO_INT_EDGE_MODE()                                     \
+	(SONAR_ECHO_INT_SENSE = (uint8_t)((SONAR_ECHO_INT_SENSE & (uint8_t)~(3 << SONAR_ECHO_INT_SENSE_0)) | \
+	                                  (1 << SONAR_ECHO_INT_SENSE_1)))
 
-/* Motor PWM: Timer1, 10-bit fast PWM on OC1A (left enable) and OC1B (right enable). */
-#define PWM_TIMER_CONTROL_A        TCCR1A
-#define PWM_TIMER_CONTROL_B        TCCR1B
-#define PWM_LEFT_OCR               OCR1A
-#define PWM_RIGHT_OCR              OCR1B
-#define PWM_LEFT_CONNECT           (1 << COM1A1) /* in PWM_TIMER_CONTROL_A: non-inverting */
-#define PWM_RIGHT_CONNECT          (1 << COM1B1)
-#define PWM_TIMER_MODE_A           ((1 << WGM11) | (1 << WGM10)) /* fast PWM 10-bit: */
-#define PWM_TIMER_MODE_B           (1 << WGM12)                  /* WGM13:0 = 0111 */
-#define PWM_TIMER_CLOCK_DIV1       (1 << CS10)   /* in PWM_TIMER_CONTROL_B */
+/* Motor PWM (Timer1), encoders (INT4/INT5), command link (USART1), infrared (the ADC):
+ * board/megaavr_shared.h, included above. */
 
-/* Encoders: INT4/INT5. Their sense bits are a pair per interrupt in EICRB (INT4..INT7). */
-#define ENC_INT_MASK               EIMSK
-#define ENC_INT_FLAGS              EIFR
-#define ENC_INT_SENSE              EICRB
-#define ENC_INT_SENSE_SHIFT(n)     (2 * ((n) - 4))
-#define ENC_L_vect                 INT4_vect
-#define ENC_R_vect                 INT5_vect
-
-/* Command link: USART1. */
-#define LINK_UBRRH                 UBRR1H
-#define LINK_UBRRL                 UBRR1L
-#define LINK_UCSRA                 UCSR1A
-#define LINK_UCSRB                 UCSR1B
-#define LINK_UCSRC                 UCSR1C
-#define LINK_UDR                   UDR1
-#define LINK_DOR                   DOR1     /* in LINK_UCSRA: data overrun */
-#define LINK_U2X                   U2X1     /* in LINK_UCSRA: double speed */
-#define LINK_FE                    FE1      /* in LINK_UCSRA: framing error */
-#define LINK_RXCIE                 RXCIE1   /* in LINK_UCSRB */
-#define LINK_UDRIE                 UDRIE1
-#define LINK_RXEN                  RXEN1
-#define LINK_TXEN                  TXEN1
-#define LINK_UCSZ1                 UCSZ11   /* in LINK_UCSRC: character size */
-#define LINK_UCSZ0                 UCSZ10
-#define LINK_RX_vect               USART1_RX_vect
-#define LINK_UDRE_vect             USART1_UDRE_vect
-
-/* Infrared rangers: the ADC, internal 2.56 V reference, left-adjusted (ADCH is the 8-bit
- * code), F_CPU / 128. */
-#define IR_ADC_MUX                 ADMUX
-#define IR_ADC_CONTROL             ADCSRA
-#define IR_ADC_RESULT_HIGH         ADCH
-#define IR_ADC_MUX_CHANNEL_MASK    0x07u    /* ADMUX's channel bits for ADC0..ADC7 */
-#define IR_ADC_REFERENCE_2V56      ((1 << REFS1) | (1 << REFS0))
-#define IR_ADC_LEFT_ADJUST         (1 << ADLAR)
-#define IR_ADC_ENABLE              (1 << ADEN)
-#define IR_ADC_INT_ENABLE          (1 << ADIE)
-#define IR_ADC_CLOCK_DIV128        ((1 << ADPS2) | (1 << ADPS1) | (1 << ADPS0))
-#define IR_ADC_START               (1 << ADSC)
-#define IR_ADC_vect                ADC_vect
-
-/* System tick: Timer0 in CTC mode (TOP = OCR0), F_CPU / 64 (CS02 alone on this timer). */
+/* System tick: Timer0 in CTC mode (TOP = OCR0), F_CPU / 64 (CS02 alone on this timer); the
+ * mode and the clock share TCCR0, one write. */
 #define TICK_TIMER_CONTROL         TCCR0
-#define TICK_TIMER_COMPARE         OCR0
-#define TICK_TIMER_INT_MASK        TIMSK
 #define TICK_TIMER_CTC             (1 << WGM01)
 #define TICK_TIMER_CLOCK_DIV64     (1 << CS02)
+#define TICK_TIMER_START_CTC_DIV64() (TICK_TIMER_CONTROL = TICK_TIMER_CTC | TICK_TIMER_CLOCK_DIV64)
+#define TICK_TIMER_COMPARE         OCR0
+#define TICK_TIMER_INT_MASK        TIMSK
 #define TICK_TIMER_COMPARE_IE      OCIE0    /* in TICK_TIMER_INT_MASK */
 #define TICK_vect                  TIMER0_COMP_vect
 
@@ -232,17 +163,11 @@
 #define RESET_EXTERNAL             EXTRF
 #define RESET_JTAG                 JTRF
 
-/* (Only where avr-libc's header was read: a static checker may not read it.) */
-#if defined(INT4_vect_num) &&                                                               \
-	(INT4_vect_num != BOARD_VECTOR_ENC_L || INT5_vect_num != BOARD_VECTOR_ENC_R ||          \
-	TIMER0_COMP_vect_num != BOARD_VECTOR_TICK || ADC_vect_num != BOARD_VECTOR_IR_ADC ||     \
-	TIMER3_CAPT_vect_num != BOARD_VECTOR_SONAR_CAPTURE ||                                   \
-	TIMER3_COMPA_vect_num != BOARD_VECTOR_SONAR_COMPARE ||                                  \
-	USART1_RX_vect_num != BOARD_VECTOR_LINK_RX || USART1_UDRE_vect_num != BOARD_VECTOR_LINK_UDRE)
+/* This chip's own vectors' numbers against avr-libc's (board.h checks the shared ones), only
+ * where avr-libc's header was read (a static checker may not read it). */
+#if defined(TIMER0_COMP_vect_num) && (TIMER0_COMP_vect_num != BOARD_VECTOR_TICK || \
+	TIMER3_CAPT_vect_num != BOARD_VECTOR_SONAR_CAPTURE || TIMER3_COMPA_vect_num != BOARD_VECTOR_SONAR_COMPARE)
 #error "board/atmega128.h: a BOARD_VECTOR_* number disagrees with its vector"
-#endif
-#if defined(EE_READY_vect_num) && EE_READY_vect_num != BOARD_VECTOR_EEPROM_READY
-#error "board/atmega128.h: BOARD_VECTOR_EEPROM_READY disagrees with EE_READY_vect"
 #endif
 #endif /* __AVR__ */
 

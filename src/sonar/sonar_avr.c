@@ -236,9 +236,8 @@ sonar_err_t sonar_init(const sonar_params_t *p)
 	SEL_DDR |= SEL_MASK;
 	DDR_REG(PIN_ECHO_PORT) &= (uint8_t)~ECHO_MASK;
 	PORT_REG(PIN_ECHO_PORT) &= (uint8_t)~ECHO_MASK;     /* no pull-up on the echo */
-	/* The echo pin's external interrupt: falling edge, left off. */
-	SONAR_ECHO_INT_SENSE = (uint8_t)((SONAR_ECHO_INT_SENSE & (uint8_t)~(3 << SONAR_ECHO_INT_SENSE_0)) |
-	                                 (1 << SONAR_ECHO_INT_SENSE_1));
+	/* The echo pin's external interrupt, where it has one: an edge mode, left off. */
+	SONAR_ECHO_INT_EDGE_MODE();
 
 	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
 		isr.pos = 0;

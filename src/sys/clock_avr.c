@@ -1,4 +1,4 @@
-/* clock_avr.c: the board's tick timer (Timer0 on the ATmega128) as a 1 kHz tick (see clock.h).
+/* clock_avr.c: the board's tick timer (Timer0 on both boards) as a 1 kHz tick (see clock.h).
  * The ISR only counts (the carry into the upper bytes every 256 ticks is its longest path):
  * make bench prints the tick's share of the CPU. */
 #include <avr/interrupt.h>
@@ -22,7 +22,7 @@ static volatile union {
 void clock_init(void)
 {
 	/* The tick timer (board.h): CTC, prescaler 64, TOP = 249. */
-	TICK_TIMER_CONTROL = TICK_TIMER_CTC | TICK_TIMER_CLOCK_DIV64;
+	TICK_TIMER_START_CTC_DIV64();
 	TICK_TIMER_COMPARE = (uint8_t)(F_CPU / (64UL * CLOCK_TICK_HZ) - 1);
 	TICK_TIMER_INT_MASK |= (1 << TICK_TIMER_COMPARE_IE);
 }
