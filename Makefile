@@ -240,9 +240,25 @@ host: $(HOST_ALL)
 tests: $(HOST_TESTS) $(SIM_TEST_BINS) $(SIM_TEST_ELFS) $(if $(strip $(ONLY)),,$(FIRMWARE)) $(HOST_ALL) \
        $(FUZZERS) $(SAN_TESTS) $(if $(filter %/test_settings,$(SIM_TEST_BINS)),$(FIRMWARE_NEXT))
 
-_test: tests
+_test: tests $(SECOND_BOARD_TESTS)
 	@FUZZ_SECONDS=$(FUZZ_TEST_SECONDS) tools/run-tests.sh $(HOST_TESTS) $(SIM_TEST_BINS) $(FUZZERS) $(SAN_TESTS) \
-	  $(if $(strip $(ONLY)),,tools/lint.sh tools/flash-check.sh)
+	  $(SECOND_BOARD_BINS) $(if $(strip $(ONLY)),,tools/lint.sh tools/flash-check.sh)
+
+# make test covers both boards: on the ATmega128 (the default) it also builds the Arduino
+# Mega 2560's firmware, simulator and simavr tests in BUILD/mega2560 (a make of its own,
+# BOARD=mega2560) and runs its simavr tests (test/sim/*: drivers, firmware, robotsim's
+# integration tests) with the others, for one total line. Not with ONLY.
+SECOND_BOARD       := $(if $(and $(filter atmega128,$(BOARD)),$(if $(strip $(ONLY)),,1)),mega2560)
+SECOND_BOARD_BUILD := $(BUILD)/mega2560
+SECOND_BOARD_TESTS := $(if $(SECOND_BOARD),tests-second-board)
+SECOND_BOARD_BINS  := $(if $(SECOND_BOARD),$(addprefix $(SECOND_BOARD_BUILD)/sim/test_,$(SIM_TESTS)))
+.PHONY: tests-second-board board-sim-tests
+tests-second-board: tests
+	@$(MAKE) --no-print-directory BOARD=$(SECOND_BOARD) BUILD=$(SECOND_BOARD_BUILD) board-sim-tests
+# What the simavr tests of one board need (the host tests, fuzzers and sanitizer builds are
+# the board's alike and run once).
+board-sim-tests: $(SIM_TEST_BINS) $(SIM_TEST_ELFS) $(FIRMWARE) $(FIRMWARE:.elf=.hex) $(FIRMWARE_APF) $(FIRMWARE_NEXT) $(HOST_ALL) \
+                 $(EEPROM_IMAGE) $(CALIB_IMAGES)
 
 # The flashing check (tools/flash-check.sh) needs avrdude (installed after the tests' other
 # groups: one apt-get at a time) and the EEPROM image.
@@ -289,7 +305,7 @@ BENCH_WORLDS ?= 34
 _bench: _bench_fuzzy _bench_nav $(FIRMWARE) $(FIRMWARE_APF) $(ROBOTSIM) $(SIM_TOOLS) $(call calib_image,1,real)
 # The fault matrix's block of tools/bench.sh drives robot 1 calibrated in harsh too.
 _bench: $(call calib_image,1,harsh)
-	@tools/bench.sh $(BUILD) $(BENCH_WORLDS)
+	@MCU=$(MCU) tools/bench.sh $(BUILD) $(BENCH_WORLDS)
 
 # Cycles and stack per navigation step on the simulated ATmega128 (20000 random steps).
 _bench_nav: $(SIM_DIR)/test_nav_avr $(AVR_DIR)/test_nav_avr.elf

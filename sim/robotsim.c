@@ -1082,7 +1082,7 @@ int main(int argc, char **argv)
 	       "ram_static_bytes=%u ghost_echoes=%u odo_error_cm=%s\n",
 	       world_profile_name(sim.opt.profile), sim.t_end, wall, wall > 0 ? sim.t_end / wall : 0.0,
 	       cycles ? 100.0 * (double)(cycles - sim.board.sleep_cycles) / (double)cycles : 0.0,
-	       simboard_stack_peak(&sim.board), (unsigned)(sim.board.data_end - 0x100), ghosts, odo_error);
+	       simboard_stack_peak(&sim.board), (unsigned)(sim.board.data_end - BOARD_SRAM_START), ghosts, odo_error);
 
 	world_summary_t s = { sim.result, sim.t_end, sim.path_cm,
 	                      sim.shortest.status == PATH_OK ? sim.shortest.length_cm : INFINITY,

@@ -48,9 +48,43 @@ static void no_level_polling(avr_t *avr)
 		avr_extint_set_strict_lvl_trig(avr, i, 0);
 }
 
+/* The AVR architecture an ELF is built for (e_flags' low 7 bits: 51 = avr51, 6 = avr6), or
+ * -1 when the file is not a 32-bit little-endian AVR ELF (ELF32 header: e_machine at byte
+ * 18, e_flags at 36). */
+static int elf_avr_arch(const char *path)
+{
+	unsigned char h[52];
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return -1;
+	size_t n = fread(h, 1, sizeof h, f);
+	fclose(f);
+	if (n != sizeof h || memcmp(h, "\177ELF", 4) != 0 || h[4] != 1 || h[5] != 1)
+		return -1;
+	if ((h[18] | h[19] << 8) != 83)      /* EM_AVR */
+		return -1;
+	uint32_t flags = (uint32_t)h[36] | (uint32_t)h[37] << 8 | (uint32_t)h[38] << 16 | (uint32_t)h[39] << 24;
+	return (int)(flags & 0x7Fu);
+}
+
+/* The board of each AVR architecture this project builds for. */
+static const char *board_of_arch(int arch)
+{
+	return arch == 51 ? "atmega128 (avr51)" : arch == 6 ? "mega2560 (avr6)" : "another AVR";
+}
+
 int simboard_load(simboard_t *b, const char *elf_path)
 {
 	memset(b, 0, sizeof *b);
+	/* A firmware of the other board would run in the wrong core: registers and vectors
+	 * elsewhere, 2- or 3-byte return addresses. Refused before simavr reads it. */
+	int arch = elf_avr_arch(elf_path);
+	if (arch >= 0 && arch != BOARD_ELF_ARCH) {
+		fprintf(stderr, "simboard: '%s' is built for %s, this simulator for %s: build both with "
+		        "the same BOARD (make BOARD=%s)\n", elf_path, board_of_arch(arch),
+		        board_of_arch(BOARD_ELF_ARCH), BOARD_NAME);
+		return -1;
+	}
 	avr_global_logger_set(quiet_logger);
 	elf_firmware_t *fw = calloc(1, sizeof *fw);
 	if (!fw) {
@@ -62,9 +96,9 @@ int simboard_load(simboard_t *b, const char *elf_path)
 		free(fw);
 		return -1;
 	}
-	b->avr = avr_make_mcu_by_name("atmega128");
+	b->avr = avr_make_mcu_by_name(BOARD_SIM_MCU);
 	if (!b->avr) {
-		fprintf(stderr, "simboard: simavr has no atmega128 core\n");
+		fprintf(stderr, "simboard: simavr has no " BOARD_SIM_MCU " core\n");
 		free(fw);
 		return -1;
 	}
@@ -85,9 +119,9 @@ int simboard_load(simboard_t *b, const char *elf_path)
 	b->vectors_end = vectors_end > 0 ? (uint32_t)vectors_end : 0;
 	b->bad_interrupt = bad > 0 ? (uint32_t)bad : 0;
 	/* The linker's _end closes .data, .bss and .noinit (which the ELF loader does not
-	 * count); without the symbol, .data + .bss from SRAM's start at 0x100. */
+	 * count); without the symbol, .data + .bss from SRAM's start (board.h). */
 	long end = simboard_symbol(b, "_end");
-	b->data_end = end > 0 ? (uint32_t)end : fw->datasize + fw->bsssize + 0x100;
+	b->data_end = end > 0 ? (uint32_t)end : fw->datasize + fw->bsssize + BOARD_SRAM_START;
 	return 0;
 }
 
@@ -361,7 +395,7 @@ int simboard_run(simboard_t *b, double seconds, const volatile int *stop)
 
 avr_t *simboard_bare_mcu(void)
 {
-	avr_t *avr = avr_make_mcu_by_name("atmega128");
+	avr_t *avr = avr_make_mcu_by_name(BOARD_SIM_MCU);
 	if (!avr)
 		return NULL;
 	avr_init(avr);

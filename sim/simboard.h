@@ -1,6 +1,6 @@
 /*
- * simboard: an ATmega128 in simavr 1.6, set up the way every harness of this project needs
- * it: 16 MHz, no wall-clock sleeping, no UART throttling,
+ * simboard: the board's MCU (board.h: an ATmega128 or, BOARD=mega2560, an ATmega2560) in
+ * simavr 1.6, set up the way every harness of this project needs it: 16 MHz, no wall-clock sleeping, no UART throttling,
  * no level-triggered external-interrupt polling, and lookup of the firmware's symbols.
  *
  * A harness loads the ELF, wires its parts to the pins (board.h), then runs to a deadline.
@@ -45,7 +45,8 @@ typedef struct simboard {
 	uint32_t vectors_end, bad_interrupt;
 } simboard_t;
 
-/* Loads ELF into a fresh ATmega128; returns 0, or -1 with a message on stderr. */
+/* Loads ELF into a fresh MCU of the board; returns 0, or -1 with a message on stderr (also
+ * for an ELF built for the other board: its AVR architecture, in e_flags, differs). */
 int simboard_load(simboard_t *b, const char *elf_path);
 /* Frees the simulated MCU. */
 void simboard_free(simboard_t *b);
@@ -87,7 +88,7 @@ void simboard_on_reset(simboard_t *b, simboard_reset_fn fn, void *ctx);
  * MCU (cpu_Stopped). Returns the final cpu state. */
 int simboard_run(simboard_t *b, double seconds, const volatile int *stop);
 
-/* For parts tested without a firmware: a fresh ATmega128 with no program, at
+/* For parts tested without a firmware: a fresh MCU of the board with no program, at
  * SIMBOARD_F_CPU, logging errors only (the caller keeps it; avr_terminate() frees it). */
 avr_t *simboard_bare_mcu(void);
 /* For parts tested without a firmware: moves avr's time to the cycle `target`, firing every

@@ -38,7 +38,8 @@ calibrated="$build/calib/robot-1-real.eep"
 mkdir -p "$out/eeprom"
 
 # ---- firmware size and the demo run's stack and load
-size_line=$(avr-size -C --mcu=atmega128 "$build/avr/robot.elf")
+# The board's MCU (the Makefile passes MCU: atmega128, or atmega2560 with BOARD=mega2560).
+size_line=$(avr-size -C --mcu="${MCU:-atmega128}" "$build/avr/robot.elf")
 flash=$(echo "$size_line" | sed -n 's/^Program: *\([0-9]*\).*/\1/p')
 ram=$(echo "$size_line" | sed -n 's/^Data: *\([0-9]*\).*/\1/p')
 echo "flash_bytes=$flash"

@@ -9,7 +9,11 @@
 #  - robot.hex holds exactly the ELF's flash image, robot.eep is Intel HEX the firmware
 #    boots on with settings=eeprom;
 #  - where avrdude has its dryrun programmer (7.2 and later) it programs all of it into
-#    that; avrdude 7.1 (Debian 12) has none, which the log says.
+#    that; avrdude 7.1 (Debian 12) has none, which the log says;
+#  - the Arduino Mega 2560 (BOARD=mega2560, built in BUILD/mega2560): avrdude knows m2560
+#    and the wiring programmer, make flash goes through its stk500v2 bootloader, make fuses
+#    refuses the bootloader and its ISP fuses decode as the Makefile says; an unknown BOARD
+#    is refused.
 #   tools/flash-check.sh [BUILD]      (default build)
 set -u
 cd "$(dirname "$0")/.."
@@ -95,13 +99,17 @@ done
 	|| bad "efuse $e: ATmega103 compatibility off, watchdog under software control"
 
 # The files.
-if [ -f "$hex" ] && avr-objcopy -I ihex -O binary "$hex" "$tmp/hex.bin" 2>/dev/null &&
-   avr-objcopy -O binary -R .eeprom -R .noinit -R .bss "$build/avr/robot.elf" "$tmp/elf.bin" 2>/dev/null &&
-   cmp -s "$tmp/hex.bin" "$tmp/elf.bin"; then
-	ok "robot.hex is the ELF's flash image ($(wc -c <"$tmp/hex.bin") bytes)"
-else
-	bad "robot.hex is the ELF's flash image"
-fi
+# hex_image_check LABEL HEX ELF: the Intel HEX file holds exactly the ELF's flash image.
+hex_image_check() {
+	if [ -f "$2" ] && avr-objcopy -I ihex -O binary "$2" "$tmp/hex.bin" 2>/dev/null &&
+	   avr-objcopy -O binary -R .eeprom -R .noinit -R .bss "$3" "$tmp/elf.bin" 2>/dev/null &&
+	   cmp -s "$tmp/hex.bin" "$tmp/elf.bin"; then
+		ok "$1 is the ELF's flash image ($(wc -c <"$tmp/hex.bin") bytes)"
+	else
+		bad "$1 is the ELF's flash image ($2)"
+	fi
+}
+hex_image_check robot.hex "$hex" "$build/avr/robot.elf"
 if [ -f "$eep" ] && avr-objcopy -I ihex -O binary "$eep" "$tmp/eep.bin" 2>/dev/null &&
    [ "$(wc -c <"$tmp/eep.bin")" -le 4096 ]; then
 	ok "robot.eep is Intel HEX within the EEPROM"
@@ -122,6 +130,48 @@ if avrdude -c dryrun/S 2>&1 | grep -q '^# dryrun$'; then
 		-U "eeprom:w:$eep:i" -U "lfuse:w:$l:m" -U "hfuse:w:$h:m" -U "efuse:w:$e:m"
 else
 	echo "     (this avrdude has no dryrun programmer, new in 7.2: nothing was programmed)"
+fi
+
+# The Arduino Mega 2560: its stk500v2 bootloader (avrdude's wiring programmer).
+mega="$build/mega2560"
+mkm() { make --no-print-directory -n "$@" BOARD=mega2560 BUILD="$mega" 2>&1; }
+avrdude -p m2560/S >"$tmp/part2560" 2>&1
+check "avrdude knows the ATmega2560" grep -q 'desc *= "ATmega2560"' "$tmp/part2560"
+awk '/memory "flash"/ { f = 1 } f && /size/ { print; exit }' "$tmp/part2560" | grep -q '0x40000' \
+	&& ok "its flash: 256 KB" || bad "its flash: 256 KB"
+check "programmer wiring" sh -c "avrdude -c wiring/S 2>&1 | grep -q '^# wiring\$'"
+mkm flash | grep -q -- "avrdude -p m2560 -c wiring -P /dev/ttyACM0 -b 115200 .*-D -U flash:w:$mega/avr/robot.hex:i" \
+	&& ok "make flash BOARD=mega2560: wiring on /dev/ttyACM0, 115200 baud, no chip erase" \
+	|| bad "make flash BOARD=mega2560: wiring on /dev/ttyACM0, 115200 baud, no chip erase"
+if make --no-print-directory fuses BOARD=mega2560 BUILD="$mega" >"$tmp/o" 2>&1; then
+	bad "make fuses BOARD=mega2560 through its bootloader is refused"
+else
+	grep -q "cannot write fuses" "$tmp/o" && ok "make fuses BOARD=mega2560 through its bootloader is refused" \
+		|| bad "make fuses BOARD=mega2560 through its bootloader is refused"
+fi
+fusem() { mkm fuses PROGRAMMER=usbasp | sed -n "s/.*-U $FUSE:w:\(0x[0-9A-Fa-f]*\):m.*/\1/p"; }
+FUSE=lfuse; ml=$(fusem); FUSE=hfuse; mh=$(fusem); FUSE=efuse; me=$(fusem)
+echo "     mega2560 fuses (ISP): lfuse=$ml hfuse=$mh efuse=$me"
+mkm fuses PROGRAMMER=usbasp | grep -q -- "avrdude -p m2560 -c usbasp -P usb" \
+	&& ok "make fuses BOARD=mega2560 PROGRAMMER=usbasp: part m2560" || bad "make fuses BOARD=mega2560 PROGRAMMER=usbasp: part m2560"
+[ -n "$ml" ] && [ "$((ml & 0x3F))" -eq 63 ] && [ "$(bit "$ml" 7)" = 1 ] \
+	&& ok "mega2560 lfuse $ml: 8-16 MHz crystal (the Arduino's), slow rising power, no clock division" \
+	|| bad "mega2560 lfuse $ml: 8-16 MHz crystal (the Arduino's), slow rising power, no clock division"
+[ -n "$mh" ] && [ "$(bit "$mh" 5)" = 0 ] && [ "$(bit "$mh" 6)$(bit "$mh" 7)" = 11 ] && [ "$(bit "$mh" 3)" = 0 ] \
+	&& [ "$((mh & 7))" -eq 0 ] \
+	&& ok "mega2560 hfuse $mh: SPI on, JTAG and OCD off, EEPROM kept, reset into the 4096-word boot section" \
+	|| bad "mega2560 hfuse $mh: SPI on, JTAG and OCD off, EEPROM kept, reset into the 4096-word boot section"
+[ -n "$me" ] && [ "$((me & 7))" -eq 4 ] && ok "mega2560 efuse $me: brown-out at 4.3 V" \
+	|| bad "mega2560 efuse $me: brown-out at 4.3 V"
+hex_image_check "mega2560 robot.hex" "$mega/avr/robot.hex" "$mega/avr/robot.elf"
+if make --no-print-directory -n BOARD=nosuchboard >"$tmp/o" 2>&1; then
+	bad "an unknown BOARD is refused"
+else
+	grep -q "use one of atmega128 mega2560" "$tmp/o" && ok "an unknown BOARD is refused, with the list" \
+		|| bad "an unknown BOARD is refused, with the list"
+fi
+if avrdude -c dryrun/S 2>&1 | grep -q '^# dryrun$'; then
+	check "avrdude dryrun: the mega2560's flash" avrdude -c dryrun -p m2560 -D -U "flash:w:$mega/avr/robot.hex:i"
 fi
 
 echo "summary: $passes passed, $fails failed"

@@ -3,19 +3,23 @@
 # "N passed, N failed" (tests, summed over all binaries).
 #
 # A simavr harness BUILD/sim/test_NAME is given its firmware: BUILD/avr/test_NAME.elf when
-# the test has one, else the robot's own BUILD/avr/robot.elf. A binary that crashes or prints
+# the test has one, else the robot's own BUILD/avr/robot.elf, BUILD being the binary's own
+# (each board builds in its own: build/, build/mega2560/). A binary that crashes or prints
 # no summary counts as one failed test. Each binary's output is kept in BUILD/test-logs/.
 set -u
-build=$(dirname "$(dirname "${1:-build/x/y}")") # BUILD, from the first binary's path
-logs="$build/test-logs"
-mkdir -p "$logs"
+first_build=$(dirname "$(dirname "${1:-build/x/y}")") # the tools' logs go there
 total_pass=0
 total_fail=0
 status=0
 
 for bin in "$@"; do
 	name=$(basename "$bin")
-	log="$logs/$name.log"
+	build=$(dirname "$(dirname "$bin")") # BUILD, from the binary's path (tools/*.sh: build)
+	case "$bin" in tools/*) build=$first_build;; esac
+	mkdir -p "$build/test-logs"
+	log="$build/test-logs/$name.log"
+	board=""
+	case "$build" in */mega2560) board=" [mega2560]";; esac
 	start=$(date +%s)
 	case "$bin" in
 	*/sim/test_*)
@@ -33,7 +37,7 @@ for bin in "$@"; do
 	secs=$(( $(date +%s) - start ))
 	summary=$(grep -E '^summary: [0-9]+ passed, [0-9]+ failed' "$log" | tail -n 1)
 	if [ -z "$summary" ]; then
-		echo "FAIL $name: exit $rc without a summary (see $log)"
+		echo "FAIL $name$board: exit $rc without a summary (see $log)"
 		tail -n 5 "$log" | sed 's/^/     /'
 		total_fail=$((total_fail + 1))
 		status=1
@@ -45,12 +49,12 @@ for bin in "$@"; do
 	total_fail=$((total_fail + f))
 	if [ "$f" -ne 0 ] || [ "$rc" -ne 0 ]; then
 		status=1
-		echo "FAIL $name: $p passed, $f failed, exit $rc (${secs}s)"
+		echo "FAIL $name$board: $p passed, $f failed, exit $rc (${secs}s)"
 		grep -E '^(FAIL|  )' "$log" | head -n 30 | sed 's/^/     /'
 		# A non-zero exit with every test passed is still a failure of the binary.
 		[ "$f" -eq 0 ] && total_fail=$((total_fail + 1))
 	else
-		echo "ok   $name: $p passed (${secs}s)"
+		echo "ok   $name$board: $p passed (${secs}s)"
 	fi
 done
 

@@ -11,6 +11,13 @@
  * registers, a 33-byte frame (Y+1..), 2 more bytes in step 3 and 7 + 2 for an overlap
  * piece of its own, and fuzzy_membership()'s own use.
  *
+ * On the ATmega2560 (a 3-byte program counter) the same code holds: every frame access is
+ * from Y, set after the pushes, so no offset counts a return address; rcall pushes 3 bytes
+ * there instead of 2 (the stack figure above grows by 1 byte a call level); there is no
+ * icall (EIND unused); lpm reads the low 64 KB of flash, where the linker puts .progmem
+ * (the tables, right after the vectors) and where a 16-bit data pointer to flash can only
+ * point anyway.
+ *
  * Table and struct offsets come from fuzzy_layout.h, which fuzzy.c checks against the C
  * structs. Subroutines (local labels): .Lfuzzify (one input), .Lfire_row and .Lfire_cell
  * (the rule cells), .Ladd_piece (area and moment of one piece), .Lquotient_digit (one

@@ -60,8 +60,11 @@ double robotsim_stat(const robotsim_result_t *r, const char *key);
  * error) always count. In `real` and `harsh` the runs drive robot seed 1 calibrated, as a
  * builder would: each gets a copy of BUILD/calib/robot-1-PROFILE.eep (make calibrate),
  * unless its options give --robot-seed or --eeprom.
+ * The list is the ATmega128's: on another board (BOARD=mega2560) its entries are not run
+ * (robotsim_begin() returns 0: skip the runs and robotsim_end()), and the board's own
+ * failures have their own entries.
  */
-void robotsim_begin(const char *name, const char *profile);
+int robotsim_begin(const char *name, const char *profile);
 /* True when robotsim ran to a verdict on the firmware (exit 0, 1, 2, 4 or 5): not bad input,
  * a crash or an interruption. */
 int robotsim_ran(const robotsim_result_t *r);

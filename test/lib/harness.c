@@ -7,7 +7,8 @@
 
 #include "testlib.h"
 
-/* The ATmega128's stack pointer in data space (SPL, SPH) and the painting pattern. */
+/* The stack pointer in data space (SPL, SPH: 0x5D on the ATmega128 and the ATmega2560) and the
+ * painting pattern. */
 #define SP_ADDR 0x5D
 #define PAINT 0xA5
 

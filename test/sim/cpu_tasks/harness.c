@@ -16,6 +16,27 @@
 #include "testlib.h"
 
 /* Names and source files of each kind map to their task. */
+/* The interrupt vectors of each board, by avr-libc's numbers (written out here, not read
+ * from board.h, which they check). */
+static const struct {
+	const char *name, *what;
+	cpu_task_t task;
+} board_vectors[] = {
+#ifdef BOARD_MEGA2560
+	{ "__vector_5", "INT4", CPU_TASK_SPEED },          { "__vector_6", "INT5", CPU_TASK_SPEED },
+	{ "__vector_21", "TIMER0_COMPA", CPU_TASK_TICK },  { "__vector_30", "EE_READY", CPU_TASK_LINK },
+	{ "__vector_41", "TIMER4_CAPT", CPU_TASK_SONAR },  { "__vector_42", "TIMER4_COMPA", CPU_TASK_SONAR },
+	{ "__vector_36", "USART1_RX", CPU_TASK_LINK },     { "__vector_37", "USART1_UDRE", CPU_TASK_LINK },
+	{ "__vector_29", "ADC: infrared", CPU_TASK_SONAR },
+#else
+	{ "__vector_5", "INT4", CPU_TASK_SPEED },          { "__vector_6", "INT5", CPU_TASK_SPEED },
+	{ "__vector_15", "TIMER0_COMP", CPU_TASK_TICK },   { "__vector_22", "EE_READY", CPU_TASK_LINK },
+	{ "__vector_25", "TIMER3_CAPT", CPU_TASK_SONAR },  { "__vector_26", "TIMER3_COMPA", CPU_TASK_SONAR },
+	{ "__vector_30", "USART1_RX", CPU_TASK_LINK },     { "__vector_31", "USART1_UDRE", CPU_TASK_LINK },
+	{ "__vector_21", "ADC: infrared", CPU_TASK_SONAR },
+#endif
+};
+
 TEST(test_cpu_tasks_classify_by_name_file_and_vector)
 {
 	CHECK_EQ(cpu_tasks_classify("nav_step", NULL), CPU_TASK_NAV);
@@ -43,16 +64,11 @@ TEST(test_cpu_tasks_classify_by_name_file_and_vector)
 	CHECK_EQ(cpu_tasks_classify("finish_line", "link_rx.c"), CPU_TASK_LINK);
 	CHECK_EQ(cpu_tasks_classify("nav_like", "mystery.c"), CPU_TASK_OTHER);
 	CHECK_EQ(cpu_tasks_classify("__udivmodsi4_loop", "_udivmodsi4.o"), CPU_TASK_SHARED);
-	/* The ATmega128's vectors (avr-libc numbers) as the board wires them. */
-	CHECK_EQ(cpu_tasks_classify("__vector_5", NULL), CPU_TASK_SPEED);   /* INT4 */
-	CHECK_EQ(cpu_tasks_classify("__vector_6", NULL), CPU_TASK_SPEED);   /* INT5 */
-	CHECK_EQ(cpu_tasks_classify("__vector_15", NULL), CPU_TASK_TICK);   /* TIMER0_COMP */
-	CHECK_EQ(cpu_tasks_classify("__vector_22", NULL), CPU_TASK_LINK);   /* EE_READY */
-	CHECK_EQ(cpu_tasks_classify("__vector_25", NULL), CPU_TASK_SONAR);  /* TIMER3_CAPT */
-	CHECK_EQ(cpu_tasks_classify("__vector_26", NULL), CPU_TASK_SONAR);  /* TIMER3_COMPA */
-	CHECK_EQ(cpu_tasks_classify("__vector_30", NULL), CPU_TASK_LINK);   /* USART1_RX */
-	CHECK_EQ(cpu_tasks_classify("__vector_31", NULL), CPU_TASK_LINK);   /* USART1_UDRE */
-	CHECK_EQ(cpu_tasks_classify("__vector_21", NULL), CPU_TASK_SONAR);  /* ADC: infrared */
+	/* The board's vectors (avr-libc numbers) as it wires them. */
+	for (size_t i = 0; i < sizeof board_vectors / sizeof board_vectors[0]; i++)
+		CHECK_MSG(cpu_tasks_classify(board_vectors[i].name, NULL) == board_vectors[i].task,
+		          "%s (%s): task %s", board_vectors[i].name, board_vectors[i].what,
+		          cpu_tasks_name(cpu_tasks_classify(board_vectors[i].name, NULL)));
 	CHECK_EQ(cpu_tasks_classify("ir_poll", NULL), CPU_TASK_SONAR);
 	CHECK_EQ(cpu_tasks_classify("fusion_add_ir", NULL), CPU_TASK_SONAR);
 	CHECK_EQ(cpu_tasks_classify("__vector_1", NULL), CPU_TASK_OTHER);   /* INT0: unused */
@@ -88,14 +104,15 @@ TEST(test_cpu_tasks_real_firmware_symbols)
 	} expected[] = {
 		{ "nav_step", CPU_TASK_NAV },          { "fuzzy_eval", CPU_TASK_NAV },
 		{ "follow", CPU_TASK_NAV },            { "control", CPU_TASK_NAV },
-		{ "next_slot", CPU_TASK_SONAR },       { "__vector_25", CPU_TASK_SONAR },
-		{ "__vector_5", CPU_TASK_SPEED },      { "__vector_15", CPU_TASK_TICK },
-		{ "__vector_30", CPU_TASK_LINK },      { "__udivmodsi4", CPU_TASK_SHARED },
+		{ "next_slot", CPU_TASK_SONAR },       { "__udivmodsi4", CPU_TASK_SHARED },
 		{ "__mulsi3", CPU_TASK_SHARED },       { "fx_mul_q15", CPU_TASK_SHARED },
 		{ "main", CPU_TASK_MAIN },
 	};
 	for (size_t i = 0; i < sizeof expected / sizeof expected[0]; i++)
 		expect_task(&c, expected[i].name, expected[i].task);
+	/* Every vector the board wires has its handler in the firmware (the EEPROM's too). */
+	for (size_t i = 0; i < sizeof board_vectors / sizeof board_vectors[0]; i++)
+		expect_task(&c, board_vectors[i].name, board_vectors[i].task);
 	CHECK(cpu_tasks_find(&c, "no_such_function") == NULL);
 	CHECK_EQ(cpu_tasks_of(&c, 0x1FFFFu), CPU_TASK_OTHER);   /* past the code */
 	uint32_t other = 0, all = 0;

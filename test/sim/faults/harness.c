@@ -265,7 +265,8 @@ TEST(test_fault_matrix_sample_never_collides)
 {
 	static const char *const profiles[] = { "real", "harsh" };
 	for (size_t i = 0; i < 2; i++) {
-		robotsim_begin("test_fault_matrix_sample_never_collides", profiles[i]);
+		if (!robotsim_begin("test_fault_matrix_sample_never_collides", profiles[i]))
+			continue;
 		fault_matrix_sample(profiles[i]);
 		robotsim_end();
 	}

@@ -71,7 +71,8 @@ TEST(test_ir_scenario_rangers_failing_mid_run)
 {
 	robotsim_result_t r;
 	CHECK(robotsim_write_file(TMP "/tele.txt", "telemetry 2\n") == 0);
-	robotsim_begin("test_ir_scenario_rangers_failing_mid_run", "real");
+	if (!robotsim_begin("test_ir_scenario_rangers_failing_mid_run", "real"))
+		return;
 	CHECK(robotsim_run("worlds/clutter.world", "--ir-dead 0 --ir-stuck 2 --fail-at 4 --uart " TMP
 	                   "/tele.txt --uart-log " TMP "/fail.log", &r) == 0);
 	CHECK_MSG(r.min_clearance_cm >= 0.0, "%s", r.summary);
@@ -89,7 +90,8 @@ TEST(test_ir_scenario_without_rangers)
 {
 	robotsim_result_t r;
 	CHECK(robotsim_write_file(TMP "/tele.txt", "telemetry 2\n") == 0);
-	robotsim_begin("test_ir_scenario_without_rangers", "real");
+	if (!robotsim_begin("test_ir_scenario_without_rangers", "real"))
+		return;
 	CHECK(robotsim_run("worlds/staggered.world", "--ir off --uart " TMP "/tele.txt --uart-log " TMP
 	                   "/off.log", &r) == 0);
 	CHECK_MSG(r.min_clearance_cm >= 0.0, "%s", r.summary);

@@ -20,7 +20,7 @@
 #include "simboard.h"
 #include "testlib.h"
 
-#define MCUCSR_DATA_ADDR 0x54   /* ATmega128: I/O 0x34 */
+#define MCUCSR_DATA_ADDR 0x54   /* I/O 0x34: MCUCSR on the ATmega128, MCUSR on the ATmega2560 */
 enum { PORF = 1, EXTRF = 2, BORF = 4, WDRF = 8, JTRF = 16 };
 
 static char first[SIMBOARD_UART_LINE_MAX];

@@ -229,3 +229,31 @@ TEST(test_robotsim_io_lifted_wheels_turn_the_body_stays)
 		CHECK(fabs(got_ff[i] / full_cm_s - 1.0) < 0.05);
 	}
 }
+
+/* A firmware built for the other board (its ELF's AVR architecture, e_flags, differs: avr51
+ * for the ATmega128, avr6 for the ATmega2560) is refused before it runs, exit 3, with both
+ * boards named. The other board's ELF is the real one with only that byte changed. */
+TEST(test_robotsim_io_other_boards_firmware_is_refused)
+{
+	const char *elf = robotsim_firmware();
+	FILE *in = fopen(elf, "rb");
+	CHECK_MSG(in != NULL, "cannot read %s", elf);
+	if (!in)
+		return;
+	static unsigned char image[1 << 20];
+	size_t n = fread(image, 1, sizeof image, in);
+	fclose(in);
+	CHECK(n > 52 && n < sizeof image);
+	if (n <= 52 || n >= sizeof image)
+		return;
+	int own = image[36] & 0x7F;
+	CHECK_MSG(own == 51 || own == 6, "%s: AVR architecture %d, expected 51 or 6", elf, own);
+	image[36] = (unsigned char)((image[36] & 0x80) | (own == 51 ? 6 : 51));
+	write_file(TMP "/other_board.elf", (const char *)image, n);
+	robotsim_result_t r;
+	robotsim_run_firmware(TMP "/other_board.elf", "worlds/open_field.world", "--timeout 1", &r);
+	CHECK_EQ(r.exit_code, 3);
+	CHECK_MSG(strstr(r.messages, own == 51 ? "is built for mega2560 (avr6), this simulator for atmega128 (avr51)"
+	                                       : "is built for atmega128 (avr51), this simulator for mega2560 (avr6)"),
+	          "%s", r.messages);
+}

@@ -83,7 +83,8 @@ TEST(test_scenario_goal_enclosed_unreachable) { robotsim_in_profiles("test_scena
 TEST(test_scenario_harsh_profile_runs)
 {
 	robotsim_result_t r;
-	robotsim_begin("test_scenario_harsh_profile_runs", "harsh");
+	if (!robotsim_begin("test_scenario_harsh_profile_runs", "harsh"))
+		return;
 	CHECK(robotsim_run("worlds/dead_ahead.world", "--timeout 10", &r) == 0);
 	CHECK_MSG(robotsim_ran(&r), "harsh: exit %d (%s)", r.exit_code, r.summary);
 	CHECK_MSG(robotsim_stat(&r, "speed_x") > 0, "harsh: no stats line (%s)", r.stats);
