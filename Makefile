@@ -15,6 +15,8 @@
 #   make size        flash and RAM use of the firmware
 #   make clean       removes BUILD (build/)
 #   make help        this list
+#   BOARD=mega2560   any of these for an Arduino Mega 2560 instead (build/mega2560/); make test
+#                    covers both boards
 #
 # Source layout conventions (the rules below find files by them; no list to edit):
 #   src/<module>/*.c       portable logic, built for the AVR and for the host

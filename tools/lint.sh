@@ -12,6 +12,9 @@ echo "cppcheck: AVR configuration (src, firmware, test firmwares)"
 avr_files=$(find src firmware test/sim -name '*.c' ! -path 'test/sim/*/harness*.c' | sort)
 # shellcheck disable=SC2086
 cppcheck $common -D__AVR__ -D__AVR_ATmega128__ -DF_CPU=16000000UL -Ifirmware $avr_files || status=1
+echo "cppcheck: AVR configuration of the Arduino Mega 2560 (its board file: drivers, firmware)"
+# shellcheck disable=SC2086
+cppcheck $common -D__AVR__ -D__AVR_ATmega2560__ -DF_CPU=16000000UL -Ifirmware src/*/*_avr.c firmware/*.c || status=1
 echo "cppcheck: host configuration (portable src, sim, tools, test)"
 # The drivers (*_avr.c) and firmware/ exist only for the AVR: checked above.
 host_files=$(find src sim tools test -name '*.c' ! -name '*_avr.c' ! -path 'test/sim/*/fw*.c' | sort)
