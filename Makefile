@@ -242,10 +242,6 @@ host: $(HOST_ALL)
 tests: $(HOST_TESTS) $(SIM_TEST_BINS) $(SIM_TEST_ELFS) $(if $(strip $(ONLY)),,$(FIRMWARE)) $(HOST_ALL) \
        $(FUZZERS) $(SAN_TESTS) $(if $(filter %/test_settings,$(SIM_TEST_BINS)),$(FIRMWARE_NEXT))
 
-_test: tests $(SECOND_BOARD_TESTS)
-	@FUZZ_SECONDS=$(FUZZ_TEST_SECONDS) tools/run-tests.sh $(HOST_TESTS) $(SIM_TEST_BINS) $(FUZZERS) $(SAN_TESTS) \
-	  $(SECOND_BOARD_BINS) $(if $(strip $(ONLY)),,tools/lint.sh tools/flash-check.sh)
-
 # make test covers both boards: on the ATmega128 (the default) it also builds the Arduino
 # Mega 2560's firmware, simulator and simavr tests in BUILD/mega2560 (a make of its own,
 # BOARD=mega2560) and runs its simavr tests (test/sim/*: drivers, firmware, robotsim's
@@ -254,6 +250,10 @@ SECOND_BOARD       := $(if $(and $(filter atmega128,$(BOARD)),$(if $(strip $(ONL
 SECOND_BOARD_BUILD := $(BUILD)/mega2560
 SECOND_BOARD_TESTS := $(if $(SECOND_BOARD),tests-second-board)
 SECOND_BOARD_BINS  := $(if $(SECOND_BOARD),$(addprefix $(SECOND_BOARD_BUILD)/sim/test_,$(SIM_TESTS)))
+_test: tests $(SECOND_BOARD_TESTS)
+	@FUZZ_SECONDS=$(FUZZ_TEST_SECONDS) tools/run-tests.sh $(HOST_TESTS) $(SIM_TEST_BINS) $(FUZZERS) $(SAN_TESTS) \
+	  $(SECOND_BOARD_BINS) $(if $(strip $(ONLY)),,tools/lint.sh tools/flash-check.sh)
+
 .PHONY: tests-second-board board-sim-tests
 tests-second-board: tests
 	@$(MAKE) --no-print-directory BOARD=$(SECOND_BOARD) BUILD=$(SECOND_BOARD_BUILD) board-sim-tests
