@@ -45,6 +45,7 @@ BOARD      ?= atmega128
 ifeq ($(filter $(BOARD),$(BOARDS)),)
 $(error BOARD=$(BOARD) is not a board of this project: use one of $(BOARDS))
 endif
+comma := ,
 BOARD_MCU_atmega128   := atmega128
 BOARD_MCU_mega2560    := atmega2560
 BOARD_PART_atmega128  := m128
@@ -344,7 +345,7 @@ flash: deps-flash $(FIRMWARE:.elf=.hex)
 
 fuses: deps-flash
 	@case "$(PROGRAMMER)" in urclock|wiring) echo "make fuses: a bootloader ($(PROGRAMMER)) cannot write fuses: use an ISP \
-	  programmer (PROGRAMMER=usbasp, avrisp2, ...), with BOOTLOADER=urboot if the chip has it" >&2; exit 1;; esac
+	  programmer (PROGRAMMER=usbasp, avrisp2, ...)$(if $(filter mega2560,$(BOARD)),,$(comma) with BOOTLOADER=urboot if the chip has it)" >&2; exit 1;; esac
 	$(AVRDUDE) $(AVRDUDE_OPTS) -U lfuse:w:$(LFUSE):m -U hfuse:w:$(HFUSE):m -U efuse:w:$(EFUSE):m
 
 # The EEPROM image of the built-in settings, made by the firmware itself in simavr.
