@@ -68,7 +68,8 @@
 
 /* approach_config.h counts its waits and decays in control steps of about 40 ms (a second's
  * wait is APPROACH_WAIT_STEPS): a change of the control period must change them with it. */
-_Static_assert(CONTROL_MIN_PERIOD_MS == 40, "approach_config.h's step counts assume 40 ms control steps");
+_Static_assert(CONTROL_MIN_PERIOD_MS == 40,
+               "approach_config.h's step counts assume 40 ms control steps");
 
 /* ---- state of the robot (all in the main loop's context) ---------------------------- */
 /* What a debugger or the simulator reads (include/snapshot.h). Read back here only for the
@@ -77,29 +78,29 @@ volatile robot_snapshot_t robot_snapshot;
 static nav_t nav;
 static odometry_t odo;
 static cmd_t cmd;
-static nav_sonar_t sonar;                /* what the navigation sees: sonar and infrared fused */
+static nav_sonar_t sonar; /* what the navigation sees: sonar and infrared fused */
 /* What telemetry shows of the last step besides what the snapshot holds (the rest of the
  * step's nav_output_t, a local of control_step, is not needed after the step). */
 static struct {
 	uint32_t goal_dist_mm;
 	uint8_t blind_mask;
 } last_step;
-static approach_t approach;              /* giving way to movers (approach.h) */
+static approach_t approach; /* giving way to movers (approach.h) */
 /* The loop's yes/no state, one bit each in one byte (all main-loop context). */
 static struct {
-	uint8_t nav_ok : 1;                  /* the fuzzy tables passed fuzzy_init() */
-	uint8_t sonar_ready : 1;             /* every sensor has had a verdict (or the wait ran out) */
-	uint8_t link_wait : 1;               /* a command waits for room for its answer */
+	uint8_t nav_ok : 1;      /* the fuzzy tables passed fuzzy_init() */
+	uint8_t sonar_ready : 1; /* every sensor has had a verdict (or the wait ran out) */
+	uint8_t link_wait : 1;   /* a command waits for room for its answer */
 	/* the frame's second part is due (plot mode, or the infrared ranges line) */
 	uint8_t plot_rest : 1;
 } loop;
-static uint8_t fresh_acc;                /* sensors updated since the last control step */
+static uint8_t fresh_acc; /* sensors updated since the last control step */
 /* The state of the last step is the snapshot's (robot_snapshot.state, NAV_IDLE = 0 before
  * the first step): no copy of it here. */
 #define last_state (robot_snapshot.state)
-static uint8_t event_state;              /* an event line to send (NAV_*), 0: none */
+static uint8_t event_state; /* an event line to send (NAV_*), 0: none */
 static uint16_t event_why;
-static uint8_t settings_note;            /* a settings line to send (NOTE_*), 0: none */
+static uint8_t settings_note; /* a settings line to send (NOTE_*), 0: none */
 /* Times of the last control step and telemetry line, low 16 bits of clock_ms(): both recur
  * within a second (steps every CONTROL_MAX_PERIOD_MS once the sonar is ready; telemetry,
  * while on, every period, and it restarts from now when switched on), so their ages never
@@ -137,11 +138,12 @@ static void boot_banner(uint8_t settings_boot)
 	 * can set BORF too (the power-on reset ends, clearing the other flags, at 1.4-2.3 V,
 	 * while the supply is still under the 4.0 V brown-out level). BORF alone is a supply
 	 * that sagged; early_init() clears every flag, so a later reset shows its own. */
-	const FLASH char *cause = (reset_flags & (1 << RESET_POWER_ON)) ? LINK_STR("power")
-	                        : (reset_flags & (1 << RESET_WATCHDOG)) ? LINK_STR("watchdog")
-	                        : (reset_flags & (1 << RESET_BROWN_OUT)) ? LINK_STR("brownout")
-	                        : (reset_flags & (1 << RESET_EXTERNAL)) ? LINK_STR("external")
-	                        : (reset_flags & (1 << RESET_JTAG)) ? LINK_STR("jtag") : LINK_STR("unknown");
+	const FLASH char *cause = (reset_flags & (1 << RESET_POWER_ON))    ? LINK_STR("power")
+	                          : (reset_flags & (1 << RESET_WATCHDOG))  ? LINK_STR("watchdog")
+	                          : (reset_flags & (1 << RESET_BROWN_OUT)) ? LINK_STR("brownout")
+	                          : (reset_flags & (1 << RESET_EXTERNAL))  ? LINK_STR("external")
+	                          : (reset_flags & (1 << RESET_JTAG))      ? LINK_STR("jtag")
+	                                                                   : LINK_STR("unknown");
 	link_text_t t;
 	uart_text_begin(&t, 0);
 	link_text_str(&t, LINK_STR("boot reset="));
@@ -176,8 +178,8 @@ static NOINLINE void fuse_ir(int16_t heading_cdeg)
 {
 	const ir_bank_t *ib = ir_bank();
 	if (ib->verdict == IR_BANK_ABSENT)
-		return;                          /* none fitted: the sonar's picture as it is */
-	uint8_t cones[IR_COUNT];             /* the bearings are settings: asked each step */
+		return;              /* none fitted: the sonar's picture as it is */
+	uint8_t cones[IR_COUNT]; /* the bearings are settings: asked each step */
 	for (uint8_t k = 0; k < IR_COUNT; k++)
 		cones[k] = fusion_ir_cones(nav.bearing_deg, k);
 	ir_poll(heading_cdeg, fusion_fold_hint(&sonar, cones, ir_bank_latched(ib)));
@@ -212,7 +214,7 @@ static NOINLINE void read_pose(nav_pose_t *pose)
 static void report_status(cmd_status_t *s)
 {
 	read_pose(&s->pose);
-	s->nav_state = robot_snapshot.state;     /* the last step's */
+	s->nav_state = robot_snapshot.state; /* the last step's */
 	s->nav_why = robot_snapshot.why;
 	s->tx_dropped = uart_tx_dropped();
 	s->rx_lost = uart_rx_lost();
@@ -223,7 +225,7 @@ static void report_status(cmd_status_t *s)
 static void set_pose(int32_t x_mm, int32_t y_mm, int16_t h_cdeg)
 {
 	odometry_set(&odo, x_mm, y_mm, h_cdeg);
-	nav_forget(&nav);                    /* its points are in the old frame */
+	nav_forget(&nav); /* its points are in the old frame */
 }
 
 static const FLASH cmd_hooks_t cmd_hooks = { report_status, set_pose };
@@ -231,9 +233,9 @@ static const FLASH cmd_hooks_t cmd_hooks = { report_status, set_pose };
 /* Through a pointer (noclone: gcc would propagate the constant address back in): Z-relative
  * stores are half the size of absolute ones. */
 static NOINLINE NOCLONE void publish_snapshot(volatile robot_snapshot_t *s, const nav_pose_t *pose,
-                                               const nav_output_t *out)
+                                              const nav_output_t *out)
 {
-	s->seq++;                            /* odd: being written */
+	s->seq++; /* odd: being written */
 	s->state = out->state;
 	s->side = out->side;
 	s->odo_x_mm = pose->x_mm;
@@ -259,17 +261,16 @@ static NOINLINE NOCLONE void publish_snapshot(volatile robot_snapshot_t *s, cons
 	s->omega_cmd_cdeg_s = out->omega_cdeg_s;
 	s->why = out->why;
 	s->heading_cmd_cdeg = out->heading_cmd_cdeg;
-	s->seq++;                            /* even: complete */
+	s->seq++; /* even: complete */
 }
 
 /* What follows a navigation step: the event to send, the snapshot, `status`. Out of line,
  * so that its locals are not on the stack under the navigation's (the deepest chain). */
 static NOINLINE void after_step(const nav_pose_t *pose, const nav_output_t *out)
 {
-	if (out->state != last_state &&
-	    (out->state == NAV_REACHED || out->state == NAV_BLOCKED || out->state == NAV_FAULT ||
-	     out->state == NAV_UNREACHABLE)) {
-		event_state = out->state;         /* sent by send_event(), as soon as it fits */
+	if (out->state != last_state && (out->state == NAV_REACHED || out->state == NAV_BLOCKED ||
+	                                 out->state == NAV_FAULT || out->state == NAV_UNREACHABLE)) {
+		event_state = out->state; /* sent by send_event(), as soon as it fits */
 		event_why = out->why;
 	}
 	publish_snapshot(&robot_snapshot, pose, out);
@@ -320,9 +321,9 @@ static NOINLINE void control_step(uint32_t now, uint8_t updated)
 	if (nav_running(&nav))
 		motor_drive(out.v_mm_s, out.omega_cdeg_s, now);
 	else if ((last_state != out.state || out.state != NAV_IDLE) && !motor_calibrating())
-		motor_stop(now);                 /* reached, fault, idle: brake to rest, bridge off */
+		motor_stop(now); /* reached, fault, idle: brake to rest, bridge off */
 	after_step(&pose, &out);
-	ir_start();                          /* the infrared's samples for the next step */
+	ir_start(); /* the infrared's samples for the next step */
 }
 
 /* The pending event line, if the ring has room for it now; else it stays pending. Its t=
@@ -360,7 +361,7 @@ static NOINLINE void apply_commands(uint32_t now)
 	if (ev & CMD_EV_TEMPERATURE)
 		sonar_set_temperature_dC(settings.temperature_dC);
 	if (ev & CMD_EV_CALIBRATE)
-		motor_calibrate(now);            /* the command checked that nothing drives */
+		motor_calibrate(now); /* the command checked that nothing drives */
 	if (ev & CMD_EV_SELFTEST_WATCHDOG) {
 		/* The builder asked to check the watchdog: stall here, as a hung loop would. The
 		 * motors are stopped first so that the test is safe on the bench. */
@@ -407,19 +408,21 @@ static NOINLINE void service_link(uint32_t now, uint8_t rx)
 
 /* ---- settings: a save's bytes, the lines after get / help, the ends of save and calibrate */
 
-enum { NOTE_SAVED = 1, NOTE_SAVE_FAILED, NOTE_CALIBRATED };  /* then NOTE_CALIBRATED + failure */
+enum { NOTE_SAVED = 1, NOTE_SAVE_FAILED, NOTE_CALIBRATED }; /* then NOTE_CALIBRATED + failure */
 
 /* Why a calibration failed, by motor_cal_result_t from MOTOR_CAL_STOPPED on. */
 static const FLASH char cf_stopped[] = "stopped";
 static const FLASH char cf_stalled[] = "stalled (a wheel did not turn: blocked? encoder wired?)";
 static const FLASH char cf_no_motion[] = "no-motion (a wheel barely turned at 40 % duty)";
-static const FLASH char cf_reversed[] = "reversed (a wheel counted backwards: swap its encoder A/B)";
+static const FLASH char cf_reversed[] =
+		"reversed (a wheel counted backwards: swap its encoder A/B)";
 static const FLASH char cf_range[] = "out-of-range (figures the settings do not accept)";
 static const FLASH char *const FLASH calibrate_failures[] = {
 	cf_stopped, cf_stalled, cf_no_motion, cf_reversed, cf_range,
 };
 _Static_assert(MOTOR_CAL_OUT_OF_RANGE - MOTOR_CAL_STOPPED + 1 ==
-               sizeof calibrate_failures / sizeof calibrate_failures[0], "one text per failure");
+                       sizeof calibrate_failures / sizeof calibrate_failures[0],
+               "one text per failure");
 
 /* The pending settings line, if it fits now (leaving room for a command's answer). */
 static NOINLINE void send_settings_note(void)
@@ -513,9 +516,9 @@ static NOINLINE uint8_t send_telemetry(uint32_t now, uint8_t part)
 	for (uint8_t i = 0; i < ROBOT_SONAR_COUNT; i++)
 		own.range_cm[i] = robot_snapshot.sonar_cm[i];
 	own.fault_mask = sonar.fault_mask;
-	nav_pose_t pose;                     /* x= y= h=: the odometry's now */
+	nav_pose_t pose; /* x= y= h=: the odometry's now */
 	read_pose(&pose);
-	nav_output_t last;                   /* the last step's output */
+	nav_output_t last; /* the last step's output */
 	last_output(&last);
 	telemetry_frame_t f = {
 		.t_ms = now,
@@ -534,7 +537,8 @@ static NOINLINE uint8_t send_telemetry(uint32_t now, uint8_t part)
 	link_text_t t;
 	uart_text_begin(&t, CMD_REPLY_MAX);
 	uint8_t n = cmd.st.telemetry_plot ? telemetry_put_plot(&t, &f, part)
-	          : part ? telemetry_put_ranges(&t, &f) : telemetry_put(&t, &f);
+	            : part                ? telemetry_put_ranges(&t, &f)
+	                                  : telemetry_put(&t, &f);
 	return n && uart_text_send(&t);
 }
 
@@ -560,7 +564,8 @@ static NOINLINE uint8_t sleep_ms(uint32_t now)
 {
 	uint8_t w = motor_idle_ms(now);
 	if (loop.nav_ok && loop.sonar_ready) {
-		uint8_t c = ms_left(now, last_step_ms, fresh_acc ? CONTROL_MIN_PERIOD_MS : CONTROL_MAX_PERIOD_MS);
+		uint8_t c = ms_left(now, last_step_ms,
+		                    fresh_acc ? CONTROL_MIN_PERIOD_MS : CONTROL_MAX_PERIOD_MS);
 		if (c < w)
 			w = c;
 	}
@@ -588,16 +593,16 @@ NAKED USED SECTION(".init3") static void early_init(void)
  * navigation's tuning live there), the link and the interrupts; the banner says what loaded. */
 static void boot(void)
 {
-	motor_init();                        /* bridge off first: before anything can go wrong */
+	motor_init(); /* bridge off first: before anything can go wrong */
 	odometry_init(&odo);
 	clock_init();
-	ir_init();                           /* before the settings: they hold its calibration */
+	ir_init(); /* before the settings: they hold its calibration */
 	loop.nav_ok = (nav_init(&nav) == FUZZY_OK);
 	settings_init(&settings, &nav);
 	uint8_t effects;
 	uint8_t settings_boot = settings_load(&settings, settings_ee_read, &effects);
 	cmd_init(&cmd, &cmd_hooks);
-	cmd.st.events = CMD_EV_TELEMETRY;   /* the saved rate, from the first pass on */
+	cmd.st.events = CMD_EV_TELEMETRY; /* the saved rate, from the first pass on */
 	sonar_init(NULL);
 	sonar_set_temperature_dC(settings.temperature_dC);
 	uart_init();
@@ -622,7 +627,8 @@ static void step_when_due(uint32_t now)
 		loop.sonar_ready = sonar_has_verdicts(now);
 	uint16_t since_step = ms_since(now, last_step_ms);
 	if (loop.nav_ok && loop.sonar_ready &&
-	    ((fresh_acc && since_step >= CONTROL_MIN_PERIOD_MS) || since_step >= CONTROL_MAX_PERIOD_MS)) {
+	    ((fresh_acc && since_step >= CONTROL_MIN_PERIOD_MS) ||
+	     since_step >= CONTROL_MAX_PERIOD_MS)) {
 		last_step_ms = (uint16_t)now;
 		control_step(now, fresh_acc);
 		fresh_acc = 0;
@@ -636,7 +642,7 @@ static void telemetry_when_due(uint32_t now)
 	if (telemetry_period_ms && ms_since(now, last_telemetry_ms) >= telemetry_period_ms) {
 		last_telemetry_ms = (uint16_t)now;
 		send_telemetry(now, 0);
-		loop.plot_rest = cmd.st.telemetry_plot || ir_fitted();   /* its second part */
+		loop.plot_rest = cmd.st.telemetry_plot || ir_fitted(); /* its second part */
 	} else if (loop.plot_rest && send_telemetry(now, 1)) {
 		loop.plot_rest = 0;
 	}

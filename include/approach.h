@@ -44,22 +44,22 @@
 #include "approach_config.h"
 #include "nav.h"
 
-#define APPROACH_READINGS 3     /* readings of a sensor the test needs: two scans */
+#define APPROACH_READINGS 3 /* readings of a sensor the test needs: two scans */
 
 /* What the robot does about an approach (approach_t.phase). */
 enum {
-	APPROACH_NONE = 0,          /* nothing: the navigation drives */
-	APPROACH_TURN,              /* stepping aside: the quarter turn */
-	APPROACH_ASIDE,             /* stepping aside: the drive */
-	APPROACH_WAIT               /* waiting, stopped */
+	APPROACH_NONE = 0, /* nothing: the navigation drives */
+	APPROACH_TURN,     /* stepping aside: the quarter turn */
+	APPROACH_ASIDE,    /* stepping aside: the drive */
+	APPROACH_WAIT      /* waiting, stopped */
 };
 
 typedef struct {
-	uint8_t v_q2;               /* bound of the robot's forward speed, mm/s / 4 */
-	uint8_t turn_q7;            /* bound of its turn rate, cdeg/s / 128 */
-	uint8_t phase;              /* APPROACH_* */
-	uint8_t steps;              /* control steps left in the phase */
-	int16_t aside_cdeg;         /* the heading it steps aside on */
+	uint8_t v_q2;       /* bound of the robot's forward speed, mm/s / 4 */
+	uint8_t turn_q7;    /* bound of its turn rate, cdeg/s / 128 */
+	uint8_t phase;      /* APPROACH_* */
+	uint8_t steps;      /* control steps left in the phase */
+	int16_t aside_cdeg; /* the heading it steps aside on */
 } approach_t;
 
 /* What one step looks at (filled from the sonar bank: sonar_recent_cm()). */
@@ -69,8 +69,8 @@ typedef struct {
 	/* bit i: cm[i] holds readings of consecutive scans of a working sensor since its last fault,
 	 * the newest one new since the last step */
 	uint8_t look_mask;
-	uint32_t scan_us;           /* time between two readings of one sensor */
-	const nav_sonar_t *now;     /* the ranges the navigation steps with (the freer side) */
+	uint32_t scan_us;       /* time between two readings of one sensor */
+	const nav_sonar_t *now; /* the ranges the navigation steps with (the freer side) */
 } approach_input_t;
 
 /* Not waiting, the robot at rest. */
@@ -81,7 +81,7 @@ void approach_init(approach_t *a);
  * aside, waits: state NAV_YIELD and its own v and ω in *out) while the robot is driving
  * (running, and not stopped by a fault), and keeps the bounds of what the robot does.
  * Returns the sensors whose return approached this step (bit i: sensor i). */
-uint8_t approach_step(approach_t *a, const approach_input_t *in, uint8_t running, int16_t heading_cdeg,
-                      nav_output_t *out);
+uint8_t approach_step(approach_t *a, const approach_input_t *in, uint8_t running,
+                      int16_t heading_cdeg, nav_output_t *out);
 
 #endif

@@ -20,8 +20,8 @@
 #define BOARD_H
 
 /* Port letter token -> character, for the simulator: BOARD_PORT_CHAR(E) == 'E'. */
-#define BOARD_STR_(x) #x
-#define BOARD_STR(x) BOARD_STR_(x)
+#define BOARD_STR_(x)         #x
+#define BOARD_STR(x)          BOARD_STR_(x)
 #define BOARD_PORT_CHAR(port) (BOARD_STR(port)[0])
 
 #if defined(__AVR_ATmega2560__) || (!defined(__AVR__) && defined(BOARD_MEGA2560))
@@ -35,10 +35,10 @@
 #ifdef __AVR__
 /* The vectors every board here names alike, their numbers against avr-libc's (only where
  * avr-libc's header was read: a static checker may not read it). */
-#if defined(INT4_vect_num) &&                                          \
-	(INT4_vect_num != BOARD_VECTOR_ENC_L || INT5_vect_num != BOARD_VECTOR_ENC_R ||          \
-	ADC_vect_num != BOARD_VECTOR_IR_ADC ||                                                  \
-	USART1_RX_vect_num != BOARD_VECTOR_LINK_RX || USART1_UDRE_vect_num != BOARD_VECTOR_LINK_UDRE)
+#if defined(INT4_vect_num) &&                                                                 \
+		(INT4_vect_num != BOARD_VECTOR_ENC_L || INT5_vect_num != BOARD_VECTOR_ENC_R ||        \
+         ADC_vect_num != BOARD_VECTOR_IR_ADC || USART1_RX_vect_num != BOARD_VECTOR_LINK_RX || \
+         USART1_UDRE_vect_num != BOARD_VECTOR_LINK_UDRE)
 #error "board.h: a shared BOARD_VECTOR_* number (INT4, INT5, ADC, USART1) disagrees with its vector"
 #endif
 /* (the ATmega128's avr-libc header has no EE_READY_vect_num) */
@@ -48,10 +48,10 @@
 
 /* A port letter turned into its registers: PORT_REG(PIN_ECHO_PORT) is PORTE. */
 #define BOARD_CAT_(a, b) a##b
-#define BOARD_CAT(a, b) BOARD_CAT_(a, b)
-#define PORT_REG(port) BOARD_CAT(PORT, port)
-#define DDR_REG(port)  BOARD_CAT(DDR, port)
-#define PIN_REG(port)  BOARD_CAT(PIN, port)
+#define BOARD_CAT(a, b)  BOARD_CAT_(a, b)
+#define PORT_REG(port)   BOARD_CAT(PORT, port)
+#define DDR_REG(port)    BOARD_CAT(DDR, port)
+#define PIN_REG(port)    BOARD_CAT(PIN, port)
 #endif
 
 #endif

@@ -78,30 +78,30 @@
 
 /* cmd_state_t.events: what commands changed since the main loop last cleared them. */
 enum {
-	CMD_EV_CALIBRATE = 1u << 1, /* calibrate motors: start it (settings is busy already) */
-	CMD_EV_RUN = 1u << 2,      /* run: go (1) or stop (0), the last one given */
-	CMD_EV_TELEMETRY = 1u << 3, /* settings.telemetry_hz changed */
-	CMD_EV_SETTINGS = 1u << 4, /* a setting changed (already written) */
+	CMD_EV_CALIBRATE = 1u << 1,         /* calibrate motors: start it (settings is busy already) */
+	CMD_EV_RUN = 1u << 2,               /* run: go (1) or stop (0), the last one given */
+	CMD_EV_TELEMETRY = 1u << 3,         /* settings.telemetry_hz changed */
+	CMD_EV_SETTINGS = 1u << 4,          /* a setting changed (already written) */
 	CMD_EV_SELFTEST_WATCHDOG = 1u << 5, /* selftest watchdog: stall the main loop on purpose */
-	CMD_EV_TEMPERATURE = 1u << 6 /* settings.temperature_dC changed: tell the sonar */
+	CMD_EV_TEMPERATURE = 1u << 6        /* settings.temperature_dC changed: tell the sonar */
 };
 
 /* The robot command state: written by commands, applied by the main loop; then clear
  * events. (A goal goes to the navigation at once, a pose to cmd_hooks_t.set_pose.) */
 typedef struct {
-	uint8_t events;            /* CMD_EV_* */
-	uint8_t run;               /* 1 after go, 0 after stop */
-	uint8_t telemetry_plot;    /* 1: Teleplot lines (telemetry_put_plot), 0: key=value */
+	uint8_t events;         /* CMD_EV_* */
+	uint8_t run;            /* 1 after go, 0 after stop */
+	uint8_t telemetry_plot; /* 1: Teleplot lines (telemetry_put_plot), 0: key=value */
 } cmd_state_t;
 
 /* What `status` and `link` report: asked for when one of them runs (cmd_report_fn), so
  * that nobody keeps a copy of the robot's state for them. */
 typedef struct {
-	nav_pose_t pose;           /* odometry */
-	uint8_t nav_state;         /* nav_state_t */
-	uint16_t nav_why;          /* NAV_WHY_* */
-	uint16_t tx_dropped;       /* lines the UART dropped (uart_tx_dropped()) */
-	uint16_t rx_lost;          /* bytes the UART lost (uart_rx_lost()) */
+	nav_pose_t pose;     /* odometry */
+	uint8_t nav_state;   /* nav_state_t */
+	uint16_t nav_why;    /* NAV_WHY_* */
+	uint16_t tx_dropped; /* lines the UART dropped (uart_tx_dropped()) */
+	uint16_t rx_lost;    /* bytes the UART lost (uart_rx_lost()) */
 } cmd_status_t;
 
 /* What the parser asks of the application, at once (nothing is kept for it meanwhile). */
@@ -117,10 +117,10 @@ typedef struct {
 typedef struct {
 	char line[CMD_LINE_MAX + 1];
 	uint8_t len;
-	uint8_t flags;             /* private: what is wrong with the line so far */
-	uint16_t bad_lines;        /* lines refused so far (any reason) */
-	uint8_t more;              /* lines still to send after an answer (cmd_more_put()) */
-	cmd_state_t st;            /* what the commands changed, for the main loop */
+	uint8_t flags;                  /* private: what is wrong with the line so far */
+	uint16_t bad_lines;             /* lines refused so far (any reason) */
+	uint8_t more;                   /* lines still to send after an answer (cmd_more_put()) */
+	cmd_state_t st;                 /* what the commands changed, for the main loop */
 	const FLASH cmd_hooks_t *hooks; /* in program memory on the AVR; neither of them NULL */
 } cmd_t;
 

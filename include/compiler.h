@@ -10,25 +10,25 @@
 
 /* A function kept out of line: its locals leave the caller's stack frame, or the call
  * costs less than the copies inlining would make. */
-#define NOINLINE        __attribute__((noinline))
+#define NOINLINE                      __attribute__((noinline))
 /* ... and not cloned for a constant argument either (gcc would propagate it back in). */
-#define NOCLONE         __attribute__((noclone))
+#define NOCLONE                       __attribute__((noclone))
 /* A static inline function inlined even at -Os: an ISR's helper, where a call would make
  * the ISR save every call-clobbered register. */
-#define ALWAYS_INLINE   inline __attribute__((always_inline))
+#define ALWAYS_INLINE                 inline __attribute__((always_inline))
 /* No prologue or epilogue (AVR start-up code in .initN sections, which runs without a
  * stack frame and must not return through ret). */
-#define NAKED           __attribute__((naked))
+#define NAKED                         __attribute__((naked))
 /* Kept by the linker and the compiler although nothing calls it (code placed in .initN). */
-#define USED            __attribute__((used))
+#define USED                          __attribute__((used))
 /* Placed in the named section, e.g. SECTION(".init3"). */
-#define SECTION(name)   __attribute__((section(name)))
+#define SECTION(name)                 __attribute__((section(name)))
 /* A variable the C runtime leaves as it is at reset (not zeroed): survives a reset. */
-#define NOINIT          SECTION(".noinit")
+#define NOINIT                        SECTION(".noinit")
 /* Never returns (an error exit). */
-#define NORETURN        __attribute__((noreturn))
+#define NORETURN                      __attribute__((noreturn))
 /* Runs before main() (host: the tests' self-registration). */
-#define CONSTRUCTOR     __attribute__((constructor))
+#define CONSTRUCTOR                   __attribute__((constructor))
 /* printf-like: argument fmt_index is the format, the variable arguments start at first. */
 #define PRINTF_LIKE(fmt_index, first) __attribute__((format(printf, fmt_index, first)))
 

@@ -14,7 +14,7 @@
 
 #include "compiler.h"
 
-#define FX_DEG(d) (100 * (int32_t)(d)) /* degrees -> centidegrees */
+#define FX_DEG(d)  (100 * (int32_t)(d)) /* degrees -> centidegrees */
 #define FX_Q15_ONE 32767
 
 /* A count that stops at its largest value instead of wrapping to 0 (losses, faults, late

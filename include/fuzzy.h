@@ -39,12 +39,12 @@
 #include <stdint.h>
 #include "compiler.h"
 
-#define FUZZY_MAX_TERMS       8      /* terms per variable */
-#define FUZZY_MAX_FIRED       4      /* rules that can fire at once (2 active terms per input) */
-#define FUZZY_ONE             32768u /* membership 1.0 in Q15 */
-#define FUZZY_OUT_UNIT_LIMIT  90     /* |output breakpoint| limit, in output units */
-#define FUZZY_OUT_SCALE_MAX   360    /* largest out.scale: ±90 units x 360 fits int16 */
-#define FUZZY_NO_TERM         0xFF   /* empty rule cell / no consequent */
+#define FUZZY_MAX_TERMS      8      /* terms per variable */
+#define FUZZY_MAX_FIRED      4      /* rules that can fire at once (2 active terms per input) */
+#define FUZZY_ONE            32768u /* membership 1.0 in Q15 */
+#define FUZZY_OUT_UNIT_LIMIT 90     /* |output breakpoint| limit, in output units */
+#define FUZZY_OUT_SCALE_MAX  360    /* largest out.scale: ±90 units x 360 fits int16 */
+#define FUZZY_NO_TERM        0xFF   /* empty rule cell / no consequent */
 
 typedef uint16_t fuzzy_mu_t;
 
@@ -58,7 +58,8 @@ typedef struct {
 	uint32_t rise_inv, fall_inv;
 } fuzzy_in_term_t;
 
-#define FUZZY_INV_(w) ((w) > 0 ? (uint32_t)((0x80000000UL - 1u + (uint32_t)(w)) / (uint32_t)((w) > 0 ? (w) : 1)) : 0u)
+#define FUZZY_INV_(w) \
+	((w) > 0 ? (uint32_t)((0x80000000UL - 1u + (uint32_t)(w)) / (uint32_t)((w) > 0 ? (w) : 1)) : 0u)
 /* Braced initialiser: clang-format would lay its braces out as a block. */
 /* clang-format off */
 #define FUZZY_IN_TERM(a, b, c, d) { (a), (b), (c), (d), FUZZY_INV_((b) - (a)), FUZZY_INV_((d) - (c)) }
@@ -84,14 +85,14 @@ typedef struct {
 typedef struct {
 	const FLASH fuzzy_in_term_t *terms;
 	uint8_t n_terms;
-	int16_t min, max;                 /* universe; inputs are clamped to it */
+	int16_t min, max; /* universe; inputs are clamped to it */
 } fuzzy_input_t;
 
 typedef struct {
 	const FLASH fuzzy_out_term_t *terms;
 	uint8_t n_terms;
-	int8_t min, max;                  /* universe, in units */
-	uint16_t scale;                   /* result counts per unit (θ: 100 = centidegrees) */
+	int8_t min, max; /* universe, in units */
+	uint16_t scale;  /* result counts per unit (θ: 100 = centidegrees) */
 	/* 1: plain Mamdani, no side rule (and no two-sided cells); 0: the side rule, as for the
 	 * paper's θ */
 	uint8_t mamdani_only;
@@ -100,32 +101,32 @@ typedef struct {
 /* A rule cell: IF in0 IS row AND in1 IS column THEN out IS out[σ]. Cells with the same
  * consequent for both sides are ordinary rules; number is the rule's name (1..255). */
 typedef struct {
-	uint8_t out[2];                   /* [FUZZY_SIDE_L], [FUZZY_SIDE_R]; FUZZY_NO_TERM = empty */
+	uint8_t out[2]; /* [FUZZY_SIDE_L], [FUZZY_SIDE_R]; FUZZY_NO_TERM = empty */
 	uint8_t number;
 } fuzzy_rule_t;
 
 typedef struct {
 	fuzzy_input_t in[2];
 	fuzzy_output_t out;
-	const FLASH fuzzy_rule_t *rules;  /* in[0].n_terms rows x in[1].n_terms columns */
+	const FLASH fuzzy_rule_t *rules; /* in[0].n_terms rows x in[1].n_terms columns */
 } fuzzy_system_t;
 
 /* Why fuzzy_init() refused a table (0 = accepted). */
 typedef enum {
 	FUZZY_OK = 0,
-	FUZZY_ERR_TERM_COUNT = -1,        /* no terms, or more than FUZZY_MAX_TERMS */
+	FUZZY_ERR_TERM_COUNT = -1, /* no terms, or more than FUZZY_MAX_TERMS */
 	/* breakpoints not a <= b <= c <= d, zero width, or outside the universe */
 	FUZZY_ERR_TERM_SHAPE = -2,
-	FUZZY_ERR_UNSORTED = -3,          /* terms not in ascending order (of a, then d, then b) */
+	FUZZY_ERR_UNSORTED = -3, /* terms not in ascending order (of a, then d, then b) */
 	/* a term overlaps beyond its neighbours, or (output) neighbours overlap outside their facing
 	 * edges */
 	FUZZY_ERR_OVERLAP = -4,
-	FUZZY_ERR_DERIVED = -5,           /* rise_inv/fall_inv disagree with the breakpoints */
-	FUZZY_ERR_RULE_TERM = -6,         /* a rule names a term the output does not have */
+	FUZZY_ERR_DERIVED = -5,   /* rise_inv/fall_inv disagree with the breakpoints */
+	FUZZY_ERR_RULE_TERM = -6, /* a rule names a term the output does not have */
 	/* a consequent straddles 0, or a two-sided cell's L term is not on the left (θ > 0) side or
 	 * R not right, or a two-sided cell in a mamdani_only system */
 	FUZZY_ERR_RULE_SIDE = -7,
-	FUZZY_ERR_RULE_NUMBER = -8,       /* rule number 0 or used twice */
+	FUZZY_ERR_RULE_NUMBER = -8, /* rule number 0 or used twice */
 	/* output breakpoints or scale beyond the limits, or mamdani_only neither 0 nor 1 */
 	FUZZY_ERR_OUTPUT_RANGE = -9
 } fuzzy_status_t;
@@ -139,20 +140,20 @@ typedef struct {
 
 /* Outcome of one inference, with what tests and telemetry need to see why. */
 enum {
-	FUZZY_FLAG_NONE_FIRED = 1 << 0,   /* no rule fired: out = 0 */
-	FUZZY_FLAG_TWO_SIDED = 1 << 1,    /* a two-sided (ZE) cell fired; its σ term was taken */
-	FUZZY_FLAG_SPLIT = 1 << 2         /* mass on both sides; only the σ side defuzzified */
+	FUZZY_FLAG_NONE_FIRED = 1 << 0, /* no rule fired: out = 0 */
+	FUZZY_FLAG_TWO_SIDED = 1 << 1,  /* a two-sided (ZE) cell fired; its σ term was taken */
+	FUZZY_FLAG_SPLIT = 1 << 2       /* mass on both sides; only the σ side defuzzified */
 };
 
 typedef struct {
-	int16_t out;                      /* defuzzified output, units x scale (θ: centidegrees) */
-	uint8_t side;                     /* σ the inference was run with */
-	uint8_t flags;                    /* FUZZY_FLAG_* */
+	int16_t out;   /* defuzzified output, units x scale (θ: centidegrees) */
+	uint8_t side;  /* σ the inference was run with */
+	uint8_t flags; /* FUZZY_FLAG_* */
 	uint8_t n_fired;
 	struct {
-		uint8_t number;               /* rule number (cell's name) */
-		fuzzy_mu_t strength;          /* firing strength, Q15 */
-	} fired[FUZZY_MAX_FIRED];         /* rules with non-zero strength, in matrix order */
+		uint8_t number;       /* rule number (cell's name) */
+		fuzzy_mu_t strength;  /* firing strength, Q15 */
+	} fired[FUZZY_MAX_FIRED]; /* rules with non-zero strength, in matrix order */
 } fuzzy_result_t;
 
 /* Validates sys and prepares e; returns FUZZY_OK, or the first fuzzy_status_t that applies
@@ -164,8 +165,7 @@ fuzzy_mu_t fuzzy_membership(const FLASH fuzzy_in_term_t *t, int16_t x);
 
 /* Runs one inference on an initialised engine: in0, in1 clamped to their universes,
  * side = FUZZY_SIDE_L or FUZZY_SIDE_R. Fills *r. */
-void fuzzy_eval(const fuzzy_engine_t *e, int16_t in0, int16_t in1, uint8_t side,
-                fuzzy_result_t *r);
+void fuzzy_eval(const fuzzy_engine_t *e, int16_t in0, int16_t in1, uint8_t side, fuzzy_result_t *r);
 
 /* Firing strength of the rule numbered `number` in a result (0 when it did not fire). */
 fuzzy_mu_t fuzzy_rule_strength(const fuzzy_result_t *r, uint8_t number);
@@ -179,8 +179,8 @@ enum { FUZZY_NB, FUZZY_NM, FUZZY_NS, FUZZY_ZE, FUZZY_PS, FUZZY_PM, FUZZY_PB, FUZ
  * the exact continuous θ wherever θ is continuous (test_fuzzy.c checks it on fractional
  * inputs): where the surface is steepest, whole centimetres alone cost degrees. Eighths of
  * a millimetre take a distance in mm exactly and 400 cm still fits int16. */
-#define FUZZY_D_PER_CM     80
-#define FUZZY_D_PER_MM     8
+#define FUZZY_D_PER_CM      80
+#define FUZZY_D_PER_MM      8
 #define FUZZY_ALPHA_PER_DEG 100
 extern const FLASH fuzzy_system_t fuzzy_obstacle_system;
 

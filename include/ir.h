@@ -30,53 +30,49 @@
 
 #include "ir_config.h"
 
-#define IR_FILTER_LEN   3     /* samples in each median window */
-#define IR_CM_UNUSABLE  0u
-#define IR_CM_FAR       255u
+#define IR_FILTER_LEN  3 /* samples in each median window */
+#define IR_CM_UNUSABLE 0u
+#define IR_CM_FAR      255u
 
 /* A ranger's state (ir_sensor_t.state). */
 enum {
-	IR_STATE_NO_DATA = 0,     /* window not full yet, or no rangers fitted */
-	IR_STATE_OK = 1,          /* cm is a reading */
-	IR_STATE_UNPLUGGED = 2,   /* the input reads below any output of the part */
-	IR_STATE_STUCK = 3        /* the output did not change while the robot turned 90° */
+	IR_STATE_NO_DATA = 0,   /* window not full yet, or no rangers fitted */
+	IR_STATE_OK = 1,        /* cm is a reading */
+	IR_STATE_UNPLUGGED = 2, /* the input reads below any output of the part */
+	IR_STATE_STUCK = 3      /* the output did not change while the robot turned 90° */
 };
 
 /* Whether rangers are fitted (ir_bank_t.verdict), decided once the windows are full: a
  * bank whose every input reads below IR_FLOOR_CODE has none (the robot then works as a
  * sonar-only robot and reports no fault); otherwise each input that reads so is a ranger
  * unplugged. */
-enum {
-	IR_BANK_WAIT = 0,
-	IR_BANK_ABSENT = 1,
-	IR_BANK_PRESENT = 2
-};
+enum { IR_BANK_WAIT = 0, IR_BANK_ABSENT = 1, IR_BANK_PRESENT = 2 };
 
 /* One ranger: 5 bytes. */
 typedef struct {
-	uint8_t state : 2;        /* IR_STATE_* */
-	uint8_t fold : 3;         /* fold-back latch: 0 off, 1 set, +1 per sweep point since */
-	uint8_t still : 3;        /* sweep points in a row without a change (stuck check) */
-	uint8_t cm;               /* the published range (see the formats above) */
-	uint8_t ref;              /* median code at the last sweep point */
-	uint8_t cal_v80;          /* calibration: this part's code at 80 cm ... */
-	uint8_t cal_gain;         /* ... and its gain against the typical curve, Q7 */
+	uint8_t state : 2; /* IR_STATE_* */
+	uint8_t fold : 3;  /* fold-back latch: 0 off, 1 set, +1 per sweep point since */
+	uint8_t still : 3; /* sweep points in a row without a change (stuck check) */
+	uint8_t cm;        /* the published range (see the formats above) */
+	uint8_t ref;       /* median code at the last sweep point */
+	uint8_t cal_v80;   /* calibration: this part's code at 80 cm ... */
+	uint8_t cal_gain;  /* ... and its gain against the typical curve, Q7 */
 } ir_sensor_t;
 
 /* The bank: filter windows (written by the driver), rangers, and the bank's own state. */
 typedef struct {
 	/* raw codes, the driver's ring */
 	volatile uint8_t win[IR_COUNT][IR_FILTER_LEN];
-	volatile uint8_t fill;    /* driver: IR_FILL_SLOT, _NEW, _BUSY, _FULL */
-	uint8_t verdict;          /* IR_BANK_* */
-	uint8_t sweep_ref;        /* heading (1/256 turn) at the last sweep point */
+	volatile uint8_t fill; /* driver: IR_FILL_SLOT, _NEW, _BUSY, _FULL */
+	uint8_t verdict;       /* IR_BANK_* */
+	uint8_t sweep_ref;     /* heading (1/256 turn) at the last sweep point */
 	ir_sensor_t s[IR_COUNT];
 } ir_bank_t;
 
-#define IR_FILL_SLOT  0x03u   /* the window slot the next burst fills */
-#define IR_FILL_NEW   0x10u   /* a burst has ended since the driver last took it */
-#define IR_FILL_BUSY  0x40u   /* the driver's: a burst is running */
-#define IR_FILL_FULL  0x80u   /* every window holds IR_FILTER_LEN samples */
+#define IR_FILL_SLOT 0x03u /* the window slot the next burst fills */
+#define IR_FILL_NEW  0x10u /* a burst has ended since the driver last took it */
+#define IR_FILL_BUSY 0x40u /* the driver's: a burst is running */
+#define IR_FILL_FULL 0x80u /* every window holds IR_FILTER_LEN samples */
 
 /* The robot's one bank (the driver's, and where the settings keep the rangers'
  * calibration; the simulator finds it by this name: a firmware with it has the rangers). */
@@ -109,8 +105,8 @@ static inline void ir_bank_burst_done(ir_bank_t *b)
 }
 
 /* The sonar's word on ranger k's direction (the hints of ir_bank_update(), fusion.h). */
-#define IR_HINT_NEAR(k)   (1u << (k))        /* a sonar there reads nearer than IR_FOLD_SONAR_CM */
-#define IR_HINT_CLEAR(k)  (0x10u << (k))     /* every sonar there reads >= IR_FOLD_CLEAR_CM */
+#define IR_HINT_NEAR(k)  (1u << (k))    /* a sonar there reads nearer than IR_FOLD_SONAR_CM */
+#define IR_HINT_CLEAR(k) (0x10u << (k)) /* every sonar there reads >= IR_FOLD_CLEAR_CM */
 
 /* Once per control step, with the robot's heading (cdeg) and the sonar's hints
  * (IR_HINT_*): filters each window, judges the faults, applies the fold-back latch and

@@ -48,12 +48,12 @@
 #endif
 
 /* ---- Ranges (cm, from the sensor) ------------------------------------------------------ */
-#define IR_MIN_CM        10   /* the part's rated range ... */
-#define IR_MAX_CM        80   /* ... */
+#define IR_MIN_CM 10 /* the part's rated range ... */
+#define IR_MAX_CM 80 /* ... */
 /* What a reading nearer than IR_MIN_CM is reported as: something is there, at most
  * IR_MIN_CM away; the middle of that band. */
 #ifndef IR_NEAR_CM
-#define IR_NEAR_CM       5
+#define IR_NEAR_CM 5
 #endif
 
 /* ---- The voltage-to-distance curve ----------------------------------------------------
@@ -77,12 +77,12 @@
 /* Per-part calibration (ir_bank_calibrate): the code a part reads at 80 cm, and its gain
  * against the typical curve, Q7 (128 = 1.0). The datasheet's spread is 0.25-0.55 V at
  * 80 cm and 1.65-2.15 V from 80 to 10 cm. The defaults are the typical part. */
-#define IR_CAL_V80_DEFAULT   40
-#define IR_CAL_GAIN_DEFAULT  128
-#define IR_CAL_V80_MIN       20    /* accepted: 0.20 .. 0.70 V at 80 cm, */
-#define IR_CAL_V80_MAX       70
-#define IR_CAL_GAIN_MIN      96    /* gain 0.75 .. 1.5 */
-#define IR_CAL_GAIN_MAX      192
+#define IR_CAL_V80_DEFAULT  40
+#define IR_CAL_GAIN_DEFAULT 128
+#define IR_CAL_V80_MIN      20 /* accepted: 0.20 .. 0.70 V at 80 cm, */
+#define IR_CAL_V80_MAX      70
+#define IR_CAL_GAIN_MIN     96 /* gain 0.75 .. 1.5 */
+#define IR_CAL_GAIN_MAX     192
 
 /* ---- Faults ----------------------------------------------------------------------------- */
 
@@ -90,7 +90,7 @@
  * output flattens there beyond 1.5 m). Below this code (0.10 V) the input is not driven:
  * the part is unplugged (a 100 kΩ pull-down holds the pin at 0 V, README wiring). */
 #ifndef IR_FLOOR_CODE
-#define IR_FLOOR_CODE    10
+#define IR_FLOOR_CODE 10
 #endif
 
 /* Stuck output: a reading within IR_STILL_CODES of the one taken at the last sweep point,
@@ -98,16 +98,16 @@
  * swept through 90° sees a change unless the output is stuck). A reading beyond 80 cm
  * ("nothing") is not judged: open space legitimately reads so. */
 #ifndef IR_STILL_CODES
-#define IR_STILL_CODES   3
+#define IR_STILL_CODES 3
 #endif
 #ifndef IR_STUCK_SWEEPS
-#define IR_STUCK_SWEEPS  4
+#define IR_STUCK_SWEEPS 4
 #endif
 
 /* A sweep point is passed each time the heading has turned this far (1/256 turn, 16 =
  * 22.5°) since the last one, either way. */
 #ifndef IR_SWEEP_BIN
-#define IR_SWEEP_BIN     16
+#define IR_SWEEP_BIN 16
 #endif
 
 /* ---- Fold-back ---------------------------------------------------------------------------
@@ -127,7 +127,7 @@
 #define IR_FOLD_CLEAR_CM 20
 #endif
 #ifndef IR_FOLD_SWEEPS
-#define IR_FOLD_SWEEPS   2
+#define IR_FOLD_SWEEPS 2
 #endif
 
 /* ---- Checks ----------------------------------------------------------------------------- */

@@ -55,7 +55,7 @@
  * src/link/cmd.c; and robotsim, which checks a world against them before the run). */
 #define LINK_GOAL_TOL_MIN_CM 1
 #define LINK_GOAL_TOL_MAX_CM 200
-#define LINK_COORD_MAX_CM 10000
+#define LINK_COORD_MAX_CM    10000
 
 /* Telemetry rate: default at boot and the highest `telemetry HZ` accepts (lines/s). A full
  * line is ~170 bytes, 44 ms at 38400 baud: 10 Hz uses 45 % of the link. */

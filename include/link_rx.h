@@ -37,15 +37,15 @@
 #include "fixmath.h"
 #include "link_config.h"
 
-#define LINK_RX_NONE (-1)   /* nothing to read */
-#define LINK_RX_LOST (-2)   /* input lost here, up to a line end: refuse the line so far */
-#define LINK_RX_STOP (-3)   /* a stop line that was not kept: drop the line so far, stop */
+#define LINK_RX_NONE           (-1) /* nothing to read */
+#define LINK_RX_LOST           (-2) /* input lost here, up to a line end: refuse the line so far */
+#define LINK_RX_STOP           (-3) /* a stop line that was not kept: drop the line so far, stop */
 
 /* Ring slot values of the two events; received bytes with these values are kept as
  * LINK_RX_BAD. */
-#define LINK_RX_CODE_LOST 0xFFu
-#define LINK_RX_CODE_STOP 0xFEu
-#define LINK_RX_BAD       0xFDu
+#define LINK_RX_CODE_LOST      0xFFu
+#define LINK_RX_CODE_STOP      0xFEu
+#define LINK_RX_BAD            0xFDu
 
 /* flags */
 #define LINK_RX_F_SKIP         0x01u /* dropping the rest of a damaged line */
@@ -56,20 +56,20 @@
 #define LINK_RX_F_ACTIVE       0x20u /* a byte arrived (link_rx_idle clears it) */
 
 /* Stop matcher phases: blanks so far, then "s", "st", "sto", "stop" (and blanks). */
-#define LINK_RX_MATCH_STOP 4u
-#define LINK_RX_MATCH_FAIL 5u
+#define LINK_RX_MATCH_STOP     4u
+#define LINK_RX_MATCH_FAIL     5u
 
-#define LINK_RX_MASK ((uint8_t)(UART_RX_SIZE - 1))
+#define LINK_RX_MASK           ((uint8_t)(UART_RX_SIZE - 1))
 
 typedef struct {
 	uint8_t buf[UART_RX_SIZE];
 	uint8_t head, tail;
-	uint8_t flags;            /* LINK_RX_F_* */
-	uint8_t match;            /* stop matcher phase of the line being received */
-	uint8_t len;              /* its characters so far, '\r' not counted (saturates) */
-	uint8_t stop_at;          /* ring index just after the latest stop line or STOP */
-	uint8_t idle_since;       /* consumer: ms tick of the last activity seen (link_rx_idle) */
-	uint16_t lost;            /* bytes received and not delivered as themselves (saturates) */
+	uint8_t flags;      /* LINK_RX_F_* */
+	uint8_t match;      /* stop matcher phase of the line being received */
+	uint8_t len;        /* its characters so far, '\r' not counted (saturates) */
+	uint8_t stop_at;    /* ring index just after the latest stop line or STOP */
+	uint8_t idle_since; /* consumer: ms tick of the last activity seen (link_rx_idle) */
+	uint16_t lost;      /* bytes received and not delivered as themselves (saturates) */
 } link_rx_t;
 
 /* Empties the ring: nothing pending, no stop seen. */
@@ -91,11 +91,20 @@ static ALWAYS_INLINE uint8_t link_rx_match(uint8_t m, uint8_t b)
 		return (m == 0 || m == LINK_RX_MATCH_STOP) ? m : LINK_RX_MATCH_FAIL;
 	uint8_t want;
 	switch (m) {
-	case 0: want = 's'; break;
-	case 1: want = 't'; break;
-	case 2: want = 'o'; break;
-	case 3: want = 'p'; break;
-	default: return LINK_RX_MATCH_FAIL;
+	case 0:
+		want = 's';
+		break;
+	case 1:
+		want = 't';
+		break;
+	case 2:
+		want = 'o';
+		break;
+	case 3:
+		want = 'p';
+		break;
+	default:
+		return LINK_RX_MATCH_FAIL;
 	}
 	/* b | 0x20 folds only the upper-case letter onto the lower-case one. */
 	return (uint8_t)(b | 0x20u) == want ? (uint8_t)(m + 1u) : LINK_RX_MATCH_FAIL;

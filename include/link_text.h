@@ -24,17 +24,21 @@
 
 /* A string literal in program memory on the AVR (function scope only), plain on the host. */
 #if defined(__AVR__)
-#define LINK_STR(s) (__extension__({ static const FLASH char link_str_[] = (s); &link_str_[0]; }))
+#define LINK_STR(s)                                \
+	(__extension__({                               \
+		static const FLASH char link_str_[] = (s); \
+		&link_str_[0];                             \
+	}))
 #else
 #define LINK_STR(s) (s)
 #endif
 
 typedef struct {
 	char *buf;
-	uint8_t start;     /* index in buf of the text's first character (ring mode) */
-	uint8_t size;      /* capacity, with the NUL */
-	uint8_t len;       /* characters written */
-	uint8_t overflow;  /* something did not fit */
+	uint8_t start;    /* index in buf of the text's first character (ring mode) */
+	uint8_t size;     /* capacity, with the NUL */
+	uint8_t len;      /* characters written */
+	uint8_t overflow; /* something did not fit */
 } link_text_t;
 
 /* Starts an empty text in buf (size >= 1). */

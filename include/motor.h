@@ -42,34 +42,34 @@
 #include "motor_config.h"
 #include "odometry.h"
 
-#define MOTOR_DUTY_FULL 1024   /* 100 % duty; the PWM has 1024 steps (10-bit, TOP = 1023) */
+#define MOTOR_DUTY_FULL 1024 /* 100 % duty; the PWM has 1024 steps (10-bit, TOP = 1023) */
 
 enum { MOTOR_LEFT = 0, MOTOR_RIGHT = 1, MOTOR_SIDES = 2 };
 
 /* What the bridge does with one motor. */
 typedef enum {
-	MOTOR_COAST = 0,   /* EN low, IN1 = IN2 = 0: motor disconnected, wheel rolls to a halt */
-	MOTOR_DRIVE = 1,   /* EN = PWM at |duty|, IN1/IN2 = direction of the duty's sign */
-	MOTOR_BRAKE = 2    /* EN high, IN1 = IN2 = 0: motor shorted, fast stop and hold */
+	MOTOR_COAST = 0, /* EN low, IN1 = IN2 = 0: motor disconnected, wheel rolls to a halt */
+	MOTOR_DRIVE = 1, /* EN = PWM at |duty|, IN1/IN2 = direction of the duty's sign */
+	MOTOR_BRAKE = 2  /* EN high, IN1 = IN2 = 0: motor shorted, fast stop and hold */
 } motor_mode_t;
 
 /* Controller state. */
 typedef enum {
-	MOTOR_STATE_OFF = 0,       /* bridge off (coast): at reset, after a stop has completed */
-	MOTOR_STATE_RUN = 1,       /* following wheel-speed commands */
-	MOTOR_STATE_STOPPING = 2,  /* braking both wheels to rest, then OFF */
-	MOTOR_STATE_CALIBRATE = 3  /* open loop: measuring the dead band and speed per duty */
+	MOTOR_STATE_OFF = 0,      /* bridge off (coast): at reset, after a stop has completed */
+	MOTOR_STATE_RUN = 1,      /* following wheel-speed commands */
+	MOTOR_STATE_STOPPING = 2, /* braking both wheels to rest, then OFF */
+	MOTOR_STATE_CALIBRATE = 3 /* open loop: measuring the dead band and speed per duty */
 } motor_state_t;
 
 /* How a motor calibration ended (motor_ctl_t.cal_result). */
 typedef enum {
-	MOTOR_CAL_NONE = 0,        /* none has ended since the result was last taken */
-	MOTOR_CAL_DONE,            /* measured and stored in motor_cal */
-	MOTOR_CAL_STOPPED,         /* abandoned: a stop, an off or a wheel command came first */
-	MOTOR_CAL_STALLED,         /* a driven wheel did not turn (blocked, encoder lost) */
-	MOTOR_CAL_NO_MOTION,       /* a wheel barely turned at the low duty: dead band too wide */
-	MOTOR_CAL_REVERSED,        /* a wheel counted backwards: motor or encoder wired reversed */
-	MOTOR_CAL_OUT_OF_RANGE     /* the figures fall outside what the settings accept */
+	MOTOR_CAL_NONE = 0,    /* none has ended since the result was last taken */
+	MOTOR_CAL_DONE,        /* measured and stored in motor_cal */
+	MOTOR_CAL_STOPPED,     /* abandoned: a stop, an off or a wheel command came first */
+	MOTOR_CAL_STALLED,     /* a driven wheel did not turn (blocked, encoder lost) */
+	MOTOR_CAL_NO_MOTION,   /* a wheel barely turned at the low duty: dead band too wide */
+	MOTOR_CAL_REVERSED,    /* a wheel counted backwards: motor or encoder wired reversed */
+	MOTOR_CAL_OUT_OF_RANGE /* the figures fall outside what the settings accept */
 } motor_cal_result_t;
 
 /* Faults, latched until the next command (motor_set_wheels / motor_drive). */
@@ -81,25 +81,25 @@ enum {
 };
 
 typedef struct {
-	uint8_t mode;              /* motor_mode_t */
-	int16_t duty;              /* DRIVE: -1024..1024, sign = direction; else 0 */
+	uint8_t mode; /* motor_mode_t */
+	int16_t duty; /* DRIVE: -1024..1024, sign = direction; else 0 */
 } motor_output_t;
 
 /* One wheel's loop state. */
 typedef struct {
-	int16_t target;            /* commanded speed, mm/s */
-	int16_t speed;             /* measured over the last step, mm/s */
+	int16_t target; /* commanded speed, mm/s */
+	int16_t speed;  /* measured over the last step, mm/s */
 	union {
-		struct {               /* RUN: the speed loop */
-			int32_t model;     /* reference model speed, mm/s x 256 */
-			int32_t err;       /* reference travel - measured travel, um x 256 (the integral) */
+		struct {           /* RUN: the speed loop */
+			int32_t model; /* reference model speed, mm/s x 256 */
+			int32_t err;   /* reference travel - measured travel, um x 256 (the integral) */
 		};
 		int32_t cal_counts[2]; /* CALIBRATE: counts at the low and the high duty, both ways */
 	};
-	int16_t drive;             /* slew-limited drive before the dead band, -1024..1024 */
-	uint16_t still_ms;         /* time since this wheel's last encoder count (saturates) */
-	uint16_t stall_ms;         /* time driven with >= MOTOR_STALL_DRIVE and no count */
-	motor_output_t out;        /* what the bridge was last told */
+	int16_t drive;      /* slew-limited drive before the dead band, -1024..1024 */
+	uint16_t still_ms;  /* time since this wheel's last encoder count (saturates) */
+	uint16_t stall_ms;  /* time driven with >= MOTOR_STALL_DRIVE and no count */
+	motor_output_t out; /* what the bridge was last told */
 } motor_wheel_t;
 
 /* Times are the low 16 bits of the ms clock: every interval the controller measures is
@@ -108,14 +108,14 @@ typedef struct {
  * within a few seconds). */
 typedef struct {
 	motor_wheel_t w[MOTOR_SIDES];
-	uint16_t last_step_ms;     /* time of the last motor_ctl_step() */
-	uint16_t last_cmd_ms;      /* time of the last command */
-	uint16_t phase_ms;         /* time STOPPING, or the calibration's current phase, began */
-	uint8_t state;             /* motor_state_t */
-	uint8_t faults;            /* MOTOR_FAULT_* */
-	uint8_t stepped;           /* 0 until the first step (no dt yet) */
-	uint8_t cal_phase;         /* CALIBRATE: the phase under way (motor_ctl.c) */
-	uint8_t cal_result;        /* motor_cal_result_t of the last calibration, until taken */
+	uint16_t last_step_ms; /* time of the last motor_ctl_step() */
+	uint16_t last_cmd_ms;  /* time of the last command */
+	uint16_t phase_ms;     /* time STOPPING, or the calibration's current phase, began */
+	uint8_t state;         /* motor_state_t */
+	uint8_t faults;        /* MOTOR_FAULT_* */
+	uint8_t stepped;       /* 0 until the first step (no dt yet) */
+	uint8_t cal_phase;     /* CALIBRATE: the phase under way (motor_ctl.c) */
+	uint8_t cal_result;    /* motor_cal_result_t of the last calibration, until taken */
 } motor_ctl_t;
 
 /* ---- Calibration: the robot's geometry and each motor's figures, set at run time ------
@@ -124,37 +124,37 @@ typedef struct {
  * instance, motor_cal, starts with the defaults of robot.h and motor_config.h. */
 typedef struct {
 	/* As set (units of the settings) */
-	uint16_t wheel_10um[MOTOR_SIDES];   /* wheel diameter, 0.01 mm */
-	uint16_t track_10um;                /* distance between the wheels' contact points, 0.01 mm */
-	uint16_t counts_per_rev;            /* decoded encoder counts per wheel revolution */
-	uint16_t deadband[MOTOR_SIDES];     /* duty (of 1024) below which the wheel does not turn */
+	uint16_t wheel_10um[MOTOR_SIDES]; /* wheel diameter, 0.01 mm */
+	uint16_t track_10um;              /* distance between the wheels' contact points, 0.01 mm */
+	uint16_t counts_per_rev;          /* decoded encoder counts per wheel revolution */
+	uint16_t deadband[MOTOR_SIDES];   /* duty (of 1024) below which the wheel does not turn */
 	/* feed-forward, duty per mm/s x 2048: 1024 x 2048 / the wheel's speed at full duty */
 	uint16_t ff_q11[MOTOR_SIDES];
 	/* Derived (motor_cal_update) */
 	int32_t um_per_count_q8[MOTOR_SIDES]; /* wheel travel of one count, um x 256 */
 	/* heading change of one count of that wheel, binary angle (2^32 = a turn), even */
 	int32_t bam_per_count[MOTOR_SIDES];
-	uint16_t mm_s_per_cdeg_s_q20;         /* half the wheel speed difference per cdeg/s, x 2^20 */
+	uint16_t mm_s_per_cdeg_s_q20; /* half the wheel speed difference per cdeg/s, x 2^20 */
 } motor_cal_t;
 
 /* What motor_cal_check() finds wrong (0: nothing). */
 enum {
 	MOTOR_CAL_OK = 0,
-	MOTOR_CAL_ERR_RANGE = -1,      /* a value outside MOTOR_CAL_*_MIN..MAX */
+	MOTOR_CAL_ERR_RANGE = -1, /* a value outside MOTOR_CAL_*_MIN..MAX */
 	/* a wheel travels more than MOTOR_CAL_MM_PER_COUNT_MAX per count */
 	MOTOR_CAL_ERR_RESOLUTION = -2
 };
 
 /* Accepted ranges (the settings' units). */
-#define MOTOR_CAL_WHEEL_MIN 1000u      /* 10 mm */
-#define MOTOR_CAL_WHEEL_MAX 30000u     /* 300 mm */
-#define MOTOR_CAL_TRACK_MIN 5000u      /* 50 mm */
-#define MOTOR_CAL_TRACK_MAX 65000u     /* 650 mm */
-#define MOTOR_CAL_COUNTS_MIN 16u
-#define MOTOR_CAL_COUNTS_MAX 4096u
-#define MOTOR_CAL_DEADBAND_MAX 512u    /* 50 % duty */
-#define MOTOR_CAL_FF_MIN_MM_S 50u      /* full-duty wheel speed */
-#define MOTOR_CAL_FF_MAX_MM_S 2000u
+#define MOTOR_CAL_WHEEL_MIN           1000u  /* 10 mm */
+#define MOTOR_CAL_WHEEL_MAX           30000u /* 300 mm */
+#define MOTOR_CAL_TRACK_MIN           5000u  /* 50 mm */
+#define MOTOR_CAL_TRACK_MAX           65000u /* 650 mm */
+#define MOTOR_CAL_COUNTS_MIN          16u
+#define MOTOR_CAL_COUNTS_MAX          4096u
+#define MOTOR_CAL_DEADBAND_MAX        512u /* 50 % duty */
+#define MOTOR_CAL_FF_MIN_MM_S         50u  /* full-duty wheel speed */
+#define MOTOR_CAL_FF_MAX_MM_S         2000u
 /* The speed loop's and the odometry's fixed point is sized for at most this much wheel
  * travel per count (um x 256): 2.048 mm, e.g. a 229 mm wheel at 360 counts. */
 #define MOTOR_CAL_UM_PER_COUNT_Q8_MAX 524288L
@@ -184,12 +184,12 @@ uint16_t motor_cal_full_mm_s(uint16_t ff_q11);
 
 /* A snapshot for telemetry and tests. */
 typedef struct {
-	int16_t target[MOTOR_SIDES];   /* commanded wheel speed, mm/s */
-	int16_t speed[MOTOR_SIDES];    /* measured wheel speed, mm/s (one count = 57 mm/s at 10 ms) */
-	int16_t duty[MOTOR_SIDES];     /* applied duty, -1024..1024 (brake and coast: 0) */
-	uint8_t mode[MOTOR_SIDES];     /* motor_mode_t */
-	uint8_t state;                 /* motor_state_t */
-	uint8_t faults;                /* MOTOR_FAULT_* */
+	int16_t target[MOTOR_SIDES]; /* commanded wheel speed, mm/s */
+	int16_t speed[MOTOR_SIDES];  /* measured wheel speed, mm/s (one count = 57 mm/s at 10 ms) */
+	int16_t duty[MOTOR_SIDES];   /* applied duty, -1024..1024 (brake and coast: 0) */
+	uint8_t mode[MOTOR_SIDES];   /* motor_mode_t */
+	uint8_t state;               /* motor_state_t */
+	uint8_t faults;              /* MOTOR_FAULT_* */
 } motor_status_t;
 
 /* ---- 1. Robot API (AVR; motor_avr.c) ------------------------------------------------- */

@@ -36,24 +36,24 @@
 #define MOTOR_PI_DEN 113u
 
 /* Wheel travel of one encoder count, micrometres x 256. */
-#define MOTOR_UM_PER_COUNT_Q8                                                                \
-	((int32_t)(((uint64_t)ROBOT_WHEEL_DIAMETER_UM * MOTOR_PI_NUM * 256u +                    \
-	            (uint64_t)MOTOR_PI_DEN * ROBOT_ENC_COUNTS_PER_REV / 2u) /                    \
+#define MOTOR_UM_PER_COUNT_Q8                                             \
+	((int32_t)(((uint64_t)ROBOT_WHEEL_DIAMETER_UM * MOTOR_PI_NUM * 256u + \
+	            (uint64_t)MOTOR_PI_DEN * ROBOT_ENC_COUNTS_PER_REV / 2u) / \
 	           ((uint64_t)MOTOR_PI_DEN * ROBOT_ENC_COUNTS_PER_REV)))
 
 /* Heading change (binary angle, 2^32 = one turn) when the right wheel moves one count more
  * than the left: (pi D / counts) / track / (2 pi) x 2^32 = D x 2^31 / (counts x track);
  * pi cancels. Rounded to an even number so that half of it is exact. */
-#define ODOMETRY_BAM_PER_COUNT                                                               \
-	((int32_t)(2u * ((((uint64_t)ROBOT_WHEEL_DIAMETER_UM << 30) +                            \
-	                  (uint64_t)ROBOT_ENC_COUNTS_PER_REV * ROBOT_TRACK_MM * 1000u / 2u) /    \
+#define ODOMETRY_BAM_PER_COUNT                                                            \
+	((int32_t)(2u * ((((uint64_t)ROBOT_WHEEL_DIAMETER_UM << 30) +                         \
+	                  (uint64_t)ROBOT_ENC_COUNTS_PER_REV * ROBOT_TRACK_MM * 1000u / 2u) / \
 	                 ((uint64_t)ROBOT_ENC_COUNTS_PER_REV * ROBOT_TRACK_MM * 1000u))))
 
 /* Half the wheel speed difference for a turn rate: mm/s per cdeg/s, x 2^20
  * (track/2 x pi/18000). */
-#define MOTOR_MM_S_PER_CDEG_S_Q20                                                            \
-	((int32_t)(((uint64_t)ROBOT_TRACK_MM * MOTOR_PI_NUM * (1ul << 20) +                       \
-	            (uint64_t)MOTOR_PI_DEN * 36000u / 2u) /                                      \
+#define MOTOR_MM_S_PER_CDEG_S_Q20                                       \
+	((int32_t)(((uint64_t)ROBOT_TRACK_MM * MOTOR_PI_NUM * (1ul << 20) + \
+	            (uint64_t)MOTOR_PI_DEN * 36000u / 2u) /                 \
 	           ((uint64_t)MOTOR_PI_DEN * 36000u)))
 
 #endif

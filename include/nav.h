@@ -85,8 +85,8 @@
 #include "robot.h"
 #include "supervisor.h"
 
-#define NAV_RANGE_NONE  0xFFFFu   /* range_cm value for "no echo" (so is anything > 400 cm) */
-#define NAV_PATH_CLEAR  0xFFFFu   /* nav_output_t.path_mm when nothing is in the swept path */
+#define NAV_RANGE_NONE 0xFFFFu /* range_cm value for "no echo" (so is anything > 400 cm) */
+#define NAV_PATH_CLEAR 0xFFFFu /* nav_output_t.path_mm when nothing is in the swept path */
 
 /* Odometry pose: position in mm (|x|, |y| < 10^8), heading in cdeg (any value; wrapped). */
 typedef struct {
@@ -103,7 +103,7 @@ typedef struct {
 	uint16_t range_cm[ROBOT_SONAR_COUNT];
 	/* bit i: cone i is not known as a whole (its sonar is faulty: dead, stuck, ...): never free */
 	uint8_t fault_mask;
-	uint8_t fresh_mask;                 /* bit i: range_cm[i] measured since the last step */
+	uint8_t fresh_mask; /* bit i: range_cm[i] measured since the last step */
 	/* bit i: cone i is faulty, but range_cm[i] is a fresh return of a narrow beam inside it: an
 	 * obstacle, used as such; the cone stays faulty for everything else */
 	uint8_t partial_mask;
@@ -124,55 +124,55 @@ typedef struct {
 
 /* What the robot is doing (nav_output_t.state). */
 typedef enum {
-	NAV_IDLE = 0,     /* not driving: no goal, or stopped by nav_stop() */
-	NAV_DRIVING,      /* heading for the goal, no collision point */
-	NAV_AVOIDING,     /* driving, deflected by θ around the collision point P */
-	NAV_TURNING,      /* forward motion held at 0 (heading error, stopping distance) */
-	NAV_REACHED,      /* within the goal tolerance: stopped until the next nav_go() */
-	NAV_BLOCKED,      /* the reflex holds forward motion: a front return is too close */
-	NAV_FAULT,        /* stopped: the front (or every sensor) is blind */
-	NAV_YIELD,        /* waiting: something moving comes nearer (approach.h) */
-	NAV_FOLLOWING,    /* the supervisor follows an obstacle's boundary (supervisor.h) */
-	NAV_UNREACHABLE,  /* stopped: the supervisor proved the goal unreachable (latched) */
+	NAV_IDLE = 0,    /* not driving: no goal, or stopped by nav_stop() */
+	NAV_DRIVING,     /* heading for the goal, no collision point */
+	NAV_AVOIDING,    /* driving, deflected by θ around the collision point P */
+	NAV_TURNING,     /* forward motion held at 0 (heading error, stopping distance) */
+	NAV_REACHED,     /* within the goal tolerance: stopped until the next nav_go() */
+	NAV_BLOCKED,     /* the reflex holds forward motion: a front return is too close */
+	NAV_FAULT,       /* stopped: the front (or every sensor) is blind */
+	NAV_YIELD,       /* waiting: something moving comes nearer (approach.h) */
+	NAV_FOLLOWING,   /* the supervisor follows an obstacle's boundary (supervisor.h) */
+	NAV_UNREACHABLE, /* stopped: the supervisor proved the goal unreachable (latched) */
 	NAV_STATE_COUNT
 } nav_state_t;
 
 /* Why the output is what it is (nav_output_t.why, bits). */
 enum {
-	NAV_WHY_NO_GOAL      = 1u << 0,  /* nav_go() without a goal: idle */
-	NAV_WHY_REACHED      = 1u << 1,  /* within the goal tolerance */
-	NAV_WHY_SLOW_OBST    = 1u << 2,  /* v limited by the obstacle ramp (d or swept path) */
-	NAV_WHY_SLOW_GOAL    = 1u << 3,  /* v limited by the goal approach */
-	NAV_WHY_SLOW_FAULT   = 1u << 4,  /* v capped: a sensor is faulty or stale */
-	NAV_WHY_HEADING      = 1u << 5,  /* v = 0: heading error beyond turn-in-place */
-	NAV_WHY_STOP_DIST    = 1u << 6,  /* v = 0: a return in the swept path within stop distance */
-	NAV_WHY_REFLEX       = 1u << 7,  /* v = 0: the reflex (raw front range below NAV_REFLEX_CM) */
-	NAV_WHY_ESCAPE       = 1u << 8,  /* ω set by the escape turn (forward motion held) */
-	NAV_WHY_CLAMP        = 1u << 9,  /* θ widened so the swept path clears P */
-	NAV_WHY_FRONT_BLIND  = 1u << 10, /* stopped: front sensors faulty (nav_config.h) */
-	NAV_WHY_ALL_BLIND    = 1u << 11, /* stopped: every sensor faulty */
-	NAV_WHY_STALE        = 1u << 12, /* some sensor's data is older than stale_ms */
-	NAV_WHY_SIDE_CHOSEN  = 1u << 13, /* σ chosen toward the freer side this step (band entry) */
-	NAV_WHY_SIDE_HELD    = 1u << 14, /* σ held: the same obstacle is still in the ZE band */
-	NAV_WHY_ESCAPE_DRIVE = 1u << 15  /* heading held on the way an escape turn found */
+	NAV_WHY_NO_GOAL = 1u << 0,      /* nav_go() without a goal: idle */
+	NAV_WHY_REACHED = 1u << 1,      /* within the goal tolerance */
+	NAV_WHY_SLOW_OBST = 1u << 2,    /* v limited by the obstacle ramp (d or swept path) */
+	NAV_WHY_SLOW_GOAL = 1u << 3,    /* v limited by the goal approach */
+	NAV_WHY_SLOW_FAULT = 1u << 4,   /* v capped: a sensor is faulty or stale */
+	NAV_WHY_HEADING = 1u << 5,      /* v = 0: heading error beyond turn-in-place */
+	NAV_WHY_STOP_DIST = 1u << 6,    /* v = 0: a return in the swept path within stop distance */
+	NAV_WHY_REFLEX = 1u << 7,       /* v = 0: the reflex (raw front range below NAV_REFLEX_CM) */
+	NAV_WHY_ESCAPE = 1u << 8,       /* ω set by the escape turn (forward motion held) */
+	NAV_WHY_CLAMP = 1u << 9,        /* θ widened so the swept path clears P */
+	NAV_WHY_FRONT_BLIND = 1u << 10, /* stopped: front sensors faulty (nav_config.h) */
+	NAV_WHY_ALL_BLIND = 1u << 11,   /* stopped: every sensor faulty */
+	NAV_WHY_STALE = 1u << 12,       /* some sensor's data is older than stale_ms */
+	NAV_WHY_SIDE_CHOSEN = 1u << 13, /* σ chosen toward the freer side this step (band entry) */
+	NAV_WHY_SIDE_HELD = 1u << 14,   /* σ held: the same obstacle is still in the ZE band */
+	NAV_WHY_ESCAPE_DRIVE = 1u << 15 /* heading held on the way an escape turn found */
 };
 
 /* One step's result. d, α, θ are valid only when has_p. */
 typedef struct {
-	int16_t v_mm_s;            /* forward speed command, >= 0 (never backwards: no rear sensors) */
-	int16_t omega_cdeg_s;      /* turn rate command, CCW positive */
-	uint8_t state;             /* nav_state_t */
-	uint16_t why;              /* NAV_WHY_* */
-	uint8_t has_p;             /* a collision point was found */
-	uint8_t p_sensor;          /* the sensor whose return P is */
-	uint16_t d_mm;             /* |P - robot centre| */
-	int16_t alpha_cdeg;        /* bearing(P) - bearing(goal), -9000..9000 */
-	int16_t theta_cdeg;        /* fuzzy deflection from the bearing of P (before the clamp) */
-	uint8_t side;              /* σ: FUZZY_SIDE_L (pass with θ > 0) or FUZZY_SIDE_R */
-	int16_t heading_cmd_cdeg;  /* commanded heading, world frame */
-	uint32_t goal_dist_mm;     /* |goal - robot centre| (0 without a goal) */
-	uint16_t path_mm;          /* nearest return in the swept path ahead, or NAV_PATH_CLEAR */
-	uint8_t blind_mask;        /* sensors treated as faulty this step (faulty or stale) */
+	int16_t v_mm_s;           /* forward speed command, >= 0 (never backwards: no rear sensors) */
+	int16_t omega_cdeg_s;     /* turn rate command, CCW positive */
+	uint8_t state;            /* nav_state_t */
+	uint16_t why;             /* NAV_WHY_* */
+	uint8_t has_p;            /* a collision point was found */
+	uint8_t p_sensor;         /* the sensor whose return P is */
+	uint16_t d_mm;            /* |P - robot centre| */
+	int16_t alpha_cdeg;       /* bearing(P) - bearing(goal), -9000..9000 */
+	int16_t theta_cdeg;       /* fuzzy deflection from the bearing of P (before the clamp) */
+	uint8_t side;             /* σ: FUZZY_SIDE_L (pass with θ > 0) or FUZZY_SIDE_R */
+	int16_t heading_cmd_cdeg; /* commanded heading, world frame */
+	uint32_t goal_dist_mm;    /* |goal - robot centre| (0 without a goal) */
+	uint16_t path_mm;         /* nearest return in the swept path ahead, or NAV_PATH_CLEAR */
+	uint8_t blind_mask;       /* sensors treated as faulty this step (faulty or stale) */
 } nav_output_t;
 
 /* A sensor's axis in the robot's frame (heading along +x), Q15, computed by nav_init().
@@ -189,40 +189,40 @@ typedef struct {
  * holds already (the faulty mask, the goal distance) is read there, not copied here. */
 typedef struct {
 	uint8_t found, sensor;
-	uint8_t on_axis;                   /* the point is on the sensor's axis (P's default) */
-	int16_t x, y;                      /* in a search's frame, mm */
-	int32_t d2;                        /* x² + y² */
+	uint8_t on_axis; /* the point is on the sensor's axis (P's default) */
+	int16_t x, y;    /* in a search's frame, mm */
+	int32_t d2;      /* x² + y² */
 } nav_point_t;
 
-typedef struct {                       /* a return's arc S + r·e(t) in a search's frame */
-	int16_t sx, sy;                    /* sensor position, mm */
-	int16_t c, s;                      /* axis direction, Q15 */
-	int16_t r;                         /* range, mm */
-	int16_t cos_half;                  /* cos of the arc's half angle, Q15 */
-	int16_t x[2], y[2];                /* its two ends, mm */
+typedef struct {        /* a return's arc S + r·e(t) in a search's frame */
+	int16_t sx, sy;     /* sensor position, mm */
+	int16_t c, s;       /* axis direction, Q15 */
+	int16_t r;          /* range, mm */
+	int16_t cos_half;   /* cos of the arc's half angle, Q15 */
+	int16_t x[2], y[2]; /* its two ends, mm */
 } nav_arc_t;
 
-typedef struct {                       /* where P may be: |y| <= half_width, 0 <= x <= x_max, */
-	int16_t half_width, x_max;         /* x² + y² <= r2 (line frame, mm, mm²) */
+typedef struct {               /* where P may be: |y| <= half_width, 0 <= x <= x_max, */
+	int16_t half_width, x_max; /* x² + y² <= r2 (line frame, mm, mm²) */
 	int32_t r2;
 } nav_region_t;
 
 typedef struct {
-	int16_t heading;                   /* wrapped pose heading */
-	int16_t beta;                      /* bearing of the navigation line */
-	int16_t cb, sb;                    /* its cosine and sine, Q15 */
-	int16_t cg, sg;                    /* cosine and sine of γ = heading - β, Q15 */
-	int16_t path_y;                    /* lateral place of the swept path's nearest return */
-	int16_t ch, sh;                    /* cosine and sine of the heading, Q15 */
-	nav_point_t p;                     /* P (line frame), from locate_p to the end */
-	nav_region_t region;               /* where P may be (find_p) */
+	int16_t heading;     /* wrapped pose heading */
+	int16_t beta;        /* bearing of the navigation line */
+	int16_t cb, sb;      /* its cosine and sine, Q15 */
+	int16_t cg, sg;      /* cosine and sine of γ = heading - β, Q15 */
+	int16_t path_y;      /* lateral place of the swept path's nearest return */
+	int16_t ch, sh;      /* cosine and sine of the heading, Q15 */
+	nav_point_t p;       /* P (line frame), from locate_p to the end */
+	nav_region_t region; /* where P may be (find_p) */
 	/* Two phases' temporaries, dead outside them, share their bytes: the swept path's and
 	 * find_p()'s arc, and the fuzzy inference's result (deflect()). find_p()'s candidate
 	 * lives on find_p()'s own stack. */
 	union {
 		nav_arc_t arc;
 		fuzzy_result_t fz;
-		sup_scratch_t sup;             /* the supervisor's inference (after deflect()) */
+		sup_scratch_t sup; /* the supervisor's inference (after deflect()) */
 	};
 } nav_work_t;
 
@@ -230,42 +230,42 @@ typedef struct {
  * odometry's world frame, kept modulo 2^16 mm (exact within 32 m of the robot), and the
  * range it was read at, which sets how far around that point the echo may have come from. */
 typedef struct {
-	uint16_t x, y;                     /* world mm, modulo 2^16 */
-	uint8_t r_cm;                      /* the reading, cm from the sensor */
+	uint16_t x, y; /* world mm, modulo 2^16 */
+	uint8_t r_cm;  /* the reading, cm from the sensor */
 } nav_memory_t;
 
 /* Navigation state; one per robot, initialised by nav_init(): 143 bytes on the AVR. The small
  * fields come first: the AVR addresses the first 64 bytes of a struct in one instruction. */
 typedef struct {
-	uint8_t mode;                      /* private: idle / run / reached */
+	uint8_t mode; /* private: idle / run / reached */
 	uint8_t has_goal;
-	uint8_t side, side_hold;           /* σ; an obstacle is tracked (band_*) */
-	int8_t turn_dir;                   /* last turn direction, for errors near ±180° */
-	int8_t escape;                     /* escape turn under way: +1 left, -1 right, 0 none */
-	int8_t escape_last;                /* direction of the last escape turn (0: none yet) */
-	int16_t escape_heading;            /* heading held by the escape drive */
-	int16_t held_heading;              /* heading at the last step held by an obstacle */
-	uint16_t held_cdeg;                /* turned in place while held (boxed_in()), cdeg */
-	uint16_t held_ms;                  /* when held last turned (or was not held), 16 bits */
-	uint16_t goal_best_mm;             /* nearest to the goal inside its tolerance so far */
-	uint16_t escape_ms;                /* when the last escape turn ended, low 16 bits */
-	uint8_t seen_mask;                 /* sensors fresh, and not stale since (fresh_ms valid) */
+	uint8_t side, side_hold; /* σ; an obstacle is tracked (band_*) */
+	int8_t turn_dir;         /* last turn direction, for errors near ±180° */
+	int8_t escape;           /* escape turn under way: +1 left, -1 right, 0 none */
+	int8_t escape_last;      /* direction of the last escape turn (0: none yet) */
+	int16_t escape_heading;  /* heading held by the escape drive */
+	int16_t held_heading;    /* heading at the last step held by an obstacle */
+	uint16_t held_cdeg;      /* turned in place while held (boxed_in()), cdeg */
+	uint16_t held_ms;        /* when held last turned (or was not held), 16 bits */
+	uint16_t goal_best_mm;   /* nearest to the goal inside its tolerance so far */
+	uint16_t escape_ms;      /* when the last escape turn ended, low 16 bits */
+	uint8_t seen_mask;       /* sensors fresh, and not stale since (fresh_ms valid) */
 	uint16_t goal_tol_mm;
 	int32_t goal_x_mm, goal_y_mm;
-	nav_params_t params;               /* may be changed between steps (command link) */
+	nav_params_t params; /* may be changed between steps (command link) */
 	/* the tracked obstacle: P when last seen (world mm, modulo 2^16 like the memory: exact
 	 * within 32 m) */
 	uint16_t band_x_mm, band_y_mm;
-	uint16_t band_ms;                  /* ... and when, low 16 bits */
+	uint16_t band_ms;                     /* ... and when, low 16 bits */
 	uint16_t fresh_ms[ROBOT_SONAR_COUNT]; /* last time each sensor was fresh, low 16 bits */
-	int16_t p_cone_cdeg;               /* P's part of each cone (nav_set_p_cone()) */
-	uint8_t mem_used;                  /* bit i: mem[i] holds sensor i's last short reading */
-	uint8_t mem_live;                  /* bit i: ... and it is sensor i's current reading */
+	int16_t p_cone_cdeg;                  /* P's part of each cone (nav_set_p_cone()) */
+	uint8_t mem_used;                     /* bit i: mem[i] holds sensor i's last short reading */
+	uint8_t mem_live;                     /* bit i: ... and it is sensor i's current reading */
 	nav_memory_t mem[ROBOT_SONAR_COUNT];
 	nav_sensor_t sensor[ROBOT_SONAR_COUNT];
 	int8_t bearing_deg[ROBOT_SONAR_COUNT]; /* each sensor's bearing (its axis is sensor[]) */
 	fuzzy_engine_t engine;
-	sup_t sup;                         /* the supervisor's memory (supervisor.h) */
+	sup_t sup; /* the supervisor's memory (supervisor.h) */
 } nav_t;
 
 /* Fills p with the defaults of nav_config.h. */

@@ -37,18 +37,18 @@
 
 #include <stdint.h>
 
-#define ODOMETRY_XY_LIMIT_MM 2000000L   /* |x|, |y| accepted by odometry_set(), mm */
+#define ODOMETRY_XY_LIMIT_MM 2000000L /* |x|, |y| accepted by odometry_set(), mm */
 
 typedef struct {
-	int32_t x_um, y_um;       /* position, micrometres */
-	uint16_t x_frac, y_frac;  /* fraction of a micrometre, 1/512 um (0..511) */
-	uint32_t heading;         /* binary angle, 2^32 = one turn, CCW from +x */
+	int32_t x_um, y_um;      /* position, micrometres */
+	uint16_t x_frac, y_frac; /* fraction of a micrometre, 1/512 um (0..511) */
+	uint32_t heading;        /* binary angle, 2^32 = one turn, CCW from +x */
 } odometry_t;
 
 /* The pose in the link's units (cm, degrees: README, command link). */
 typedef struct {
-	int32_t x_mm, y_mm;       /* rounded to the nearest mm */
-	int16_t heading_cdeg;     /* (-18000, 18000] */
+	int32_t x_mm, y_mm;   /* rounded to the nearest mm */
+	int16_t heading_cdeg; /* (-18000, 18000] */
 } odometry_pose_t;
 
 /* Sets the pose to (0, 0, 0). */

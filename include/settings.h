@@ -43,24 +43,44 @@
 #define SETTINGS_BANK_BYTES 128u
 #define SETTINGS_BANKS      2u
 #define SETTINGS_END        (SETTINGS_BANK0 + SETTINGS_BANKS * SETTINGS_BANK_BYTES)
-#define SETTINGS_HEADER     5u      /* commit, format, n, seq */
+#define SETTINGS_HEADER     5u /* commit, format, n, seq */
 #define SETTINGS_FIELDS_MAX ((SETTINGS_BANK_BYTES - SETTINGS_HEADER - 2u) / 2u)
-#define SETTINGS_COMMIT     0x5Au   /* the commit byte of a complete record */
-#define SETTINGS_FORMAT     1u      /* changes only if the layout above ever must */
+#define SETTINGS_COMMIT     0x5Au /* the commit byte of a complete record */
+#define SETTINGS_FORMAT     1u    /* changes only if the layout above ever must */
 
 /* The settings, in record order (never reorder, never reuse: append). */
 enum {
-	SET_VMAX, SET_VMIN, SET_RADIUS, SET_MARGIN, SET_SLOW, SET_STOP, SET_REFLEX, SET_KP,
-	SET_WMAX, SET_TOL, SET_TELEMETRY, SET_TEMP, SET_WHEEL_L, SET_WHEEL_R, SET_TRACK,
-	SET_COUNTS, SET_DEADBAND_L, SET_DEADBAND_R, SET_FF_L, SET_FF_R, SET_BEARING0,
+	SET_VMAX,
+	SET_VMIN,
+	SET_RADIUS,
+	SET_MARGIN,
+	SET_SLOW,
+	SET_STOP,
+	SET_REFLEX,
+	SET_KP,
+	SET_WMAX,
+	SET_TOL,
+	SET_TELEMETRY,
+	SET_TEMP,
+	SET_WHEEL_L,
+	SET_WHEEL_R,
+	SET_TRACK,
+	SET_COUNTS,
+	SET_DEADBAND_L,
+	SET_DEADBAND_R,
+	SET_FF_L,
+	SET_FF_R,
+	SET_BEARING0,
 	SET_BEARING4 = SET_BEARING0 + 4,
 	/* each infrared ranger's calibration, ranger 0 .. */
-	SET_IR0_V80, SET_IR0_GAIN,
+	SET_IR0_V80,
+	SET_IR0_GAIN,
 	SET_IR_LAST = SET_IR0_V80 + 2 * IR_COUNT - 1,
 #if SETTINGS_TEST_NEWER
 	/* A later firmware's settings, built only for the migration test (the Makefile's
 	 * robot_settings_next.elf): two navigation parameters the link does not set today. */
-	SET_STALE, SET_GOAL_SLOW,
+	SET_STALE,
+	SET_GOAL_SLOW,
 #endif
 	SETTINGS_COUNT
 };
@@ -68,19 +88,19 @@ enum {
 /* Why a change was refused (0 = done). cmd.c names them on the link. */
 typedef enum {
 	SETTINGS_OK = 0,
-	SETTINGS_ERR_RANGE,          /* outside the setting's own range */
-	SETTINGS_ERR_BAD_NUMBER,     /* a fraction where a whole number is needed */
-	SETTINGS_ERR_VMIN_VMAX,      /* vmin would exceed vmax */
-	SETTINGS_ERR_STOP_SLOW,      /* stop would not be below slow */
-	SETTINGS_ERR_BEARINGS,       /* bearings would not increase from sensor 0 to 4 */
-	SETTINGS_ERR_ENCODER,        /* a wheel would travel more than 2.048 mm per count */
-	SETTINGS_ERR_BUSY            /* a save or a motor calibration is under way */
+	SETTINGS_ERR_RANGE,      /* outside the setting's own range */
+	SETTINGS_ERR_BAD_NUMBER, /* a fraction where a whole number is needed */
+	SETTINGS_ERR_VMIN_VMAX,  /* vmin would exceed vmax */
+	SETTINGS_ERR_STOP_SLOW,  /* stop would not be below slow */
+	SETTINGS_ERR_BEARINGS,   /* bearings would not increase from sensor 0 to 4 */
+	SETTINGS_ERR_ENCODER,    /* a wheel would travel more than 2.048 mm per count */
+	SETTINGS_ERR_BUSY        /* a save or a motor calibration is under way */
 } settings_err_t;
 
 /* What the main loop must apply after a change (the rest applies itself). */
 enum {
-	SETTINGS_EFFECT_TELEMETRY = 1u << 0,    /* telemetry_hz changed */
-	SETTINGS_EFFECT_TEMPERATURE = 1u << 1   /* temperature_dC changed: tell the sonar */
+	SETTINGS_EFFECT_TELEMETRY = 1u << 0,  /* telemetry_hz changed */
+	SETTINGS_EFFECT_TEMPERATURE = 1u << 1 /* temperature_dC changed: tell the sonar */
 };
 
 /* How the settings were found at boot (the banner's settings=). */
@@ -88,7 +108,7 @@ typedef enum {
 	/* no valid record (blank, corrupt), or one whose values break the rules between settings:
 	 * built-in values */
 	SETTINGS_BOOT_DEFAULTS = 0,
-	SETTINGS_BOOT_EEPROM,        /* this firmware's record, every value used */
+	SETTINGS_BOOT_EEPROM, /* this firmware's record, every value used */
 	/* a record of another version (fewer or more settings), or one with a value this firmware
 	 * does not accept: the rest used, defaults for the others, until the next save */
 	SETTINGS_BOOT_MIGRATED
@@ -96,19 +116,19 @@ typedef enum {
 
 /* Flags of settings_t.flags. */
 enum {
-	SETTINGS_F_BANK = 1u << 0,        /* save: the bank being written */
-	SETTINGS_F_SOURCE = 1u << 1,      /* save: the other bank holds a valid record */
-	SETTINGS_F_DROP_TAIL = 1u << 2,   /* after defaults: a save drops a newer firmware's fields */
-	SETTINGS_F_CALIBRATING = 1u << 3  /* a motor calibration runs (set by the main loop) */
+	SETTINGS_F_BANK = 1u << 0,       /* save: the bank being written */
+	SETTINGS_F_SOURCE = 1u << 1,     /* save: the other bank holds a valid record */
+	SETTINGS_F_DROP_TAIL = 1u << 2,  /* after defaults: a save drops a newer firmware's fields */
+	SETTINGS_F_CALIBRATING = 1u << 3 /* a motor calibration runs (set by the main loop) */
 };
 
 typedef struct {
-	nav_t *nav;                 /* where the navigation's settings live */
-	uint8_t telemetry_hz;       /* telemetry lines per second, 0..TELEMETRY_MAX_HZ */
-	int16_t temperature_dC;     /* air temperature for the sonar, 0.1 degC */
-	uint8_t flags;              /* SETTINGS_F_* */
-	uint8_t save_pos;           /* save: position of the next byte + 1 (0: no save) */
-	uint16_t save_crc;          /* save: the CRC so far */
+	nav_t *nav;             /* where the navigation's settings live */
+	uint8_t telemetry_hz;   /* telemetry lines per second, 0..TELEMETRY_MAX_HZ */
+	int16_t temperature_dC; /* air temperature for the sonar, 0.1 degC */
+	uint8_t flags;          /* SETTINGS_F_* */
+	uint8_t save_pos;       /* save: position of the next byte + 1 (0: no save) */
+	uint16_t save_crc;      /* save: the CRC so far */
 } settings_t;
 
 /* The robot's one instance. */
@@ -170,10 +190,10 @@ uint16_t settings_crc_update(uint16_t crc, uint8_t byte);
 
 /* What settings_poll() did. */
 enum {
-	SETTINGS_POLL_IDLE = 0,    /* no save under way */
-	SETTINGS_POLL_BUSY,        /* a save under way (a byte written, or the EEPROM still busy) */
-	SETTINGS_POLL_SAVED,       /* the save has just ended and its record reads back */
-	SETTINGS_POLL_FAILED       /* the save has ended but its record does not read back */
+	SETTINGS_POLL_IDLE = 0, /* no save under way */
+	SETTINGS_POLL_BUSY,     /* a save under way (a byte written, or the EEPROM still busy) */
+	SETTINGS_POLL_SAVED,    /* the save has just ended and its record reads back */
+	SETTINGS_POLL_FAILED    /* the save has ended but its record does not read back */
 };
 
 /* eeprom_read_byte() at addr (a settings_read_fn). Waits while a write is under way: call it

@@ -46,56 +46,56 @@ typedef enum {
 	SONAR_OK = 0,
 	/* order empty, too long, names a sensor >= ROBOT_SONAR_COUNT, or leaves one out */
 	SONAR_ERR_ORDER = -1,
-	SONAR_ERR_RANGE = -2,        /* a max range outside SONAR_MIN_CM+1 .. SONAR_MAX_CM_LIMIT */
+	SONAR_ERR_RANGE = -2, /* a max range outside SONAR_MIN_CM+1 .. SONAR_MAX_CM_LIMIT */
 	/* a slot outside SONAR_SLOT_US_MIN..LIMIT, or too short for its sensor's max-range echo
 	 * (SONAR_SLOT_NEED_US) */
 	SONAR_ERR_SLOT = -3,
 	/* the order fires a sensor again sooner than SONAR_REVISIT_MIN_US after its previous trigger */
 	SONAR_ERR_REVISIT = -4,
-	SONAR_ERR_TIMING = -5,       /* trigger not 10..100 us, or rise timeout out of range */
+	SONAR_ERR_TIMING = -5, /* trigger not 10..100 us, or rise timeout out of range */
 	/* filter length not 1, 3 or 5, or above SONAR_FILTER_LEN (the windows' size) */
 	SONAR_ERR_FILTER = -6,
-	SONAR_ERR_TEMPERATURE = -7   /* outside SONAR_TEMP_MIN_DC..SONAR_TEMP_MAX_DC */
+	SONAR_ERR_TEMPERATURE = -7 /* outside SONAR_TEMP_MIN_DC..SONAR_TEMP_MAX_DC */
 } sonar_err_t;
 
 /* A sensor's state, as navigation should read it. */
 typedef enum {
-	SONAR_STATE_NO_DATA = 0,     /* no reading yet: its median window is still filling */
-	SONAR_STATE_OK = 1,          /* cm is a filtered reading of a working sensor */
-	SONAR_STATE_DEAD = 2,        /* the echo never rose after a trigger: disconnected or dead */
-	SONAR_STATE_STUCK = 3        /* the echo was already high when the sensor was due */
+	SONAR_STATE_NO_DATA = 0, /* no reading yet: its median window is still filling */
+	SONAR_STATE_OK = 1,      /* cm is a filtered reading of a working sensor */
+	SONAR_STATE_DEAD = 2,    /* the echo never rose after a trigger: disconnected or dead */
+	SONAR_STATE_STUCK = 3    /* the echo was already high when the sensor was due */
 } sonar_state_t;
 
 /* What one slot found (the ISRs' raw result). */
 typedef enum {
-	SONAR_RAW_ECHO = 0,          /* echo rose and fell: ticks = its width */
+	SONAR_RAW_ECHO = 0, /* echo rose and fell: ticks = its width */
 	/* echo rose and was still high at the end of the window: nothing within range; ticks = the
 	 * window listened */
 	SONAR_RAW_NO_ECHO = 1,
-	SONAR_RAW_DEAD = 2,          /* no rise within the rise timeout (ticks = 0) */
-	SONAR_RAW_STUCK = 3          /* echo high when due; not triggered (ticks = 0) */
+	SONAR_RAW_DEAD = 2, /* no rise within the rise timeout (ticks = 0) */
+	SONAR_RAW_STUCK = 3 /* echo high when due; not triggered (ticks = 0) */
 } sonar_raw_kind_t;
 
 /* One raw result, as the driver hands it to the core (its ISRs post it packed in 5 bytes:
  * sonar_avr.c). */
 typedef struct {
-	uint32_t t_ms;               /* clock_ms() at the start of the slot (the ping) */
-	uint16_t ticks;              /* see sonar_raw_kind_t */
-	uint8_t sensor;              /* 0..ROBOT_SONAR_COUNT-1 */
-	uint8_t pos;                 /* position of the slot in the firing order */
-	uint8_t kind;                /* sonar_raw_kind_t */
+	uint32_t t_ms;  /* clock_ms() at the start of the slot (the ping) */
+	uint16_t ticks; /* see sonar_raw_kind_t */
+	uint8_t sensor; /* 0..ROBOT_SONAR_COUNT-1 */
+	uint8_t pos;    /* position of the slot in the firing order */
+	uint8_t kind;   /* sonar_raw_kind_t */
 } sonar_raw_t;
 
 /* A configuration. sonar_params_default() fills it from sonar_config.h. */
 typedef struct {
-	uint16_t max_cm[ROBOT_SONAR_COUNT];     /* max range per sensor, cm */
-	uint16_t slot_us[ROBOT_SONAR_COUNT];    /* slot per sensor, us */
-	uint8_t order[SONAR_ORDER_MAX];   /* firing order (sensor indices) */
+	uint16_t max_cm[ROBOT_SONAR_COUNT];  /* max range per sensor, cm */
+	uint16_t slot_us[ROBOT_SONAR_COUNT]; /* slot per sensor, us */
+	uint8_t order[SONAR_ORDER_MAX];      /* firing order (sensor indices) */
 	uint8_t order_len;
-	uint8_t trig_us;                  /* trigger pulse, us */
-	uint16_t rise_timeout_us;         /* trigger to echo rise, us */
-	uint8_t filter_len;               /* median window: 1, 3 or 5, at most SONAR_FILTER_LEN */
-	int16_t temperature_dC;           /* air temperature at start, 0.1 °C */
+	uint8_t trig_us;          /* trigger pulse, us */
+	uint16_t rise_timeout_us; /* trigger to echo rise, us */
+	uint8_t filter_len;       /* median window: 1, 3 or 5, at most SONAR_FILTER_LEN */
+	int16_t temperature_dC;   /* air temperature at start, 0.1 °C */
 } sonar_params_t;
 
 /* What navigation reads for one sensor (8 bytes on the AVR). */
@@ -103,9 +103,9 @@ typedef struct {
 	/* median of the last filter_len readings, cm. Meaningful when state == SONAR_STATE_OK; in a
 	 * fault state it keeps the last good value (0 if none) while t_ms ages. */
 	uint16_t cm;
-	uint8_t state;               /* sonar_state_t */
-	uint8_t last;                /* sonar_raw_kind_t of the sensor's latest result */
-	uint32_t t_ms;               /* ping time of the newest reading in cm's window */
+	uint8_t state; /* sonar_state_t */
+	uint8_t last;  /* sonar_raw_kind_t of the sensor's latest result */
+	uint32_t t_ms; /* ping time of the newest reading in cm's window */
 } sonar_reading_t;
 
 /* The bank: published readings, counters, and the core's private state (filter windows,
@@ -113,21 +113,21 @@ typedef struct {
 typedef struct {
 	/* ---- published ---- */
 	sonar_reading_t r[ROBOT_SONAR_COUNT];
-	uint16_t raw_cm[ROBOT_SONAR_COUNT];     /* latest conversion before filtering (telemetry) */
-	uint16_t faults[ROBOT_SONAR_COUNT];     /* DEAD and STUCK results since init (saturating) */
-	uint16_t scans;                   /* completed passes of the firing order (wraps) */
-	uint8_t updated;                  /* bit i: sensor i had a result in the last poll */
-	uint8_t no_echo;                  /* bit i: r[i] is "no echo" (its window held none) */
+	uint16_t raw_cm[ROBOT_SONAR_COUNT]; /* latest conversion before filtering (telemetry) */
+	uint16_t faults[ROBOT_SONAR_COUNT]; /* DEAD and STUCK results since init (saturating) */
+	uint16_t scans;                     /* completed passes of the firing order (wraps) */
+	uint8_t updated;                    /* bit i: sensor i had a result in the last poll */
+	uint8_t no_echo;                    /* bit i: r[i] is "no echo" (its window held none) */
 	/* echoes shorter than SONAR_MIN_CM, read as that (saturating) */
 	uint16_t too_close;
 	/* ---- configuration, as accepted ---- */
 	sonar_params_t p;
 	/* ---- derived (core private; the driver's ISRs read echo_ticks) ---- */
-	uint32_t cm_q22;                  /* cm per tick, Q22, at the current temperature */
+	uint32_t cm_q22;                        /* cm per tick, Q22, at the current temperature */
 	uint16_t echo_ticks[ROBOT_SONAR_COUNT]; /* echo window: max_cm + 0.5 cm, ticks */
 	/* ---- filter windows (core private) ---- */
 	uint16_t win[ROBOT_SONAR_COUNT][SONAR_FILTER_LEN];
-	uint8_t win_n[ROBOT_SONAR_COUNT];       /* good readings since init or the last fault */
+	uint8_t win_n[ROBOT_SONAR_COUNT]; /* good readings since init or the last fault */
 	uint8_t win_head[ROBOT_SONAR_COUNT];
 } sonar_bank_t;
 

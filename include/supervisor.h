@@ -90,31 +90,31 @@ typedef struct {
 	/* mode (2 bits), wall side, left H, leave pending, look aligned, progress since the leave
 	 * (supervisor.c) */
 	uint8_t flags;
-	int8_t heading;         /* the last step's heading, 1/256 turn (for wind) */
+	int8_t heading; /* the last step's heading, 1/256 turn (for wind) */
 	/* GOAL: when d_min last fell; LOOK: when the look began or aligned (32 ms units, ms clock >>
 	 * 5, low 8 bits); FOLLOW: the goal distance at the last look (128 mm units) */
 	uint8_t mark;
-	uint8_t far;            /* farthest distance from H so far, 64 mm units, saturated */
-	int16_t hit_x, hit_y;   /* H in the odometry frame, 8 mm units (a shift, no division) */
+	uint8_t far;          /* farthest distance from H so far, 64 mm units, saturated */
+	int16_t hit_x, hit_y; /* H in the odometry frame, 8 mm units (a shift, no division) */
 	/* closest goal distance so far (DistBug's d_min), 8 mm units; 0xFFFF: none yet */
 	uint16_t dmin;
-	int16_t wind;           /* the heading's turning since H, 1/256 turn */
+	int16_t wind; /* the heading's turning since H, 1/256 turn */
 } sup_t;
 
 /* What one step sees, in the navigation's units (nav.h). */
 typedef struct {
-	int32_t x_mm, y_mm;         /* odometry pose */
-	int16_t heading_cdeg;       /* wrapped */
-	int16_t beta_cdeg;          /* bearing of the goal */
-	uint32_t goal_mm;           /* distance to the goal */
-	uint8_t has_p;              /* a collision point on the line to the goal ... */
-	uint16_t p_mm;              /* ... at this distance from the centre */
-	uint16_t radius_mm;         /* the collision point's search radius */
-	const uint16_t *range_cm;   /* the five sonar ranges (nav_sonar_t.range_cm) */
-	const int8_t *bearing_deg;  /* their bearings, right to left */
-	uint8_t blind;              /* sensors to ignore (faulty or stale) */
-	uint8_t sigma;              /* the fuzzy controller's side σ (FUZZY_SIDE_L/R) */
-	uint16_t now_ms;            /* low 16 bits of the ms clock */
+	int32_t x_mm, y_mm;        /* odometry pose */
+	int16_t heading_cdeg;      /* wrapped */
+	int16_t beta_cdeg;         /* bearing of the goal */
+	uint32_t goal_mm;          /* distance to the goal */
+	uint8_t has_p;             /* a collision point on the line to the goal ... */
+	uint16_t p_mm;             /* ... at this distance from the centre */
+	uint16_t radius_mm;        /* the collision point's search radius */
+	const uint16_t *range_cm;  /* the five sonar ranges (nav_sonar_t.range_cm) */
+	const int8_t *bearing_deg; /* their bearings, right to left */
+	uint8_t blind;             /* sensors to ignore (faulty or stale) */
+	uint8_t sigma;             /* the fuzzy controller's side σ (FUZZY_SIDE_L/R) */
+	uint16_t now_ms;           /* low 16 bits of the ms clock */
 	/* Returns the sonars no longer see but the navigation remembers (a wall met at a
 	 * grazing angle falls silent): the wall side's nearest across the heading and ahead
 	 * in the strip of the body, mm from the centre; 0: none. */
@@ -134,7 +134,7 @@ typedef struct {
 typedef struct {
 	fuzzy_result_t result;
 	uint16_t lateral_mm, front_mm;
-	int8_t wall;                /* 0: no inference due; else the wall side, +1 left */
+	int8_t wall; /* 0: no inference due; else the wall side, +1 left */
 } sup_scratch_t;
 
 /* Forgets everything: GOAL, no hit point, d_min unknown. Call on a new goal or a new go. */

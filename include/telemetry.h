@@ -40,14 +40,14 @@
 typedef struct {
 	uint32_t t_ms;
 	const nav_pose_t *pose;
-	const nav_sonar_t *sonar;  /* the sonar's own ranges (s=) */
+	const nav_sonar_t *sonar; /* the sonar's own ranges (s=) */
 	const nav_output_t *nav;
 	uint8_t has_goal;
 	/* wheel speed commands (motion) */
 	int16_t wheel_l_mm_s, wheel_r_mm_s;
-	uint8_t no_echo_mask;      /* bit i: sensor i's reading is its maximum range (no echo) */
-	const nav_sonar_t *fused;  /* what the navigation sees (r=), sonar and infrared fused */
-	const ir_bank_t *ir;       /* the infrared rangers; NULL when none are fitted */
+	uint8_t no_echo_mask;     /* bit i: sensor i's reading is its maximum range (no echo) */
+	const nav_sonar_t *fused; /* what the navigation sees (r=), sonar and infrared fused */
+	const ir_bank_t *ir;      /* the infrared rangers; NULL when none are fitted */
 } telemetry_frame_t;
 
 /* Formats one line with "\r\n" into buf (NUL-terminated). Returns its length, or 0 when it
@@ -85,8 +85,7 @@ uint8_t telemetry_put_plot(link_text_t *t, const telemetry_frame_t *f, uint8_t p
 /* Formats an event line "ev=STATE t=MS why=XXXX\r\n", to send when the navigation state
  * changes to reached, blocked, fault or unreachable. Returns its length, or 0 when it does
  * not fit. */
-uint8_t telemetry_format_event(char *buf, uint8_t size, uint32_t t_ms, uint8_t state,
-                               uint16_t why);
+uint8_t telemetry_format_event(char *buf, uint8_t size, uint32_t t_ms, uint8_t state, uint16_t why);
 
 /* The same line appended to t; returns the text's length, or 0 when it was cut. */
 uint8_t telemetry_put_event(link_text_t *t, uint32_t t_ms, uint8_t state, uint16_t why);

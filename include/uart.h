@@ -47,7 +47,7 @@ uint8_t uart_rx_pending(void);
 /* uart_rx_poll() results. */
 /* a `stop` line arrived since the last call (however far the reader is behind it) */
 #define UART_RX_STOP  1u
-#define UART_RX_INPUT 2u   /* uart_getc() has something to return */
+#define UART_RX_INPUT 2u /* uart_getc() has something to return */
 
 /* Call every main-loop pass with clock_ms8(). Ends a line damaged by lost input that has
  * received nothing for UART_RESYNC_IDLE_MS (its UART_LOST follows); returns UART_RX_*. */

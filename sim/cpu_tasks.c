@@ -31,14 +31,19 @@ static int starts(const char *s, const char *prefix)
 static cpu_task_t vector_task(int n)
 {
 	switch (n) {
-	case BOARD_VECTOR_ENC_L: case BOARD_VECTOR_ENC_R:
-		return CPU_TASK_SPEED;                  /* the encoders */
+	case BOARD_VECTOR_ENC_L:
+	case BOARD_VECTOR_ENC_R:
+		return CPU_TASK_SPEED; /* the encoders */
 	case BOARD_VECTOR_TICK:
 		return CPU_TASK_TICK;
-	case BOARD_VECTOR_IR_ADC: case BOARD_VECTOR_SONAR_CAPTURE: case BOARD_VECTOR_SONAR_COMPARE:
-		return CPU_TASK_SONAR;                  /* the ranging: sonar timer, infrared ADC */
-	case BOARD_VECTOR_EEPROM_READY: case BOARD_VECTOR_LINK_RX: case BOARD_VECTOR_LINK_UDRE:
-		return CPU_TASK_LINK;                   /* the link and a settings save */
+	case BOARD_VECTOR_IR_ADC:
+	case BOARD_VECTOR_SONAR_CAPTURE:
+	case BOARD_VECTOR_SONAR_COMPARE:
+		return CPU_TASK_SONAR; /* the ranging: sonar timer, infrared ADC */
+	case BOARD_VECTOR_EEPROM_READY:
+	case BOARD_VECTOR_LINK_RX:
+	case BOARD_VECTOR_LINK_UDRE:
+		return CPU_TASK_LINK; /* the link and a settings save */
 	default:
 		return CPU_TASK_OTHER;
 	}
@@ -47,7 +52,7 @@ static cpu_task_t vector_task(int n)
 static cpu_task_t by_file(const char *f)
 {
 	if (strstr(f, "sonar") || starts(f, "ir") || strstr(f, "fusion"))
-		return CPU_TASK_SONAR;   /* the ranging: sonars, infrared rangers, their fusion */
+		return CPU_TASK_SONAR; /* the ranging: sonars, infrared rangers, their fusion */
 	if (strstr(f, "motor") || strstr(f, "odometry"))
 		return CPU_TASK_SPEED;
 	if (strstr(f, "nav") || strstr(f, "fuzzy") || strstr(f, "supervisor") || strstr(f, "approach"))
@@ -60,7 +65,7 @@ static cpu_task_t by_file(const char *f)
 	if (strstr(f, "clock"))
 		return CPU_TASK_TICK;
 	if (strstr(f, "fixmath") || f[0] == '_' || starts(f, "lib"))
-		return CPU_TASK_SHARED;   /* libgcc's objects are named _mulsi3.o and the like */
+		return CPU_TASK_SHARED; /* libgcc's objects are named _mulsi3.o and the like */
 	return CPU_TASK_OTHER;
 }
 
@@ -74,13 +79,15 @@ cpu_task_t cpu_tasks_classify(const char *name, const char *file)
 		const char *prefix;
 		cpu_task_t task;
 	} prefixes[] = {
-		{ "nav_", CPU_TASK_NAV },        { "fuzzy_", CPU_TASK_NAV },       { "sup_", CPU_TASK_NAV },
-		{ "approach_", CPU_TASK_NAV },
+		{ "nav_", CPU_TASK_NAV },        { "fuzzy_", CPU_TASK_NAV },
+		{ "sup_", CPU_TASK_NAV },        { "approach_", CPU_TASK_NAV },
 		{ "ir_", CPU_TASK_SONAR },       { "fusion_", CPU_TASK_SONAR },
-		{ "sonar_", CPU_TASK_SONAR },    { "motor_", CPU_TASK_SPEED },     { "odometry_", CPU_TASK_SPEED },
-		{ "cmd_", CPU_TASK_LINK },       { "link_", CPU_TASK_LINK },       { "telemetry_", CPU_TASK_LINK },
-		{ "uart_", CPU_TASK_LINK },      { "settings_", CPU_TASK_LINK },   { "clock_", CPU_TASK_TICK },
-		{ "fx_", CPU_TASK_SHARED },      { "__", CPU_TASK_SHARED },        { "mem", CPU_TASK_SHARED },
+		{ "sonar_", CPU_TASK_SONAR },    { "motor_", CPU_TASK_SPEED },
+		{ "odometry_", CPU_TASK_SPEED }, { "cmd_", CPU_TASK_LINK },
+		{ "link_", CPU_TASK_LINK },      { "telemetry_", CPU_TASK_LINK },
+		{ "uart_", CPU_TASK_LINK },      { "settings_", CPU_TASK_LINK },
+		{ "clock_", CPU_TASK_TICK },     { "fx_", CPU_TASK_SHARED },
+		{ "__", CPU_TASK_SHARED },       { "mem", CPU_TASK_SHARED },
 		{ "str", CPU_TASK_SHARED },      { "eeprom_", CPU_TASK_LINK },
 	};
 	for (size_t i = 0; i < sizeof prefixes / sizeof prefixes[0]; i++)
@@ -152,7 +159,8 @@ int cpu_tasks_load(cpu_tasks_t *c, const char *path)
 			f->addr = (uint32_t)s.st_value;
 			f->size = (uint32_t)s.st_size;
 			snprintf(f->name, sizeof f->name, "%s", name);
-			f->task = (uint8_t)cpu_tasks_classify(name, GELF_ST_BIND(s.st_info) == STB_LOCAL ? file : NULL);
+			f->task = (uint8_t)cpu_tasks_classify(
+					name, GELF_ST_BIND(s.st_info) == STB_LOCAL ? file : NULL);
 		}
 		qsort(c->func, (size_t)c->n_func, sizeof *c->func, by_addr);
 		rc = 0;

@@ -39,13 +39,13 @@ typedef enum {
 } cpu_task_t;
 
 typedef struct {
-	uint32_t addr, size;   /* flash bytes */
+	uint32_t addr, size; /* flash bytes */
 	uint8_t task;
-	char name[40];         /* the symbol's name (cut to fit) */
+	char name[40]; /* the symbol's name (cut to fit) */
 } cpu_func_t;
 
 typedef struct {
-	cpu_func_t *func;      /* sorted by address */
+	cpu_func_t *func; /* sorted by address */
 	int n_func;
 	uint64_t samples[CPU_TASK_COUNT];
 	uint64_t asleep, total;

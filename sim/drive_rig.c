@@ -7,10 +7,12 @@ void drive_rig_motors(avr_t *avr, motor_hbridge_t motor[2])
 {
 	motor_hbridge_init(avr, &motor[0], "motor.left");
 	motor_hbridge_connect(&motor[0], BOARD_PORT_CHAR(PIN_MOTOR_L_EN_PORT), PIN_MOTOR_L_EN_BIT,
-	                      BOARD_PORT_CHAR(PIN_MOTOR_DIR_PORT), PIN_MOTOR_L_IN1_BIT, PIN_MOTOR_L_IN2_BIT);
+	                      BOARD_PORT_CHAR(PIN_MOTOR_DIR_PORT), PIN_MOTOR_L_IN1_BIT,
+	                      PIN_MOTOR_L_IN2_BIT);
 	motor_hbridge_init(avr, &motor[1], "motor.right");
 	motor_hbridge_connect(&motor[1], BOARD_PORT_CHAR(PIN_MOTOR_R_EN_PORT), PIN_MOTOR_R_EN_BIT,
-	                      BOARD_PORT_CHAR(PIN_MOTOR_DIR_PORT), PIN_MOTOR_R_IN1_BIT, PIN_MOTOR_R_IN2_BIT);
+	                      BOARD_PORT_CHAR(PIN_MOTOR_DIR_PORT), PIN_MOTOR_R_IN1_BIT,
+	                      PIN_MOTOR_R_IN2_BIT);
 }
 
 void drive_rig_encoders(avr_t *avr, wheel_encoder_t enc[2])

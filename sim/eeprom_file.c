@@ -52,13 +52,15 @@ static int hex_line(const char *path, int lineno, const char *l, uint8_t *img, s
 	for (const char *p = l + 1; *p; p += 2) {
 		int hi = hex_digit(p[0]), lo = p[1] ? hex_digit(p[1]) : -1;
 		if (hi < 0 || lo < 0)
-			return fail(err, errlen, "%s:%d: not a hex digit, or an odd count of them", path, lineno);
+			return fail(err, errlen, "%s:%d: not a hex digit, or an odd count of them", path,
+			            lineno);
 		if (n == sizeof b)
 			return fail(err, errlen, "%s:%d: record too long", path, lineno);
 		b[n++] = (uint8_t)(hi << 4 | lo);
 	}
 	if (n < 5 || n != (size_t)b[0] + 5)
-		return fail(err, errlen, "%s:%d: record length does not match its byte count", path, lineno);
+		return fail(err, errlen, "%s:%d: record length does not match its byte count", path,
+		            lineno);
 	uint8_t sum = 0;
 	for (size_t i = 0; i < n; i++)
 		sum = (uint8_t)(sum + b[i]);
@@ -83,7 +85,8 @@ static int hex_line(const char *path, int lineno, const char *l, uint8_t *img, s
 			return fail(err, errlen, "%s:%d: an extended address beyond the EEPROM", path, lineno);
 		return 0;
 	default:
-		return fail(err, errlen, "%s:%d: record type %02x is not for an EEPROM", path, lineno, type);
+		return fail(err, errlen, "%s:%d: record type %02x is not for an EEPROM", path, lineno,
+		            type);
 	}
 }
 
@@ -91,11 +94,12 @@ int eeprom_file_load(const char *path, uint8_t *img, size_t size, eeprom_file_fo
                      char *err, size_t errlen)
 {
 	memset(img, 0xFF, size);
-	*format = (ends_with(path, ".eep") || ends_with(path, ".hex")) ? EEPROM_FILE_HEX : EEPROM_FILE_RAW;
+	*format = (ends_with(path, ".eep") || ends_with(path, ".hex")) ? EEPROM_FILE_HEX
+	                                                               : EEPROM_FILE_RAW;
 	struct stat st;
 	if (stat(path, &st) != 0) {
 		if (errno == ENOENT)
-			return 0;                  /* a new robot: erased */
+			return 0; /* a new robot: erased */
 		return fail(err, errlen, "%s: %s", path, strerror(errno));
 	}
 	if (S_ISDIR(st.st_mode))
@@ -108,7 +112,7 @@ int eeprom_file_load(const char *path, uint8_t *img, size_t size, eeprom_file_fo
 		;
 	if (c == EOF) {
 		fclose(f);
-		return 0;                      /* empty: erased */
+		return 0; /* empty: erased */
 	}
 	rewind(f);
 	if (c != ':') {
@@ -117,7 +121,8 @@ int eeprom_file_load(const char *path, uint8_t *img, size_t size, eeprom_file_fo
 		int more = fgetc(f) != EOF;
 		fclose(f);
 		if (got != size || more)
-			return fail(err, errlen, "%s: a raw EEPROM image must be exactly %zu bytes (this one has %s%zu)",
+			return fail(err, errlen,
+			            "%s: a raw EEPROM image must be exactly %zu bytes (this one has %s%zu)",
 			            path, size, more ? "more than " : "", got);
 		return 0;
 	}

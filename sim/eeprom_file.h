@@ -16,10 +16,7 @@
 
 #include <sim_avr.h>
 
-typedef enum {
-	EEPROM_FILE_RAW = 0,
-	EEPROM_FILE_HEX = 1
-} eeprom_file_format_t;
+typedef enum { EEPROM_FILE_RAW = 0, EEPROM_FILE_HEX = 1 } eeprom_file_format_t;
 
 /* Reads path into img (size bytes; erased first). *format is what the file holds (for a
  * missing or empty file: HEX when its name ends in .eep or .hex, else raw). Returns 0, or

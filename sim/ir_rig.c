@@ -19,7 +19,8 @@ void ir_rig_set_range_fn(ir_rig_t *rig, gp2y0a21_range_fn fn, void *ctx)
 		gp2y0a21_set_range_fn(&rig->part[k], fn, ctx);
 }
 
-void ir_rig_set_parts(ir_rig_t *rig, double spread, double noise_mv, double spike_p, double spike_mv)
+void ir_rig_set_parts(ir_rig_t *rig, double spread, double noise_mv, double spike_p,
+                      double spike_mv)
 {
 	for (int k = 0; k < IR_COUNT; k++) {
 		gp2y0a21_draw_spread(&rig->part[k], spread);
@@ -41,7 +42,7 @@ double ir_rig_bearing_deg(int k)
 void ir_rig_fused(const robot_snapshot_t *s, nav_sonar_t *p)
 {
 	int8_t sonar_deg[ROBOT_SONAR_COUNT];
-	nav_default_bearings(sonar_deg);     /* where the simulated sonars sit */
+	nav_default_bearings(sonar_deg); /* where the simulated sonars sit */
 	memset(p, 0, sizeof *p);
 	memcpy(p->range_cm, s->sonar_cm, sizeof p->range_cm);
 	p->fault_mask = s->fault_mask;

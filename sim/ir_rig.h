@@ -18,7 +18,7 @@
 #include "snapshot.h"
 
 typedef struct ir_rig {
-	gp2y0a21_t part[IR_COUNT];      /* index = ranger index (right to left) */
+	gp2y0a21_t part[IR_COUNT]; /* index = ranger index (right to left) */
 } ir_rig_t;
 
 /* Creates the parts on their ADC channels, each with its own PRNG stream (seed + index):
@@ -28,7 +28,8 @@ void ir_rig_init(ir_rig_t *rig, avr_t *avr, uint64_t seed);
 void ir_rig_set_range_fn(ir_rig_t *rig, gp2y0a21_range_fn fn, void *ctx);
 /* Every ranger drawn within `spread` of the datasheet's part spread (gp2y0a21_draw_spread),
  * with measurement noise and conversion spikes (gp2y0a21_set_noise). */
-void ir_rig_set_parts(ir_rig_t *rig, double spread, double noise_mv, double spike_p, double spike_mv);
+void ir_rig_set_parts(ir_rig_t *rig, double spread, double noise_mv, double spike_p,
+                      double spike_mv);
 /* Re-arms every part after an MCU reset. */
 void ir_rig_restart(ir_rig_t *rig);
 /* Bearing of ranger k on the rim (degrees, CCW from the heading). */

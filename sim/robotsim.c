@@ -76,17 +76,17 @@
 #include "world/world_optics.h"
 #include "world/world_query.h"
 
-#define PHYS_DT_S        0.001  /* physics step */
-#define TRAJ_EVERY_S     0.02   /* trajectory sample for the picture */
-#define MAX_TRAJ         200000
-#define MAX_HITS         60000
-#define BOOT_WAIT_S      3.0    /* no boot banner by then: the firmware is not running */
-#define PI               3.14159265358979323846
+#define PHYS_DT_S       0.001 /* physics step */
+#define TRAJ_EVERY_S    0.02  /* trajectory sample for the picture */
+#define MAX_TRAJ        200000
+#define MAX_HITS        60000
+#define BOOT_WAIT_S     3.0 /* no boot banner by then: the firmware is not running */
+#define PI              3.14159265358979323846
 /* A fault stop is for good when nothing moved for this long after ev=fault / ev=blocked;
  * below these speeds the body is at rest (a braked robot rolls out within half a second). */
-#define STOPPED_AFTER_S  5.0
-#define REST_CM_S        0.5
-#define REST_DEG_S       2.0
+#define STOPPED_AFTER_S 5.0
+#define REST_CM_S       0.5
+#define REST_DEG_S      2.0
 
 typedef struct {
 	world_cli_t opt;
@@ -94,7 +94,7 @@ typedef struct {
 	path_result_t shortest;
 	simboard_t board;
 	sonar_rig_t sonar;
-	motor_hbridge_t motor[2];   /* 0 = left, 1 = right */
+	motor_hbridge_t motor[2]; /* 0 = left, 1 = right */
 	wheel_encoder_t enc[2];
 	avr_vcd_t vcd;
 	int vcd_on;
@@ -103,10 +103,10 @@ typedef struct {
 	drive_state_t drive_state;
 
 	/* True state of the body. */
-	double x, y, heading_rad;   /* cm, cm, rad */
+	double x, y, heading_rad; /* cm, cm, rad */
 	double path_cm, min_clear_cm;
-	double odo_error_cm;         /* the firmware's last published pose from the true one; < 0: none yet */
-	double clear_cm;            /* clearance after the last physics step */
+	double odo_error_cm; /* the firmware's last published pose from the true one; < 0: none yet */
+	double clear_cm;     /* clearance after the last physics step */
 	int done;
 	world_result_t result;
 	double t_end;
@@ -125,23 +125,23 @@ typedef struct {
 	csv_writer_t csv;
 	int csv_on;
 	FILE *uart_log;
-	FILE *svg;                  /* --svg, opened before the run, written after it */
-	FILE *csv_file;             /* --csv */
+	FILE *svg;      /* --svg, opened before the run, written after it */
+	FILE *csv_file; /* --csv */
 	eeprom_file_format_t eeprom_format;
 
 	/* Command link. */
 	int booted;
 	world_uart_script_t script; /* --uart */
 	size_t next_line;
-	double script_due_s;        /* when the script's last line was due (sent, or its wait over) */
-	int script_heard;           /* the line an "@when" line awaits has come */
-	int script_done;            /* every line was due (--uart-end ends the run then) */
+	double script_due_s; /* when the script's last line was due (sent, or its wait over) */
+	int script_heard;    /* the line an "@when" line awaits has come */
+	int script_done;     /* every line was due (--uart-end ends the run then) */
 
 	/* Early ends: the firmware's own verdicts on the link. */
-	int stop_armed;             /* the last event was ev=fault or ev=blocked */
-	char last_event[16];        /* the state of the firmware's last ev= line ("none": none) */
-	double stop_event_s;        /* ... sent at this time */
-	double last_motion_s;       /* the body last moved at this time */
+	int stop_armed;       /* the last event was ev=fault or ev=blocked */
+	char last_event[16];  /* the state of the firmware's last ev= line ("none": none) */
+	double stop_event_s;  /* ... sent at this time */
+	double last_motion_s; /* the body last moved at this time */
 
 	/* The infrared rangers (ir_on 0: none fitted, as with --ir off). */
 	ir_rig_t ir;
@@ -149,7 +149,7 @@ typedef struct {
 
 	/* The desk: pseudo-terminal, debugger, replay page. */
 	desk_t desk;
-	int fw_has_goal;            /* the goal the firmware acknowledged ("ok goal x= y=") */
+	int fw_has_goal; /* the goal the firmware acknowledged ("ok goal x= y=") */
 	double fw_goal_x, fw_goal_y;
 } sim_t;
 
@@ -208,7 +208,7 @@ static int read_snapshot(robot_snapshot_t *s)
 
 /* ---- the infrared rangers ----------------------------------------------------------- */
 
-#define IR_BEAM_REACH_CM 150.0   /* farther, the part's output is at its floor anyway */
+#define IR_BEAM_REACH_CM 150.0 /* farther, the part's output is at its floor anyway */
 
 /* The true distance ranger k's beam measures now (cm), or NAN when no light returns. */
 static double ir_true_cm(int k)
@@ -235,8 +235,8 @@ static double ir_range(void *ctx, const gp2y0a21_t *part)
  * fusion.h), ir_fault (hex; empty without rangers). */
 #define IR_CSV_COLUMNS (2 * IR_COUNT + ROBOT_SONAR_COUNT + 1)
 static const char *const ir_csv_names[] = {
-	"ir0", "ir1", "ir2", "true_ir0", "true_ir1", "true_ir2",
-	"fused0", "fused1", "fused2", "fused3", "fused4", "ir_fault",
+	"ir0",    "ir1",    "ir2",    "true_ir0", "true_ir1", "true_ir2",
+	"fused0", "fused1", "fused2", "fused3",   "fused4",   "ir_fault",
 };
 
 static const char *csv_number(char *buf, size_t size, double v)
@@ -253,8 +253,9 @@ static void ir_csv_fields(const robot_snapshot_t *s, const uint16_t max_cm[ROBOT
 	int c = 0;
 	for (int k = 0; k < IR_COUNT; k++, c++) {
 		uint8_t cm = s->ir_cm[k];
-		field[c] = (cm == IR_CM_UNUSABLE || cm == IR_CM_FAR) ? NULL
-		         : csv_number(text[c], sizeof text[c], cm);
+		field[c] = (cm == IR_CM_UNUSABLE || cm == IR_CM_FAR)
+		                   ? NULL
+		                   : csv_number(text[c], sizeof text[c], cm);
 	}
 	for (int k = 0; k < IR_COUNT; k++, c++)
 		field[c] = sim.ir_on ? csv_number(text[c], sizeof text[c], ir_true_cm(k)) : NULL;
@@ -273,7 +274,8 @@ static void write_csv_row(const robot_snapshot_t *s)
 {
 	csv_row_t r;
 	double range[ROBOT_SONAR_COUNT];
-	world_sonar_ranges_at(sim.world, now_s(), sim.x, sim.y, sim.heading_rad * 180.0 / PI, range, NULL);
+	world_sonar_ranges_at(sim.world, now_s(), sim.x, sim.y, sim.heading_rad * 180.0 / PI, range,
+	                      NULL);
 	r.t_s = now_s();
 	r.x_cm = sim.x;
 	r.y_cm = sim.y;
@@ -294,7 +296,7 @@ static void write_csv_row(const robot_snapshot_t *s)
 	r.d_cm = s->has_p ? s->d_mm / 10.0 : NAN;
 	r.alpha_deg = s->has_p ? s->alpha_cdeg / 100.0 : NAN;
 	r.theta_deg = s->has_p ? s->theta_cdeg / 100.0 : NAN;
-	r.left_cmd = s->left_cmd_mm_s / 10.0;   /* cm/s */
+	r.left_cmd = s->left_cmd_mm_s / 10.0; /* cm/s */
 	r.right_cmd = s->right_cmd_mm_s / 10.0;
 	/* The state by name and the masks in hex, as the link shows them. */
 	char v[16], w[16], fm[8], why[8], cl[24];
@@ -320,8 +322,8 @@ static double sonar_range(void *ctx, const struct hcsr04 *part)
 	geom_vec_t hit;
 	world_sonar_pose(sim.x, sim.y, sim.heading_rad * 180.0 / PI, part->index, sim.world->body_r,
 	                 &sx, &sy, &dir);
-	if (!world_sonar_range_at(sim.world, now_s(), sx, sy, dir, WORLD_SONAR_HALF_DEG, WORLD_SONAR_MAX_CM,
-	                          &range, &hit))
+	if (!world_sonar_range_at(sim.world, now_s(), sx, sy, dir, WORLD_SONAR_HALF_DEG,
+	                          WORLD_SONAR_MAX_CM, &range, &hit))
 		return HCSR04_NO_TARGET;
 	if (sim.n_hits < MAX_HITS)
 		sim.hits[sim.n_hits++] = hit;
@@ -378,9 +380,11 @@ static world_result_t mover_contact(int k, geom_vec_t v, double t)
 	double toward = world_closing_speed(sim.x, sim.y, v.x, v.y, c);
 	double mover_speed = world_closing_speed(c.x, c.y, mv.x, mv.y, geom_v(sim.x, sim.y));
 	int robots = toward > WORLD_TOWARD_CM_S;
-	fprintf(stderr, "robotsim: at t=%.3f s %s the mover of line %d (the robot at %.1f cm/s toward it, "
-	        "the mover at %.1f cm/s toward the robot)\n", t, robots ? "the robot drove into" : "the robot was hit by",
-	        m->line, toward, mover_speed);
+	fprintf(stderr,
+	        "robotsim: at t=%.3f s %s the mover of line %d (the robot at %.1f cm/s toward it, "
+	        "the mover at %.1f cm/s toward the robot)\n",
+	        t, robots ? "the robot drove into" : "the robot was hit by", m->line, toward,
+	        mover_speed);
 	return robots ? WORLD_RESULT_COLLISION : WORLD_RESULT_HIT_WHILE_STOPPED;
 }
 
@@ -410,7 +414,7 @@ static avr_cycle_count_t physics_step(avr_t *avr, avr_cycle_count_t when, void *
 			wheel_encoder_move(&sim.enc[i], travel_mm[i], PHYS_DT_S);
 	}
 	if (sim.opt.lifted)
-		ds_cm = dth = 0.0;    /* on a box: the wheels turn, the robot stays where it is */
+		ds_cm = dth = 0.0; /* on a box: the wheels turn, the robot stays where it is */
 	double mid = sim.heading_rad + 0.5 * dth;
 	sim.x += ds_cm * cos(mid);
 	sim.y += ds_cm * sin(mid);
@@ -446,7 +450,8 @@ static avr_cycle_count_t physics_step(avr_t *avr, avr_cycle_count_t when, void *
 	if (fixed < 0.0)
 		finish(WORLD_RESULT_COLLISION);
 	else if (moving < 0.0)
-		finish(mover_contact(mover, geom_v(ds_cm / PHYS_DT_S * cos(mid), ds_cm / PHYS_DT_S * sin(mid)), t));
+		finish(mover_contact(
+				mover, geom_v(ds_cm / PHYS_DT_S * cos(mid), ds_cm / PHYS_DT_S * sin(mid)), t));
 	else if (hypot(sim.world->goal_x - sim.x, sim.world->goal_y - sim.y) <= sim.world->goal_tol)
 		finish(WORLD_RESULT_REACHED);
 	else if (sim.stop_armed && t - fmax(sim.stop_event_s, sim.last_motion_s) >= STOPPED_AFTER_S)
@@ -454,7 +459,7 @@ static avr_cycle_count_t physics_step(avr_t *avr, avr_cycle_count_t when, void *
 	else if (t >= sim.opt.timeout_s)
 		finish(WORLD_RESULT_TIMEOUT);
 	else if (sim.opt.uart_end && sim.script_done && simboard_uart_queued(&sim.board) == 0)
-		finish(WORLD_RESULT_INTERRUPTED);   /* the script has said all it had to say */
+		finish(WORLD_RESULT_INTERRUPTED); /* the script has said all it had to say */
 	return sim.done ? 0 : when + (avr_cycle_count_t)(PHYS_DT_S * avr->frequency);
 }
 
@@ -463,7 +468,8 @@ static avr_cycle_count_t physics_step(avr_t *avr, avr_cycle_count_t when, void *
 /* Queues a line and its "\n", whole: simboard paces them as the USART takes them. */
 static void send_line(const char *text, size_t len)
 {
-	if (simboard_uart_send(&sim.board, text, len) != 0 || simboard_uart_send(&sim.board, "\n", 1) != 0) {
+	if (simboard_uart_send(&sim.board, text, len) != 0 ||
+	    simboard_uart_send(&sim.board, "\n", 1) != 0) {
 		fprintf(stderr, "robotsim: the command link's send queue ran out of memory\n");
 		exit(WORLD_EXIT_USAGE);
 	}
@@ -491,7 +497,8 @@ static avr_cycle_count_t script_run(void)
 		if (l->when == WORLD_UART_WHEN && !sim.script_heard)
 			return 0;
 		double due = l->when == WORLD_UART_AFTER ? sim.script_due_s + l->at_s
-		           : l->when == WORLD_UART_AT ? l->at_s : t;
+		             : l->when == WORLD_UART_AT  ? l->at_s
+		                                         : t;
 		if (due > t)
 			return avr->cycle + (avr_cycle_count_t)((due - t) * avr->frequency) + 1;
 		if (!l->wait_only)
@@ -555,8 +562,8 @@ static void on_uart_line(void *ctx, const char *line)
 	/* The builder's tape measure: where the robot truly is when it says where it believes
 	 * it is. */
 	if (sim.uart_log && strncmp(line, "ok status", 9) == 0)
-		fprintf(sim.uart_log, "%.3f # robotsim: true pose x=%.2f y=%.2f h=%.2f\n", now_s(), sim.x, sim.y,
-		        remainder(sim.heading_rad * 180.0 / PI, 360.0));
+		fprintf(sim.uart_log, "%.3f # robotsim: true pose x=%.2f y=%.2f h=%.2f\n", now_s(), sim.x,
+		        sim.y, remainder(sim.heading_rad * 180.0 / PI, 360.0));
 	/* A line an "@when" line of the script awaits. */
 	if (sim.booted && sim.next_line < sim.script.n) {
 		const world_uart_line_t *l = &sim.script.lines[sim.next_line];
@@ -567,12 +574,12 @@ static void on_uart_line(void *ctx, const char *line)
 	}
 	if (strncmp(line, "ok goal ", 8) == 0 &&
 	    sscanf(line + 8, "x=%lf y=%lf", &sim.fw_goal_x, &sim.fw_goal_y) == 2)
-		sim.fw_has_goal = 1;   /* the replay page draws P from the firmware's own goal */
+		sim.fw_has_goal = 1; /* the replay page draws P from the firmware's own goal */
 	if (sim.booted || strncmp(line, "boot", 4) != 0)
 		return;
 	sim.booted = 1;
 	if (sim.opt.pty)
-		return;   /* at the desk the user sets the pose and the goal, as on the bench */
+		return; /* at the desk the user sets the pose and the goal, as on the bench */
 	/* The banner: the robot listens now. Set its pose and goal, start it, as a builder would. */
 	char buf[128];
 	snprintf(buf, sizeof buf, "pose %.1f %.1f %.1f", sim.world->x, sim.world->y,
@@ -643,7 +650,7 @@ static void wire_parts(void)
 		acoustic_params_real(&ap);
 		if (sim.opt.profile == WORLD_PROFILE_HARSH) {
 			acoustic_params_harsh(&ap);
-			mod.noise_cm *= 2.0;          /* twice the module's noise */
+			mod.noise_cm *= 2.0; /* twice the module's noise */
 			mod.noise_frac *= 2.0;
 		}
 		sonar_rig_set_acoustics(&sim.sonar, sim.world, &ap, &mod, sim.opt.temp_c, sonar_pose, NULL,
@@ -661,7 +668,8 @@ static void wire_parts(void)
 	drive_rig_encoders(avr, sim.enc);
 	simboard_uart_listen(&sim.board, on_uart_line, NULL);
 	simboard_on_reset(&sim.board, on_mcu_reset, NULL);
-	avr_cycle_timer_register(avr, (avr_cycle_count_t)(PHYS_DT_S * avr->frequency), physics_step, NULL);
+	avr_cycle_timer_register(avr, (avr_cycle_count_t)(PHYS_DT_S * avr->frequency), physics_step,
+	                         NULL);
 }
 
 /* --cpu-tasks: one sample of the PC, then the next at a pseudo-random interval. */
@@ -684,7 +692,7 @@ static void on_mcu_reset(void *ctx)
 	avr_t *avr = sim.board.avr;
 	if (sim.uart_log)
 		fprintf(sim.uart_log, "%.3f # robotsim: MCU reset\n", now_s());
-	sim.stop_armed = 0;   /* a reset is no fault report: the robot waits for a new go */
+	sim.stop_armed = 0; /* a reset is no fault report: the robot waits for a new go */
 	avr_cycle_timer_register(avr, 1, physics_step, NULL);
 	if (sim.opt.cpu_tasks)
 		avr_cycle_timer_register(avr, 1, sample_cpu, NULL);
@@ -695,8 +703,9 @@ static void on_mcu_reset(void *ctx)
 	if (sim.booted && sim.next_line < sim.script.n)
 		script_resume();
 	if (sim.opt.fail_at_s > now_s())
-		avr_cycle_timer_register(avr, (avr_cycle_count_t)((sim.opt.fail_at_s - now_s()) * avr->frequency),
-		                         fail_sensors, NULL);
+		avr_cycle_timer_register(
+				avr, (avr_cycle_count_t)((sim.opt.fail_at_s - now_s()) * avr->frequency),
+				fail_sensors, NULL);
 }
 
 /* One pin of the board as a one-bit VCD signal. */
@@ -787,18 +796,22 @@ typedef struct {
  * --html is opened with the desk). Before the run, so that a mistyped path costs nothing. */
 static int open_outputs(const char *fw)
 {
-	const named_file_t in[] = { { "WORLD", sim.opt.world }, { "--uart", sim.opt.uart },
-	                            { "--firmware", fw } };
-	const named_file_t out[] = { { "--svg", sim.opt.svg }, { "--csv", sim.opt.csv },
-	                             { "--uart-log", sim.opt.uart_log }, { "--vcd", sim.opt.vcd },
-	                             { "--html", sim.opt.html } };
+	const named_file_t in[] = { { "WORLD", sim.opt.world },
+		                        { "--uart", sim.opt.uart },
+		                        { "--firmware", fw } };
+	const named_file_t out[] = { { "--svg", sim.opt.svg },
+		                         { "--csv", sim.opt.csv },
+		                         { "--uart-log", sim.opt.uart_log },
+		                         { "--vcd", sim.opt.vcd },
+		                         { "--html", sim.opt.html } };
 	const int n_in = (int)(sizeof in / sizeof in[0]), n_out = (int)(sizeof out / sizeof out[0]);
 	for (int i = 0; i < n_out; i++) {
 		if (!out[i].path)
 			continue;
 		struct stat st;
 		if (stat(out[i].path, &st) == 0 && S_ISDIR(st.st_mode)) {
-			fprintf(stderr, "robotsim: %s %s: is a directory, not a file\n", out[i].opt, out[i].path);
+			fprintf(stderr, "robotsim: %s %s: is a directory, not a file\n", out[i].opt,
+			        out[i].path);
 			return -1;
 		}
 		for (int k = 0; k < n_in; k++)
@@ -824,10 +837,10 @@ static int open_outputs(const char *fw)
 		}
 	}
 	if (vcd_probe)
-		fclose(vcd_probe);   /* writable: simavr opens it again when the trace starts */
+		fclose(vcd_probe); /* writable: simavr opens it again when the trace starts */
 	if (sim.csv_file) {
 		const char *extra[6 + IR_CSV_COLUMNS] = { "v_cmd", "omega_cmd_deg_s", "state", "fault_mask",
-		                                          "why", "clearance_cm" };
+			                                      "why",   "clearance_cm" };
 		for (int k = 0; k < IR_COUNT; k++) {
 			extra[6 + k] = ir_csv_names[k];
 			extra[6 + IR_COUNT + k] = ir_csv_names[3 + k];
@@ -863,7 +876,8 @@ static int save_eeprom(void)
 	char err[512];
 	size_t size;
 	uint8_t *ee = eeprom_file_mcu(sim.board.avr, &size);
-	if (ee && eeprom_file_save(sim.opt.eeprom, ee, 0, size, sim.eeprom_format, err, sizeof err) == 0)
+	if (ee &&
+	    eeprom_file_save(sim.opt.eeprom, ee, 0, size, sim.eeprom_format, err, sizeof err) == 0)
 		return 0;
 	fprintf(stderr, "robotsim: --eeprom %s\n", ee ? err : "the simulated MCU has no EEPROM");
 	return -1;
@@ -873,9 +887,10 @@ static int write_outputs(const char *summary)
 {
 	int status = 0;
 	if (sim.opt.svg) {
-		int hit = sim.result == WORLD_RESULT_COLLISION || sim.result == WORLD_RESULT_HIT_WHILE_STOPPED;
+		int hit = sim.result == WORLD_RESULT_COLLISION ||
+		          sim.result == WORLD_RESULT_HIT_WHILE_STOPPED;
 		svg_end_t end = sim.result == WORLD_RESULT_REACHED ? SVG_END_REACHED
-		              : hit                                ? SVG_END_COLLISION
+		                : hit                              ? SVG_END_COLLISION
 		                                                   : SVG_END_TIMEOUT;
 		svg_run_t run = {
 			.title = summary,
@@ -897,7 +912,7 @@ static int write_outputs(const char *summary)
 		}
 	}
 	if (sim.csv_on && close_output("--csv", sim.opt.csv, sim.csv_file) != 0)
-		status = -1;     /* csv_begin() left the file to us: closing it is all */
+		status = -1; /* csv_begin() left the file to us: closing it is all */
 	if (sim.uart_log && close_output("--uart-log", sim.opt.uart_log, sim.uart_log) != 0)
 		status = -1;
 	if (sim.vcd_on) {
@@ -946,9 +961,10 @@ static int start_desk(const char *fw)
 	sigaction(SIGTERM, &sa, NULL);
 	desk_init(&sim.desk);
 	if (sim.opt.html) {
-		FILE *f = fopen(sim.opt.html, "w");   /* refused now, not after the run */
+		FILE *f = fopen(sim.opt.html, "w"); /* refused now, not after the run */
 		if (!f || fclose(f) != 0) {
-			fprintf(stderr, "robotsim: --html: cannot write %s: %s\n", sim.opt.html, strerror(errno));
+			fprintf(stderr, "robotsim: --html: cannot write %s: %s\n", sim.opt.html,
+			        strerror(errno));
 			return -1;
 		}
 		desk_start_recording(&sim.desk);
@@ -956,7 +972,8 @@ static int start_desk(const char *fw)
 	if (sim.opt.pty) {
 		if (desk_open_pty(&sim.desk, &sim.board, stdout) != 0)
 			return -1;
-		fprintf(stderr, "robotsim: the robot's link is on %s (38400 8N1), e.g. picocom %s;\n"
+		fprintf(stderr,
+		        "robotsim: the robot's link is on %s (38400 8N1), e.g. picocom %s;\n"
 		        "  the robot stands at the world's start: pose %.1f %.1f %.1f, goal %.1f %.1f %.1f, go\n",
 		        sim.desk.pty_path, sim.desk.pty_path, sim.world->x, sim.world->y,
 		        remainder(sim.world->heading_deg, 360.0), sim.world->goal_x, sim.world->goal_y,
@@ -967,7 +984,8 @@ static int start_desk(const char *fw)
 			return -1;
 		printf("gdb: port %u\n", sim.opt.gdb_port);
 		fflush(stdout);
-		fprintf(stderr, "robotsim: the firmware waits for avr-gdb: avr-gdb %s -ex 'target remote :%u'\n",
+		fprintf(stderr,
+		        "robotsim: the firmware waits for avr-gdb: avr-gdb %s -ex 'target remote :%u'\n",
 		        fw, sim.opt.gdb_port);
 	}
 	return 0;
@@ -1045,7 +1063,7 @@ static void place_robot(void)
 	strcpy(sim.last_event, "none");
 	drive_params_robot(&sim.drive, sim.opt.profile == WORLD_PROFILE_HARSH, sim.opt.robot_seed);
 	if (sim.opt.lifted)
-		sim.drive.traction_n = 1e-9;   /* wheels off the ground: no grip, no load */
+		sim.drive.traction_n = 1e-9; /* wheels off the ground: no grip, no load */
 	drive_state_init(&sim.drive, &sim.drive_state);
 }
 
@@ -1054,7 +1072,8 @@ static void print_robot_info(void)
 {
 	char info[1024];
 	if (sim.opt.profile == WORLD_PROFILE_IDEAL)
-		snprintf(info, sizeof info, "identical motors full_mm_s=%d deadband=0.100 tau_s=0.100 wheel_mm=%.3f",
+		snprintf(info, sizeof info,
+		         "identical motors full_mm_s=%d deadband=0.100 tau_s=0.100 wheel_mm=%.3f",
 		         ROBOT_MAX_WHEEL_SPEED_MM_S, ROBOT_WHEEL_DIAMETER_UM / 1000.0);
 	else
 		drive_describe(&sim.drive, info, sizeof info);
@@ -1089,11 +1108,11 @@ static void run_until_done(const char *fw)
 	while (!sim.done) {
 		state = simboard_run(&sim.board, slice_s, &stop_run);
 		if (got_signal && !sim.done) {
-			fprintf(stderr, "robotsim: %s at t=%.3f s\n", got_signal == SIGINT ? "Ctrl-C" : "terminated",
-			        now_s());
+			fprintf(stderr, "robotsim: %s at t=%.3f s\n",
+			        got_signal == SIGINT ? "Ctrl-C" : "terminated", now_s());
 			finish(WORLD_RESULT_INTERRUPTED);
 		} else if (state == cpu_Stopped && sim.desk.gdb) {
-			desk_gdb_wait(&sim.desk, 50);   /* avr-gdb holds the MCU, and the world with it */
+			desk_gdb_wait(&sim.desk, 50); /* avr-gdb holds the MCU, and the world with it */
 			continue;
 		}
 		desk_pace(&sim.desk, now_s());
@@ -1105,7 +1124,7 @@ static void run_until_done(const char *fw)
 			finish(WORLD_RESULT_TIMEOUT);
 		} else if (now_s() > sim.opt.timeout_s + 1.0) {
 			fprintf(stderr, "robotsim: the physics stopped at t=%.3f s\n", now_s());
-			finish(WORLD_RESULT_TIMEOUT);   /* never hang, whatever happened to the timers */
+			finish(WORLD_RESULT_TIMEOUT); /* never hang, whatever happened to the timers */
 		} else if (!sim.booted && now_s() > BOOT_WAIT_S) {
 			fprintf(stderr, "robotsim: no boot banner from %s within %.0f s\n", fw, BOOT_WAIT_S);
 			finish(WORLD_RESULT_TIMEOUT);
@@ -1118,7 +1137,7 @@ static void run_until_done(const char *fw)
 static void print_stats(double wall)
 {
 	uint64_t cycles = sim.board.avr->cycle;
-	unsigned ghosts = 0;   /* pings ended by another sensor's echo (crosstalk) */
+	unsigned ghosts = 0; /* pings ended by another sensor's echo (crosstalk) */
 	for (int i = 0; i < ROBOT_SONAR_COUNT; i++)
 		ghosts += sim.sonar.sensor[i].foreign_echoes;
 	if (sim.opt.cpu_tasks && cpu_tasks.total) {
@@ -1126,7 +1145,8 @@ static void print_stats(double wall)
 		for (int t = 0; t < CPU_TASK_COUNT; t++)
 			printf(" %s_pct=%.2f", cpu_tasks_name((cpu_task_t)t),
 			       100.0 * (double)cpu_tasks.samples[t] / (double)cpu_tasks.total);
-		printf(" idle_pct=%.2f samples=%llu\n", 100.0 * (double)cpu_tasks.asleep / (double)cpu_tasks.total,
+		printf(" idle_pct=%.2f samples=%llu\n",
+		       100.0 * (double)cpu_tasks.asleep / (double)cpu_tasks.total,
 		       (unsigned long long)cpu_tasks.total);
 		cpu_tasks_free(&cpu_tasks);
 	}
@@ -1138,8 +1158,8 @@ static void print_stats(double wall)
 	       "ram_static_bytes=%u ghost_echoes=%u odo_error_cm=%s last_event=%s\n",
 	       world_profile_name(sim.opt.profile), sim.t_end, wall, wall > 0 ? sim.t_end / wall : 0.0,
 	       cycles ? 100.0 * (double)(cycles - sim.board.sleep_cycles) / (double)cycles : 0.0,
-	       simboard_stack_peak(&sim.board), (unsigned)(sim.board.data_end - BOARD_SRAM_START), ghosts, odo_error,
-	       sim.last_event);
+	       simboard_stack_peak(&sim.board), (unsigned)(sim.board.data_end - BOARD_SRAM_START),
+	       ghosts, odo_error, sim.last_event);
 }
 
 int main(int argc, char **argv)
@@ -1172,8 +1192,9 @@ int main(int argc, char **argv)
 	print_stats((double)(clock() - wall0) / CLOCKS_PER_SEC);
 
 	world_summary_t run_summary = { sim.result, sim.t_end, sim.path_cm,
-	                      sim.shortest.status == PATH_OK ? sim.shortest.length_cm : INFINITY,
-	                      sim.min_clear_cm };
+		                            sim.shortest.status == PATH_OK ? sim.shortest.length_cm
+		                                                           : INFINITY,
+		                            sim.min_clear_cm };
 	char summary[256];
 	world_summary_format(summary, sizeof summary, &run_summary);
 	int outputs_rc = write_outputs(summary);

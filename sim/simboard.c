@@ -61,9 +61,10 @@ static int elf_avr_arch(const char *path)
 	fclose(f);
 	if (n != sizeof h || memcmp(h, "\177ELF", 4) != 0 || h[4] != 1 || h[5] != 1)
 		return -1;
-	if ((h[18] | h[19] << 8) != 83)      /* EM_AVR */
+	if ((h[18] | h[19] << 8) != 83) /* EM_AVR */
 		return -1;
-	uint32_t flags = (uint32_t)h[36] | (uint32_t)h[37] << 8 | (uint32_t)h[38] << 16 | (uint32_t)h[39] << 24;
+	uint32_t flags =
+			(uint32_t)h[36] | (uint32_t)h[37] << 8 | (uint32_t)h[38] << 16 | (uint32_t)h[39] << 24;
 	return (int)(flags & 0x7Fu);
 }
 
@@ -80,9 +81,10 @@ int simboard_load(simboard_t *b, const char *elf_path)
 	 * elsewhere, 2- or 3-byte return addresses. Refused before simavr reads it. */
 	int arch = elf_avr_arch(elf_path);
 	if (arch >= 0 && arch != BOARD_ELF_ARCH) {
-		fprintf(stderr, "simboard: '%s' is built for %s, this simulator for %s: build both with "
-		        "the same BOARD (make BOARD=%s)\n", elf_path, board_of_arch(arch),
-		        board_of_arch(BOARD_ELF_ARCH), BOARD_NAME);
+		fprintf(stderr,
+		        "simboard: '%s' is built for %s, this simulator for %s: build both with "
+		        "the same BOARD (make BOARD=%s)\n",
+		        elf_path, board_of_arch(arch), board_of_arch(BOARD_ELF_ARCH), BOARD_NAME);
 		return -1;
 	}
 	avr_global_logger_set(quiet_logger);
@@ -107,15 +109,16 @@ int simboard_load(simboard_t *b, const char *elf_path)
 	avr_load_firmware(b->avr, fw);
 	/* The ELF carries no AVR_MCU() tag (docs/simavr.md, trap 2): set the clock here (trap 9). */
 	b->avr->frequency = SIMBOARD_F_CPU;
-	b->avr->sleep = no_wall_clock_sleep;                       /* trap 6 */
-	b->avr->custom.data = b;   /* unused by simavr after avr_init(): our back pointer */
-	uint32_t no_flags = 0;                                     /* trap 5 */
+	b->avr->sleep = no_wall_clock_sleep; /* trap 6 */
+	b->avr->custom.data = b;             /* unused by simavr after avr_init(): our back pointer */
+	uint32_t no_flags = 0;               /* trap 5 */
 	avr_ioctl(b->avr, AVR_IOCTL_UART_SET_FLAGS('0'), &no_flags);
 	avr_ioctl(b->avr, AVR_IOCTL_UART_SET_FLAGS('1'), &no_flags);
 	no_level_polling(b->avr);
 	b->symbols_elf = fw;
 	/* avr-libc's start-up code: the vector table ends where the trampolines begin. */
-	long vectors_end = simboard_symbol(b, "__trampolines_start"), bad = simboard_symbol(b, "__bad_interrupt");
+	long vectors_end = simboard_symbol(b, "__trampolines_start"),
+		 bad = simboard_symbol(b, "__bad_interrupt");
 	b->vectors_end = vectors_end > 0 ? (uint32_t)vectors_end : 0;
 	b->bad_interrupt = bad > 0 ? (uint32_t)bad : 0;
 	/* The linker's _end closes .data, .bss and .noinit (which the ELF loader does not
@@ -238,7 +241,7 @@ static void uart_output_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 		b->uart_line[b->uart_len] = '\0';
 		if (b->on_line) {
 			b->on_line(b->on_line_ctx, b->uart_line);
-			end_batch(b->avr);      /* it may have stopped the run */
+			end_batch(b->avr); /* it may have stopped the run */
 		}
 		b->uart_len = 0;
 		return;
@@ -251,9 +254,9 @@ void simboard_uart_listen(simboard_t *b, simboard_line_fn fn, void *ctx)
 {
 	b->on_line = fn;
 	b->on_line_ctx = ctx;
-	avr_irq_register_notify(avr_io_getirq(b->avr, AVR_IOCTL_UART_GETIRQ(LINK_UART_NAME),
-	                                      UART_IRQ_OUTPUT),
-	                        uart_output_hook, b);
+	avr_irq_register_notify(
+			avr_io_getirq(b->avr, AVR_IOCTL_UART_GETIRQ(LINK_UART_NAME), UART_IRQ_OUTPUT),
+			uart_output_hook, b);
 }
 
 /* One byte every 11 bit times: simavr 1.6 reads its RX FIFO at 11 (it counts a parity bit
@@ -272,8 +275,7 @@ static avr_cycle_count_t uart_tx_tick(avr_t *avr, avr_cycle_count_t when, void *
 		return 0;
 	}
 	uint8_t byte = b->tx_queue[b->tx_tail++];
-	avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ(LINK_UART_NAME), UART_IRQ_INPUT),
-	              byte);
+	avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ(LINK_UART_NAME), UART_IRQ_INPUT), byte);
 	return when + byte_cycles(avr);
 }
 
@@ -361,7 +363,8 @@ static void after_reset(simboard_t *b)
 static void batch_until(const simboard_t *b, avr_cycle_count_t deadline)
 {
 	avr_t *avr = b->avr;
-	if (avr->run != avr_callback_run_raw || avr->pc < b->vectors_end || avr->pc == b->bad_interrupt) {
+	if (avr->run != avr_callback_run_raw || avr->pc < b->vectors_end ||
+	    avr->pc == b->bad_interrupt) {
 		end_batch(avr);
 		return;
 	}

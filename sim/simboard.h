@@ -13,7 +13,7 @@
 #include <sim_avr.h>
 #include <sim_irq.h>
 
-#define SIMBOARD_F_CPU 16000000u
+#define SIMBOARD_F_CPU         16000000u
 #define SIMBOARD_UART_LINE_MAX 256
 
 typedef void (*simboard_line_fn)(void *ctx, const char *line);
@@ -21,25 +21,25 @@ typedef void (*simboard_reset_fn)(void *ctx);
 
 typedef struct simboard {
 	avr_t *avr;
-	uint32_t data_end;          /* end of .data, .bss and .noinit in SRAM (first free byte) */
-	uint64_t sleep_cycles;      /* cycles the MCU spent asleep (CPU load = 1 - sleep/total) */
+	uint32_t data_end;     /* end of .data, .bss and .noinit in SRAM (first free byte) */
+	uint64_t sleep_cycles; /* cycles the MCU spent asleep (CPU load = 1 - sleep/total) */
 	/* Bytes the firmware sent on the link USART, assembled into lines. */
 	char uart_line[SIMBOARD_UART_LINE_MAX];
 	size_t uart_len;
-	simboard_line_fn on_line;   /* called for each complete line (without "\r\n") */
+	simboard_line_fn on_line; /* called for each complete line (without "\r\n") */
 	void *on_line_ctx;
 	/* Bytes queued for the firmware's link USART, sent at the line's byte rate: a FIFO of
 	 * any length (tx_queue[tx_tail..tx_head), grown as needed, compacted when drained). */
 	uint8_t *tx_queue;
 	size_t tx_head, tx_tail, tx_cap;
 	int tx_timer_armed;
-	void *symbols_elf;          /* private: the ELF kept for symbol lookup */
+	void *symbols_elf; /* private: the ELF kept for symbol lookup */
 	/* MCU resets (watchdog, ...) seen while running. simavr's avr_reset() also clears every
 	 * cycle timer, the parts' too: on_reset lets the harness re-arm its own. */
 	unsigned resets;
 	simboard_reset_fn on_reset;
 	void *on_reset_ctx;
-	uint64_t sentinel_cycle;    /* private: last tick of the reset detector's timer */
+	uint64_t sentinel_cycle; /* private: last tick of the reset detector's timer */
 	/* private: flash byte addresses run one instruction at a time (simboard_run): the
 	 * interrupt vectors [0, vectors_end) and avr-libc's __bad_interrupt (0: none). */
 	uint32_t vectors_end, bad_interrupt;

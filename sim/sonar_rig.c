@@ -6,7 +6,7 @@
 
 #include <avr_ioport.h>
 
-#define ECHOES_PER_PATH 8      /* echoes of one ping offered to one receiver, first ones */
+#define ECHOES_PER_PATH 8 /* echoes of one ping offered to one receiver, first ones */
 
 static avr_irq_t *pin(avr_t *avr, char port, int bit)
 {
@@ -59,8 +59,9 @@ static void deliver(sonar_rig_t *rig, const sonar_rig_ping_t *pg, hcsr04_t *rx)
 	acoustic_xdcr_t where = rig->pose_fn(rig->pose_ctx, rx->index);
 	double cyc_per_us = (double)rx->avr->frequency / 1e6;
 	/* The world as it was when the ping left (the movers then). */
-	int n = acoustic_echoes_at(rig->world, &rig->acoustics, (double)pg->at / (double)rx->avr->frequency,
-	                           &pg->tx, &where, e, ECHOES_PER_PATH);
+	int n = acoustic_echoes_at(rig->world, &rig->acoustics,
+	                           (double)pg->at / (double)rx->avr->frequency, &pg->tx, &where, e,
+	                           ECHOES_PER_PATH);
 	for (int k = 0; k < n; k++) {
 		/* Flight time of the whole path (the range scale counts there and back). */
 		double arrival_cyc = (double)pg->at + 0.5 * e[k].path_cm * rig->us_per_cm * cyc_per_us;
@@ -81,13 +82,14 @@ static void on_burst(void *ctx, hcsr04_t *part)
 	rig->n_pings++;
 	/* The new listener hears its own ping and any recent one still in the air (younger
 	 * than the flight time of the longest path searched) ... */
-	avr_cycle_count_t alive = (avr_cycle_count_t)(0.5 * rig->acoustics.max_path_cm * rig->us_per_cm *
-	                                              (double)part->avr->frequency / 1e6);
+	avr_cycle_count_t alive =
+			(avr_cycle_count_t)(0.5 * rig->acoustics.max_path_cm * rig->us_per_cm *
+	                            (double)part->avr->frequency / 1e6);
 	unsigned kept = rig->n_pings < SONAR_RIG_PINGS ? rig->n_pings : SONAR_RIG_PINGS;
 	for (unsigned k = 0; k < kept; k++) {
 		const sonar_rig_ping_t *old = &rig->ping[(rig->n_pings - 1 - k) % SONAR_RIG_PINGS];
 		if (old->at + alive < pg->at)
-			continue;               /* its echoes have all arrived */
+			continue; /* its echoes have all arrived */
 		deliver(rig, old, part);
 	}
 	/* ... and every other module still listening hears this one. */

@@ -24,7 +24,7 @@
 #include "physics/acoustics.h"
 #include "board.h"
 
-#define SONAR_RIG_PINGS 8               /* recent pings kept for late listeners */
+#define SONAR_RIG_PINGS 8 /* recent pings kept for late listeners */
 
 /* Where sensor i is now (world frame). */
 typedef acoustic_xdcr_t (*sonar_rig_pose_fn)(void *ctx, int i);
@@ -32,13 +32,13 @@ typedef acoustic_xdcr_t (*sonar_rig_pose_fn)(void *ctx, int i);
 typedef void (*sonar_rig_hit_fn)(void *ctx, int i, double x, double y, int foreign);
 
 typedef struct {
-	avr_cycle_count_t at;               /* burst cycle */
+	avr_cycle_count_t at; /* burst cycle */
 	int sensor;
-	acoustic_xdcr_t tx;                 /* the transmitter then */
+	acoustic_xdcr_t tx; /* the transmitter then */
 } sonar_rig_ping_t;
 
 typedef struct sonar_rig {
-	hcsr04_t sensor[ROBOT_SONAR_COUNT];   /* index = sonar index (bearing -60..+60 deg) */
+	hcsr04_t sensor[ROBOT_SONAR_COUNT]; /* index = sonar index (bearing -60..+60 deg) */
 	mux151_t mux;
 	/* The acoustic medium (NULL world: off). */
 	const world_t *world;
@@ -47,9 +47,9 @@ typedef struct sonar_rig {
 	void *pose_ctx;
 	sonar_rig_hit_fn hit_fn;
 	void *hit_ctx;
-	double us_per_cm;                   /* echo time per cm of range at the air temperature */
+	double us_per_cm; /* echo time per cm of range at the air temperature */
 	sonar_rig_ping_t ping[SONAR_RIG_PINGS];
-	unsigned n_pings;                   /* since set-up (ring index: n_pings % SONAR_RIG_PINGS) */
+	unsigned n_pings; /* since set-up (ring index: n_pings % SONAR_RIG_PINGS) */
 } sonar_rig_t;
 
 /* Creates the parts (named "sonar0".."sonar4", "echo_mux") and wires them to avr's pins. */

@@ -26,7 +26,7 @@
 #include "fuzzy_model.h"
 
 static fuzzy_engine_t engine;
-static fzm_model_t model;       /* with --system */
+static fzm_model_t model; /* with --system */
 static fzm_tables_t tables;
 static int imported, decimals = 2;
 
@@ -66,7 +66,8 @@ static void print_surface(void)
 			printf("%5d ", ds[i]);
 			for (int a = -90; a <= 90; a += 10) {
 				fuzzy_result_t r;
-				fuzzy_eval(&engine, (int16_t)(ds[i] * FUZZY_D_PER_CM), (int16_t)(a * 100), (uint8_t)side, &r);
+				fuzzy_eval(&engine, (int16_t)(ds[i] * FUZZY_D_PER_CM), (int16_t)(a * 100),
+				           (uint8_t)side, &r);
 				printf("%6.1f", r.out / 100.0);
 			}
 			printf("\n");
@@ -109,12 +110,14 @@ int main(int argc, char **argv)
 			if (import_system(argv[++i]))
 				return 2;
 		} else {
-			fprintf(stderr, "usage: fuzzy_eval [--surface | --rules] [--system FILE] < lines of \"D ALPHA SIDE\"\n");
+			fprintf(stderr,
+			        "usage: fuzzy_eval [--surface | --rules] [--system FILE] < lines of \"D ALPHA SIDE\"\n");
 			return 2;
 		}
 	}
 	if (surface && imported) {
-		fprintf(stderr, "fuzzy_eval: --surface is for the built-in controller (fuzzy_tool plot draws any)\n");
+		fprintf(stderr,
+		        "fuzzy_eval: --surface is for the built-in controller (fuzzy_tool plot draws any)\n");
 		return 2;
 	}
 	if (surface) {
@@ -140,7 +143,8 @@ int main(int argc, char **argv)
 		double d, alpha;
 		int side;
 		if (parse_line(line, &d, &alpha, &side) != 0) {
-			fprintf(stderr, "fuzzy_eval: line %ld: expected \"D ALPHA SIDE\" (SIDE L or R)\n", lineno);
+			fprintf(stderr, "fuzzy_eval: line %ld: expected \"D ALPHA SIDE\" (SIDE L or R)\n",
+			        lineno);
 			puts("nan");
 			status = 1;
 			continue;
@@ -150,8 +154,8 @@ int main(int argc, char **argv)
 		if (imported) {
 			out = fzm_eval(&tables, &model, d, alpha, side, &r);
 		} else {
-			fuzzy_eval(&engine, fzm_quantise(d, 0, 400, FUZZY_D_PER_CM), fzm_quantise(alpha, -90, 90, 100),
-			           (uint8_t)side, &r);
+			fuzzy_eval(&engine, fzm_quantise(d, 0, 400, FUZZY_D_PER_CM),
+			           fzm_quantise(alpha, -90, 90, 100), (uint8_t)side, &r);
 			out = r.out / 100.0;
 		}
 		if (isnan(out))

@@ -44,13 +44,16 @@ static int check_firmware_model(const fzm_model_t *m, const fzm_tables_t *t, fzm
 {
 	const fuzzy_input_t *a = &t->sys.in[1];
 	if (a->n_terms <= FUZZY_ZE)
-		return fzm_fail(err, m->file, m->in[1].line, "input '%s' has %d terms: the navigation "
+		return fzm_fail(err, m->file, m->in[1].line,
+		                "input '%s' has %d terms: the navigation "
 		                "reads the ZE band from the azimuth's term %d (NB NM NS ZE ...)",
 		                m->in[1].name, a->n_terms, FUZZY_ZE + 1);
 	const fuzzy_in_term_t *ze = &a->terms[FUZZY_ZE];
 	if (!(ze->a < 0 && ze->b <= 0 && ze->c >= 0 && ze->d > 0))
-		return fzm_fail(err, m->file, m->in[1].line, "input '%s': its term %d must contain 0 "
-		                "inside its core (the navigation's ZE band)", m->in[1].name, FUZZY_ZE + 1);
+		return fzm_fail(err, m->file, m->in[1].line,
+		                "input '%s': its term %d must contain 0 "
+		                "inside its core (the navigation's ZE band)",
+		                m->in[1].name, FUZZY_ZE + 1);
 	return 0;
 }
 

@@ -39,8 +39,8 @@
 #include "world/svg.h"
 #include "world/world.h"
 
-#define LINE_MAX_CHARS 1024     /* longer lines are bad lines (telemetry is under 170) */
-#define PI 3.14159265358979323846
+#define LINE_MAX_CHARS 1024 /* longer lines are bad lines (telemetry is under 170) */
+#define PI             3.14159265358979323846
 
 typedef struct {
 	desk_frame_t *frames;
@@ -51,11 +51,11 @@ typedef struct {
 	int has_goal;
 	double goal_x, goal_y, goal_tol;
 	int reached;
-	double t_offset_s, last_t_s;   /* the time line across resets */
+	double t_offset_s, last_t_s; /* the time line across resets */
 	/* Plot mode (">name:value" lines): the frame being gathered since its ">t:". */
 	desk_frame_t plot;
 	double plot_t_ms;
-	unsigned plot_have;            /* PLOT_* bits of what it has */
+	unsigned plot_have; /* PLOT_* bits of what it has */
 } log_t;
 
 enum { PLOT_OPEN = 1, PLOT_X = 2, PLOT_Y = 4, PLOT_H = 8, PLOT_D = 16, PLOT_A = 32, PLOT_TH = 64 };
@@ -131,8 +131,9 @@ static int take_telemetry(log_t *g, const char *line)
 {
 	char b[64];
 	double t_ms, x, y, h, v;
-	if (number(value(line, "t", b, sizeof b), &t_ms) || t_ms < 0 || number(value(line, "x", b, sizeof b), &x) ||
-	    number(value(line, "y", b, sizeof b), &y) || number(value(line, "h", b, sizeof b), &h))
+	if (number(value(line, "t", b, sizeof b), &t_ms) || t_ms < 0 ||
+	    number(value(line, "x", b, sizeof b), &x) || number(value(line, "y", b, sizeof b), &y) ||
+	    number(value(line, "h", b, sizeof b), &h))
 		return -1;
 	desk_frame_t f;
 	memset(&f, 0, sizeof f);
@@ -166,7 +167,8 @@ static int take_telemetry(log_t *g, const char *line)
 	double fm = strtol(value(line, "f", b, sizeof b), NULL, 16);
 	f.fault_mask |= (uint8_t)fm;
 	double d, a, th;
-	if (number_or_dash(value(line, "d", b, sizeof b), &d) || number_or_dash(value(line, "a", b, sizeof b), &a) ||
+	if (number_or_dash(value(line, "d", b, sizeof b), &d) ||
+	    number_or_dash(value(line, "a", b, sizeof b), &a) ||
 	    number_or_dash(value(line, "th", b, sizeof b), &th))
 		return -1;
 	f.has_p = isfinite(d) && isfinite(a) && isfinite(th);
@@ -195,7 +197,7 @@ static int add_frame(log_t *g, desk_frame_t *fp, double t_ms)
 	desk_frame_t f = *fp;
 	f.clearance_cm = NAN;
 	double t = t_ms / 1000.0 + g->t_offset_s;
-	if (g->n && t < g->last_t_s) {   /* the robot restarted: go on from where it was */
+	if (g->n && t < g->last_t_s) { /* the robot restarted: go on from where it was */
 		g->t_offset_s = g->last_t_s;
 		t = t_ms / 1000.0 + g->t_offset_s;
 	}
@@ -213,7 +215,8 @@ static int add_frame(log_t *g, desk_frame_t *fp, double t_ms)
 	static const int bearings[] = ROBOT_SONAR_BEARINGS_DEG;
 	const double body = ROBOT_BODY_RADIUS_MM / 10.0;
 	for (int i = 0; i < ROBOT_SONAR_COUNT; i++) {
-		if ((f.fault_mask >> i) & 1 || f.sonar_cm[i] >= SONAR_MAX_CM || f.sonar_cm[i] < ROBOT_SONAR_MIN_CM)
+		if ((f.fault_mask >> i) & 1 || f.sonar_cm[i] >= SONAR_MAX_CM ||
+		    f.sonar_cm[i] < ROBOT_SONAR_MIN_CM)
 			continue;
 		if (grow((void **)&g->hits, &g->cap_hits, g->n_hits, sizeof *g->hits))
 			break;
@@ -275,8 +278,12 @@ static int take_plot(log_t *g, const char *line)
 		return 0;
 	}
 	if (!(g->plot_have & PLOT_OPEN))
-		return -1;   /* a frame's lines without its ">t:" (the log began mid-frame) */
-	static const struct { const char *name; unsigned bit; size_t off; } fields[] = {
+		return -1; /* a frame's lines without its ">t:" (the log began mid-frame) */
+	static const struct {
+		const char *name;
+		unsigned bit;
+		size_t off;
+	} fields[] = {
 		{ "x", PLOT_X, offsetof(desk_frame_t, x_cm) },
 		{ "y", PLOT_Y, offsetof(desk_frame_t, y_cm) },
 		{ "h", PLOT_H, offsetof(desk_frame_t, heading_deg) },
@@ -339,8 +346,8 @@ static int take_other(log_t *g, const char *line)
 		g->reached = strncmp(line + 3, "reached", 7) == 0;
 		return 0;
 	}
-	if (strncmp(line, "ok", 2) == 0 || strncmp(line, "err ", 4) == 0 || strncmp(line, "boot ", 5) == 0 ||
-	    strncmp(line, "selftest", 8) == 0 || line[0] == '#')
+	if (strncmp(line, "ok", 2) == 0 || strncmp(line, "err ", 4) == 0 ||
+	    strncmp(line, "boot ", 5) == 0 || strncmp(line, "selftest", 8) == 0 || line[0] == '#')
 		return 0;
 	return -1;
 }
@@ -381,7 +388,7 @@ static void take_line(log_t *g, char *line)
 {
 	for (char *p = line; *p; p++)
 		if ((unsigned char)*p < 0x20 || (unsigned char)*p > 0x7e) {
-			g->bad++;   /* binary noise: a cut line, a baud rate mismatch */
+			g->bad++; /* binary noise: a cut line, a baud rate mismatch */
 			return;
 		}
 	/* The telemetry starts at "t=" (after a time stamp, if any). */
@@ -408,7 +415,7 @@ static void take_line(log_t *g, char *line)
 	while (*p == ' ')
 		p++;
 	if (*p == '\0')
-		return;   /* blank */
+		return; /* blank */
 	if (*p == '>') {
 		if (take_plot(g, p) != 0)
 			g->bad++;
@@ -447,12 +454,12 @@ static int read_log(log_t *g, FILE *in)
 			n = 0;
 			too_long = 0;
 		} else if (n < LINE_MAX_CHARS) {
-			line[n++] = c == '\0' ? '\x01' : (char)c;   /* a NUL makes the line bad */
+			line[n++] = c == '\0' ? '\x01' : (char)c; /* a NUL makes the line bad */
 		} else {
 			too_long = 1;
 		}
 	}
-	if (n || too_long) {   /* the last line, cut off without its end */
+	if (n || too_long) { /* the last line, cut off without its end */
 		if (too_long)
 			g->bad++;
 		else {
@@ -475,7 +482,7 @@ static int write_svg(const log_t *g, const char *path, const char *log_path, con
 			world_set_goal(w, g->goal_x, g->goal_y, g->goal_tol);
 		for (int i = 0; i < g->n; i++)
 			traj[i] = (svg_pose_t){ g->frames[i].t_s, g->frames[i].x_cm, g->frames[i].y_cm,
-			                        g->frames[i].heading_deg };
+				                    g->frames[i].heading_deg };
 		svg_run_t run = {
 			.title = title,
 			.traj = traj,
@@ -501,8 +508,8 @@ static int write_html(const log_t *g, const char *path, const char *log_path, co
 	world_set_start(w, g->frames[0].x_cm, g->frames[0].y_cm, g->frames[0].heading_deg);
 	if (g->has_goal)
 		world_set_goal(w, g->goal_x, g->goal_y, g->goal_tol);
-	replay_run_t run = { title, g->frames, g->n, 0, g->hits, g->n_hits, NULL, 0, g->has_goal, g->goal_x,
-	                     g->goal_y };
+	replay_run_t run = { title, g->frames, g->n,        0,         g->hits,  g->n_hits,
+		                 NULL,  0,         g->has_goal, g->goal_x, g->goal_y };
 	int rc = replay_save_html(path, w, &run);
 	free(w);
 	return rc;
@@ -510,9 +517,10 @@ static int write_html(const log_t *g, const char *path, const char *log_path, co
 
 static int usage(const char *prog)
 {
-	fprintf(stderr, "usage: %s LOG [--svg FILE] [--html FILE]\n"
-	                "  LOG: the robot's link recorded with telemetry on (e.g. cat /dev/ttyUSB0 > run.log,\n"
-	                "  or robotsim --uart-log); draws the odometry path, sonar hits and plots.\n",
+	fprintf(stderr,
+	        "usage: %s LOG [--svg FILE] [--html FILE]\n"
+	        "  LOG: the robot's link recorded with telemetry on (e.g. cat /dev/ttyUSB0 > run.log,\n"
+	        "  or robotsim --uart-log); draws the odometry path, sonar hits and plots.\n",
 	        prog);
 	return 3;
 }
@@ -565,11 +573,13 @@ int main(int argc, char **argv)
 	}
 	double span = g.n ? g.frames[g.n - 1].t_s - g.frames[0].t_s : 0.0;
 	char title[512];
-	snprintf(title, sizeof title, "logview: %s: %d telemetry frames (%.1f s), %ld other lines, %ld bad lines skipped",
+	snprintf(title, sizeof title,
+	         "logview: %s: %d telemetry frames (%.1f s), %ld other lines, %ld bad lines skipped",
 	         log_path, g.n, span, g.other, g.bad);
 	printf("%s\n", title);
 	if (g.n == 0) {
-		fprintf(stderr, "logview: %s has no telemetry (turn it on with `telemetry 10` before recording)\n",
+		fprintf(stderr,
+		        "logview: %s has no telemetry (turn it on with `telemetry 10` before recording)\n",
 		        log_path);
 		return 1;
 	}

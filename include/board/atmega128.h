@@ -39,27 +39,27 @@
 #ifndef BOARD_ATMEGA128_H
 #define BOARD_ATMEGA128_H
 
-#define BOARD_NAME "atmega128"
+#define BOARD_NAME              "atmega128"
 /* For the simulator: simavr's core, the ELF's AVR architecture (e_flags), SRAM's start. */
-#define BOARD_SIM_MCU     "atmega128"
-#define BOARD_ELF_ARCH    51         /* avr51: 128 KB of flash, 2-byte program counter */
-#define BOARD_SRAM_START  0x100
+#define BOARD_SIM_MCU           "atmega128"
+#define BOARD_ELF_ARCH          51 /* avr51: 128 KB of flash, 2-byte program counter */
+#define BOARD_SRAM_START        0x100
 
 /* ==== The builder's pins: free GPIO, move them here ===================================== */
 
 /* Sonar: ROBOT_SONAR_COUNT HC-SR04s (robot.h), index 0..4 = bearing -60 .. +60 degrees. */
-#define PIN_SONAR_TRIG_PORT     A     /* trigger of sensor i on bit PIN_SONAR_TRIG_BIT0 + i */
+#define PIN_SONAR_TRIG_PORT     A /* trigger of sensor i on bit PIN_SONAR_TRIG_BIT0 + i */
 #define PIN_SONAR_TRIG_BIT0     0
-#define PIN_MUX_SEL_PORT        C     /* 74HC151 select S0..S2 on bits PIN_MUX_SEL_BIT0 + 0..2 */
+#define PIN_MUX_SEL_PORT        C /* 74HC151 select S0..S2 on bits PIN_MUX_SEL_BIT0 + 0..2 */
 #define PIN_MUX_SEL_BIT0        0
-#define MUX_CHANNEL_OF_SONAR(i) (i)   /* mux input D<n> wired to sensor i's ECHO */
+#define MUX_CHANNEL_OF_SONAR(i) (i) /* mux input D<n> wired to sensor i's ECHO */
 
 /* Motors: the L298N's direction inputs, two a side, on one port. */
-#define PIN_MOTOR_DIR_PORT      C     /* IN1, IN2 (left), IN3, IN4 (right) */
+#define PIN_MOTOR_DIR_PORT      C /* IN1, IN2 (left), IN3, IN4 (right) */
 #define PIN_MOTOR_L_IN1_BIT     4
 #define PIN_MOTOR_L_IN2_BIT     5
-#define PIN_MOTOR_R_IN1_BIT     6     /* L298N IN3 */
-#define PIN_MOTOR_R_IN2_BIT     7     /* L298N IN4 */
+#define PIN_MOTOR_R_IN1_BIT     6 /* L298N IN3 */
+#define PIN_MOTOR_R_IN2_BIT     7 /* L298N IN4 */
 
 /* Wheel encoders: channel B, read as a level in the A channel's interrupt. */
 #define PIN_ENC_L_B_PORT        D
@@ -83,9 +83,9 @@
 /* Infrared rangers: Sharp GP2Y0A21 outputs on ADC inputs (ir_config.h: how many). Ranger k's
  * output on PF(PIN_IR_ADC_CH0 + k), ADC channel PIN_IR_ADC_CH0 + k (ADCn is PFn); PF0-PF3
  * are free whatever the JTAG fuse (JTAG uses PF4-PF7). */
-#define PIN_IR_PORT             F
-#define PIN_IR_ADC_CH0          0
-#define IR_ADC_CHANNEL_LAST     3     /* the last ADC channel the rangers may use (PF3) */
+#define PIN_IR_PORT         F
+#define PIN_IR_ADC_CH0      0
+#define IR_ADC_CHANNEL_LAST 3 /* the last ADC channel the rangers may use (PF3) */
 
 /* These are the chip's: another pin means another peripheral (and its part below). */
 #if PIN_ECHO_BIT != 7
@@ -93,15 +93,15 @@
 #endif
 
 /* ==== Interrupt vectors by role: avr-libc's __vector_N numbers ========================== */
-#define BOARD_VECTOR_ENC_L          5    /* INT4 */
-#define BOARD_VECTOR_ENC_R          6    /* INT5 */
-#define BOARD_VECTOR_TICK           15   /* TIMER0_COMP */
-#define BOARD_VECTOR_IR_ADC         21   /* ADC */
-#define BOARD_VECTOR_EEPROM_READY   22   /* EE_READY */
-#define BOARD_VECTOR_SONAR_CAPTURE  25   /* TIMER3_CAPT */
-#define BOARD_VECTOR_SONAR_COMPARE  26   /* TIMER3_COMPA */
-#define BOARD_VECTOR_LINK_RX        30   /* USART1_RX */
-#define BOARD_VECTOR_LINK_UDRE      31   /* USART1_UDRE */
+#define BOARD_VECTOR_ENC_L         5  /* INT4 */
+#define BOARD_VECTOR_ENC_R         6  /* INT5 */
+#define BOARD_VECTOR_TICK          15 /* TIMER0_COMP */
+#define BOARD_VECTOR_IR_ADC        21 /* ADC */
+#define BOARD_VECTOR_EEPROM_READY  22 /* EE_READY */
+#define BOARD_VECTOR_SONAR_CAPTURE 25 /* TIMER3_CAPT */
+#define BOARD_VECTOR_SONAR_COMPARE 26 /* TIMER3_COMPA */
+#define BOARD_VECTOR_LINK_RX       30 /* USART1_RX */
+#define BOARD_VECTOR_LINK_UDRE     31 /* USART1_UDRE */
 
 /* ==== Peripherals by role (AVR build) ==================================================== */
 #ifdef __AVR__
@@ -117,12 +117,12 @@
 #define SONAR_TIMER_CONTROL_C      TCCR3C
 #define SONAR_TIMER_INT_MASK       ETIMSK
 #define SONAR_TIMER_INT_FLAGS      ETIFR
-#define SONAR_TIMER_CAPTURE_IE     TICIE3   /* in SONAR_TIMER_INT_MASK */
+#define SONAR_TIMER_CAPTURE_IE     TICIE3 /* in SONAR_TIMER_INT_MASK */
 #define SONAR_TIMER_COMPARE_IE     OCIE3A
-#define SONAR_TIMER_CAPTURE_FLAG   ICF3     /* in SONAR_TIMER_INT_FLAGS */
+#define SONAR_TIMER_CAPTURE_FLAG   ICF3 /* in SONAR_TIMER_INT_FLAGS */
 #define SONAR_TIMER_COMPARE_FLAG   OCF3A
-#define SONAR_TIMER_CAPTURE_RISING ICES3    /* in SONAR_TIMER_CONTROL_B: edge select */
-#define SONAR_TIMER_NOISE_CANCEL   ICNC3    /* in SONAR_TIMER_CONTROL_B */
+#define SONAR_TIMER_CAPTURE_RISING ICES3       /* in SONAR_TIMER_CONTROL_B: edge select */
+#define SONAR_TIMER_NOISE_CANCEL   ICNC3       /* in SONAR_TIMER_CONTROL_B */
 #define SONAR_TIMER_CLOCK_DIV8     (1 << CS31) /* SONAR_TIMER_CONTROL_B's clock select */
 #define SONAR_TIMER_CAPTURE_vect   TIMER3_CAPT_vect
 #define SONAR_TIMER_COMPARE_vect   TIMER3_COMPA_vect
@@ -131,42 +131,44 @@
 #define SONAR_ECHO_INT_SENSE       EICRB
 #define SONAR_ECHO_INT_SENSE_0     ISC70
 #define SONAR_ECHO_INT_SENSE_1     ISC71
-#define SONAR_ECHO_INT_EDGE_MODE()                                     \
-	(SONAR_ECHO_INT_SENSE = (uint8_t)((SONAR_ECHO_INT_SENSE & (uint8_t)~(3 << SONAR_ECHO_INT_SENSE_0)) | \
-	                                  (1 << SONAR_ECHO_INT_SENSE_1)))
+#define SONAR_ECHO_INT_EDGE_MODE()                                                         \
+	(SONAR_ECHO_INT_SENSE =                                                                \
+	         (uint8_t)((SONAR_ECHO_INT_SENSE & (uint8_t) ~(3 << SONAR_ECHO_INT_SENSE_0)) | \
+	                   (1 << SONAR_ECHO_INT_SENSE_1)))
 
 /* Motor PWM (Timer1), encoders (INT4/INT5), command link (USART1), infrared (the ADC):
  * board/megaavr_shared.h, included above. */
 
 /* System tick: Timer0 in CTC mode (TOP = OCR0), F_CPU / 64 (CS02 alone on this timer); the
  * mode and the clock share TCCR0, one write. */
-#define TICK_TIMER_CONTROL         TCCR0
-#define TICK_TIMER_CTC             (1 << WGM01)
-#define TICK_TIMER_CLOCK_DIV64     (1 << CS02)
+#define TICK_TIMER_CONTROL           TCCR0
+#define TICK_TIMER_CTC               (1 << WGM01)
+#define TICK_TIMER_CLOCK_DIV64       (1 << CS02)
 #define TICK_TIMER_START_CTC_DIV64() (TICK_TIMER_CONTROL = TICK_TIMER_CTC | TICK_TIMER_CLOCK_DIV64)
-#define TICK_TIMER_COMPARE         OCR0
-#define TICK_TIMER_INT_MASK        TIMSK
-#define TICK_TIMER_COMPARE_IE      OCIE0    /* in TICK_TIMER_INT_MASK */
-#define TICK_vect                  TIMER0_COMP_vect
+#define TICK_TIMER_COMPARE           OCR0
+#define TICK_TIMER_INT_MASK          TIMSK
+#define TICK_TIMER_COMPARE_IE        OCIE0 /* in TICK_TIMER_INT_MASK */
+#define TICK_vect                    TIMER0_COMP_vect
 
 /* Settings: the EEPROM's control register and its ready interrupt. */
-#define EEPROM_CONTROL             EECR
-#define EEPROM_READY_IE            EERIE    /* in EEPROM_CONTROL */
-#define EEPROM_WRITING             EEWE     /* in EEPROM_CONTROL: a write is in progress */
-#define EEPROM_READY_vect          EE_READY_vect
+#define EEPROM_CONTROL               EECR
+#define EEPROM_READY_IE              EERIE /* in EEPROM_CONTROL */
+#define EEPROM_WRITING               EEWE  /* in EEPROM_CONTROL: a write is in progress */
+#define EEPROM_READY_vect            EE_READY_vect
 
 /* Reset cause: the MCU control and status register's flags. */
-#define RESET_CAUSE                MCUCSR
-#define RESET_POWER_ON             PORF
-#define RESET_WATCHDOG             WDRF
-#define RESET_BROWN_OUT            BORF
-#define RESET_EXTERNAL             EXTRF
-#define RESET_JTAG                 JTRF
+#define RESET_CAUSE                  MCUCSR
+#define RESET_POWER_ON               PORF
+#define RESET_WATCHDOG               WDRF
+#define RESET_BROWN_OUT              BORF
+#define RESET_EXTERNAL               EXTRF
+#define RESET_JTAG                   JTRF
 
 /* This chip's own vectors' numbers against avr-libc's (board.h checks the shared ones), only
  * where avr-libc's header was read (a static checker may not read it). */
-#if defined(TIMER0_COMP_vect_num) && (TIMER0_COMP_vect_num != BOARD_VECTOR_TICK || \
-	TIMER3_CAPT_vect_num != BOARD_VECTOR_SONAR_CAPTURE || TIMER3_COMPA_vect_num != BOARD_VECTOR_SONAR_COMPARE)
+#if defined(TIMER0_COMP_vect_num) && (TIMER0_COMP_vect_num != BOARD_VECTOR_TICK ||          \
+                                      TIMER3_CAPT_vect_num != BOARD_VECTOR_SONAR_CAPTURE || \
+                                      TIMER3_COMPA_vect_num != BOARD_VECTOR_SONAR_COMPARE)
 #error "board/atmega128.h: a BOARD_VECTOR_* number disagrees with its vector"
 #endif
 #endif /* __AVR__ */

@@ -41,32 +41,32 @@
 #ifndef BOARD_MEGA2560_H
 #define BOARD_MEGA2560_H
 
-#define BOARD_NAME "mega2560"
+#define BOARD_NAME              "mega2560"
 /* For the simulator: simavr's core, the ELF's AVR architecture (e_flags), SRAM's start. */
-#define BOARD_SIM_MCU     "atmega2560"
-#define BOARD_ELF_ARCH    6          /* avr6: 3-byte program counter */
-#define BOARD_SRAM_START  0x200
+#define BOARD_SIM_MCU           "atmega2560"
+#define BOARD_ELF_ARCH          6 /* avr6: 3-byte program counter */
+#define BOARD_SRAM_START        0x200
 
 /* ==== The builder's pins: free GPIO, move them here ===================================== */
 
 /* Sonar: ROBOT_SONAR_COUNT HC-SR04s (robot.h), index 0..4 = bearing -60 .. +60 degrees. */
-#define PIN_SONAR_TRIG_PORT     A     /* D22.. : trigger of sensor i on bit PIN_SONAR_TRIG_BIT0 + i */
+#define PIN_SONAR_TRIG_PORT     A /* D22.. : trigger of sensor i on bit PIN_SONAR_TRIG_BIT0 + i */
 #define PIN_SONAR_TRIG_BIT0     0
-#define PIN_MUX_SEL_PORT        C     /* D37, D36, D35: 74HC151 S0..S2 on bits PIN_MUX_SEL_BIT0 + 0..2 */
+#define PIN_MUX_SEL_PORT        C /* D37, D36, D35: 74HC151 S0..S2 on bits PIN_MUX_SEL_BIT0 + 0..2 */
 #define PIN_MUX_SEL_BIT0        0
-#define MUX_CHANNEL_OF_SONAR(i) (i)   /* mux input D<n> wired to sensor i's ECHO */
+#define MUX_CHANNEL_OF_SONAR(i) (i) /* mux input D<n> wired to sensor i's ECHO */
 
 /* Motors: the L298N's direction inputs, two a side, on one port. */
-#define PIN_MOTOR_DIR_PORT      C     /* IN1, IN2 (left), IN3, IN4 (right): D33, D32, D31, D30 */
+#define PIN_MOTOR_DIR_PORT      C /* IN1, IN2 (left), IN3, IN4 (right): D33, D32, D31, D30 */
 #define PIN_MOTOR_L_IN1_BIT     4
 #define PIN_MOTOR_L_IN2_BIT     5
-#define PIN_MOTOR_R_IN1_BIT     6     /* L298N IN3 */
-#define PIN_MOTOR_R_IN2_BIT     7     /* L298N IN4 */
+#define PIN_MOTOR_R_IN1_BIT     6 /* L298N IN3 */
+#define PIN_MOTOR_R_IN2_BIT     7 /* L298N IN4 */
 
 /* Wheel encoders: channel B, read as a level in the A channel's interrupt. */
-#define PIN_ENC_L_B_PORT        G     /* D4 */
+#define PIN_ENC_L_B_PORT        G /* D4 */
 #define PIN_ENC_L_B_BIT         5
-#define PIN_ENC_R_B_PORT        E     /* D5 */
+#define PIN_ENC_R_B_PORT        E /* D5 */
 #define PIN_ENC_R_B_BIT         3
 
 /* Status LED: the board's own, D13. */
@@ -84,9 +84,9 @@
 
 /* Infrared rangers: Sharp GP2Y0A21 outputs on A0.. (ir_config.h: how many). Ranger k's
  * output on PF(PIN_IR_ADC_CH0 + k), ADC channel PIN_IR_ADC_CH0 + k (An is PFn = ADCn). */
-#define PIN_IR_PORT             F
-#define PIN_IR_ADC_CH0          0
-#define IR_ADC_CHANNEL_LAST     7     /* A7: ADMUX alone reaches ADC0..ADC7 (MUX5 = 0) */
+#define PIN_IR_PORT         F
+#define PIN_IR_ADC_CH0      0
+#define IR_ADC_CHANNEL_LAST 7 /* A7: ADMUX alone reaches ADC0..ADC7 (MUX5 = 0) */
 
 /* These are the chip's: another pin means another peripheral (and its part below). */
 #if PIN_ECHO_BIT != 0
@@ -97,15 +97,15 @@
 #endif
 
 /* ==== Interrupt vectors by role: avr-libc's __vector_N numbers ========================== */
-#define BOARD_VECTOR_ENC_L          5    /* INT4 */
-#define BOARD_VECTOR_ENC_R          6    /* INT5 */
-#define BOARD_VECTOR_TICK           21   /* TIMER0_COMPA */
-#define BOARD_VECTOR_IR_ADC         29   /* ADC */
-#define BOARD_VECTOR_EEPROM_READY   30   /* EE_READY */
-#define BOARD_VECTOR_SONAR_CAPTURE  41   /* TIMER4_CAPT */
-#define BOARD_VECTOR_SONAR_COMPARE  42   /* TIMER4_COMPA */
-#define BOARD_VECTOR_LINK_RX        36   /* USART1_RX */
-#define BOARD_VECTOR_LINK_UDRE      37   /* USART1_UDRE */
+#define BOARD_VECTOR_ENC_L         5  /* INT4 */
+#define BOARD_VECTOR_ENC_R         6  /* INT5 */
+#define BOARD_VECTOR_TICK          21 /* TIMER0_COMPA */
+#define BOARD_VECTOR_IR_ADC        29 /* ADC */
+#define BOARD_VECTOR_EEPROM_READY  30 /* EE_READY */
+#define BOARD_VECTOR_SONAR_CAPTURE 41 /* TIMER4_CAPT */
+#define BOARD_VECTOR_SONAR_COMPARE 42 /* TIMER4_COMPA */
+#define BOARD_VECTOR_LINK_RX       36 /* USART1_RX */
+#define BOARD_VECTOR_LINK_UDRE     37 /* USART1_UDRE */
 
 /* ==== Peripherals by role (AVR build) ==================================================== */
 #ifdef __AVR__
@@ -121,12 +121,12 @@
 #define SONAR_TIMER_CONTROL_C      TCCR4C
 #define SONAR_TIMER_INT_MASK       TIMSK4
 #define SONAR_TIMER_INT_FLAGS      TIFR4
-#define SONAR_TIMER_CAPTURE_IE     ICIE4    /* in SONAR_TIMER_INT_MASK */
+#define SONAR_TIMER_CAPTURE_IE     ICIE4 /* in SONAR_TIMER_INT_MASK */
 #define SONAR_TIMER_COMPARE_IE     OCIE4A
-#define SONAR_TIMER_CAPTURE_FLAG   ICF4     /* in SONAR_TIMER_INT_FLAGS */
+#define SONAR_TIMER_CAPTURE_FLAG   ICF4 /* in SONAR_TIMER_INT_FLAGS */
 #define SONAR_TIMER_COMPARE_FLAG   OCF4A
-#define SONAR_TIMER_CAPTURE_RISING ICES4    /* in SONAR_TIMER_CONTROL_B: edge select */
-#define SONAR_TIMER_NOISE_CANCEL   ICNC4    /* in SONAR_TIMER_CONTROL_B */
+#define SONAR_TIMER_CAPTURE_RISING ICES4       /* in SONAR_TIMER_CONTROL_B: edge select */
+#define SONAR_TIMER_NOISE_CANCEL   ICNC4       /* in SONAR_TIMER_CONTROL_B */
 #define SONAR_TIMER_CLOCK_DIV8     (1 << CS41) /* SONAR_TIMER_CONTROL_B's clock select */
 #define SONAR_TIMER_CAPTURE_vect   TIMER4_CAPT_vect
 #define SONAR_TIMER_COMPARE_vect   TIMER4_COMPA_vect
@@ -139,34 +139,35 @@
 /* System tick: Timer0 in CTC mode (TOP = OCR0A), F_CPU / 64. The mode (WGM01) is in
  * TCCR0A, the clock select (CS01 | CS00 for 64 on this timer) in TCCR0B: mode first, then
  * the clock, which starts the timer. */
-#define TICK_TIMER_START_CTC_DIV64()                                   \
-	do {                                                           \
-		TCCR0A = (1 << WGM01);                                 \
-		TCCR0B = (1 << CS01) | (1 << CS00);                    \
+#define TICK_TIMER_START_CTC_DIV64()        \
+	do {                                    \
+		TCCR0A = (1 << WGM01);              \
+		TCCR0B = (1 << CS01) | (1 << CS00); \
 	} while (0)
-#define TICK_TIMER_COMPARE         OCR0A
-#define TICK_TIMER_INT_MASK        TIMSK0
-#define TICK_TIMER_COMPARE_IE      OCIE0A   /* in TICK_TIMER_INT_MASK */
-#define TICK_vect                  TIMER0_COMPA_vect
+#define TICK_TIMER_COMPARE    OCR0A
+#define TICK_TIMER_INT_MASK   TIMSK0
+#define TICK_TIMER_COMPARE_IE OCIE0A /* in TICK_TIMER_INT_MASK */
+#define TICK_vect             TIMER0_COMPA_vect
 
 /* Settings: the EEPROM's control register and its ready interrupt. */
-#define EEPROM_CONTROL             EECR
-#define EEPROM_READY_IE            EERIE    /* in EEPROM_CONTROL */
-#define EEPROM_WRITING             EEPE     /* in EEPROM_CONTROL: a write is in progress */
-#define EEPROM_READY_vect          EE_READY_vect
+#define EEPROM_CONTROL        EECR
+#define EEPROM_READY_IE       EERIE /* in EEPROM_CONTROL */
+#define EEPROM_WRITING        EEPE  /* in EEPROM_CONTROL: a write is in progress */
+#define EEPROM_READY_vect     EE_READY_vect
 
 /* Reset cause: the MCU status register's flags (MCUSR on this chip). */
-#define RESET_CAUSE                MCUSR
-#define RESET_POWER_ON             PORF
-#define RESET_WATCHDOG             WDRF
-#define RESET_BROWN_OUT            BORF
-#define RESET_EXTERNAL             EXTRF
-#define RESET_JTAG                 JTRF
+#define RESET_CAUSE           MCUSR
+#define RESET_POWER_ON        PORF
+#define RESET_WATCHDOG        WDRF
+#define RESET_BROWN_OUT       BORF
+#define RESET_EXTERNAL        EXTRF
+#define RESET_JTAG            JTRF
 
 /* This chip's own vectors' numbers against avr-libc's (board.h checks the shared ones), only
  * where avr-libc's header was read (a static checker may not read it). */
-#if defined(TIMER0_COMPA_vect_num) && (TIMER0_COMPA_vect_num != BOARD_VECTOR_TICK || \
-	TIMER4_CAPT_vect_num != BOARD_VECTOR_SONAR_CAPTURE || TIMER4_COMPA_vect_num != BOARD_VECTOR_SONAR_COMPARE)
+#if defined(TIMER0_COMPA_vect_num) && (TIMER0_COMPA_vect_num != BOARD_VECTOR_TICK ||         \
+                                       TIMER4_CAPT_vect_num != BOARD_VECTOR_SONAR_CAPTURE || \
+                                       TIMER4_COMPA_vect_num != BOARD_VECTOR_SONAR_COMPARE)
 #error "board/mega2560.h: a BOARD_VECTOR_* number disagrees with its vector"
 #endif
 #endif /* __AVR__ */

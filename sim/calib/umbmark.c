@@ -3,7 +3,7 @@
 
 #include <math.h>
 
-#define PI 3.14159265358979323846
+#define PI                3.14159265358979323846
 /* Beyond this the first-order formulas mean nothing (and a robot this far off has a
  * fault, not a calibration error). */
 #define UMB_ANGLE_MAX_RAD (20.0 * PI / 180.0)

@@ -40,11 +40,11 @@ typedef struct {
 
 /* What a pair of centres of gravity says, and the corrections it asks for. */
 typedef struct {
-	double alpha_rad;          /* type A: each 90-degree turn is short by alpha */
-	double beta_rad;           /* type B: each leg turns by beta (left positive) */
-	double radius_cm;          /* the legs' radius of curvature (INFINITY for beta = 0) */
-	double e_b;                /* effective track / set track */
-	double e_d;                /* effective right / left diameter over the set ratio */
+	double alpha_rad; /* type A: each 90-degree turn is short by alpha */
+	double beta_rad;  /* type B: each leg turns by beta (left positive) */
+	double radius_cm; /* the legs' radius of curvature (INFINITY for beta = 0) */
+	double e_b;       /* effective track / set track */
+	double e_d;       /* effective right / left diameter over the set ratio */
 } umb_fit_t;
 
 /* One run's return error: the true end (true_end) seen from the true start (true_start),

@@ -14,7 +14,7 @@
 #include "board.h"
 
 #define LINK_UART_NAME ('0' + LINK_USART_NUM)
-#define PACE_SLIP_S    0.1   /* behind the wall clock by more than this: restart the reference */
+#define PACE_SLIP_S    0.1 /* behind the wall clock by more than this: restart the reference */
 
 void desk_init(desk_t *d)
 {
@@ -116,7 +116,7 @@ int desk_gdb_listen(desk_t *d, simboard_t *b, unsigned port)
 		return -1;
 	}
 	avr->sleep = sleep_fn;
-	avr->state = cpu_Stopped;   /* halted at the reset vector until gdb says continue */
+	avr->state = cpu_Stopped; /* halted at the reset vector until gdb says continue */
 	d->gdb = 1;
 	d->board = b;
 	return 0;
@@ -164,7 +164,7 @@ void desk_record(desk_t *d, const robot_snapshot_t *s, double t_s, double x_cm, 
 		int cap = d->cap_frames ? 2 * d->cap_frames : 4096;
 		desk_frame_t *f = realloc(d->frames, (size_t)cap * sizeof *f);
 		if (!f)
-			return;   /* the page shows what was recorded */
+			return; /* the page shows what was recorded */
 		d->frames = f;
 		d->cap_frames = cap;
 	}

@@ -25,21 +25,21 @@
 /* One control step as the replay page shows it (the firmware's snapshot and the truth). */
 typedef struct {
 	float t_s;
-	float x_cm, y_cm, heading_deg;          /* true pose */
+	float x_cm, y_cm, heading_deg; /* true pose */
 	float odo_x_cm, odo_y_cm, odo_heading_deg;
-	uint16_t sonar_cm[ROBOT_SONAR_COUNT];     /* the firmware's filtered ranges */
+	uint16_t sonar_cm[ROBOT_SONAR_COUNT]; /* the firmware's filtered ranges */
 	uint8_t fault_mask, state, has_p, side;
-	uint8_t ir_cm[SNAPSHOT_IRS], ir_flags;  /* the infrared rangers (snapshot.h) */
+	uint8_t ir_cm[SNAPSHOT_IRS], ir_flags; /* the infrared rangers (snapshot.h) */
 	float d_cm, alpha_deg, theta_deg, heading_cmd_deg;
-	float left_cmd, right_cmd;              /* wheel speed commands, cm/s */
+	float left_cmd, right_cmd; /* wheel speed commands, cm/s */
 	uint16_t why;
 	float clearance_cm;
 } desk_frame_t;
 
 typedef struct {
-	void *pty;                    /* uart_pty_t, when --pty */
+	void *pty; /* uart_pty_t, when --pty */
 	char pty_path[64];
-	int gdb;                      /* the gdb stub listens */
+	int gdb; /* the gdb stub listens */
 	simboard_t *board;
 	/* Pacing to the wall clock. */
 	struct timespec wall0;

@@ -27,23 +27,23 @@
 
 /* The robot's body is filled with this colour and nothing else is: a screenshot test finds
  * the body by it. */
-#define REPLAY_BODY_FILL "#1e6fd9"
-#define REPLAY_BODY_RGB  0x1e6fd9
+#define REPLAY_BODY_FILL  "#1e6fd9"
+#define REPLAY_BODY_RGB   0x1e6fd9
 /* The same for the movers' discs. */
 #define REPLAY_MOVER_FILL "#9b30c8"
 #define REPLAY_MOVER_RGB  0x9b30c8
 
 typedef struct {
-	const char *title;                  /* e.g. robotsim's summary line; may be NULL */
-	const desk_frame_t *frames;         /* control steps, in time order */
+	const char *title;          /* e.g. robotsim's summary line; may be NULL */
+	const desk_frame_t *frames; /* control steps, in time order */
 	int n_frames;
 	/* 1: frames hold the true pose (simulation); 0: the odometry only (a real robot's log) */
 	int truth;
-	const geom_vec_t *hits;             /* sonar hit points; may be NULL */
+	const geom_vec_t *hits; /* sonar hit points; may be NULL */
 	int n_hits;
-	const geom_vec_t *shortest;         /* the shortest path; may be NULL */
+	const geom_vec_t *shortest; /* the shortest path; may be NULL */
 	int n_shortest;
-	int has_goal;                       /* the firmware's goal (its odometry frame) */
+	int has_goal; /* the firmware's goal (its odometry frame) */
 	double goal_x, goal_y;
 } replay_run_t;
 

@@ -9,7 +9,7 @@
 
 #include "parts/prng.h"
 
-#define JITTER_MS 0.5   /* period-to-period jitter of one part (uniform ±) */
+#define JITTER_MS 0.5 /* period-to-period jitter of one part (uniform ±) */
 
 /* The datasheet's typical curve, the inverse law through its figures (header). */
 static double law_mv(double cm)
@@ -22,7 +22,8 @@ double gp2y0a21_curve_mv(double cm)
 	if (cm < 0 || isnan(cm))
 		return GP2Y0A21_FLOOR_MV;
 	if (cm < GP2Y0A21_PEAK_CM)
-		return GP2Y0A21_CONTACT_MV + (law_mv(GP2Y0A21_PEAK_CM) - GP2Y0A21_CONTACT_MV) * cm / GP2Y0A21_PEAK_CM;
+		return GP2Y0A21_CONTACT_MV +
+		       (law_mv(GP2Y0A21_PEAK_CM) - GP2Y0A21_CONTACT_MV) * cm / GP2Y0A21_PEAK_CM;
 	return fmax(law_mv(cm), GP2Y0A21_FLOOR_MV);
 }
 
@@ -63,7 +64,7 @@ static uint32_t output_mv(gp2y0a21_t *p)
 		return 0;
 	double v = p->out_mv;
 	if (p->mode == GP2Y0A21_NORMAL && p->spike_p > 0 && prng_uniform(&p->rng) < p->spike_p) {
-		double u = 2.0 * prng_uniform(&p->rng) - 1.0;   /* size 1/4..1 of spike_mv, either way */
+		double u = 2.0 * prng_uniform(&p->rng) - 1.0; /* size 1/4..1 of spike_mv, either way */
 		v += p->spike_mv * (u < 0 ? -0.25 + 0.75 * u : 0.25 + 0.75 * u);
 		p->spikes++;
 	}

@@ -31,18 +31,18 @@
 #include <sim_avr.h>
 #include <sim_irq.h>
 
-#define GP2Y0A21_NO_TARGET     (-1.0)   /* a range meaning "nothing in the beam" */
-#define GP2Y0A21_PERIOD_MS     38.3     /* datasheet: 38.3 ms ± 9.6 ms */
+#define GP2Y0A21_NO_TARGET        (-1.0) /* a range meaning "nothing in the beam" */
+#define GP2Y0A21_PERIOD_MS        38.3   /* datasheet: 38.3 ms ± 9.6 ms */
 #define GP2Y0A21_PERIOD_SPREAD_MS 9.6
-#define GP2Y0A21_PEAK_CM       6.5      /* where the output peaks; nearer, it folds back */
-#define GP2Y0A21_FLOOR_MV      250.0    /* output with nothing in the beam */
-#define GP2Y0A21_CONTACT_MV    300.0    /* output with an object at the lens */
-#define GP2Y0A21_V80_MV        400.0    /* typical output at 80 cm */
+#define GP2Y0A21_PEAK_CM          6.5   /* where the output peaks; nearer, it folds back */
+#define GP2Y0A21_FLOOR_MV         250.0 /* output with nothing in the beam */
+#define GP2Y0A21_CONTACT_MV       300.0 /* output with an object at the lens */
+#define GP2Y0A21_V80_MV           400.0 /* typical output at 80 cm */
 
 typedef enum {
 	GP2Y0A21_NORMAL = 0,
-	GP2Y0A21_UNPLUGGED,      /* 0 V */
-	GP2Y0A21_STUCK           /* output frozen */
+	GP2Y0A21_UNPLUGGED, /* 0 V */
+	GP2Y0A21_STUCK      /* output frozen */
 } gp2y0a21_mode_t;
 
 struct gp2y0a21;
@@ -52,24 +52,24 @@ typedef double (*gp2y0a21_range_fn)(void *ctx, const struct gp2y0a21 *part);
 
 typedef struct gp2y0a21 {
 	avr_t *avr;
-	avr_irq_t *out;          /* the MCU's ADC input it drives (ADC_IRQ_ADC0 + channel) */
-	int index;               /* the caller's number for it */
-	int channel;             /* its ADC channel */
+	avr_irq_t *out; /* the MCU's ADC input it drives (ADC_IRQ_ADC0 + channel) */
+	int index;      /* the caller's number for it */
+	int channel;    /* its ADC channel */
 	gp2y0a21_range_fn range_fn;
 	void *range_ctx;
 	gp2y0a21_mode_t mode;
 	/* This part. */
-	double period_ms;        /* its measurement period */
-	double v80_mv, gain;     /* its output at 80 cm, and its swing against the typical part */
-	double noise_mv;         /* standard deviation of one measurement's voltage */
+	double period_ms;         /* its measurement period */
+	double v80_mv, gain;      /* its output at 80 cm, and its swing against the typical part */
+	double noise_mv;          /* standard deviation of one measurement's voltage */
 	double spike_p, spike_mv; /* probability that a conversion sees a spike, its largest size */
 	/* State. */
-	uint64_t rng;            /* xorshift64* state; never 0 */
-	int measured;            /* the first measurement is done */
-	double out_mv;           /* the held output */
+	uint64_t rng;  /* xorshift64* state; never 0 */
+	int measured;  /* the first measurement is done */
+	double out_mv; /* the held output */
 	/* Statistics, for tests. */
 	unsigned measurements, conversions, spikes;
-	double last_range_cm;    /* what the last measurement saw (GP2Y0A21_NO_TARGET: nothing) */
+	double last_range_cm; /* what the last measurement saw (GP2Y0A21_NO_TARGET: nothing) */
 	avr_cycle_count_t last_measure_cycle;
 } gp2y0a21_t;
 

@@ -53,8 +53,8 @@ static avr_cycle_count_t echo_end(avr_t *avr, avr_cycle_count_t when, void *para
 	if (p->listening || p->end_heard) {
 		p->listening = 0;
 		if (p->end_heard) {
-			p->last_range_cm = (double)(p->end_cycle - p->burst_cycle) * 1e6 / (double)p->avr->frequency /
-			                   p->us_per_cm;
+			p->last_range_cm = (double)(p->end_cycle - p->burst_cycle) * 1e6 /
+			                   (double)p->avr->frequency / p->us_per_cm;
 			p->foreign_echoes += (unsigned)p->end_foreign;
 			if (p->echo_fn)
 				p->echo_fn(p->echo_ctx, p, p->end_x, p->end_y, p->end_foreign);
@@ -201,7 +201,8 @@ hcsr04_module_t hcsr04_module_default(void)
 	return m;
 }
 
-void hcsr04_set_burst_fn(hcsr04_t *p, hcsr04_burst_fn fn, void *ctx, hcsr04_echo_fn echo_fn, void *echo_ctx)
+void hcsr04_set_burst_fn(hcsr04_t *p, hcsr04_burst_fn fn, void *ctx, hcsr04_echo_fn echo_fn,
+                         void *echo_ctx)
 {
 	p->burst_fn = fn;
 	p->burst_ctx = ctx;
@@ -212,7 +213,8 @@ void hcsr04_set_burst_fn(hcsr04_t *p, hcsr04_burst_fn fn, void *ctx, hcsr04_echo
 int hcsr04_listening(const hcsr04_t *p)
 {
 	return p->listening &&
-	       p->avr->cycle <= p->burst_cycle + us_to_cycles(p->avr, p->module.listen_cm * p->us_per_cm);
+	       p->avr->cycle <=
+	               p->burst_cycle + us_to_cycles(p->avr, p->module.listen_cm * p->us_per_cm);
 }
 
 void hcsr04_hear(hcsr04_t *p, double delay_us, double x, double y, int foreign)
@@ -235,9 +237,9 @@ void hcsr04_hear(hcsr04_t *p, double delay_us, double x, double y, int foreign)
 		return;
 	avr_cycle_count_t at = p->burst_cycle + us_to_cycles(p->avr, us);
 	if (at < p->avr->cycle)
-		at = p->avr->cycle;         /* heard late (a later ping's path): it ends now */
+		at = p->avr->cycle; /* heard late (a later ping's path): it ends now */
 	if (at >= p->end_cycle)
-		return;                     /* after the arrival it has, or the no-echo timeout */
+		return; /* after the arrival it has, or the no-echo timeout */
 	p->end_cycle = at;
 	p->end_heard = 1;
 	p->end_x = x;

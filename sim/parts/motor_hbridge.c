@@ -28,8 +28,9 @@ static void on_input(struct avr_irq_t *irq, uint32_t value, void *param)
 {
 	motor_hbridge_t *m = param;
 	uint8_t v = value ? 1 : 0;
-	uint8_t *level = irq == m->irq + MOTOR_HBRIDGE_IRQ_EN ? &m->en :
-	                 irq == m->irq + MOTOR_HBRIDGE_IRQ_IN1 ? &m->in1 : &m->in2;
+	uint8_t *level = irq == m->irq + MOTOR_HBRIDGE_IRQ_EN    ? &m->en
+	                 : irq == m->irq + MOTOR_HBRIDGE_IRQ_IN1 ? &m->in1
+	                                                         : &m->in2;
 	if (*level == v)
 		return;
 	account(m);
@@ -56,8 +57,8 @@ void motor_hbridge_init(struct avr_t *avr, motor_hbridge_t *m, const char *name)
 	m->t_change = m->t_step = avr->cycle;
 }
 
-void motor_hbridge_connect(motor_hbridge_t *m, char en_port, int en_bit, char dir_port,
-                           int in1_bit, int in2_bit)
+void motor_hbridge_connect(motor_hbridge_t *m, char en_port, int en_bit, char dir_port, int in1_bit,
+                           int in2_bit)
 {
 	avr_irq_t *en = avr_io_getirq(m->avr, AVR_IOCTL_IOPORT_GETIRQ(en_port), en_bit);
 	avr_irq_t *in1 = avr_io_getirq(m->avr, AVR_IOCTL_IOPORT_GETIRQ(dir_port), in1_bit);
@@ -87,8 +88,8 @@ double motor_hbridge_step(motor_hbridge_t *m, double dt_s)
 	avr_cycle_count_t total = m->avr->cycle - m->t_step;
 	m->t_step = m->avr->cycle;
 	for (int s = 0; s < MOTOR_HBRIDGE_STATES; s++) {
-		m->share[s] = total ? (double)m->in_state[s] / (double)total :
-		              (s == bridge_state(m) ? 1.0 : 0.0);
+		m->share[s] =
+				total ? (double)m->in_state[s] / (double)total : (s == bridge_state(m) ? 1.0 : 0.0);
 		m->in_state[s] = 0;
 	}
 	m->last_en_rises = m->en_rises;
@@ -104,7 +105,8 @@ double motor_hbridge_step(motor_hbridge_t *m, double dt_s)
 	/* dv/dt = a - b v, solved exactly over dt. */
 	double a, b;
 	if (fwd + rev > 0) {
-		double full = m->drive < 0 && m->full_speed_rev_mm_s > 0 ? m->full_speed_rev_mm_s : m->full_speed_mm_s;
+		double full = m->drive < 0 && m->full_speed_rev_mm_s > 0 ? m->full_speed_rev_mm_s
+		                                                         : m->full_speed_mm_s;
 		a = full * m->battery * gain(m, m->drive) / m->tau_s;
 		b = 1.0 / m->tau_s + brk / m->tau_brake_s;
 	} else {

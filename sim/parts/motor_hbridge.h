@@ -60,33 +60,33 @@ enum {
 };
 
 typedef struct motor_hbridge {
-	avr_irq_t *irq;                    /* MOTOR_HBRIDGE_IRQ_COUNT inputs */
+	avr_irq_t *irq; /* MOTOR_HBRIDGE_IRQ_COUNT inputs */
 	struct avr_t *avr;
 
 	/* Parameters (the reference robot's defaults, docs/design.md §10; change any time). */
-	double full_speed_mm_s;            /* wheel speed at full duty on a nominal battery */
-	double full_speed_rev_mm_s;        /* the same in reverse (0: as forward) */
-	double battery;                    /* factor on full_speed_mm_s (0.7 = weak battery) */
-	double tau_s;                      /* lag of the driven motor, s */
-	double deadband;                   /* |drive| below which the wheel does not turn, 0..1 */
-	double tau_brake_s;                /* decay time constant when shorted, s */
-	double tau_coast_s;                /* decay time constant when disconnected, s */
+	double full_speed_mm_s;     /* wheel speed at full duty on a nominal battery */
+	double full_speed_rev_mm_s; /* the same in reverse (0: as forward) */
+	double battery;             /* factor on full_speed_mm_s (0.7 = weak battery) */
+	double tau_s;               /* lag of the driven motor, s */
+	double deadband;            /* |drive| below which the wheel does not turn, 0..1 */
+	double tau_brake_s;         /* decay time constant when shorted, s */
+	double tau_coast_s;         /* decay time constant when disconnected, s */
 
 	/* State. */
-	double speed_mm_s;                 /* wheel speed after the last step, + = forward */
-	uint8_t en, in1, in2;              /* input levels */
-	avr_cycle_count_t t_change;        /* cycle of the last input change or step */
-	avr_cycle_count_t t_step;          /* cycle of the last step */
+	double speed_mm_s;          /* wheel speed after the last step, + = forward */
+	uint8_t en, in1, in2;       /* input levels */
+	avr_cycle_count_t t_change; /* cycle of the last input change or step */
+	avr_cycle_count_t t_step;   /* cycle of the last step */
 	/* cycles in each state this step */
 	avr_cycle_count_t in_state[MOTOR_HBRIDGE_STATES];
-	uint32_t en_rises;                 /* EN rising edges this step */
+	uint32_t en_rises; /* EN rising edges this step */
 
 	/* The last step's measurements. */
-	double duty;                       /* share of the step with EN high, 0..1 */
-	double drive;                      /* (forward - reverse) share, -1..1 */
-	double share[MOTOR_HBRIDGE_STATES];/* share of the step in each state */
-	uint32_t last_en_rises;            /* EN rising edges in the last step */
-	uint64_t en_rises_total;           /* since init */
+	double duty;                        /* share of the step with EN high, 0..1 */
+	double drive;                       /* (forward - reverse) share, -1..1 */
+	double share[MOTOR_HBRIDGE_STATES]; /* share of the step in each state */
+	uint32_t last_en_rises;             /* EN rising edges in the last step */
+	uint64_t en_rises_total;            /* since init */
 } motor_hbridge_t;
 
 /* Sets defaults, allocates the input IRQs; the motor stands still, bridge coasting. */
@@ -94,8 +94,8 @@ void motor_hbridge_init(struct avr_t *avr, motor_hbridge_t *m, const char *name)
 
 /* Wires the inputs to port pins: EN to (en_port, en_bit), IN1/IN2 to dir_port's bits, and
  * takes the pins' present levels. */
-void motor_hbridge_connect(motor_hbridge_t *m, char en_port, int en_bit, char dir_port,
-                           int in1_bit, int in2_bit);
+void motor_hbridge_connect(motor_hbridge_t *m, char en_port, int en_bit, char dir_port, int in1_bit,
+                           int in2_bit);
 
 /* Closes the accounting of the bridge states since the last step (in cycles, up to now),
  * advances the motor by dt_s, and returns the wheel speed, mm/s. */

@@ -21,21 +21,21 @@
 #include <sim_irq.h>
 
 enum {
-	MUX151_IRQ_D0 = 0,       /* inputs D0..D7 are MUX151_IRQ_D0 + n */
-	MUX151_IRQ_S0 = 8,       /* select inputs S0..S2 are MUX151_IRQ_S0 + n (S0 = LSB) */
-	MUX151_IRQ_E_N = 11,     /* enable input, active low */
-	MUX151_IRQ_Y = 12,       /* output */
-	MUX151_IRQ_W_N = 13,     /* inverted output */
+	MUX151_IRQ_D0 = 0,   /* inputs D0..D7 are MUX151_IRQ_D0 + n */
+	MUX151_IRQ_S0 = 8,   /* select inputs S0..S2 are MUX151_IRQ_S0 + n (S0 = LSB) */
+	MUX151_IRQ_E_N = 11, /* enable input, active low */
+	MUX151_IRQ_Y = 12,   /* output */
+	MUX151_IRQ_W_N = 13, /* inverted output */
 	MUX151_IRQ_COUNT
 };
 
 typedef struct mux151 {
-	avr_irq_t *irq;          /* MUX151_IRQ_COUNT IRQs */
-	uint8_t d;               /* data inputs, bit n = Dn */
-	uint8_t sel;             /* 0..7 */
-	uint8_t e_n;             /* 1 = disabled */
-	int y;                   /* current output */
-	unsigned y_edges;        /* output changes, for tests */
+	avr_irq_t *irq;   /* MUX151_IRQ_COUNT IRQs */
+	uint8_t d;        /* data inputs, bit n = Dn */
+	uint8_t sel;      /* 0..7 */
+	uint8_t e_n;      /* 1 = disabled */
+	int y;            /* current output */
+	unsigned y_edges; /* output changes, for tests */
 } mux151_t;
 
 /* Sets up a multiplexer (all inputs low: Y follows D0); name (e.g. "mux") names its IRQs. */

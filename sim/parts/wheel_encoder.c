@@ -9,7 +9,7 @@
 
 #include "robot.h"
 
-#define MAX_EDGES_AT_ONCE 64   /* edges due in the same cycle (absurd speeds only) */
+#define MAX_EDGES_AT_ONCE 64 /* edges due in the same cycle (absurd speeds only) */
 
 /* Pin levels of quarter q mod 4: forward = 00, 10, 11, 01 (A leads). */
 static const uint8_t a_of[4] = { 0, 1, 1, 0 };
@@ -26,8 +26,8 @@ static double pos_at(const wheel_encoder_t *e, avr_cycle_count_t c)
 		return e->q_end;
 	if (c <= e->c_start)
 		return e->q_start;
-	return e->q_start + (e->q_end - e->q_start) * (double)(c - e->c_start) /
-	                    (double)(e->c_end - e->c_start);
+	return e->q_start +
+	       (e->q_end - e->q_start) * (double)(c - e->c_start) / (double)(e->c_end - e->c_start);
 }
 
 /* The next edge of the window, if any: its cycle and direction. The pins show `quarter`;
@@ -48,7 +48,7 @@ static int next_edge(const wheel_encoder_t *e, avr_cycle_count_t *when, int *dir
 	if (span != 0.0)
 		f = (b - e->q_start) / span;
 	if (f < 0.0)
-		f = 0.0;   /* the pins lag the window's start: catch up at once */
+		f = 0.0; /* the pins lag the window's start: catch up at once */
 	if (f > 1.0)
 		f = 1.0;
 	*when = e->c_start + (avr_cycle_count_t)ceil(f * (double)(e->c_end - e->c_start));
@@ -58,14 +58,14 @@ static int next_edge(const wheel_encoder_t *e, avr_cycle_count_t *when, int *dir
 static void show(wheel_encoder_t *e, int dir)
 {
 	int64_t from = e->quarter, to = from + dir;
-	int lower = quad(dir > 0 ? from : to);      /* the transition lower..lower+1 */
+	int lower = quad(dir > 0 ? from : to); /* the transition lower..lower+1 */
 	int q = quad(to);
 	e->quarter = to;
 	e->edges++;
-	if (lower == 0 || lower == 2) {             /* 0<->1 and 2<->3 move A */
+	if (lower == 0 || lower == 2) { /* 0<->1 and 2<->3 move A */
 		e->count += dir;
 		avr_raise_irq(e->irq + WHEEL_ENCODER_IRQ_A, a_of[q]);
-	} else {                                    /* 1<->2 and 3<->0 move B */
+	} else { /* 1<->2 and 3<->0 move B */
 		avr_raise_irq(e->irq + WHEEL_ENCODER_IRQ_B, b_of[q]);
 	}
 }
@@ -125,7 +125,7 @@ void wheel_encoder_move(wheel_encoder_t *e, double travel_mm, double dt_s)
 	avr_cycle_count_t now = e->avr->cycle;
 	double q_now = pos_at(e, now);
 	double dq = e->mm_per_rev > 0 ? travel_mm / e->mm_per_rev * 4.0 * e->lines : 0.0;
-	e->q_end += dq;                 /* an unfinished window's rest is carried over */
+	e->q_end += dq; /* an unfinished window's rest is carried over */
 	e->q_start = q_now;
 	e->c_start = now;
 	e->c_end = now + (avr_cycle_count_t)llround((dt_s > 0 ? dt_s : 0) * e->avr->frequency);

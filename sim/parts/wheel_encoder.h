@@ -31,26 +31,22 @@
 #include <sim_avr.h>
 #include <sim_irq.h>
 
-enum {
-	WHEEL_ENCODER_IRQ_A = 0,
-	WHEEL_ENCODER_IRQ_B,
-	WHEEL_ENCODER_IRQ_COUNT
-};
+enum { WHEEL_ENCODER_IRQ_A = 0, WHEEL_ENCODER_IRQ_B, WHEEL_ENCODER_IRQ_COUNT };
 
 typedef struct wheel_encoder {
-	avr_irq_t *irq;                    /* WHEEL_ENCODER_IRQ_COUNT outputs */
+	avr_irq_t *irq; /* WHEEL_ENCODER_IRQ_COUNT outputs */
 	struct avr_t *avr;
 
 	/* Parameters (robot.h defaults; set before the first move). */
-	double mm_per_rev;                 /* wheel circumference, mm */
-	unsigned lines;                    /* quadrature cycles per revolution */
+	double mm_per_rev; /* wheel circumference, mm */
+	unsigned lines;    /* quadrature cycles per revolution */
 
 	/* State. */
-	int64_t quarter;                   /* quarter the pins show (floor of the position) */
-	double q_start, q_end;             /* window: position (quarters) at its start and end */
-	avr_cycle_count_t c_start, c_end;  /* window: cycles */
-	int64_t count;                     /* A edges shown, forward positive */
-	uint64_t edges;                    /* A and B edges shown */
+	int64_t quarter;                  /* quarter the pins show (floor of the position) */
+	double q_start, q_end;            /* window: position (quarters) at its start and end */
+	avr_cycle_count_t c_start, c_end; /* window: cycles */
+	int64_t count;                    /* A edges shown, forward positive */
+	uint64_t edges;                   /* A and B edges shown */
 } wheel_encoder_t;
 
 /* Sets the robot.h geometry, allocates the output IRQs, position = middle of quarter 0. */

@@ -24,18 +24,20 @@
 #include "world/world_mover.h"
 #include "world/world_query.h"
 
-#define YARDSTICK_POST_CM   1.0     /* the smallest target the calibration names */
-#define YARDSTICK_RANGE_CM  170.0   /* where it vanishes on axis */
-#define MAX_MIRRORS         8       /* mirror faces kept per transducer, the strongest */
-#define EPS_CM              1e-6
+#define YARDSTICK_POST_CM  1.0   /* the smallest target the calibration names */
+#define YARDSTICK_RANGE_CM 170.0 /* where it vanishes on axis */
+#define MAX_MIRRORS        8     /* mirror faces kept per transducer, the strongest */
+#define EPS_CM             1e-6
 /* Points this close to a surface count as on it: where obstacles meet (the apex of a room
  * corner made of two walls) the scattering point lies on both. */
-#define EPS_TOUCH_CM        0.5
+#define EPS_TOUCH_CM       0.5
 
 /* Two-way beam pattern of the module: loss (dB) at an off-axis angle, a fit to the
  * published beam-width measurements (docs/simulator.md). Linear between the points. */
 static const double pattern_deg[] = { 0, 5, 10, 13, 15, 17, 20, 22, 24, 26, 30, 45, 90, 180 };
-static const double pattern_db[] = { 0, 0.5, 2.0, 5.0, 8.7, 12.5, 19, 26, 35, 45, 60, 80, 100, 100 };
+static const double pattern_db[] = {
+	0, 0.5, 2.0, 5.0, 8.7, 12.5, 19, 26, 35, 45, 60, 80, 100, 100
+};
 #define PATTERN_POINTS ((int)(sizeof pattern_deg / sizeof pattern_deg[0]))
 
 void acoustic_params_real(acoustic_params_t *p)
@@ -68,8 +70,9 @@ double acoustic_pattern_db(double off_axis_deg)
 	double a = fabs(off_axis_deg);
 	for (int i = 1; i < PATTERN_POINTS; i++)
 		if (a <= pattern_deg[i])
-			return pattern_db[i - 1] + (pattern_db[i] - pattern_db[i - 1]) * (a - pattern_deg[i - 1]) /
-			                               (pattern_deg[i] - pattern_deg[i - 1]);
+			return pattern_db[i - 1] + (pattern_db[i] - pattern_db[i - 1]) *
+			                                   (a - pattern_deg[i - 1]) /
+			                                   (pattern_deg[i] - pattern_deg[i - 1]);
 	return pattern_db[PATTERN_POINTS - 1];
 }
 
@@ -113,10 +116,10 @@ void acoustic_use_bounds(int on)
 
 /* A transducer as a path sees it: real, or its mirror image across one face. */
 typedef struct {
-	geom_vec_t p, axis;         /* position and unit axis (mirrored with it) */
-	geom_vec_t real;            /* the real transducer */
+	geom_vec_t p, axis; /* position and unit axis (mirrored with it) */
+	geom_vec_t real;    /* the real transducer */
 	int mirrored;
-	int m_obs;                  /* mirror face: obstacle, ends (-1 when not mirrored) */
+	int m_obs; /* mirror face: obstacle, ends (-1 when not mirrored) */
 	int m_edge;
 	geom_vec_t ma, mb;
 	/* What through_mirror() needs of the mirror alone, set by set_wedge(): the edges of the
@@ -135,17 +138,17 @@ typedef struct {
 	struct cand {
 		int i;
 		const world_obstacle_t *o;
-		geom_vec_t c;           /* bounding circle of the obstacle */
+		geom_vec_t c; /* bounding circle of the obstacle */
 		double rad;
-	} *cand;
+	} * cand;
 	int n_cand, cap;
-	int *pick;                  /* candidates one mirror's paths may reach (pick_through()) */
+	int *pick; /* candidates one mirror's paths may reach (pick_through()) */
 	int n_pick, cap_pick;
 	acoustic_echo_t *out;
 	int n_out, max_out;
 	int any_rough;
-	double far_cm;              /* farthest flat face heard on both axes (path length) */
-	double reach_cm;            /* no path searched is longer than this (max_path_cm, a margin) */
+	double far_cm;   /* farthest flat face heard on both axes (path length) */
+	double reach_cm; /* no path searched is longer than this (max_path_cm, a margin) */
 	/* beam_far_cm[j][k]: farthest flat face heard with the patterns' losses at least the
 	 * BOUND_DEG[j] and BOUND_DEG[k] steps at the two ends (a margin farther). */
 	double beam_far_cm[BOUND_STEPS + 1][BOUND_STEPS + 1];
@@ -166,7 +169,8 @@ static int add_cand(search_t *s, int i, const world_obstacle_t *o)
 	c->i = i;
 	c->o = o;
 	c->c = geom_v(0.5 * (o->bb[0] + o->bb[2]), 0.5 * (o->bb[1] + o->bb[3]));
-	c->rad = 0.5 * sqrt((o->bb[2] - o->bb[0]) * (o->bb[2] - o->bb[0]) + (o->bb[3] - o->bb[1]) * (o->bb[3] - o->bb[1]));
+	c->rad = 0.5 * sqrt((o->bb[2] - o->bb[0]) * (o->bb[2] - o->bb[0]) +
+	                    (o->bb[3] - o->bb[1]) * (o->bb[3] - o->bb[1]));
 	return 0;
 }
 
@@ -181,7 +185,7 @@ static int collect(void *ctx, int i)
  * (they are few, and they move). 1 when out of memory. */
 static int collect_movers(search_t *s, double t_s, const world_region_t *r)
 {
-	static world_obstacle_t *disc;  /* kept between calls, as the candidates */
+	static world_obstacle_t *disc; /* kept between calls, as the candidates */
 	static int cap;
 	const world_t *w = s->w;
 	if (w->n_movers > cap) {
@@ -275,7 +279,8 @@ static int leg_ok(const search_t *s, const vx_t *v, geom_vec_t P, int obs)
 		return 0;
 	/* P must not lie behind the mirror (on it is fine: the apex of a concave corner). */
 	geom_vec_t e = unit(geom_sub(v->mb, v->ma));
-	double side_p = geom_cross(e, geom_sub(P, v->ma)), side_x = geom_cross(e, geom_sub(v->real, v->ma));
+	double side_p = geom_cross(e, geom_sub(P, v->ma)),
+		   side_x = geom_cross(e, geom_sub(v->real, v->ma));
 	if (side_p * (side_x > 0 ? 1.0 : -1.0) < -EPS_TOUCH_CM)
 		return 0;
 	return !blocked(s, v->real, q, v->m_obs, -1) && !blocked(s, q, P, v->m_obs, obs);
@@ -287,7 +292,7 @@ static void add_echo(search_t *s, const acoustic_echo_t *e)
 	if (pos == s->max_out) {
 		if (s->max_out == 0 || e->path_cm >= s->out[pos - 1].path_cm)
 			return;
-		pos--;                      /* drop the longest */
+		pos--; /* drop the longest */
 	} else {
 		s->n_out++;
 	}
@@ -313,8 +318,8 @@ static int inside_another(const search_t *s, geom_vec_t P, int own)
 
 /* One scattering at P between t and r, spreading S, surface loss in dB; r1 and r2 are
  * geom_dist(t->p, P) and geom_dist(P, r->p), which the caller has. */
-static void consider(search_t *s, const vx_t *t, const vx_t *r, geom_vec_t P, double r1, double r2, int obs,
-                     acoustic_kind_t kind, double S, double loss_db, int check_inside)
+static void consider(search_t *s, const vx_t *t, const vx_t *r, geom_vec_t P, double r1, double r2,
+                     int obs, acoustic_kind_t kind, double S, double loss_db, int check_inside)
 {
 	if (!(S > 0.0))
 		return;
@@ -424,13 +429,13 @@ static int may_be_heard(const search_t *s, const vx_t *t, const vx_t *r, const s
 	geom_vec_t c = k->c;
 	double rad = k->rad;
 	if (use_bounds && (!through_mirror(t, c, rad) || !through_mirror(r, c, rad)))
-		return holds_either(t, r, c, rad);  /* as the test in full below: the mirror is its last */
+		return holds_either(t, r, c, rad); /* as the test in full below: the mirror is its last */
 	double dt = fast_dist(t->p, c), dr = fast_dist(r->p, c);
 	if (dt <= rad + EPS_CM || dr <= rad + EPS_CM)
 		return 1;
 	double dist = dt + dr - 2.0 * rad;
 	if (dist > s->far_cm)
-		return 0;                   /* too far even for a perfect mirror on both axes */
+		return 0; /* too far even for a perfect mirror on both axes */
 	/* Every point of the candidate lies within its circle: each of its paths is at least
 	 * dist long, and consider() drops the paths longer than max_path_cm. */
 	if (use_bounds && dist > s->reach_cm)
@@ -442,11 +447,12 @@ static int may_be_heard(const search_t *s, const vx_t *t, const vx_t *r, const s
 		if (dist > s->beam_far_cm[jt][0])
 			return 0;
 		/* A monostatic ping: the same end twice, the same steps. */
-		int same_end = r->p.x == t->p.x && r->p.y == t->p.y && r->axis.x == t->axis.x && r->axis.y == t->axis.y;
+		int same_end = r->p.x == t->p.x && r->p.y == t->p.y && r->axis.x == t->axis.x &&
+		               r->axis.y == t->axis.y;
 		if (dist > s->beam_far_cm[jt][same_end ? jt : beam_steps(r, c, rad, dr)])
 			return 0;
 	}
-	double budget = -20.0 * log10(dist) - s->ref + s->p->sensitivity_db;   /* before patterns */
+	double budget = -20.0 * log10(dist) - s->ref + s->p->sensitivity_db; /* before patterns */
 	if (!use_bounds && (!through_mirror(t, c, rad) || !through_mirror(r, c, rad)))
 		return 0;
 	double loss = 0.0;
@@ -470,16 +476,18 @@ static double face_loss(const search_t *s, const world_obstacle_t *o)
 	return is_rough(o) ? s->p->rough_specular_db : s->p->specular_loss_db;
 }
 
-static void scatter_faces(search_t *s, const vx_t *t, const vx_t *r, int i, const world_obstacle_t *o)
+static void scatter_faces(search_t *s, const vx_t *t, const vx_t *r, int i,
+                          const world_obstacle_t *o)
 {
 	for (int k = 0; k < o->n; k++) {
-		if ((t->mirrored && t->m_obs == i && t->m_edge == k) || (r->mirrored && r->m_obs == i && r->m_edge == k))
+		if ((t->mirrored && t->m_obs == i && t->m_edge == k) ||
+		    (r->mirrored && r->m_obs == i && r->m_edge == k))
 			continue;
 		geom_vec_t a = o->v[k], b = o->v[(k + 1) % o->n], e = geom_sub(b, a);
 		double len = geom_len(e);
 		if (len < EPS_CM)
 			continue;
-		geom_vec_t u = geom_scale(e, 1.0 / len), n = geom_v(u.y, -u.x);   /* outward */
+		geom_vec_t u = geom_scale(e, 1.0 / len), n = geom_v(u.y, -u.x); /* outward */
 		double d1 = geom_dot(geom_sub(t->p, a), n), d2 = geom_dot(geom_sub(r->p, a), n);
 		if (d1 <= EPS_CM || d2 <= EPS_CM)
 			continue;
@@ -492,7 +500,8 @@ static void scatter_faces(search_t *s, const vx_t *t, const vx_t *r, int i, cons
 		double cos_i = d1 / r1;
 		double zone = sqrt(ACOUSTIC_WAVELENGTH_CM / (1.0 / r1 + 1.0 / r2)) / cos_i;
 		double cover = (fmin(x, 0.5 * zone) + fmin(len - x, 0.5 * zone)) / zone;
-		consider(s, t, r, P, r1, r2, i, ACOUSTIC_FACE, cover * cover / ((r1 + r2) * (r1 + r2)), face_loss(s, o), 1);
+		consider(s, t, r, P, r1, r2, i, ACOUSTIC_FACE, cover * cover / ((r1 + r2) * (r1 + r2)),
+		         face_loss(s, o), 1);
 	}
 }
 
@@ -503,7 +512,7 @@ static void scatter_rim(search_t *s, const vx_t *t, const vx_t *r, int i, const 
 		return;
 	geom_vec_t n = unit(geom_add(unit(geom_sub(t->p, c)), unit(geom_sub(r->p, c))));
 	if (geom_len(n) < 0.5)
-		return;                     /* transducers on opposite sides: no specular point */
+		return; /* transducers on opposite sides: no specular point */
 	geom_vec_t P = geom_add(c, geom_scale(n, o->r));
 	double r1 = geom_dist(t->p, P), r2 = geom_dist(P, r->p);
 	double cos_i = geom_dot(n, unit(geom_sub(t->p, P)));
@@ -511,17 +520,21 @@ static void scatter_rim(search_t *s, const vx_t *t, const vx_t *r, int i, const 
 		return;
 	double rho = 1.0 / (1.0 / r1 + 2.0 / (o->r * cos_i));
 	double S = rho / (r1 * (rho + r2)) / (r1 + r2);
-	consider(s, t, r, P, r1, r2, i, ACOUSTIC_RIM, S, is_rough(o) ? s->p->rough_specular_db : 0.0, 1);
+	consider(s, t, r, P, r1, r2, i, ACOUSTIC_RIM, S, is_rough(o) ? s->p->rough_specular_db : 0.0,
+	         1);
 }
 
-static void scatter_vertices(search_t *s, const vx_t *t, const vx_t *r, int i, const world_obstacle_t *o)
+static void scatter_vertices(search_t *s, const vx_t *t, const vx_t *r, int i,
+                             const world_obstacle_t *o)
 {
 	for (int k = 0; k < o->n; k++) {
 		geom_vec_t v = o->v[k], prev = o->v[(k + o->n - 1) % o->n], next = o->v[(k + 1) % o->n];
 		/* Seen from X when X is outside either edge that meets at the corner. */
 		geom_vec_t e_in = geom_sub(v, prev), e_out = geom_sub(next, v);
-		int t_sees = geom_cross(e_in, geom_sub(t->p, prev)) < 0.0 || geom_cross(e_out, geom_sub(t->p, v)) < 0.0;
-		int r_sees = geom_cross(e_in, geom_sub(r->p, prev)) < 0.0 || geom_cross(e_out, geom_sub(r->p, v)) < 0.0;
+		int t_sees = geom_cross(e_in, geom_sub(t->p, prev)) < 0.0 ||
+		             geom_cross(e_out, geom_sub(t->p, v)) < 0.0;
+		int r_sees = geom_cross(e_in, geom_sub(r->p, prev)) < 0.0 ||
+		             geom_cross(e_out, geom_sub(r->p, v)) < 0.0;
 		if (!t_sees || !r_sees)
 			continue;
 		double r1 = geom_dist(t->p, v), r2 = geom_dist(v, r->p);
@@ -566,8 +579,9 @@ static void scatter_diffuse(search_t *s, const vx_t *t, const vx_t *r)
 		for (int c = 0; c < s->n_cand; c++) {
 			const world_obstacle_t *oc = s->cand[c].o;
 			double tt;
-			int hit = oc->kind == WORLD_CIRCLE ? geom_ray_circle(t->p, u, geom_v(oc->cx, oc->cy), oc->r, &tt)
-			                                   : geom_ray_poly(t->p, u, oc->v, oc->n, &tt);
+			int hit = oc->kind == WORLD_CIRCLE
+			                  ? geom_ray_circle(t->p, u, geom_v(oc->cx, oc->cy), oc->r, &tt)
+			                  : geom_ray_poly(t->p, u, oc->v, oc->n, &tt);
 			if (hit && tt < best) {
 				best = tt;
 				who = s->cand[c].i;
@@ -593,7 +607,8 @@ static void scatter_diffuse(search_t *s, const vx_t *t, const vx_t *r)
 		if (path > p->max_path_cm)
 			continue;
 		double level = 10.0 * log10(S) - p->absorption_db_m * path / 100.0 -
-		               0.5 * (acoustic_pattern_db(off) + acoustic_pattern_db(off_axis_deg(r->axis, r->p, P))) -
+		               0.5 * (acoustic_pattern_db(off) +
+		                      acoustic_pattern_db(off_axis_deg(r->axis, r->p, P))) -
 		               s->ref + p->sensitivity_db;
 		if (level < 0.0)
 			continue;
@@ -606,14 +621,15 @@ static void scatter_diffuse(search_t *s, const vx_t *t, const vx_t *r)
 
 /* All single scatterings between t and r, off the candidates pick[0..n_pick-1] (in their
  * order) or, pick NULL, off all of them. */
-static void scatter_all(search_t *s, const vx_t *t, const vx_t *r, int diffuse, const int *pick, int n_pick)
+static void scatter_all(search_t *s, const vx_t *t, const vx_t *r, int diffuse, const int *pick,
+                        int n_pick)
 {
 	int n = pick ? n_pick : s->n_cand;
 	for (int j = 0; j < n; j++) {
 		int k = pick ? pick[j] : j;
 		int i = s->cand[k].i;
 		if ((t->mirrored && t->m_obs == i) || (r->mirrored && r->m_obs == i))
-			continue;               /* a convex obstacle cannot be met again after itself */
+			continue; /* a convex obstacle cannot be met again after itself */
 		const world_obstacle_t *o = s->cand[k].o;
 		if (!may_be_heard(s, t, r, &s->cand[k]))
 			continue;
@@ -706,7 +722,8 @@ static int mirrors_of(const search_t *s, const vx_t *x, vx_t *out)
 			geom_vec_t a = o->v[j], b = o->v[(j + 1) % o->n], e = geom_sub(b, a);
 			/* A face x is behind (d below, <= 0) needs no length: with the face 1 cm long
 			 * or more the sign of the cross product is that of d, far above the rounding. */
-			if (use_bounds && (fabs(e.x) >= 1.0 || fabs(e.y) >= 1.0) && geom_cross(e, geom_sub(x->p, a)) >= 0.0)
+			if (use_bounds && (fabs(e.x) >= 1.0 || fabs(e.y) >= 1.0) &&
+			    geom_cross(e, geom_sub(x->p, a)) >= 0.0)
 				continue;
 			double len = geom_len(e);
 			if (len < EPS_CM)
@@ -723,8 +740,8 @@ static int mirrors_of(const search_t *s, const vx_t *x, vx_t *out)
 			double off = 0.0;
 			if (!crosses_face(x->p, beam_end, a, b, &q))
 				off = fmin(off_axis_deg(x->axis, x->p, a), off_axis_deg(x->axis, x->p, b));
-			double bound = -20.0 * log10(2.0 * near + EPS_CM) - 0.5 * acoustic_pattern_db(off) - s->ref +
-			               s->p->sensitivity_db;
+			double bound = -20.0 * log10(2.0 * near + EPS_CM) - 0.5 * acoustic_pattern_db(off) -
+			               s->ref + s->p->sensitivity_db;
 			if (bound < 0.0)
 				continue;
 			/* Keep the strongest: insert by bound, dropping the weakest when full. */
@@ -762,10 +779,11 @@ int acoustic_echoes(const world_t *w, const acoustic_params_t *p, const acoustic
 	return acoustic_echoes_at(w, p, 0.0, tx, rx, out, max);
 }
 
-int acoustic_echoes_at(const world_t *w, const acoustic_params_t *p, double t_s, const acoustic_xdcr_t *tx,
-                       const acoustic_xdcr_t *rx, acoustic_echo_t *out, int max)
+int acoustic_echoes_at(const world_t *w, const acoustic_params_t *p, double t_s,
+                       const acoustic_xdcr_t *tx, const acoustic_xdcr_t *rx, acoustic_echo_t *out,
+                       int max)
 {
-	static search_t s;              /* keeps its candidate buffer between calls */
+	static search_t s; /* keeps its candidate buffer between calls */
 	s.w = w;
 	s.p = p;
 	s.ref = reference_db(p);
@@ -775,7 +793,8 @@ int acoustic_echoes_at(const world_t *w, const acoustic_params_t *p, double t_s,
 		for (int k = 0; k <= BOUND_STEPS; k++) {
 			double loss = 0.5 * ((j ? acoustic_pattern_db(BOUND_DEG[j - 1]) : 0.0) +
 			                     (k ? acoustic_pattern_db(BOUND_DEG[k - 1]) : 0.0));
-			s.beam_far_cm[j][k] = pow(10.0, (p->sensitivity_db - s.ref - loss) / 20.0) * (1.0 + BOUND_MARGIN);
+			s.beam_far_cm[j][k] =
+					pow(10.0, (p->sensitivity_db - s.ref - loss) / 20.0) * (1.0 + BOUND_MARGIN);
 		}
 	s.n_cand = 0;
 	s.out = out;
@@ -784,10 +803,11 @@ int acoustic_echoes_at(const world_t *w, const acoustic_params_t *p, double t_s,
 	s.any_rough = 0;
 	double sep = hypot(tx->x - rx->x, tx->y - rx->y);
 	double reach = 0.5 * p->max_path_cm + sep;
-	world_region_t around = world_region_box(fmin(tx->x, rx->x) - reach, fmin(tx->y, rx->y) - reach,
-	                                         fmax(tx->x, rx->x) + reach, fmax(tx->y, rx->y) + reach);
+	world_region_t around =
+			world_region_box(fmin(tx->x, rx->x) - reach, fmin(tx->y, rx->y) - reach,
+	                         fmax(tx->x, rx->x) + reach, fmax(tx->y, rx->y) + reach);
 	if (world_near(w, &around, collect, &s) != 0 || collect_movers(&s, t_s, &around) != 0)
-		return 0;                   /* out of memory: hear nothing rather than half */
+		return 0; /* out of memory: hear nothing rather than half */
 	for (int k = 0; k < s.n_cand; k++) {
 		const world_obstacle_t *o = s.cand[k].o;
 		if ((fast_dist(s.cand[k].c, geom_v(tx->x, tx->y)) <= s.cand[k].rad &&
@@ -817,7 +837,8 @@ int acoustic_echoes_at(const world_t *w, const acoustic_params_t *p, double t_s,
 			set_wedge(&back);
 			const int *pick = pick_through(&s, &tm[k], &r, &back);
 			scatter_all(&s, &tm[k], &r, 0, pick, s.n_pick);
-			if (geom_dot(geom_sub(r.p, tm[k].ma), geom_v(tm[k].mb.y - tm[k].ma.y, tm[k].ma.x - tm[k].mb.x)) > 0.0)
+			if (geom_dot(geom_sub(r.p, tm[k].ma),
+			             geom_v(tm[k].mb.y - tm[k].ma.y, tm[k].ma.x - tm[k].mb.x)) > 0.0)
 				scatter_all(&s, &tm[k], &back, 0, pick, s.n_pick);
 		}
 		for (int k = 0; k < nr; k++) {

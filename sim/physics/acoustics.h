@@ -29,13 +29,13 @@
 
 #include "world/world.h"
 
-#define ACOUSTIC_WAVELENGTH_CM 0.8575     /* 40 kHz at 343 m/s */
+#define ACOUSTIC_WAVELENGTH_CM 0.8575 /* 40 kHz at 343 m/s */
 
 typedef enum {
-	ACOUSTIC_FACE = 0,          /* specular reflection off a flat face */
-	ACOUSTIC_RIM,               /* specular reflection off a post */
-	ACOUSTIC_VERTEX,            /* diffraction at a convex corner */
-	ACOUSTIC_DIFFUSE            /* diffuse scattering off a rough surface */
+	ACOUSTIC_FACE = 0, /* specular reflection off a flat face */
+	ACOUSTIC_RIM,      /* specular reflection off a post */
+	ACOUSTIC_VERTEX,   /* diffraction at a convex corner */
+	ACOUSTIC_DIFFUSE   /* diffuse scattering off a rough surface */
 } acoustic_kind_t;
 
 /* A transducer (the HC-SR04's transmitter or receiver): where it is, where it looks. */
@@ -44,28 +44,28 @@ typedef struct {
 } acoustic_xdcr_t;
 
 typedef struct {
-	double path_cm;             /* transmitter -> ... -> receiver */
-	double level_db;            /* above the detection threshold (heard: >= 0) */
-	acoustic_kind_t kind;       /* what scattered it */
-	int obstacle;               /* index of the scattering obstacle (n_obstacles + k: mover k) */
-	int bounces;                /* specular bounces besides the scattering (0 or 1) */
-	double x, y;                /* the scattering point */
+	double path_cm;       /* transmitter -> ... -> receiver */
+	double level_db;      /* above the detection threshold (heard: >= 0) */
+	acoustic_kind_t kind; /* what scattered it */
+	int obstacle;         /* index of the scattering obstacle (n_obstacles + k: mover k) */
+	int bounces;          /* specular bounces besides the scattering (0 or 1) */
+	double x, y;          /* the scattering point */
 } acoustic_echo_t;
 
 typedef struct {
-	double sensitivity_db;      /* added to every level (> 0: a more sensitive module) */
-	double specular_loss_db;    /* loss of a smooth face's specular return to a receiver */
+	double sensitivity_db;   /* added to every level (> 0: a more sensitive module) */
+	double specular_loss_db; /* loss of a smooth face's specular return to a receiver */
 	/* a face's return sees the beam at this times its angle (1: flat faces; > 1: uneven walls
 	 * scatter off-normal reflections away sooner) */
 	double specular_angle_scale;
-	double vertex_radius_cm;    /* a convex corner scatters like a post of this radius */
-	double rough_slope;         /* RMS facet slope of rough surfaces (tan) */
-	double rough_radius_cm;     /* strength of diffuse scattering (post-equivalent radius) */
-	double rough_specular_db;   /* loss of a rough surface's specular part */
-	double absorption_db_m;     /* air absorption at 40 kHz, dB per metre of path */
-	double max_path_cm;         /* longest path searched */
-	int mirrors;                /* 1: also paths with one specular bounce */
-	double fan_half_deg;        /* rough surfaces: the fan of rays over the beam */
+	double vertex_radius_cm;  /* a convex corner scatters like a post of this radius */
+	double rough_slope;       /* RMS facet slope of rough surfaces (tan) */
+	double rough_radius_cm;   /* strength of diffuse scattering (post-equivalent radius) */
+	double rough_specular_db; /* loss of a rough surface's specular part */
+	double absorption_db_m;   /* air absorption at 40 kHz, dB per metre of path */
+	double max_path_cm;       /* longest path searched */
+	int mirrors;              /* 1: also paths with one specular bounce */
+	double fan_half_deg;      /* rough surfaces: the fan of rays over the beam */
 	double fan_step_deg;
 } acoustic_params_t;
 
@@ -86,8 +86,9 @@ double acoustic_post_level_db(const acoustic_params_t *p, double a_cm, double r_
  * same module. A transducer inside an obstacle hears nothing. The movers are where they
  * are at t_s: sound crosses a few metres in a few ms, in which a walking person moves a
  * few mm. */
-int acoustic_echoes_at(const world_t *w, const acoustic_params_t *p, double t_s, const acoustic_xdcr_t *tx,
-                       const acoustic_xdcr_t *rx, acoustic_echo_t *out, int max);
+int acoustic_echoes_at(const world_t *w, const acoustic_params_t *p, double t_s,
+                       const acoustic_xdcr_t *tx, const acoustic_xdcr_t *rx, acoustic_echo_t *out,
+                       int max);
 /* The search rejects most candidates by cheap bounds before its full test, bounds that
  * reject only what the full test would (default 1). For tests: 0 runs the full test on
  * every candidate, the reference the bounds must agree with to the bit. */

@@ -29,7 +29,7 @@ void drive_params_nominal(drive_params_t *p, int harsh)
 	p->no_load_a = 0.15;
 	p->full_speed_mm_s = ROBOT_MAX_WHEEL_SPEED_MM_S;
 	p->mass_kg = 0.8;
-	p->yaw_inertia_kgm2 = 0.5 * 0.8 * 0.1 * 0.1;   /* a 10 cm disc */
+	p->yaw_inertia_kgm2 = 0.5 * 0.8 * 0.1 * 0.1; /* a 10 cm disc */
 	p->track_m = ROBOT_TRACK_MM / 1000.0;
 	p->reflected_kg = 0.22;
 	/* Rubber on a hard floor, 75 % of the weight on the drive wheels. */
@@ -140,7 +140,7 @@ void drive_ground(const drive_params_t *p, drive_state_t *s, double motor_mm_s[2
 	double kd[2], vw[2], speed[2], slip[2];
 	for (int i = 0; i < 2; i++) {
 		kd[i] = p->motor[i].wheel_mm / (ROBOT_WHEEL_DIAMETER_UM / 1000.0);
-		vw[i] = motor_mm_s[i] / 1000.0 * kd[i];        /* rim speed over the ground */
+		vw[i] = motor_mm_s[i] / 1000.0 * kd[i]; /* rim speed over the ground */
 		/* The slip ratio is the slip over the faster of rim and ground (driving and braking
 		 * alike), taken of no less than the floor: at rest a tyre holds as a stiff spring
 		 * rather than by slip, and the ratio stays defined. */
@@ -156,13 +156,13 @@ void drive_ground(const drive_params_t *p, drive_state_t *s, double motor_mm_s[2
 	 * stiff the grip, as at rest). */
 	double v0 = s->v_m_s + dt_s * (-f_roll) / m, w0 = s->omega_rad_s + dt_s * (-m_scrub) / I;
 	double a_v = dt_s / m, a_w = dt_s * b2 / I;
-	double u_l = vw[0] - v0 + b2 * w0, u_r = vw[1] - v0 - b2 * w0;   /* slips before the grip */
+	double u_l = vw[0] - v0 + b2 * w0, u_r = vw[1] - v0 - b2 * w0; /* slips before the grip */
 	double self = dt_s / M + a_v + b2 * a_w, cross = a_v - b2 * a_w;
 	double F[2];
 	for (int pass = 0; pass < 2; pass++) {
 		double k_l = grip_per_slip(p, slip[0], speed[0]), k_r = grip_per_slip(p, slip[1], speed[1]);
 		double s_l = 1.0 + k_l * self, s_r = 1.0 + k_r * self;
-		double det = s_l * s_r - k_l * k_r * cross * cross;     /* > 0: self > |cross| */
+		double det = s_l * s_r - k_l * k_r * cross * cross; /* > 0: self > |cross| */
 		F[0] = k_l * (s_r * u_l - k_r * cross * u_r) / det;
 		F[1] = k_r * (s_l * u_r - k_l * cross * u_l) / det;
 		for (int i = 0; i < 2; i++) {
@@ -191,7 +191,7 @@ void drive_setup_motor(const drive_params_t *p, int i, motor_hbridge_t *m)
 	m->deadband = dm->deadband;
 	/* The motor's own lag; the body's mass on its wheel makes up the rest of tau_s. */
 	m->tau_s = dm->tau_s / (1.0 + 0.5 * p->mass_kg / p->reflected_kg);
-	m->tau_brake_s = m->tau_s;      /* shorted through the bridge: as quick as driven */
+	m->tau_brake_s = m->tau_s; /* shorted through the bridge: as quick as driven */
 }
 
 void drive_state_init(const drive_params_t *p, drive_state_t *s)
@@ -224,15 +224,18 @@ void drive_step(const drive_params_t *p, drive_state_t *s, motor_hbridge_t *cons
 
 int drive_describe(const drive_params_t *p, char *buf, unsigned size)
 {
-	int n = snprintf(buf, size, "battery_v=%.2f battery_ohm=%.2f bridge_drop_v=%.2f+%.2fxI motor_ohm=%.1f",
+	int n = snprintf(buf, size,
+	                 "battery_v=%.2f battery_ohm=%.2f bridge_drop_v=%.2f+%.2fxI motor_ohm=%.1f",
 	                 p->battery_v, p->battery_ohm, p->bridge_v, p->bridge_ohm, p->motor_ohm);
 	static const char *const side[2] = { "left", "right" };
 	for (int i = 0; i < 2 && n >= 0 && (unsigned)n < size; i++) {
 		const drive_motor_t *m = &p->motor[i];
-		n += snprintf(buf + n, size - (unsigned)n,
-		              " %s_full_fwd_mm_s=%.1f %s_full_rev_mm_s=%.1f %s_deadband=%.3f %s_tau_s=%.3f %s_wheel_mm=%.3f",
-		              side[i], p->full_speed_mm_s * m->gain_fwd, side[i], p->full_speed_mm_s * m->gain_rev,
-		              side[i], m->deadband, side[i], m->tau_s, side[i], m->wheel_mm);
+		n += snprintf(
+				buf + n, size - (unsigned)n,
+				" %s_full_fwd_mm_s=%.1f %s_full_rev_mm_s=%.1f %s_deadband=%.3f %s_tau_s=%.3f %s_wheel_mm=%.3f",
+				side[i], p->full_speed_mm_s * m->gain_fwd, side[i],
+				p->full_speed_mm_s * m->gain_rev, side[i], m->deadband, side[i], m->tau_s, side[i],
+				m->wheel_mm);
 	}
 	return n;
 }

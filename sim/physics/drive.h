@@ -30,43 +30,43 @@
 
 /* One motor and its wheel, as this robot's came out of the box. */
 typedef struct {
-	double gain_fwd, gain_rev;  /* full speed forward / reverse, x nominal */
-	double deadband;            /* drive share below which the wheel does not turn */
-	double tau_s;               /* speed lag of the unloaded motor */
-	double wheel_mm;            /* true wheel diameter */
+	double gain_fwd, gain_rev; /* full speed forward / reverse, x nominal */
+	double deadband;           /* drive share below which the wheel does not turn */
+	double tau_s;              /* speed lag of the unloaded motor */
+	double wheel_mm;           /* true wheel diameter */
 } drive_motor_t;
 
 typedef struct {
-	drive_motor_t motor[2];     /* 0 = left, 1 = right */
+	drive_motor_t motor[2]; /* 0 = left, 1 = right */
 	/* Supply. */
-	double battery_v;           /* open-circuit voltage */
-	double battery_ohm;         /* internal resistance (cells, holder, switch, wiring) */
-	double bridge_v, bridge_ohm;/* L298N drop per channel: bridge_v + bridge_ohm x I */
-	double motor_ohm;           /* armature resistance */
-	double no_load_a;           /* current of a freely turning motor (gearbox friction) */
-	double full_speed_mm_s;     /* nominal wheel speed at full drive on the nominal supply */
+	double battery_v;            /* open-circuit voltage */
+	double battery_ohm;          /* internal resistance (cells, holder, switch, wiring) */
+	double bridge_v, bridge_ohm; /* L298N drop per channel: bridge_v + bridge_ohm x I */
+	double motor_ohm;            /* armature resistance */
+	double no_load_a;            /* current of a freely turning motor (gearbox friction) */
+	double full_speed_mm_s;      /* nominal wheel speed at full drive on the nominal supply */
 	/* Body and ground. */
 	double mass_kg;
 	double yaw_inertia_kgm2;
-	double track_m;             /* between the wheels' contact points */
-	double reflected_kg;        /* each motor's rotor and gearbox, as a mass at the wheel rim */
-	double traction_n;          /* grip limit of each wheel (mu x its load) */
-	double slip_ratio;          /* slip ratio at which grip reaches 76 % of the limit */
-	double slip_floor_m_s;      /* least speed a slip ratio is taken of (a tyre at rest) */
-	double rolling_n;           /* rolling resistance of the body */
-	double scrub_nm;            /* torque that resists turning in place (caster, tyre scrub) */
+	double track_m;        /* between the wheels' contact points */
+	double reflected_kg;   /* each motor's rotor and gearbox, as a mass at the wheel rim */
+	double traction_n;     /* grip limit of each wheel (mu x its load) */
+	double slip_ratio;     /* slip ratio at which grip reaches 76 % of the limit */
+	double slip_floor_m_s; /* least speed a slip ratio is taken of (a tyre at rest) */
+	double rolling_n;      /* rolling resistance of the body */
+	double scrub_nm;       /* torque that resists turning in place (caster, tyre scrub) */
 	/* curve (half track / radius) at which the scrub of a rolling turn reaches 76 % of scrub_nm */
 	double scrub_curve;
 } drive_params_t;
 
 /* The drive state a simulator keeps. */
 typedef struct {
-	double v_m_s, omega_rad_s;  /* body: forward speed, yaw rate */
-	double current_a[2];        /* motor currents after the last step */
-	double channel_v[2];        /* what each bridge channel delivered */
-	double bus_v;               /* battery terminal voltage */
-	double slip_m_s[2];         /* wheel surface minus ground speed */
-	double force_n[2];          /* grip forces */
+	double v_m_s, omega_rad_s; /* body: forward speed, yaw rate */
+	double current_a[2];       /* motor currents after the last step */
+	double channel_v[2];       /* what each bridge channel delivered */
+	double bus_v;              /* battery terminal voltage */
+	double slip_m_s[2];        /* wheel surface minus ground speed */
+	double force_n[2];         /* grip forces */
 } drive_state_t;
 
 /* Nominal parameters (no spread) of the `real` (harsh = 0) or `harsh` (1) robot. */

@@ -45,26 +45,26 @@
 #include "calib/umbmark.h"
 #include "compiler.h"
 
-#define TOOL "calibrate"
-#define EXIT_FAILED 1
-#define EXIT_USAGE 3
-#define RUNS_MAX 20
-#define ROUNDS_MAX 5
-#define REST_S 1.0             /* after ev=reached, before `status`: the robot has braked to rest */
+#define TOOL           "calibrate"
+#define EXIT_FAILED    1
+#define EXIT_USAGE     3
+#define RUNS_MAX       20
+#define ROUNDS_MAX     5
+#define REST_S         1.0 /* after ev=reached, before `status`: the robot has braked to rest */
 /* the corners' and the distance run's tolerance: the least the link takes */
-#define GOAL_TOL_CM 1
-#define SHRINK_WANTED 10.0     /* UMBmark's improvement, "at least one order of magnitude" */
-#define LEG_SPEED_CM_S 8.0     /* below the robot's slowest cruise: a run's time limit from it */
+#define GOAL_TOL_CM    1
+#define SHRINK_WANTED  10.0 /* UMBmark's improvement, "at least one order of magnitude" */
+#define LEG_SPEED_CM_S 8.0  /* below the robot's slowest cruise: a run's time limit from it */
 /* E_max this small is the measurement's own spread (status reports 0.1 cm; runs differ
  * by up to 0.3 cm): nothing left to correct. */
-#define EMAX_FLOOR_CM 0.5
+#define EMAX_FLOOR_CM  0.5
 
 typedef struct {
 	const char *robotsim, *firmware, *eeprom, *logs, *profile, *robot_seed;
 	int runs, rounds, robot_info;
 	double side_cm, straight_cm;
 	char robotsim_buf[4096], logs_buf[4096], world[4200], work_eeprom[4200];
-	int step;                  /* robotsim runs so far (their files are numbered) */
+	int step; /* robotsim runs so far (their files are numbered) */
 } calib_t;
 
 /* ---- small helpers ------------------------------------------------------------------- */
@@ -147,7 +147,7 @@ static void copy_eeprom(const char *from, const char *to)
 /* ---- robotsim runs ------------------------------------------------------------------- */
 
 typedef struct {
-	text_t log;                /* the robot's link, with robotsim's notes */
+	text_t log; /* the robot's link, with robotsim's notes */
 	int exit_code;
 	char out_path[4300], log_path[4300];
 } run_t;
@@ -224,8 +224,8 @@ static void expect_end(calib_t *c, const run_t *r, const char *what)
 	if (r->exit_code == 130)
 		return;
 	text_t out = read_file(r->out_path);
-	fail("step %d (%s): robotsim exited %d before the script's end:\n%s(link log %s)", c->step, what,
-	     r->exit_code, out.s, r->log_path);
+	fail("step %d (%s): robotsim exited %d before the script's end:\n%s(link log %s)", c->step,
+	     what, r->exit_code, out.s, r->log_path);
 }
 
 /* The first line of the log that begins (after its time) with prefix, from *from on
@@ -252,8 +252,8 @@ static void check_no_refusal(calib_t *c, const run_t *r)
 {
 	const char *e = find_line(r, "err ", NULL);
 	if (e)
-		fail("step %d: the robot refused a line: %.*s (link log %s)", c->step, (int)strcspn(e, "\n"), e,
-		     r->log_path);
+		fail("step %d: the robot refused a line: %.*s (link log %s)", c->step,
+		     (int)strcspn(e, "\n"), e, r->log_path);
 }
 
 /* Fails unless the run did all it was asked: no line of the robot's beginning with
@@ -263,7 +263,8 @@ static void expect_done(calib_t *c, const run_t *r, const char *failure, const c
 {
 	const char *failed = failure ? find_line(r, failure, NULL) : NULL;
 	if (failed)
-		fail("step %d: %.*s (link log %s)", c->step, (int)strcspn(failed, "\n"), failed, r->log_path);
+		fail("step %d: %.*s (link log %s)", c->step, (int)strcspn(failed, "\n"), failed,
+		     r->log_path);
 	expect_end(c, r, what);
 	check_no_refusal(c, r);
 }
@@ -280,8 +281,10 @@ static int rests(calib_t *c, const run_t *r, rest_t *out, int max)
 	while ((line = find_line(r, "ok status ", &from)) != NULL) {
 		const char *note = find_line(r, "# robotsim: true pose ", &from);
 		if (n == max || !note)
-			fail("step %d: %s in %s", c->step, n == max ? "more status answers than asked for"
-			                                           : "an ok status without robotsim's note", r->log_path);
+			fail("step %d: %s in %s", c->step,
+			     n == max ? "more status answers than asked for"
+			              : "an ok status without robotsim's note",
+			     r->log_path);
 		const char *x = strstr(line, " x="), *nl = strchr(line, '\n');
 		rest_t *p = &out[n++];
 		if (!x || (nl && x > nl) ||
@@ -344,7 +347,7 @@ static void script_path(text_t *t, const double (*corner)[2], int n)
 /* ---- the steps ------------------------------------------------------------------------- */
 
 typedef struct {
-	double wheel_l, wheel_r, track;   /* mm */
+	double wheel_l, wheel_r, track; /* mm */
 } geometry_t;
 
 /* 1: motors, wheels lifted; saved. Returns the odometry settings the robot has. */
@@ -354,15 +357,18 @@ static geometry_t step_motors(calib_t *c)
 	/* Saved only on success: after "calibrate failed: why" the script waits on, and the
 	 * time limit (30 s; it takes 12) ends the run. */
 	text_add(&s, "calibrate motors\n@when calibrated save\n@when saved\n");
-	text_add(&s, "@+0 get wheel_l\n@when \"ok get wheel_l\"\n@+0 get wheel_r\n@when \"ok get wheel_r\"\n"
-	             "@+0 get track\n@when \"ok get track\"\n");
+	text_add(
+			&s,
+			"@+0 get wheel_l\n@when \"ok get wheel_l\"\n@+0 get wheel_r\n@when \"ok get wheel_r\"\n"
+			"@+0 get track\n@when \"ok get track\"\n");
 	run_t r = run_robotsim(c, "motors", &s, c->eeprom, 1, 30.0);
 	expect_done(c, &r, "calibrate failed", "calibrate motors");
 	const char *line = find_line(&r, "calibrated ", NULL);
 	printf("motors (wheels lifted): %.*s\n", (int)strcspn(line, "\n"), line);
 	geometry_t g = { got_setting(c, &r, "wheel_l"), got_setting(c, &r, "wheel_r"),
-	                 got_setting(c, &r, "track") };
-	printf("odometry settings: wheel_l %.2f wheel_r %.2f track %.2f mm\n", g.wheel_l, g.wheel_r, g.track);
+		             got_setting(c, &r, "track") };
+	printf("odometry settings: wheel_l %.2f wheel_r %.2f track %.2f mm\n", g.wheel_l, g.wheel_r,
+	       g.track);
 	free(s.s);
 	free(r.log.s);
 	return g;
@@ -387,7 +393,8 @@ static double step_distance(calib_t *c, const geometry_t *g)
 	double sum = 0.0;
 	printf("distance: %d runs of %.0f cm, true / odometry:", c->runs, c->straight_cm);
 	for (int k = 0; k < c->runs; k++) {
-		double truth = hypot(p[k + 1].truth.x_cm - p[k].truth.x_cm, p[k + 1].truth.y_cm - p[k].truth.y_cm);
+		double truth =
+				hypot(p[k + 1].truth.x_cm - p[k].truth.x_cm, p[k + 1].truth.y_cm - p[k].truth.y_cm);
 		double odo = hypot(p[k + 1].odo.x_cm, p[k + 1].odo.y_cm);
 		if (odo < 0.5 * c->straight_cm)
 			fail("step %d: run %d went %.1f cm by odometry, not %.0f (%s)", c->step, k + 1, odo,
@@ -425,7 +432,8 @@ static void step_squares(calib_t *c, const geometry_t *g, const char *name, squa
 	expect_done(c, &r, NULL, "UMBmark squares");
 	rest_t p[2 * RUNS_MAX + 1];
 	if (rests(c, &r, p, 2 * RUNS_MAX + 1) != 2 * c->runs + 1)
-		fail("step %d: %d squares asked, other status answers in %s", c->step, 2 * c->runs, r.log_path);
+		fail("step %d: %d squares asked, other status answers in %s", c->step, 2 * c->runs,
+		     r.log_path);
 	for (int k = 0; k < 2 * c->runs; k++) {
 		umb_error_t e = umb_return_error(p[k].truth, p[k + 1].truth, p[k + 1].odo);
 		if (k < c->runs)
@@ -440,9 +448,11 @@ static void step_squares(calib_t *c, const geometry_t *g, const char *name, squa
 	free(r.log.s);
 }
 
-static void print_squares(const calib_t *c, const char *title, const geometry_t *g, const square_t *q)
+static void print_squares(const calib_t *c, const char *title, const geometry_t *g,
+                          const square_t *q)
 {
-	printf("%s: wheel_l %.2f wheel_r %.2f track %.2f mm\n", title, g->wheel_l, g->wheel_r, g->track);
+	printf("%s: wheel_l %.2f wheel_r %.2f track %.2f mm\n", title, g->wheel_l, g->wheel_r,
+	       g->track);
 	for (int dir = 0; dir < 2; dir++) {
 		const umb_error_t *e = dir ? q->cw : q->ccw;
 		umb_error_t cg = dir ? q->cg_cw : q->cg_ccw;
@@ -471,8 +481,8 @@ static void print_truth(calib_t *c)
 {
 	char out[4300];
 	snprintf(out, sizeof out, "%s/robot-info.out", c->logs);
-	const char *argv[] = { c->robotsim, "--profile", c->profile, "--robot-seed", c->robot_seed,
-	                       "--robot-info", "--timeout", "0.001", c->world, NULL };
+	const char *argv[] = { c->robotsim,    "--profile", c->profile, "--robot-seed", c->robot_seed,
+		                   "--robot-info", "--timeout", "0.001",    c->world,       NULL };
 	fflush(stdout);
 	pid_t pid = fork();
 	if (pid == 0) {
@@ -570,7 +580,8 @@ static int parse_options(calib_t *c, int argc, char **argv)
 			;
 		else if (strcmp(arg, "--side") == 0 && parse_cm(value, 50.0, 300.0, &c->side_cm) == 0)
 			;
-		else if (strcmp(arg, "--straight") == 0 && parse_cm(value, 50.0, 500.0, &c->straight_cm) == 0)
+		else if (strcmp(arg, "--straight") == 0 &&
+		         parse_cm(value, 50.0, 500.0, &c->straight_cm) == 0)
 			;
 		else if (strcmp(arg, "--logs") == 0)
 			c->logs = value;
@@ -596,8 +607,8 @@ static int prepare_files(calib_t *c, const char *argv0)
 {
 	if (!c->robotsim) {
 		const char *slash = strrchr(argv0, '/');
-		snprintf(c->robotsim_buf, sizeof c->robotsim_buf, "%.*srobotsim", slash ? (int)(slash - argv0 + 1) : 0,
-		         argv0);
+		snprintf(c->robotsim_buf, sizeof c->robotsim_buf, "%.*srobotsim",
+		         slash ? (int)(slash - argv0 + 1) : 0, argv0);
 		c->robotsim = c->robotsim_buf;
 	}
 	if (access(c->robotsim, X_OK) != 0) {
@@ -617,9 +628,9 @@ static int prepare_files(calib_t *c, const char *argv0)
 	snprintf(c->world, sizeof c->world, "%s/floor.world", c->logs);
 	snprintf(c->work_eeprom, sizeof c->work_eeprom, "%s/measure.eep", c->logs);
 	static const char floor[] =
-	        "# An empty floor for build/sim/calibrate. robotsim sends this far goal and go after the\n"
-	        "# boot banner; the script stops the robot before it moves and drives its own goals.\n"
-	        "start 0 0 0\ngoal 0 -9000 10\n";
+			"# An empty floor for build/sim/calibrate. robotsim sends this far goal and go after the\n"
+			"# boot banner; the script stops the robot before it moves and drives its own goals.\n"
+			"start 0 0 0\ngoal 0 -9000 10\n";
 	write_file(c->world, floor, sizeof floor - 1);
 	return -1;
 }
@@ -640,16 +651,19 @@ static int correct_squares(calib_t *c, geometry_t *g, const square_t *first, squ
 			     fit.alpha_rad * 180.0 / M_PI, fit.beta_rad * 180.0 / M_PI);
 		umb_correct(&fit, &g->wheel_l, &g->wheel_r, &g->track);
 		round++;
-		printf("correction %d: alpha %.3f deg, beta %.3f deg, R %.0f cm -> E_b %.5f, E_d %.5f\n", round,
-		       fit.alpha_rad * 180.0 / M_PI, fit.beta_rad * 180.0 / M_PI, fit.radius_cm, fit.e_b, fit.e_d);
+		printf("correction %d: alpha %.3f deg, beta %.3f deg, R %.0f cm -> E_b %.5f, E_d %.5f\n",
+		       round, fit.alpha_rad * 180.0 / M_PI, fit.beta_rad * 180.0 / M_PI, fit.radius_cm,
+		       fit.e_b, fit.e_d);
 		char name[32];
 		snprintf(name, sizeof name, "square-%d", round);
 		step_squares(c, g, name, last);
-		int done = round == c->rounds || last->emax <= EMAX_FLOOR_CM || last->emax <= first->emax / SHRINK_WANTED;
+		int done = round == c->rounds || last->emax <= EMAX_FLOOR_CM ||
+		           last->emax <= first->emax / SHRINK_WANTED;
 		print_squares(c, done ? "after" : "measured", g, last);
 	}
 	if (round == 0)
-		printf("nothing to correct: E_max is within the measurement's spread (%.1f cm)\n", EMAX_FLOOR_CM);
+		printf("nothing to correct: E_max is within the measurement's spread (%.1f cm)\n",
+		       EMAX_FLOOR_CM);
 	return round;
 }
 
@@ -662,8 +676,8 @@ int main(int argc, char **argv)
 	if (rc >= 0)
 		return rc;
 
-	printf("calibrate: robot seed %s, profile %s, into %s (logs in %s)\n", c.robot_seed, c.profile, c.eeprom,
-	       c.logs);
+	printf("calibrate: robot seed %s, profile %s, into %s (logs in %s)\n", c.robot_seed, c.profile,
+	       c.eeprom, c.logs);
 	geometry_t g = step_motors(&c);
 	double scale = step_distance(&c, &g);
 	g.wheel_l *= scale;
@@ -675,15 +689,16 @@ int main(int argc, char **argv)
 	int corrections = correct_squares(&c, &g, &first, &last);
 	step_save(&c, &g);
 	unlink(c.work_eeprom);
-	printf("saved: set wheel_l %.2f, set wheel_r %.2f, set track %.2f\n", g.wheel_l, g.wheel_r, g.track);
-	printf("E_max %.2f cm before, %.2f cm after: %.1f times smaller (UMBmark reports at least 10)\n", first.emax,
-	       last.emax, first.emax / last.emax);
+	printf("saved: set wheel_l %.2f, set wheel_r %.2f, set track %.2f\n", g.wheel_l, g.wheel_r,
+	       g.track);
+	printf("E_max %.2f cm before, %.2f cm after: %.1f times smaller (UMBmark reports at least 10)\n",
+	       first.emax, last.emax, first.emax / last.emax);
 	if (c.robot_info)
 		print_truth(&c);
 	printf("calib_robot_seed=%s\ncalib_profile=%s\ncalib_distance_scale=%.5f\ncalib_corrections=%d\n"
 	       "calib_emax_before_cm=%.2f\ncalib_emax_after_cm=%.2f\ncalib_shrink=%.1f\n"
 	       "calib_wheel_l_mm=%.2f\ncalib_wheel_r_mm=%.2f\ncalib_track_mm=%.2f\n",
-	       c.robot_seed, c.profile, scale, corrections, first.emax, last.emax, first.emax / last.emax, g.wheel_l,
-	       g.wheel_r, g.track);
+	       c.robot_seed, c.profile, scale, corrections, first.emax, last.emax,
+	       first.emax / last.emax, g.wheel_l, g.wheel_r, g.track);
 	return 0;
 }

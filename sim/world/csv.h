@@ -13,27 +13,28 @@
 
 #include <stdio.h>
 
-#define CSV_HEADER "t_s,x_cm,y_cm,heading_deg,odo_x_cm,odo_y_cm,odo_heading_deg," \
-                   "true0,true1,true2,true3,true4,sonar0,sonar1,sonar2,sonar3,sonar4," \
-                   "d_cm,alpha_deg,theta_deg,side,left_cmd,right_cmd"
-#define CSV_COLUMNS 23
-#define CSV_MAX_EXTRA 32      /* extra columns a writer may carry */
+#define CSV_HEADER                                                      \
+	"t_s,x_cm,y_cm,heading_deg,odo_x_cm,odo_y_cm,odo_heading_deg,"      \
+	"true0,true1,true2,true3,true4,sonar0,sonar1,sonar2,sonar3,sonar4," \
+	"d_cm,alpha_deg,theta_deg,side,left_cmd,right_cmd"
+#define CSV_COLUMNS   23
+#define CSV_MAX_EXTRA 32 /* extra columns a writer may carry */
 
 typedef struct {
-	double t_s;                          /* simulated time, s */
-	double x_cm, y_cm, heading_deg;      /* true pose */
+	double t_s;                                 /* simulated time, s */
+	double x_cm, y_cm, heading_deg;             /* true pose */
 	double odo_x_cm, odo_y_cm, odo_heading_deg; /* the firmware's own pose */
-	double true_cm[5];                   /* true range of each sonar's cone; NAN = no echo */
-	double sonar_cm[5];                  /* the firmware's filtered ranges; NAN = none */
-	double d_cm, alpha_deg, theta_deg;   /* collision point and deflection */
-	char side;                           /* 'L' or 'R'; 0 = no collision point */
-	double left_cmd, right_cmd;          /* wheel commands, the firmware's units */
+	double true_cm[5];                          /* true range of each sonar's cone; NAN = no echo */
+	double sonar_cm[5];                         /* the firmware's filtered ranges; NAN = none */
+	double d_cm, alpha_deg, theta_deg;          /* collision point and deflection */
+	char side;                                  /* 'L' or 'R'; 0 = no collision point */
+	double left_cmd, right_cmd;                 /* wheel commands, the firmware's units */
 } csv_row_t;
 
 typedef struct {
 	FILE *f;
 	int n_extra;
-	int own;                             /* 1: csv_close() closes f */
+	int own; /* 1: csv_close() closes f */
 } csv_writer_t;
 
 /* Starts a log on an open stream: writes the header, then ",name" per extra column.

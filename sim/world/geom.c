@@ -11,7 +11,7 @@
 
 #include <stddef.h>
 
-#define TWO_PI (2.0 * GEOM_PI)
+#define TWO_PI    (2.0 * GEOM_PI)
 /* Angular slack (radians) when testing whether an angle lies on an arc. */
 #define ANGLE_EPS 1e-12
 
@@ -56,8 +56,8 @@ static int orient(geom_vec_t a, geom_vec_t b, geom_vec_t c)
 /* For collinear a, b, p: is p within the bounding box of ab? */
 static int on_span(geom_vec_t a, geom_vec_t b, geom_vec_t p)
 {
-	return fmin(a.x, b.x) <= p.x && p.x <= fmax(a.x, b.x) &&
-	       fmin(a.y, b.y) <= p.y && p.y <= fmax(a.y, b.y);
+	return fmin(a.x, b.x) <= p.x && p.x <= fmax(a.x, b.x) && fmin(a.y, b.y) <= p.y &&
+	       p.y <= fmax(a.y, b.y);
 }
 
 int geom_segs_intersect(geom_vec_t a, geom_vec_t b, geom_vec_t c, geom_vec_t d)
@@ -163,8 +163,8 @@ int geom_ray_poly(geom_vec_t o, geom_vec_t u, const geom_vec_t *v, int n, double
 	double t_in = 0.0, t_out = INFINITY;
 	for (int i = 0; i < n; i++) {
 		geom_vec_t a = v[i], e = geom_sub(v[(i + 1) % n], a);
-		geom_vec_t nrm = geom_v(e.y, -e.x);           /* outward normal */
-		double num = geom_dot(nrm, geom_sub(o, a));   /* > 0: o outside this edge */
+		geom_vec_t nrm = geom_v(e.y, -e.x);         /* outward normal */
+		double num = geom_dot(nrm, geom_sub(o, a)); /* > 0: o outside this edge */
 		double den = geom_dot(nrm, u);
 		if (den == 0.0) {
 			if (num > 0.0)
@@ -201,8 +201,8 @@ int geom_sector_contains(const geom_sector_t *s, geom_vec_t p)
 }
 
 /* Keeps the nearer of a candidate hit at distance t along unit ray u. */
-static void keep_edge_hit(const geom_sector_t *s, geom_vec_t u, int hit, double t,
-                          double *best, geom_vec_t *best_pt)
+static void keep_edge_hit(const geom_sector_t *s, geom_vec_t u, int hit, double t, double *best,
+                          geom_vec_t *best_pt)
 {
 	if (hit && t < *best) {
 		*best = t;

@@ -15,8 +15,8 @@
 
 #include <math.h>
 
-#define GEOM_PI 3.14159265358979323846
-#define GEOM_DEG (GEOM_PI / 180.0)             /* radians per degree */
+#define GEOM_PI  3.14159265358979323846
+#define GEOM_DEG (GEOM_PI / 180.0) /* radians per degree */
 
 typedef struct {
 	double x, y;
@@ -67,7 +67,7 @@ int geom_ray_poly(geom_vec_t o, geom_vec_t u, const geom_vec_t *v, int n, double
 /* A sonar sector: apex o, axis angle dir, half-angle half (0 < half < π/2), unbounded. */
 typedef struct {
 	geom_vec_t o;
-	geom_vec_t axis, edge_l, edge_r;     /* unit vectors: axis, and the two edge rays */
+	geom_vec_t axis, edge_l, edge_r; /* unit vectors: axis, and the two edge rays */
 	double cos_half;
 } geom_sector_t;
 

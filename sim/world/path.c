@@ -15,26 +15,26 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define TWO_PI   (2.0 * GEOM_PI)
-#define ANG_EPS  1e-9              /* radians of slack on a vertex cone's edges */
+#define TWO_PI  (2.0 * GEOM_PI)
+#define ANG_EPS 1e-9 /* radians of slack on a vertex cone's edges */
 
 typedef struct {
 	geom_vec_t c;
-	double rho;                    /* radius of the grown boundary */
-	int owner;                     /* obstacle index */
-	double lo, width;              /* free angles [lo, lo + width]; 2π for a circle */
+	double rho;       /* radius of the grown boundary */
+	int owner;        /* obstacle index */
+	double lo, width; /* free angles [lo, lo + width]; 2π for a circle */
 } disc_t;
 
 typedef struct {
 	geom_vec_t p;
-	int disc;                      /* -1: start or goal */
+	int disc; /* -1: start or goal */
 	double ang;
 } node_t;
 
 typedef struct {
 	int a, b;
 	double len;
-	int arc;                       /* 1: CCW along a's disc from a to b */
+	int arc; /* 1: CCW along a's disc from a to b */
 } edge_t;
 
 typedef struct {
@@ -47,7 +47,7 @@ typedef struct {
 	edge_t *edge;
 	int n_edge, cap_edge;
 	int oom;
-	int *hops;                     /* after search(): the path's edges, start to goal */
+	int *hops; /* after search(): the path's edges, start to goal */
 	int n_hops;
 	double length;
 	/* may be NULL: a grid of w's own obstacles whose INSIDE cells no free segment crosses (a
@@ -104,8 +104,8 @@ static double growth(const graph_t *g, const world_obstacle_t *o)
 
 typedef struct {
 	const graph_t *g;
-	geom_vec_t a, b;               /* a segment, or */
-	const geom_arc_t *arc;         /* an arc (then owner is its disc's obstacle) */
+	geom_vec_t a, b;       /* a segment, or */
+	const geom_arc_t *arc; /* an arc (then owner is its disc's obstacle) */
 	int owner;
 } clear_ctx_t;
 
@@ -498,8 +498,8 @@ static int build_adjacency(const graph_t *g, int *deg, int *adj)
 
 /* Dijkstra's distances from node 0 until node 1 is settled: dist[v] and prev[v] (the edge
  * it was reached by, -1: none); heap holds 2 * ne + 2 items. */
-static void shortest_distances(const graph_t *g, const int *deg, const int *adj, double *dist, int *prev,
-                               heap_item_t *heap)
+static void shortest_distances(const graph_t *g, const int *deg, const int *adj, double *dist,
+                               int *prev, heap_item_t *heap)
 {
 	for (int v = 0; v < g->n_node; v++) {
 		dist[v] = INFINITY;
@@ -633,7 +633,7 @@ static path_status_t plan_exact(const world_t *w, geom_vec_t from, geom_vec_t to
  * world obstacle and the world index of each member. */
 typedef struct {
 	const world_t *w;
-	unsigned char *in;             /* in[i]: world obstacle i is a member */
+	unsigned char *in; /* in[i]: world obstacle i is a member */
 	int *member;
 	int n, cap;
 	int oom;
@@ -728,8 +728,8 @@ static double polyline_length(const geom_vec_t *p, int n)
 
 /* Greedy string pulling of the points p[0..n-1] in place: from each kept point, the
  * farthest later point it sees (searched by doubling, then halving). Returns the new n. */
-static int pull_string(geom_vec_t *p, int n, int (*sees)(const void *ctx, geom_vec_t a, geom_vec_t b),
-                       const void *ctx)
+static int pull_string(geom_vec_t *p, int n,
+                       int (*sees)(const void *ctx, geom_vec_t a, geom_vec_t b), const void *ctx)
 {
 	if (n <= 2)
 		return n;
@@ -771,13 +771,13 @@ typedef struct {
 	const world_t *w;
 	geom_vec_t from, to;
 	double body_r;
-	path_grid_t grid;              /* the whole world's grid */
-	path_grid_t sub_grid;          /* the subset's own blocked cells */
-	subset_t subset;               /* the obstacles planned over */
-	world_t sub;                   /* the subset as a world */
-	graph_t sub_graph;             /* the last exact plan */
-	graph_t full;                  /* the whole world, for its clearance checks */
-	geom_vec_t *route;             /* the grid route */
+	path_grid_t grid;     /* the whole world's grid */
+	path_grid_t sub_grid; /* the subset's own blocked cells */
+	subset_t subset;      /* the obstacles planned over */
+	world_t sub;          /* the subset as a world */
+	graph_t sub_graph;    /* the last exact plan */
+	graph_t full;         /* the whole world, for its clearance checks */
+	geom_vec_t *route;    /* the grid route */
 } big_plan_t;
 
 /* The corridor rounds: exact plans over the obstacles near the grid route (n points), grown
@@ -789,29 +789,33 @@ static int plan_corridor(big_plan_t *plan, const path_options_t *opt, path_resul
 	sight_t sight = { &plan->grid, &plan->full };
 	n = pull_string(plan->route, n, grid_sees, &sight);
 	subset_add_polyline(&plan->subset, plan->route, n, PATH_CORRIDOR_CM);
-	for (int round = 1; round <= opt->max_rounds && plan->subset.n <= opt->max_obstacles && !plan->subset.oom;
+	for (int round = 1;
+	     round <= opt->max_rounds && plan->subset.n <= opt->max_obstacles && !plan->subset.oom;
 	     round++) {
 		out->rounds = round;
 		out->n_considered = plan->subset.n;
 		if (subset_world(&plan->subset, &plan->sub) < 0) {
-			*status = PATH_NO_MEMORY;   /* not a round's status: the last one may be PATH_OK */
+			*status = PATH_NO_MEMORY; /* not a round's status: the last one may be PATH_OK */
 			return 1;
 		}
 		/* The subset's own blocked cells, a little deeper than the planner's contact
 		 * tolerance so that rounding never refuses a segment seg_free() would take. */
 		path_grid_free(&plan->sub_grid);
-		if (path_grid_build_like(&plan->sub_grid, &plan->grid, &plan->sub, plan->body_r, 4.0 * PATH_EPS_CM) < 0) {
+		if (path_grid_build_like(&plan->sub_grid, &plan->grid, &plan->sub, plan->body_r,
+		                         4.0 * PATH_EPS_CM) < 0) {
 			*status = PATH_NO_MEMORY;
 			return 1;
 		}
 		graph_free(&plan->sub_graph);
-		*status = plan_exact(&plan->sub, plan->from, plan->to, plan->body_r, &plan->sub_grid, &plan->sub_graph);
+		*status = plan_exact(&plan->sub, plan->from, plan->to, plan->body_r, &plan->sub_grid,
+		                     &plan->sub_graph);
 		if (*status != PATH_OK)
-			return 1;   /* PATH_NONE: none among fewer obstacles, so none at all */
+			return 1; /* PATH_NONE: none among fewer obstacles, so none at all */
 		out->lower_cm = plan->sub_graph.length;
 		out->n_nodes = plan->sub_graph.n_node;
 		out->n_edges = plan->sub_graph.n_edge;
-		if (verify_against_world(&plan->sub_graph, &plan->subset, &plan->subset, PATH_CORRIDOR_CM) == 0) {
+		if (verify_against_world(&plan->sub_graph, &plan->subset, &plan->subset,
+		                         PATH_CORRIDOR_CM) == 0) {
 			*status = emit_path(&plan->sub_graph, out);
 			out->method = PATH_METHOD_CORRIDOR;
 			return 1;
@@ -855,7 +859,8 @@ static int plan_grid_route(big_plan_t *plan, path_result_t *out, path_status_t *
 static path_status_t plan_whole_world(big_plan_t *plan, path_result_t *out)
 {
 	graph_free(&plan->sub_graph);
-	path_status_t status = plan_exact(plan->w, plan->from, plan->to, plan->body_r, NULL, &plan->sub_graph);
+	path_status_t status =
+			plan_exact(plan->w, plan->from, plan->to, plan->body_r, NULL, &plan->sub_graph);
 	if (status == PATH_OK) {
 		status = emit_path(&plan->sub_graph, out);
 		out->method = PATH_METHOD_EXACT;
@@ -878,7 +883,8 @@ static path_status_t plan_big_steps(big_plan_t *plan, const path_options_t *opt,
 	plan->subset.in = calloc((size_t)plan->w->n_obstacles + 1, 1);
 	if (!plan->subset.in)
 		return status;
-	int n_route = path_grid_route(&plan->grid, PATH_CELL_INSIDE, plan->from, plan->to, &plan->route);
+	int n_route =
+			path_grid_route(&plan->grid, PATH_CELL_INSIDE, plan->from, plan->to, &plan->route);
 	if (n_route < 0)
 		return status;
 	if (n_route == 0)

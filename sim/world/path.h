@@ -47,48 +47,48 @@
 
 #include "world/world.h"
 
-#define PATH_EPS_CM       1e-6   /* contact tolerance: a path may touch a grown obstacle */
-#define PATH_ARC_STEP_DEG 5.0    /* arc sampling of the drawing polyline */
-#define PATH_MIN_BODY_CM  1e-3   /* smaller bodies (a point robot) are planned as this */
-#define PATH_EXACT_MAX_OBSTACLES   100     /* more: the corridor method (faster from here on) */
-#define PATH_CORRIDOR_CM           100.0   /* obstacles this near the route are planned over */
-#define PATH_CORRIDOR_MAX_ROUNDS   16
+#define PATH_EPS_CM                 1e-6  /* contact tolerance: a path may touch a grown obstacle */
+#define PATH_ARC_STEP_DEG           5.0   /* arc sampling of the drawing polyline */
+#define PATH_MIN_BODY_CM            1e-3  /* smaller bodies (a point robot) are planned as this */
+#define PATH_EXACT_MAX_OBSTACLES    100   /* more: the corridor method (faster from here on) */
+#define PATH_CORRIDOR_CM            100.0 /* obstacles this near the route are planned over */
+#define PATH_CORRIDOR_MAX_ROUNDS    16
 #define PATH_CORRIDOR_MAX_OBSTACLES 3000
-#define PATH_GRID_MAX_CELLS        4000000L /* the grid's cells grow past body_r/2 beyond this */
+#define PATH_GRID_MAX_CELLS         4000000L /* the grid's cells grow past body_r/2 beyond this */
 
 typedef enum {
 	PATH_OK = 0,
-	PATH_NONE = 1,            /* start and goal are clear, but nothing joins them */
-	PATH_START_BLOCKED = 2,   /* the body overlaps an obstacle at the start */
-	PATH_GOAL_BLOCKED = 3,    /* ... at the goal */
+	PATH_NONE = 1,          /* start and goal are clear, but nothing joins them */
+	PATH_START_BLOCKED = 2, /* the body overlaps an obstacle at the start */
+	PATH_GOAL_BLOCKED = 3,  /* ... at the goal */
 	PATH_NO_MEMORY = 4
 } path_status_t;
 
 typedef enum {
-	PATH_METHOD_AUTO = 0,     /* options: exact up to PATH_EXACT_MAX_OBSTACLES, else corridor */
-	PATH_METHOD_EXACT,        /* the tangent graph over every obstacle */
-	PATH_METHOD_CORRIDOR,     /* the tangent graph over the obstacles near a grid route (exact) */
-	PATH_METHOD_GRID          /* a collision-free grid route: an upper bound (see lower_cm) */
+	PATH_METHOD_AUTO = 0, /* options: exact up to PATH_EXACT_MAX_OBSTACLES, else corridor */
+	PATH_METHOD_EXACT,    /* the tangent graph over every obstacle */
+	PATH_METHOD_CORRIDOR, /* the tangent graph over the obstacles near a grid route (exact) */
+	PATH_METHOD_GRID      /* a collision-free grid route: an upper bound (see lower_cm) */
 } path_method_t;
 
 typedef struct {
-	path_method_t method;     /* AUTO; EXACT, CORRIDOR or GRID to force one (tests) */
-	int max_rounds;           /* corridor rounds before the grid route is used */
-	int max_obstacles;        /* corridor set size before the grid route is used */
+	path_method_t method; /* AUTO; EXACT, CORRIDOR or GRID to force one (tests) */
+	int max_rounds;       /* corridor rounds before the grid route is used */
+	int max_obstacles;    /* corridor set size before the grid route is used */
 } path_options_t;
 
 typedef struct {
 	path_status_t status;
-	double length_cm;         /* PATH_OK: the shortest length; otherwise INFINITY */
-	geom_vec_t *points;       /* PATH_OK: the path as a polyline (malloc'd; path_free()) */
+	double length_cm;   /* PATH_OK: the shortest length; otherwise INFINITY */
+	geom_vec_t *points; /* PATH_OK: the path as a polyline (malloc'd; path_free()) */
 	int n_points;
-	int n_nodes, n_edges;     /* size of the (last) graph searched (for the curious) */
-	path_method_t method;     /* the method that gave the result */
+	int n_nodes, n_edges; /* size of the (last) graph searched (for the curious) */
+	path_method_t method; /* the method that gave the result */
 	/* the shortest path is at least this long (= length_cm unless method is PATH_METHOD_GRID) */
 	double lower_cm;
-	int rounds;               /* corridor rounds run */
-	int n_considered;         /* obstacles the last exact plan looked at */
-	double grid_cm;           /* cell side of the grid, when one was used */
+	int rounds;       /* corridor rounds run */
+	int n_considered; /* obstacles the last exact plan looked at */
+	double grid_cm;   /* cell side of the grid, when one was used */
 } path_result_t;
 
 /* Shortest path of the body (radius w->body_r) from w's start to its goal; fills *out

@@ -16,8 +16,8 @@
 
 #include "world/world_query.h"
 
-#define SQRT_HALF 0.70710678118654752440
-#define CELL_MIN_CM 0.5          /* finer cells than this are pointless for a route */
+#define SQRT_HALF   0.70710678118654752440
+#define CELL_MIN_CM 0.5 /* finer cells than this are pointless for a route */
 
 void path_grid_free(path_grid_t *g)
 {
@@ -95,8 +95,8 @@ static void mark_obstacle(path_grid_t *g, const world_obstacle_t *o, double body
 	}
 }
 
-int path_grid_build(path_grid_t *g, const world_t *w, double body_r, double eps_cm,
-                    geom_vec_t from, geom_vec_t to, long max_cells)
+int path_grid_build(path_grid_t *g, const world_t *w, double body_r, double eps_cm, geom_vec_t from,
+                    geom_vec_t to, long max_cells)
 {
 	memset(g, 0, sizeof *g);
 	double bb[4];
@@ -125,8 +125,8 @@ int path_grid_build(path_grid_t *g, const world_t *w, double body_r, double eps_
 	return path_grid_build_like(g, g, w, body_r, eps_cm);
 }
 
-int path_grid_build_like(path_grid_t *g, const path_grid_t *like, const world_t *w,
-                         double body_r, double eps_cm)
+int path_grid_build_like(path_grid_t *g, const path_grid_t *like, const world_t *w, double body_r,
+                         double eps_cm)
 {
 	path_grid_t cells = *like;
 	cells.state = calloc((size_t)cells.nx * (size_t)cells.ny, 1);
@@ -204,11 +204,11 @@ static float octile(int dx, int dy)
 /* A* over the grid's cells: the goal, the arrays per cell and the open list. */
 typedef struct {
 	const path_grid_t *g;
-	int limit;                     /* cells of this state or above are closed */
-	int goal, tx, ty;              /* the goal's cell, and its column and row */
-	float *cost;                   /* the cost so far of each cell (INFINITY: not reached) */
-	int *parent;                   /* the cell each was reached from (-1: the start) */
-	unsigned char *done;           /* settled */
+	int limit;           /* cells of this state or above are closed */
+	int goal, tx, ty;    /* the goal's cell, and its column and row */
+	float *cost;         /* the cost so far of each cell (INFINITY: not reached) */
+	int *parent;         /* the cell each was reached from (-1: the start) */
+	unsigned char *done; /* settled */
 	heap_t open;
 } astar_t;
 
@@ -236,7 +236,8 @@ static int expand_cell(astar_t *astar, int cell)
 		if (next_cost < astar->cost[next]) {
 			astar->cost[next] = next_cost;
 			astar->parent[next] = cell;
-			if (heap_push(&astar->open, (open_t){ next_cost + octile(astar->tx - x, astar->ty - y), next }) < 0)
+			if (heap_push(&astar->open,
+			              (open_t){ next_cost + octile(astar->tx - x, astar->ty - y), next }) < 0)
 				return -1;
 		}
 	}
@@ -269,7 +270,8 @@ static int find_route(astar_t *astar, int start, int sx, int sy)
 
 /* The route's points into *pts: from, the centres of the cells strictly between, to.
  * Returns their count, or -1 out of memory. */
-static int route_points(const astar_t *astar, int start, geom_vec_t from, geom_vec_t to, geom_vec_t **pts)
+static int route_points(const astar_t *astar, int start, geom_vec_t from, geom_vec_t to,
+                        geom_vec_t **pts)
 {
 	const path_grid_t *g = astar->g;
 	int count = 1;
@@ -330,9 +332,11 @@ int path_grid_visible(const path_grid_t *g, int limit, geom_vec_t p, geom_vec_t 
 	int x = cell_x(g, p.x), y = cell_y(g, p.y), x1 = cell_x(g, q.x), y1 = cell_y(g, q.y);
 	double ddx = q.x - p.x, ddy = q.y - p.y;
 	int stx = ddx > 0 ? 1 : -1, sty = ddy > 0 ? 1 : -1;
-	double tdx = ddx != 0.0 ? g->h / fabs(ddx) : INFINITY, tdy = ddy != 0.0 ? g->h / fabs(ddy) : INFINITY;
+	double tdx = ddx != 0.0 ? g->h / fabs(ddx) : INFINITY,
+		   tdy = ddy != 0.0 ? g->h / fabs(ddy) : INFINITY;
 	double bx = g->x0 + (x + (stx > 0)) * g->h, by = g->y0 + (y + (sty > 0)) * g->h;
-	double tmx = ddx != 0.0 ? (bx - p.x) / ddx : INFINITY, tmy = ddy != 0.0 ? (by - p.y) / ddy : INFINITY;
+	double tmx = ddx != 0.0 ? (bx - p.x) / ddx : INFINITY,
+		   tmy = ddy != 0.0 ? (by - p.y) / ddy : INFINITY;
 	int steps = abs(x1 - x) + abs(y1 - y);
 	for (int s = 0; s <= steps + 1; s++) {
 		if (g->state[(size_t)y * (size_t)g->nx + (size_t)x] >= limit)

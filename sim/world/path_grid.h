@@ -20,20 +20,20 @@
 enum { PATH_CELL_FREE = 0, PATH_CELL_NEAR = 1, PATH_CELL_INSIDE = 2 };
 
 typedef struct {
-	double x0, y0, h;          /* cell (i, j) is [x0 + i h, x0 + (i+1) h] x [y0 + j h, ...] */
+	double x0, y0, h; /* cell (i, j) is [x0 + i h, x0 + (i+1) h] x [y0 + j h, ...] */
 	int nx, ny;
-	unsigned char *state;      /* nx * ny cells, row j at state[j * nx] */
+	unsigned char *state; /* nx * ny cells, row j at state[j * nx] */
 } path_grid_t;
 
 /* Builds the grid of w for a body of radius body_r over the world's bounds, from and to,
  * with cells of side max(body_r / 2, just enough to stay within max_cells). A cell counts as
  * INSIDE only when it lies inside a grown obstacle by more than eps_cm. Returns 0, or -1
  * when out of memory. */
-int path_grid_build(path_grid_t *g, const world_t *w, double body_r, double eps_cm,
-                    geom_vec_t from, geom_vec_t to, long max_cells);
+int path_grid_build(path_grid_t *g, const world_t *w, double body_r, double eps_cm, geom_vec_t from,
+                    geom_vec_t to, long max_cells);
 /* A grid over the same cells as like, of w's obstacles. Returns 0, or -1 (no memory). */
-int path_grid_build_like(path_grid_t *g, const path_grid_t *like, const world_t *w,
-                         double body_r, double eps_cm);
+int path_grid_build_like(path_grid_t *g, const path_grid_t *like, const world_t *w, double body_r,
+                         double eps_cm);
 /* Frees the cells (safe on a zeroed grid). */
 void path_grid_free(path_grid_t *g);
 

@@ -12,36 +12,42 @@
 
 #include "world/world_mover.h"
 
-#define SVG_FIT_PX     900.0   /* larger world side on the page */
-#define SVG_MIN_W_PX   760.0   /* the legend needs this width */
-#define SVG_PAD_PX     20.0
-#define SVG_HEAD_PX    54.0    /* title band */
-#define SVG_LEGEND_PX  64.0    /* legend band */
-#define SVG_MARGIN_CM  20.0    /* world margin around everything drawn */
-#define SVG_MAX_OUTLINES 4000  /* keeps very long runs' files reasonable */
+#define SVG_FIT_PX       900.0 /* larger world side on the page */
+#define SVG_MIN_W_PX     760.0 /* the legend needs this width */
+#define SVG_PAD_PX       20.0
+#define SVG_HEAD_PX      54.0 /* title band */
+#define SVG_LEGEND_PX    64.0 /* legend band */
+#define SVG_MARGIN_CM    20.0 /* world margin around everything drawn */
+#define SVG_MAX_OUTLINES 4000 /* keeps very long runs' files reasonable */
 
-#define C_OBST   "#9e9e9e"
-#define C_OBST_S "#5a5a5a"
-#define C_MAP    "#7d7d7d"
-#define C_TRAJ   "#1f5fbf"
-#define C_HIT    "#f08c00"
-#define C_PATH   "#2e9d3a"
-#define C_GOAL   "#2e9d3a"
-#define C_BAD    "#d62728"
-#define C_GRID   "#e8e8e8"
-#define C_MOVER  "#8e44ad"
+#define C_OBST           "#9e9e9e"
+#define C_OBST_S         "#5a5a5a"
+#define C_MAP            "#7d7d7d"
+#define C_TRAJ           "#1f5fbf"
+#define C_HIT            "#f08c00"
+#define C_PATH           "#2e9d3a"
+#define C_GOAL           "#2e9d3a"
+#define C_BAD            "#d62728"
+#define C_GRID           "#e8e8e8"
+#define C_MOVER          "#8e44ad"
 
 typedef struct {
 	FILE *f;
-	double s;                  /* px per cm */
-	double minx, maxy;         /* world corner drawn at (ox, oy) */
+	double s;          /* px per cm */
+	double minx, maxy; /* world corner drawn at (ox, oy) */
 	double ox, oy;
-	double width, height;      /* page, px */
-	double w_px, h_px;         /* world area, px */
+	double width, height; /* page, px */
+	double w_px, h_px;    /* world area, px */
 } view_t;
 
-static double X(const view_t *v, double x) { return v->ox + (x - v->minx) * v->s; }
-static double Y(const view_t *v, double y) { return v->oy + (v->maxy - y) * v->s; }
+static double X(const view_t *v, double x)
+{
+	return v->ox + (x - v->minx) * v->s;
+}
+static double Y(const view_t *v, double y)
+{
+	return v->oy + (v->maxy - y) * v->s;
+}
 
 /* Text made safe for XML character data: markup escaped, non-ASCII and controls as '?'. */
 static void put_text(FILE *f, const char *s)
@@ -49,11 +55,21 @@ static void put_text(FILE *f, const char *s)
 	for (; s && *s; s++) {
 		unsigned char c = (unsigned char)*s;
 		switch (c) {
-		case '&': fputs("&amp;", f); break;
-		case '<': fputs("&lt;", f); break;
-		case '>': fputs("&gt;", f); break;
-		case '"': fputs("&quot;", f); break;
-		default: fputc(c >= 0x20 && c < 0x7f ? (int)c : '?', f); break;
+		case '&':
+			fputs("&amp;", f);
+			break;
+		case '<':
+			fputs("&lt;", f);
+			break;
+		case '>':
+			fputs("&gt;", f);
+			break;
+		case '"':
+			fputs("&quot;", f);
+			break;
+		default:
+			fputc(c >= 0x20 && c < 0x7f ? (int)c : '?', f);
+			break;
 		}
 	}
 }
@@ -115,11 +131,11 @@ static void draw_grid(const view_t *v)
 	double maxy = v->maxy, miny = v->maxy - v->h_px / v->s;
 	fprintf(v->f, "<g id=\"grid\" stroke=\"" C_GRID "\" stroke-width=\"1\">\n");
 	for (double x = ceil(minx / step) * step; x <= maxx; x += step)
-		fprintf(v->f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n",
-		        X(v, x), Y(v, maxy), X(v, x), Y(v, miny));
+		fprintf(v->f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n", X(v, x),
+		        Y(v, maxy), X(v, x), Y(v, miny));
 	for (double y = ceil(miny / step) * step; y <= maxy; y += step)
-		fprintf(v->f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n",
-		        X(v, minx), Y(v, y), X(v, maxx), Y(v, y));
+		fprintf(v->f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n", X(v, minx),
+		        Y(v, y), X(v, maxx), Y(v, y));
 	fprintf(v->f, "</g>\n");
 }
 
@@ -152,14 +168,15 @@ static void draw_obstacles(const view_t *v, const world_t *w)
 		}
 		fprintf(v->f, "</g>\n");
 	}
-	fprintf(v->f, "<g id=\"obstacles\" fill=\"" C_OBST "\" stroke=\"" C_OBST_S "\" stroke-width=\"1\">\n");
+	fprintf(v->f, "<g id=\"obstacles\" fill=\"" C_OBST "\" stroke=\"" C_OBST_S
+	              "\" stroke-width=\"1\">\n");
 	for (int i = 0; i < w->n_obstacles; i++) {
 		const world_obstacle_t *o = &w->obs[i];
 		if (o->from_map)
 			continue;
 		if (o->kind == WORLD_CIRCLE) {
-			fprintf(v->f, "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"%.2f\"/>\n",
-			        X(v, o->cx), Y(v, o->cy), o->r * v->s);
+			fprintf(v->f, "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"%.2f\"/>\n", X(v, o->cx),
+			        Y(v, o->cy), o->r * v->s);
 		} else {
 			draw_polygon(v, o);
 		}
@@ -190,13 +207,19 @@ static void draw_movers(const view_t *v, const world_t *w, double t_end)
 		const world_mover_t *m = &w->movers[k];
 		char id[32];
 		snprintf(id, sizeof id, "mover%d-track", k);
-		polyline_xy(v, m->p, m->n, id, "stroke=\"" C_MOVER "\" stroke-width=\"1.2\" stroke-dasharray=\"2 3\"");
+		polyline_xy(v, m->p, m->n, id,
+		            "stroke=\"" C_MOVER "\" stroke-width=\"1.2\" stroke-dasharray=\"2 3\"");
 		geom_vec_t a = world_mover_position(m, 0.0), b = world_mover_position(m, t_end);
-		fprintf(v->f, "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"%.2f\" fill=\"none\" stroke=\"" C_MOVER
-		        "\" stroke-dasharray=\"3 2\"/>\n", X(v, a.x), Y(v, a.y), m->r * v->s);
-		fprintf(v->f, "<circle id=\"mover%d\" cx=\"%.2f\" cy=\"%.2f\" r=\"%.2f\" fill=\"" C_MOVER
-		        "\" fill-opacity=\"0.55\" stroke=\"" C_MOVER "\"/>\n", k, X(v, b.x), Y(v, b.y), m->r * v->s);
-		fprintf(v->f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" fill=\"" C_MOVER "\">%.1f s</text>\n",
+		fprintf(v->f,
+		        "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"%.2f\" fill=\"none\" stroke=\"" C_MOVER
+		        "\" stroke-dasharray=\"3 2\"/>\n",
+		        X(v, a.x), Y(v, a.y), m->r * v->s);
+		fprintf(v->f,
+		        "<circle id=\"mover%d\" cx=\"%.2f\" cy=\"%.2f\" r=\"%.2f\" fill=\"" C_MOVER
+		        "\" fill-opacity=\"0.55\" stroke=\"" C_MOVER "\"/>\n",
+		        k, X(v, b.x), Y(v, b.y), m->r * v->s);
+		fprintf(v->f,
+		        "<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" fill=\"" C_MOVER "\">%.1f s</text>\n",
 		        X(v, b.x) + m->r * v->s + 2, Y(v, b.y) + 3, t_end);
 	}
 	fprintf(v->f, "</g>\n");
@@ -219,7 +242,8 @@ static void robot_outline(const view_t *v, double x, double y, double h_deg, dou
 {
 	double px = X(v, x), py = Y(v, y), rp = r * v->s;
 	double hx = px + rp * cos(h_deg * GEOM_DEG), hy = py - rp * sin(h_deg * GEOM_DEG);
-	fprintf(v->f, "<g %s><circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\"/>"
+	fprintf(v->f,
+	        "<g %s><circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\"/>"
 	        "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/></g>\n",
 	        attrs, px, py, rp, px, py, hx, hy);
 }
@@ -236,11 +260,12 @@ static void draw_run(const view_t *v, const world_t *w, const svg_run_t *run)
 		            "stroke=\"" C_PATH "\" stroke-width=\"1.5\" stroke-dasharray=\"6 4\"");
 
 	fprintf(v->f, "<polyline id=\"trajectory\" fill=\"none\" stroke=\"" C_TRAJ
-	        "\" stroke-width=\"2\" stroke-linejoin=\"round\" points=\"");
+	              "\" stroke-width=\"2\" stroke-linejoin=\"round\" points=\"");
 	int k = 0;
 	for (int i = 0; i < run->n_traj; i++)
 		if (pose_ok(&run->traj[i]))
-			fprintf(v->f, "%s%.1f,%.1f", k++ ? " " : "", X(v, run->traj[i].x), Y(v, run->traj[i].y));
+			fprintf(v->f, "%s%.1f,%.1f", k++ ? " " : "", X(v, run->traj[i].x),
+			        Y(v, run->traj[i].y));
 	fprintf(v->f, "\"/>\n");
 
 	double period = run->outline_every_s > 0.0 ? run->outline_every_s : 1.0;
@@ -252,7 +277,8 @@ static void draw_run(const view_t *v, const world_t *w, const svg_run_t *run)
 		if (!pose_ok(p) || p->t_s < next)
 			continue;
 		robot_outline(v, p->x, p->y, p->heading_deg, w->body_r,
-		              "fill=\"none\" stroke=\"" C_TRAJ "\" stroke-opacity=\"0.45\" stroke-width=\"1\"");
+		              "fill=\"none\" stroke=\"" C_TRAJ
+		              "\" stroke-opacity=\"0.45\" stroke-width=\"1\"");
 		drawn++;
 		/* The next whole multiple of the period after this pose. */
 		next = (floor(p->t_s / period + 1e-9) + 1.0) * period;
@@ -262,8 +288,8 @@ static void draw_run(const view_t *v, const world_t *w, const svg_run_t *run)
 	fprintf(v->f, "<g id=\"hits\" fill=\"" C_HIT "\">\n");
 	for (int i = 0; i < run->n_hits; i++)
 		if (isfinite(run->hits[i].x) && isfinite(run->hits[i].y))
-			fprintf(v->f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.6\"/>\n",
-			        X(v, run->hits[i].x), Y(v, run->hits[i].y));
+			fprintf(v->f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.6\"/>\n", X(v, run->hits[i].x),
+			        Y(v, run->hits[i].y));
 	fprintf(v->f, "</g>\n");
 
 	/* The final pose, in the result's colour. */
@@ -271,12 +297,14 @@ static void draw_run(const view_t *v, const world_t *w, const svg_run_t *run)
 	for (int i = run->n_traj - 1; i >= 0 && !last; i--)
 		if (pose_ok(&run->traj[i]))
 			last = &run->traj[i];
-	const char *col = run->end == SVG_END_REACHED ? C_GOAL
+	const char *col = run->end == SVG_END_REACHED     ? C_GOAL
 	                  : run->end == SVG_END_COLLISION ? C_BAD
-	                  : run->end == SVG_END_TIMEOUT ? C_HIT : NULL;
+	                  : run->end == SVG_END_TIMEOUT   ? C_HIT
+	                                                  : NULL;
 	if (last && col) {
 		char attrs[96];
-		snprintf(attrs, sizeof attrs, "id=\"end\" fill=\"none\" stroke=\"%s\" stroke-width=\"2.5\"", col);
+		snprintf(attrs, sizeof attrs, "id=\"end\" fill=\"none\" stroke=\"%s\" stroke-width=\"2.5\"",
+		         col);
 		robot_outline(v, last->x, last->y, last->heading_deg, w->body_r, attrs);
 	}
 }
@@ -285,7 +313,9 @@ static void draw_run(const view_t *v, const world_t *w, const svg_run_t *run)
  * size its tip's distance from the point. */
 static void start_marker(FILE *f, double px, double py, double h_deg, double size)
 {
-	static const double shape[4][2] = { { 0.85, 0 }, { -0.45, 0.4 }, { -0.15, 0 }, { -0.45, -0.4 } };
+	static const double shape[4][2] = {
+		{ 0.85, 0 }, { -0.45, 0.4 }, { -0.15, 0 }, { -0.45, -0.4 }
+	};
 	double c = cos(h_deg * GEOM_DEG), s = sin(h_deg * GEOM_DEG);
 	fprintf(f, "<polygon fill=\"" C_TRAJ "\" points=\"");
 	for (int i = 0; i < 4; i++) {
@@ -299,10 +329,12 @@ static void start_marker(FILE *f, double px, double py, double h_deg, double siz
 static void goal_marker(FILE *f, double px, double py, double tol_px)
 {
 	if (tol_px > 0.0)
-		fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"" C_GOAL
+		fprintf(f,
+		        "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"" C_GOAL
 		        "\" fill-opacity=\"0.08\" stroke=\"" C_GOAL "\" stroke-dasharray=\"4 3\"/>\n",
 		        px, py, tol_px);
-	fprintf(f, "<path stroke=\"" C_GOAL "\" stroke-width=\"2.5\" "
+	fprintf(f,
+	        "<path stroke=\"" C_GOAL "\" stroke-width=\"2.5\" "
 	        "d=\"M%.1f,%.1f L%.1f,%.1f M%.1f,%.1f L%.1f,%.1f\"/>\n",
 	        px - 6, py - 6, px + 6, py + 6, px - 6, py + 6, px + 6, py - 6);
 }
@@ -333,15 +365,20 @@ static void draw_legend(const view_t *v, const world_t *w, const svg_run_t *run)
 	double y0 = SVG_HEAD_PX + v->h_px + 18, y1 = y0 + 24, x = SVG_PAD_PX, dx = 150;
 	char buf[64];
 	fprintf(v->f, "<g id=\"legend\">\n");
-	fprintf(v->f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"20\" height=\"10\" fill=\"" C_OBST
-	        "\" stroke=\"" C_OBST_S "\"/>\n", x, y0 - 5);
+	fprintf(v->f,
+	        "<rect x=\"%.1f\" y=\"%.1f\" width=\"20\" height=\"10\" fill=\"" C_OBST
+	        "\" stroke=\"" C_OBST_S "\"/>\n",
+	        x, y0 - 5);
 	legend_label(v, x, y0, "obstacle");
-	fprintf(v->f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"" C_TRAJ
-	        "\" stroke-width=\"2\"/>\n", x + dx, y0, x + dx + 20, y0);
+	fprintf(v->f,
+	        "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"" C_TRAJ
+	        "\" stroke-width=\"2\"/>\n",
+	        x + dx, y0, x + dx + 20, y0);
 	legend_label(v, x + dx, y0, "trajectory (centre)");
-	fprintf(v->f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"7\" fill=\"none\" stroke=\"" C_TRAJ
-	        "\" stroke-opacity=\"0.45\"/><line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\""
-	        C_TRAJ "\" stroke-opacity=\"0.45\"/>\n",
+	fprintf(v->f,
+	        "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"7\" fill=\"none\" stroke=\"" C_TRAJ
+	        "\" stroke-opacity=\"0.45\"/><line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"" C_TRAJ
+	        "\" stroke-opacity=\"0.45\"/>\n",
 	        x + 2 * dx + 10, y0, x + 2 * dx + 10, y0, x + 2 * dx + 17, y0);
 	snprintf(buf, sizeof buf, "robot every %g s",
 	         run && run->outline_every_s > 0.0 ? run->outline_every_s : 1.0);
@@ -350,8 +387,10 @@ static void draw_legend(const view_t *v, const world_t *w, const svg_run_t *run)
 	        x + 3 * dx + 10, y0);
 	legend_label(v, x + 3 * dx, y0, "sonar hits");
 
-	fprintf(v->f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"" C_PATH
-	        "\" stroke-width=\"1.5\" stroke-dasharray=\"6 4\"/>\n", x, y1, x + 20, y1);
+	fprintf(v->f,
+	        "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"" C_PATH
+	        "\" stroke-width=\"1.5\" stroke-dasharray=\"6 4\"/>\n",
+	        x, y1, x + 20, y1);
 	legend_label(v, x, y1, "shortest path");
 	start_marker(v->f, x + dx + 4, y1, 0.0, 12.0);
 	legend_label(v, x + dx, y1, "start");
@@ -359,18 +398,23 @@ static void draw_legend(const view_t *v, const world_t *w, const svg_run_t *run)
 	snprintf(buf, sizeof buf, "goal, tolerance %g cm", w->has_goal ? w->goal_tol : 0.0);
 	legend_label(v, x + 2 * dx, y1, buf);
 	if (w->n_movers > 0) {
-		fprintf(v->f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"6\" fill=\"" C_MOVER "\" fill-opacity=\"0.55\" "
-		        "stroke=\"" C_MOVER "\"/>\n", x + 3 * dx + 10, y1);
+		fprintf(v->f,
+		        "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"6\" fill=\"" C_MOVER
+		        "\" fill-opacity=\"0.55\" "
+		        "stroke=\"" C_MOVER "\"/>\n",
+		        x + 3 * dx + 10, y1);
 		legend_label(v, x + 3 * dx, y1, "mover at the end, its track");
 	}
 
 	/* Scale bar at the right. */
 	double len = nice_step(v->s, 60.0), bar = len * v->s;
 	double bx = v->width - SVG_PAD_PX - bar, by = y1 + 2;
-	fprintf(v->f, "<path stroke=\"#000\" stroke-width=\"1.5\" fill=\"none\" "
+	fprintf(v->f,
+	        "<path stroke=\"#000\" stroke-width=\"1.5\" fill=\"none\" "
 	        "d=\"M%.1f,%.1f L%.1f,%.1f M%.1f,%.1f L%.1f,%.1f M%.1f,%.1f L%.1f,%.1f\"/>\n",
 	        bx, by, bx + bar, by, bx, by - 5, bx, by + 5, bx + bar, by - 5, bx + bar, by + 5);
-	fprintf(v->f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\">%g cm</text>\n",
+	fprintf(v->f,
+	        "<text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\">%g cm</text>\n",
 	        bx + bar / 2, by - 8, len);
 	fprintf(v->f, "</g>\n");
 }
@@ -381,7 +425,8 @@ int svg_write(FILE *f, const world_t *w, const svg_run_t *run)
 	memset(&v, 0, sizeof v);
 	v.f = f;
 	layout(&v, w, run);
-	fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+	fprintf(f,
+	        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
 	        "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"%.0f\" height=\"%.0f\" "
 	        "viewBox=\"0 0 %.0f %.0f\" font-family=\"Helvetica, Arial, sans-serif\">\n",
 	        ceil(v.width), ceil(v.height), ceil(v.width), ceil(v.height));
@@ -395,8 +440,8 @@ int svg_write(FILE *f, const world_t *w, const svg_run_t *run)
 	fprintf(f, "</text>\n<text x=\"%.1f\" y=\"42\" font-size=\"12\" fill=\"#555\">", SVG_PAD_PX);
 	put_text(f, w->name);
 	if (w->n_movers > 0)
-		fprintf(f, " (%d obstacles, %d mover%s; x right, y up, cm)</text>\n", w->n_obstacles, w->n_movers,
-		        w->n_movers == 1 ? "" : "s");
+		fprintf(f, " (%d obstacles, %d mover%s; x right, y up, cm)</text>\n", w->n_obstacles,
+		        w->n_movers, w->n_movers == 1 ? "" : "s");
 	else
 		fprintf(f, " (%d obstacles; x right, y up, cm)</text>\n", w->n_obstacles);
 

@@ -24,26 +24,21 @@
 #include "world/world.h"
 
 typedef struct {
-	double t_s, x, y, heading_deg;   /* true pose at time t_s (cm, degrees) */
+	double t_s, x, y, heading_deg; /* true pose at time t_s (cm, degrees) */
 } svg_pose_t;
 
-typedef enum {
-	SVG_END_NONE = 0,
-	SVG_END_REACHED,
-	SVG_END_COLLISION,
-	SVG_END_TIMEOUT
-} svg_end_t;
+typedef enum { SVG_END_NONE = 0, SVG_END_REACHED, SVG_END_COLLISION, SVG_END_TIMEOUT } svg_end_t;
 
 typedef struct {
-	const char *title;               /* first line on top (e.g. the summary); may be NULL */
-	const svg_pose_t *traj;          /* trajectory, in time order; non-finite poses skipped */
+	const char *title;      /* first line on top (e.g. the summary); may be NULL */
+	const svg_pose_t *traj; /* trajectory, in time order; non-finite poses skipped */
 	int n_traj;
-	const geom_vec_t *hits;          /* sonar hit points; non-finite ones skipped */
+	const geom_vec_t *hits; /* sonar hit points; non-finite ones skipped */
 	int n_hits;
-	const geom_vec_t *shortest;      /* the shortest path's polyline (path.h), may be NULL */
+	const geom_vec_t *shortest; /* the shortest path's polyline (path.h), may be NULL */
 	int n_shortest;
-	double outline_every_s;          /* robot outline period; <= 0 means 1 s */
-	svg_end_t end;                   /* how to mark the final pose */
+	double outline_every_s; /* robot outline period; <= 0 means 1 s */
+	svg_end_t end;          /* how to mark the final pose */
 } svg_run_t;
 
 /* Writes the picture of run in world w to f (a complete SVG 1.1 document, UTF-8).

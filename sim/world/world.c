@@ -27,16 +27,16 @@
 #include "world/world_query.h"
 
 /* The parser's many refusals, short. */
-#define failf world_errorf
+#define failf          world_errorf
 
 /* The index is not rebuilt for fewer new obstacles than this: a few are cheap to check. */
 #define INDEX_TAIL_MIN 32
 
-#define MAX_FIELDS 5            /* numbers a line may carry (a mover's line: more, below) */
-#define MAX_WORDS 2             /* surface words a line may carry */
+#define MAX_FIELDS     5 /* numbers a line may carry (a mover's line: more, below) */
+#define MAX_WORDS      2 /* surface words a line may carry */
 /* Tokens kept of a line: the longest, a mover's (keyword, R, SPEED, its points, surface
  * words), and one more to say that there are too many. */
-#define MAX_TOKENS (3 + 2 * WORLD_MOVER_MAX_POINTS + MAX_WORDS + 1)
+#define MAX_TOKENS     (3 + 2 * WORLD_MOVER_MAX_POINTS + MAX_WORDS + 1)
 
 /* How a field's value is constrained. */
 enum field_type { F_COORD, F_SIZE, F_HEADING, F_SPEED };
@@ -369,8 +369,8 @@ static void obstacle_ref(const world_t *w, int i, char *buf, size_t size)
 }
 
 /* Is the body at (x, y) clear? Else a message about what it overlaps. */
-static int check_pose(const world_t *w, const char *what, double x, double y, int line,
-                      char *err, size_t errlen)
+static int check_pose(const world_t *w, const char *what, double x, double y, int line, char *err,
+                      size_t errlen)
 {
 	int who;
 	double clear = world_clearance(w, x, y, w->body_r, &who);
@@ -381,8 +381,8 @@ static int check_pose(const world_t *w, const char *what, double x, double y, in
 	if (world_obstacle_sdist(&w->obs[who], x, y) < 0.0)
 		return failf(err, errlen, w->name, line, "%s (%g, %g) is inside %s", what, x, y, ref);
 	return failf(err, errlen, w->name, line,
-	             "%s (%g, %g): the robot's body (radius %g cm) would overlap %s by %.2f cm",
-	             what, x, y, w->body_r, ref, -clear);
+	             "%s (%g, %g): the robot's body (radius %g cm) would overlap %s by %.2f cm", what,
+	             x, y, w->body_r, ref, -clear);
 }
 
 int world_check(const world_t *w, char *err, size_t errlen)
@@ -402,9 +402,10 @@ int world_check(const world_t *w, char *err, size_t errlen)
 			snprintf(ref, sizeof ref, "the mover of line %d", w->movers[k].line);
 		else
 			snprintf(ref, sizeof ref, "mover %d", k);
-		return failf(err, errlen, w->name, w->start_line,
-		             "start (%g, %g): the robot's body (radius %g cm) would overlap %s at t = 0 by %.2f cm",
-		             w->x, w->y, w->body_r, ref, -clear);
+		return failf(
+				err, errlen, w->name, w->start_line,
+				"start (%g, %g): the robot's body (radius %g cm) would overlap %s at t = 0 by %.2f cm",
+				w->x, w->y, w->body_r, ref, -clear);
 	}
 	return check_pose(w, "goal", w->goal_x, w->goal_y, w->goal_line, err, errlen);
 }
@@ -465,8 +466,8 @@ int world_parse_number(const char *s, double *v)
 
 typedef struct {
 	world_t *w;
-	const char *name;          /* for messages (at most 255 characters of it) */
-	const char *path;          /* the file as given: maps are found relative to it */
+	const char *name; /* for messages (at most 255 characters of it) */
+	const char *path; /* the file as given: maps are found relative to it */
 	int line;
 	char *err;
 	size_t errlen;
@@ -481,8 +482,8 @@ static int parse_field(parse_ctx_t *c, const item_syntax_t *it, int i, const cha
 	case WORLD_NUM_OK:
 		break;
 	case WORLD_NUM_NOT_FINITE:
-		return failf(c->err, c->errlen, c->name, c->line,
-		             "%s: %s '%s' is not a finite number", it->keyword, f, quoted(tok, q, sizeof q));
+		return failf(c->err, c->errlen, c->name, c->line, "%s: %s '%s' is not a finite number",
+		             it->keyword, f, quoted(tok, q, sizeof q));
 	case WORLD_NUM_RANGE:
 		return failf(c->err, c->errlen, c->name, c->line, "%s: %s '%s' is out of range",
 		             it->keyword, f, quoted(tok, q, sizeof q));
@@ -494,26 +495,24 @@ static int parse_field(parse_ctx_t *c, const item_syntax_t *it, int i, const cha
 	case F_COORD:
 		if (!value_ok(F_COORD, *v))
 			return failf(c->err, c->errlen, c->name, c->line,
-			             "%s: %s %g is beyond the world's limit of +-%g cm",
-			             it->keyword, f, *v, WORLD_COORD_LIMIT_CM);
+			             "%s: %s %g is beyond the world's limit of +-%g cm", it->keyword, f, *v,
+			             WORLD_COORD_LIMIT_CM);
 		break;
 	case F_SIZE:
 		if (*v < 0.0)
-			return failf(c->err, c->errlen, c->name, c->line, "%s: %s %g is negative",
-			             it->keyword, f, *v);
+			return failf(c->err, c->errlen, c->name, c->line, "%s: %s %g is negative", it->keyword,
+			             f, *v);
 		if (*v == 0.0)
-			return failf(c->err, c->errlen, c->name, c->line, "%s: %s must be > 0",
-			             it->keyword, f);
+			return failf(c->err, c->errlen, c->name, c->line, "%s: %s must be > 0", it->keyword, f);
 		if (!value_ok(F_SIZE, *v))
 			return failf(c->err, c->errlen, c->name, c->line,
-			             "%s: %s %g is absurdly large (limit %g cm)",
-			             it->keyword, f, *v, WORLD_SIZE_LIMIT_CM);
+			             "%s: %s %g is absurdly large (limit %g cm)", it->keyword, f, *v,
+			             WORLD_SIZE_LIMIT_CM);
 		break;
 	case F_HEADING:
 		if (!value_ok(F_HEADING, *v))
-			return failf(c->err, c->errlen, c->name, c->line,
-			             "%s: %s %g is beyond +-%g degrees", it->keyword, f, *v,
-			             WORLD_HEADING_LIMIT_DEG);
+			return failf(c->err, c->errlen, c->name, c->line, "%s: %s %g is beyond +-%g degrees",
+			             it->keyword, f, *v, WORLD_HEADING_LIMIT_DEG);
 		break;
 	case F_SPEED:
 		if (!(*v > 0.0))
@@ -533,11 +532,12 @@ int world_parse_surface(char *const *tok, int n, unsigned *surface, char *err, s
 		const char *word;
 		unsigned set, group;
 	} words[] = {
-		{ "smooth", 0, WORLD_SURF_ROUGH }, { "rough", WORLD_SURF_ROUGH, WORLD_SURF_ROUGH },
+		{ "smooth", 0, WORLD_SURF_ROUGH },
+		{ "rough", WORLD_SURF_ROUGH, WORLD_SURF_ROUGH },
 		{ "dark", WORLD_SURF_DARK, WORLD_SURF_DARK | WORLD_SURF_GLASS },
 		{ "glass", WORLD_SURF_GLASS, WORLD_SURF_DARK | WORLD_SURF_GLASS },
 	};
-	const char *seen[2] = { NULL, NULL };  /* the sound word and the light word */
+	const char *seen[2] = { NULL, NULL }; /* the sound word and the light word */
 	unsigned s = 0;
 	char q[128];
 	for (int i = 0; i < n; i++) {
@@ -547,15 +547,16 @@ int world_parse_surface(char *const *tok, int n, unsigned *surface, char *err, s
 				break;
 		if (k == sizeof words / sizeof words[0]) {
 			if (err && errlen)
-				snprintf(err, errlen, "unknown surface word '%s' (expected smooth, rough, dark or glass)",
+				snprintf(err, errlen,
+				         "unknown surface word '%s' (expected smooth, rough, dark or glass)",
 				         quoted(tok[i], q, sizeof q));
 			return -1;
 		}
 		int light = (words[k].group & WORLD_SURF_ROUGH) == 0;
 		if (seen[light]) {
 			if (err && errlen)
-				snprintf(err, errlen, "'%s' after '%s': one %s word at most", words[k].word, seen[light],
-				         light ? "light (dark, glass)" : "sound (smooth, rough)");
+				snprintf(err, errlen, "'%s' after '%s': one %s word at most", words[k].word,
+				         seen[light], light ? "light (dark, glass)" : "sound (smooth, rough)");
 			return -1;
 		}
 		seen[light] = words[k].word;
@@ -571,7 +572,8 @@ static int parse_map(parse_ctx_t *c, char **tok, int n)
 	char q[128], sub[WORLD_ERR_MAX], path[4096];
 	const char *usage = "usage: map FILE.yaml [SURFACE...]";
 	if (n < 2)
-		return failf(c->err, c->errlen, c->name, c->line, "map: missing field FILE.yaml (%s)", usage);
+		return failf(c->err, c->errlen, c->name, c->line, "map: missing field FILE.yaml (%s)",
+		             usage);
 	if (n - 2 > MAX_WORDS)
 		return failf(c->err, c->errlen, c->name, c->line, "map: extra field '%s' (%s)",
 		             quoted(tok[2 + MAX_WORDS], q, sizeof q), usage);
@@ -588,7 +590,8 @@ static int parse_map(parse_ctx_t *c, char **tok, int n)
 #define MOVER_USAGE "mover R SPEED X0 Y0 X1 Y1 [X2 Y2 ...] [SURFACE...]"
 
 /* One field of a mover's line, named name, checked as type t. */
-static int mover_field(parse_ctx_t *c, const char *name, enum field_type t, const char *tok, double *v)
+static int mover_field(parse_ctx_t *c, const char *name, enum field_type t, const char *tok,
+                       double *v)
 {
 	const item_syntax_t it = { "mover", 0, 0, MOVER_USAGE, { name }, { t } };
 	return parse_field(c, &it, 0, tok, v);
@@ -626,19 +629,22 @@ static int parse_mover(parse_ctx_t *c, char **tok, int n)
 		if (mover_field(c, name, F_COORD, tok[1 + j], j % 2 ? &pts[k].y : &pts[k].x) < 0)
 			return -1;
 		if (j % 2 && k > 0 && pts[k].x == pts[k - 1].x && pts[k].y == pts[k - 1].y)
-			return failf(c->err, c->errlen, c->name, c->line,
-			             "mover: X%d Y%d (%g, %g) repeats the point before it (each segment needs a length)",
-			             k, k, pts[k].x, pts[k].y);
+			return failf(
+					c->err, c->errlen, c->name, c->line,
+					"mover: X%d Y%d (%g, %g) repeats the point before it (each segment needs a length)",
+					k, k, pts[k].x, pts[k].y);
 	}
 	if (fields < 6)
 		return failf(c->err, c->errlen, c->name, c->line, "mover: missing field %s (usage: %s)",
 		             first[fields], MOVER_USAGE);
 	if (fields % 2 != 0)
 		return failf(c->err, c->errlen, c->name, c->line, "mover: X%d '%s' has no Y%d (usage: %s)",
-		             (fields - 3) / 2, quoted(tok[fields], q, sizeof q), (fields - 3) / 2, MOVER_USAGE);
+		             (fields - 3) / 2, quoted(tok[fields], q, sizeof q), (fields - 3) / 2,
+		             MOVER_USAGE);
 	int n_pts = (fields - 2) / 2;
 	if (w->n_movers >= WORLD_MAX_MOVERS)
-		return failf(c->err, c->errlen, c->name, c->line, "too many movers (at most %d)", WORLD_MAX_MOVERS);
+		return failf(c->err, c->errlen, c->name, c->line, "too many movers (at most %d)",
+		             WORLD_MAX_MOVERS);
 	int idx = world_add_mover(w, r, speed, pts, n_pts);
 	if (idx < 0) /* only out of memory, after the checks above */
 		return failf(c->err, c->errlen, c->name, c->line, "mover: out of memory");
@@ -661,8 +667,8 @@ static int find_item(const char *keyword)
 /* Surface words close an obstacle line: the first word-like token after the required fields
  * ("inf" and "nan" stay numbers, to be refused as such). Sets *fields to the number fields
  * before them and *surface to what they say. */
-static int read_surface_words(parse_ctx_t *c, const item_syntax_t *syntax, char **tok, int n, int *fields,
-                              unsigned *surface)
+static int read_surface_words(parse_ctx_t *c, const item_syntax_t *syntax, char **tok, int n,
+                              int *fields, unsigned *surface)
 {
 	for (int i = 1 + syntax->min_fields; i < n; i++) {
 		if (isalpha((unsigned char)tok[i][0]) && !looks_non_finite(tok[i])) {
@@ -686,7 +692,8 @@ static int read_fields(parse_ctx_t *c, const item_syntax_t *syntax, char **tok, 
 		             syntax->keyword, syntax->field[fields], syntax->usage);
 	if (fields > syntax->max_fields)
 		return failf(c->err, c->errlen, c->name, c->line, "%s: extra field '%s' (usage: %s)",
-		             syntax->keyword, quoted(tok[1 + syntax->max_fields], quote, sizeof quote), syntax->usage);
+		             syntax->keyword, quoted(tok[1 + syntax->max_fields], quote, sizeof quote),
+		             syntax->usage);
 	for (int i = 0; i < fields; i++)
 		if (parse_field(c, syntax, i, tok[1 + i], &value[i]) < 0)
 			return -1;
@@ -694,18 +701,19 @@ static int read_fields(parse_ctx_t *c, const item_syntax_t *syntax, char **tok, 
 }
 
 /* A circle, box or wall added to the world, once its shape is checked. */
-static int add_obstacle(parse_ctx_t *c, int item, const double value[MAX_FIELDS], int fields, unsigned surface)
+static int add_obstacle(parse_ctx_t *c, int item, const double value[MAX_FIELDS], int fields,
+                        unsigned surface)
 {
 	world_t *w = c->w;
 	if (w->n_obstacles >= WORLD_MAX_OBSTACLES)
-		return failf(c->err, c->errlen, c->name, c->line,
-		             "too many obstacles (at most %d)", WORLD_MAX_OBSTACLES);
+		return failf(c->err, c->errlen, c->name, c->line, "too many obstacles (at most %d)",
+		             WORLD_MAX_OBSTACLES);
 	if (item == ITEM_BOX && (value[0] == value[2] || value[1] == value[3]))
-		return failf(c->err, c->errlen, c->name, c->line,
-		             "box: zero %s (X0 == X1 or Y0 == Y1)", value[0] == value[2] ? "width" : "height");
+		return failf(c->err, c->errlen, c->name, c->line, "box: zero %s (X0 == X1 or Y0 == Y1)",
+		             value[0] == value[2] ? "width" : "height");
 	if (item == ITEM_WALL && value[0] == value[2] && value[1] == value[3])
-		return failf(c->err, c->errlen, c->name, c->line,
-		             "wall: zero length (both ends at %g, %g)", value[0], value[1]);
+		return failf(c->err, c->errlen, c->name, c->line, "wall: zero length (both ends at %g, %g)",
+		             value[0], value[1]);
 	int obstacle;
 	if (item == ITEM_CIRCLE)
 		obstacle = world_add_circle(w, value[0], value[1], value[2]);
@@ -713,7 +721,7 @@ static int add_obstacle(parse_ctx_t *c, int item, const double value[MAX_FIELDS]
 		obstacle = world_add_box(w, value[0], value[1], value[2], value[3]);
 	else
 		obstacle = world_add_wall(w, value[0], value[1], value[2], value[3],
-		                     fields > 4 ? value[4] : WORLD_WALL_THICK_DEFAULT_CM);
+		                          fields > 4 ? value[4] : WORLD_WALL_THICK_DEFAULT_CM);
 	if (obstacle < 0) /* only out of memory, after the checks above */
 		return failf(c->err, c->errlen, c->name, c->line, "%s: out of memory", items[item].keyword);
 	w->obs[obstacle].line = c->line;
@@ -816,8 +824,8 @@ static int parse_line(parse_ctx_t *c, const char *raw, size_t len)
 	return parse_item(c, tok, n);
 }
 
-int world_parse(world_t *w, const char *name, const char *text, size_t len,
-                char *err, size_t errlen)
+int world_parse(world_t *w, const char *name, const char *text, size_t len, char *err,
+                size_t errlen)
 {
 	world_free(w);
 	world_init(w, name);
@@ -834,9 +842,11 @@ int world_parse(world_t *w, const char *name, const char *text, size_t len,
 	world_reindex(w);
 	int last = c.line > 0 ? c.line : 1;
 	if (!w->has_start)
-		return failf(err, errlen, w->name, last, "no start line (start X Y HEADING is required once)");
+		return failf(err, errlen, w->name, last,
+		             "no start line (start X Y HEADING is required once)");
 	if (!w->has_goal)
-		return failf(err, errlen, w->name, last, "no goal line (goal X Y [TOLERANCE] is required once)");
+		return failf(err, errlen, w->name, last,
+		             "no goal line (goal X Y [TOLERANCE] is required once)");
 	return world_check(w, err, errlen);
 }
 
@@ -925,7 +935,9 @@ const char *world_surface_words(unsigned surface, char *buf, size_t size)
 	static const struct {
 		unsigned bit;
 		const char *word;
-	} words[] = { { WORLD_SURF_ROUGH, "rough" }, { WORLD_SURF_DARK, "dark" }, { WORLD_SURF_GLASS, "glass" } };
+	} words[] = { { WORLD_SURF_ROUGH, "rough" },
+		          { WORLD_SURF_DARK, "dark" },
+		          { WORLD_SURF_GLASS, "glass" } };
 	size_t o = 0;
 	if (size == 0)
 		return buf;

@@ -53,22 +53,18 @@
 
 /* Obstacles a world may hold: not a limit a real world meets (a floor plan of a whole
  * building is a few ten thousand rectangles), a guard against absurd input (about 200 MB). */
-#define WORLD_MAX_OBSTACLES   1000000
-#define WORLD_MAX_LINE        512        /* characters a line may hold (without "\n") */
-#define WORLD_MAX_FILE_BYTES  (64L << 20) /* world files larger than 64 MiB are refused */
-#define WORLD_COORD_LIMIT_CM  10000.0    /* |coordinate| limit (100 m) */
-#define WORLD_SIZE_LIMIT_CM   5000.0     /* radius, wall thickness and tolerance limit */
-#define WORLD_HEADING_LIMIT_DEG 360.0    /* |heading| limit */
-#define WORLD_GOAL_TOL_DEFAULT_CM 10.0
+#define WORLD_MAX_OBSTACLES         1000000
+#define WORLD_MAX_LINE              512         /* characters a line may hold (without "\n") */
+#define WORLD_MAX_FILE_BYTES        (64L << 20) /* world files larger than 64 MiB are refused */
+#define WORLD_COORD_LIMIT_CM        10000.0     /* |coordinate| limit (100 m) */
+#define WORLD_SIZE_LIMIT_CM         5000.0      /* radius, wall thickness and tolerance limit */
+#define WORLD_HEADING_LIMIT_DEG     360.0       /* |heading| limit */
+#define WORLD_GOAL_TOL_DEFAULT_CM   10.0
 #define WORLD_WALL_THICK_DEFAULT_CM 2.0
-#define WORLD_BODY_RADIUS_CM  (ROBOT_BODY_RADIUS_MM / 10.0)
-#define WORLD_ERR_MAX         512        /* a buffer this size holds any error message */
+#define WORLD_BODY_RADIUS_CM        (ROBOT_BODY_RADIUS_MM / 10.0)
+#define WORLD_ERR_MAX               512 /* a buffer this size holds any error message */
 
-typedef enum {
-	WORLD_CIRCLE = 0,
-	WORLD_BOX = 1,
-	WORLD_WALL = 2
-} world_kind_t;
+typedef enum { WORLD_CIRCLE = 0, WORLD_BOX = 1, WORLD_WALL = 2 } world_kind_t;
 
 /* Surface bits of an obstacle (0: smooth, neither dark nor glass). */
 #define WORLD_SURF_ROUGH 0x1u
@@ -77,39 +73,39 @@ typedef enum {
 
 typedef struct {
 	world_kind_t kind;
-	int line;                  /* source line (0: added by program) */
-	unsigned surface;          /* WORLD_SURF_* bits */
-	int from_map;              /* 1: a rectangle of the map of that line */
+	int line;         /* source line (0: added by program) */
+	unsigned surface; /* WORLD_SURF_* bits */
+	int from_map;     /* 1: a rectangle of the map of that line */
 	/* As given (box corners normalised so that x0 < x1, y0 < y1): */
-	double cx, cy, r;          /* circle: centre and radius */
-	double x0, y0, x1, y1;     /* box corners, or wall endpoints */
-	double thick;              /* wall thickness */
+	double cx, cy, r;      /* circle: centre and radius */
+	double x0, y0, x1, y1; /* box corners, or wall endpoints */
+	double thick;          /* wall thickness */
 	/* Derived by world_add_*(): */
-	int n;                     /* polygon vertices: 4 for box and wall, 0 for a circle */
-	geom_vec_t v[4];           /* CCW */
-	double bb[4];              /* bounding box: min x, min y, max x, max y */
+	int n;           /* polygon vertices: 4 for box and wall, 0 for a circle */
+	geom_vec_t v[4]; /* CCW */
+	double bb[4];    /* bounding box: min x, min y, max x, max y */
 } world_obstacle_t;
 
 /* A moving obstacle (world_mover.h has its motion and queries). Not part of obs[]: the
  * index, the planner and everything static never see it. */
-#define WORLD_MOVER_MAX_POINTS 32        /* points of a track */
-#define WORLD_MAX_MOVERS       1000      /* a guard: each query tests every mover */
+#define WORLD_MOVER_MAX_POINTS       32   /* points of a track */
+#define WORLD_MAX_MOVERS             1000 /* a guard: each query tests every mover */
 #define WORLD_MOVER_SPEED_LIMIT_CM_S 1000.0
 
 typedef struct {
-	int line;                  /* source line (0: added by program) */
-	unsigned surface;          /* WORLD_SURF_* bits */
-	double r;                  /* disc radius, cm */
-	double speed;              /* cm/s along the track, > 0 */
-	int n;                     /* track points, 2..WORLD_MOVER_MAX_POINTS */
+	int line;         /* source line (0: added by program) */
+	unsigned surface; /* WORLD_SURF_* bits */
+	double r;         /* disc radius, cm */
+	double speed;     /* cm/s along the track, > 0 */
+	int n;            /* track points, 2..WORLD_MOVER_MAX_POINTS */
 	geom_vec_t p[WORLD_MOVER_MAX_POINTS];
 	/* Derived by world_add_mover(): */
 	double at[WORLD_MOVER_MAX_POINTS]; /* track length from p[0] to p[k] */
-	double bb[4];              /* bounding box of everywhere the disc goes */
+	double bb[4];                      /* bounding box of everywhere the disc goes */
 } world_mover_t;
 
 typedef struct {
-	double x, y, heading_deg;  /* start pose */
+	double x, y, heading_deg; /* start pose */
 	double goal_x, goal_y, goal_tol;
 	int has_start, has_goal;
 	int start_line, goal_line; /* source lines (0: set by program) */
@@ -120,9 +116,9 @@ typedef struct {
 	struct world_index *index; /* over obs[0..n_indexed-1] (world_index.h), or NULL */
 	int n_indexed;
 	int n_movers;
-	world_mover_t *movers;     /* movers[0..n_movers-1], owned (world_free()) */
+	world_mover_t *movers; /* movers[0..n_movers-1], owned (world_free()) */
 	int cap_movers;
-	char name[256];            /* file name, for messages and pictures */
+	char name[256]; /* file name, for messages and pictures */
 } world_t;
 
 /* Makes w an empty world: no start, no goal, no obstacles, body radius from robot.h, the
@@ -156,8 +152,8 @@ int world_check(const world_t *w, char *err, size_t errlen);
 
 /* Parses a world file held in text[0..len-1] (need not be NUL-terminated); name is used in
  * messages. Returns 0 with *w filled and checked, or -1 with "NAME:LINE: what" in err. */
-int world_parse(world_t *w, const char *name, const char *text, size_t len,
-                char *err, size_t errlen);
+int world_parse(world_t *w, const char *name, const char *text, size_t len, char *err,
+                size_t errlen);
 /* Reads and parses the file at path; as world_parse(), with "PATH: cannot open" etc. */
 int world_load(world_t *w, const char *path, char *err, size_t errlen);
 /* Reads the whole regular file at path (at most limit bytes) into *data (malloc'd, one NUL
@@ -193,7 +189,7 @@ const char *world_surface_words(unsigned surface, char *buf, size_t size);
 /* Writes "NAME:LINE: " ("NAME: " for line 0) and the message into err (may be NULL);
  * returns -1, so that a refusal is one statement: return world_errorf(...). */
 int world_errorf(char *err, size_t errlen, const char *name, int line, const char *fmt, ...)
-	PRINTF_LIKE(5, 6);
+		PRINTF_LIKE(5, 6);
 /* s[0..len-1] (up to a NUL) made safe to quote in a message, into buf: at most 24
  * characters ("..." after), bytes outside printable ASCII as \xNN. Returns buf. */
 const char *world_quote(const char *s, size_t len, char *buf, size_t size);

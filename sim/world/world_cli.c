@@ -14,15 +14,34 @@
 #include "link_config.h"
 #include "world/world.h"
 
-enum opt_kind { O_FILE, O_SEED, O_TIMEOUT, O_NOISE, O_DROPOUT, O_DEAD, O_STUCK, O_FAIL_AT,
-                O_PTY, O_GDB, O_IR, O_IR_DEAD, O_IR_STUCK, O_PROFILE, O_ROBOT_SEED, O_TEMP,
-                O_FLAG_ROBOT_INFO, O_FLAG_CPU_TASKS, O_FLAG_LIFTED, O_FLAG_UART_END };
+enum opt_kind {
+	O_FILE,
+	O_SEED,
+	O_TIMEOUT,
+	O_NOISE,
+	O_DROPOUT,
+	O_DEAD,
+	O_STUCK,
+	O_FAIL_AT,
+	O_PTY,
+	O_GDB,
+	O_IR,
+	O_IR_DEAD,
+	O_IR_STUCK,
+	O_PROFILE,
+	O_ROBOT_SEED,
+	O_TEMP,
+	O_FLAG_ROBOT_INFO,
+	O_FLAG_CPU_TASKS,
+	O_FLAG_LIFTED,
+	O_FLAG_UART_END
+};
 
 typedef struct {
-	const char *name;            /* without the leading "--" */
+	const char *name; /* without the leading "--" */
 	enum opt_kind kind;
-	const char *meta;            /* what the value is, for messages */
-	size_t off;                  /* O_FILE: offset of the const char * in world_cli_t */
+	const char *meta; /* what the value is, for messages */
+	size_t off;       /* O_FILE: offset of the const char * in world_cli_t */
 } opt_t;
 
 /* Braced initialiser: clang-format would lay its braces out as a block. */
@@ -66,8 +85,7 @@ static const opt_t opts[] = {
 };
 #define N_OPTS ((int)(sizeof opts / sizeof opts[0]))
 
-static int usage_error(char *err, size_t errlen, const char *fmt, ...)
-	PRINTF_LIKE(3, 4);
+static int usage_error(char *err, size_t errlen, const char *fmt, ...) PRINTF_LIKE(3, 4);
 
 static int usage_error(char *err, size_t errlen, const char *fmt, ...)
 {
@@ -104,15 +122,16 @@ static int parse_sensors(const char *name, const char *v, int count, unsigned *m
 	for (;;) {
 		size_t len = strcspn(p, ",");
 		if (len == 0)
-			return usage_error(err, errlen, "--%s: empty item in '%s' (want I[,J...], sensors 0..%d)",
-			                   name, v, count - 1);
+			return usage_error(err, errlen,
+			                   "--%s: empty item in '%s' (want I[,J...], sensors 0..%d)", name, v,
+			                   count - 1);
 		size_t digits = strspn(p, "0123456789");
 		if (digits != len)
 			return usage_error(err, errlen, "--%s: '%.*s' is not a sensor index (0..%d)", name,
 			                   (int)len, p, count - 1);
 		if (len > 1 || *p - '0' >= count)
-			return usage_error(err, errlen, "--%s: sensor %.*s is outside 0..%d", name, (int)len,
-			                   p, count - 1);
+			return usage_error(err, errlen, "--%s: sensor %.*s is outside 0..%d", name, (int)len, p,
+			                   count - 1);
 		unsigned bit = 1u << (*p - '0');
 		if (m & bit)
 			return usage_error(err, errlen, "--%s: sensor %c listed twice", name, *p);
@@ -153,7 +172,8 @@ static int apply(world_cli_t *o, const opt_t *op, const char *v, char *err, size
 			                   (unsigned long long)UINT64_MAX);
 		return 0;
 	case O_TIMEOUT:
-		return parse_range(op->name, v, 0.0, 1, WORLD_CLI_TIMEOUT_MAX_S, &o->timeout_s, err, errlen);
+		return parse_range(op->name, v, 0.0, 1, WORLD_CLI_TIMEOUT_MAX_S, &o->timeout_s, err,
+		                   errlen);
 	case O_NOISE:
 		return parse_range(op->name, v, 0.0, 0, WORLD_CLI_NOISE_MAX_CM, &o->noise_cm, err, errlen);
 	case O_DROPOUT:
@@ -172,7 +192,8 @@ static int apply(world_cli_t *o, const opt_t *op, const char *v, char *err, size
 	case O_IR_STUCK:
 		return parse_sensors(op->name, v, IR_COUNT, &o->ir_stuck_mask, err, errlen);
 	case O_FAIL_AT:
-		return parse_range(op->name, v, 0.0, 0, WORLD_CLI_TIMEOUT_MAX_S, &o->fail_at_s, err, errlen);
+		return parse_range(op->name, v, 0.0, 0, WORLD_CLI_TIMEOUT_MAX_S, &o->fail_at_s, err,
+		                   errlen);
 	case O_PTY:
 		o->pty = 1;
 		return 0;
@@ -196,7 +217,8 @@ static int apply(world_cli_t *o, const opt_t *op, const char *v, char *err, size
 			                   (unsigned long long)UINT64_MAX);
 		return 0;
 	case O_TEMP:
-		return parse_range(op->name, v, WORLD_CLI_TEMP_MIN_C, 0, WORLD_CLI_TEMP_MAX_C, &o->temp_c, err, errlen);
+		return parse_range(op->name, v, WORLD_CLI_TEMP_MIN_C, 0, WORLD_CLI_TEMP_MAX_C, &o->temp_c,
+		                   err, errlen);
 	case O_FLAG_ROBOT_INFO:
 		o->robot_info = 1;
 		return 0;
@@ -237,8 +259,8 @@ static int find_option(const char *name, size_t nlen)
 
 /* One "--name", "--name=value" or "--name value" at argv[*i] (*i moves past a separate
  * value); given counts each option's uses. 0 or WORLD_EXIT_USAGE with the reason in err. */
-static int read_option(world_cli_t *o, int argc, char *const argv[], int *i, int given[N_OPTS], char *err,
-                       size_t errlen)
+static int read_option(world_cli_t *o, int argc, char *const argv[], int *i, int given[N_OPTS],
+                       char *err, size_t errlen)
 {
 	const char *name = argv[*i] + 2, *equals = strchr(name, '=');
 	size_t name_len = equals ? (size_t)(equals - name) : strlen(name);
@@ -246,10 +268,11 @@ static int read_option(world_cli_t *o, int argc, char *const argv[], int *i, int
 	if (k == N_OPTS) {
 		if (name_len == 4 && strncmp(name, "help", 4) == 0)
 			return usage_error(err, errlen, "--help takes no value");
-		return usage_error(err, errlen, "unknown option '--%.*s' (see --help)", (int)name_len, name);
+		return usage_error(err, errlen, "unknown option '--%.*s' (see --help)", (int)name_len,
+		                   name);
 	}
 	const opt_t *opt = &opts[k];
-	if (!opt->meta) {                 /* a flag */
+	if (!opt->meta) { /* a flag */
 		if (equals)
 			return usage_error(err, errlen, "--%s takes no value", opt->name);
 		if (given[k]++)
@@ -265,8 +288,8 @@ static int read_option(world_cli_t *o, int argc, char *const argv[], int *i, int
 			return usage_error(err, errlen, "--%s needs a value (%s)", opt->name, opt->meta);
 		value = argv[++*i];
 		if (value[0] == '-' && value[1] == '-')
-			return usage_error(err, errlen, "--%s needs a value (%s), got option '%s'",
-			                   opt->name, opt->meta, value);
+			return usage_error(err, errlen, "--%s needs a value (%s), got option '%s'", opt->name,
+			                   opt->meta, value);
 	}
 	if (!*value)
 		return usage_error(err, errlen, "--%s: empty value (want %s)", opt->name, opt->meta);
@@ -300,9 +323,11 @@ static int check_combination(const world_cli_t *o, char *err, size_t errlen)
 		return usage_error(err, errlen, "sensor %d is both --dead and --stuck", lowest_bit(both));
 	both = o->ir_dead_mask & o->ir_stuck_mask;
 	if (both)
-		return usage_error(err, errlen, "ranger %d is both --ir-dead and --ir-stuck", lowest_bit(both));
+		return usage_error(err, errlen, "ranger %d is both --ir-dead and --ir-stuck",
+		                   lowest_bit(both));
 	if (o->ir == 0 && (o->ir_dead_mask | o->ir_stuck_mask))
-		return usage_error(err, errlen, "--ir-dead and --ir-stuck need the rangers (--ir off given)");
+		return usage_error(err, errlen,
+		                   "--ir-dead and --ir-stuck need the rangers (--ir off given)");
 	return 0;
 }
 
@@ -593,8 +618,8 @@ typedef struct {
 	int lineno;
 	char *err;
 	size_t errlen;
-	double last_at;    /* the last "@SECONDS" time (-1: none yet) */
-	int timed;         /* a timed line was seen: every later one must be */
+	double last_at; /* the last "@SECONDS" time (-1: none yet) */
+	int timed;      /* a timed line was seen: every later one must be */
 } uart_reader_t;
 
 /* When a line is sent: at at_s, at_s after the previous one, or when the robot sends a line
@@ -613,7 +638,8 @@ static int read_when_prefix(const uart_reader_t *reader, char **text, uart_timin
 	int quoted = at[0] == '"';
 	char *close = quoted ? strchr(at + 1, '"') : at + strcspn(at, " ");
 	if (!close || close == at + quoted || (quoted && close[1] != '\0' && close[1] != ' '))
-		return usage_error(reader->err, reader->errlen, "%s:%d: expected \"@when PREFIX text\" (the start "
+		return usage_error(reader->err, reader->errlen,
+		                   "%s:%d: expected \"@when PREFIX text\" (the start "
 		                   "of a line the robot sends, e.g. ev=reached or \"ok status\")",
 		                   reader->path, reader->lineno);
 	timing->when = WORLD_UART_WHEN;
@@ -636,8 +662,8 @@ static int read_timing(uart_reader_t *reader, char **text, char *line_end, uart_
 	timing->awaits = NULL;
 	if ((*text)[0] != '@') {
 		if (reader->timed)
-			return usage_error(reader->err, reader->errlen, "%s:%d: untimed line after a timed one", reader->path,
-			                   reader->lineno);
+			return usage_error(reader->err, reader->errlen, "%s:%d: untimed line after a timed one",
+			                   reader->path, reader->lineno);
 		return 0;
 	}
 	char *space = strchr(*text, ' ');
@@ -653,13 +679,17 @@ static int read_timing(uart_reader_t *reader, char **text, char *line_end, uart_
 		timing->when = WORLD_UART_AFTER;
 		if (world_parse_number(cond + 1, &timing->at_s) != WORLD_NUM_OK || timing->at_s < 0 ||
 		    cond[1] == '+' || cond[1] == '-')
-			return usage_error(reader->err, reader->errlen, "%s:%d: expected \"@+SECONDS text\" (a wait of "
-			                   "SECONDS >= 0)", reader->path, reader->lineno);
+			return usage_error(reader->err, reader->errlen,
+			                   "%s:%d: expected \"@+SECONDS text\" (a wait of "
+			                   "SECONDS >= 0)",
+			                   reader->path, reader->lineno);
 	} else {
 		if (world_parse_number(cond, &timing->at_s) != WORLD_NUM_OK || timing->at_s < 0 ||
 		    timing->at_s < reader->last_at)
-			return usage_error(reader->err, reader->errlen, "%s:%d: expected \"@SECONDS text\" with times in "
-			                   "order", reader->path, reader->lineno);
+			return usage_error(reader->err, reader->errlen,
+			                   "%s:%d: expected \"@SECONDS text\" with times in "
+			                   "order",
+			                   reader->path, reader->lineno);
 		reader->last_at = timing->at_s;
 	}
 	reader->timed = 1;
@@ -671,12 +701,14 @@ static int store_uart_line(world_uart_script_t *s, size_t *cap, const uart_reade
                            const uart_timing_t *timing, const char *text, size_t len)
 {
 	if (add_uart_line(s, cap, timing->at_s, text, len) != 0)
-		return usage_error(reader->err, reader->errlen, "%s:%d: out of memory", reader->path, reader->lineno);
+		return usage_error(reader->err, reader->errlen, "%s:%d: out of memory", reader->path,
+		                   reader->lineno);
 	world_uart_line_t *line = &s->lines[s->n - 1];
 	line->when = timing->when;
 	line->wait_only = timing->when != WORLD_UART_AT && len == 0;
 	if (timing->awaits && !(line->awaits = strdup(timing->awaits)))
-		return usage_error(reader->err, reader->errlen, "%s:%d: out of memory", reader->path, reader->lineno);
+		return usage_error(reader->err, reader->errlen, "%s:%d: out of memory", reader->path,
+		                   reader->lineno);
 	return 0;
 }
 
@@ -697,13 +729,15 @@ int world_uart_load(world_uart_script_t *s, const char *path, char *err, size_t 
 		while (end < size && buf[end] != '\n' && buf[end] != '\0')
 			end++;
 		if (end < size && buf[end] == '\0') {
-			rc = usage_error(err, errlen, "%s:%d: NUL byte: a --uart script is text lines "
-			                 "(a binary file?)", path, reader.lineno);
+			rc = usage_error(err, errlen,
+			                 "%s:%d: NUL byte: a --uart script is text lines "
+			                 "(a binary file?)",
+			                 path, reader.lineno);
 			break;
 		}
 		size_t next = end < size ? end + 1 : end;
 		if (end > at && buf[end - 1] == '\r')
-			end--;                              /* a CRLF line end */
+			end--; /* a CRLF line end */
 		buf[end] = '\0';
 		char *text = buf + at;
 		uart_timing_t timing;
@@ -721,15 +755,19 @@ int world_uart_load(world_uart_script_t *s, const char *path, char *err, size_t 
 int world_cli_check_link(const world_t *w, char *err, size_t errlen)
 {
 	if (w->goal_tol < LINK_GOAL_TOL_MIN_CM || w->goal_tol > LINK_GOAL_TOL_MAX_CM)
-		return usage_error(err, errlen, "%s:%d: goal tolerance %g cm: the robot's goal command "
-		                   "takes %d..%d cm", w->name, w->goal_line, w->goal_tol,
-		                   LINK_GOAL_TOL_MIN_CM, LINK_GOAL_TOL_MAX_CM);
+		return usage_error(err, errlen,
+		                   "%s:%d: goal tolerance %g cm: the robot's goal command "
+		                   "takes %d..%d cm",
+		                   w->name, w->goal_line, w->goal_tol, LINK_GOAL_TOL_MIN_CM,
+		                   LINK_GOAL_TOL_MAX_CM);
 	const double xy[4] = { w->x, w->y, w->goal_x, w->goal_y };
 	for (int i = 0; i < 4; i++)
 		if (fabs(xy[i]) > LINK_COORD_MAX_CM)
-			return usage_error(err, errlen, "%s:%d: %s %g cm: the robot's %s command takes "
-			                   "-%d..%d cm", w->name, i < 2 ? w->start_line : w->goal_line,
-			                   i % 2 ? "y" : "x", xy[i], i < 2 ? "pose" : "goal",
-			                   LINK_COORD_MAX_CM, LINK_COORD_MAX_CM);
+			return usage_error(err, errlen,
+			                   "%s:%d: %s %g cm: the robot's %s command takes "
+			                   "-%d..%d cm",
+			                   w->name, i < 2 ? w->start_line : w->goal_line, i % 2 ? "y" : "x",
+			                   xy[i], i < 2 ? "pose" : "goal", LINK_COORD_MAX_CM,
+			                   LINK_COORD_MAX_CM);
 	return 0;
 }

@@ -52,62 +52,62 @@ enum {
 	WORLD_EXIT_REACHED = 0,
 	WORLD_EXIT_COLLISION = 1,
 	WORLD_EXIT_TIMEOUT = 2,
-	WORLD_EXIT_USAGE = 3,     /* bad command line or bad world file */
+	WORLD_EXIT_USAGE = 3, /* bad command line or bad world file */
 	/* Runs that end early (the firmware's own verdicts) and runs ended by the user. */
-	WORLD_EXIT_UNREACHABLE = 4,   /* the firmware reported the goal unreachable */
-	WORLD_EXIT_STOPPED = 5,       /* the firmware stopped for good on a fault */
-	WORLD_EXIT_INTERRUPTED = 130  /* Ctrl-C (128 + SIGINT, the shells' convention) */
+	WORLD_EXIT_UNREACHABLE = 4,  /* the firmware reported the goal unreachable */
+	WORLD_EXIT_STOPPED = 5,      /* the firmware stopped for good on a fault */
+	WORLD_EXIT_INTERRUPTED = 130 /* Ctrl-C (128 + SIGINT, the shells' convention) */
 };
 
-#define WORLD_CLI_SEED_DEFAULT     1u
-#define WORLD_CLI_TIMEOUT_DEFAULT_S 120.0
-#define WORLD_CLI_TIMEOUT_MAX_S    3600.0
-#define WORLD_CLI_NOISE_MAX_CM     100.0
-#define WORLD_CLI_SENSORS          5
-#define WORLD_CLI_FIRMWARE_DEFAULT "build/avr/robot.elf"
-#define WORLD_CLI_PTY_TIMEOUT_DEFAULT_S 3600.0  /* --pty without --timeout: an hour at the desk */
+#define WORLD_CLI_SEED_DEFAULT          1u
+#define WORLD_CLI_TIMEOUT_DEFAULT_S     120.0
+#define WORLD_CLI_TIMEOUT_MAX_S         3600.0
+#define WORLD_CLI_NOISE_MAX_CM          100.0
+#define WORLD_CLI_SENSORS               5
+#define WORLD_CLI_FIRMWARE_DEFAULT      "build/avr/robot.elf"
+#define WORLD_CLI_PTY_TIMEOUT_DEFAULT_S 3600.0 /* --pty without --timeout: an hour at the desk */
 
 /* Physics profiles (--profile). */
 typedef enum {
-	WORLD_PROFILE_IDEAL = 0,   /* exact cones, identical motors, no slip, no sag */
-	WORLD_PROFILE_REAL,        /* calibrated sensors and drive (the default) */
-	WORLD_PROFILE_HARSH        /* the worst plausible robot and room */
+	WORLD_PROFILE_IDEAL = 0, /* exact cones, identical motors, no slip, no sag */
+	WORLD_PROFILE_REAL,      /* calibrated sensors and drive (the default) */
+	WORLD_PROFILE_HARSH      /* the worst plausible robot and room */
 } world_profile_t;
 #define WORLD_CLI_ROBOT_SEED_DEFAULT 1u
-#define WORLD_CLI_TEMP_DEFAULT_C   20.0
-#define WORLD_CLI_TEMP_MIN_C       (-40.0)
-#define WORLD_CLI_TEMP_MAX_C       85.0
+#define WORLD_CLI_TEMP_DEFAULT_C     20.0
+#define WORLD_CLI_TEMP_MIN_C         (-40.0)
+#define WORLD_CLI_TEMP_MAX_C         85.0
 
 typedef struct {
-	const char *world;                 /* WORLD (always set after a successful parse) */
-	const char *svg, *csv, *vcd;       /* NULL when not given */
+	const char *world;           /* WORLD (always set after a successful parse) */
+	const char *svg, *csv, *vcd; /* NULL when not given */
 	const char *uart, *uart_log;
-	const char *firmware;              /* NULL: use world_cli_default_firmware() */
-	const char *eeprom;                /* --eeprom FILE, NULL when not given */
+	const char *firmware; /* NULL: use world_cli_default_firmware() */
+	const char *eeprom;   /* --eeprom FILE, NULL when not given */
 	uint64_t seed;
 	double timeout_s;
 	double noise_cm;
 	double dropout;
-	unsigned dead_mask, stuck_mask;    /* bit i: sensor i */
-	double fail_at_s;                  /* when the dead/stuck sensors fail (0: from the start) */
-	world_profile_t profile;           /* --profile (default real) */
-	uint64_t robot_seed;               /* --robot-seed */
-	double temp_c;                     /* --temp */
-	int robot_info;                    /* --robot-info given */
-	int cpu_tasks;                     /* --cpu-tasks given */
-	int help;                          /* --help given: print usage, exit 0 */
+	unsigned dead_mask, stuck_mask; /* bit i: sensor i */
+	double fail_at_s;               /* when the dead/stuck sensors fail (0: from the start) */
+	world_profile_t profile;        /* --profile (default real) */
+	uint64_t robot_seed;            /* --robot-seed */
+	double temp_c;                  /* --temp */
+	int robot_info;                 /* --robot-info given */
+	int cpu_tasks;                  /* --cpu-tasks given */
+	int help;                       /* --help given: print usage, exit 0 */
 	/* The desk: the robot on a terminal, in a debugger, replayed in a browser. */
-	int pty;                           /* --pty given */
-	unsigned gdb_port;                 /* --gdb PORT (0: no debugger) */
-	const char *html;                  /* --html FILE (NULL when not given) */
-	int timeout_given;                 /* --timeout was given (--pty's default differs) */
+	int pty;           /* --pty given */
+	unsigned gdb_port; /* --gdb PORT (0: no debugger) */
+	const char *html;  /* --html FILE (NULL when not given) */
+	int timeout_given; /* --timeout was given (--pty's default differs) */
 	/* The infrared rangers. */
 	/* --ir: 1 on, 0 off, -1 not given (on when the firmware has rangers) */
 	int ir;
 	unsigned ir_dead_mask, ir_stuck_mask; /* bit k: ranger k (fail as --fail-at says) */
 	/* Calibration at the desk: wheels off the ground, a script that ends the run. */
-	int lifted;                        /* --lifted given */
-	int uart_end;                      /* --uart-end given */
+	int lifted;   /* --lifted given */
+	int uart_end; /* --uart-end given */
 } world_cli_t;
 
 /* Parses argv[1..argc-1] into *o (defaults first). Returns 0 (check o->help), or
@@ -124,9 +124,9 @@ typedef enum {
 	WORLD_RESULT_REACHED = 0,
 	WORLD_RESULT_COLLISION = 1,
 	WORLD_RESULT_TIMEOUT = 2,
-	WORLD_RESULT_UNREACHABLE = 3,  /* ev=unreachable on the link */
-	WORLD_RESULT_STOPPED = 4,      /* ev=fault or ev=blocked, then no motion for 5 s */
-	WORLD_RESULT_INTERRUPTED = 5,  /* Ctrl-C (SIGINT) or SIGTERM */
+	WORLD_RESULT_UNREACHABLE = 3, /* ev=unreachable on the link */
+	WORLD_RESULT_STOPPED = 4,     /* ev=fault or ev=blocked, then no motion for 5 s */
+	WORLD_RESULT_INTERRUPTED = 5, /* Ctrl-C (SIGINT) or SIGTERM */
 	/* A mover ran into the robot while the robot was not moving toward it (world_mover.h):
 	 * a contact, exit WORLD_EXIT_COLLISION, but not the robot's doing. */
 	WORLD_RESULT_HIT_WHILE_STOPPED = 6
@@ -134,10 +134,10 @@ typedef enum {
 
 typedef struct {
 	world_result_t result;
-	double time_s;            /* simulated time at the end of the run */
-	double path_cm;           /* length of the body centre's trajectory */
-	double shortest_cm;       /* path.h length; not finite (INFINITY/NAN) when no path */
-	double min_clearance_cm;  /* least clearance over the run; INFINITY: no obstacle */
+	double time_s;           /* simulated time at the end of the run */
+	double path_cm;          /* length of the body centre's trajectory */
+	double shortest_cm;      /* path.h length; not finite (INFINITY/NAN) when no path */
+	double min_clearance_cm; /* least clearance over the run; INFINITY: no obstacle */
 } world_summary_t;
 
 /* "ideal", "real", "harsh". */
@@ -161,8 +161,8 @@ int world_summary_format(char *buf, size_t size, const world_summary_t *s);
 
 /* When a line of a --uart script is due. */
 typedef enum {
-	WORLD_UART_AT = 0,        /* at simulated time at_s ("@T text"; at_s < 0: right after boot) */
-	WORLD_UART_AFTER,         /* at_s seconds after the line before it was due ("@+S text") */
+	WORLD_UART_AT = 0, /* at simulated time at_s ("@T text"; at_s < 0: right after boot) */
+	WORLD_UART_AFTER,  /* at_s seconds after the line before it was due ("@+S text") */
 	/* once the robot sends a line that begins with `awaits`, after the line before it was due
 	 * ("@when PREFIX text") */
 	WORLD_UART_WHEN
@@ -171,11 +171,11 @@ typedef enum {
 /* One line of a --uart script. */
 typedef struct {
 	double at_s;
-	char *text;               /* without its line end; may hold any byte but NUL */
+	char *text; /* without its line end; may hold any byte but NUL */
 	size_t len;
 	world_uart_when_t when;
-	char *awaits;             /* WORLD_UART_WHEN: the prefix awaited (else NULL) */
-	int wait_only;            /* "@+S" or "@when PREFIX" with nothing after: a pure wait */
+	char *awaits;  /* WORLD_UART_WHEN: the prefix awaited (else NULL) */
+	int wait_only; /* "@+S" or "@when PREFIX" with nothing after: a pure wait */
 } world_uart_line_t;
 
 typedef struct {

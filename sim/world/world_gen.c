@@ -16,8 +16,8 @@
 #include "world/world_mover.h"
 #include "world/world_query.h"
 
-#define PLACE_TRIES 200
-#define FIELD_PLACE_TRIES 20000   /* a field holds exactly its number of obstacles */
+#define PLACE_TRIES       200
+#define FIELD_PLACE_TRIES 20000 /* a field holds exactly its number of obstacles */
 
 typedef struct {
 	double w, h;                 /* field size, cm */
@@ -124,8 +124,8 @@ static int fits(const world_t *w, int k, const level_t *lv, double x0, double y0
 		return 0;
 	/* Only obstacles whose boxes come within the gap can be nearer than it. */
 	gap_ctx_t c = { w, k, lv->gap };
-	world_region_t r = world_region_box(o->bb[0] - lv->gap, o->bb[1] - lv->gap,
-	                                    o->bb[2] + lv->gap, o->bb[3] + lv->gap);
+	world_region_t r = world_region_box(o->bb[0] - lv->gap, o->bb[1] - lv->gap, o->bb[2] + lv->gap,
+	                                    o->bb[3] + lv->gap);
 	return !world_near(w, &r, visit_too_near, &c);
 }
 
@@ -171,7 +171,8 @@ static void draw_field(world_t *w, world_rng_t *r, const level_t *lv)
 	world_set_goal(w, q(half - 30), 0.0, WORLD_GOAL_TOL_DEFAULT_CM);
 	for (int k = 0; k < lv->n_min; k++)
 		for (int t = 0; t < FIELD_PLACE_TRIES; t++) {
-			geom_vec_t c = geom_v(world_rng_uniform(r, -half, half), world_rng_uniform(r, -half, half));
+			geom_vec_t c =
+					geom_v(world_rng_uniform(r, -half, half), world_rng_uniform(r, -half, half));
 			int idx = draw_obstacle(w, r, lv, c);
 			if (idx >= 0 && fits(w, idx, lv, -half, -half))
 				break;
@@ -215,7 +216,8 @@ static geom_vec_t at(const frame_t *f, double a, double b)
 	return geom_add(f->o, geom_add(geom_scale(f->u, a), geom_scale(f->v, b)));
 }
 
-static void fwall(world_t *w, const frame_t *f, double a0, double b0, double a1, double b1, double t)
+static void fwall(world_t *w, const frame_t *f, double a0, double b0, double a1, double b1,
+                  double t)
 {
 	geom_vec_t p = at(f, a0, b0), e = at(f, a1, b1);
 	add_wall(w, p.x, p.y, e.x, e.y, t);
@@ -247,8 +249,9 @@ static void draw_dense(world_t *w, world_rng_t *r)
 			prev_half = size / 2;
 			double cy = y + world_rng_uniform(r, -3, 3);
 			int idx = world_rng_uniform(r, 0, 1) < 0.5
-			              ? world_add_circle(w, q(x), q(cy), q(size / 2))
-			              : world_add_box(w, q(x - size / 2), q(cy - size / 2), q(x + size / 2), q(cy + size / 2));
+			                  ? world_add_circle(w, q(x), q(cy), q(size / 2))
+			                  : world_add_box(w, q(x - size / 2), q(cy - size / 2), q(x + size / 2),
+			                                  q(cy + size / 2));
 			level_t lv = { 440, h + 30, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 24.5 };
 			if (idx >= 0 && !fits(w, idx, &lv, -10, -10))
 				w->n_obstacles--;
@@ -264,9 +267,10 @@ static void draw_walls(world_t *w, world_rng_t *r)
 	start_goal(w, r, 40, world_rng_uniform(r, 150, 250), 470, gy);
 	int n = world_rng_int(r, 1, 2);
 	for (int i = 0; i < n; i++) {
-		double cx = n == 1 ? world_rng_uniform(r, 220, 280) : 170 + 160 * i + world_rng_uniform(r, -15, 15);
+		double cx = n == 1 ? world_rng_uniform(r, 220, 280)
+		                   : 170 + 160 * i + world_rng_uniform(r, -15, 15);
 		double tilt = world_rng_uniform(r, 20, 50) * (world_rng_int(r, 0, 1) ? 1 : -1);
-		frame_t f = frame(cx, 200, 90 + tilt);     /* a along the wall, b across it */
+		frame_t f = frame(cx, 200, 90 + tilt); /* a along the wall, b across it */
 		double off = world_rng_uniform(r, 100, 170) * (world_rng_int(r, 0, 1) ? 1 : -1);
 		double half = world_rng_uniform(r, 55, 75) / 2, len = 320, t = world_rng_uniform(r, 2, 5);
 		fwall(w, &f, -len, 0, off - half, 0, t);
@@ -312,7 +316,8 @@ static void draw_trap(world_t *w, world_rng_t *r)
 	default: { /* horseshoe: an arc of 10 walls, open toward the start */
 		double rad = world_rng_uniform(r, 60, 90), span = world_rng_uniform(r, 110, 140);
 		for (int k = 0; k < 10; k++) {
-			double a0 = (-span + 2 * span * k / 10) * GEOM_DEG, a1 = (-span + 2 * span * (k + 1) / 10) * GEOM_DEG;
+			double a0 = (-span + 2 * span * k / 10) * GEOM_DEG,
+				   a1 = (-span + 2 * span * (k + 1) / 10) * GEOM_DEG;
 			fwall(w, &f, rad * cos(a0) - rad, rad * sin(a0), rad * cos(a1) - rad, rad * sin(a1), t);
 		}
 		break;
@@ -329,12 +334,12 @@ static void draw_rooms(world_t *w, world_rng_t *r)
 		double x0 = 100, x1 = x0 + world_rng_uniform(r, 180, 240);
 		double y0 = 100, y1 = y0 + world_rng_uniform(r, 160, 220), yc = (y0 + y1) / 2;
 		double door = world_rng_uniform(r, 60, 80) / 2, dy = yc + world_rng_uniform(r, -30, 30);
-		start_goal(w, r, x1 - 50, yc + world_rng_uniform(r, -30, 30), x1 + world_rng_uniform(r, 70, 110),
-		           yc + world_rng_uniform(r, -40, 40));
-		add_wall(w, x1, y0, x1, y1, t);          /* the front wall, toward the goal */
+		start_goal(w, r, x1 - 50, yc + world_rng_uniform(r, -30, 30),
+		           x1 + world_rng_uniform(r, 70, 110), yc + world_rng_uniform(r, -40, 40));
+		add_wall(w, x1, y0, x1, y1, t); /* the front wall, toward the goal */
 		add_wall(w, x0, y1, x1, y1, t);
 		add_wall(w, x0, y0, x1, y0, t);
-		add_wall(w, x0, y0, x0, dy - door, t);   /* the back wall, with the door */
+		add_wall(w, x0, y0, x0, dy - door, t); /* the back wall, with the door */
 		add_wall(w, x0, dy + door, x0, y1, t);
 		return;
 	}
@@ -347,10 +352,14 @@ static void draw_rooms(world_t *w, world_rng_t *r)
 	seen[0] = 1;
 	while (top > 0) {
 		int k = stack[top - 1], cx = k % NX, cy = k / NX, nb[4], nn = 0;
-		if (cx > 0 && !seen[k - 1]) nb[nn++] = k - 1;
-		if (cx < NX - 1 && !seen[k + 1]) nb[nn++] = k + 1;
-		if (cy > 0 && !seen[k - NX]) nb[nn++] = k - NX;
-		if (cy < NY - 1 && !seen[k + NX]) nb[nn++] = k + NX;
+		if (cx > 0 && !seen[k - 1])
+			nb[nn++] = k - 1;
+		if (cx < NX - 1 && !seen[k + 1])
+			nb[nn++] = k + 1;
+		if (cy > 0 && !seen[k - NX])
+			nb[nn++] = k - NX;
+		if (cy < NY - 1 && !seen[k + NX])
+			nb[nn++] = k + NX;
 		if (nn == 0) {
 			top--;
 			continue;
@@ -375,7 +384,8 @@ static void draw_rooms(world_t *w, world_rng_t *r)
 	add_wall(w, ox, oy, ox, oy + NY * cell, t);
 	add_wall(w, ox + NX * cell, oy, ox + NX * cell, oy + NY * cell, t);
 	int sy = world_rng_int(r, 0, NY - 1), gyc = world_rng_int(r, 0, NY - 1);
-	start_goal(w, r, ox + cell / 2, oy + (sy + 0.5) * cell, ox + (NX - 0.5) * cell, oy + (gyc + 0.5) * cell);
+	start_goal(w, r, ox + cell / 2, oy + (sy + 0.5) * cell, ox + (NX - 0.5) * cell,
+	           oy + (gyc + 0.5) * cell);
 }
 
 /* Level 8: no path: the goal inside a closed ring (four walls, or posts closer than the
@@ -413,11 +423,21 @@ static void draw_structured(world_t *w, world_rng_t *r, int level)
 {
 	w->n_obstacles = 0;
 	switch (level) {
-	case 4: draw_dense(w, r); break;
-	case 5: draw_walls(w, r); break;
-	case 6: draw_trap(w, r); break;
-	case 7: draw_rooms(w, r); break;
-	default: draw_enclosed(w, r); break;
+	case 4:
+		draw_dense(w, r);
+		break;
+	case 5:
+		draw_walls(w, r);
+		break;
+	case 6:
+		draw_trap(w, r);
+		break;
+	case 7:
+		draw_rooms(w, r);
+		break;
+	default:
+		draw_enclosed(w, r);
+		break;
 	}
 }
 
@@ -477,8 +497,9 @@ int world_generate_field(world_t *w, uint64_t seed, int n, char *err, size_t err
 	snprintf(name, sizeof name, "gen-F%d-s%llu", n, (unsigned long long)seed);
 	if (generate(w, name, seed ^ (0x9E6C63D0676A9A99ull * (uint64_t)n), &lv, 1) == 0)
 		return 0;
-	return world_errorf(err, errlen, "world_generate_field", 0, "no feasible field for seed %llu, %d obstacles",
-	                    (unsigned long long)seed, n);
+	return world_errorf(err, errlen, "world_generate_field", 0,
+	                    "no feasible field for seed %llu, %d obstacles", (unsigned long long)seed,
+	                    n);
 }
 
 static int generate_movers(world_t *w, uint64_t seed, char *err, size_t errlen);
@@ -497,8 +518,9 @@ int world_generate(world_t *w, uint64_t seed, int level, char *err, size_t errle
 	if (level > WORLD_GEN_LEVEL_RANDOM_MAX ? generate_structured(w, name, stream, level) == 0
 	                                       : generate(w, name, stream, &levels[level - 1], 0) == 0)
 		return 0;
-	return world_errorf(err, errlen, "world_generate", 0, "no feasible world for seed %llu level %d",
-	                    (unsigned long long)seed, level);
+	return world_errorf(err, errlen, "world_generate", 0,
+	                    "no feasible world for seed %llu level %d", (unsigned long long)seed,
+	                    level);
 }
 
 /* ---- level 9: movers -------------------------------------------------------------------
@@ -511,7 +533,9 @@ int world_generate(world_t *w, uint64_t seed, int level, char *err, size_t errle
  * at the start first, and must be able to stop at the goal): its disc never comes within
  * 30 cm of the body at the start, 15 cm at the goal. */
 
-static const level_t movers_room = { 500, 400, 6, 10, 2, 0.60, 0.40, 10, 30, 15, 60, 0, 0, 0, 0, 45 };
+static const level_t movers_room = {
+	500, 400, 6, 10, 2, 0.60, 0.40, 10, 30, 15, 60, 0, 0, 0, 0, 45
+};
 
 typedef struct {
 	const world_t *w;
@@ -524,8 +548,9 @@ static int visit_near_track(void *ctx, int i)
 {
 	const track_ctx_t *c = ctx;
 	const world_obstacle_t *o = &c->w->obs[i];
-	double d = o->kind == WORLD_CIRCLE ? geom_point_seg_dist(geom_v(o->cx, o->cy), c->a, c->b, NULL) - o->r
-	                                   : geom_seg_poly_dist(c->a, c->b, o->v, o->n);
+	double d = o->kind == WORLD_CIRCLE
+	                   ? geom_point_seg_dist(geom_v(o->cx, o->cy), c->a, c->b, NULL) - o->r
+	                   : geom_seg_poly_dist(c->a, c->b, o->v, o->n);
 	return d < c->clear;
 }
 
@@ -568,7 +593,8 @@ static int draw_movers(world_t *w, world_rng_t *r)
 				p[0] = geom_sub(c, geom_scale(d, half));
 				p[1] = geom_add(c, geom_scale(d, half));
 			} else {
-				p[0] = geom_v(world_rng_uniform(r, 0, movers_room.w), world_rng_uniform(r, 0, movers_room.h));
+				p[0] = geom_v(world_rng_uniform(r, 0, movers_room.w),
+				              world_rng_uniform(r, 0, movers_room.h));
 				p[1] = geom_add(p[0], geom_scale(geom_dir(world_rng_uniform(r, 0, 2 * GEOM_PI)),
 				                                 world_rng_uniform(r, 100, 300)));
 			}
@@ -578,7 +604,7 @@ static int draw_movers(world_t *w, world_rng_t *r)
 				p[2] = geom_add(p[1], geom_scale(geom_dir(bend), world_rng_uniform(r, 50, 150)));
 				np = 3;
 			}
-			if (world_rng_uniform(r, 0, 1) < 0.5) {  /* either end may be where it starts */
+			if (world_rng_uniform(r, 0, 1) < 0.5) { /* either end may be where it starts */
 				geom_vec_t e = p[0];
 				p[0] = p[np - 1];
 				p[np - 1] = e;
@@ -610,6 +636,7 @@ static int generate_movers(world_t *w, uint64_t seed, char *err, size_t errlen)
 		if (draw_movers(w, &r) && feasible(w))
 			return 0;
 	}
-	return world_errorf(err, errlen, "world_generate", 0, "no feasible world for seed %llu level %d",
-	                    (unsigned long long)seed, WORLD_GEN_LEVEL_MOVERS);
+	return world_errorf(err, errlen, "world_generate", 0,
+	                    "no feasible world for seed %llu level %d", (unsigned long long)seed,
+	                    WORLD_GEN_LEVEL_MOVERS);
 }

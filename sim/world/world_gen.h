@@ -36,14 +36,14 @@
 
 #include "world/world.h"
 
-#define WORLD_GEN_LEVEL_MIN 1
-#define WORLD_GEN_LEVEL_MAX 8
-#define WORLD_GEN_LEVEL_RANDOM_MAX 3   /* levels 1-3: random obstacles; 4-8: plans */
-#define WORLD_GEN_LEVEL_NO_PATH 8      /* the level whose worlds have no path */
-#define WORLD_GEN_LEVEL_MOVERS 9        /* the level with movers, apart from the others */
-#define WORLD_GEN_FIELD_MAX 40000     /* obstacles of the largest field (200 m square) */
-#define WORLD_GEN_START_CLEAR_CM 25.0  /* body clearance at start and goal, at least */
-#define WORLD_GEN_ATTEMPTS 100         /* worlds drawn before giving up on a (seed, level) */
+#define WORLD_GEN_LEVEL_MIN        1
+#define WORLD_GEN_LEVEL_MAX        8
+#define WORLD_GEN_LEVEL_RANDOM_MAX 3     /* levels 1-3: random obstacles; 4-8: plans */
+#define WORLD_GEN_LEVEL_NO_PATH    8     /* the level whose worlds have no path */
+#define WORLD_GEN_LEVEL_MOVERS     9     /* the level with movers, apart from the others */
+#define WORLD_GEN_FIELD_MAX        40000 /* obstacles of the largest field (200 m square) */
+#define WORLD_GEN_START_CLEAR_CM   25.0  /* body clearance at start and goal, at least */
+#define WORLD_GEN_ATTEMPTS         100   /* worlds drawn before giving up on a (seed, level) */
 
 /* splitmix64 (Steele, Lea, Flood 2014): 64-bit state, passes BigCrush, trivially seedable. */
 typedef struct {

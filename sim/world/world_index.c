@@ -14,11 +14,17 @@
 #include <string.h>
 
 #define LEAF_ITEMS 4
-#define MAX_DEPTH  64        /* > log2(WORLD_MAX_OBSTACLES) + 2 */
+#define MAX_DEPTH  64 /* > log2(WORLD_MAX_OBSTACLES) + 2 */
 
 /* Plain comparisons: the boxes hold no NaN, and fmin()/fmax() are library calls. */
-static inline double lo2(double a, double b) { return a < b ? a : b; }
-static inline double hi2(double a, double b) { return a > b ? a : b; }
+static inline double lo2(double a, double b)
+{
+	return a < b ? a : b;
+}
+static inline double hi2(double a, double b)
+{
+	return a > b ? a : b;
+}
 
 /* ---------------------------------------------------------------- regions */
 
@@ -69,7 +75,7 @@ world_region_t world_region_sector(geom_vec_t o, double dir, double half, double
 	world_region_t r = box_region(o.x, o.y, o.x, o.y);
 	half = fmin(fmax(half, 0.0), GEOM_PI);
 	geom_vec_t e[2] = { geom_add(o, geom_scale(geom_dir(dir - half), reach)),
-	                    geom_add(o, geom_scale(geom_dir(dir + half), reach)) };
+		                geom_add(o, geom_scale(geom_dir(dir + half), reach)) };
 	for (int k = 0; k < 2; k++) {
 		r.box[0] = fmin(r.box[0], e[k].x);
 		r.box[1] = fmin(r.box[1], e[k].y);
@@ -130,14 +136,14 @@ int world_region_meets(const world_region_t *r, const double bb[4])
 
 typedef struct {
 	double bb[4];
-	int first;                /* leaf: its first item; inner node: its left child */
-	int count;                /* leaf: its items (>= 1); inner node: 0 (right = first + 1) */
+	int first; /* leaf: its first item; inner node: its left child */
+	int count; /* leaf: its items (>= 1); inner node: 0 (right = first + 1) */
 } node_t;
 
 struct world_index {
-	int n;                    /* items */
-	int *item;                /* obstacle indices, in leaf order */
-	double (*box)[4];         /* their boxes, in the same order */
+	int n;            /* items */
+	int *item;        /* obstacle indices, in leaf order */
+	double (*box)[4]; /* their boxes, in the same order */
 	node_t *node;
 	int n_node;
 };
@@ -222,7 +228,9 @@ static void item_centres(build_item_t *items, const world_obstacle_t *obs, int n
  * number than its children. */
 static void split_nodes(world_index_t *ix, build_item_t *items, int n)
 {
-	struct { int node, first, count; } stack[MAX_DEPTH];
+	struct {
+		int node, first, count;
+	} stack[MAX_DEPTH];
 	int top = 0;
 	ix->n_node = 1;
 	stack[top].node = 0;
@@ -319,8 +327,7 @@ void world_index_free(world_index_t *ix)
 	free(ix);
 }
 
-int world_index_query(const world_index_t *ix, const world_region_t *r, world_near_fn fn,
-                      void *ctx)
+int world_index_query(const world_index_t *ix, const world_region_t *r, world_near_fn fn, void *ctx)
 {
 	if (!ix || ix->n == 0)
 		return 0;
@@ -342,9 +349,11 @@ int world_index_query(const world_index_t *ix, const world_region_t *r, world_ne
 		int in_l, in_r, left_first = 1;
 		if (r->segment) {
 			double tl = -1.0, tr = -1.0;
-			if (!(r->box[2] < l->bb[0] || r->box[0] > l->bb[2] || r->box[3] < l->bb[1] || r->box[1] > l->bb[3]))
+			if (!(r->box[2] < l->bb[0] || r->box[0] > l->bb[2] || r->box[3] < l->bb[1] ||
+			      r->box[1] > l->bb[3]))
 				tl = segment_enters_box(r->a, r->b, r->grow, l->bb);
-			if (!(r->box[2] < rt->bb[0] || r->box[0] > rt->bb[2] || r->box[3] < rt->bb[1] || r->box[1] > rt->bb[3]))
+			if (!(r->box[2] < rt->bb[0] || r->box[0] > rt->bb[2] || r->box[3] < rt->bb[1] ||
+			      r->box[1] > rt->bb[3]))
 				tr = segment_enters_box(r->a, r->b, r->grow, rt->bb);
 			in_l = tl >= 0.0;
 			in_r = tr >= 0.0;

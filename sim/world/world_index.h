@@ -23,8 +23,8 @@
 
 /* A region to find obstacles near. Build one with the world_region_*() functions. */
 typedef struct {
-	int segment;              /* 1: the segment a-b grown by grow; 0: the box only */
-	double box[4];            /* min x, min y, max x, max y (for a segment: its grown box) */
+	int segment;   /* 1: the segment a-b grown by grow; 0: the box only */
+	double box[4]; /* min x, min y, max x, max y (for a segment: its grown box) */
 	geom_vec_t a, b;
 	double grow;
 } world_region_t;

@@ -27,8 +27,8 @@ static const char *safe(const char *s, size_t len, char *buf, size_t size)
 /* ---------------------------------------------------------------- YAML */
 
 enum { K_IMAGE, K_RESOLUTION, K_ORIGIN, K_NEGATE, K_OCC, K_FREE, K_MODE, K_COUNT };
-static const char *const keys[K_COUNT] = { "image", "resolution", "origin", "negate",
-                                           "occupied_thresh", "free_thresh", "mode" };
+static const char *const keys[K_COUNT] = { "image",           "resolution",  "origin", "negate",
+	                                       "occupied_thresh", "free_thresh", "mode" };
 
 static int yaml_number(const char *s, double *v)
 {
@@ -136,13 +136,13 @@ static int yaml_read_origin(world_map_yaml_t *m, const yaml_reader_t *reader, co
 			return yaml_fail(reader, "origin: %g m is beyond the world's limit of +-%g m",
 			                 m->origin_m[i], WORLD_COORD_LIMIT_CM / 100.0);
 	if (fabs(m->origin_m[2]) > 2.0 * GEOM_PI)
-		return yaml_fail(reader, "origin: yaw %g is beyond +-2 pi radians",
-		                 m->origin_m[2]);
+		return yaml_fail(reader, "origin: yaw %g is beyond +-2 pi radians", m->origin_m[2]);
 	return 0;
 }
 
 /* The value of a scalar key (every key but origin), checked against its range. */
-static int yaml_read_scalar(world_map_yaml_t *m, const yaml_reader_t *reader, int key, const char *value)
+static int yaml_read_scalar(world_map_yaml_t *m, const yaml_reader_t *reader, int key,
+                            const char *value)
 {
 	char quote[160];
 	double number;
@@ -153,7 +153,8 @@ static int yaml_read_scalar(world_map_yaml_t *m, const yaml_reader_t *reader, in
 		break;
 	case K_RESOLUTION:
 		if (yaml_number(value, &number))
-			return yaml_fail(reader, "resolution: '%s' is not a number", safe(value, strlen(value), quote, sizeof quote));
+			return yaml_fail(reader, "resolution: '%s' is not a number",
+			                 safe(value, strlen(value), quote, sizeof quote));
 		if (!(number >= WORLD_MAP_MIN_RES_M) || number > WORLD_MAP_MAX_RES_M)
 			return yaml_fail(reader, "resolution: %g m per pixel is outside %g..%g", number,
 			                 WORLD_MAP_MIN_RES_M, WORLD_MAP_MAX_RES_M);
@@ -165,12 +166,14 @@ static int yaml_read_scalar(world_map_yaml_t *m, const yaml_reader_t *reader, in
 		else if (strcmp(value, "1") == 0 || strcmp(value, "true") == 0)
 			m->negate = 1;
 		else
-			return yaml_fail(reader, "negate: '%s' is not 0 or 1", safe(value, strlen(value), quote, sizeof quote));
+			return yaml_fail(reader, "negate: '%s' is not 0 or 1",
+			                 safe(value, strlen(value), quote, sizeof quote));
 		break;
 	case K_OCC:
 	case K_FREE:
 		if (yaml_number(value, &number))
-			return yaml_fail(reader, "%s: '%s' is not a number", keys[key], safe(value, strlen(value), quote, sizeof quote));
+			return yaml_fail(reader, "%s: '%s' is not a number", keys[key],
+			                 safe(value, strlen(value), quote, sizeof quote));
 		if (number < 0.0 || number > 1.0)
 			return yaml_fail(reader, "%s: %g is outside 0..1", keys[key], number);
 		*(key == K_OCC ? &m->occupied_thresh : &m->free_thresh) = number;
@@ -183,7 +186,8 @@ static int yaml_read_scalar(world_map_yaml_t *m, const yaml_reader_t *reader, in
 		else if (strcmp(value, "raw") == 0)
 			return yaml_fail(reader, "mode: raw is not supported (use trinary or scale)");
 		else
-			return yaml_fail(reader, "mode: '%s' is not trinary or scale", safe(value, strlen(value), quote, sizeof quote));
+			return yaml_fail(reader, "mode: '%s' is not trinary or scale",
+			                 safe(value, strlen(value), quote, sizeof quote));
 		break;
 	}
 	return 0;
@@ -196,22 +200,27 @@ static int yaml_read_pair(world_map_yaml_t *m, const yaml_reader_t *reader, int 
 	char quote[160], scalar[WORLD_MAX_LINE + 1];
 	const char *colon = memchr(text, ':', len);
 	if (!colon || colon == text)
-		return yaml_fail(reader, "expected 'key: value', got '%s'", safe(text, len, quote, sizeof quote));
+		return yaml_fail(reader, "expected 'key: value', got '%s'",
+		                 safe(text, len, quote, sizeof quote));
 	size_t key_len = (size_t)(colon - text), value_len = len - key_len - 1;
 	const char *value = trim(colon + 1, &value_len);
 	int key = yaml_key(text, key_len);
 	if (key == K_COUNT)
-		return yaml_fail(reader, "unknown key '%s' (expected image, resolution, origin, negate, "
-		                 "occupied_thresh, free_thresh or mode)", safe(text, key_len, quote, sizeof quote));
+		return yaml_fail(reader,
+		                 "unknown key '%s' (expected image, resolution, origin, negate, "
+		                 "occupied_thresh, free_thresh or mode)",
+		                 safe(text, key_len, quote, sizeof quote));
 	if (line_of[key])
-		return yaml_fail(reader, "duplicate key '%s' (first given at line %d)", keys[key], line_of[key]);
+		return yaml_fail(reader, "duplicate key '%s' (first given at line %d)", keys[key],
+		                 line_of[key]);
 	line_of[key] = reader->line;
 	if (value_len == 0)
 		return yaml_fail(reader, "%s: no value", keys[key]);
 	if (key == K_ORIGIN)
 		return yaml_read_origin(m, reader, value, value_len);
 	if (yaml_scalar(value, value_len, scalar, sizeof scalar) < 0)
-		return yaml_fail(reader, "%s: bad value '%s'", keys[key], safe(value, value_len, quote, sizeof quote));
+		return yaml_fail(reader, "%s: bad value '%s'", keys[key],
+		                 safe(value, value_len, quote, sizeof quote));
 	return yaml_read_scalar(m, reader, key, scalar);
 }
 
@@ -233,18 +242,20 @@ int world_map_parse_yaml(world_map_yaml_t *m, const char *name, const char *text
 			return -1;
 		line_len = yaml_uncommented_length(line_text, line_len);
 		line_text = trim(line_text, &line_len);
-		if (line_len == 0 ||
-		    (line_len == 3 && (memcmp(line_text, "---", 3) == 0 || memcmp(line_text, "...", 3) == 0)))
+		if (line_len == 0 || (line_len == 3 && (memcmp(line_text, "---", 3) == 0 ||
+		                                        memcmp(line_text, "...", 3) == 0)))
 			continue;
 		if (yaml_read_pair(m, &reader, line_of, line_text, line_len))
 			return -1;
 	}
 	for (int key = 0; key < K_COUNT; key++)
 		if (!line_of[key] && key != K_MODE)
-			return map_fail(err, errlen, name, reader.line > 0 ? reader.line : 1, "missing key '%s'", keys[key]);
+			return map_fail(err, errlen, name, reader.line > 0 ? reader.line : 1,
+			                "missing key '%s'", keys[key]);
 	if (m->free_thresh > m->occupied_thresh)
-		return map_fail(err, errlen, name, line_of[K_FREE], "free_thresh %g is above occupied_thresh %g",
-		                m->free_thresh, m->occupied_thresh);
+		return map_fail(err, errlen, name, line_of[K_FREE],
+		                "free_thresh %g is above occupied_thresh %g", m->free_thresh,
+		                m->occupied_thresh);
 	return 0;
 }
 
@@ -260,7 +271,7 @@ typedef struct {
 	const char *name;
 	const unsigned char *d;
 	size_t len, pos;
-	int line;                     /* 1-based, for P2 messages */
+	int line; /* 1-based, for P2 messages */
 	char *err;
 	size_t errlen;
 } pnm_t;
@@ -316,11 +327,12 @@ static int decode_pgm(world_map_image_t *img, pnm_t *p)
 		if (dims[i] < -2)
 			return map_fail(p->err, p->errlen, p->name, 0, "%s larger than %ld", what[i], lim[i]);
 		if (dims[i] <= 0)
-			return map_fail(p->err, p->errlen, p->name, 0, "header: %s is not a number > 0", what[i]);
+			return map_fail(p->err, p->errlen, p->name, 0, "header: %s is not a number > 0",
+			                what[i]);
 	}
 	if (dims[0] * dims[1] > WORLD_MAP_MAX_PIXELS)
-		return map_fail(p->err, p->errlen, p->name, 0, "%ld x %ld pixels: more than %ld", dims[0], dims[1],
-		                WORLD_MAP_MAX_PIXELS);
+		return map_fail(p->err, p->errlen, p->name, 0, "%ld x %ld pixels: more than %ld", dims[0],
+		                dims[1], WORLD_MAP_MAX_PIXELS);
 	img->width = (int)dims[0];
 	img->height = (int)dims[1];
 	img->maxval = (unsigned)dims[2];
@@ -335,13 +347,15 @@ static int decode_pgm(world_map_image_t *img, pnm_t *p)
 		p->pos++;
 		size_t bps = img->maxval > 255 ? 2 : 1, have = (p->len - p->pos) / bps;
 		if (have < n)
-			return map_fail(p->err, p->errlen, p->name, 0, "truncated: pixel (%zu, %zu) is missing (%zu of %zu)",
+			return map_fail(p->err, p->errlen, p->name, 0,
+			                "truncated: pixel (%zu, %zu) is missing (%zu of %zu)",
 			                have % (size_t)img->width, have / (size_t)img->width, have, n);
 		const unsigned char *r = p->d + p->pos;
 		for (size_t i = 0; i < n; i++) {
 			unsigned v = bps == 2 ? (unsigned)r[2 * i] << 8 | r[2 * i + 1] : r[i];
 			if (v > img->maxval)
-				return map_fail(p->err, p->errlen, p->name, 0, "pixel (%zu, %zu): value %u is above maxval %u",
+				return map_fail(p->err, p->errlen, p->name, 0,
+				                "pixel (%zu, %zu): value %u is above maxval %u",
 				                i % (size_t)img->width, i / (size_t)img->width, v, img->maxval);
 			img->v[i] = (uint16_t)v;
 		}
@@ -351,7 +365,8 @@ static int decode_pgm(world_map_image_t *img, pnm_t *p)
 		long v = pnm_number(p, 65535);
 		size_t x = i % (size_t)img->width, y = i / (size_t)img->width;
 		if (v == -1)
-			return map_fail(p->err, p->errlen, p->name, p->line, "truncated: pixel (%zu, %zu) is missing", x, y);
+			return map_fail(p->err, p->errlen, p->name, p->line,
+			                "truncated: pixel (%zu, %zu) is missing", x, y);
 		if (v < 0 || (unsigned long)v > img->maxval)
 			return map_fail(p->err, p->errlen, p->name, p->line,
 			                "pixel (%zu, %zu): not a value 0..%u", x, y, img->maxval);
@@ -359,7 +374,8 @@ static int decode_pgm(world_map_image_t *img, pnm_t *p)
 	}
 	long extra = pnm_number(p, 65535);
 	if (extra >= 0 || extra < -2)
-		return map_fail(p->err, p->errlen, p->name, p->line, "more than %d x %d values", img->width, img->height);
+		return map_fail(p->err, p->errlen, p->name, p->line, "more than %d x %d values", img->width,
+		                img->height);
 	if (extra == -2)
 		return map_fail(p->err, p->errlen, p->name, p->line, "not a number after the last pixel");
 	return 0;
@@ -373,11 +389,12 @@ static int decode_png(world_map_image_t *img, const char *name, const unsigned c
 	pi.version = PNG_IMAGE_VERSION;
 	if (!png_image_begin_read_from_memory(&pi, data, len))
 		return map_fail(err, errlen, name, 0, "not a readable PNG: %s", pi.message);
-	if (pi.width == 0 || pi.height == 0 || pi.width > WORLD_MAP_MAX_SIDE || pi.height > WORLD_MAP_MAX_SIDE ||
-	    (long)pi.width * (long)pi.height > WORLD_MAP_MAX_PIXELS) {
+	if (pi.width == 0 || pi.height == 0 || pi.width > WORLD_MAP_MAX_SIDE ||
+	    pi.height > WORLD_MAP_MAX_SIDE || (long)pi.width * (long)pi.height > WORLD_MAP_MAX_PIXELS) {
 		png_image_free(&pi);
 		return map_fail(err, errlen, name, 0, "%u x %u pixels: outside 1..%d a side, %ld in all",
-		                (unsigned)pi.width, (unsigned)pi.height, WORLD_MAP_MAX_SIDE, WORLD_MAP_MAX_PIXELS);
+		                (unsigned)pi.width, (unsigned)pi.height, WORLD_MAP_MAX_SIDE,
+		                WORLD_MAP_MAX_PIXELS);
 	}
 	/* 8-bit RGBA out; 16-bit samples are taken as they are, not as linear light. */
 	pi.format = PNG_FORMAT_RGBA;
@@ -504,9 +521,10 @@ long world_map_add(world_t *w, const world_map_yaml_t *m, const world_map_image_
 		double lx = (k & 1) ? wx : 0.0, ly = (k & 2) ? hy : 0.0;
 		double x = ox + c * lx - s * ly, y = oy + s * lx + c * ly;
 		if (!(fabs(x) <= WORLD_COORD_LIMIT_CM && fabs(y) <= WORLD_COORD_LIMIT_CM))
-			return map_fail(err, errlen, name, 0,
-			                "the map's corner (%.1f, %.1f) cm is beyond the world's limit of +-%g cm",
-			                x, y, WORLD_COORD_LIMIT_CM);
+			return map_fail(
+					err, errlen, name, 0,
+					"the map's corner (%.1f, %.1f) cm is beyond the world's limit of +-%g cm", x, y,
+					WORLD_COORD_LIMIT_CM);
 	}
 	rect_t *r = NULL;
 	long n = merge_rects(m, img, &r);
@@ -514,8 +532,9 @@ long world_map_add(world_t *w, const world_map_yaml_t *m, const world_map_image_
 		return map_fail(err, errlen, name, 0, "out of memory");
 	if (n > (long)WORLD_MAX_OBSTACLES - w->n_obstacles) {
 		free(r);
-		return map_fail(err, errlen, name, 0, "%ld rectangles: the world would hold more than %d obstacles",
-		                n, WORLD_MAX_OBSTACLES);
+		return map_fail(err, errlen, name, 0,
+		                "%ld rectangles: the world would hold more than %d obstacles", n,
+		                WORLD_MAX_OBSTACLES);
 	}
 	int first = w->n_obstacles;
 	for (long i = 0; i < n; i++) {
@@ -540,7 +559,8 @@ long world_map_add(world_t *w, const world_map_yaml_t *m, const world_map_image_
 		if (idx < 0) {
 			w->n_obstacles = first;
 			free(r);
-			return map_fail(err, errlen, name, 0, "pixels (%d, %d)..(%d, %d): cannot add the obstacle (no memory?)",
+			return map_fail(err, errlen, name, 0,
+			                "pixels (%d, %d)..(%d, %d): cannot add the obstacle (no memory?)",
 			                r[i].x0, r[i].y0, r[i].x1, r[i].y1);
 		}
 		w->obs[idx].line = line;

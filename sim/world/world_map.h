@@ -31,22 +31,22 @@
 
 #include "world/world.h"
 
-#define WORLD_MAP_MAX_YAML_BYTES 65536L
-#define WORLD_MAP_MAX_SIDE       16384
-#define WORLD_MAP_MAX_PIXELS     (64L * 1024 * 1024)
+#define WORLD_MAP_MAX_YAML_BYTES  65536L
+#define WORLD_MAP_MAX_SIDE        16384
+#define WORLD_MAP_MAX_PIXELS      (64L * 1024 * 1024)
 /* a P2 file's worst */
 #define WORLD_MAP_MAX_IMAGE_BYTES (WORLD_MAP_MAX_PIXELS * 8 + 65536)
-#define WORLD_MAP_MIN_RES_M      1e-4   /* 0.1 mm a pixel */
-#define WORLD_MAP_MAX_RES_M      10.0   /* a pixel wider than 10 m is not a map */
+#define WORLD_MAP_MIN_RES_M       1e-4 /* 0.1 mm a pixel */
+#define WORLD_MAP_MAX_RES_M       10.0 /* a pixel wider than 10 m is not a map */
 
 typedef enum { WORLD_MAP_TRINARY = 0, WORLD_MAP_SCALE = 1 } world_map_mode_t;
 
 /* What the YAML file says. */
 typedef struct {
-	char image[WORLD_MAX_LINE + 1];  /* as written */
+	char image[WORLD_MAX_LINE + 1]; /* as written */
 	int image_line;
 	double resolution_m;
-	double origin_m[3];              /* x, y in metres, yaw in radians */
+	double origin_m[3]; /* x, y in metres, yaw in radians */
 	int negate;
 	double occupied_thresh, free_thresh;
 	world_map_mode_t mode;

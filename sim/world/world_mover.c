@@ -6,8 +6,9 @@
 
 int world_add_mover(world_t *w, double r, double speed, const geom_vec_t *pts, int n)
 {
-	if (!(r > 0.0 && r <= WORLD_SIZE_LIMIT_CM) || !(speed > 0.0 && speed <= WORLD_MOVER_SPEED_LIMIT_CM_S) ||
-	    n < 2 || n > WORLD_MOVER_MAX_POINTS || w->n_movers < 0 || w->n_movers >= WORLD_MAX_MOVERS)
+	if (!(r > 0.0 && r <= WORLD_SIZE_LIMIT_CM) ||
+	    !(speed > 0.0 && speed <= WORLD_MOVER_SPEED_LIMIT_CM_S) || n < 2 ||
+	    n > WORLD_MOVER_MAX_POINTS || w->n_movers < 0 || w->n_movers >= WORLD_MAX_MOVERS)
 		return -1;
 	for (int k = 0; k < n; k++) {
 		if (!(fabs(pts[k].x) <= WORLD_COORD_LIMIT_CM) || !(fabs(pts[k].y) <= WORLD_COORD_LIMIT_CM))

@@ -17,10 +17,10 @@ static void consider(light_t *c, const world_obstacle_t *ob)
 {
 	double t;
 	if (ob->surface & WORLD_SURF_GLASS)
-		return;                         /* transparent: the light goes through */
+		return; /* transparent: the light goes through */
 	int found = ob->kind == WORLD_CIRCLE
-	            ? geom_ray_circle(c->o, c->u, geom_v(ob->cx, ob->cy), ob->r, &t)
-	            : geom_ray_poly(c->o, c->u, ob->v, ob->n, &t);
+	                    ? geom_ray_circle(c->o, c->u, geom_v(ob->cx, ob->cy), ob->r, &t)
+	                    : geom_ray_poly(c->o, c->u, ob->v, ob->n, &t);
 	if (found && t < c->best) {
 		c->best = t;
 		c->hit = *ob;
@@ -59,8 +59,8 @@ static geom_vec_t normal_at(const world_obstacle_t *ob, geom_vec_t p)
 }
 
 /* The ray against the static world and, when t_s is given, the movers where they are then. */
-static int ray(const world_t *w, const double *t_s, double sx, double sy, double dir_deg, double max_cm,
-               double *dist)
+static int ray(const world_t *w, const double *t_s, double sx, double sy, double dir_deg,
+               double max_cm, double *dist)
 {
 	light_t c = { w, geom_v(sx, sy), geom_dir(dir_deg * GEOM_DEG), INFINITY, { 0 } };
 	int movers = t_s && w->n_movers > 0;
@@ -79,23 +79,24 @@ static int ray(const world_t *w, const double *t_s, double sx, double sy, double
 		return 0;
 	const world_obstacle_t *ob = &c.hit;
 	if (ob->surface & WORLD_SURF_DARK)
-		return 0;                       /* absorbed */
+		return 0; /* absorbed */
 	if (c.best > 0) {
 		geom_vec_t n = normal_at(ob, geom_add(c.o, geom_scale(c.u, c.best)));
 		if (-geom_dot(c.u, n) < cos(WORLD_IR_MAX_INCIDENCE_DEG * GEOM_DEG))
-			return 0;                   /* grazing */
+			return 0; /* grazing */
 	}
 	*dist = c.best;
 	return 1;
 }
 
-int world_ir_ray(const world_t *w, double sx, double sy, double dir_deg, double max_cm, double *dist)
+int world_ir_ray(const world_t *w, double sx, double sy, double dir_deg, double max_cm,
+                 double *dist)
 {
 	return ray(w, NULL, sx, sy, dir_deg, max_cm, dist);
 }
 
-static int beam(const world_t *w, const double *t_s, double sx, double sy, double dir_deg, double half_deg,
-                double max_cm, double *dist)
+static int beam(const world_t *w, const double *t_s, double sx, double sy, double dir_deg,
+                double half_deg, double max_cm, double *dist)
 {
 	double inv = 0.0;
 	int n = 0;
@@ -103,7 +104,7 @@ static int beam(const world_t *w, const double *t_s, double sx, double sy, doubl
 		double d;
 		if (!ray(w, t_s, sx, sy, dir_deg + j * half_deg, max_cm, &d))
 			continue;
-		if (d <= 0.0) {                 /* touching: the spot is at the lens */
+		if (d <= 0.0) { /* touching: the spot is at the lens */
 			*dist = 0.0;
 			return 1;
 		}
@@ -122,8 +123,8 @@ int world_ir_beam(const world_t *w, double sx, double sy, double dir_deg, double
 	return beam(w, NULL, sx, sy, dir_deg, half_deg, max_cm, dist);
 }
 
-int world_ir_beam_at(const world_t *w, double t_s, double sx, double sy, double dir_deg, double half_deg,
-                     double max_cm, double *dist)
+int world_ir_beam_at(const world_t *w, double t_s, double sx, double sy, double dir_deg,
+                     double half_deg, double max_cm, double *dist)
 {
 	return beam(w, &t_s, sx, sy, dir_deg, half_deg, max_cm, dist);
 }

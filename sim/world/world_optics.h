@@ -21,7 +21,8 @@
 /* The ray from (sx, sy) along dir_deg, up to max_cm: returns 1 with the distance of the
  * surface that sends its light back in *dist (0 when the ray starts inside an obstacle), or
  * 0 when none does (nothing, dark, grazing). */
-int world_ir_ray(const world_t *w, double sx, double sy, double dir_deg, double max_cm, double *dist);
+int world_ir_ray(const world_t *w, double sx, double sy, double dir_deg, double max_cm,
+                 double *dist);
 
 /* A narrow beam of half angle half_deg: rays at -half, 0 and +half. The ranger measures
  * where the returning light falls on its detector, which goes as 1 / distance, so a spot
@@ -31,7 +32,7 @@ int world_ir_beam(const world_t *w, double sx, double sy, double dir_deg, double
                   double max_cm, double *dist);
 /* world_ir_beam() in the world at t_s: the movers (world_mover.h) where they are then too,
  * each a disc with its own surface. */
-int world_ir_beam_at(const world_t *w, double t_s, double sx, double sy, double dir_deg, double half_deg,
-                     double max_cm, double *dist);
+int world_ir_beam_at(const world_t *w, double t_s, double sx, double sy, double dir_deg,
+                     double half_deg, double max_cm, double *dist);
 
 #endif

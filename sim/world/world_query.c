@@ -13,7 +13,7 @@
 #include "world/world_index.h"
 #include "world/world_mover.h"
 
-#define REACH0_CM 50.0           /* first reach of a nearest-thing query */
+#define REACH0_CM    50.0 /* first reach of a nearest-thing query */
 #define REACH_GROWTH 4.0
 
 static const double sonar_bearing_deg[ROBOT_SONAR_COUNT] = ROBOT_SONAR_BEARINGS_DEG;
@@ -102,8 +102,8 @@ int world_collides(const world_t *w, double x, double y, double r)
 
 typedef struct {
 	const world_t *w;
-	const geom_sector_t *s;      /* sonar cone, or NULL for a ray */
-	geom_vec_t o, u;             /* ray origin and unit direction */
+	const geom_sector_t *s; /* sonar cone, or NULL for a ray */
+	geom_vec_t o, u;        /* ray origin and unit direction */
 	double best;
 	geom_vec_t best_pt;
 } hit_t;
@@ -115,8 +115,8 @@ static int visit_sector(void *ctx, int i)
 	double d;
 	geom_vec_t pt;
 	int found = o->kind == WORLD_CIRCLE
-	            ? geom_sector_circle(c->s, geom_v(o->cx, o->cy), o->r, &d, &pt)
-	            : geom_sector_poly(c->s, o->v, o->n, &d, &pt);
+	                    ? geom_sector_circle(c->s, geom_v(o->cx, o->cy), o->r, &d, &pt)
+	                    : geom_sector_poly(c->s, o->v, o->n, &d, &pt);
 	if (found && d < c->best) {
 		c->best = d;
 		c->best_pt = pt;
@@ -131,7 +131,8 @@ int world_sonar_range(const world_t *w, double sx, double sy, double dir_deg, do
 	hit_t c = { w, &s, s.o, s.o, INFINITY, s.o };
 	for (double reach = fmin(REACH0_CM, max_cm); w->n_obstacles > 0; reach *= REACH_GROWTH) {
 		reach = fmin(reach, max_cm);
-		world_region_t rg = world_region_sector(s.o, dir_deg * GEOM_DEG, half_deg * GEOM_DEG, reach);
+		world_region_t rg =
+				world_region_sector(s.o, dir_deg * GEOM_DEG, half_deg * GEOM_DEG, reach);
 		world_near(w, &rg, visit_sector, &c);
 		if (c.best <= reach || !(reach < max_cm) || reach_covers_all(w, sx, sy, reach))
 			break;
@@ -151,8 +152,8 @@ static int visit_ray(void *ctx, int i)
 	const world_obstacle_t *ob = &c->w->obs[i];
 	double t;
 	int found = ob->kind == WORLD_CIRCLE
-	            ? geom_ray_circle(c->o, c->u, geom_v(ob->cx, ob->cy), ob->r, &t)
-	            : geom_ray_poly(c->o, c->u, ob->v, ob->n, &t);
+	                    ? geom_ray_circle(c->o, c->u, geom_v(ob->cx, ob->cy), ob->r, &t)
+	                    : geom_ray_poly(c->o, c->u, ob->v, ob->n, &t);
 	if (found && t < c->best)
 		c->best = t;
 	return 0;
@@ -164,9 +165,9 @@ int world_ray_hit(const world_t *w, double sx, double sy, double dir_deg, double
 	geom_vec_t o = geom_v(sx, sy), u = geom_dir(dir_deg * GEOM_DEG);
 	hit_t c = { w, NULL, o, u, INFINITY, o };
 	if (max_cm >= 0.0) {
-		world_region_t rg = isfinite(max_cm)
-		                    ? world_region_segment(o, geom_add(o, geom_scale(u, max_cm)), 0.0)
-		                    : world_region_box(-INFINITY, -INFINITY, INFINITY, INFINITY);
+		world_region_t rg =
+				isfinite(max_cm) ? world_region_segment(o, geom_add(o, geom_scale(u, max_cm)), 0.0)
+								 : world_region_box(-INFINITY, -INFINITY, INFINITY, INFINITY);
 		world_near(w, &rg, visit_ray, &c);
 	}
 	if (!(c.best <= max_cm))
@@ -178,8 +179,8 @@ int world_ray_hit(const world_t *w, double sx, double sy, double dir_deg, double
 	return 1;
 }
 
-void world_sonar_pose(double x, double y, double heading_deg, int i, double body_r,
-                      double *sx, double *sy, double *dir_deg)
+void world_sonar_pose(double x, double y, double heading_deg, int i, double body_r, double *sx,
+                      double *sy, double *dir_deg)
 {
 	double dir = heading_deg + (i >= 0 && i < ROBOT_SONAR_COUNT ? sonar_bearing_deg[i] : 0.0);
 	*sx = x + body_r * cos(dir * GEOM_DEG);
@@ -189,14 +190,17 @@ void world_sonar_pose(double x, double y, double heading_deg, int i, double body
 
 /* The five ranges, of the static world alone (movers 0) or of the world at t_s. */
 static void sonar_ranges(const world_t *w, int movers, double t_s, double x, double y,
-                         double heading_deg, double range[ROBOT_SONAR_COUNT], geom_vec_t hit[ROBOT_SONAR_COUNT])
+                         double heading_deg, double range[ROBOT_SONAR_COUNT],
+                         geom_vec_t hit[ROBOT_SONAR_COUNT])
 {
 	for (int i = 0; i < ROBOT_SONAR_COUNT; i++) {
 		double sx, sy, dir, r;
 		geom_vec_t pt;
 		world_sonar_pose(x, y, heading_deg, i, w->body_r, &sx, &sy, &dir);
-		if (movers ? world_sonar_range_at(w, t_s, sx, sy, dir, WORLD_SONAR_HALF_DEG, WORLD_SONAR_MAX_CM, &r, &pt)
-		           : world_sonar_range(w, sx, sy, dir, WORLD_SONAR_HALF_DEG, WORLD_SONAR_MAX_CM, &r, &pt)) {
+		if (movers ? world_sonar_range_at(w, t_s, sx, sy, dir, WORLD_SONAR_HALF_DEG,
+		                                  WORLD_SONAR_MAX_CM, &r, &pt)
+		           : world_sonar_range(w, sx, sy, dir, WORLD_SONAR_HALF_DEG, WORLD_SONAR_MAX_CM, &r,
+		                               &pt)) {
 			range[i] = r;
 		} else {
 			range[i] = NAN;

@@ -43,8 +43,8 @@ int world_ray_hit(const world_t *w, double sx, double sy, double dir_deg, double
 
 /* Pose of sonar i (0..4) of a robot at (x, y, heading_deg) with body radius body_r: the
  * sensor's position on the rim and its axis direction (degrees). */
-void world_sonar_pose(double x, double y, double heading_deg, int i, double body_r,
-                      double *sx, double *sy, double *dir_deg);
+void world_sonar_pose(double x, double y, double heading_deg, int i, double body_r, double *sx,
+                      double *sy, double *dir_deg);
 /* True ranges of the five sonars of a robot at (x, y, heading_deg) in w's static obstacles
  * (world_mover.h: world_sonar_ranges_at() adds the movers) (cone
  * WORLD_SONAR_HALF_DEG, up to WORLD_SONAR_MAX_CM): range[i] in cm, NAN for "no echo";

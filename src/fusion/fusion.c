@@ -29,7 +29,8 @@ void fusion_add_ir(nav_sonar_t *s, uint8_t cones, uint8_t cm)
 {
 	if (cm == IR_CM_UNUSABLE || cm == IR_CM_FAR)
 		return;
-	for (uint8_t i = 0, bit = 1; cones >= bit && i < ROBOT_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
+	for (uint8_t i = 0, bit = 1; cones >= bit && i < ROBOT_SONAR_COUNT;
+	     i++, bit = (uint8_t)(bit << 1)) {
 		if (!(cones & bit))
 			continue;
 		if (s->fault_mask & bit) {
@@ -53,14 +54,14 @@ uint8_t fusion_fold_hint(const nav_sonar_t *s, const uint8_t cones[IR_COUNT], ui
 		else if (r >= IR_FOLD_CLEAR_CM)
 			clear |= bit;
 	}
-	near &= (uint8_t)~s->fault_mask;         /* a faulty sonar says nothing */
+	near &= (uint8_t)~s->fault_mask; /* a faulty sonar says nothing */
 	clear &= (uint8_t)~s->fault_mask;
 	uint8_t hints = 0;
 	for (uint8_t k = 0, bit = 1; k < IR_COUNT; k++, bit = (uint8_t)(bit << 1)) {
 		if (cones[k] & near)
-			hints |= bit;                    /* IR_HINT_NEAR(k) */
+			hints |= bit; /* IR_HINT_NEAR(k) */
 		if ((latched & bit) && cones[k] && (cones[k] & clear) == cones[k])
-			hints |= (uint8_t)(bit << 4);    /* IR_HINT_CLEAR(k) */
+			hints |= (uint8_t)(bit << 4); /* IR_HINT_CLEAR(k) */
 	}
 	return hints;
 }

@@ -209,7 +209,8 @@ static uint8_t fire_rules(const fuzzy_system_t *sys, fuzzy_mu_t mu[2][2], uint8_
 /* Step 3: 6·area and 6·moment of the aggregated set of the terms in mask, piece by piece as
  * described above: each fired term, less its overlap with a fired right neighbour clipped at
  * hv = min(h_k, h_k+1, pair_peak[k]). */
-static sums_t aggregate(const fuzzy_engine_t *e, uint8_t mask, const fuzzy_mu_t height[FUZZY_MAX_TERMS])
+static sums_t aggregate(const fuzzy_engine_t *e, uint8_t mask,
+                        const fuzzy_mu_t height[FUZZY_MAX_TERMS])
 {
 	sums_t sums = { 0, 0 };
 	const fuzzy_out_term_t *t = e->sys->out.terms;
@@ -253,8 +254,7 @@ static sums_t aggregate(const fuzzy_engine_t *e, uint8_t mask, const fuzzy_mu_t 
 	return sums;
 }
 
-void fuzzy_eval(const fuzzy_engine_t *e, int16_t in0, int16_t in1, uint8_t side,
-                fuzzy_result_t *r)
+void fuzzy_eval(const fuzzy_engine_t *e, int16_t in0, int16_t in1, uint8_t side, fuzzy_result_t *r)
 {
 	const fuzzy_system_t *sys = e->sys;
 	fuzzy_mu_t mu[2][2], height[FUZZY_MAX_TERMS];
@@ -321,9 +321,10 @@ FZL_CHECK(offsetof(fuzzy_result_t, flags) == FZL_RESULT_FLAGS);
 FZL_CHECK(offsetof(fuzzy_result_t, n_fired) == FZL_RESULT_N_FIRED);
 FZL_CHECK(offsetof(fuzzy_result_t, fired) == FZL_RESULT_FIRED);
 FZL_CHECK(sizeof(((fuzzy_result_t *)0)->fired[0]) == FZL_RESULT_FIRED_SIZE);
-FZL_CHECK(FUZZY_FLAG_NONE_FIRED == FZL_FLAG_NONE_FIRED && FUZZY_FLAG_TWO_SIDED == FZL_FLAG_TWO_SIDED &&
-          FUZZY_FLAG_SPLIT == FZL_FLAG_SPLIT && FUZZY_NO_TERM == FZL_NO_TERM &&
-          FUZZY_SIDE_R == FZL_SIDE_R && FUZZY_MAX_TERMS == FZL_MAX_TERMS);
+FZL_CHECK(FUZZY_FLAG_NONE_FIRED == FZL_FLAG_NONE_FIRED &&
+          FUZZY_FLAG_TWO_SIDED == FZL_FLAG_TWO_SIDED && FUZZY_FLAG_SPLIT == FZL_FLAG_SPLIT &&
+          FUZZY_NO_TERM == FZL_NO_TERM && FUZZY_SIDE_R == FZL_SIDE_R &&
+          FUZZY_MAX_TERMS == FZL_MAX_TERMS);
 
 #endif
 
@@ -356,8 +357,8 @@ static NOINLINE uint32_t inv_of(uint16_t w)
 
 /* A variable's terms: count, shape, universe, derived constants, order, overlaps; for the
  * output also the engine's left_terms and pair_peak. */
-static fuzzy_status_t check_terms(fuzzy_engine_t *e, const FLASH void *terms, uint8_t n,
-                                  int16_t lo, int16_t hi, uint8_t out)
+static fuzzy_status_t check_terms(fuzzy_engine_t *e, const FLASH void *terms, uint8_t n, int16_t lo,
+                                  int16_t hi, uint8_t out)
 {
 	if (n == 0 || n > FUZZY_MAX_TERMS || lo >= hi)
 		return FUZZY_ERR_TERM_COUNT;

@@ -13,12 +13,12 @@
 #include "fuzzy.h"
 
 #define CD(deg) (FUZZY_ALPHA_PER_DEG * (deg)) /* degrees -> centidegrees, for α */
-#define CM(cm) (FUZZY_D_PER_CM * (cm))        /* cm -> eighths of a mm, for d */
+#define CM(cm)  (FUZZY_D_PER_CM * (cm))       /* cm -> eighths of a mm, for d */
 
 static const FLASH fuzzy_in_term_t distance_terms[FUZZY_D_TERMS] = {
-	[FUZZY_D_NEAR]   = FUZZY_IN_TERM(CM(0), CM(0), CM(20), CM(60)),
+	[FUZZY_D_NEAR] = FUZZY_IN_TERM(CM(0), CM(0), CM(20), CM(60)),
 	[FUZZY_D_MIDDLE] = FUZZY_IN_TERM(CM(20), CM(60), CM(60), CM(100)),
-	[FUZZY_D_FAR]    = FUZZY_IN_TERM(CM(60), CM(100), CM(400), CM(400)),
+	[FUZZY_D_FAR] = FUZZY_IN_TERM(CM(60), CM(100), CM(400), CM(400)),
 };
 
 static const FLASH fuzzy_in_term_t azimuth_terms[FUZZY_A_TERMS] = {
@@ -78,15 +78,15 @@ const FLASH fuzzy_system_t fuzzy_obstacle_system = {
  * balance to no turn. The supervisor mirrors the output for a wall on the right. */
 static const FLASH fuzzy_in_term_t lateral_terms[FUZZY_LAT_TERMS] = {
 	[FUZZY_LAT_TIGHT] = FUZZY_IN_TERM(0, 0, 120, 180),
-	[FUZZY_LAT_NEAR]  = FUZZY_IN_TERM(120, 180, 180, 260),
-	[FUZZY_LAT_WIDE]  = FUZZY_IN_TERM(180, 260, 260, 400),
-	[FUZZY_LAT_LOST]  = FUZZY_IN_TERM(260, 400, 2000, 2000),
+	[FUZZY_LAT_NEAR] = FUZZY_IN_TERM(120, 180, 180, 260),
+	[FUZZY_LAT_WIDE] = FUZZY_IN_TERM(180, 260, 260, 400),
+	[FUZZY_LAT_LOST] = FUZZY_IN_TERM(260, 400, 2000, 2000),
 };
 
 static const FLASH fuzzy_in_term_t front_terms[FUZZY_FRONT_TERMS] = {
 	[FUZZY_FRONT_BLOCKED] = FUZZY_IN_TERM(0, 0, 250, 400),
-	[FUZZY_FRONT_CLOSE]   = FUZZY_IN_TERM(250, 400, 400, 600),
-	[FUZZY_FRONT_FREE]    = FUZZY_IN_TERM(400, 600, 2000, 2000),
+	[FUZZY_FRONT_CLOSE] = FUZZY_IN_TERM(250, 400, 400, 600),
+	[FUZZY_FRONT_FREE] = FUZZY_IN_TERM(400, 600, 2000, 2000),
 };
 
 /* IF lateral IS row AND front IS column THEN turn IS cell: away from the wall when it is

@@ -187,12 +187,12 @@ static void update_one(ir_sensor_t *s, uint8_t m, uint8_t sweep, uint8_t hint, u
 		if (s->fold)
 			s->fold++;
 	} else if (moved) {
-		s->still = 0;                    /* it changed: not stuck (a stuck one recovers) */
+		s->still = 0; /* it changed: not stuck (a stuck one recovers) */
 	}
 	if (s->fold > IR_FOLD_SWEEPS || (raw == IR_CM_FAR && clear))
-		s->fold = 0;                     /* turned far enough, or it has left the beam */
+		s->fold = 0; /* turned far enough, or it has left the beam */
 	if (raw == IR_NEAR_CM || hint)
-		s->fold = 1;                     /* near now: (re)start the latch */
+		s->fold = 1; /* near now: (re)start the latch */
 	if (s->still >= IR_STUCK_SWEEPS) {
 		s->state = IR_STATE_STUCK;
 		s->cm = IR_CM_UNUSABLE;
@@ -216,7 +216,7 @@ void ir_bank_update(ir_bank_t *b, int16_t heading_cdeg, uint8_t hints)
 				fitted = 1;
 		}
 		if (!fitted) {
-			b->verdict = IR_BANK_ABSENT;  /* no rangers: a sonar-only robot, no faults */
+			b->verdict = IR_BANK_ABSENT; /* no rangers: a sonar-only robot, no faults */
 			return;
 		}
 		b->verdict = IR_BANK_PRESENT;

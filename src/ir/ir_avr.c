@@ -36,7 +36,7 @@
 
 /* The bank is ir_rangers (ir.h): main-loop context, except win[] and fill, which the
  * interrupt writes during a burst. */
-static uint8_t last_start_ms;            /* clock_ms8() when the last burst began */
+static uint8_t last_start_ms; /* clock_ms8() when the last burst began */
 
 void ir_init(void)
 {
@@ -56,7 +56,7 @@ void ir_start(void)
 	    (uint8_t)(now - last_start_ms) < IR_SAMPLE_MS)
 		return;
 	last_start_ms = now;
-	ir_rangers.fill |= IR_FILL_BUSY;              /* the interrupt is idle: no race on fill */
+	ir_rangers.fill |= IR_FILL_BUSY; /* the interrupt is idle: no race on fill */
 	IR_ADC_MUX = (uint8_t)(ADMUX_BASE | PIN_IR_ADC_CH0);
 	IR_ADC_CONTROL = (uint8_t)(ADCSRA_RUN | IR_ADC_START);
 }

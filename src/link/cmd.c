@@ -16,8 +16,8 @@
 #include "fixmath.h"
 #include "link_text.h"
 
-#define CMD_WORDS 4                 /* the longest commands: pose X Y H, goal X Y TOL */
-#define NUM_MAX_MILLI 1000000000L   /* |number| <= 1e6 units, in thousandths */
+#define CMD_WORDS     4           /* the longest commands: pose X Y H, goal X Y TOL */
+#define NUM_MAX_MILLI 1000000000L /* |number| <= 1e6 units, in thousandths */
 
 enum { LINE_LONG = 1, LINE_BAD_BYTE = 2 };
 
@@ -26,7 +26,7 @@ enum { LINE_LONG = 1, LINE_BAD_BYTE = 2 };
 typedef struct {
 	char *w[CMD_WORDS];
 	uint8_t n;
-	uint8_t extra;   /* more words than CMD_WORDS */
+	uint8_t extra; /* more words than CMD_WORDS */
 } words_t;
 
 static uint8_t is_space(char c)
@@ -120,11 +120,24 @@ static NOINLINE int32_t round_div(int32_t m, int32_t d)
 /* ---- Replies -------------------------------------------------------------------------------- */
 
 typedef enum {
-	E_UNKNOWN_COMMAND, E_MISSING, E_EXTRA, E_BAD_NUMBER, E_RANGE, E_LONG, E_BAD_BYTE,
-	E_OVERRUN, E_NO_GOAL, E_UNKNOWN_NAME,
+	E_UNKNOWN_COMMAND,
+	E_MISSING,
+	E_EXTRA,
+	E_BAD_NUMBER,
+	E_RANGE,
+	E_LONG,
+	E_BAD_BYTE,
+	E_OVERRUN,
+	E_NO_GOAL,
+	E_UNKNOWN_NAME,
 	/* settings_err_t's, in its order from SETTINGS_ERR_VMIN_VMAX (see settings_error()) */
-	E_VMIN_VMAX, E_STOP_SLOW, E_BEARINGS, E_ENCODER, E_BUSY,
-	E_DRIVING, E_COUNT
+	E_VMIN_VMAX,
+	E_STOP_SLOW,
+	E_BEARINGS,
+	E_ENCODER,
+	E_BUSY,
+	E_DRIVING,
+	E_COUNT
 } err_t;
 
 static const FLASH char e_unknown_command[] = "unknown-command";
@@ -144,9 +157,9 @@ static const FLASH char e_encoder[] = "encoder-too-coarse";
 static const FLASH char e_busy[] = "busy";
 static const FLASH char e_driving[] = "driving";
 static const FLASH char *const FLASH err_names[E_COUNT] = {
-	e_unknown_command, e_missing, e_extra, e_bad_number, e_range, e_long, e_bad_byte,
-	e_overrun, e_no_goal, e_unknown_name, e_vmin_vmax, e_stop_slow, e_bearings, e_encoder,
-	e_busy, e_driving,
+	e_unknown_command, e_missing, e_extra,   e_bad_number,   e_range,     e_long,
+	e_bad_byte,        e_overrun, e_no_goal, e_unknown_name, e_vmin_vmax, e_stop_slow,
+	e_bearings,        e_encoder, e_busy,    e_driving,
 };
 _Static_assert(SETTINGS_ERR_BUSY - SETTINGS_ERR_VMIN_VMAX == E_BUSY - E_VMIN_VMAX,
                "settings_err_t and err_t list the rules in the same order");
@@ -184,7 +197,8 @@ static NOINLINE int8_t find_setting(const char *w)
 /* The events a settings change asks the main loop for. */
 static uint8_t settings_events(uint8_t effects)
 {
-	return (uint8_t)(CMD_EV_SETTINGS | ((effects & SETTINGS_EFFECT_TELEMETRY) ? CMD_EV_TELEMETRY : 0) |
+	return (uint8_t)(CMD_EV_SETTINGS |
+	                 ((effects & SETTINGS_EFFECT_TELEMETRY) ? CMD_EV_TELEMETRY : 0) |
 	                 ((effects & SETTINGS_EFFECT_TEMPERATURE) ? CMD_EV_TEMPERATURE : 0));
 }
 
@@ -199,29 +213,42 @@ typedef struct {
 } kind_t;
 static const FLASH kind_t kinds[A_NAME] = {
 	[A_XY] = { -LINK_COORD_MAX_CM * 1000L, LINK_COORD_MAX_CM * 1000L, 100 }, /* cm -> mm */
-	[A_DEG] = { -360000L, 360000L, 10 },              /* |deg| <= 360 -> cdeg */
+	[A_DEG] = { -360000L, 360000L, 10 }, /* |deg| <= 360 -> cdeg */
 	[A_TOL] = { LINK_GOAL_TOL_MIN_CM * 1000L, LINK_GOAL_TOL_MAX_CM * 1000L, 100 }, /* cm -> mm */
-	[A_HZ] = { 0, TELEMETRY_MAX_HZ * 1000L, -1000 },  /* whole lines/s */
-	[A_VALUE] = { -10000000L, 10000000L, 1 },         /* a setting: |.| <= 1e4, see set */
+	[A_HZ] = { 0, TELEMETRY_MAX_HZ * 1000L, -1000 }, /* whole lines/s */
+	[A_VALUE] = { -10000000L, 10000000L, 1 },        /* a setting: |.| <= 1e4, see set */
 };
 
 enum {
-	C_POSE, C_GOAL, C_GO, C_STOP, C_STATUS, C_LINK, C_TELEMETRY, C_GET, C_SET, C_SAVE,
-	C_DEFAULTS, C_CALIBRATE, C_SELFTEST, C_HELP, C_COUNT
+	C_POSE,
+	C_GOAL,
+	C_GO,
+	C_STOP,
+	C_STATUS,
+	C_LINK,
+	C_TELEMETRY,
+	C_GET,
+	C_SET,
+	C_SAVE,
+	C_DEFAULTS,
+	C_CALIBRATE,
+	C_SELFTEST,
+	C_HELP,
+	C_COUNT
 };
 
 typedef struct {
 	const FLASH char *name;
-	uint8_t min, max;   /* words after the command */
-	uint8_t kind[3];    /* of each argument */
+	uint8_t min, max;        /* words after the command */
+	uint8_t kind[3];         /* of each argument */
 	const FLASH char *usage; /* its arguments and what it does, for help */
 } command_t;
 
 static const FLASH char c_pose[] = "pose", c_goal[] = "goal", c_go[] = "go", c_stop[] = "stop",
-                        c_status[] = "status", c_link[] = "link", c_telemetry[] = "telemetry",
-                        c_get[] = "get", c_set[] = "set", c_save[] = "save",
-                        c_defaults[] = "defaults", c_calibrate[] = "calibrate",
-                        c_selftest[] = "selftest", c_help[] = "help";
+						c_status[] = "status", c_link[] = "link", c_telemetry[] = "telemetry",
+						c_get[] = "get", c_set[] = "set", c_save[] = "save",
+						c_defaults[] = "defaults", c_calibrate[] = "calibrate",
+						c_selftest[] = "selftest", c_help[] = "help";
 static const FLASH char u_pose[] = " X Y H: set the odometry (cm, cm, deg)";
 static const FLASH char u_goal[] = " X Y [TOL]: set the goal (cm)";
 static const FLASH char u_go[] = ": drive to the goal";
@@ -233,7 +260,8 @@ static const FLASH char u_get[] = " [NAME]: a setting; all of them as set lines"
 static const FLASH char u_set[] = " NAME VALUE: change a setting (RAM)";
 static const FLASH char u_save[] = ": settings to EEPROM";
 static const FLASH char u_defaults[] = ": built-in settings (RAM)";
-static const FLASH char u_calibrate[] = " motors | irK CM: motors (wheels up); ranger K, white target at CM";
+static const FLASH char u_calibrate[] =
+		" motors | irK CM: motors (wheels up); ranger K, white target at CM";
 static const FLASH char u_selftest[] = " watchdog: stall; expect a reset";
 static const FLASH char u_help[] = ": this list";
 static const FLASH command_t commands[C_COUNT] = {
@@ -243,7 +271,7 @@ static const FLASH command_t commands[C_COUNT] = {
 	[C_STOP] = { c_stop, 0, 0, { 0 }, u_stop },
 	[C_STATUS] = { c_status, 0, 0, { 0 }, u_status },
 	[C_LINK] = { c_link, 0, 0, { 0 }, u_link },
-	[C_TELEMETRY] = { c_telemetry, 1, 2, { A_HZ, A_NAME }, u_telemetry },   /* telemetry HZ [plot] */
+	[C_TELEMETRY] = { c_telemetry, 1, 2, { A_HZ, A_NAME }, u_telemetry }, /* telemetry HZ [plot] */
 	[C_GET] = { c_get, 0, 1, { A_NAME }, u_get },
 	[C_SET] = { c_set, 2, 2, { A_NAME, A_VALUE }, u_set },
 	[C_SAVE] = { c_save, 0, 0, { 0 }, u_save },
@@ -254,7 +282,7 @@ static const FLASH command_t commands[C_COUNT] = {
 };
 
 static const FLASH char k_x[] = "x", k_y[] = "y", k_h[] = "h", k_tol[] = "tol",
-                        k_watchdog[] = "watchdog", k_motors[] = "motors", k_plot[] = "plot";
+						k_watchdog[] = "watchdog", k_motors[] = "motors", k_plot[] = "plot";
 
 /* cmd_t.more: 0 nothing owed; 1..SETTINGS_COUNT the next `get` line is setting more - 1;
  * MORE_HELP + k the next `help` line is command k. */
@@ -270,8 +298,7 @@ static void put_count(link_text_t *t, uint8_t n)
 /* calibrate irK CM (w->w[1] is not "motors"): infrared ranger K's reading now, of a white
  * target at CM, calibrates it (ir_bank_calibrate_at); the answer shows its calibration as
  * the settings do. cm_milli: CM in thousandths. */
-static NOINLINE uint8_t calibrate_ir(cmd_t *c, const words_t *w, int32_t cm_milli,
-                                     link_text_t *t)
+static NOINLINE uint8_t calibrate_ir(cmd_t *c, const words_t *w, int32_t cm_milli, link_text_t *t)
 {
 	const char *name = w->w[1];
 	if ((name[0] | 0x20) != 'i' || (name[1] | 0x20) != 'r' || name[2] < '0' ||
@@ -489,7 +516,7 @@ static uint8_t do_calibrate(cmd_t *c, const nav_t *nav, const words_t *w, const 
 		return reply_err(c, t, E_BUSY);
 	if (nav_running(nav))
 		return reply_err(c, t, E_DRIVING);
-	settings.flags |= SETTINGS_F_CALIBRATING;   /* busy from now on */
+	settings.flags |= SETTINGS_F_CALIBRATING; /* busy from now on */
 	c->st.events |= CMD_EV_CALIBRATE;
 	link_text_char(t, ' ');
 	link_text_str(t, k_motors);
@@ -622,7 +649,7 @@ static uint8_t finish_line(cmd_t *c, link_text_t *t)
 static uint8_t receiver_event(cmd_t *c, int16_t event, link_text_t *t)
 {
 	if (event != CMD_LOST && event != CMD_STOP)
-		return 0;   /* not a byte, not an event: nothing received */
+		return 0; /* not a byte, not an event: nothing received */
 	c->len = 0;
 	c->flags = 0;
 	if (event == CMD_LOST)
@@ -656,7 +683,7 @@ uint8_t cmd_feed_text(cmd_t *c, int16_t byte, link_text_t *t)
 uint8_t cmd_feed(cmd_t *c, int16_t byte, char *reply, uint8_t size)
 {
 	if (byte != '\n' && byte >= 0)
-		return cmd_feed_text(c, byte, NULL);   /* no answer before the line's end */
+		return cmd_feed_text(c, byte, NULL); /* no answer before the line's end */
 	link_text_t t;
 	link_text_init(&t, reply, size);
 	return cmd_feed_text(c, byte, &t);

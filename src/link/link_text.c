@@ -2,8 +2,7 @@
 #include "link_text.h"
 
 static const FLASH uint32_t powers_of_ten[10] = {
-	1000000000UL, 100000000UL, 10000000UL, 1000000UL, 100000UL,
-	10000UL, 1000UL, 100UL, 10UL, 1UL,
+	1000000000UL, 100000000UL, 10000000UL, 1000000UL, 100000UL, 10000UL, 1000UL, 100UL, 10UL, 1UL,
 };
 
 void link_text_init_ring(link_text_t *t, char *ring, uint8_t start, uint8_t size)

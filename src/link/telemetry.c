@@ -90,7 +90,7 @@ uint8_t telemetry_put_ranges(link_text_t *t, const telemetry_frame_t *f)
 			link_text_char(t, 'x');
 		else if (r->range_cm[i] > ROBOT_SONAR_MAX_CM ||
 		         ((f->no_echo_mask & bit) && r->range_cm[i] == f->sonar->range_cm[i]))
-			link_text_char(t, '-');          /* the sonar's "no echo", not replaced */
+			link_text_char(t, '-'); /* the sonar's "no echo", not replaced */
 		else
 			link_text_uint(t, r->range_cm[i]);
 	}
@@ -115,8 +115,7 @@ uint8_t telemetry_put_event(link_text_t *t, uint32_t t_ms, uint8_t state, uint16
 	return link_text_line(t);
 }
 
-uint8_t telemetry_format_event(char *buf, uint8_t size, uint32_t t_ms, uint8_t state,
-                               uint16_t why)
+uint8_t telemetry_format_event(char *buf, uint8_t size, uint32_t t_ms, uint8_t state, uint16_t why)
 {
 	link_text_t t;
 	link_text_init(&t, buf, size);
@@ -157,7 +156,7 @@ uint8_t telemetry_put_plot(link_text_t *t, const telemetry_frame_t *f, uint8_t p
 	if (part == 0) {
 		plot_key(t, LINK_STR("t"));
 		link_text_uint(t, f->t_ms);
-		link_text_str(t, LINK_STR("|np"));   /* the time: a value, not a curve */
+		link_text_str(t, LINK_STR("|np")); /* the time: a value, not a curve */
 		plot_end(t);
 		plot_tenths(t, LINK_STR("x"), f->pose->x_mm);
 		plot_tenths(t, LINK_STR("y"), f->pose->y_mm);
@@ -168,12 +167,12 @@ uint8_t telemetry_put_plot(link_text_t *t, const telemetry_frame_t *f, uint8_t p
 			plot_tenths(t, LINK_STR("gd"), (int32_t)(n->goal_dist_mm & 0x7FFFFFFFu));
 		plot_key(t, LINK_STR("st"));
 		link_text_str(t, nav_state_name(n->state));
-		link_text_str(t, LINK_STR("|t"));   /* a text value */
+		link_text_str(t, LINK_STR("|t")); /* a text value */
 	} else {
 		static const FLASH char s_names[ROBOT_SONAR_COUNT][3] = { "s0", "s1", "s2", "s3", "s4" };
 		for (uint8_t i = 0; i < ROBOT_SONAR_COUNT; i++) {
 			if (sonar_shown(f, i))
-				continue;   /* no echo or faulty: no point rather than a made-up one */
+				continue; /* no echo or faulty: no point rather than a made-up one */
 			plot_key(t, s_names[i]);
 			link_text_uint(t, f->sonar->range_cm[i]);
 			plot_end(t);
@@ -183,7 +182,7 @@ uint8_t telemetry_put_plot(link_text_t *t, const telemetry_frame_t *f, uint8_t p
 			char c;
 			uint8_t cm = ir_shown(f->ir, k, &c);
 			if (c)
-				continue;                    /* near, nothing, faulty: no point */
+				continue; /* near, nothing, faulty: no point */
 			plot_key(t, ir_names[k]);
 			link_text_uint(t, cm);
 			plot_end(t);

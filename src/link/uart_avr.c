@@ -27,16 +27,17 @@
 
 /* The divider from avr-libc: UBRR_VALUE rounded to nearest, USE_2X when normal speed
  * misses the baud rate by more than BAUD_TOL percent. Refuse more than 2 % either way. */
-#define BAUD LINK_BAUD
+#define BAUD     LINK_BAUD
 #define BAUD_TOL 2
 #include <util/setbaud.h>
 #define LINK_BAUD_REAL (F_CPU / ((USE_2X ? 8UL : 16UL) * (UBRR_VALUE + 1UL)))
 /* (defined: a static checker that does not read avr-libc's headers skips the check.) */
-#if defined(UBRR_VALUE) && (LINK_BAUD_REAL * 50UL > LINK_BAUD * 51UL || LINK_BAUD_REAL * 50UL < LINK_BAUD * 49UL)
+#if defined(UBRR_VALUE) && \
+		(LINK_BAUD_REAL * 50UL > LINK_BAUD * 51UL || LINK_BAUD_REAL * 50UL < LINK_BAUD * 49UL)
 #error "uart_avr.c: LINK_BAUD cannot be made within 2 % from this F_CPU"
 #endif
 
-static link_rx_t rx;          /* volatile for the main loop: see link_rx.h */
+static link_rx_t rx; /* volatile for the main loop: see link_rx.h */
 
 /* Not volatile: the main loop fills bytes beyond tx_head, then publishes them by moving
  * tx_head after a compiler barrier (tx_commit); the ISR reads only below tx_head. */
@@ -52,8 +53,8 @@ void uart_init(void)
 	PORT_REG(PIN_LINK_RX_PORT) |= (uint8_t)(1u << PIN_LINK_RX_BIT);
 	LINK_UBRRH = UBRRH_VALUE;
 	LINK_UBRRL = UBRRL_VALUE;
-	LINK_UCSRA = USE_2X ? (1 << LINK_U2X) : 0;                    /* double speed or not */
-	LINK_UCSRC = (1 << LINK_UCSZ1) | (1 << LINK_UCSZ0);           /* 8N1 */
+	LINK_UCSRA = USE_2X ? (1 << LINK_U2X) : 0;          /* double speed or not */
+	LINK_UCSRC = (1 << LINK_UCSZ1) | (1 << LINK_UCSZ0); /* 8N1 */
 	LINK_UCSRB = (1 << LINK_RXCIE) | (1 << LINK_RXEN) | (1 << LINK_TXEN);
 }
 
@@ -76,7 +77,7 @@ ISR(LINK_UDRE_vect)
 {
 	uint8_t tail = tx_tail;
 	if (tail == tx_head) {
-		LINK_UCSRB &= (uint8_t)~(1 << LINK_UDRIE);
+		LINK_UCSRB &= (uint8_t) ~(1 << LINK_UDRIE);
 		return;
 	}
 	LINK_UDR = tx_buf[tail];
@@ -91,8 +92,7 @@ int16_t uart_peek(void)
 int16_t uart_getc(void)
 {
 	int16_t c;
-	ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
-	{
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
 		c = link_rx_get(&rx);
 	}
 	return c;
@@ -107,8 +107,7 @@ uint8_t uart_rx_poll(uint8_t now_ms8)
 {
 	uint8_t r = 0;
 	if (link_rx_idle_due(&rx)) {
-		ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
-		{
+		ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
 			link_rx_idle(&rx, now_ms8, UART_RESYNC_IDLE_MS);
 			if (link_rx_take_stop(&rx))
 				r = UART_RX_STOP;
@@ -131,8 +130,7 @@ static void tx_commit(uint8_t head)
 	 * compiler barrier, as the ring is written through a plain pointer by uart_text_*. */
 	_MemoryBarrier();
 	tx_head = head;
-	ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
-	{
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
 		LINK_UCSRB |= (1 << LINK_UDRIE);
 	}
 }
@@ -182,8 +180,7 @@ uint16_t uart_tx_dropped(void)
 uint16_t uart_rx_lost(void)
 {
 	uint16_t n;
-	ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
-	{
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
 		n = rx.lost;
 	}
 	return n;

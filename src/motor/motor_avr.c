@@ -14,7 +14,7 @@
 #include "compiler.h"
 
 static motor_ctl_t ctl;
-static int16_t enc_last[MOTOR_SIDES];   /* encoder counters at the last step */
+static int16_t enc_last[MOTOR_SIDES]; /* encoder counters at the last step */
 
 static void apply(void)
 {
@@ -24,7 +24,7 @@ static void apply(void)
 
 void motor_init(void)
 {
-	motor_pwm_init();                   /* bridge off first */
+	motor_pwm_init(); /* bridge off first */
 	motor_ctl_init(&ctl);
 	motor_encoder_init();
 	motor_encoder_read(&enc_last[MOTOR_LEFT], &enc_last[MOTOR_RIGHT]);
@@ -88,7 +88,7 @@ static NOINLINE uint8_t update_step(uint32_t now_ms, odometry_t *odo)
 	enc_last[MOTOR_RIGHT] = r;
 	motor_output_t out[MOTOR_SIDES];
 	motor_ctl_step(&ctl, now_ms, dl, dr, out);
-	apply();                            /* the bridge first: the pose can wait 0.3 ms */
+	apply(); /* the bridge first: the pose can wait 0.3 ms */
 	if (odo)
 		odometry_update(odo, dl, dr);
 	return 1;

@@ -40,33 +40,38 @@
 #define FULL MOTOR_DUTY_FULL
 
 /* Proportional gain: duty per mm/s of speed error, x 256. */
-#define KP_Q8 ((int32_t)(((int64_t)FULL * 256 * MOTOR_KP_PCT + 50L * MOTOR_FF_SPEED_MM_S) / \
-                         (100L * MOTOR_FF_SPEED_MM_S)))
+#define KP_Q8                                                                     \
+	((int32_t)(((int64_t)FULL * 256 * MOTOR_KP_PCT + 50L * MOTOR_FF_SPEED_MM_S) / \
+	           (100L * MOTOR_FF_SPEED_MM_S)))
 /* Integral gain: duty per um of travel error, x 2^20. */
-#define KI_Q20 ((int32_t)(((int64_t)FULL * (1L << 20) * MOTOR_KI_PCT_PER_S +             \
-                           50000L * MOTOR_FF_SPEED_MM_S) / (100000L * MOTOR_FF_SPEED_MM_S)))
+#define KI_Q20                                                                                    \
+	((int32_t)(((int64_t)FULL * (1L << 20) * MOTOR_KI_PCT_PER_S + 50000L * MOTOR_FF_SPEED_MM_S) / \
+	           (100000L * MOTOR_FF_SPEED_MM_S)))
 /* Travel error (um x 256) at which the integral term alone is full duty; capped at 2^30. */
 #define ERR_MAX_UM ((((int64_t)FULL << 20) + KI_Q20 - 1) / KI_Q20)
-#define ERR_MAX ((int32_t)(ERR_MAX_UM * 256 < (1L << 30) ? ERR_MAX_UM * 256 : (1L << 30)))
+#define ERR_MAX    ((int32_t)(ERR_MAX_UM * 256 < (1L << 30) ? ERR_MAX_UM * 256 : (1L << 30)))
 
-#define SPEED_MAX 2000     /* |speed| the arithmetic carries, mm/s */
+#define SPEED_MAX  2000 /* |speed| the arithmetic carries, mm/s */
 _Static_assert(KP_Q8 < 32768, "KP_Q8 must fit 16 bits (a 16 x 16 multiply)");
 /* |counts| per step accepted: 2047 x MOTOR_CAL_UM_PER_COUNT_Q8_MAX < 2^30. (At the
  * reference robot's 0.567 mm a count, 2000 mm/s for 100 ms is 353 counts.) */
 #define COUNTS_MAX 2047
-_Static_assert((int64_t)COUNTS_MAX * MOTOR_CAL_UM_PER_COUNT_Q8_MAX <= (1L << 30),
+_Static_assert((int64_t)COUNTS_MAX *MOTOR_CAL_UM_PER_COUNT_Q8_MAX <= (1L << 30),
                "a step's travel must fit 2^30 um x 256");
-#define DE_MAX (1L << 29)  /* |travel error| of one step, um x 256 */
+#define DE_MAX         (1L << 29) /* |travel error| of one step, um x 256 */
 
 /* ---- Calibration values ---------------------------------------------------------------- */
 
 /* The defaults' feed-forward: 1024 x 2048 / MOTOR_FF_SPEED_MM_S, rounded. */
 #define FF_Q11_DEFAULT ((uint16_t)((2097152UL + MOTOR_FF_SPEED_MM_S / 2) / MOTOR_FF_SPEED_MM_S))
 
-_Static_assert(ROBOT_WHEEL_DIAMETER_UM % 10 == 0, "robot.h: the wheel diameter is set in 10 um steps");
+_Static_assert(ROBOT_WHEEL_DIAMETER_UM % 10 == 0,
+               "robot.h: the wheel diameter is set in 10 um steps");
 _Static_assert(ROBOT_WHEEL_DIAMETER_UM / 10 >= MOTOR_CAL_WHEEL_MIN &&
-               ROBOT_WHEEL_DIAMETER_UM / 10 <= MOTOR_CAL_WHEEL_MAX, "robot.h: wheel diameter out of range");
-_Static_assert(ROBOT_TRACK_MM * 100L >= MOTOR_CAL_TRACK_MIN && ROBOT_TRACK_MM * 100L <= MOTOR_CAL_TRACK_MAX,
+                       ROBOT_WHEEL_DIAMETER_UM / 10 <= MOTOR_CAL_WHEEL_MAX,
+               "robot.h: wheel diameter out of range");
+_Static_assert(ROBOT_TRACK_MM * 100L >= MOTOR_CAL_TRACK_MIN &&
+                       ROBOT_TRACK_MM * 100L <= MOTOR_CAL_TRACK_MAX,
                "robot.h: track out of range (50..650 mm)");
 _Static_assert(MOTOR_UM_PER_COUNT_Q8 <= MOTOR_CAL_UM_PER_COUNT_Q8_MAX,
                "robot.h: more than 2.048 mm of wheel travel per encoder count");
@@ -75,15 +80,15 @@ _Static_assert(MOTOR_DEADBAND_DUTY <= MOTOR_CAL_DEADBAND_MAX, "MOTOR_DEADBAND_DU
 /* The compile-time geometry of motor_geometry.h is the defaults' derived part, so that the
  * defaults need no computation at boot; motor_cal_update() gives the same values (the host
  * tests check it). */
-#define MOTOR_CAL_DEFAULTS                                                                   \
-	{                                                                                        \
-		.wheel_10um = { ROBOT_WHEEL_DIAMETER_UM / 10, ROBOT_WHEEL_DIAMETER_UM / 10 },        \
-		.track_10um = ROBOT_TRACK_MM * 100, .counts_per_rev = ROBOT_ENC_COUNTS_PER_REV,      \
-		.deadband = { MOTOR_DEADBAND_DUTY, MOTOR_DEADBAND_DUTY },                            \
-		.ff_q11 = { FF_Q11_DEFAULT, FF_Q11_DEFAULT },                                        \
-		.um_per_count_q8 = { MOTOR_UM_PER_COUNT_Q8, MOTOR_UM_PER_COUNT_Q8 },                 \
-		.bam_per_count = { ODOMETRY_BAM_PER_COUNT, ODOMETRY_BAM_PER_COUNT },                 \
-		.mm_s_per_cdeg_s_q20 = MOTOR_MM_S_PER_CDEG_S_Q20,                                    \
+#define MOTOR_CAL_DEFAULTS                                                              \
+	{                                                                                   \
+		.wheel_10um = { ROBOT_WHEEL_DIAMETER_UM / 10, ROBOT_WHEEL_DIAMETER_UM / 10 },   \
+		.track_10um = ROBOT_TRACK_MM * 100, .counts_per_rev = ROBOT_ENC_COUNTS_PER_REV, \
+		.deadband = { MOTOR_DEADBAND_DUTY, MOTOR_DEADBAND_DUTY },                       \
+		.ff_q11 = { FF_Q11_DEFAULT, FF_Q11_DEFAULT },                                   \
+		.um_per_count_q8 = { MOTOR_UM_PER_COUNT_Q8, MOTOR_UM_PER_COUNT_Q8 },            \
+		.bam_per_count = { ODOMETRY_BAM_PER_COUNT, ODOMETRY_BAM_PER_COUNT },            \
+		.mm_s_per_cdeg_s_q20 = MOTOR_MM_S_PER_CDEG_S_Q20,                               \
 	}
 
 motor_cal_t motor_cal = MOTOR_CAL_DEFAULTS;
@@ -101,13 +106,13 @@ static uint32_t scale_pow2(uint32_t a, uint8_t shift, uint32_t den)
 	uint32_t q = a / den, r = a % den;
 	for (uint8_t i = 0; i < shift; i++) {
 		q <<= 1;
-		r <<= 1;                       /* r < den < 2^31 */
+		r <<= 1; /* r < den < 2^31 */
 		if (r >= den) {
 			r -= den;
 			q |= 1;
 		}
 	}
-	if (r >= den - r)                  /* 2r >= den: round half up */
+	if (r >= den - r) /* 2r >= den: round half up */
 		q++;
 	return q;
 }
@@ -116,7 +121,8 @@ static uint32_t scale_pow2(uint32_t a, uint8_t shift, uint32_t den)
  * (D_um = 10 D). Same rational, same rounding as MOTOR_UM_PER_COUNT_Q8. */
 uint32_t motor_cal_um_per_count_q8(uint16_t wheel_10um, uint16_t counts)
 {
-	return scale_pow2((uint32_t)wheel_10um * 10u * MOTOR_PI_NUM, 8, (uint32_t)MOTOR_PI_DEN * counts);
+	return scale_pow2((uint32_t)wheel_10um * 10u * MOTOR_PI_NUM, 8,
+	                  (uint32_t)MOTOR_PI_DEN * counts);
 }
 
 int8_t motor_cal_check(const motor_cal_t *c)
@@ -130,7 +136,8 @@ int8_t motor_cal_check(const motor_cal_t *c)
 		    c->deadband[i] > MOTOR_CAL_DEADBAND_MAX || c->ff_q11[i] < ff_min ||
 		    c->ff_q11[i] > motor_cal_ff_q11(MOTOR_CAL_FF_MIN_MM_S))
 			return MOTOR_CAL_ERR_RANGE;
-		if (motor_cal_um_per_count_q8(c->wheel_10um[i], c->counts_per_rev) > MOTOR_CAL_UM_PER_COUNT_Q8_MAX)
+		if (motor_cal_um_per_count_q8(c->wheel_10um[i], c->counts_per_rev) >
+		    MOTOR_CAL_UM_PER_COUNT_Q8_MAX)
 			return MOTOR_CAL_ERR_RESOLUTION;
 	}
 	return MOTOR_CAL_OK;
@@ -138,16 +145,17 @@ int8_t motor_cal_check(const motor_cal_t *c)
 
 void motor_cal_update(motor_cal_t *c)
 {
-	uint32_t den = (uint32_t)c->counts_per_rev * c->track_10um;   /* < 2^28 */
+	uint32_t den = (uint32_t)c->counts_per_rev * c->track_10um; /* < 2^28 */
 	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
-		c->um_per_count_q8[i] = (int32_t)motor_cal_um_per_count_q8(c->wheel_10um[i], c->counts_per_rev);
+		c->um_per_count_q8[i] =
+				(int32_t)motor_cal_um_per_count_q8(c->wheel_10um[i], c->counts_per_rev);
 		/* D x 2^31 / (counts x track): the units cancel; even, so that its half is exact.
 		 * D < counts x track (D <= 300 mm, counts x track >= 800 mm): the quotient < 2^30. */
 		c->bam_per_count[i] = (int32_t)(2u * scale_pow2(c->wheel_10um[i], 30, den));
 	}
 	/* track/2 x pi/18000 x 2^20 = track_10um x 355 x 2^20 / (113 x 3 600 000). */
-	c->mm_s_per_cdeg_s_q20 =
-		(uint16_t)scale_pow2((uint32_t)c->track_10um * MOTOR_PI_NUM, 20, MOTOR_PI_DEN * 3600000UL);
+	c->mm_s_per_cdeg_s_q20 = (uint16_t)scale_pow2((uint32_t)c->track_10um * MOTOR_PI_NUM, 20,
+	                                              MOTOR_PI_DEN * 3600000UL);
 }
 
 uint16_t motor_cal_ff_q11(uint16_t full_mm_s)
@@ -169,14 +177,14 @@ uint16_t motor_cal_full_mm_s(uint16_t ff_q11)
 /* The reference model's step factor 2dt / (2 tau + dt) (<= 1), x 2^15, and 1/dt x 2^16:
  * compile-time constants at the nominal period, so that a normal step divides nothing
  * (a 32-bit division costs ~600 cycles on the AVR). */
-#define ALPHA_Q15(dt) ((int32_t)((65536L * (dt) + MOTOR_REF_TAU_MS + (dt) / 2) /          \
-                                 (2L * MOTOR_REF_TAU_MS + (dt))))
+#define ALPHA_Q15(dt) \
+	((int32_t)((65536L * (dt) + MOTOR_REF_TAU_MS + (dt) / 2) / (2L * MOTOR_REF_TAU_MS + (dt))))
 #define INV_DT_Q16(dt) ((int32_t)((65536L + (dt) / 2) / (dt)))
 
 typedef struct {
-	uint16_t dt;               /* ms */
-	int32_t alpha;             /* ALPHA_Q15(dt), <= 32768 */
-	int32_t inv_dt;            /* INV_DT_Q16(dt) */
+	uint16_t dt;    /* ms */
+	int32_t alpha;  /* ALPHA_Q15(dt), <= 32768 */
+	int32_t inv_dt; /* INV_DT_Q16(dt) */
 } step_k_t;
 
 static step_k_t step_constants(uint16_t dt)
@@ -191,7 +199,7 @@ static step_k_t step_constants(uint16_t dt)
 		k.inv_dt = INV_DT_Q16(dt);
 	}
 	if (k.alpha > 32768)
-		k.alpha = 32768;       /* dt > 2 tau: the model jumps to the command */
+		k.alpha = 32768; /* dt > 2 tau: the model jumps to the command */
 	return k;
 }
 
@@ -409,10 +417,10 @@ static void wheel_step(motor_ctl_t *c, uint8_t side, const step_k_t *k, int32_t 
 	 * Beyond 2 x full it saturates anyway. */
 	int32_t u_ff = clamp32(asr8_then((int32_t)w->target * motor_cal.ff_q11[side] + 1024, 3),
 	                       -2 * FULL, 2 * FULL);
-	int32_t u_p = fx_mul16((int16_t)ev, (int16_t)KP_Q8) >> 8;         /* <= 4000 x 2^16 */
-	int32_t err = clamp32(w->err + de, -ERR_MAX, ERR_MAX);            /* <= 2^30 + 2^29 */
-	int32_t i_q20 = (err >> 8) * KI_Q20;                               /* <= 2^30 */
-	int32_t u_i = (int16_t)(i_q20 >> 16) >> 4;                         /* = i_q20 >> 20 */
+	int32_t u_p = fx_mul16((int16_t)ev, (int16_t)KP_Q8) >> 8; /* <= 4000 x 2^16 */
+	int32_t err = clamp32(w->err + de, -ERR_MAX, ERR_MAX);    /* <= 2^30 + 2^29 */
+	int32_t i_q20 = (err >> 8) * KI_Q20;                      /* <= 2^30 */
+	int32_t u_i = (int16_t)(i_q20 >> 16) >> 4;                /* = i_q20 >> 20 */
 	/* feed-forward + integral: the saturation tests leave out the P term's quantisation noise */
 	int32_t u_fi = u_ff + u_i;
 	int32_t u = u_fi + u_p;
@@ -445,13 +453,13 @@ static void wheel_step(motor_ctl_t *c, uint8_t side, const step_k_t *k, int32_t 
  * band within about 1 % of full duty (about 1 200 counts at the low duty on the reference
  * robot), the full speed within 0.5 %. A dead band wider than the low duty cannot be
  * measured (MOTOR_CAL_NO_MOTION). */
-#define CAL_DUTY_LO    410     /* 40 % duty */
-#define CAL_DUTY_HI    922     /* 90 % duty */
+#define CAL_DUTY_LO    410 /* 40 % duty */
+#define CAL_DUTY_HI    922 /* 90 % duty */
 #define CAL_SETTLE_MS  600
 #define CAL_COUNT_MS   2000
 #define CAL_BRAKE_MS   600
 #define CAL_PHASES     10
-#define CAL_MIN_COUNTS 40      /* a wheel that turns less at the low duty in 2 s "did not turn" */
+#define CAL_MIN_COUNTS 40 /* a wheel that turns less at the low duty in 2 s "did not turn" */
 
 /* The drive of a wheel in a phase, signed (0: braked). */
 static int16_t cal_drive(uint8_t phase, uint8_t side)
@@ -474,7 +482,7 @@ static void cal_outputs(motor_ctl_t *c)
 	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
 		motor_wheel_t *w = &c->w[i];
 		int16_t d = cal_drive(c->cal_phase, i);
-		w->drive = d;                  /* the stall check reads it */
+		w->drive = d; /* the stall check reads it */
 		w->out.mode = d ? MOTOR_DRIVE : MOTOR_BRAKE;
 		w->out.duty = d;
 	}
@@ -499,7 +507,8 @@ void motor_ctl_calibrate(motor_ctl_t *c, uint32_t now_ms)
 }
 
 /* A wheel's dead band and feed-forward from its counts; 0, or MOTOR_CAL_OUT_OF_RANGE. */
-static NOINLINE uint8_t cal_figures(uint8_t side, const motor_wheel_t *w, uint16_t *deadband, uint16_t *ff)
+static NOINLINE uint8_t cal_figures(uint8_t side, const motor_wheel_t *w, uint16_t *deadband,
+                                    uint16_t *ff)
 {
 	int32_t lo = w->cal_counts[0], hi = w->cal_counts[1], rise = hi - lo;
 	if (lo < CAL_MIN_COUNTS || rise < CAL_MIN_COUNTS)
@@ -507,7 +516,7 @@ static NOINLINE uint8_t cal_figures(uint8_t side, const motor_wheel_t *w, uint16
 	/* lo x 512 < 2^31 for lo < 4 million counts (far beyond any wheel in 4 s) */
 	int32_t db = CAL_DUTY_LO - (lo * (CAL_DUTY_HI - CAL_DUTY_LO) + rise / 2) / rise;
 	if (db < 0)
-		db = 0;                        /* no dead band to speak of */
+		db = 0; /* no dead band to speak of */
 	if (db > (int32_t)MOTOR_CAL_DEADBAND_MAX)
 		return MOTOR_CAL_OUT_OF_RANGE;
 	/* Counts at full duty in the 4 s counted, then mm/s: counts x um_q8 / (256 x 1000 x 4). */
@@ -549,7 +558,8 @@ static NOINLINE void cal_step(motor_ctl_t *c, uint32_t now_ms, const int16_t n[M
 		for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
 			int32_t k = c->w[i].cal_counts[0];
 			if (k < CAL_MIN_COUNTS) {
-				cal_finish(c, k <= -CAL_MIN_COUNTS ? MOTOR_CAL_REVERSED : MOTOR_CAL_NO_MOTION, now_ms);
+				cal_finish(c, k <= -CAL_MIN_COUNTS ? MOTOR_CAL_REVERSED : MOTOR_CAL_NO_MOTION,
+				           now_ms);
 				return;
 			}
 		}
@@ -579,18 +589,19 @@ void motor_ctl_step(motor_ctl_t *c, uint32_t now_ms, int16_t dl, int16_t dr,
 	uint16_t elapsed_ms = (uint16_t)((uint16_t)now_ms - c->last_step_ms);
 	uint16_t dt_ms = MOTOR_PERIOD_MS;
 	if (c->stepped)
-		dt_ms = (uint16_t)(elapsed_ms < 1 ? 1
-		                   : (elapsed_ms > MOTOR_DT_MAX_MS ? MOTOR_DT_MAX_MS : elapsed_ms));
+		dt_ms = (uint16_t)(elapsed_ms < 1
+		                           ? 1
+		                           : (elapsed_ms > MOTOR_DT_MAX_MS ? MOTOR_DT_MAX_MS : elapsed_ms));
 	c->stepped = 1;
 	c->last_step_ms = (uint16_t)now_ms;
 	step_k_t k = step_constants(dt_ms);
 	int16_t counts[MOTOR_SIDES] = { dl, dr };
 	int32_t travel[MOTOR_SIDES];
-	uint8_t still = 1;   /* both wheels still for MOTOR_STILL_MS */
+	uint8_t still = 1; /* both wheels still for MOTOR_STILL_MS */
 	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
 		motor_wheel_t *wheel = &c->w[i];
 		counts[i] = (int16_t)clamp32(counts[i], -COUNTS_MAX, COUNTS_MAX);
-		travel[i] = counts[i] * motor_cal.um_per_count_q8[i];          /* <= 2^30 */
+		travel[i] = counts[i] * motor_cal.um_per_count_q8[i]; /* <= 2^30 */
 		wheel->speed = (int16_t)per_dt(travel[i], &k, 4000);
 		/* A wheel driven above MOTOR_STALL_DRIVE over the interval that counts nothing is
 		 * stalling. */

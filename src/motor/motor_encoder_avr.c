@@ -31,19 +31,19 @@
 #include "board.h"
 
 
-#define L_A (1u << PIN_ENC_L_A_BIT)
-#define L_B (1u << PIN_ENC_L_B_BIT)
-#define R_A (1u << PIN_ENC_R_A_BIT)
-#define R_B (1u << PIN_ENC_R_B_BIT)
-#define ISC_SHIFT(n) ENC_INT_SENSE_SHIFT(n)
-#define ISC_MASK(n) (3u << ISC_SHIFT(n))
+#define L_A             (1u << PIN_ENC_L_A_BIT)
+#define L_B             (1u << PIN_ENC_L_B_BIT)
+#define R_A             (1u << PIN_ENC_R_A_BIT)
+#define R_B             (1u << PIN_ENC_R_B_BIT)
+#define ISC_SHIFT(n)    ENC_INT_SENSE_SHIFT(n)
+#define ISC_MASK(n)     (3u << ISC_SHIFT(n))
 #define ISC_ANY_EDGE(n) (1u << ISC_SHIFT(n))
-#define INT_BITS ((1u << ENC_L_INT_NUM) | (1u << ENC_R_INT_NUM))
-#define L_STEP (MOTOR_ENC_L_REVERSE ? -1 : 1)
-#define R_STEP (MOTOR_ENC_R_REVERSE ? -1 : 1)
+#define INT_BITS        ((1u << ENC_L_INT_NUM) | (1u << ENC_R_INT_NUM))
+#define L_STEP          (MOTOR_ENC_L_REVERSE ? -1 : 1)
+#define R_STEP          (MOTOR_ENC_R_REVERSE ? -1 : 1)
 
 static volatile int16_t count_l, count_r;
-static uint8_t last_a_l, last_a_r;   /* A level last counted; ISR-owned after init */
+static uint8_t last_a_l, last_a_r; /* A level last counted; ISR-owned after init */
 
 void motor_encoder_init(void)
 {
@@ -58,8 +58,9 @@ void motor_encoder_init(void)
 		PORT_REG(PIN_ENC_R_A_PORT) &= (uint8_t)~R_A;
 		DDR_REG(PIN_ENC_R_B_PORT) &= (uint8_t)~R_B;
 		PORT_REG(PIN_ENC_R_B_PORT) &= (uint8_t)~R_B;
-		ENC_INT_SENSE = (uint8_t)((ENC_INT_SENSE & ~(ISC_MASK(ENC_L_INT_NUM) | ISC_MASK(ENC_R_INT_NUM))) |
-		                          ISC_ANY_EDGE(ENC_L_INT_NUM) | ISC_ANY_EDGE(ENC_R_INT_NUM));
+		ENC_INT_SENSE =
+				(uint8_t)((ENC_INT_SENSE & ~(ISC_MASK(ENC_L_INT_NUM) | ISC_MASK(ENC_R_INT_NUM))) |
+		                  ISC_ANY_EDGE(ENC_L_INT_NUM) | ISC_ANY_EDGE(ENC_R_INT_NUM));
 		ENC_INT_FLAGS = INT_BITS; /* write-one-to-clear: a plain write clears only these two */
 		last_a_l = (PIN_REG(PIN_ENC_L_A_PORT) & L_A) != 0;
 		last_a_r = (PIN_REG(PIN_ENC_R_A_PORT) & R_A) != 0;

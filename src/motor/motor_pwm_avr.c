@@ -31,13 +31,13 @@
 #include "motor.h"
 #include "board.h"
 
-#define EN_PORT PIN_MOTOR_L_EN_PORT   /* both compare outputs on one port (board.h checks it) */
-#define EN_L (1u << PIN_MOTOR_L_EN_BIT)
-#define EN_R (1u << PIN_MOTOR_R_EN_BIT)
-#define L_IN1 (1u << PIN_MOTOR_L_IN1_BIT)
-#define L_IN2 (1u << PIN_MOTOR_L_IN2_BIT)
-#define R_IN1 (1u << PIN_MOTOR_R_IN1_BIT)
-#define R_IN2 (1u << PIN_MOTOR_R_IN2_BIT)
+#define EN_PORT PIN_MOTOR_L_EN_PORT /* both compare outputs on one port (board.h checks it) */
+#define EN_L    (1u << PIN_MOTOR_L_EN_BIT)
+#define EN_R    (1u << PIN_MOTOR_R_EN_BIT)
+#define L_IN1   (1u << PIN_MOTOR_L_IN1_BIT)
+#define L_IN2   (1u << PIN_MOTOR_L_IN2_BIT)
+#define R_IN1   (1u << PIN_MOTOR_R_IN1_BIT)
+#define R_IN2   (1u << PIN_MOTOR_R_IN2_BIT)
 #define DIR_ALL (L_IN1 | L_IN2 | R_IN1 | R_IN2)
 
 /* EN's port bit (interrupts off). */
@@ -53,7 +53,7 @@ void motor_pwm_init(void)
 {
 	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
 		/* Levels low before the pins become outputs: EN never drives high at start-up. */
-		PWM_TIMER_CONTROL_A = 0;                       /* compare outputs disconnected */
+		PWM_TIMER_CONTROL_A = 0; /* compare outputs disconnected */
 		PORT_REG(PIN_MOTOR_L_EN_PORT) &= (uint8_t)~EN_L;
 		PORT_REG(PIN_MOTOR_R_EN_PORT) &= (uint8_t)~EN_R;
 		DDR_REG(PIN_MOTOR_L_EN_PORT) |= EN_L;
@@ -72,14 +72,14 @@ void motor_pwm_set(uint8_t side, uint8_t mode, int16_t duty)
 {
 	uint8_t right = side == MOTOR_RIGHT;
 	uint8_t in1 = right ? R_IN1 : L_IN1, in2 = right ? R_IN2 : L_IN2;
-	uint8_t com = right ? PWM_RIGHT_CONNECT : PWM_LEFT_CONNECT;   /* non-inverting PWM */
+	uint8_t com = right ? PWM_RIGHT_CONNECT : PWM_LEFT_CONNECT; /* non-inverting PWM */
 	uint8_t reverse = right ? MOTOR_R_REVERSE : MOTOR_L_REVERSE;
 	uint8_t dir = 0, level = 0, pwm = 0;
 	uint16_t ocr = 0;
 
 	if (mode == MOTOR_DRIVE) {
-		int16_t d = duty > MOTOR_DUTY_FULL ? MOTOR_DUTY_FULL :
-		            (duty < -MOTOR_DUTY_FULL ? -MOTOR_DUTY_FULL : duty);
+		int16_t d = duty > MOTOR_DUTY_FULL ? MOTOR_DUTY_FULL
+		                                   : (duty < -MOTOR_DUTY_FULL ? -MOTOR_DUTY_FULL : duty);
 		uint16_t mag = (uint16_t)(d < 0 ? -d : d);
 		dir = ((d < 0) != (reverse != 0)) ? in2 : in1;
 		if (mag >= MOTOR_DUTY_FULL) {
@@ -91,17 +91,17 @@ void motor_pwm_set(uint8_t side, uint8_t mode, int16_t duty)
 		if (mag == 0)
 			dir = PORT_REG(PIN_MOTOR_DIR_PORT) & (in1 | in2); /* EN low: keep the IN pins */
 	} else if (mode == MOTOR_BRAKE) {
-		level = 1;                                       /* IN1 = IN2 = 0, EN high */
-	}                                                    /* else COAST: all low */
+		level = 1; /* IN1 = IN2 = 0, EN high */
+	}              /* else COAST: all low */
 
 	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
 		uint8_t en = right ? EN_R : EN_L;
 		if ((PORT_REG(PIN_MOTOR_DIR_PORT) & (in1 | in2)) != dir) {
-			set_en(en, 0);                                   /* EN off before IN moves */
+			set_en(en, 0); /* EN off before IN moves */
 			PWM_TIMER_CONTROL_A &= (uint8_t)~com;
-			set_en(en, 0);                                   /* (see below) */
+			set_en(en, 0); /* (see below) */
 			PORT_REG(PIN_MOTOR_DIR_PORT) =
-				(uint8_t)((PORT_REG(PIN_MOTOR_DIR_PORT) & (uint8_t)~(in1 | in2)) | dir);
+					(uint8_t)((PORT_REG(PIN_MOTOR_DIR_PORT) & (uint8_t) ~(in1 | in2)) | dir);
 		}
 		if (pwm) {
 			/* The OCR reads back its buffer, the value last written: no copy in RAM. */
@@ -109,7 +109,7 @@ void motor_pwm_set(uint8_t side, uint8_t mode, int16_t duty)
 			uint16_t old = *reg;
 			if (old != ocr) {
 				if ((uint8_t)old == (uint8_t)ocr)
-					*reg = ocr ^ 1u;         /* see the top: simavr 1.6 */
+					*reg = ocr ^ 1u; /* see the top: simavr 1.6 */
 				*reg = ocr;
 			}
 			if (!(PWM_TIMER_CONTROL_A & com))
@@ -118,7 +118,7 @@ void motor_pwm_set(uint8_t side, uint8_t mode, int16_t duty)
 			uint8_t connected = (PWM_TIMER_CONTROL_A & com) != 0;
 			uint8_t high = (PORT_REG(EN_PORT) & en) != 0;
 			if (connected || level != high)
-				set_en(en, level);          /* the level first: no glitch at disconnect */
+				set_en(en, level); /* the level first: no glitch at disconnect */
 			if (connected) {
 				PWM_TIMER_CONTROL_A &= (uint8_t)~com;
 				/* Again, now that the pin is the port's: a no-op on the chip, but simavr

@@ -12,14 +12,16 @@
 #include "fixmath.h"
 
 /* The bounds' units: mm/s in steps of 4, cdeg/s in steps of 128, saturated at 255. */
-#define V_SHIFT 2
+#define V_SHIFT    2
 #define TURN_SHIFT 7
-#define TURN_QUIET_Q7 ((uint8_t)((APPROACH_TURN_QUIET_DEG_S * 100 + (1 << TURN_SHIFT) - 1) >> TURN_SHIFT))
+#define TURN_QUIET_Q7 \
+	((uint8_t)((APPROACH_TURN_QUIET_DEG_S * 100 + (1 << TURN_SHIFT) - 1) >> TURN_SHIFT))
 #define V_DECAY_Q2 ((uint8_t)((APPROACH_V_DECAY_CM_S * 10 + (1 << V_SHIFT) - 1) >> V_SHIFT))
-#define TURN_DECAY_Q7 ((uint8_t)((APPROACH_TURN_DECAY_DEG_S * 100 + (1 << TURN_SHIFT) - 1) >> TURN_SHIFT))
+#define TURN_DECAY_Q7 \
+	((uint8_t)((APPROACH_TURN_DECAY_DEG_S * 100 + (1 << TURN_SHIFT) - 1) >> TURN_SHIFT))
 
 #define CENTRE_BIT ((uint8_t)(1u << (ROBOT_SONAR_COUNT / 2)))
-#define ALIGN_CDEG 2000          /* the quarter turn is done within 20 deg */
+#define ALIGN_CDEG 2000 /* the quarter turn is done within 20 deg */
 
 _Static_assert(TURN_QUIET_Q7 >= 1, "the quiet turn rate must be at least one unit of the bound");
 
@@ -91,7 +93,8 @@ static uint8_t approaching(const approach_t *a, const approach_input_t *in)
 		 * for, and what its turning explains. */
 		if (!scan) {
 			scan = scan_q16(in->scan_us);
-			need = per_scan_mm((uint16_t)(((uint16_t)a->v_q2 << V_SHIFT) + APPROACH_MIN_CM_S * 10u), scan);
+			need = per_scan_mm((uint16_t)(((uint16_t)a->v_q2 << V_SHIFT) + APPROACH_MIN_CM_S * 10u),
+			                   scan);
 		}
 		uint16_t n = need;
 		if (a->turn_q7)
@@ -130,7 +133,8 @@ static void enter(approach_t *a, uint8_t phase, uint8_t n)
 }
 
 /* The step's (v, ω) while the robot gives way; returns 0 when it no longer does. */
-static uint8_t give_way(approach_t *a, int16_t heading_cdeg, const nav_output_t *out, int16_t *v, int16_t *w)
+static uint8_t give_way(approach_t *a, int16_t heading_cdeg, const nav_output_t *out, int16_t *v,
+                        int16_t *w)
 {
 	int16_t err = fx_wrap_cdeg((int32_t)a->aside_cdeg - heading_cdeg);
 	*v = 0;
@@ -163,8 +167,8 @@ static uint8_t give_way(approach_t *a, int16_t heading_cdeg, const nav_output_t 
 	}
 }
 
-uint8_t approach_step(approach_t *a, const approach_input_t *in, uint8_t running, int16_t heading_cdeg,
-                      nav_output_t *out)
+uint8_t approach_step(approach_t *a, const approach_input_t *in, uint8_t running,
+                      int16_t heading_cdeg, nav_output_t *out)
 {
 	uint8_t seen = approaching(a, in);
 	if (!running || out->state == NAV_FAULT) {

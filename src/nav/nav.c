@@ -38,9 +38,10 @@
 #include "fixmath.h"
 
 static const FLASH int8_t default_bearing_deg[] = ROBOT_SONAR_BEARINGS_DEG;
-_Static_assert(sizeof default_bearing_deg == ROBOT_SONAR_COUNT, "robot.h must give one bearing per sonar");
+_Static_assert(sizeof default_bearing_deg == ROBOT_SONAR_COUNT,
+               "robot.h must give one bearing per sonar");
 
-#define CONE_CDEG     ((int16_t)(ROBOT_SONAR_CONE_HALF_DEG * 100))
+#define CONE_CDEG ((int16_t)(ROBOT_SONAR_CONE_HALF_DEG * 100))
 /* cos and sin of the cone's half angle in Q15, as fx_cos_q15()/fx_sin_q15() give them (the
  * host test test_nav_cone_constants checks it): constants, not RAM. */
 #if ROBOT_SONAR_CONE_HALF_DEG == 15
@@ -56,8 +57,8 @@ _Static_assert(sizeof default_bearing_deg == ROBOT_SONAR_COUNT, "robot.h must gi
 enum { MODE_IDLE, MODE_RUN, MODE_REACHED, MODE_BLOCKED, MODE_UNREACHABLE };
 
 /* After this long (ms) the last escape turn matters no more (its drive and its memory). */
-#define ESCAPE_FORGET_MS (NAV_ESCAPE_MEMORY_MS > NAV_ESCAPE_DRIVE_MS ? NAV_ESCAPE_MEMORY_MS \
-                                                                     : NAV_ESCAPE_DRIVE_MS)
+#define ESCAPE_FORGET_MS \
+	(NAV_ESCAPE_MEMORY_MS > NAV_ESCAPE_DRIVE_MS ? NAV_ESCAPE_MEMORY_MS : NAV_ESCAPE_DRIVE_MS)
 _Static_assert(ESCAPE_FORGET_MS < 30000, "the escape's times are kept in 16 bits");
 
 /* ---- Small fixed-point helpers ---------------------------------------------------------- */
@@ -255,8 +256,8 @@ static int16_t p_cos_half(const nav_t *n)
  * the arc's ends, its crossing of the line and its extreme y; the smallest |y| of an arc is
  * at one of them. Fills *best. Out of find_p's loop, so that the loop keeps few
  * values live (the stack frame). */
-static NOINLINE void p_arc(const nav_t *n, nav_work_t *w, uint8_t i, int16_t r,
-                           const region_t *g, point_t *best)
+static NOINLINE void p_arc(const nav_t *n, nav_work_t *w, uint8_t i, int16_t r, const region_t *g,
+                           point_t *best)
 {
 	arc_t *a = &w->arc;
 	const nav_sensor_t *k = &n->sensor[i];
@@ -293,8 +294,7 @@ static NOINLINE void p_arc(const nav_t *n, nav_work_t *w, uint8_t i, int16_t r,
 		p_try(g, best, a->sx, (int16_t)(a->sy + (a->s > 0 ? a->r : -a->r)));
 }
 
-static NOINLINE void find_p(nav_t *n, nav_work_t *w, const nav_sonar_t *s,
-                            uint8_t faulty,
+static NOINLINE void find_p(nav_t *n, nav_work_t *w, const nav_sonar_t *s, uint8_t faulty,
                             uint32_t goal_dist)
 {
 	const nav_params_t *pr = &n->params;
@@ -337,9 +337,8 @@ static NOINLINE void find_p(nav_t *n, nav_work_t *w, const nav_sonar_t *s,
  * so the smallest x inside the strip is at an arc end or at a crossing of the strip's
  * edges: exact. A return every strip point of which is beyond look_mm is skipped first
  * (a strip point's x >= sqrt((r + R_body·cos 15°)² - hw²)). */
-static NOINLINE uint16_t path_clear_mm(const nav_t *n, nav_work_t *w,
-                                       const nav_sonar_t *s, uint8_t faulty, int16_t hw,
-                                       uint16_t look_mm, int16_t *y_out)
+static NOINLINE uint16_t path_clear_mm(const nav_t *n, nav_work_t *w, const nav_sonar_t *s,
+                                       uint8_t faulty, int16_t hw, uint16_t look_mm, int16_t *y_out)
 {
 	int16_t best = 0x7FFF, best_y = 0;
 	uint8_t found = 0;
@@ -430,9 +429,8 @@ static uint8_t memory_replaces(const nav_memory_t *m, const nav_pose_t *pose, in
  * no echo or long, or a faulty or stale sensor, leaves the last short one remembered, where
  * it was in the world. A point NAV_MEMORY_KEEP_MM or more from the robot (along x or y) is
  * dropped. Cost: a few compares per sensor, and 6 multiplies per fresh short reading. */
-static NOINLINE void memory_update(nav_t *n, const nav_pose_t *pose,
-                                   const nav_sonar_t *s, uint8_t faulty,
-                                   const step_t *st)
+static NOINLINE void memory_update(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s,
+                                   uint8_t faulty, const step_t *st)
 {
 	/* At most two new points a step (the firmware steps at every second sensor result: two);
 	 * a reading left out keeps the sensor's old point remembered, the safe side. */
@@ -495,8 +493,8 @@ static int16_t robot_x(const step_t *st, int16_t dx, int16_t dy)
 	return (int16_t)(mq(dx, st->ch) + mq(dy, st->sh));
 }
 
-static NOINLINE uint16_t memory_path_mm(const nav_t *n, const nav_pose_t *pose,
-                                        step_t *st, int16_t hw, uint16_t path_mm)
+static NOINLINE uint16_t memory_path_mm(const nav_t *n, const nav_pose_t *pose, step_t *st,
+                                        int16_t hw, uint16_t path_mm)
 {
 	uint8_t remembered = (uint8_t)(n->mem_used & ~n->mem_live);
 	int16_t best = (int16_t)(path_mm > 0x7FFF ? 0x7FFF : path_mm);
@@ -526,8 +524,8 @@ static NOINLINE uint16_t memory_path_mm(const nav_t *n, const nav_pose_t *pose,
  * cone left of P count for the left, more than a cone right for the right; the side's
  * clearance is its smallest range (faulty: 0; no echo: beyond the rated range; no sensor
  * on that side: 0). Returns `tie` unless one side is NAV_SIDE_MARGIN_CM freer. */
-static NOINLINE uint8_t freer_side(const nav_t *n, const nav_sonar_t *s,
-                                   uint8_t faulty, int16_t rel0, uint8_t tie)
+static NOINLINE uint8_t freer_side(const nav_t *n, const nav_sonar_t *s, uint8_t faulty,
+                                   int16_t rel0, uint8_t tie)
 {
 	uint16_t left = 0xFFFF, right = 0xFFFF;
 	uint8_t have_left = 0, have_right = 0;
@@ -567,9 +565,8 @@ static NOINLINE uint8_t freer_side(const nav_t *n, const nav_sonar_t *s,
  * band σ = -sign(α); a newly tracked obstacle in the band gets σ chosen; a tracked one that
  * comes back into the band keeps the σ it has. So an obstacle flips σ at most once (when it
  * leaves the band on the side opposite to its choice), never back and forth. */
-static NOINLINE void side_update(nav_t *n, const nav_pose_t *pose,
-                                 const nav_sonar_t *s, uint8_t faulty,
-                                 const point_t *p, int16_t beta, int16_t cb,
+static NOINLINE void side_update(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s,
+                                 uint8_t faulty, const point_t *p, int16_t beta, int16_t cb,
                                  int16_t sb, uint32_t now_ms, nav_output_t *out)
 {
 	int16_t alpha = out->alpha_cdeg;
@@ -599,8 +596,9 @@ static NOINLINE void side_update(nav_t *n, const nav_pose_t *pose,
 		/* Away from P's side of the line, unless P is near it and one side is clearly
 		 * freer; P exactly on the line and no side clearly freer: σ stays. */
 		int16_t rel0 = fx_wrap_cdeg((int32_t)pose->heading_cdeg - beta - alpha);
-		n->side = (alpha < NAV_SIDE_FREE_CDEG && alpha > -NAV_SIDE_FREE_CDEG) ?
-		          freer_side(n, s, faulty, rel0, away) : away;
+		n->side = (alpha < NAV_SIDE_FREE_CDEG && alpha > -NAV_SIDE_FREE_CDEG)
+		                  ? freer_side(n, s, faulty, rel0, away)
+		                  : away;
 		*why |= NAV_WHY_SIDE_CHOSEN;
 	}
 	n->side_hold = 1;
@@ -612,8 +610,7 @@ static NOINLINE void side_update(nav_t *n, const nav_pose_t *pose,
 /* ---- Speed schedule ---------------------------------------------------------------------- */
 
 /* v_min at or below lo, v_max at or above hi, linear between (0 <= lo < hi < 2^15). */
-static NOINLINE int16_t ramp(const nav_params_t *pr, uint16_t x, uint16_t lo,
-                             uint16_t hi)
+static NOINLINE int16_t ramp(const nav_params_t *pr, uint16_t x, uint16_t lo, uint16_t hi)
 {
 	if (x <= lo)
 		return (int16_t)pr->v_min_mm_s;
@@ -655,9 +652,9 @@ uint8_t nav_params_check(const nav_params_t *p)
 	return p->v_min_mm_s <= p->v_max_mm_s && p->v_max_mm_s <= ROBOT_MAX_WHEEL_SPEED_MM_S &&
 	       NAV_V_FAULT_MM_S >= p->v_min_mm_s && p->stop_mm < p->slow_mm && p->slow_mm <= 30000 &&
 	       p->search_radius_mm >= 200 && p->search_radius_mm <= 4100 &&
-	       p->corridor_margin_mm <= 1000 && p->path_margin_mm <= 1000 &&
-	       p->goal_slow_mm >= 1 && p->goal_slow_mm <= 30000 && p->goal_tol_mm >= 1 &&
-	       p->kp_q8 <= 20 * 256 && p->omega_max_cdeg_s <= 30000 && p->stale_ms <= 30000;
+	       p->corridor_margin_mm <= 1000 && p->path_margin_mm <= 1000 && p->goal_slow_mm >= 1 &&
+	       p->goal_slow_mm <= 30000 && p->goal_tol_mm >= 1 && p->kp_q8 <= 20 * 256 &&
+	       p->omega_max_cdeg_s <= 30000 && p->stale_ms <= 30000;
 }
 
 fuzzy_status_t nav_init(nav_t *n)
@@ -765,7 +762,6 @@ uint8_t nav_running(const nav_t *n)
 /* ---- The step, in three phases ------------------------------------------------------------ */
 
 
-
 /* Records fresh sensors; returns the stale ones (not fresh within stale_ms, or never). The
  * times are kept in 16 bits (ages below 65 s): a sensor found stale loses its seen bit
  * and stays stale until it is fresh again, so its age is never read once it could have
@@ -778,8 +774,7 @@ static NOINLINE uint8_t stale_sensors(nav_t *n, const nav_sonar_t *s, uint32_t n
 		if (s->fresh_mask & bit) {
 			n->fresh_ms[i] = now;
 			n->seen_mask |= bit;
-		} else if (!(n->seen_mask & bit) ||
-		           (uint16_t)(now - n->fresh_ms[i]) > n->params.stale_ms) {
+		} else if (!(n->seen_mask & bit) || (uint16_t)(now - n->fresh_ms[i]) > n->params.stale_ms) {
 			stale |= bit;
 		}
 	}
@@ -788,8 +783,7 @@ static NOINLINE uint8_t stale_sensors(nav_t *n, const nav_sonar_t *s, uint32_t n
 }
 
 /* Step 1 of nav.h: P, d and α. γ = heading - β, its cosine and sine kept in st. */
-static NOINLINE void locate_p(nav_t *n, const nav_sonar_t *s, step_t *st,
-                              nav_output_t *out)
+static NOINLINE void locate_p(nav_t *n, const nav_sonar_t *s, step_t *st, nav_output_t *out)
 {
 	point_t *p = &st->p;
 	int16_t gamma = fx_wrap_cdeg((int32_t)st->heading - st->beta);
@@ -812,8 +806,7 @@ static NOINLINE void locate_p(nav_t *n, const nav_sonar_t *s, step_t *st,
 }
 
 /* Step 3 of nav.h: θ and the heading command (σ is already set). */
-static NOINLINE void deflect(nav_t *n, const nav_sonar_t *s, step_t *st,
-                             nav_output_t *out)
+static NOINLINE void deflect(nav_t *n, const nav_sonar_t *s, step_t *st, nav_output_t *out)
 {
 	int16_t alpha = out->alpha_cdeg;
 #if NAV_CONTROLLER_APF
@@ -867,8 +860,8 @@ static NOINLINE void deflect(nav_t *n, const nav_sonar_t *s, step_t *st,
  * the nearest across the heading beside or just ahead of the body, and the nearest ahead in
  * the strip of the body + 5 cm, mm from the centre (each point's disc, as memory_path_mm()
  * reads it), 0 for none. */
-static NOINLINE void remembered_wall(const nav_t *n, const nav_pose_t *pose,
-                                     const step_t *st, sup_view_t *v)
+static NOINLINE void remembered_wall(const nav_t *n, const nav_pose_t *pose, const step_t *st,
+                                     sup_view_t *v)
 {
 	int8_t wall = sup_wall_side(&n->sup);
 	uint8_t remembered = (uint8_t)(n->mem_used & ~n->mem_live);
@@ -898,9 +891,8 @@ static NOINLINE void remembered_wall(const nav_t *n, const nav_pose_t *pose,
  * here, in a frame of its own that lives only for this call; the boundary rule base's
  * inference, when due, is left in st->sup for follow_turn(), called from nav_step() so
  * that the engine's frame does not stack on this one. Returns its mode | SUP_HOLD. */
-static NOINLINE uint8_t supervise(nav_t *n, const nav_pose_t *pose,
-                                  const nav_sonar_t *s, step_t *st,
-                                  uint32_t now_ms, nav_output_t *out)
+static NOINLINE uint8_t supervise(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s,
+                                  step_t *st, uint32_t now_ms, nav_output_t *out)
 {
 	sup_view_t v;
 	sup_cmd_t c;
@@ -918,7 +910,7 @@ static NOINLINE uint8_t supervise(nav_t *n, const nav_pose_t *pose,
 	v.sigma = n->side;
 	v.now_ms = (uint16_t)now_ms;
 	v.mem_lateral_mm = v.mem_front_mm = 0;
-	if (sup_mode(&n->sup) == SUP_FOLLOW)   /* only following reads them */
+	if (sup_mode(&n->sup) == SUP_FOLLOW) /* only following reads them */
 		remembered_wall(n, pose, st, &v);
 	sup_decide(&n->sup, &v, &st->sup, &c);
 	if (c.mode == SUP_UNREACHABLE) {
@@ -977,8 +969,8 @@ static int8_t reflex_sensor(const nav_t *n, const nav_sonar_t *s, uint8_t faulty
  * obstacle does not turn the robot straight back. The last escape is forgotten once
  * neither its drive nor its memory reads it: its time is kept in 16 bits. Following a
  * boundary (not seeking), the supervisor's heading is not overridden. */
-static void escape_drive(nav_t *n, const step_t *st, uint8_t held, uint8_t seeking,
-                         uint32_t now_ms, nav_output_t *out, uint16_t *why)
+static void escape_drive(nav_t *n, const step_t *st, uint8_t held, uint8_t seeking, uint32_t now_ms,
+                         nav_output_t *out, uint16_t *why)
 {
 	if (n->escape_last != 0 && (uint16_t)((uint16_t)now_ms - n->escape_ms) >= ESCAPE_FORGET_MS)
 		n->escape_last = 0;
@@ -1034,8 +1026,7 @@ static int16_t speed_limit(const nav_t *n, const step_t *st, const nav_output_t 
 		*why |= NAV_WHY_SLOW_OBST;
 	}
 	uint32_t beyond = out->goal_dist_mm - goal_inner(n); /* > 0: not reached */
-	if (beyond < pr->goal_slow_mm &&
-	    (lim = ramp(pr, (uint16_t)beyond, 0, pr->goal_slow_mm)) < v) {
+	if (beyond < pr->goal_slow_mm && (lim = ramp(pr, (uint16_t)beyond, 0, pr->goal_slow_mm)) < v) {
 		v = lim;
 		*why |= NAV_WHY_SLOW_GOAL;
 	}
@@ -1068,17 +1059,17 @@ static int16_t escape_turn(nav_t *n, const step_t *st, uint8_t faulty, uint8_t p
 	int16_t esc = (int16_t)NAV_OMEGA_ESCAPE_CDEG_S;
 	uint8_t edge = edges_blind(faulty);
 	if (edge == EDGE_RIGHT)
-		n->escape = 1;                   /* never toward a blind edge (blind_edge_turn()) */
+		n->escape = 1; /* never toward a blind edge (blind_edge_turn()) */
 	else if (edge == EDGE_LEFT)
 		n->escape = -1;
 	if (n->escape == 0) {
 		int16_t py = st->path_y;
-		if ((sup & SUP_MODE_BITS) != SUP_GOAL)  /* following: away from the wall, round it */
+		if ((sup & SUP_MODE_BITS) != SUP_GOAL) /* following: away from the wall, round it */
 			n->escape = (sup & SUP_WALL_LEFT) ? -1 : 1;
 		else if (path_stop && (py > NAV_ESCAPE_SIDE_MM || py < -NAV_ESCAPE_SIDE_MM))
 			n->escape = (py > 0) ? -1 : 1;
 		else if (n->escape_last != 0 &&
-		    (uint16_t)((uint16_t)now_ms - n->escape_ms) < NAV_ESCAPE_MEMORY_MS)
+		         (uint16_t)((uint16_t)now_ms - n->escape_ms) < NAV_ESCAPE_MEMORY_MS)
 			n->escape = n->escape_last;
 		else if (w >= esc || w <= -esc)
 			n->escape = (w > 0) ? 1 : -1;
@@ -1099,8 +1090,8 @@ static int16_t escape_turn(nav_t *n, const step_t *st, uint8_t faulty, uint8_t p
  * faster than NAV_BLIND_TURN_CDEG_PER_MM per mm/s of forward speed; a turn in place toward
  * it goes the other way round instead, and with both edges blind the robot arcs forward
  * at the slowest speed unless something holds it. Returns ω; may raise *v. */
-static int16_t blind_edge_turn(const nav_t *n, uint8_t faulty, uint8_t held, int16_t w,
-                               int16_t *v, uint16_t *why)
+static int16_t blind_edge_turn(const nav_t *n, uint8_t faulty, uint8_t held, int16_t w, int16_t *v,
+                               uint16_t *why)
 {
 	uint8_t edge = edges_blind(faulty);
 	uint8_t toward = (w < 0) ? EDGE_RIGHT : (w > 0) ? EDGE_LEFT : EDGE_NONE;
@@ -1108,13 +1099,14 @@ static int16_t blind_edge_turn(const nav_t *n, uint8_t faulty, uint8_t held, int
 		return w;
 	/* With the edge's front neighbour blind too, nothing clears that side ahead either: no
 	 * turn toward it at all, only the other way round. */
-	uint8_t side_blind = (uint8_t)(faulty & ((toward == EDGE_RIGHT) ? 0x02 : (1u << (ROBOT_SONAR_COUNT - 2))));
+	uint8_t side_blind =
+			(uint8_t)(faulty & ((toward == EDGE_RIGHT) ? 0x02 : (1u << (ROBOT_SONAR_COUNT - 2))));
 	int32_t lim = side_blind ? 0 : (int32_t)*v * NAV_BLIND_TURN_CDEG_PER_MM;
 	int16_t aw = (int16_t)(w < 0 ? -w : w);
 	if (aw <= lim)
 		return w;
 	*why |= NAV_WHY_SLOW_FAULT;
-	if (*v == 0 && edge != EDGE_BOTH) {  /* in place: the other way round */
+	if (*v == 0 && edge != EDGE_BOTH) { /* in place: the other way round */
 		if (aw < (int16_t)NAV_OMEGA_ESCAPE_CDEG_S)
 			aw = (int16_t)NAV_OMEGA_ESCAPE_CDEG_S;
 		return (int16_t)(w < 0 ? aw : -aw);
@@ -1143,8 +1135,7 @@ static uint8_t boxed_in(nav_t *n, const step_t *st, uint8_t held, int16_t w, uin
 	n->held_cdeg = (uint16_t)(n->held_cdeg + at > 36000u ? 36000u : n->held_cdeg + at);
 	if (w != 0)
 		n->held_ms = (uint16_t)now_ms;
-	return n->held_cdeg >= 36000u ||
-	       (uint16_t)((uint16_t)now_ms - n->held_ms) >= NAV_BLOCKED_MS;
+	return n->held_cdeg >= 36000u || (uint16_t)((uint16_t)now_ms - n->held_ms) >= NAV_BLOCKED_MS;
 }
 
 /* Looking round a blind front cone (nav_config.h, NAV_LOOK_CDEG): the heading command
@@ -1165,8 +1156,8 @@ static int16_t look_offset(uint8_t faulty, uint32_t now_ms)
 }
 
 /* Steps 4-6 of nav.h: ω, v and the stops, while driving; sup: what supervise() said. */
-static NOINLINE void control(nav_t *n, const nav_sonar_t *s, const step_t *st,
-                             uint32_t now_ms, uint8_t sup, nav_output_t *out)
+static NOINLINE void control(nav_t *n, const nav_sonar_t *s, const step_t *st, uint32_t now_ms,
+                             uint8_t sup, nav_output_t *out)
 {
 	uint8_t seeking = (sup & SUP_MODE_BITS) == SUP_GOAL;
 	uint16_t why = out->why;
@@ -1185,9 +1176,10 @@ static NOINLINE void control(nav_t *n, const nav_sonar_t *s, const step_t *st,
 	uint8_t held = path_stop || close >= 0;
 
 	escape_drive(n, st, held, seeking, now_ms, out, &why);
-	if (!held && !st->p.found && !(why & NAV_WHY_ESCAPE_DRIVE) && out->goal_dist_mm > n->params.goal_slow_mm)
-		out->heading_cmd_cdeg = fx_wrap_cdeg((int32_t)out->heading_cmd_cdeg +
-		                                     look_offset(out->blind_mask, now_ms));
+	if (!held && !st->p.found && !(why & NAV_WHY_ESCAPE_DRIVE) &&
+	    out->goal_dist_mm > n->params.goal_slow_mm)
+		out->heading_cmd_cdeg =
+				fx_wrap_cdeg((int32_t)out->heading_cmd_cdeg + look_offset(out->blind_mask, now_ms));
 	int16_t err;
 	int16_t w = heading_rate(n, st, out->heading_cmd_cdeg, &err);
 	uint8_t hold = (sup & SUP_HOLD) != 0;
@@ -1208,8 +1200,10 @@ static NOINLINE void control(nav_t *n, const nav_sonar_t *s, const step_t *st,
 		out->why = why;
 		return;
 	}
-	out->state = v == 0 ? NAV_TURNING : !seeking ? NAV_FOLLOWING
-	           : st->p.found ? NAV_AVOIDING : NAV_DRIVING;
+	out->state = v == 0        ? NAV_TURNING
+	             : !seeking    ? NAV_FOLLOWING
+	             : st->p.found ? NAV_AVOIDING
+	                           : NAV_DRIVING;
 	out->v_mm_s = v;
 	out->omega_cdeg_s = w;
 	out->why = why;
@@ -1219,16 +1213,18 @@ static NOINLINE void control(nav_t *n, const nav_sonar_t *s, const step_t *st,
 
 /* The output before any phase: zeroed, the latched state, the sensors' health (perception
  * runs while idle too, so that telemetry shows what the robot would do). */
-static NOINLINE void perceive(nav_t *n, const nav_sonar_t *s, uint32_t now_ms,
-                              step_t *st, nav_output_t *out)
+static NOINLINE void perceive(nav_t *n, const nav_sonar_t *s, uint32_t now_ms, step_t *st,
+                              nav_output_t *out)
 {
 	uint8_t stale = stale_sensors(n, s, now_ms);
 	uint8_t faulty = (uint8_t)((s->fault_mask | stale) & ALL_SENSORS);
 	st->p.found = 0;
 	st->path_y = 0;
 	memset(out, 0, sizeof *out);
-	out->state = (n->mode == MODE_REACHED) ? NAV_REACHED : (n->mode == MODE_BLOCKED) ? NAV_BLOCKED
-	           : (n->mode == MODE_UNREACHABLE) ? NAV_UNREACHABLE : NAV_IDLE;
+	out->state = (n->mode == MODE_REACHED)       ? NAV_REACHED
+	             : (n->mode == MODE_BLOCKED)     ? NAV_BLOCKED
+	             : (n->mode == MODE_UNREACHABLE) ? NAV_UNREACHABLE
+	                                             : NAV_IDLE;
 	out->why = stale ? NAV_WHY_STALE : 0;
 	out->side = n->side;
 	out->heading_cmd_cdeg = st->heading;
@@ -1237,8 +1233,7 @@ static NOINLINE void perceive(nav_t *n, const nav_sonar_t *s, uint32_t now_ms,
 
 /* The navigation line (nav.h, step 1's frame): β, its cosine and sine, and the goal
  * distance; within the goal tolerance the run ends (reached, latched until nav_go()). */
-static NOINLINE void goal_line(nav_t *n, const nav_pose_t *pose, step_t *st,
-                               nav_output_t *out)
+static NOINLINE void goal_line(nav_t *n, const nav_pose_t *pose, step_t *st, nav_output_t *out)
 {
 	int32_t gdx = n->goal_x_mm - pose->x_mm, gdy = n->goal_y_mm - pose->y_mm;
 	/* β, then |goal - robot| as the goal vector's projection on e(β): two sines and two
@@ -1279,7 +1274,8 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	st->heading = fx_wrap_cdeg(pose->heading_cdeg);
 	perceive(n, s, now_ms, st, out);
 	int16_t hw = (int16_t)(R_BODY + n->params.path_margin_mm);
-	out->path_mm = path_clear_mm(n, st, s, ignored(out->blind_mask, s), hw, n->params.slow_mm, &st->path_y);
+	out->path_mm = path_clear_mm(n, st, s, ignored(out->blind_mask, s), hw, n->params.slow_mm,
+	                             &st->path_y);
 	if (n->has_goal) {
 		goal_line(n, pose, st, out);
 		locate_p(n, s, st, out);
@@ -1323,10 +1319,10 @@ static const FLASH char name_follow[] = "follow";
 static const FLASH char name_unreachable[] = "unreachable";
 static const FLASH char name_unknown[] = "?";
 static const FLASH char *const FLASH state_names[NAV_STATE_COUNT] = {
-	[NAV_IDLE] = name_idle,       [NAV_DRIVING] = name_drive, [NAV_AVOIDING] = name_avoid,
-	[NAV_TURNING] = name_turn,    [NAV_REACHED] = name_reached,
-	[NAV_BLOCKED] = name_blocked, [NAV_FAULT] = name_fault,
-	[NAV_YIELD] = name_yield,
+	[NAV_IDLE] = name_idle,        [NAV_DRIVING] = name_drive,
+	[NAV_AVOIDING] = name_avoid,   [NAV_TURNING] = name_turn,
+	[NAV_REACHED] = name_reached,  [NAV_BLOCKED] = name_blocked,
+	[NAV_FAULT] = name_fault,      [NAV_YIELD] = name_yield,
 	[NAV_FOLLOWING] = name_follow, [NAV_UNREACHABLE] = name_unreachable,
 };
 

@@ -13,36 +13,36 @@
 #include "robot.h"
 
 /* flags */
-#define F_MODE     0x03u
-#define F_WALL_L   0x04u   /* the wall is on the left (else on the right) */
-#define F_LEFT_H   0x08u   /* has been more than 2 SUP_LOOP_MM from H since the hit */
-#define F_PENDING  0x10u   /* left the boundary; the leave not yet confirmed by progress */
-#define F_SPARE    0x20u
-#define F_ALIGNED  0x40u   /* the look faces the goal; mark_ms is when it began to */
-#define F_HALF     0x80u   /* one progress quantum since the leave (two confirm it) */
+#define F_MODE            0x03u
+#define F_WALL_L          0x04u /* the wall is on the left (else on the right) */
+#define F_LEFT_H          0x08u /* has been more than 2 SUP_LOOP_MM from H since the hit */
+#define F_PENDING         0x10u /* left the boundary; the leave not yet confirmed by progress */
+#define F_SPARE           0x20u
+#define F_ALIGNED         0x40u /* the look faces the goal; mark_ms is when it began to */
+#define F_HALF            0x80u /* one progress quantum since the leave (two confirm it) */
 
-#define U8MM(mm)   ((mm) >> 3)
-#define STEP_U     ((uint16_t)U8MM(SUP_STEP_MM))
-#define PROG_U     ((uint16_t)U8MM(SUP_PROGRESS_MM))
-#define LOOP_U     ((int32_t)U8MM(SUP_LOOP_MM))
-#define R_BODY     ((uint16_t)ROBOT_BODY_RADIUS_MM)
-#define CONE_CDEG  ((int16_t)(ROBOT_SONAR_CONE_HALF_DEG * 100))
+#define U8MM(mm)          ((mm) >> 3)
+#define STEP_U            ((uint16_t)U8MM(SUP_STEP_MM))
+#define PROG_U            ((uint16_t)U8MM(SUP_PROGRESS_MM))
+#define LOOP_U            ((int32_t)U8MM(SUP_LOOP_MM))
+#define R_BODY            ((uint16_t)ROBOT_BODY_RADIUS_MM)
+#define CONE_CDEG         ((int16_t)(ROBOT_SONAR_CONE_HALF_DEG * 100))
 
 /* Beyond this bearing from the heading (cdeg), on the open side, the goal has passed out of
  * the sonars' view (their cones end at ±75°): a look may start. */
-#define PASSED_CDEG 8000
+#define PASSED_CDEG       8000
 
 /* Half width of the strip ahead whose returns count as the front clearance (mm): the body
  * and 5 cm. */
 #define SUP_FRONT_HALF_MM (ROBOT_BODY_RADIUS_MM + 50)
 
 _Static_assert(2 * SUP_PROGRESS_MM >= SUP_STEP_MM, "two progress quanta confirm a leave");
-#define TICKS(ms)  ((uint8_t)((ms) >> 5))
+#define TICKS(ms) ((uint8_t)((ms) >> 5))
 /* FOLLOW keeps in mark d_min as it was at the last look, in 128 mm units (LOOK_NONE: no
  * look yet; distances from 32 m on saturate below it, and look no more): a new look needs
  * a new d_min a unit below it, so that looks are finitely many per boundary and a robot
  * dithering in a dead end does not look again and again. */
-#define LOOK_NONE  255u
+#define LOOK_NONE 255u
 static uint8_t look_level(uint16_t d_u8mm)
 {
 	uint16_t l = d_u8mm >> 4;
@@ -112,8 +112,7 @@ static uint16_t clear_mm(uint16_t range_cm, int16_t q)
 	return (uint16_t)(v > SUP_FAR_MM ? SUP_FAR_MM : v);
 }
 
-void sup_boundary_inputs(const sup_view_t *v, int8_t wall, uint16_t *lateral_mm,
-                         uint16_t *front_mm)
+void sup_boundary_inputs(const sup_view_t *v, int8_t wall, uint16_t *lateral_mm, uint16_t *front_mm)
 {
 	uint16_t lat = SUP_FAR_MM, front = SUP_FAR_MM;
 	for (uint8_t i = 0, bit = 1; i < 5; i++, bit = (uint8_t)(bit << 1)) {
@@ -132,7 +131,8 @@ void sup_boundary_inputs(const sup_view_t *v, int8_t wall, uint16_t *lateral_mm,
 		 * strip ahead of the body (beside it, it is the wall being followed). The open
 		 * side's are left to the swept path's stop: read as "blocked ahead", they would
 		 * turn the robot away from its wall, toward them. */
-		if (b >= -45 && b <= 45 && (b == 0 || (b > 0) == (wall > 0)) && across <= SUP_FRONT_HALF_MM) {
+		if (b >= -45 && b <= 45 && (b == 0 || (b > 0) == (wall > 0)) &&
+		    across <= SUP_FRONT_HALF_MM) {
 			uint16_t f = clear_mm(r, fx_cos_q15(bc));
 			if (f < front)
 				front = f;
@@ -171,7 +171,7 @@ static uint8_t may_leave(const sup_t *s, const sup_view_t *v)
 {
 	uint16_t f = sup_free_mm(v);
 	if (f == 0)
-		return 0;   /* nothing seen toward the goal, or nothing to gain there */
+		return 0; /* nothing seen toward the goal, or nothing to gain there */
 	uint32_t d = v->goal_mm > f ? v->goal_mm - f : 0;
 	return s->dmin >= STEP_U && sat_u8mm(d) <= (uint16_t)(s->dmin - STEP_U);
 }
@@ -232,8 +232,8 @@ static uint8_t loop_closed(sup_t *s, const sup_view_t *v)
 	if (dy > 16383)
 		dy = 16383;
 	uint32_t r2 = (uint32_t)(dx * dx + dy * dy);
-	uint16_t r = fx_isqrt32(r2);                     /* 8 mm units */
-	uint16_t far = (uint16_t)(r >> 3);               /* 64 mm units */
+	uint16_t r = fx_isqrt32(r2);       /* 8 mm units */
+	uint16_t far = (uint16_t)(r >> 3); /* 64 mm units */
 	if (far > s->far)
 		s->far = (uint8_t)(far > 255 ? 255 : far);
 	if (r > 2 * LOOP_U)
@@ -287,7 +287,7 @@ void sup_follow_turn(const fuzzy_engine_t *paper, sup_scratch_t *w, sup_cmd_t *c
 {
 	if (w->wall == 0)
 		return;
-	fuzzy_engine_t e = *paper;   /* the paper's derived tables serve both (sup_check()) */
+	fuzzy_engine_t e = *paper; /* the paper's derived tables serve both (sup_check()) */
 	e.sys = &fuzzy_boundary_system;
 	fuzzy_eval(&e, (int16_t)w->lateral_mm, (int16_t)w->front_mm, FUZZY_SIDE_L, &w->result);
 	int16_t turn = w->result.out;
@@ -305,7 +305,7 @@ static void look(sup_t *s, const sup_view_t *v, sup_cmd_t *cmd)
 			s->flags |= F_ALIGNED;
 			s->mark = TICKS(v->now_ms);
 		} else if (since >= TICKS(SUP_LOOK_MAX_MS)) {
-			set_mode(s, SUP_FOLLOW);   /* cannot face the goal: follow on */
+			set_mode(s, SUP_FOLLOW); /* cannot face the goal: follow on */
 			s->mark = look_level(s->dmin);
 		}
 		return;

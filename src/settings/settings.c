@@ -26,46 +26,46 @@ settings_t settings;
 
 /* How a setting is stored (first) and shown on the link (second). */
 enum {
-	K_MM,     /* mm (or mm/s), shown cm (cm/s) with 1 decimal */
-	K_CM,     /* cm, shown cm */
-	K_Q8,     /* 1/s x 256, shown 1/s with 2 decimals */
-	K_CDEG,   /* cdeg/s, shown deg/s with 1 decimal */
-	K_INT,    /* a whole number, shown as it is (a fraction is refused) */
-	K_DC,     /* 0.1 degC, shown degC with 1 decimal */
-	K_10UM,   /* 0.01 mm, shown mm with 2 decimals */
-	K_DUTY,   /* duty of 1024, shown % with 2 decimals */
-	K_10MV,   /* an ADC code of 10 mV, shown mV */
-	K_Q7      /* x 128, shown with 2 decimals */
+	K_MM,   /* mm (or mm/s), shown cm (cm/s) with 1 decimal */
+	K_CM,   /* cm, shown cm */
+	K_Q8,   /* 1/s x 256, shown 1/s with 2 decimals */
+	K_CDEG, /* cdeg/s, shown deg/s with 1 decimal */
+	K_INT,  /* a whole number, shown as it is (a fraction is refused) */
+	K_DC,   /* 0.1 degC, shown degC with 1 decimal */
+	K_10UM, /* 0.01 mm, shown mm with 2 decimals */
+	K_DUTY, /* duty of 1024, shown % with 2 decimals */
+	K_10MV, /* an ADC code of 10 mV, shown mV */
+	K_Q7    /* x 128, shown with 2 decimals */
 };
 
 /* Where it lives. */
 enum {
-	W_NAV,          /* a uint16_t of nav_t.params, at offset `at` */
-	W_MOTOR,        /* a uint16_t of motor_cal, at offset `at` */
-	W_FF,           /* motor_cal.ff_q11[at], as the full-duty speed in mm/s */
-	W_BEARING,      /* nav_t.bearing_deg[at] */
-	W_TELEMETRY,    /* settings_t.telemetry_hz */
-	W_TEMPERATURE,  /* settings_t.temperature_dC */
-	W_IR_V80,       /* ir_rangers.s[at].cal_v80 */
-	W_IR_GAIN       /* ir_rangers.s[at].cal_gain */
+	W_NAV,         /* a uint16_t of nav_t.params, at offset `at` */
+	W_MOTOR,       /* a uint16_t of motor_cal, at offset `at` */
+	W_FF,          /* motor_cal.ff_q11[at], as the full-duty speed in mm/s */
+	W_BEARING,     /* nav_t.bearing_deg[at] */
+	W_TELEMETRY,   /* settings_t.telemetry_hz */
+	W_TEMPERATURE, /* settings_t.temperature_dC */
+	W_IR_V80,      /* ir_rangers.s[at].cal_v80 */
+	W_IR_GAIN      /* ir_rangers.s[at].cal_gain */
 };
 
 typedef struct {
 	const FLASH char *name;
 	uint8_t kind, where, at;
-	int32_t min, max;          /* stored units */
+	int32_t min, max; /* stored units */
 } setting_t;
 
 static const FLASH char n_vmax[] = "vmax", n_vmin[] = "vmin", n_radius[] = "radius",
-                        n_margin[] = "margin", n_slow[] = "slow", n_stop[] = "stop",
-                        n_reflex[] = "reflex", n_kp[] = "kp", n_wmax[] = "wmax", n_tol[] = "tol",
-                        n_telemetry[] = "telemetry", n_temp[] = "temp", n_wheel_l[] = "wheel_l",
-                        n_wheel_r[] = "wheel_r", n_track[] = "track", n_counts[] = "counts",
-                        n_deadband_l[] = "deadband_l", n_deadband_r[] = "deadband_r",
-                        n_ff_l[] = "ff_l", n_ff_r[] = "ff_r", n_bearing0[] = "bearing0",
-                        n_bearing1[] = "bearing1", n_bearing2[] = "bearing2",
-                        n_bearing3[] = "bearing3", n_bearing4[] = "bearing4",
-                        n_ir0_v80[] = "ir0_v80", n_ir0_gain[] = "ir0_gain";
+						n_margin[] = "margin", n_slow[] = "slow", n_stop[] = "stop",
+						n_reflex[] = "reflex", n_kp[] = "kp", n_wmax[] = "wmax", n_tol[] = "tol",
+						n_telemetry[] = "telemetry", n_temp[] = "temp", n_wheel_l[] = "wheel_l",
+						n_wheel_r[] = "wheel_r", n_track[] = "track", n_counts[] = "counts",
+						n_deadband_l[] = "deadband_l", n_deadband_r[] = "deadband_r",
+						n_ff_l[] = "ff_l", n_ff_r[] = "ff_r", n_bearing0[] = "bearing0",
+						n_bearing1[] = "bearing1", n_bearing2[] = "bearing2",
+						n_bearing3[] = "bearing3", n_bearing4[] = "bearing4",
+						n_ir0_v80[] = "ir0_v80", n_ir0_gain[] = "ir0_gain";
 #if IR_COUNT > 1
 static const FLASH char n_ir1_v80[] = "ir1_v80", n_ir1_gain[] = "ir1_gain";
 #endif
@@ -87,21 +87,23 @@ static const FLASH char n_stale[] = "stale", n_goal_slow[] = "goalslow";
 /* clang-format on */
 
 static const FLASH setting_t table[SETTINGS_COUNT] = {
-	[SET_VMAX] = NAV(n_vmax, v_max_mm_s, K_MM, 50,                 /* 5..50 cm/s */
+	[SET_VMAX] = NAV(n_vmax, v_max_mm_s, K_MM, 50, /* 5..50 cm/s */
 	                 ROBOT_MAX_WHEEL_SPEED_MM_S < 500 ? ROBOT_MAX_WHEEL_SPEED_MM_S : 500),
-	[SET_VMIN] = NAV(n_vmin, v_min_mm_s, K_MM, 0, NAV_V_FAULT_MM_S),  /* 0..the fault cap */
-	[SET_RADIUS] = NAV(n_radius, search_radius_mm, K_MM, 200, 4100),  /* 20..410 cm */
-	[SET_MARGIN] = NAV(n_margin, corridor_margin_mm, K_MM, 0, 500),   /* 0..50 cm */
+	[SET_VMIN] = NAV(n_vmin, v_min_mm_s, K_MM, 0, NAV_V_FAULT_MM_S), /* 0..the fault cap */
+	[SET_RADIUS] = NAV(n_radius, search_radius_mm, K_MM, 200, 4100), /* 20..410 cm */
+	[SET_MARGIN] = NAV(n_margin, corridor_margin_mm, K_MM, 0, 500),  /* 0..50 cm */
 	[SET_SLOW] = NAV(n_slow, slow_mm, K_MM, 200, 3000),              /* 20..300 cm */
 	[SET_STOP] = NAV(n_stop, stop_mm, K_MM, 100, 1000),              /* 10..100 cm */
 	[SET_REFLEX] = NAV(n_reflex, reflex_cm, K_CM, 0, 50),            /* 0 (off)..50 cm */
-	[SET_KP] = NAV(n_kp, kp_q8, K_Q8, 26, 5120),                      /* 0.1..20 /s */
-	[SET_WMAX] = NAV(n_wmax, omega_max_cdeg_s, K_CDEG, 1000, 30000),  /* 10..300 deg/s */
+	[SET_KP] = NAV(n_kp, kp_q8, K_Q8, 26, 5120),                     /* 0.1..20 /s */
+	[SET_WMAX] = NAV(n_wmax, omega_max_cdeg_s, K_CDEG, 1000, 30000), /* 10..300 deg/s */
 	[SET_TOL] = NAV(n_tol, goal_tol_mm, K_MM, 10, 2000),             /* 1..200 cm */
 	[SET_TELEMETRY] = { n_telemetry, K_INT, W_TELEMETRY, 0, 0, TELEMETRY_MAX_HZ },
 	[SET_TEMP] = { n_temp, K_DC, W_TEMPERATURE, 0, SONAR_TEMP_MIN_DC, SONAR_TEMP_MAX_DC },
-	[SET_WHEEL_L] = MOT(n_wheel_l, wheel_10um[MOTOR_LEFT], K_10UM, MOTOR_CAL_WHEEL_MIN, MOTOR_CAL_WHEEL_MAX),
-	[SET_WHEEL_R] = MOT(n_wheel_r, wheel_10um[MOTOR_RIGHT], K_10UM, MOTOR_CAL_WHEEL_MIN, MOTOR_CAL_WHEEL_MAX),
+	[SET_WHEEL_L] = MOT(n_wheel_l, wheel_10um[MOTOR_LEFT], K_10UM, MOTOR_CAL_WHEEL_MIN,
+	                    MOTOR_CAL_WHEEL_MAX),
+	[SET_WHEEL_R] = MOT(n_wheel_r, wheel_10um[MOTOR_RIGHT], K_10UM, MOTOR_CAL_WHEEL_MIN,
+	                    MOTOR_CAL_WHEEL_MAX),
 	[SET_TRACK] = MOT(n_track, track_10um, K_10UM, MOTOR_CAL_TRACK_MIN, MOTOR_CAL_TRACK_MAX),
 	[SET_COUNTS] = MOT(n_counts, counts_per_rev, K_INT, MOTOR_CAL_COUNTS_MIN, MOTOR_CAL_COUNTS_MAX),
 	[SET_DEADBAND_L] = MOT(n_deadband_l, deadband[MOTOR_LEFT], K_DUTY, 0, MOTOR_CAL_DEADBAND_MAX),
@@ -113,8 +115,8 @@ static const FLASH setting_t table[SETTINGS_COUNT] = {
 	[SET_BEARING0 + 2] = BEARING(n_bearing2, 2),
 	[SET_BEARING0 + 3] = BEARING(n_bearing3, 3),
 	[SET_BEARING4] = BEARING(n_bearing4, 4),
-	[SET_IR0_V80] = IR_V80(n_ir0_v80, 0),               /* code at 80 cm: 200..700 mV */
-	[SET_IR0_GAIN] = IR_GAIN(n_ir0_gain, 0),            /* against the typical: 0.75..1.50 */
+	[SET_IR0_V80] = IR_V80(n_ir0_v80, 0),    /* code at 80 cm: 200..700 mV */
+	[SET_IR0_GAIN] = IR_GAIN(n_ir0_gain, 0), /* against the typical: 0.75..1.50 */
 #if IR_COUNT > 1
 	[SET_IR0_V80 + 2] = IR_V80(n_ir1_v80, 1),
 	[SET_IR0_GAIN + 2] = IR_GAIN(n_ir1_gain, 1),
@@ -320,20 +322,20 @@ static settings_err_t from_milli(uint8_t kind, int32_t m, int32_t *out)
 		*out = round_div(m, 1000);
 		break;
 	case K_Q8:
-		*out = round_div(m * 32, 125);           /* x 256 / 1000 */
+		*out = round_div(m * 32, 125); /* x 256 / 1000 */
 		break;
 	case K_CDEG:
 	case K_10UM:
 		*out = round_div(m, 10);
 		break;
 	case K_DUTY:
-		*out = round_div(m * 128, 12500);        /* % -> of 1024: x 1024 / 100000 */
+		*out = round_div(m * 128, 12500); /* % -> of 1024: x 1024 / 100000 */
 		break;
 	case K_10MV:
-		*out = round_div(m, 10000);              /* mV -> codes of 10 mV */
+		*out = round_div(m, 10000); /* mV -> codes of 10 mV */
 		break;
 	case K_Q7:
-		*out = round_div(m * 16, 125);           /* x 128 / 1000 */
+		*out = round_div(m * 16, 125); /* x 128 / 1000 */
 		break;
 	default: /* K_INT */
 		if (m % 1000)
@@ -381,7 +383,8 @@ uint16_t settings_crc_update(uint16_t crc, uint8_t byte)
 	/* avr-libc's documented C equivalent of _crc_ccitt_update. */
 	byte ^= (uint8_t)crc;
 	byte ^= (uint8_t)(byte << 4);
-	return (uint16_t)((((uint16_t)byte << 8) | (crc >> 8)) ^ (uint8_t)(byte >> 4) ^ ((uint16_t)byte << 3));
+	return (uint16_t)((((uint16_t)byte << 8) | (crc >> 8)) ^ (uint8_t)(byte >> 4) ^
+	                  ((uint16_t)byte << 3));
 #endif
 }
 
@@ -431,8 +434,9 @@ int8_t settings_newest(settings_read_fn rd, uint16_t *seq)
 
 const FLASH char *settings_boot_name(uint8_t boot)
 {
-	return boot == SETTINGS_BOOT_EEPROM ? LINK_STR("eeprom")
-	     : boot == SETTINGS_BOOT_MIGRATED ? LINK_STR("migrated") : LINK_STR("defaults");
+	return boot == SETTINGS_BOOT_EEPROM     ? LINK_STR("eeprom")
+	       : boot == SETTINGS_BOOT_MIGRATED ? LINK_STR("migrated")
+	                                        : LINK_STR("defaults");
 }
 
 settings_boot_t settings_load(settings_t *s, settings_read_fn rd, uint8_t *effects)
@@ -451,7 +455,7 @@ settings_boot_t settings_load(settings_t *s, settings_read_fn rd, uint8_t *effec
 		uint16_t raw = read16(rd, (uint16_t)(base + SETTINGS_HEADER + 2u * i));
 		int32_t v = e->min < 0 ? (int32_t)(int16_t)raw : (int32_t)raw;
 		if (v < e->min || v > e->max) {
-			boot = SETTINGS_BOOT_MIGRATED;   /* this one keeps its default */
+			boot = SETTINGS_BOOT_MIGRATED; /* this one keeps its default */
 			continue;
 		}
 		live_put(s, e, v);
@@ -481,7 +485,7 @@ uint8_t settings_save_next(settings_t *s, settings_read_fn rd, uint16_t *addr, u
 		/* The first byte: which bank to write, the one without the newest record. */
 		uint16_t seq;
 		int8_t src = settings_newest(rd, &seq);
-		s->flags &= (uint8_t)~(SETTINGS_F_BANK | SETTINGS_F_SOURCE);
+		s->flags &= (uint8_t) ~(SETTINGS_F_BANK | SETTINGS_F_SOURCE);
 		if (src >= 0)
 			s->flags |= (uint8_t)(SETTINGS_F_SOURCE | (src ? 0 : SETTINGS_F_BANK));
 	}
@@ -495,7 +499,7 @@ uint8_t settings_save_next(settings_t *s, settings_read_fn rd, uint16_t *addr, u
 	uint8_t end = (uint8_t)(SETTINGS_HEADER + 2u * n), v;
 	*addr = (uint16_t)(base + o);
 	if (o == 0) {
-		v = 0xFF;                           /* not valid from now until the commit */
+		v = 0xFF; /* not valid from now until the commit */
 	} else if (o < end) {
 		if (o == 1) {
 			v = SETTINGS_FORMAT;
@@ -520,7 +524,7 @@ uint8_t settings_save_next(settings_t *s, settings_read_fn rd, uint16_t *addr, u
 		v = (uint8_t)(s->save_crc >> 8);
 	} else if (o == end + 2) {
 		*addr = base;
-		v = SETTINGS_COMMIT;                /* last: the record counts from here on */
+		v = SETTINGS_COMMIT; /* last: the record counts from here on */
 	} else {
 		s->save_pos = 0;
 		return 0;

@@ -24,7 +24,7 @@ uint8_t settings_ee_read(uint16_t addr)
 /* The EEPROM is ready (level-triggered: it would fire again at once, so it turns itself off). */
 ISR(EEPROM_READY_vect)
 {
-	EEPROM_CONTROL &= (uint8_t)~(1 << EEPROM_READY_IE);
+	EEPROM_CONTROL &= (uint8_t) ~(1 << EEPROM_READY_IE);
 }
 
 uint8_t settings_poll(settings_t *s)
@@ -32,7 +32,7 @@ uint8_t settings_poll(settings_t *s)
 	if (s->save_pos == 0)
 		return SETTINGS_POLL_IDLE;
 	if (EEPROM_CONTROL & ((1 << EEPROM_READY_IE) | (1 << EEPROM_WRITING)))
-		return SETTINGS_POLL_BUSY;              /* the last byte is still being written */
+		return SETTINGS_POLL_BUSY; /* the last byte is still being written */
 	uint16_t addr;
 	uint8_t value;
 	uint8_t bank_writing = s->flags & SETTINGS_F_BANK;

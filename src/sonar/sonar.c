@@ -43,10 +43,10 @@
 #include "fixmath.h"
 #include "compiler.h"
 
-#define Q15_ONE  32768UL
-#define CM_SHIFT 22
+#define Q15_ONE      32768UL
+#define CM_SHIFT     22
 /* A window entry of a result without an echo: the flag and how far it listened (cm). */
-#define WIN_NO_ECHO 0x8000u
+#define WIN_NO_ECHO  0x8000u
 /* Temperatures in 0.05 K: T2 = 2 * dC + 5463 (2 x 273.15 K in tenths). */
 #define T2_OF_DC(dc) ((uint32_t)(2L * (dc) + 5463L))
 

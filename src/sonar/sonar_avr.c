@@ -51,44 +51,44 @@
 #error "sonar_avr.c: mux select or trigger bits do not fit their port"
 #endif
 
-#define TRIG_PORT  PORT_REG(PIN_SONAR_TRIG_PORT)
-#define TRIG_DDR   DDR_REG(PIN_SONAR_TRIG_PORT)
-#define TRIG_MASK  ((uint8_t)(((1u << ROBOT_SONAR_COUNT) - 1u) << PIN_SONAR_TRIG_BIT0))
-#define SEL_PORT   PORT_REG(PIN_MUX_SEL_PORT)
-#define SEL_DDR    DDR_REG(PIN_MUX_SEL_PORT)
-#define SEL_MASK   ((uint8_t)(7u << PIN_MUX_SEL_BIT0))
-#define ECHO_MASK  ((uint8_t)(1u << PIN_ECHO_BIT))
+#define TRIG_PORT   PORT_REG(PIN_SONAR_TRIG_PORT)
+#define TRIG_DDR    DDR_REG(PIN_SONAR_TRIG_PORT)
+#define TRIG_MASK   ((uint8_t)(((1u << ROBOT_SONAR_COUNT) - 1u) << PIN_SONAR_TRIG_BIT0))
+#define SEL_PORT    PORT_REG(PIN_MUX_SEL_PORT)
+#define SEL_DDR     DDR_REG(PIN_MUX_SEL_PORT)
+#define SEL_MASK    ((uint8_t)(7u << PIN_MUX_SEL_BIT0))
+#define ECHO_MASK   ((uint8_t)(1u << PIN_ECHO_BIT))
 #define ECHO_HIGH() ((PIN_REG(PIN_ECHO_PORT) & ECHO_MASK) != 0)
 
-#define LEAD_TICKS   16u   /* least distance of a new alarm from now (8 us) */
-#define START_TICKS  200u  /* first slot 100 us after sonar_init(): the mux settles */
+#define LEAD_TICKS  16u  /* least distance of a new alarm from now (8 us) */
+#define START_TICKS 200u /* first slot 100 us after sonar_init(): the mux settles */
 
 enum { PH_OFF, PH_IDLE, PH_TRIG, PH_RISE, PH_FALL };
 
 /* State of the ISRs. Written by them, and by the main loop only with interrupts off. */
 static struct {
 	uint8_t phase;
-	uint8_t pos;                        /* position in the order of the current slot */
-	uint8_t cur;                        /* its sensor */
-	uint8_t trig_mask;                  /* its trigger bit */
-	uint16_t slot_start;                /* SONAR_TIMER_COUNT at its start */
-	uint16_t t_rise;                    /* SONAR_TIMER_CAPTURE at its echo's rise */
-	uint16_t t_ms;                      /* clock_ms() at its start, low 16 bits */
+	uint8_t pos;         /* position in the order of the current slot */
+	uint8_t cur;         /* its sensor */
+	uint8_t trig_mask;   /* its trigger bit */
+	uint16_t slot_start; /* SONAR_TIMER_COUNT at its start */
+	uint16_t t_rise;     /* SONAR_TIMER_CAPTURE at its echo's rise */
+	uint16_t t_ms;       /* clock_ms() at its start, low 16 bits */
 } isr;
 
 /* One raw result as the ISRs post it: sonar_raw_t packed into 5 bytes instead of 9. The
  * sensor is the order's at pos, and the ping time is within a few slots of sonar_poll()'s
  * clock_ms(): both are restored there. */
 typedef struct {
-	uint16_t t_ms;                      /* clock_ms() at the slot's start, low 16 bits */
+	uint16_t t_ms; /* clock_ms() at the slot's start, low 16 bits */
 	uint16_t ticks;
-	uint8_t pos_kind;                   /* pos << 2 | kind (sonar_raw_kind_t) */
+	uint8_t pos_kind; /* pos << 2 | kind (sonar_raw_kind_t) */
 } posted_t;
 _Static_assert(SONAR_ORDER_MAX <= 64 && SONAR_RAW_STUCK <= 3, "pos and kind share a byte");
 
 static volatile posted_t mailbox[SONAR_MAILBOX_LEN];
-static volatile uint8_t mb_head;        /* written by the ISRs only */
-static volatile uint8_t mb_tail;        /* written by sonar_poll() only */
+static volatile uint8_t mb_head; /* written by the ISRs only */
+static volatile uint8_t mb_tail; /* written by sonar_poll() only */
 static volatile uint16_t lost_count, late_count;
 static volatile uint8_t running;
 
@@ -121,7 +121,7 @@ static void post(uint8_t kind, uint16_t ticks)
 /* Ends the current slot: next sensor selected, alarm at the next slot's start. */
 static void next_slot(void)
 {
-	SONAR_TIMER_INT_MASK &= (uint8_t)~(1 << SONAR_TIMER_CAPTURE_IE);
+	SONAR_TIMER_INT_MASK &= (uint8_t) ~(1 << SONAR_TIMER_CAPTURE_IE);
 	TRIG_PORT &= (uint8_t)~TRIG_MASK;
 	uint16_t start = isr.slot_start, slot = SONAR_US_TO_TICKS(bank.p.slot_us[isr.cur]);
 	if (++isr.pos >= bank.p.order_len)
@@ -151,8 +151,8 @@ ISR(SONAR_TIMER_COMPARE_vect)
 	case PH_IDLE:
 		isr.slot_start = SONAR_TIMER_COMPARE;
 		isr.t_ms = (uint16_t)clock_ms();
-		mux_select(isr.cur);                 /* again, in case a main-loop write undid it */
-		__builtin_avr_delay_cycles(2);       /* port synchroniser + mux propagation */
+		mux_select(isr.cur);           /* again, in case a main-loop write undid it */
+		__builtin_avr_delay_cycles(2); /* port synchroniser + mux propagation */
 		if (ECHO_HIGH()) {
 			post(SONAR_RAW_STUCK, 0);
 			next_slot();
@@ -160,15 +160,17 @@ ISR(SONAR_TIMER_COMPARE_vect)
 		}
 		TRIG_PORT |= isr.trig_mask;
 		/* From now, not from the slot start: a late ISR still gives a full-length pulse. */
-		SONAR_TIMER_COMPARE = (uint16_t)(SONAR_TIMER_COUNT + SONAR_US_TO_TICKS(bank.p.trig_us) + 1u);
+		SONAR_TIMER_COMPARE =
+				(uint16_t)(SONAR_TIMER_COUNT + SONAR_US_TO_TICKS(bank.p.trig_us) + 1u);
 		isr.phase = PH_TRIG;
 		break;
 	case PH_TRIG:
 		TRIG_PORT &= (uint8_t)~isr.trig_mask; /* the module starts on this falling edge */
-		SONAR_TIMER_COMPARE = (uint16_t)(SONAR_TIMER_COUNT + SONAR_US_TO_TICKS(bank.p.rise_timeout_us));
+		SONAR_TIMER_COMPARE =
+				(uint16_t)(SONAR_TIMER_COUNT + SONAR_US_TO_TICKS(bank.p.rise_timeout_us));
 		SONAR_TIMER_CONTROL_B |= (1 << SONAR_TIMER_CAPTURE_RISING);
 		SONAR_TIMER_INT_FLAGS = (1 << SONAR_TIMER_CAPTURE_FLAG);
-		if (ECHO_HIGH()) {                   /* went high within the trigger: not an echo */
+		if (ECHO_HIGH()) { /* went high within the trigger: not an echo */
 			post(SONAR_RAW_STUCK, 0);
 			next_slot();
 			break;
@@ -196,18 +198,19 @@ ISR(SONAR_TIMER_CAPTURE_vect)
 	uint16_t t = SONAR_TIMER_CAPTURE;
 	if (isr.phase == PH_RISE) {
 		isr.t_rise = t;
-		SONAR_TIMER_CONTROL_B &= (uint8_t)~(1 << SONAR_TIMER_CAPTURE_RISING);
+		SONAR_TIMER_CONTROL_B &= (uint8_t) ~(1 << SONAR_TIMER_CAPTURE_RISING);
 		/* Window: the echo of max range, but never past the slot's guard (cold air or a
 		 * late-rising module); in 32 bits, as the window can be near a whole period. */
 		uint32_t end = (uint32_t)(uint16_t)(t - isr.slot_start) + bank.echo_ticks[isr.cur];
-		uint16_t limit = (uint16_t)(SONAR_US_TO_TICKS(bank.p.slot_us[isr.cur]) - SONAR_US_TO_TICKS(SONAR_GUARD_US));
+		uint16_t limit = (uint16_t)(SONAR_US_TO_TICKS(bank.p.slot_us[isr.cur]) -
+		                            SONAR_US_TO_TICKS(SONAR_GUARD_US));
 		if (end > limit)
 			end = limit;
 		SONAR_TIMER_COMPARE = (uint16_t)(isr.slot_start + (uint16_t)end);
 		/* edge switch artefact; rise-timeout race */
 		SONAR_TIMER_INT_FLAGS = (1 << SONAR_TIMER_CAPTURE_FLAG) | (1 << SONAR_TIMER_COMPARE_FLAG);
 		isr.phase = PH_FALL;
-		if (!ECHO_HIGH()) {                  /* fell before the switch: too short to range */
+		if (!ECHO_HIGH()) { /* fell before the switch: too short to range */
 			post(SONAR_RAW_ECHO, 0);
 			next_slot();
 		}
@@ -215,7 +218,7 @@ ISR(SONAR_TIMER_CAPTURE_vect)
 		post(SONAR_RAW_ECHO, (uint16_t)(t - isr.t_rise));
 		next_slot();
 	} else {
-		SONAR_TIMER_INT_MASK &= (uint8_t)~(1 << SONAR_TIMER_CAPTURE_IE);
+		SONAR_TIMER_INT_MASK &= (uint8_t) ~(1 << SONAR_TIMER_CAPTURE_IE);
 	}
 }
 
@@ -235,7 +238,7 @@ sonar_err_t sonar_init(const sonar_params_t *p)
 	TRIG_DDR |= TRIG_MASK;
 	SEL_DDR |= SEL_MASK;
 	DDR_REG(PIN_ECHO_PORT) &= (uint8_t)~ECHO_MASK;
-	PORT_REG(PIN_ECHO_PORT) &= (uint8_t)~ECHO_MASK;     /* no pull-up on the echo */
+	PORT_REG(PIN_ECHO_PORT) &= (uint8_t)~ECHO_MASK; /* no pull-up on the echo */
 	/* The echo pin's external interrupt, where it has one: an edge mode, left off. */
 	SONAR_ECHO_INT_EDGE_MODE();
 
@@ -247,14 +250,15 @@ sonar_err_t sonar_init(const sonar_params_t *p)
 		mb_head = mb_tail = 0;
 		lost_count = late_count = 0;
 
-		SONAR_TIMER_CONTROL_A = 0;                     /* normal mode, compare outputs off */
+		SONAR_TIMER_CONTROL_A = 0; /* normal mode, compare outputs off */
 		SONAR_TIMER_CONTROL_C = 0;
 		/* clk / 8, capture falling edges */
 		SONAR_TIMER_CONTROL_B = (1 << SONAR_TIMER_NOISE_CANCEL) | SONAR_TIMER_CLOCK_DIV8;
 		SONAR_TIMER_COMPARE = (uint16_t)(SONAR_TIMER_COUNT + START_TICKS);
 		SONAR_TIMER_INT_FLAGS = (1 << SONAR_TIMER_CAPTURE_FLAG) | (1 << SONAR_TIMER_COMPARE_FLAG);
-		SONAR_TIMER_INT_MASK = (uint8_t)((SONAR_TIMER_INT_MASK & (uint8_t)~(1 << SONAR_TIMER_CAPTURE_IE)) |
-		                                 (1 << SONAR_TIMER_COMPARE_IE));
+		SONAR_TIMER_INT_MASK =
+				(uint8_t)((SONAR_TIMER_INT_MASK & (uint8_t) ~(1 << SONAR_TIMER_CAPTURE_IE)) |
+		                  (1 << SONAR_TIMER_COMPARE_IE));
 		isr.phase = PH_IDLE;
 		running = 1;
 	}
@@ -264,8 +268,9 @@ sonar_err_t sonar_init(const sonar_params_t *p)
 void sonar_stop(void)
 {
 	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
-		SONAR_TIMER_INT_MASK &= (uint8_t)~((1 << SONAR_TIMER_CAPTURE_IE) | (1 << SONAR_TIMER_COMPARE_IE));
-		SONAR_TIMER_CONTROL_B = 0;                     /* the timer stopped */
+		SONAR_TIMER_INT_MASK &=
+				(uint8_t) ~((1 << SONAR_TIMER_CAPTURE_IE) | (1 << SONAR_TIMER_COMPARE_IE));
+		SONAR_TIMER_CONTROL_B = 0; /* the timer stopped */
 		TRIG_PORT &= (uint8_t)~TRIG_MASK;
 		isr.phase = PH_OFF;
 		running = 0;
@@ -297,14 +302,18 @@ uint8_t sonar_poll(void)
 uint16_t sonar_lost(void)
 {
 	uint16_t n;
-	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { n = lost_count; }
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+		n = lost_count;
+	}
 	return n;
 }
 
 uint16_t sonar_late(void)
 {
 	uint16_t n;
-	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { n = late_count; }
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+		n = late_count;
+	}
 	return n;
 }
 
@@ -328,7 +337,7 @@ void sonar_sleep_until_fresh(void)
 			return;
 		}
 		sleep_enable();
-		sei();          /* the instruction after sei runs before any interrupt: no lost wake */
+		sei(); /* the instruction after sei runs before any interrupt: no lost wake */
 		sleep_cpu();
 		sleep_disable();
 	}

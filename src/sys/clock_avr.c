@@ -16,7 +16,7 @@
  * wraps, where a plain 32-bit increment loads, adds and stores all four bytes. */
 static volatile union {
 	uint32_t ms;
-	uint8_t b[4];    /* little-endian: b[0] is the low byte */
+	uint8_t b[4]; /* little-endian: b[0] is the low byte */
 } ticks;
 
 void clock_init(void)
@@ -30,7 +30,9 @@ void clock_init(void)
 uint32_t clock_ms(void)
 {
 	uint32_t t;
-	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { t = ticks.ms; }
+	ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+		t = ticks.ms;
+	}
 	return t;
 }
 

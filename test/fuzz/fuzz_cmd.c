@@ -53,7 +53,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		memset(reply, 0x55, sizeof reply);
 		uint8_t n = cmd_feed(&c, byte, reply, sizeof reply);
 		if (n == 0) {
-			require(byte >= 0);   /* the receiver's events are always answered */
+			require(byte >= 0); /* the receiver's events are always answered */
 			continue;
 		}
 		require(n < sizeof reply);

@@ -59,7 +59,8 @@ static void paper_system(const uint8_t *p, size_t n)
 			require(r.fired[i].strength > 0 && r.fired[i].strength <= FUZZY_ONE &&
 			        r.fired[i].number >= 1 && r.fired[i].number <= 21);
 		if (a != INT16_MIN) { /* -α exists: the mirror image must be exact */
-			fuzzy_eval(&paper, d, (int16_t)-a, r.side == FUZZY_SIDE_L ? FUZZY_SIDE_R : FUZZY_SIDE_L, &m);
+			fuzzy_eval(&paper, d, (int16_t)-a, r.side == FUZZY_SIDE_L ? FUZZY_SIDE_R : FUZZY_SIDE_L,
+			           &m);
 			require(m.out == -r.out);
 		}
 	}
@@ -78,7 +79,8 @@ static void random_system(const uint8_t *p, size_t n)
 		int16_t x = (int16_t)(take16(&p, &n) % 1000);
 		sys.in[v].min = x;
 		for (int i = 0; i < n_in[v]; i++) {
-			int16_t a = x, b = (int16_t)(a + take8(&p, &n) % 64), c = (int16_t)(b + take8(&p, &n) % 64);
+			int16_t a = x, b = (int16_t)(a + take8(&p, &n) % 64),
+					c = (int16_t)(b + take8(&p, &n) % 64);
 			int16_t d = (int16_t)(c + take8(&p, &n) % 64);
 			fuzzy_in_term_t t = FUZZY_IN_TERM(a, b, c, d);
 			in[v][i] = t;
@@ -91,7 +93,8 @@ static void random_system(const uint8_t *p, size_t n)
 	n_out = (uint8_t)(1 + take8(&p, &n) % FUZZY_MAX_TERMS);
 	int8_t x = (int8_t)(-90 + take8(&p, &n) % 40);
 	for (int i = 0; i < n_out; i++) {
-		int a = x, b = a + take8(&p, &n) % 16, c = b + take8(&p, &n) % 16, d = c + take8(&p, &n) % 16;
+		int a = x, b = a + take8(&p, &n) % 16, c = b + take8(&p, &n) % 16,
+			d = c + take8(&p, &n) % 16;
 		if (d > 90)
 			d = 90;
 		if (c > d)

@@ -26,10 +26,12 @@ static int same(const fuzzy_system_t *a, const fuzzy_system_t *b)
 		    a->in[v].max != b->in[v].max ||
 		    memcmp(a->in[v].terms, b->in[v].terms, a->in[v].n_terms * sizeof *a->in[v].terms))
 			return 0;
-	return a->out.n_terms == b->out.n_terms && a->out.min == b->out.min && a->out.max == b->out.max &&
-	       a->out.scale == b->out.scale && a->out.mamdani_only == b->out.mamdani_only &&
+	return a->out.n_terms == b->out.n_terms && a->out.min == b->out.min &&
+	       a->out.max == b->out.max && a->out.scale == b->out.scale &&
+	       a->out.mamdani_only == b->out.mamdani_only &&
 	       !memcmp(a->out.terms, b->out.terms, a->out.n_terms * sizeof *a->out.terms) &&
-	       !memcmp(a->rules, b->rules, (size_t)a->in[0].n_terms * a->in[1].n_terms * sizeof *a->rules);
+	       !memcmp(a->rules, b->rules,
+	               (size_t)a->in[0].n_terms * a->in[1].n_terms * sizeof *a->rules);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -61,7 +63,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		double x1 = m.in[1].max - (m.in[1].max - m.in[1].min) * i / 4;
 		double y = fzm_eval(&t, &m, x0, x1, i & 1, &r);
 		require(isnan(y) || (r.flags & FUZZY_FLAG_NONE_FIRED) ||
-		        (y >= m.out.min - 1e-6 * (m.out.max - m.out.min) && y <= m.out.max + 1e-6 * (m.out.max - m.out.min)));
+		        (y >= m.out.min - 1e-6 * (m.out.max - m.out.min) &&
+		         y <= m.out.max + 1e-6 * (m.out.max - m.out.min)));
 	}
 	for (int f = 0; f < 3; f++) {
 		char *out = NULL;
@@ -71,7 +74,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		fclose(s);
 		require(fzm_read(&back, (fzm_format_t)f, out, "again", &err) == 0);
 		free(out);
-		require(fzm_choose_units(&back, NULL, &u2, &err) == 0 && fzm_to_tables(&back, &u2, &t2, &err) == 0);
+		require(fzm_choose_units(&back, NULL, &u2, &err) == 0 &&
+		        fzm_to_tables(&back, &u2, &t2, &err) == 0);
 		require(same(&t.sys, &t2.sys));
 	}
 	return 0;

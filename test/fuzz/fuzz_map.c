@@ -41,7 +41,8 @@ static void check_image(const world_map_image_t *img)
 	if ((long)img->width * img->height <= 4096)
 		for (int y = 0; y < img->height; y++)
 			for (int x = 0; x < img->width; x++) {
-				double px = -5000.0 + (x + 0.5) * 5.0, py = -5000.0 + (img->height - 1 - y + 0.5) * 5.0;
+				double px = -5000.0 + (x + 0.5) * 5.0,
+					   py = -5000.0 + (img->height - 1 - y + 0.5) * 5.0;
 				int count = 0;
 				for (int i = 0; i < w.n_obstacles; i++)
 					count += world_obstacle_sdist(&w.obs[i], px, py) < 0;

@@ -52,8 +52,8 @@ static int pieces_of(const clipped_t *t, line_t out[4])
 		out[n++] = (line_t){ 1.0 / (t->b - t->a), -t->a / (t->b - t->a), t->a, t->b };
 	if (t->d > t->c)
 		out[n++] = (line_t){ -1.0 / (t->d - t->c), t->d / (t->d - t->c), t->c, t->d };
-	out[n++] = (line_t){ 0.0, t->h, t->a, t->d };  /* clip level */
-	out[n++] = (line_t){ 0.0, 1.0, t->b, t->c };   /* plateau */
+	out[n++] = (line_t){ 0.0, t->h, t->a, t->d }; /* clip level */
+	out[n++] = (line_t){ 0.0, 1.0, t->b, t->c };  /* plateau */
 	return n;
 }
 
@@ -66,7 +66,10 @@ static double centroid(const clipped_t *t, int n, double lo, double hi, double *
 	line_t lines[4 * FUZZY_MAX_TERMS];
 	int nl = 0;
 	for (int i = 0; i < n; i++) {
-		xs[nx++] = t[i].a; xs[nx++] = t[i].b; xs[nx++] = t[i].c; xs[nx++] = t[i].d;
+		xs[nx++] = t[i].a;
+		xs[nx++] = t[i].b;
+		xs[nx++] = t[i].c;
+		xs[nx++] = t[i].d;
 		nl += pieces_of(&t[i], &lines[nl]);
 	}
 	for (int i = 0; i < nl; i++)

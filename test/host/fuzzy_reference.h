@@ -15,9 +15,9 @@ double fuzzy_ref_membership(double a, double b, double c, double d, double x);
 
 /* What fuzzy_ref_eval_at() found besides θ. */
 typedef struct {
-	int split;           /* mass on both sides of 0: only the σ side was defuzzified */
-	double kept_height;  /* the largest clip height among the terms defuzzified */
-	double area;         /* the area of the set defuzzified (output units x membership) */
+	int split;          /* mass on both sides of 0: only the σ side was defuzzified */
+	double kept_height; /* the largest clip height among the terms defuzzified */
+	double area;        /* the area of the set defuzzified (output units x membership) */
 } fuzzy_ref_info_t;
 
 /* θ in output units (degrees for the paper's system) for inputs in the tables' units, any

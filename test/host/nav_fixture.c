@@ -76,7 +76,7 @@ static ref_arc_t ref_arc(int i, double psi0, double r_mm)
 {
 	double axis = (psi0 + bearings[i]) * PI / 180.0;
 	ref_arc_t a = { ROBOT_BODY_RADIUS_MM * cos(axis), ROBOT_BODY_RADIUS_MM * sin(axis),
-	                r_mm * cos(axis), r_mm * sin(axis) };
+		            r_mm * cos(axis), r_mm * sin(axis) };
 	phi_table();
 	return a;
 }
@@ -97,9 +97,8 @@ static double range_mm(uint16_t cm)
 	return cm * 10.0;
 }
 
-void navref_find_p(const nav_t *n, double x0, double y0, double heading_deg, double gx,
-                   double gy, const uint16_t range_cm[ROBOT_SONAR_COUNT], uint8_t faulty,
-                   navref_p_t *out)
+void navref_find_p(const nav_t *n, double x0, double y0, double heading_deg, double gx, double gy,
+                   const uint16_t range_cm[ROBOT_SONAR_COUNT], uint8_t faulty, navref_p_t *out)
 {
 	const nav_params_t *p = &n->params;
 	double hw = ROBOT_BODY_RADIUS_MM + p->corridor_margin_mm, R = p->search_radius_mm;

@@ -32,23 +32,22 @@ void navfx_step(navfx_t *f, uint32_t dt_ms);
 /* The reference's answer. */
 typedef struct {
 	int found, sensor;
-	double x, y;        /* line frame, mm */
+	double x, y; /* line frame, mm */
 	double d, alpha_deg;
 	double runner_up_d; /* d of the next-nearest sensor's candidate (1e9: none) */
 	/* a constraint other than the corridor (R, goal, x >= 0) cuts an arc of a corridor-meeting
 	 * sensor: the firmware resolves such cuts only to its 5° sample spacing */
 	int cut;
 	double bound_margin; /* how far P is inside the goal and search-radius bounds (mm) */
-	double psi0;        /* the robot's heading in the line frame (deg) */
+	double psi0;         /* the robot's heading in the line frame (deg) */
 	/* how near the corridor's edge any sensor's decision is: the smallest | |y| - half width |
 	 * of the arcs' best (or, outside, nearest-the-line) points ahead of the robot */
 	double edge_margin;
 } navref_p_t;
 
 /* P per nav.h (on the part of each arc within n's p_cone_cdeg of its axis), for the given pose (mm, degrees), goal (mm), ranges (cm) and faulty mask. */
-void navref_find_p(const nav_t *n, double x0, double y0, double heading_deg, double gx,
-                   double gy, const uint16_t range_cm[ROBOT_SONAR_COUNT], uint8_t faulty,
-                   navref_p_t *out);
+void navref_find_p(const nav_t *n, double x0, double y0, double heading_deg, double gx, double gy,
+                   const uint16_t range_cm[ROBOT_SONAR_COUNT], uint8_t faulty, navref_p_t *out);
 
 /* Distance (mm) from the line-frame point (x, y) to sensor i's arc of range r_cm, for a
  * robot heading psi0 (deg) in that frame. */

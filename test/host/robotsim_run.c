@@ -20,18 +20,20 @@ static char fw[512], sim[600];
 static const struct {
 	const char *name, *profile, *reason;
 } known_limits[] = {
-#define TRAP_DRIFT "odometry drift after a long way out (robot seed 1, calibrated: make calibrate): " \
+#define TRAP_DRIFT                                                                                    \
+	"odometry drift after a long way out (robot seed 1, calibrated: make calibrate): "                \
 	"the calibrated odometry's heading is good to about 1 % of what the robot turns (its tyres slip " \
-	"1-3 % in turns, and one track fits turns in place and arcs within about 1.5 %), so after a " \
-	"trap's many turns in place (several full circles) it is some degrees off, and the robot stops " \
+	"1-3 % in turns, and one track fits turns in place and arcs within about 1.5 %), so after a "     \
+	"trap's many turns in place (several full circles) it is some degrees off, and the robot stops "  \
 	"where its odometry puts the goal's centre, 10-25 cm from it"
 	{ "test_scenario_u_trap", "real", TRAP_DRIFT },
 	{ "test_scenario_long_oblique_wall", "real", TRAP_DRIFT },
 	{ "test_scenario_bottle", "real", TRAP_DRIFT },
 #undef TRAP_DRIFT
-	/* Slow: the run is still under way at the scenario's limit, its odometry within a few cm
+/* Slow: the run is still under way at the scenario's limit, its odometry within a few cm
 	 * (robotsim's odo_error_cm), in ideal as in real. */
-#define SLOW "timeout, slow: the safety layer's remembered returns hold forward motion more often " \
+#define SLOW                                                                                       \
+	"timeout, slow: the safety layer's remembered returns hold forward motion more often "         \
 	"(escape turns in place) and the supervisor, seeing 5 s without progress, follows a boundary " \
 	"a freer way did not need; the robot is still driving at the limit, its odometry within a few cm"
 	{ "test_scenario_wall_door", "real", SLOW },
@@ -79,7 +81,8 @@ static const struct {
 	const char *name, *profile, *reason;
 } board_limits[] = {
 #ifdef BOARD_MEGA2560
-#define MEGA_SLOW "timeout, slow (mega2560 only; a path as the ATmega128's slow ones): the same " \
+#define MEGA_SLOW                                                                   \
+	"timeout, slow (mega2560 only; a path as the ATmega128's slow ones): the same " \
 	"escape turns and boundary following, here in this world; the robot is still driving at the limit"
 	{ "test_scenario_corridor_posts", "real", MEGA_SLOW },
 	{ "test_scenario_clutter_noise_dropout", "ideal", MEGA_SLOW },
@@ -95,8 +98,8 @@ static const struct {
 /* The ATmega128 is the board the known limits above are kept for. */
 #define ON_REFERENCE_BOARD (strcmp(BOARD_NAME, "atmega128") == 0)
 
-static const char *profile_now;       /* the profile of the runs under way, NULL: default */
-static const char *limit_now;         /* its known-limit reason, NULL when none */
+static const char *profile_now; /* the profile of the runs under way, NULL: default */
+static const char *limit_now;   /* its known-limit reason, NULL when none */
 static const char *name_now;
 static int soft_failures;
 static char first_soft[512];
@@ -182,11 +185,12 @@ static const char *calibrated_copy(const char *options, char *buf, size_t size)
 	    (options && (strstr(options, "--eeprom") || strstr(options, "--robot-seed"))))
 		return buf;
 	char image[600];
-	snprintf(image, sizeof image, "%.*scalib/robot-1-%s.eep", (int)(strlen(sim) - strlen("sim/robotsim")), sim,
-	         profile_now);
+	snprintf(image, sizeof image, "%.*scalib/robot-1-%s.eep",
+	         (int)(strlen(sim) - strlen("sim/robotsim")), sim, profile_now);
 	FILE *in = fopen(image, "rb");
 	if (!in) {
-		testlib_fail(__FILE__, __LINE__, "no calibrated robot %s (make calibrate PROFILE=%s builds it)", image,
+		testlib_fail(__FILE__, __LINE__,
+		             "no calibrated robot %s (make calibrate PROFILE=%s builds it)", image,
 		             profile_now);
 		return NULL;
 	}
@@ -219,13 +223,14 @@ int robotsim_run_firmware(const char *elf, const char *world, const char *option
 	if (!calibrated_copy(options, copy, sizeof copy))
 		return -1;
 	if (profile_now)
-		snprintf(prof, sizeof prof, "--profile %s %s%s ", profile_now, copy[0] ? "--eeprom " : "", copy);
-	snprintf(cmdline, sizeof cmdline, "%s --firmware %s %s%s %s 2>&1", sim, elf, prof, options ? options : "",
-	         world);
+		snprintf(prof, sizeof prof, "--profile %s %s%s ", profile_now, copy[0] ? "--eeprom " : "",
+		         copy);
+	snprintf(cmdline, sizeof cmdline, "%s --firmware %s %s%s %s 2>&1", sim, elf, prof,
+	         options ? options : "", world);
 	FILE *p = popen(cmdline, "r");
 	if (!p)
 		return -1;
-	char line[1024];   /* the longest: --robot-info's line */
+	char line[1024]; /* the longest: --robot-info's line */
 	while (fgets(line, sizeof line, p)) {
 		line[strcspn(line, "\n")] = '\0';
 		if (strncmp(line, "result=", 7) == 0)
@@ -260,17 +265,20 @@ int robotsim_begin(const char *name, const char *profile)
 	soft_failures = 0;
 	first_soft[0] = '\0';
 	for (size_t i = 0; known_limits[i].name; i++)
-		if (strcmp(known_limits[i].name, name) == 0 && strcmp(known_limits[i].profile, profile) == 0)
+		if (strcmp(known_limits[i].name, name) == 0 &&
+		    strcmp(known_limits[i].profile, profile) == 0)
 			limit_now = known_limits[i].reason;
 	if (limit_now && !ON_REFERENCE_BOARD) {
-		printf("  -- %s (%s): not run on %s, a known limit on the atmega128\n", name, profile, BOARD_NAME);
+		printf("  -- %s (%s): not run on %s, a known limit on the atmega128\n", name, profile,
+		       BOARD_NAME);
 		profile_now = NULL;
 		limit_now = NULL;
 		name_now = NULL;
 		return 0;
 	}
 	for (size_t i = 0; board_limits[i].name; i++)
-		if (strcmp(board_limits[i].name, name) == 0 && strcmp(board_limits[i].profile, profile) == 0)
+		if (strcmp(board_limits[i].name, name) == 0 &&
+		    strcmp(board_limits[i].profile, profile) == 0)
 			limit_now = board_limits[i].reason;
 	printf("  -- %s (%s)%s\n", name, profile, limit_now ? ", a known limit" : "");
 	return 1;
@@ -286,8 +294,10 @@ void robotsim_end(void)
 {
 	if (limit_now) {
 		if (soft_failures == 0)
-			testlib_fail(__FILE__, __LINE__, "%s (%s) is listed as a known limit but passes on %s: remove it "
-			             "from the list (test/host/robotsim_run.c) and the README", name_now, profile_now, BOARD_NAME);
+			testlib_fail(__FILE__, __LINE__,
+			             "%s (%s) is listed as a known limit but passes on %s: remove it "
+			             "from the list (test/host/robotsim_run.c) and the README",
+			             name_now, profile_now, BOARD_NAME);
 		else
 			printf("known limit: %s (%s): %s [%s]\n", name_now, profile_now, limit_now, first_soft);
 	}

@@ -9,14 +9,14 @@
 #include "compiler.h"
 
 typedef struct {
-	int exit_code;            /* robotsim's exit status; -1 when it could not run */
+	int exit_code; /* robotsim's exit status; -1 when it could not run */
 	/* reached | collision | timeout | unreachable | stopped | ... ("" without a summary) */
 	char result[24];
 	/* NAN for "none" */
 	double time_s, path_cm, shortest_cm, ratio, min_clearance_cm;
-	char summary[256];        /* the summary line */
-	char stats[256];          /* the stats: line */
-	char messages[2048];      /* every other line (errors, warnings), each ending "\n" */
+	char summary[256];   /* the summary line */
+	char stats[256];     /* the stats: line */
+	char messages[2048]; /* every other line (errors, warnings), each ending "\n" */
 } robotsim_result_t;
 
 /* Runs robotsim on world (a path) with extra options (may be NULL) and the firmware the
@@ -73,9 +73,11 @@ void robotsim_end(void);
 /* Runs body once in `ideal` and once in `real` under the name. */
 void robotsim_in_profiles(const char *name, void (*body)(void));
 /* An expectation on the firmware (see above); printf-style message. */
-void robotsim_expect_failed(const char *file, int line, const char *fmt, ...)
-	PRINTF_LIKE(3, 4);
-#define ROBOTSIM_EXPECT(cond, ...)                                                   \
-	do { if (!(cond)) robotsim_expect_failed(__FILE__, __LINE__, __VA_ARGS__); } while (0)
+void robotsim_expect_failed(const char *file, int line, const char *fmt, ...) PRINTF_LIKE(3, 4);
+#define ROBOTSIM_EXPECT(cond, ...)                                   \
+	do {                                                             \
+		if (!(cond))                                                 \
+			robotsim_expect_failed(__FILE__, __LINE__, __VA_ARGS__); \
+	} while (0)
 
 #endif

@@ -66,7 +66,8 @@ TEST(test_acoustics_beam_narrows_with_range_small_posts_vanish_at_1_7_m)
 		double h = post_half_angle(1.0, r[k]);
 		printf("  2 cm post at %3.0f cm: heard within +-%.1f deg\n", r[k], h);
 		if (r[k] <= 50)
-			CHECK_MSG(h >= 20.0 && h <= 25.0, "within 0.5 m the beam is +-20..25 deg: %.1f at %.0f cm", h, r[k]);
+			CHECK_MSG(h >= 20.0 && h <= 25.0,
+			          "within 0.5 m the beam is +-20..25 deg: %.1f at %.0f cm", h, r[k]);
 		else if (r[k] >= 100)
 			CHECK_MSG(h >= 10.0 && h <= 15.5, "0.5..1.5 m: +-10..15 deg: %.1f at %.0f cm", h, r[k]);
 		CHECK_MSG(h <= prev + 0.1, "the beam must narrow with range (%.1f after %.1f)", h, prev);
@@ -150,14 +151,16 @@ TEST(test_acoustics_harsh_room_smooth_walls_within_about_15_deg)
 	}
 	acoustic_params_real(&keep);
 	printf("  harsh: smooth wall echo up to %.1f deg at 1 m, %.1f at 2 m\n", c[0], c[1]);
-	CHECK_MSG(c[0] >= 13.0 && c[0] <= 17.0 && c[1] >= 8.0 && c[1] <= 16.0, "harsh cut-offs %.1f, %.1f", c[0], c[1]);
+	CHECK_MSG(c[0] >= 13.0 && c[0] <= 17.0 && c[1] >= 8.0 && c[1] <= 16.0,
+	          "harsh cut-offs %.1f, %.1f", c[0], c[1]);
 }
 
 TEST(test_acoustics_rough_wall_returns_up_to_about_45_deg_within_1_m)
 {
 	double c50 = wall_cutoff(50, WORLD_SURF_ROUGH), c100 = wall_cutoff(100, WORLD_SURF_ROUGH);
 	double c200 = wall_cutoff(200, WORLD_SURF_ROUGH);
-	printf("  rough wall: echo up to %.1f deg at 50 cm, %.1f at 100 cm, %.1f at 200 cm\n", c50, c100, c200);
+	printf("  rough wall: echo up to %.1f deg at 50 cm, %.1f at 100 cm, %.1f at 200 cm\n", c50,
+	       c100, c200);
 	CHECK_MSG(c100 >= 40.0 && c100 <= 50.0, "rough cut-off %.1f at 1 m", c100);
 	CHECK_MSG(c50 >= 43.0 && c50 <= 56.0, "rough cut-off %.1f at 0.5 m", c50);
 	CHECK_MSG(c200 < c100, "rough returns narrow beyond 1 m (%.1f at 2 m)", c200);
@@ -170,7 +173,8 @@ TEST(test_acoustics_rough_wall_returns_up_to_about_45_deg_within_1_m)
 	double p = first_path(&e);
 	CHECK(p > 0);
 	CHECK_EQ(e.kind, ACOUSTIC_DIFFUSE);
-	CHECK_MSG(0.5 * p > 81.0 && 0.5 * p <= 80.0 / cos(40 * GEOM_DEG) + 0.1, "diffuse range %.1f", 0.5 * p);
+	CHECK_MSG(0.5 * p > 81.0 && 0.5 * p <= 80.0 / cos(40 * GEOM_DEG) + 0.1, "diffuse range %.1f",
+	          0.5 * p);
 	fresh();
 	tilted_wall(80, 40, 0);
 	CHECK(first_path(NULL) < 0);
@@ -255,7 +259,8 @@ TEST(test_acoustics_movers_are_posts_where_they_are_at_the_ping)
 	CHECK_EQ(e[0].kind, ACOUSTIC_RIM);
 	CHECK_NEAR(e[0].path_cm, 200.0, 1e-6);
 	for (int k = 0; k < n; k++)
-		CHECK_MSG(!(e[k].obstacle == 0 && e[k].kind == ACOUSTIC_FACE), "the wall's face heard through the disc");
+		CHECK_MSG(!(e[k].obstacle == 0 && e[k].kind == ACOUSTIC_FACE),
+		          "the wall's face heard through the disc");
 	/* At t = 0 it is out of the beam: the wall answers. acoustic_echoes() is t = 0. */
 	n = acoustic_echoes_at(&w, &ap, 0.0, &origin, &origin, e, 16);
 	CHECK(n > 0);
@@ -290,10 +295,11 @@ static int same_with_and_without_bounds(const world_t *wd, const acoustic_params
 		same = memcmp(&fast[k].path_cm, &full[k].path_cm, sizeof(double)) == 0 &&
 		       memcmp(&fast[k].level_db, &full[k].level_db, sizeof(double)) == 0 &&
 		       memcmp(&fast[k].x, &full[k].x, sizeof(double)) == 0 &&
-		       memcmp(&fast[k].y, &full[k].y, sizeof(double)) == 0 && fast[k].kind == full[k].kind &&
-		       fast[k].obstacle == full[k].obstacle && fast[k].bounces == full[k].bounces;
-	CHECK_MSG(same, "echoes differ at tx (%.3f, %.3f, %.1f) rx (%.3f, %.3f, %.1f)", tx->x, tx->y, tx->dir_deg,
-	          rx->x, rx->y, rx->dir_deg);
+		       memcmp(&fast[k].y, &full[k].y, sizeof(double)) == 0 &&
+		       fast[k].kind == full[k].kind && fast[k].obstacle == full[k].obstacle &&
+		       fast[k].bounces == full[k].bounces;
+	CHECK_MSG(same, "echoes differ at tx (%.3f, %.3f, %.1f) rx (%.3f, %.3f, %.1f)", tx->x, tx->y,
+	          tx->dir_deg, rx->x, rx->y, rx->dir_deg);
 	return n_full;
 }
 
@@ -313,7 +319,8 @@ TEST(test_acoustics_bounds_change_no_echo)
 		char err[128];
 		world_init(&wd, "bounds");
 		int rc = wi < 9 ? world_generate(&wd, 100u + (uint64_t)wi, wi + 1, err, sizeof err)
-		                : world_generate_field(&wd, 7u + (uint64_t)wi, 100 * (wi - 8) * (wi - 8), err, sizeof err);
+		                : world_generate_field(&wd, 7u + (uint64_t)wi, 100 * (wi - 8) * (wi - 8),
+		                                       err, sizeof err);
 		CHECK_MSG(rc == 0, "world %d: %s", wi, err);
 		if (rc != 0)
 			continue;
@@ -324,7 +331,8 @@ TEST(test_acoustics_bounds_change_no_echo)
 			if (k % 3 == 0 && wd.n_obstacles > 0) {
 				/* Near a face or a rim: the mirrors, the vertices and the inside tests. */
 				const world_obstacle_t *o = &wd.obs[world_rng_int(&rng, 0, wd.n_obstacles - 1)];
-				double a = world_rng_uniform(&rng, 0, 2 * GEOM_PI), d = world_rng_uniform(&rng, 2, 60);
+				double a = world_rng_uniform(&rng, 0, 2 * GEOM_PI),
+					   d = world_rng_uniform(&rng, 2, 60);
 				tx.x = 0.5 * (o->bb[0] + o->bb[2]) + (0.5 * (o->bb[2] - o->bb[0]) + d) * cos(a);
 				tx.y = 0.5 * (o->bb[1] + o->bb[3]) + (0.5 * (o->bb[3] - o->bb[1]) + d) * sin(a);
 			} else {
@@ -350,7 +358,8 @@ TEST(test_acoustics_bounds_change_no_echo)
 		}
 		world_free(&wd);
 	}
-	printf("  %d pings, %d echoes (%d of a monostatic ping by a mirror)\n", pings, echoes, mirrored);
+	printf("  %d pings, %d echoes (%d of a monostatic ping by a mirror)\n", pings, echoes,
+	       mirrored);
 	/* Not a vacuous comparison: most pings are heard, some by a mirror. */
 	CHECK(echoes > pings / 2);
 	CHECK(mirrored > 20);

@@ -5,13 +5,13 @@
 #include "fixmath.h"
 #include "testlib.h"
 
-#define SCAN_US 100000u   /* the default: 5 sensors x 20 ms */
+#define SCAN_US 100000u /* the default: 5 sensors x 20 ms */
 
 static approach_t a;
 static nav_sonar_t now;
 static approach_input_t in;
 static nav_output_t out;
-static int16_t heading;   /* cdeg, integrated from the steps' commands */
+static int16_t heading; /* cdeg, integrated from the steps' commands */
 
 /* The navigation's output of a step: driving at v, turning at w, path clear. */
 static void nav_says(int16_t v, int16_t w)
@@ -45,7 +45,7 @@ static uint8_t step(int i, uint16_t r0, uint16_t r1, uint16_t r2, uint8_t runnin
 		in.cm[i][1] = r1;
 		in.cm[i][2] = r2;
 		in.look_mask = (uint8_t)(1u << i);
-		now.range_cm[i] = r1;   /* the median */
+		now.range_cm[i] = r1; /* the median */
 	}
 	uint8_t seen = approach_step(&a, &in, running, heading, &out);
 	heading = fx_wrap_cdeg((int32_t)heading + out.omega_cdeg_s / 25);
@@ -133,8 +133,8 @@ TEST(test_approach_waits_then_drives_on)
 	for (int k = 1; k < APPROACH_WAIT_STEPS; k++) {
 		nav_says(250, 500);
 		step(-1, 0, 0, 0, 1);
-		CHECK_MSG(out.state == NAV_YIELD && out.v_mm_s == 0 && out.omega_cdeg_s == 0, "step %d: state %d v %d",
-		          k, out.state, out.v_mm_s);
+		CHECK_MSG(out.state == NAV_YIELD && out.v_mm_s == 0 && out.omega_cdeg_s == 0,
+		          "step %d: state %d v %d", k, out.state, out.v_mm_s);
 	}
 	/* Seen again while waiting: the wait starts over. */
 	nav_says(250, 0);
@@ -219,7 +219,7 @@ TEST(test_approach_head_on_steps_aside_then_waits)
 {
 	fresh();
 	cruise(250);
-	now.range_cm[0] = 80;    /* the right is nearer: it steps aside to the left */
+	now.range_cm[0] = 80; /* the right is nearer: it steps aside to the left */
 	now.range_cm[4] = 150;
 	nav_says(250, 0);
 	CHECK_EQ(step(2, 150, 160, 170, 1), 0x04);
@@ -290,7 +290,7 @@ TEST(test_approach_aside_drive_is_bounded_and_the_side_rule)
 	int k;
 	for (k = 0; k < 1000 && a.phase == APPROACH_TURN; k++) {
 		nav_says(0, 0);
-		approach_step(&a, &in, 1, 0, &out);   /* the heading never changes */
+		approach_step(&a, &in, 1, 0, &out); /* the heading never changes */
 		in.look_mask = 0;
 	}
 	CHECK_EQ(k, APPROACH_ASIDE_STEPS - 1);

@@ -133,11 +133,10 @@ static int line(fx_t *f, const char *s)
 }
 
 /* Sends a line and checks the exact answer. */
-#define EXPECT(f, in, want)                                                                   \
-	do {                                                                                      \
-		line(f, in);                                                                          \
-		CHECK_MSG(strcmp((f)->reply, want) == 0, "'%s' -> '%s', want '%s'", in, (f)->reply, \
-		          want);                                                                      \
+#define EXPECT(f, in, want)                                                                        \
+	do {                                                                                           \
+		line(f, in);                                                                               \
+		CHECK_MSG(strcmp((f)->reply, want) == 0, "'%s' -> '%s', want '%s'", in, (f)->reply, want); \
 	} while (0)
 
 TEST(test_cmd_good_forms)
@@ -192,7 +191,7 @@ TEST(test_cmd_good_forms)
 	CHECK_EQ(f.cmd.st.telemetry_plot, 0);
 	EXPECT(&f, "telemetry 10 PLOT", "ok telemetry 10 plot");
 	CHECK_EQ(f.cmd.st.telemetry_plot, 1);
-	EXPECT(&f, "telemetry 2 graph", "err unknown-name");   /* refused: nothing changes */
+	EXPECT(&f, "telemetry 2 graph", "err unknown-name"); /* refused: nothing changes */
 	CHECK_EQ(f.cmd.st.telemetry_plot, 1);
 	CHECK_EQ(settings.telemetry_hz, 10);
 	EXPECT(&f, "telemetry 3", "ok telemetry 3");
@@ -262,7 +261,9 @@ TEST(test_cmd_status_and_link)
 /* Every malformed form: the reason, and nothing changed. */
 TEST(test_cmd_malformed_lines_change_nothing)
 {
-	static const struct { const char *line, *reason; } bad[] = {
+	static const struct {
+		const char *line, *reason;
+	} bad[] = {
 		{ "fly", "unknown-command" },
 		{ "gox", "unknown-command" },
 		{ "pose", "missing-argument" },
@@ -314,7 +315,7 @@ TEST(test_cmd_malformed_lines_change_nothing)
 		{ "set vmax 51", "out-of-range" },
 		{ "set vmax 4", "out-of-range" },
 		{ "set vmax -20", "out-of-range" },
-		{ "set vmin 30", "out-of-range" },  /* above the fault cap (12 cm/s) */
+		{ "set vmin 30", "out-of-range" }, /* above the fault cap (12 cm/s) */
 		{ "set vmin 12.1", "out-of-range" },
 		{ "set counts 360.5", "bad-number" },
 		{ "set bearing2 91", "out-of-range" },
@@ -352,13 +353,16 @@ TEST(test_cmd_malformed_lines_change_nothing)
 		snprintf(want, sizeof want, "err %s", bad[i].reason);
 		uint16_t bad_before = f.cmd.bad_lines;
 		line(&f, bad[i].line);
-		CHECK_MSG(strcmp(f.reply, want) == 0, "'%s' -> '%s', want '%s'", bad[i].line, f.reply, want);
+		CHECK_MSG(strcmp(f.reply, want) == 0, "'%s' -> '%s', want '%s'", bad[i].line, f.reply,
+		          want);
 		CHECK_MSG(same(&f, &s0), "'%s' changed something", bad[i].line);
 		CHECK_EQ(f.cmd.bad_lines, bad_before + 1);
 	}
 	/* Each within its own range, but against the rules between settings: refused with the
 	 * rule's name, whatever the defaults are. */
-	static const struct { const char *first, *bad, *reason; } rule[] = {
+	static const struct {
+		const char *first, *bad, *reason;
+	} rule[] = {
 		{ "set stop 50", "set slow 50", "stop-not-below-slow" },
 		{ "set slow 60", "set stop 60", "stop-not-below-slow" },
 		{ "set vmax 10", "set vmin 11", "vmin-above-vmax" },
@@ -376,7 +380,8 @@ TEST(test_cmd_malformed_lines_change_nothing)
 		char want[64];
 		snprintf(want, sizeof want, "err %s", rule[i].reason);
 		line(&f, rule[i].bad);
-		CHECK_MSG(strcmp(f.reply, want) == 0, "'%s' -> '%s', want '%s'", rule[i].bad, f.reply, want);
+		CHECK_MSG(strcmp(f.reply, want) == 0, "'%s' -> '%s', want '%s'", rule[i].bad, f.reply,
+		          want);
 		CHECK_MSG(same(&f, &s0), "'%s' changed something", rule[i].bad);
 	}
 	/* Without a navigation bound, get/set have no names at all. */
@@ -394,13 +399,13 @@ TEST(test_cmd_get_dump_replays)
 	fx_t f;
 	fx_init(&f);
 	static const char *const changes[] = {
-		"set vmax 31.3", "set vmin 4.4", "set radius 123.4", "set margin 7.7", "set slow 77.7",
-		"set stop 22.2", "set reflex 12", "set kp 2.34", "set wmax 99.9", "set tol 3.3",
-		"telemetry 4", "set temp -12.5", "set wheel_l 64.37", "set wheel_r 66.01",
-		"set track 151.23", "set counts 512", "set deadband_l 9.96", "set deadband_r 13.38",
-		"set ff_l 47.3", "set ff_r 150.7", "set bearing0 -70", "set bearing1 -35",
-		"set bearing2 5", "set bearing3 40", "set bearing4 88", "set ir0_v80 350",
-		"set ir0_gain 1.1",
+		"set vmax 31.3",       "set vmin 4.4",         "set radius 123.4", "set margin 7.7",
+		"set slow 77.7",       "set stop 22.2",        "set reflex 12",    "set kp 2.34",
+		"set wmax 99.9",       "set tol 3.3",          "telemetry 4",      "set temp -12.5",
+		"set wheel_l 64.37",   "set wheel_r 66.01",    "set track 151.23", "set counts 512",
+		"set deadband_l 9.96", "set deadband_r 13.38", "set ff_l 47.3",    "set ff_r 150.7",
+		"set bearing0 -70",    "set bearing1 -35",     "set bearing2 5",   "set bearing3 40",
+		"set bearing4 88",     "set ir0_v80 350",      "set ir0_gain 1.1",
 	};
 	for (size_t i = 0; i < sizeof changes / sizeof changes[0]; i++) {
 		line(&f, changes[i]);
@@ -450,8 +455,8 @@ TEST(test_cmd_busy)
 	CHECK(settings_busy(&settings));
 	snap_t s0;
 	snap(&f, &s0);
-	static const char *const refused[] = { "set vmax 20", "defaults", "save", "telemetry 2",
-	                                       "calibrate motors", "go" };
+	static const char *const refused[] = { "set vmax 20", "defaults",         "save",
+		                                   "telemetry 2", "calibrate motors", "go" };
 	for (size_t i = 0; i < sizeof refused / sizeof refused[0]; i++) {
 		line(&f, refused[i]);
 		CHECK_MSG(strcmp(f.reply, "err busy") == 0, "'%s' -> '%s'", refused[i], f.reply);
@@ -459,7 +464,7 @@ TEST(test_cmd_busy)
 	}
 	EXPECT(&f, "get vmax", "ok get vmax=25.0");
 	EXPECT(&f, "stop", "ok stop");
-	settings.save_pos = 0;                       /* as when the save has ended */
+	settings.save_pos = 0; /* as when the save has ended */
 	EXPECT(&f, "calibrate motors", "ok calibrate motors");
 	CHECK(f.cmd.st.events & CMD_EV_CALIBRATE);
 	CHECK(settings.flags & SETTINGS_F_CALIBRATING);
@@ -467,7 +472,7 @@ TEST(test_cmd_busy)
 	EXPECT(&f, "go", "err busy");
 	settings.flags &= (uint8_t)~SETTINGS_F_CALIBRATING;
 	EXPECT(&f, "go", "ok go");
-	nav_go(&f.nav);                              /* as the main loop does on go */
+	nav_go(&f.nav); /* as the main loop does on go */
 	EXPECT(&f, "calibrate motors", "err driving");
 }
 
@@ -575,7 +580,9 @@ TEST(test_cmd_random_flood_stays_in_sync)
 	int answers = 0;
 	for (int i = 0; i < 200000; i++) {
 		int r = rand() % 40;
-		uint8_t b = (r == 0) ? '\n' : (r < 20) ? (uint8_t)(' ' + rand() % 95) : (uint8_t)(rand() % 256);
+		uint8_t b = (r == 0)   ? '\n'
+		            : (r < 20) ? (uint8_t)(' ' + rand() % 95)
+		                       : (uint8_t)(rand() % 256);
 		char rep[CMD_REPLY_MAX];
 		uint8_t n = cmd_feed(&f.cmd, b, rep, sizeof rep);
 		if (n) {
@@ -624,29 +631,32 @@ TEST(test_cmd_calibrate_infrared)
 	fx_t f;
 	fx_init(&f);
 	ir_bank_init(&ir_rangers);
-	EXPECT(&f, "calibrate ir0 80", "err out-of-range");   /* no reading yet */
+	EXPECT(&f, "calibrate ir0 80", "err out-of-range"); /* no reading yet */
 	/* Ranger 0 reads 35 (0.35 V) at 80 cm, then 120 at 20 cm. */
 	ir_reads(35);
 	EXPECT(&f, "calibrate ir0 80", "ok calibrate ir0 ir0_v80=350 ir0_gain=1.00");
 	ir_reads(120);
 	EXPECT(&f, "CALIBRATE IR0 20", "ok calibrate IR0 ir0_v80=350 ir0_gain=1.06");
-	CHECK_EQ(ir_rangers.s[0].cal_gain, 136);             /* 128 x 90 / 85, rounded */
+	CHECK_EQ(ir_rangers.s[0].cal_gain, 136); /* 128 x 90 / 85, rounded */
 	EXPECT(&f, "get ir0_gain", "ok get ir0_gain=1.06");
 	/* Refused, nothing changed. */
 	snap_t s0;
 	snap(&f, &s0);
-	static const struct { const char *line, *reason; } bad[] = {
-		{ "calibrate ir0", "missing-argument" },      { "calibrate ir0 20.5", "bad-number" },
-		{ "calibrate ir0 33", "out-of-range" },       { "calibrate ir0 -20", "out-of-range" },
-		{ "calibrate ir9 80", "unknown-name" },       { "calibrate irx 80", "unknown-name" },
-		{ "calibrate ir00 80", "unknown-name" },      { "calibrate motors 5", "extra-argument" },
+	static const struct {
+		const char *line, *reason;
+	} bad[] = {
+		{ "calibrate ir0", "missing-argument" },   { "calibrate ir0 20.5", "bad-number" },
+		{ "calibrate ir0 33", "out-of-range" },    { "calibrate ir0 -20", "out-of-range" },
+		{ "calibrate ir9 80", "unknown-name" },    { "calibrate irx 80", "unknown-name" },
+		{ "calibrate ir00 80", "unknown-name" },   { "calibrate motors 5", "extra-argument" },
 		{ "calibrate wheels 80", "unknown-name" },
 	};
 	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
 		char want[64];
 		snprintf(want, sizeof want, "err %s", bad[i].reason);
 		line(&f, bad[i].line);
-		CHECK_MSG(strcmp(f.reply, want) == 0, "'%s' -> '%s', want '%s'", bad[i].line, f.reply, want);
+		CHECK_MSG(strcmp(f.reply, want) == 0, "'%s' -> '%s', want '%s'", bad[i].line, f.reply,
+		          want);
 		CHECK_MSG(same(&f, &s0), "'%s' changed something", bad[i].line);
 	}
 }

@@ -16,7 +16,7 @@
 #include "simboard.h"
 #include "testlib.h"
 
-#define F 16000000u
+#define F  16000000u
 #define DT 0.001
 
 static avr_t *avr;
@@ -44,10 +44,10 @@ static void command(int i, int dir)
 }
 
 typedef struct {
-	double wheel_mm[2];   /* rotation the encoders see */
+	double wheel_mm[2]; /* rotation the encoders see */
 	double body_cm, body_rad;
 	double min_channel_ratio;
-	double max_slip_ratio;  /* of a wheel, once its rim runs faster than 5 cm/s */
+	double max_slip_ratio; /* of a wheel, once its rim runs faster than 5 cm/s */
 } run_t;
 
 static void run(const drive_params_t *p, drive_state_t *s, double seconds, run_t *r)
@@ -80,11 +80,13 @@ TEST(test_drive_robot_spread_is_seeded_and_within_bounds)
 		CHECK(memcmp(&a, &b, sizeof a) == 0);
 		for (int i = 0; i < 2; i++) {
 			const drive_motor_t *m = &a.motor[i];
-			double gain = 0.5 * (m->gain_fwd + m->gain_rev), asym = (m->gain_fwd - m->gain_rev) / gain;
+			double gain = 0.5 * (m->gain_fwd + m->gain_rev),
+				   asym = (m->gain_fwd - m->gain_rev) / gain;
 			double wheel = m->wheel_mm / 65.0 - 1.0;
-			CHECK_MSG(fabs(gain - 1.0) <= 0.05 + 1e-9 && fabs(asym) <= 0.03 + 1e-9 && fabs(wheel) <= 0.01 + 1e-9,
-			          "seed %llu motor %d: gain %.4f asym %.4f wheel %.4f", (unsigned long long)seed, i, gain,
-			          asym, wheel);
+			CHECK_MSG(fabs(gain - 1.0) <= 0.05 + 1e-9 && fabs(asym) <= 0.03 + 1e-9 &&
+			                  fabs(wheel) <= 0.01 + 1e-9,
+			          "seed %llu motor %d: gain %.4f asym %.4f wheel %.4f",
+			          (unsigned long long)seed, i, gain, asym, wheel);
 			CHECK(m->deadband >= 0.08 - 1e-9 && m->deadband <= 0.12 + 1e-9);
 			CHECK(m->tau_s >= 0.08 - 1e-9 && m->tau_s <= 0.12 + 1e-9);
 			max_gain = fmax(max_gain, fabs(gain - 1.0));
@@ -123,8 +125,10 @@ TEST(test_drive_motors_reach_the_speeds_robot_info_reports)
 			run(&p, &s, 1.5, &r);
 			double want = p.full_speed_mm_s * (dir > 0 ? p.motor[i].gain_fwd : p.motor[i].gain_rev);
 			double got = fabs(mot[i].speed_mm_s);
-			printf("  motor %d %s: %.1f mm/s (reported %.1f)\n", i, dir > 0 ? "forward" : "reverse", got, want);
-			CHECK_MSG(fabs(got / want - 1.0) < 0.02, "motor %d dir %d: %.1f vs %.1f", i, dir, got, want);
+			printf("  motor %d %s: %.1f mm/s (reported %.1f)\n", i, dir > 0 ? "forward" : "reverse",
+			       got, want);
+			CHECK_MSG(fabs(got / want - 1.0) < 0.02, "motor %d dir %d: %.1f vs %.1f", i, dir, got,
+			          want);
 		}
 }
 
@@ -145,8 +149,8 @@ TEST(test_drive_supply_sags_when_both_motors_start)
 			run(&p, &s, 0.3, &r);
 			ratio[both] = r.min_channel_ratio;
 		}
-		printf("  %s: channel voltage down to %.0f %% (one motor starting: %.0f %%)\n", harsh ? "harsh" : "real",
-		       100 * ratio[1], 100 * ratio[0]);
+		printf("  %s: channel voltage down to %.0f %% (one motor starting: %.0f %%)\n",
+		       harsh ? "harsh" : "real", 100 * ratio[1], 100 * ratio[0]);
 		if (!harsh)
 			CHECK_MSG(ratio[1] >= 0.80 && ratio[1] <= 0.90, "both start: %.3f of full", ratio[1]);
 		else
@@ -175,7 +179,8 @@ TEST(test_drive_wheels_slip_in_hard_starts_and_spins)
 	       100 * start_slip, 100 * r.max_slip_ratio, 1000 * s.v_m_s, 100 * cruise_slip);
 	/* The peak slip ratio is a few %; over the 0.3 s, most of it past the peak, the wheels
 	 * run ahead by a share of that. */
-	CHECK_MSG(r.max_slip_ratio > 0.02 && r.max_slip_ratio < 0.25, "peak slip ratio %.3f", r.max_slip_ratio);
+	CHECK_MSG(r.max_slip_ratio > 0.02 && r.max_slip_ratio < 0.25, "peak slip ratio %.3f",
+	          r.max_slip_ratio);
 	CHECK_MSG(start_slip > 0.005 && start_slip < r.max_slip_ratio, "start slip %.3f", start_slip);
 	CHECK_MSG(cruise_slip >= 0.0 && cruise_slip < 0.01, "cruise slip %.4f", cruise_slip);
 	/* On the floor, rolling resistance keeps it a few % under the free-running speed. */
@@ -189,8 +194,9 @@ TEST(test_drive_wheels_slip_in_hard_starts_and_spins)
 	run(&p, &s, 2.0, &t);
 	double odo_rad = (t.wheel_mm[1] - t.wheel_mm[0]) / (1000.0 * p.track_m);
 	double spin_slip = odo_rad / t.body_rad - 1.0;
-	printf("  spin in place: odometry turns %.1f deg, the body %.1f deg (%.1f %% slip)\n", odo_rad / (3.14159265358979 / 180.0),
-	       t.body_rad / (3.14159265358979 / 180.0), 100 * spin_slip);
+	printf("  spin in place: odometry turns %.1f deg, the body %.1f deg (%.1f %% slip)\n",
+	       odo_rad / (3.14159265358979 / 180.0), t.body_rad / (3.14159265358979 / 180.0),
+	       100 * spin_slip);
 	CHECK_MSG(spin_slip > 0.01 && spin_slip < 0.10, "spin slip %.3f", spin_slip);
 	CHECK(fabs(t.body_cm) < 0.5);
 }
@@ -239,19 +245,20 @@ TEST(test_drive_turns_slip_a_few_percent_at_any_rate)
 			       harsh ? "harsh" : "real", rate[j], 100 * slip[j], 100 * arc);
 			CHECK_MSG(slip[j] > 0.0 && slip[j] < (harsh ? 0.15 : 0.10), "%s, %.0f deg/s: slip %.3f",
 			          harsh ? "harsh" : "real", rate[j], slip[j]);
-			CHECK_MSG(arc > 0.0 && arc < (harsh ? 0.08 : 0.05), "%s, arcing at %.0f deg/s: slip %.3f",
-			          harsh ? "harsh" : "real", rate[j], arc);
+			CHECK_MSG(arc > 0.0 && arc < (harsh ? 0.08 : 0.05),
+			          "%s, arcing at %.0f deg/s: slip %.3f", harsh ? "harsh" : "real", rate[j],
+			          arc);
 		}
-		CHECK_MSG(slip[0] < 2.0 * slip[2], "%s: %.3f at 10 deg/s against %.3f at 120", harsh ? "harsh" : "real",
-		          slip[0], slip[2]);
+		CHECK_MSG(slip[0] < 2.0 * slip[2], "%s: %.3f at 10 deg/s against %.3f at 120",
+		          harsh ? "harsh" : "real", slip[0], slip[2]);
 	}
 }
 
 /* Both rims driven at want_mm_s (a stiff speed source) under a body moving at v0_m_s, for
  * seconds: the sign changes of the left wheel's grip force, and the body's final speed and
  * the left wheel's final slip. */
-static int hold_rims(const drive_params_t *p, double v0_m_s, double want_mm_s, double seconds, double *v_end,
-                     double *slip_end)
+static int hold_rims(const drive_params_t *p, double v0_m_s, double want_mm_s, double seconds,
+                     double *v_end, double *slip_end)
 {
 	drive_state_t s;
 	drive_state_init(p, &s);
@@ -288,7 +295,8 @@ TEST(test_drive_grip_is_stable_at_any_speed)
 		static const double creep[3] = { 1.0, 5.0, 30.0 };
 		for (int j = 0; j < 3; j++) {
 			int flips = hold_rims(&p, 0.0, creep[j], 1.0, &v, &slip);
-			CHECK_MSG(flips == 0 && v > 0.0 && fabs(slip) < 1e-4, "%s, creep at %.0f mm/s: body %.3f mm/s, slip %.4f mm/s, %d flips",
+			CHECK_MSG(flips == 0 && v > 0.0 && fabs(slip) < 1e-4,
+			          "%s, creep at %.0f mm/s: body %.3f mm/s, slip %.4f mm/s, %d flips",
 			          harsh ? "harsh" : "real", creep[j], 1000 * v, 1000 * slip, flips);
 		}
 		int flips = hold_rims(&p, 0.4, -400.0, 2.0, &v, &slip);

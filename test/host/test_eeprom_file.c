@@ -27,7 +27,8 @@ TEST(test_eeprom_file_round_trips)
 	for (int hex = 0; hex <= 1; hex++) {
 		const char *path = hex ? DIR "/a.eep" : DIR "/a.bin";
 		CHECK_EQ(eeprom_file_save(path, img, 0, sizeof img, hex ? EEPROM_FILE_HEX : EEPROM_FILE_RAW,
-		                          err, sizeof err), 0);
+		                          err, sizeof err),
+		         0);
 		memset(back, 0, sizeof back);
 		CHECK_MSG(eeprom_file_load(path, back, sizeof back, &fmt, err, sizeof err) == 0, "%s", err);
 		CHECK_EQ(fmt, hex ? EEPROM_FILE_HEX : EEPROM_FILE_RAW);
@@ -51,7 +52,8 @@ TEST(test_eeprom_file_reads_avrdude_style_and_missing)
 	static uint8_t img[4096];
 	char err[256];
 	eeprom_file_format_t fmt;
-	CHECK_MSG(eeprom_file_load(DIR "/dude.hex", img, sizeof img, &fmt, err, sizeof err) == 0, "%s", err);
+	CHECK_MSG(eeprom_file_load(DIR "/dude.hex", img, sizeof img, &fmt, err, sizeof err) == 0, "%s",
+	          err);
 	CHECK(img[0x40] == 1 && img[0x43] == 4 && img[0x44] == 0xFF && img[0] == 0xFF);
 	CHECK(system("rm -f " DIR "/none.eep") == 0);
 	CHECK_EQ(eeprom_file_load(DIR "/none.eep", img, sizeof img, &fmt, err, sizeof err), 0);

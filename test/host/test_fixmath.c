@@ -57,8 +57,9 @@ TEST(test_fixmath_atan2_accuracy)
 			worst = err > worst ? err : worst;
 		}
 	/* Large and lopsided vectors. */
-	static const int32_t big[][2] = { { 1000000000, 1 }, { 1, -1000000000 }, { -700000000, 699999999 },
-	                                  { 123456789, -987654321 }, { INT32_MAX, INT32_MAX }, { -INT32_MAX, 3 } };
+	static const int32_t big[][2] = { { 1000000000, 1 },         { 1, -1000000000 },
+		                              { -700000000, 699999999 }, { 123456789, -987654321 },
+		                              { INT32_MAX, INT32_MAX },  { -INT32_MAX, 3 } };
 	for (size_t i = 0; i < sizeof big / sizeof big[0]; i++) {
 		double want = atan2((double)big[i][0], (double)big[i][1]) * 18000.0 / PI;
 		double err = fabs(fx_atan2_cdeg(big[i][0], big[i][1]) - want);
@@ -90,7 +91,9 @@ TEST(test_fixmath_sqrt_hypot)
 	CHECK_EQ(fx_hypot(-3, -4), 5);
 	CHECK_EQ(fx_hypot(0, 0), 0);
 	double worst_rel = 0;
-	static const int32_t v[][2] = { { 100000, 100000 }, { 1 << 29, 3 }, { -(1 << 29), 1 << 29 }, { 40000, -30000 } };
+	static const int32_t v[][2] = {
+		{ 100000, 100000 }, { 1 << 29, 3 }, { -(1 << 29), 1 << 29 }, { 40000, -30000 }
+	};
 	for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
 		double want = hypot(v[i][0], v[i][1]);
 		double rel = fabs(fx_hypot(v[i][0], v[i][1]) - want) / want;

@@ -28,10 +28,10 @@ TEST(test_fusion_edges_a_beam_on_an_edge_feeds_both_cones)
 	fusion_add_ir(&s, CONES(1), 60);
 	CHECK_EQ(s.range_cm[0], 250);
 	CHECK_EQ(s.range_cm[1], 50);
-	CHECK_EQ(s.range_cm[2], 50);                     /* the centre: the nearer of both */
+	CHECK_EQ(s.range_cm[2], 50); /* the centre: the nearer of both */
 	CHECK_EQ(s.range_cm[3], 60);
 	CHECK_EQ(s.range_cm[4], 250);
 	s.range_cm[2] = 6;
 	uint8_t cones[2] = { CONES(0), CONES(1) };
-	CHECK_EQ(fusion_fold_hint(&s, cones, 0), 3);               /* the centre sonar near: both beams */
+	CHECK_EQ(fusion_fold_hint(&s, cones, 0), 3); /* the centre sonar near: both beams */
 }

@@ -65,8 +65,8 @@ TEST(test_fuzzy_matches_reference_on_dense_grid)
 					worst_s = side;
 				}
 			}
-	printf("  dense grid: %ld points, worst |θ - reference| = %.4f° at d=%d α=%.2f σ=%c\n",
-	       points, worst, worst_d, worst_a / 100.0, worst_s == FUZZY_SIDE_L ? 'L' : 'R');
+	printf("  dense grid: %ld points, worst |θ - reference| = %.4f° at d=%d α=%.2f σ=%c\n", points,
+	       worst, worst_d, worst_a / 100.0, worst_s == FUZZY_SIDE_L ? 'L' : 'R');
 	CHECK_EQ(points, 2L * 401 * 361);
 	CHECK_MSG(worst <= 0.25, "worst error %.4f° exceeds 0.25°", worst);
 }
@@ -139,7 +139,8 @@ TEST(test_fuzzy_within_0_1_deg_of_continuous_result)
 			}
 		}
 	printf("  fractional inputs: %ld points, worst |θ - exact| = %.4f° at d=%.4f cm α=%.4f°;"
-	       " with d in whole cm: %.3f°\n", points, worst, wd, wa, worst_cm);
+	       " with d in whole cm: %.3f°\n",
+	       points, worst, wd, wa, worst_cm);
 	printf("  apart: %ld across a jump of the side rule, %ld near a corner (worst there %.3f°)\n",
 	       at_jumps, at_corners, worst_corner);
 	CHECK_MSG(worst <= 0.1, "worst error %.4f° exceeds 0.1°", worst);
@@ -167,7 +168,8 @@ TEST(test_fuzzy_corners_have_no_limit)
 TEST(test_fuzzy_reference_is_independent_of_engine_shape_trick)
 {
 	/* Known closed-form values: PB clipped at 1 has centroid 2783.33/40; PS unclipped 20. */
-	CHECK_NEAR(fuzzy_ref_eval(sys, 0, -9000, FUZZY_SIDE_L), (8000.0 / 3 + 8000 + 2250 * 20) / 20 / 40, 1e-6);
+	CHECK_NEAR(fuzzy_ref_eval(sys, 0, -9000, FUZZY_SIDE_L),
+	           (8000.0 / 3 + 8000 + 2250 * 20) / 20 / 40, 1e-6);
 	CHECK_NEAR(fuzzy_ref_eval(sys, 300 * CM, -2000, FUZZY_SIDE_L), 20.0, 1e-9);
 	CHECK_NEAR(theta(0, -9000, FUZZY_SIDE_L), 69.58, 0.01);
 }
@@ -177,10 +179,12 @@ static void check_term_breakpoints(const fuzzy_input_t *v, const char *name)
 	for (int i = 0; i < v->n_terms; i++) {
 		const fuzzy_in_term_t *t = &v->terms[i];
 		/* Feet are 0 except at a shoulder, the core is 1. */
-		CHECK_MSG(fuzzy_membership(t, t->a) == (t->a == t->b ? FUZZY_ONE : 0), "%s term %d at a", name, i);
+		CHECK_MSG(fuzzy_membership(t, t->a) == (t->a == t->b ? FUZZY_ONE : 0), "%s term %d at a",
+		          name, i);
 		CHECK_MSG(fuzzy_membership(t, t->b) == FUZZY_ONE, "%s term %d at b", name, i);
 		CHECK_MSG(fuzzy_membership(t, t->c) == FUZZY_ONE, "%s term %d at c", name, i);
-		CHECK_MSG(fuzzy_membership(t, t->d) == (t->c == t->d ? FUZZY_ONE : 0), "%s term %d at d", name, i);
+		CHECK_MSG(fuzzy_membership(t, t->d) == (t->c == t->d ? FUZZY_ONE : 0), "%s term %d at d",
+		          name, i);
 		/* Edge midpoints are 0.5 within one Q15 step; just outside the feet, 0. */
 		if (t->b > t->a && (t->b - t->a) % 2 == 0)
 			CHECK_NEAR(fuzzy_membership(t, (int16_t)((t->a + t->b) / 2)), FUZZY_ONE / 2, 1);
@@ -266,7 +270,8 @@ TEST(test_fuzzy_each_rule_fires_where_it_should)
 		for (int j = 0; j < 7; j++)
 			for (int side = FUZZY_SIDE_L; side <= FUZZY_SIDE_R; side++) {
 				fuzzy_result_t r;
-				fuzzy_eval(engine(), (int16_t)(d_core[i] * CM), (int16_t)a_core[j], (uint8_t)side, &r);
+				fuzzy_eval(engine(), (int16_t)(d_core[i] * CM), (int16_t)a_core[j], (uint8_t)side,
+				           &r);
 				CHECK_EQ(r.n_fired, 1);
 				CHECK_EQ(r.fired[0].number, spec_numbers[i][j]);
 				CHECK_EQ(r.fired[0].strength, FUZZY_ONE);
@@ -274,8 +279,8 @@ TEST(test_fuzzy_each_rule_fires_where_it_should)
 				const char *cell = spec_table[i][j];
 				int k = term_index(side == FUZZY_SIDE_R && cell[2] == '/' ? cell + 3 : cell);
 				CHECK_MSG(fabs(r.out / 100.0 - term_centroid(k)) <= 0.05,
-				          "rule %d side %d: θ %.2f, want centroid of %s %.2f",
-				          spec_numbers[i][j], side, r.out / 100.0, term_names[k], term_centroid(k));
+				          "rule %d side %d: θ %.2f, want centroid of %s %.2f", spec_numbers[i][j],
+				          side, r.out / 100.0, term_names[k], term_centroid(k));
 				CHECK_EQ(!!(r.flags & FUZZY_FLAG_TWO_SIDED), j == FUZZY_ZE);
 			}
 }
@@ -376,13 +381,15 @@ TEST(test_fuzzy_deflection_falls_with_distance_off_ze_band)
 		if (a > -2000 && a < 2000)
 			continue;
 		for (size_t i = 1; i < sizeof cores / sizeof cores[0]; i++)
-			CHECK_MSG(fabs(theta(cores[i], a, FUZZY_SIDE_L)) <= fabs(theta(cores[i - 1], a, FUZZY_SIDE_L)) + 0.01,
+			CHECK_MSG(fabs(theta(cores[i], a, FUZZY_SIDE_L)) <=
+			                  fabs(theta(cores[i - 1], a, FUZZY_SIDE_L)) + 0.01,
 			          "α=%d: |θ(d=%d)| > |θ(d=%d)|", a, cores[i], cores[i - 1]);
 		double peak_far = 0;
 		for (int d = 400; d >= 0; d--) {
 			double t = fabs(theta(d, a, FUZZY_SIDE_L));
-			CHECK_MSG(t + ripple >= peak_far, "α=%d d=%d: |θ|=%.2f below farther %.2f by more than the ripple %.2f",
-			          a, d, t, peak_far, ripple);
+			CHECK_MSG(t + ripple >= peak_far,
+			          "α=%d d=%d: |θ|=%.2f below farther %.2f by more than the ripple %.2f", a, d,
+			          t, peak_far, ripple);
 			peak_far = t > peak_far ? t : peak_far;
 		}
 	}
@@ -532,14 +539,22 @@ TEST(test_fuzzy_engine_is_generic_over_tables)
 {
 	/* A different rule base through the same engine: 2 x 3 terms, asymmetric output terms,
 	 * an empty cell, a scale of 10. Compared with the reference on a grid. */
-	static const fuzzy_in_term_t in0[2] = { FUZZY_IN_TERM(0, 0, 10, 50), FUZZY_IN_TERM(10, 50, 100, 100) };
-	static const fuzzy_in_term_t in1[3] = { FUZZY_IN_TERM(-100, -100, -50, 0), FUZZY_IN_TERM(-50, 0, 0, 30),
-	                                        FUZZY_IN_TERM(0, 30, 100, 100) };
-	static const fuzzy_out_term_t out[4] = { FUZZY_OUT_TERM(-80, -70, -50, -10), FUZZY_OUT_TERM(-30, -5, -5, 0),
-	                                         FUZZY_OUT_TERM(0, 10, 10, 25), FUZZY_OUT_TERM(15, 40, 80, 90) };
+	static const fuzzy_in_term_t in0[2] = { FUZZY_IN_TERM(0, 0, 10, 50),
+		                                    FUZZY_IN_TERM(10, 50, 100, 100) };
+	static const fuzzy_in_term_t in1[3] = { FUZZY_IN_TERM(-100, -100, -50, 0),
+		                                    FUZZY_IN_TERM(-50, 0, 0, 30),
+		                                    FUZZY_IN_TERM(0, 30, 100, 100) };
+	static const fuzzy_out_term_t out[4] = { FUZZY_OUT_TERM(-80, -70, -50, -10),
+		                                     FUZZY_OUT_TERM(-30, -5, -5, 0),
+		                                     FUZZY_OUT_TERM(0, 10, 10, 25),
+		                                     FUZZY_OUT_TERM(15, 40, 80, 90) };
 	static const fuzzy_rule_t rules[6] = {
-		{ { 3, 3 }, 1 }, { { 3, 0 }, 2 }, { { 0, 0 }, 3 },
-		{ { 2, 2 }, 4 }, { { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 }, { { 1, 1 }, 6 },
+		{ { 3, 3 }, 1 },
+		{ { 3, 0 }, 2 },
+		{ { 0, 0 }, 3 },
+		{ { 2, 2 }, 4 },
+		{ { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 },
+		{ { 1, 1 }, 6 },
 	};
 	static const fuzzy_system_t other = {
 		.in = { { in0, 2, 0, 100 }, { in1, 3, -100, 100 } },
@@ -570,12 +585,17 @@ TEST(test_fuzzy_engine_is_generic_over_tables)
  * 1/200, h² is 0 or 1 in Q15: 0.11 unit). test/sim/fuzzy_avr runs the same system on the AVR build. */
 TEST(test_fuzzy_exact_at_the_largest_piece_constants)
 {
-	static const fuzzy_in_term_t in0[2] = { FUZZY_IN_TERM(0, 0, 0, 100), FUZZY_IN_TERM(1, 100, 100, 100) };
+	static const fuzzy_in_term_t in0[2] = { FUZZY_IN_TERM(0, 0, 0, 100),
+		                                    FUZZY_IN_TERM(1, 100, 100, 100) };
 	static const fuzzy_in_term_t in1[2] = { FUZZY_IN_TERM(-100, -100, -100, 100),
-	                                        FUZZY_IN_TERM(-99, 100, 100, 100) };
-	static const fuzzy_out_term_t out[4] = { FUZZY_OUT_TERM(-90, -90, -90, -45), FUZZY_OUT_TERM(-90, 0, 0, 0),
-	                                         FUZZY_OUT_TERM(0, 0, 0, 90), FUZZY_OUT_TERM(45, 90, 90, 90) };
-	static const fuzzy_rule_t rules[4] = { { { 2, 2 }, 1 }, { { 3, 3 }, 2 }, { { 2, 1 }, 3 }, { { 0, 0 }, 4 } };
+		                                    FUZZY_IN_TERM(-99, 100, 100, 100) };
+	static const fuzzy_out_term_t out[4] = { FUZZY_OUT_TERM(-90, -90, -90, -45),
+		                                     FUZZY_OUT_TERM(-90, 0, 0, 0),
+		                                     FUZZY_OUT_TERM(0, 0, 0, 90),
+		                                     FUZZY_OUT_TERM(45, 90, 90, 90) };
+	static const fuzzy_rule_t rules[4] = {
+		{ { 2, 2 }, 1 }, { { 3, 3 }, 2 }, { { 2, 1 }, 3 }, { { 0, 0 }, 4 }
+	};
 	static const fuzzy_system_t extreme = {
 		.in = { { in0, 2, 0, 100 }, { in1, 2, -100, 100 } },
 		.out = { out, 4, -90, 90, 360 },
@@ -610,9 +630,13 @@ TEST(test_fuzzy_exact_at_the_largest_piece_constants)
  * refused it with FUZZY_ERR_OUTPUT_RANGE), and θ is exact. */
 TEST(test_fuzzy_accepts_wide_constants_of_an_unnamed_term)
 {
-	static const fuzzy_in_term_t in[2] = { FUZZY_IN_TERM(0, 0, 0, 10), FUZZY_IN_TERM(0, 10, 10, 11) };
-	static const fuzzy_out_term_t out[2] = { FUZZY_OUT_TERM(-90, 30, 30, 31), FUZZY_OUT_TERM(30, 90, 90, 90) };
-	static const fuzzy_rule_t rules[4] = { { { 1, 1 }, 1 }, { { 1, 1 }, 2 }, { { 1, 1 }, 3 }, { { 1, 1 }, 4 } };
+	static const fuzzy_in_term_t in[2] = { FUZZY_IN_TERM(0, 0, 0, 10),
+		                                   FUZZY_IN_TERM(0, 10, 10, 11) };
+	static const fuzzy_out_term_t out[2] = { FUZZY_OUT_TERM(-90, 30, 30, 31),
+		                                     FUZZY_OUT_TERM(30, 90, 90, 90) };
+	static const fuzzy_rule_t rules[4] = {
+		{ { 1, 1 }, 1 }, { { 1, 1 }, 2 }, { { 1, 1 }, 3 }, { { 1, 1 }, 4 }
+	};
 	static const fuzzy_system_t wide = {
 		.in = { { in, 2, 0, 11 }, { in, 2, 0, 11 } },
 		.out = { out, 2, -90, 90, 100 },
@@ -638,7 +662,8 @@ TEST(test_fuzzy_plain_mamdani_has_no_side_rule)
 {
 	copy_paper_system();
 	for (int i = 0; i < 3; i++)
-		bad_rules[i * 7 + FUZZY_ZE].out[FUZZY_SIDE_R] = bad_rules[i * 7 + FUZZY_ZE].out[FUZZY_SIDE_L];
+		bad_rules[i * 7 + FUZZY_ZE].out[FUZZY_SIDE_R] =
+				bad_rules[i * 7 + FUZZY_ZE].out[FUZZY_SIDE_L];
 	bad.out.mamdani_only = 1;
 	fuzzy_engine_t e;
 	CHECK_EQ(fuzzy_init(&e, &bad), FUZZY_OK);
@@ -656,8 +681,8 @@ TEST(test_fuzzy_plain_mamdani_has_no_side_rule)
 				fuzzy_eval(engine(), (int16_t)d, (int16_t)a, FUZZY_SIDE_L, &with_rule);
 				both_sides += (with_rule.flags & FUZZY_FLAG_SPLIT) != 0;
 			}
-	printf("  plain Mamdani: worst error %.4f°, %ld points where the side rule would split\n", worst,
-	       both_sides);
+	printf("  plain Mamdani: worst error %.4f°, %ld points where the side rule would split\n",
+	       worst, both_sides);
 	CHECK(worst <= 0.02);
 	CHECK(both_sides > 1000);
 }

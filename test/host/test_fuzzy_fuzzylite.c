@@ -31,11 +31,11 @@
 #include "fuzzy_reference.h"
 #include "testlib.h"
 
-#define RESOLUTION 20000
+#define RESOLUTION       20000
 #define ENGINE_TOLERANCE 5e-4
-#define MAX_POINTS 2000
+#define MAX_POINTS       2000
 
-static char bin_dir[512];   /* where this test and the tools are (build/host) */
+static char bin_dir[512]; /* where this test and the tools are (build/host) */
 static char tmp_dir[600];
 
 static int setup(void)
@@ -66,8 +66,8 @@ static int run(const char *cmd)
 
 typedef struct {
 	double x0, x1;
-	double fl[2];               /* fuzzylite: σ = L and σ = R outputs (one output: both) */
-	double ours[2];             /* fuzzy_eval --system */
+	double fl[2];   /* fuzzylite: σ = L and σ = R outputs (one output: both) */
+	double ours[2]; /* fuzzy_eval --system */
 	int split[2];
 } point_t;
 
@@ -111,7 +111,8 @@ static int run_ours(const char *file, int n)
 	for (int i = 0; i < n; i++)
 		fprintf(f, "%.9g %.9g L\n%.9g %.9g R\n", pts[i].x0, pts[i].x1, pts[i].x0, pts[i].x1);
 	fclose(f);
-	snprintf(cmd, sizeof cmd, "'%s/fuzzy_eval' --system '%s' --rules < '%s' > '%s'", bin_dir, file, in, out);
+	snprintf(cmd, sizeof cmd, "'%s/fuzzy_eval' --system '%s' --rules < '%s' > '%s'", bin_dir, file,
+	         in, out);
 	if (run(cmd))
 		return -1;
 	f = fopen(out, "r");
@@ -207,8 +208,10 @@ static int make_grid(const fzm_model_t *m, int n0, int n1, const char *fld)
 	for (int i = 0; i < n0; i++)
 		for (int j = 0; j < n1; j++) {
 			point_t *p = &pts[n++];
-			p->x0 = m->in[0].min + (m->in[0].max - m->in[0].min) * (i + 0.37 * (i % 3) / 3.0) / (n0 - 1);
-			p->x1 = m->in[1].min + (m->in[1].max - m->in[1].min) * (j + 0.29 * (j % 4) / 4.0) / (n1 - 1);
+			p->x0 = m->in[0].min +
+			        (m->in[0].max - m->in[0].min) * (i + 0.37 * (i % 3) / 3.0) / (n0 - 1);
+			p->x1 = m->in[1].min +
+			        (m->in[1].max - m->in[1].min) * (j + 0.29 * (j % 4) / 4.0) / (n1 - 1);
 			p->x0 = fmin(p->x0, m->in[0].max);
 			p->x1 = fmin(p->x1, m->in[1].max);
 			fprintf(f, "%.9g %.9g\n", p->x0, p->x1);
@@ -219,8 +222,8 @@ static int make_grid(const fzm_model_t *m, int n0, int n1, const char *fld)
 
 /* One system: `file` is what fuzzy_eval reads, `fl_file` what fuzzylite reads (its format
  * fl_fmt); patch: set fuzzylite's resolution in its FLL conversion of fl_file. */
-static result_t conform(const fzm_model_t *m, const char *file, const char *fl_file, const char *fl_fmt,
-                        int n0, int n1)
+static result_t conform(const fzm_model_t *m, const char *file, const char *fl_file,
+                        const char *fl_fmt, int n0, int n1)
 {
 	result_t none = { 0, 0, 0, 0, 0, 0, 0, 0, 0 };
 	int failures = testlib_current_failures();
@@ -258,8 +261,8 @@ static void report(const char *what, const result_t *r)
 	       "(its bound up to %.6f), fuzzy_eval %.6f; %ld split, %ld no rule\n",
 	       what, r->compared, r->worst, r->worst_fl, r->worst_bound, r->worst_engine, r->split,
 	       r->nothing);
-	CHECK_MSG(r->fl_beyond == 0, "%s: fuzzylite beyond its discretisation bound at %ld points", what,
-	          r->fl_beyond);
+	CHECK_MSG(r->fl_beyond == 0, "%s: fuzzylite beyond its discretisation bound at %ld points",
+	          what, r->fl_beyond);
 	CHECK_MSG(r->engine_beyond == 0, "%s: the engine beyond %g of the span at %ld points", what,
 	          ENGINE_TOLERANCE, r->engine_beyond);
 	CHECK(r->compared > 500);

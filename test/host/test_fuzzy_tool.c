@@ -34,7 +34,8 @@ static int same_tables(const fuzzy_system_t *a, const fuzzy_system_t *b)
 	    a->out.scale != b->out.scale || a->out.mamdani_only != b->out.mamdani_only ||
 	    memcmp(a->out.terms, b->out.terms, a->out.n_terms * sizeof a->out.terms[0]))
 		return 0;
-	return memcmp(a->rules, b->rules, (size_t)a->in[0].n_terms * a->in[1].n_terms * sizeof a->rules[0]) == 0;
+	return memcmp(a->rules, b->rules,
+	              (size_t)a->in[0].n_terms * a->in[1].n_terms * sizeof a->rules[0]) == 0;
 }
 
 /* m written in fmt and read back into *back. 0 or -1. */
@@ -62,11 +63,14 @@ TEST(test_fuzzy_tool_round_trip_of_the_paper)
 	fzm_paper_model(&m);
 	for (int fmt = 0; fmt < 3; fmt++) {
 		fzm_error_t err;
-		CHECK_MSG(through(&m, (fzm_format_t)fmt, &back, &err) == 0, "%s: %s", format_names[fmt], err.msg);
-		CHECK_MSG(fzm_to_tables(&back, &fzm_paper_units, &t, &err) == 0, "%s: %s", format_names[fmt], err.msg);
+		CHECK_MSG(through(&m, (fzm_format_t)fmt, &back, &err) == 0, "%s: %s", format_names[fmt],
+		          err.msg);
+		CHECK_MSG(fzm_to_tables(&back, &fzm_paper_units, &t, &err) == 0, "%s: %s",
+		          format_names[fmt], err.msg);
 		if (testlib_current_failures())
 			return;
-		CHECK_MSG(same_tables(&t.sys, &fuzzy_obstacle_system), "%s: tables differ", format_names[fmt]);
+		CHECK_MSG(same_tables(&t.sys, &fuzzy_obstacle_system), "%s: tables differ",
+		          format_names[fmt]);
 		CHECK(back.side_rule == 1 && back.n_rules == 21);
 		CHECK(!strcmp(back.out.name, "deflection") && !strcmp(back.in[0].terms[1].name, "MIDDLE"));
 		/* Rule numbers survive: the paper's rule 18 is NEAR x ZE, PB for L, NB for R. */
@@ -83,17 +87,20 @@ TEST(test_fuzzy_tool_round_trip_of_other_systems)
 	for (size_t i = 0; i < sizeof samples / sizeof samples[0]; i++) {
 		fzm_error_t err;
 		fzm_units_t u1, u2;
-		CHECK_MSG(fzm_read_file(&m, samples[i], &err) == 0 && fzm_choose_units(&m, NULL, &u1, &err) == 0 &&
-		          fzm_to_tables(&m, &u1, &t1, &err) == 0, "%s", err.msg);
+		CHECK_MSG(fzm_read_file(&m, samples[i], &err) == 0 &&
+		                  fzm_choose_units(&m, NULL, &u1, &err) == 0 &&
+		                  fzm_to_tables(&m, &u1, &t1, &err) == 0,
+		          "%s", err.msg);
 		if (testlib_current_failures())
 			return;
 		CHECK(m.side_rule == 0 && t1.sys.out.mamdani_only == 1);
 		for (int fmt = 0; fmt < 3; fmt++) {
 			CHECK_MSG(through(&m, (fzm_format_t)fmt, &back, &err) == 0 &&
-			          fzm_choose_units(&back, NULL, &u2, &err) == 0 && fzm_to_tables(&back, &u2, &t2, &err) == 0,
+			                  fzm_choose_units(&back, NULL, &u2, &err) == 0 &&
+			                  fzm_to_tables(&back, &u2, &t2, &err) == 0,
 			          "%s as %s: %s", samples[i], format_names[fmt], err.msg);
-			CHECK_MSG(same_tables(&t1.sys, &t2.sys) && !memcmp(&u1, &u2, sizeof u1), "%s as %s: tables differ",
-			          samples[i], format_names[fmt]);
+			CHECK_MSG(same_tables(&t1.sys, &t2.sys) && !memcmp(&u1, &u2, sizeof u1),
+			          "%s as %s: tables differ", samples[i], format_names[fmt]);
 		}
 	}
 }
@@ -140,35 +147,37 @@ TEST(test_fuzzy_tool_generated_c_is_the_builtin_system)
 	      "\t    memcmp(a->rules, b->rules, 21 * sizeof *a->rules)) return 2;\n\treturn 0;\n}\n",
 	      f);
 	fclose(f);
-	snprintf(cmd, sizeof cmd,
-	         "cc -std=gnu99 -Wall -Wextra -Werror -Iinclude '%s' '%s' '%s/librobot.a' -o '%s' && '%s'", c_path,
-	         main_path, dir, exe, exe);
+	snprintf(
+			cmd, sizeof cmd,
+			"cc -std=gnu99 -Wall -Wextra -Werror -Iinclude '%s' '%s' '%s/librobot.a' -o '%s' && '%s'",
+			c_path, main_path, dir, exe, exe);
 	CHECK_MSG(system(cmd) == 0, "the generated C does not compile to the built-in tables: %s", cmd);
 	/* And for the AVR, where its tables go to flash (make FUZZY_SYSTEM=...). */
-	snprintf(cmd, sizeof cmd,
-	         "avr-gcc -mmcu=atmega128 -std=gnu99 -Os -Wall -Wextra -Werror -Iinclude -c '%s' -o '%s.avr.o'",
-	         c_path, exe);
+	snprintf(
+			cmd, sizeof cmd,
+			"avr-gcc -mmcu=atmega128 -std=gnu99 -Os -Wall -Wextra -Werror -Iinclude -c '%s' -o '%s.avr.o'",
+			c_path, exe);
 	CHECK_MSG(system(cmd) == 0, "the generated C does not compile for the AVR: %s", cmd);
 }
 
 /* ---- Refusals: file:line and the reason ---------------------------------------------- */
 
 static const char fll_head[] =
-	"Engine: e\n"                                                      /* 1 */
-	"InputVariable: x\n  range: 0 10\n"                                /* 2-3 */
-	"  term: LO Triangle 0 0 5\n  term: HI Triangle 5 10 10\n"         /* 4-5 */
-	"InputVariable: y\n  range: 0 10\n"                                /* 6-7 */
-	"  term: LO Triangle 0 0 8\n  term: HI Triangle 2 10 10\n"         /* 8-9 */
-	"OutputVariable: z\n  range: 0 10\n  defuzzifier: Centroid 100\n"  /* 10-12 */
-	"  term: A Triangle 0 0 6\n  term: B Triangle 4 10 10\n"           /* 13-14 */
-	"RuleBlock: r\n  conjunction: Minimum\n  implication: Minimum\n";  /* 15-17 */
+		"Engine: e\n"                                                     /* 1 */
+		"InputVariable: x\n  range: 0 10\n"                               /* 2-3 */
+		"  term: LO Triangle 0 0 5\n  term: HI Triangle 5 10 10\n"        /* 4-5 */
+		"InputVariable: y\n  range: 0 10\n"                               /* 6-7 */
+		"  term: LO Triangle 0 0 8\n  term: HI Triangle 2 10 10\n"        /* 8-9 */
+		"OutputVariable: z\n  range: 0 10\n  defuzzifier: Centroid 100\n" /* 10-12 */
+		"  term: A Triangle 0 0 6\n  term: B Triangle 4 10 10\n"          /* 13-14 */
+		"RuleBlock: r\n  conjunction: Minimum\n  implication: Minimum\n"; /* 15-17 */
 
 typedef struct {
 	fzm_format_t fmt;
-	const char *text;                 /* appended to fll_head for FLL when head = 1 */
+	const char *text; /* appended to fll_head for FLL when head = 1 */
 	int head;
-	int line;                         /* expected in the message (0: none) */
-	const char *why;                  /* expected substring */
+	int line;        /* expected in the message (0: none) */
+	const char *why; /* expected substring */
 } refusal_t;
 
 static const refusal_t refusals[] = {
@@ -177,24 +186,27 @@ static const refusal_t refusals[] = {
 	{ FZM_FLL, "  rule: if x is LO and y is HI then z is A with 0.5\n", 1, 18, "weight 0.5" },
 	{ FZM_FLL, "  rule: if x is LO then z is A\n", 1, 18, "one input" },
 	{ FZM_FLL, "  rule: if x is LO and y is MID then z is A\n", 1, 18, "no term 'MID'" },
-	{ FZM_FLL, "  rule: if x is LO and y is HI then z is A\n  rule: if y is HI and x is LO then z is B\n", 1, 19,
-	  "a second rule for the cell of line 18" },
+	{ FZM_FLL,
+	  "  rule: if x is LO and y is HI then z is A\n  rule: if y is HI and x is LO then z is B\n", 1,
+	  19, "a second rule for the cell of line 18" },
 	{ FZM_FLL, "  activation: Highest\n", 1, 18, "activation Highest" },
 	{ FZM_FLL, "  conjunction: AlgebraicProduct\n", 1, 18, "conjunction AlgebraicProduct" },
 	{ FZM_FLL, "InputVariable: w\n", 1, 18, "a third input" },
-	{ FZM_FLL,
-	  "Engine: e\nInputVariable: x\n  range: 0 10\n  term: G Gaussian 5 1\n", 0, 4, "Gaussian" },
-	{ FZM_FLL,
-	  "Engine: e\nInputVariable: x\n  range: 0 10\n  term: T Triangle 0 5 10 0.5\n", 0, 4, "height 0.5" },
+	{ FZM_FLL, "Engine: e\nInputVariable: x\n  range: 0 10\n  term: G Gaussian 5 1\n", 0, 4,
+	  "Gaussian" },
+	{ FZM_FLL, "Engine: e\nInputVariable: x\n  range: 0 10\n  term: T Triangle 0 5 10 0.5\n", 0, 4,
+	  "height 0.5" },
 	{ FZM_FLL,
 	  "Engine: e\nInputVariable: x\n  range: 0 10\n  term: A Triangle 0 2 6\n  term: B Triangle 1 4 8\n"
 	  "  term: C Triangle 3 6 9\nInputVariable: y\n  range: 0 1\n  term: Y Triangle 0 0 1\n"
 	  "OutputVariable: z\n  range: 0 10\n  term: Z Triangle 0 5 10\nRuleBlock:\n"
-	  "  rule: if x is A and y is Y then z is Z\n", 0, 6, "beyond its neighbours" },
+	  "  rule: if x is A and y is Y then z is Z\n",
+	  0, 6, "beyond its neighbours" },
 	{ FZM_FLL,
 	  "Engine: e\nInputVariable: x\n  range: 0 10\n  term: A Triangle 0 0 10\nInputVariable: y\n"
 	  "  range: 0 1\n  term: Y Triangle 0 0 1\nOutputVariable: z\n  range: -1 1\n"
-	  "  defuzzifier: Bisector 100\n", 0, 10, "defuzzifier Bisector" },
+	  "  defuzzifier: Bisector 100\n",
+	  0, 10, "defuzzifier Bisector" },
 	{ FZM_FLL,
 	  "Engine: e\nInputVariable: x\n  range: 0 10\n  term: A Triangle 0 0 10\nInputVariable: y\n"
 	  "  range: 0 1\n  term: Y Triangle 0 0 1\nOutputVariable: z\n  range: -1 1\n  term: N Triangle -1 -1 0\n"
@@ -204,23 +216,28 @@ static const refusal_t refusals[] = {
 	  "Engine: e\nInputVariable: x\n  range: 0 10\n  term: A Triangle 0 0 10\nInputVariable: y\n"
 	  "  range: 0 1\n  term: Y Triangle 0 0 1\nOutputVariable: z_L\n  range: -1 1\n"
 	  "  term: ZE Triangle -0.5 0 0.5\nOutputVariable: z_R\n  range: -1 1\n  term: ZE Triangle -0.5 0 0.5\n"
-	  "RuleBlock:\n  rule: if x is A and y is Y then z_L is ZE and z_R is ZE\n", 0, 15, "across 0" },
+	  "RuleBlock:\n  rule: if x is A and y is Y then z_L is ZE and z_R is ZE\n",
+	  0, 15, "across 0" },
 	{ FZM_FLL,
 	  "Engine: e\nInputVariable: x\n  range: 0 10\n  term: A Triangle 0 0 10\nInputVariable: y\n"
 	  "  range: 0 1\n  term: Y Triangle 0 0 1\nOutputVariable: z\n  range: 0 1000\n"
-	  "  term: Z Triangle 0 0.3 1000\nRuleBlock:\n  rule: if x is A and y is Y then z is Z\n", 0, 8,
-	  "no unit makes" },
-	{ FZM_FLL, "Engine: e\nInputVariable: x\n  range: 0 10\n  term: A Triangle 0 0 20\n"
-	           "InputVariable: y\n  range: 0 1\n  term: Y Triangle 0 0 1\nOutputVariable: z\n  range: 0 1\n"
-	           "  term: Z Triangle 0 0 1\nRuleBlock:\n  rule: if x is A and y is Y then z is Z\n",
+	  "  term: Z Triangle 0 0.3 1000\nRuleBlock:\n  rule: if x is A and y is Y then z is Z\n",
+	  0, 8, "no unit makes" },
+	{ FZM_FLL,
+	  "Engine: e\nInputVariable: x\n  range: 0 10\n  term: A Triangle 0 0 20\n"
+	  "InputVariable: y\n  range: 0 1\n  term: Y Triangle 0 0 1\nOutputVariable: z\n  range: 0 1\n"
+	  "  term: Z Triangle 0 0 1\nRuleBlock:\n  rule: if x is A and y is Y then z is Z\n",
 	  0, 4, "outside the range" },
 	{ FZM_FLL, "Engine: e\ngarbage\n", 0, 2, "expected 'key: value'" },
-	{ FZM_FLL, "Engine: e\nInputVariable: x\n  range: 0 10\n  term: A Triangle 0 5 10\n"
-	           "  term: B Triangle 0 5 10\nInputVariable: y\n  range: 0 1\n  term: Y Triangle 0 0 1\n"
-	           "OutputVariable: z\n  range: 0 1\n  term: Z Triangle 0 0 1\nRuleBlock:\n"
-	           "  rule: if x is A and y is Y then z is Z\n", 0, 5, "the same shape" },
+	{ FZM_FLL,
+	  "Engine: e\nInputVariable: x\n  range: 0 10\n  term: A Triangle 0 5 10\n"
+	  "  term: B Triangle 0 5 10\nInputVariable: y\n  range: 0 1\n  term: Y Triangle 0 0 1\n"
+	  "OutputVariable: z\n  range: 0 1\n  term: Z Triangle 0 0 1\nRuleBlock:\n"
+	  "  rule: if x is A and y is Y then z is Z\n",
+	  0, 5, "the same shape" },
 	{ FZM_FIS, "[System]\nType='sugeno'\n", 0, 2, "the engine is Mamdani" },
-	{ FZM_FIS, "[System]\nType='mamdani'\n[Input1]\nName='x'\nRange=[0 1]\nMF1='A':'gaussmf',[0.1 0.5]\n", 0,
+	{ FZM_FIS,
+	  "[System]\nType='mamdani'\n[Input1]\nName='x'\nRange=[0 1]\nMF1='A':'gaussmf',[0.1 0.5]\n", 0,
 	  6, "gaussmf" },
 	{ FZM_FIS,
 	  "[System]\n[Input1]\nName='x'\nRange=[0 1]\nMF1='A':'trimf',[0 0 1]\n[Input2]\nName='y'\n"
@@ -234,14 +251,18 @@ static const refusal_t refusals[] = {
 	  0, 15, "'not'" },
 	{ FZM_FIS, "[System]\n[Input1]\nName='x'\nRange=[0 1]\nMF1='indeed':'trimf',[0 0 1]\n", 0, 5,
 	  "name 'indeed' is a word of the rules" },
-	{ FZM_FCL, "FUNCTION_BLOCK f\nVAR_INPUT\n x : REAL;\nEND_VAR\nFUZZIFY x\n RANGE := (0 .. 1);\n"
-	           " TERM S := 0.5;\n", 0, 7, "singleton" },
-	{ FZM_FCL, "FUNCTION_BLOCK f\nVAR_OUTPUT\n z : REAL;\nEND_VAR\nDEFUZZIFY z\n METHOD : COA;\n", 0, 6,
-	  "COA" },
+	{ FZM_FCL,
+	  "FUNCTION_BLOCK f\nVAR_INPUT\n x : REAL;\nEND_VAR\nFUZZIFY x\n RANGE := (0 .. 1);\n"
+	  " TERM S := 0.5;\n",
+	  0, 7, "singleton" },
+	{ FZM_FCL, "FUNCTION_BLOCK f\nVAR_OUTPUT\n z : REAL;\nEND_VAR\nDEFUZZIFY z\n METHOD : COA;\n",
+	  0, 6, "COA" },
 	{ FZM_FCL, "FUNCTION_BLOCK f\nRULEBLOCK r\n AND : PROD;\n", 0, 3, "PROD" },
 	{ FZM_FCL, "FUNCTION_BLOCK f\n(* open comment\n", 0, 2, "unterminated" },
-	{ FZM_FCL, "FUNCTION_BLOCK f\nVAR_INPUT\n a : REAL;\n b : REAL;\n c : REAL;\n d : REAL;\n e : REAL;\n"
-	           " f : REAL;\n g : REAL;\n h : REAL;\n i : REAL;\n", 0, 11, "more than 8 variables declared" },
+	{ FZM_FCL,
+	  "FUNCTION_BLOCK f\nVAR_INPUT\n a : REAL;\n b : REAL;\n c : REAL;\n d : REAL;\n e : REAL;\n"
+	  " f : REAL;\n g : REAL;\n h : REAL;\n i : REAL;\n",
+	  0, 11, "more than 8 variables declared" },
 };
 
 TEST(test_fuzzy_tool_refuses_with_file_line_and_reason)
@@ -261,7 +282,8 @@ TEST(test_fuzzy_tool_refuses_with_file_line_and_reason)
 			rc = fzm_to_tables(&m, &u, &t, &err);
 		char where[32];
 		snprintf(where, sizeof where, "bad.txt:%d: ", r->line);
-		CHECK_MSG(rc != 0 && strstr(err.msg, r->why) && (r->line == 0 || strncmp(err.msg, where, strlen(where)) == 0),
+		CHECK_MSG(rc != 0 && strstr(err.msg, r->why) &&
+		                  (r->line == 0 || strncmp(err.msg, where, strlen(where)) == 0),
 		          "case %zu: want '%s%s', got '%s'", i, where, r->why, rc ? err.msg : "(accepted)");
 	}
 	/* The valid head with one rule is accepted. */
@@ -269,8 +291,10 @@ TEST(test_fuzzy_tool_refuses_with_file_line_and_reason)
 	snprintf(text, sizeof text, "%s  rule: if x is LO and y is HI then z is A\n", fll_head);
 	fzm_error_t err;
 	fzm_units_t u;
-	CHECK_MSG(fzm_read(&m, FZM_FLL, text, "ok.fll", &err) == 0 && fzm_choose_units(&m, NULL, &u, &err) == 0 &&
-	          fzm_to_tables(&m, &u, &t, &err) == 0, "%s", err.msg);
+	CHECK_MSG(fzm_read(&m, FZM_FLL, text, "ok.fll", &err) == 0 &&
+	                  fzm_choose_units(&m, NULL, &u, &err) == 0 &&
+	                  fzm_to_tables(&m, &u, &t, &err) == 0,
+	          "%s", err.msg);
 }
 
 /* ---- Pictures ------------------------------------------------------------------------ */
@@ -303,7 +327,8 @@ TEST(test_fuzzy_tool_committed_pictures_are_current)
 			char *old = malloc(len + 2);
 			size_t got = old ? fread(old, 1, len + 1, c) : 0;
 			CHECK_MSG(old && got == len && memcmp(old, now, len) == 0,
-			          "%s is not what fuzzy_tool plot draws today: make fuzzy-plots", pictures[i].path);
+			          "%s is not what fuzzy_tool plot draws today: make fuzzy-plots",
+			          pictures[i].path);
 			free(old);
 			fclose(c);
 		}

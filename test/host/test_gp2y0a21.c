@@ -17,14 +17,14 @@
 #include "simboard.h"
 #include "testlib.h"
 
-#define F 16000000u
+#define F     16000000u
 #define MS(x) ((avr_cycle_count_t)llround((x) * (F / 1e3)))
 
 typedef struct {
 	avr_t *avr;
 	gp2y0a21_t part;
-	double range_cm;             /* what the part's beam sees */
-	uint32_t last_mv;            /* what the last conversion read */
+	double range_cm;  /* what the part's beam sees */
+	uint32_t last_mv; /* what the last conversion read */
 	int reads;
 } bench_t;
 
@@ -61,7 +61,8 @@ static bench_t *bench(int channel, uint64_t seed)
 	b.range_cm = GP2Y0A21_NO_TARGET;
 	gp2y0a21_init(avr, &b.part, 0, channel, seed);
 	gp2y0a21_set_range_fn(&b.part, fixed_range, &b);
-	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + channel), on_input, &b);
+	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + channel),
+	                        on_input, &b);
 	return &b;
 }
 
@@ -106,8 +107,10 @@ TEST(test_gp2y0a21_curve_matches_the_datasheet)
 		CHECK(gp2y0a21_curve_mv(d + 0.5) > gp2y0a21_curve_mv(d));
 	CHECK_NEAR(gp2y0a21_curve_mv(0), GP2Y0A21_CONTACT_MV, 1);
 	/* Fold-back: 2 cm reads like 15-30 cm, 1 cm like 30-50 cm. */
-	CHECK(gp2y0a21_curve_mv(2) > gp2y0a21_curve_mv(30) && gp2y0a21_curve_mv(2) < gp2y0a21_curve_mv(15));
-	CHECK(gp2y0a21_curve_mv(1) > gp2y0a21_curve_mv(50) && gp2y0a21_curve_mv(1) < gp2y0a21_curve_mv(30));
+	CHECK(gp2y0a21_curve_mv(2) > gp2y0a21_curve_mv(30) &&
+	      gp2y0a21_curve_mv(2) < gp2y0a21_curve_mv(15));
+	CHECK(gp2y0a21_curve_mv(1) > gp2y0a21_curve_mv(50) &&
+	      gp2y0a21_curve_mv(1) < gp2y0a21_curve_mv(30));
 	/* Nothing in the beam, or far: the floor, above the firmware's "unplugged" level. */
 	CHECK_EQ(gp2y0a21_curve_mv(GP2Y0A21_NO_TARGET), GP2Y0A21_FLOOR_MV);
 	CHECK_EQ(gp2y0a21_curve_mv(500), GP2Y0A21_FLOOR_MV);
@@ -161,8 +164,8 @@ TEST(test_gp2y0a21_calibrated_part_reads_true)
 TEST(test_gp2y0a21_measures_once_a_period_and_holds)
 {
 	bench_t *b = bench(2, 1);
-	CHECK_EQ(convert(b, 2), 0);                      /* power-on: no value yet */
-	CHECK_EQ(convert(b, 3), -1);                     /* another channel: not this part */
+	CHECK_EQ(convert(b, 2), 0);  /* power-on: no value yet */
+	CHECK_EQ(convert(b, 3), -1); /* another channel: not this part */
 	b->range_cm = 30;
 	run_ms(b, GP2Y0A21_PERIOD_MS + 1);
 	CHECK_EQ(b->part.measurements, 1);
@@ -197,7 +200,7 @@ TEST(test_gp2y0a21_periods_spread_as_the_datasheet)
 		lo = fmin(lo, p->period_ms);
 		hi = fmax(hi, p->period_ms);
 	}
-	CHECK(lo < 31 && hi > 45);                       /* the whole spread is used */
+	CHECK(lo < 31 && hi > 45); /* the whole spread is used */
 }
 
 TEST(test_gp2y0a21_noise_and_spikes)
@@ -238,7 +241,7 @@ TEST(test_gp2y0a21_faults)
 	gp2y0a21_set_mode(&b->part, GP2Y0A21_STUCK);
 	b->range_cm = 70;
 	run_ms(b, 500);
-	CHECK_EQ(convert(b, 0), v);                      /* frozen */
+	CHECK_EQ(convert(b, 0), v); /* frozen */
 	gp2y0a21_set_mode(&b->part, GP2Y0A21_UNPLUGGED);
 	CHECK_EQ(convert(b, 0), 0);
 	gp2y0a21_set_mode(&b->part, GP2Y0A21_NORMAL);

@@ -13,7 +13,7 @@
 #include "simboard.h"
 #include "testlib.h"
 
-#define F 16000000u
+#define F     16000000u
 #define US(x) ((avr_cycle_count_t)llround((x) * (F / 1e6)))
 
 typedef struct {
@@ -114,12 +114,12 @@ TEST(test_hcsr04_ignores_short_and_busy_triggers)
 	CHECK_EQ(b->log.n_rise, 0);
 	CHECK_EQ(b->part.short_triggers, 1);
 	trigger(b, 10);
-	run_us(b, 2000);                      /* echo under way (5.8 ms) */
+	run_us(b, 2000); /* echo under way (5.8 ms) */
 	trigger(b, 20);
 	run_us(b, 20000);
 	CHECK_EQ(b->log.n_rise, 1);
 	CHECK_EQ(b->part.busy_triggers, 1);
-	trigger(b, 10);                       /* idle again: accepted */
+	trigger(b, 10); /* idle again: accepted */
 	run_us(b, 20000);
 	CHECK_EQ(b->log.n_rise, 2);
 	/* A trigger during the 450 us burst is just as ignored. */
@@ -151,7 +151,7 @@ TEST(test_hcsr04_dead_and_stuck_modes)
 	CHECK_EQ(b->log.n_rise, 1);
 	trigger(b, 12);
 	run_us(b, 100000);
-	CHECK_EQ(b->log.level, 1);            /* held high, triggers ignored */
+	CHECK_EQ(b->log.level, 1); /* held high, triggers ignored */
 	CHECK_EQ(b->log.n_fall, 0);
 	hcsr04_set_mode(&b->part, HCSR04_NORMAL);
 	CHECK_EQ(b->log.level, 0);
@@ -192,7 +192,7 @@ TEST(test_hcsr04_asks_the_range_at_the_burst)
 {
 	bench_t *b = bench();
 	source_t src = { .avr = b->avr, .next = 0 };
-	hcsr04_set_range(&b->part, 300);               /* overridden by the callback */
+	hcsr04_set_range(&b->part, 300); /* overridden by the callback */
 	hcsr04_set_range_fn(&b->part, range_source, &src);
 	for (int k = 1; k <= 3; k++) {
 		avr_cycle_count_t fall = trigger(b, 12);
@@ -247,8 +247,8 @@ TEST(test_hcsr04_noise_is_seeded_and_gaussian)
 		sum += a[k];
 		sq += (a[k] - 150) * (a[k] - 150);
 	}
-	CHECK(same);                    /* same seed, same stream */
-	CHECK(differ > N * 9 / 10);     /* another seed, another stream */
+	CHECK(same);                /* same seed, same stream */
+	CHECK(differ > N * 9 / 10); /* another seed, another stream */
 	CHECK_NEAR(sum / N, 150, 0.2);
 	CHECK_NEAR(sqrt(sq / N), 2.0, 0.15);
 }
@@ -268,6 +268,6 @@ TEST(test_hcsr04_dropouts_read_as_no_echo)
 			exact++;
 	}
 	CHECK_EQ(lost + exact, N);
-	CHECK_NEAR(lost, N / 4, 45);    /* 3 sigma of a binomial(1000, 0.25) is 41 */
+	CHECK_NEAR(lost, N / 4, 45); /* 3 sigma of a binomial(1000, 0.25) is 41 */
 	CHECK_EQ(b->part.pings, N);
 }

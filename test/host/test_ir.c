@@ -84,7 +84,7 @@ TEST(test_ir_cm_from_code_follows_the_curve)
 			/* within 1.3 cm of the law (0.8 of interpolation, 0.5 of rounding) */
 			CHECK_NEAR(cm, law_cm(code + 0.5), 1.3);
 		}
-		CHECK(cm >= last);              /* falling codes: never nearer */
+		CHECK(cm >= last); /* falling codes: never nearer */
 		last = cm;
 	}
 }
@@ -120,7 +120,7 @@ TEST(test_ir_calibration_maps_a_part_onto_the_typical_curve)
 	CHECK_EQ(ir_bank_calibrate(&b, 0, IR_CAL_V80_MAX + 1, 128), 0);
 	CHECK_EQ(ir_bank_calibrate(&b, 0, 40, IR_CAL_GAIN_MIN - 1), 0);
 	CHECK_EQ(ir_bank_calibrate(&b, 0, 40, IR_CAL_GAIN_MAX + 1), 0);
-	CHECK_EQ(b.s[0].cal_v80, v80);      /* refused: unchanged */
+	CHECK_EQ(b.s[0].cal_v80, v80); /* refused: unchanged */
 	/* The calibration applies to the bank's readings. */
 	steps(&b, 3, c20, 0, 0);
 	CHECK_NEAR(b.s[0].cm, 20, 1);
@@ -133,7 +133,7 @@ TEST(test_ir_median_of_three_every_order)
 	static const uint8_t v[3][3] = { { 1, 2, 3 }, { 7, 7, 9 }, { 4, 9, 9 } };
 	static const uint8_t med[3] = { 2, 7, 9 };
 	static const int perm[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 },
-	                                { 1, 2, 0 }, { 2, 0, 1 }, { 2, 1, 0 } };
+		                            { 1, 2, 0 }, { 2, 0, 1 }, { 2, 1, 0 } };
 	for (int s = 0; s < 3; s++)
 		for (int p = 0; p < 6; p++)
 			CHECK_EQ(ir_median3(v[s][perm[p][0]], v[s][perm[p][1]], v[s][perm[p][2]]), med[s]);
@@ -164,7 +164,7 @@ TEST(test_ir_no_reading_until_the_windows_are_full)
 
 TEST(test_ir_median_rejects_a_single_spike)
 {
-	ir_bank_t *b = fitted_bank(72);                  /* 40 cm */
+	ir_bank_t *b = fitted_bank(72); /* 40 cm */
 	for (int k = 0; k < IR_COUNT; k++)
 		CHECK_EQ(b->s[k].cm, 40);
 	/* One spiked conversion each way: no change. */
@@ -172,7 +172,7 @@ TEST(test_ir_median_rejects_a_single_spike)
 	for (int k = 0; k < IR_COUNT; k++)
 		CHECK_EQ(b->s[k].cm, 40);
 	steps(b, 1, 72, 0, 0);
-	steps(b, 1, 15, 0, 0);                           /* a dip toward the floor */
+	steps(b, 1, 15, 0, 0); /* a dip toward the floor */
 	for (int k = 0; k < IR_COUNT; k++) {
 		CHECK_EQ(b->s[k].cm, 40);
 		CHECK_EQ(b->s[k].state, IR_STATE_OK);
@@ -185,13 +185,13 @@ TEST(test_ir_median_rejects_a_single_spike)
 
 TEST(test_ir_far_and_near_readings)
 {
-	ir_bank_t *b = fitted_bank(30);                  /* 0.30 V: nothing within 80 cm */
+	ir_bank_t *b = fitted_bank(30); /* 0.30 V: nothing within 80 cm */
 	for (int k = 0; k < IR_COUNT; k++) {
 		CHECK_EQ(b->s[k].state, IR_STATE_OK);
 		CHECK_EQ(b->s[k].cm, IR_CM_FAR);
 	}
 	CHECK_EQ(ir_bank_fault_mask(b), 0);
-	steps(b, 3, 255, 0, 0);                          /* clipped: nearer than 10 cm */
+	steps(b, 3, 255, 0, 0); /* clipped: nearer than 10 cm */
 	for (int k = 0; k < IR_COUNT; k++)
 		CHECK_EQ(b->s[k].cm, IR_NEAR_CM);
 }
@@ -222,7 +222,7 @@ TEST(test_ir_unplugged_ranger_is_a_fault_and_recovers)
 	ir_bank_init(&b);
 	uint8_t codes[IR_COUNT];
 	memset(codes, 130, sizeof codes);
-	codes[0] = 0;                                    /* one input not driven at boot */
+	codes[0] = 0; /* one input not driven at boot */
 	for (int i = 0; i < 3; i++) {
 		burst(&b, codes, 0);
 		ir_bank_update(&b, 0, 0);
@@ -254,7 +254,7 @@ TEST(test_ir_unplugged_ranger_is_a_fault_and_recovers)
 
 TEST(test_ir_stuck_output_is_found_while_turning)
 {
-	ir_bank_t *b = fitted_bank(92);                  /* 30 cm */
+	ir_bank_t *b = fitted_bank(92); /* 30 cm */
 	/* Driving straight, a constant reading is legitimate (a wall beside the path): no
 	 * verdict however long. */
 	for (int i = 0; i < 2000; i++) {
@@ -299,10 +299,10 @@ TEST(test_ir_stuck_output_is_found_while_turning)
 
 TEST(test_ir_stuck_high_reading_near_is_found)
 {
-	ir_bank_t *b = fitted_bank(255);                 /* output railed high: "near" */
+	ir_bank_t *b = fitted_bank(255); /* output railed high: "near" */
 	CHECK_EQ(b->s[0].cm, IR_NEAR_CM);
 	int16_t h = 0;
-	for (int i = 0; i < 60; i++) {                   /* 120 degrees */
+	for (int i = 0; i < 60; i++) { /* 120 degrees */
 		h = (int16_t)(h - 200);
 		burst(b, NULL, 255);
 		ir_bank_update(b, h, 0);
@@ -312,9 +312,9 @@ TEST(test_ir_stuck_high_reading_near_is_found)
 
 TEST(test_ir_fold_back_keeps_a_near_object_near)
 {
-	ir_bank_t *b = fitted_bank(166);                 /* 15 cm */
+	ir_bank_t *b = fitted_bank(166); /* 15 cm */
 	CHECK_EQ(b->s[0].cm, 15);
-	steps(b, 2, 240, 0, 0);                          /* nearer than 10 cm */
+	steps(b, 2, 240, 0, 0); /* nearer than 10 cm */
 	CHECK_EQ(b->s[0].cm, IR_NEAR_CM);
 	/* Nearer still, the output folds back and looks like 20 cm, then nothing (contact): it
 	 * stays near while the robot does not turn, however long. */
@@ -338,13 +338,13 @@ TEST(test_ir_fold_back_keeps_a_near_object_near)
 
 TEST(test_ir_fold_back_from_the_sonar_hint)
 {
-	ir_bank_t *b = fitted_bank(72);                  /* reads 40 cm ... */
+	ir_bank_t *b = fitted_bank(72); /* reads 40 cm ... */
 	CHECK_EQ(b->s[0].cm, 40);
-	steps(b, 1, 72, 0, 1);                           /* ... while the sonar says near */
+	steps(b, 1, 72, 0, 1); /* ... while the sonar says near */
 	CHECK_EQ(b->s[0].cm, IR_NEAR_CM);
 	if (IR_COUNT > 1)
-		CHECK_EQ(b->s[1].cm, 40);                    /* the hint is per ranger */
-	steps(b, 50, 72, 0, 0);                          /* the hint gone: still latched */
+		CHECK_EQ(b->s[1].cm, 40); /* the hint is per ranger */
+	steps(b, 50, 72, 0, 0);       /* the hint gone: still latched */
 	CHECK_EQ(b->s[0].cm, IR_NEAR_CM);
 	steps(b, 1, 72, 2300, 0);
 	steps(b, 1, 72, 4600, 0);
@@ -363,7 +363,7 @@ TEST(test_ir_heading_wraps_for_the_sweep)
 		burst(b, NULL, 92);
 		ir_bank_update(b, h, 0);
 	}
-	CHECK_EQ(b->s[0].state, IR_STATE_STUCK);         /* 120 degrees unchanged */
+	CHECK_EQ(b->s[0].state, IR_STATE_STUCK); /* 120 degrees unchanged */
 }
 
 TEST(test_ir_calibrate_from_readings_of_a_white_target)
@@ -374,15 +374,15 @@ TEST(test_ir_calibrate_from_readings_of_a_white_target)
 	uint8_t c40 = (uint8_t)lround(25 + 165.0 * (law_code(40) - 40) / 190.0);
 	static ir_bank_t b;
 	ir_bank_init(&b);
-	CHECK_EQ(ir_bank_calibrate_at(&b, 0, 80), 0);       /* no reading yet */
+	CHECK_EQ(ir_bank_calibrate_at(&b, 0, 80), 0); /* no reading yet */
 	steps(&b, 3, c80, 0, 0);
 	CHECK_EQ(ir_bank_calibrate_at(&b, 0, 80), 1);
 	CHECK_EQ(b.s[0].cal_v80, c80);
-	CHECK_EQ(b.s[0].cal_gain, IR_CAL_GAIN_DEFAULT);     /* the gain is the 20 cm reading's */
+	CHECK_EQ(b.s[0].cal_gain, IR_CAL_GAIN_DEFAULT); /* the gain is the 20 cm reading's */
 	steps(&b, 3, c20, 0, 0);
 	CHECK_EQ(ir_bank_calibrate_at(&b, 0, 20), 1);
 	CHECK_NEAR(b.s[0].cal_gain, 128.0 * 190 / 165, 2);
-	steps(&b, 1, c20, 0, 0);                             /* applied at the next update */
+	steps(&b, 1, c20, 0, 0); /* applied at the next update */
 	CHECK_NEAR(b.s[0].cm, 20, 1);
 	steps(&b, 3, c40, 0, 0);
 	CHECK_NEAR(b.s[0].cm, 40, 1.5);
@@ -392,7 +392,7 @@ TEST(test_ir_calibrate_from_readings_of_a_white_target)
 	CHECK_EQ(ir_bank_calibrate_at(&b, 0, 33), 0);
 	steps(&b, 3, (uint8_t)(v80 - 1), 0, 0);
 	CHECK_EQ(ir_bank_calibrate_at(&b, 0, 20), 0);
-	steps(&b, 3, 250, 0, 0);                             /* 20 cm at 2.5 V: gain 0.5 */
+	steps(&b, 3, 250, 0, 0); /* 20 cm at 2.5 V: gain 0.5 */
 	CHECK_EQ(ir_bank_calibrate_at(&b, 0, 20), 0);
 	steps(&b, 3, 0, 0, 0);
 	CHECK_EQ(ir_bank_calibrate_at(&b, 0, 80), 0);
@@ -403,7 +403,7 @@ TEST(test_ir_calibrate_from_readings_of_a_white_target)
 
 TEST(test_ir_fold_back_released_when_the_object_has_left_the_beam)
 {
-	ir_bank_t *b = fitted_bank(240);                 /* latched near */
+	ir_bank_t *b = fitted_bank(240); /* latched near */
 	CHECK_EQ(b->s[0].cm, IR_NEAR_CM);
 	CHECK_EQ(ir_bank_latched(b), (1u << IR_COUNT) - 1);
 	/* Reading nothing: latched while the sonar does not say its direction is clear ... */
@@ -414,7 +414,7 @@ TEST(test_ir_fold_back_released_when_the_object_has_left_the_beam)
 	CHECK_EQ(b->s[0].cm, IR_CM_FAR);
 	CHECK(!(ir_bank_latched(b) & 1u));
 	if (IR_COUNT > 1)
-		CHECK_EQ(b->s[1].cm, IR_NEAR_CM);            /* per ranger */
+		CHECK_EQ(b->s[1].cm, IR_NEAR_CM); /* per ranger */
 	/* A folded-back reading (a valid-looking 20 cm) stays latched even with the sonar's
 	 * clear: only "nothing" is a beam that has left the object. */
 	steps(b, 3, 240, 0, 0);

@@ -61,7 +61,7 @@ TEST(test_link_rx_overflow_is_one_lost_ending_the_line)
 	link_rx_init(&rx);
 	char out[256];
 	for (int i = 0; i < 20; i++)
-		put_str("status\n");          /* 140 bytes into 63 */
+		put_str("status\n"); /* 140 bytes into 63 */
 	drain(out, sizeof out);
 	/* Nine whole lines fill the ring to its last byte; then the event: nothing after it. */
 	CHECK(strcmp(out, "status\nstatus\nstatus\nstatus\nstatus\n"
@@ -80,11 +80,11 @@ TEST(test_link_rx_lost_goes_before_the_next_byte)
 	link_rx_init(&rx);
 	char out[256];
 	for (int i = 0; i < 10; i++)
-		put_str("abcdefghi\n");        /* 100 bytes: the ring keeps 63 */
+		put_str("abcdefghi\n"); /* 100 bytes: the ring keeps 63 */
 	CHECK_EQ(rx.lost, 37);
-	CHECK_EQ(link_rx_get(&rx), 'a');   /* one slot free: not enough for LOST and a byte */
+	CHECK_EQ(link_rx_get(&rx), 'a'); /* one slot free: not enough for LOST and a byte */
 	put_str("x\n");
-	CHECK_EQ(rx.lost, 39);             /* a new stretch, merged with the pending one */
+	CHECK_EQ(rx.lost, 39); /* a new stretch, merged with the pending one */
 	drain(out, sizeof out);
 	CHECK(strcmp(out, "bcdefghi\nabcdefghi\nabcdefghi\n"
 	                  "abcdefghi\nabcdefghi\nabcdefghi\nabc#") == 0);
@@ -120,15 +120,15 @@ TEST(test_link_rx_pause_ends_a_damaged_line)
 	link_rx_lost(&rx);
 	put_str("00");
 	uint8_t t = 200;
-	link_rx_idle(&rx, t, 100);            /* sees the activity */
+	link_rx_idle(&rx, t, 100); /* sees the activity */
 	CHECK(!link_rx_pending(&rx) || link_rx_peek(&rx) == 'g');
 	drain(out, sizeof out);
-	CHECK(strcmp(out, "goal 1") == 0);   /* the stretch is still open: no event yet */
+	CHECK(strcmp(out, "goal 1") == 0); /* the stretch is still open: no event yet */
 	link_rx_idle(&rx, (uint8_t)(t + 99), 100);
 	CHECK_EQ(link_rx_peek(&rx), LINK_RX_NONE);
 	link_rx_idle(&rx, (uint8_t)(t + 100), 100); /* wraps past 255: 8-bit time */
 	CHECK_EQ(link_rx_peek(&rx), LINK_RX_LOST);
-	put_str("stop\n");                    /* a clean line, and a stop */
+	put_str("stop\n"); /* a clean line, and a stop */
 	CHECK(link_rx_take_stop(&rx));
 	drain(out, sizeof out);
 	CHECK(strcmp(out, "#stop\n") == 0);
@@ -152,8 +152,8 @@ TEST(test_link_rx_recognises_stop_lines_as_the_parser_does)
 		"stop\n", "STOP\n", "sToP\n", "  stop\n", "\tstop \t \n", "st\rop\r\n", longest,
 	};
 	const char *const others[] = {
-		"stops\n", "sto p\n", "s\ntop\n", "xstop\n", "stop x\n", "go\n", "\n", "stop\x01\n",
-		too_long, "st\xcfp\n",
+		"stops\n", "sto p\n", "s\ntop\n",   "xstop\n", "stop x\n",
+		"go\n",    "\n",      "stop\x01\n", too_long,  "st\xcfp\n",
 	};
 	for (size_t i = 0; i < sizeof stops / sizeof stops[0]; i++) {
 		link_rx_init(&rx);
@@ -192,10 +192,10 @@ TEST(test_link_rx_stop_behind_a_full_ring)
 	/* The stop's own start kept, its end lost. */
 	link_rx_init(&rx);
 	for (int i = 0; i < 9; i++)
-		put_str("status\n");           /* 63: full */
+		put_str("status\n"); /* 63: full */
 	CHECK_EQ(link_rx_get(&rx), 's');
 	CHECK_EQ(link_rx_get(&rx), 't');
-	put_str("stop\n");                 /* "st" fit, "op\n" does not */
+	put_str("stop\n"); /* "st" fit, "op\n" does not */
 	CHECK(link_rx_take_stop(&rx));
 	drain(out, sizeof out);
 	CHECK(strcmp(out + strlen(out) - 4, "\nst!") == 0);
@@ -215,22 +215,22 @@ TEST(test_link_rx_stop_behind_a_full_ring)
 #define R_OPS   200000
 
 typedef struct {
-	char text[64];      /* as sent, with its '\n' */
-	int stop;           /* a stop line (the parser would run it) */
-	int damaged;        /* a byte of it lost by the "USART" (overrun or framing error) */
-	int put_nl;         /* op index at which its '\n' was put (-1: not put as such) */
+	char text[64]; /* as sent, with its '\n' */
+	int stop;      /* a stop line (the parser would run it) */
+	int damaged;   /* a byte of it lost by the "USART" (overrun or framing error) */
+	int put_nl;    /* op index at which its '\n' was put (-1: not put as such) */
 } r_line_t;
 
 typedef struct {
-	char text[160];     /* what came before the end, as read */
-	int end;            /* '\n', LINK_RX_LOST or LINK_RX_STOP */
-	int op;             /* op index of the read that ended it */
+	char text[160]; /* what came before the end, as read */
+	int end;        /* '\n', LINK_RX_LOST or LINK_RX_STOP */
+	int op;         /* op index of the read that ended it */
 } r_rec_t;
 
 static r_line_t lines[R_LINES];
 static r_rec_t recs[R_LINES * 2 + 8];
 static int n_recs;
-static unsigned char ahead_after[R_OPS];   /* link_rx_stop_ahead() after each op */
+static unsigned char ahead_after[R_OPS]; /* link_rx_stop_ahead() after each op */
 
 /* A unique line: stop lines differ by blanks and case, others by a number. */
 static void make_line(r_line_t *l, int id)
@@ -256,9 +256,9 @@ static void make_line(r_line_t *l, int id)
 		/* Not a stop: too long, or a near miss. */
 		snprintf(t, 64, (id & 1) ? "stop%*s\n" : "stop %d\n", (id & 1) ? 45 + id % 10 : id, "");
 	} else if (kind == 4) {
-		snprintf(t, 64, "%*s\n", 1 + id % 40, "");          /* blank */
+		snprintf(t, 64, "%*s\n", 1 + id % 40, ""); /* blank */
 	} else if (kind == 5) {
-		snprintf(t, 64, "x\xfe\xff\x01%d\n", id);           /* bad bytes */
+		snprintf(t, 64, "x\xfe\xff\x01%d\n", id); /* bad bytes */
 	} else {
 		snprintf(t, 64, "status %d\n", id);
 	}
@@ -320,8 +320,8 @@ static void check_gap(const int *skipped, int n, int r0, int r1, int op_end)
 				break;
 			}
 		for (int op = l->put_nl; op < until && op < R_OPS; op++)
-			CHECK_MSG(ahead_after[op], "stop line %d not ahead at op %d (read at %d)",
-			          skipped[i], op, until);
+			CHECK_MSG(ahead_after[op], "stop line %d not ahead at op %d (read at %d)", skipped[i],
+			          op, until);
 	}
 }
 
@@ -339,7 +339,7 @@ TEST(test_link_rx_random_lines_against_what_was_sent)
 		int damage_next = 0;
 		char cur[160];
 		size_t cur_n = 0;
-		int read_rate = 1 + rand() % 12;       /* reads per 10 bytes, on average */
+		int read_rate = 1 + rand() % 12; /* reads per 10 bytes, on average */
 		while ((li < n_lines || link_rx_pending(&rx)) && op < R_OPS - 2) {
 			int do_put = li < n_lines && (busy > 0 || rand() % 10 >= read_rate / 2);
 			if (do_put) {
@@ -350,13 +350,13 @@ TEST(test_link_rx_random_lines_against_what_was_sent)
 					damage_next = 0;
 				}
 				int r = rand() % 400;
-				if (r == 0) {            /* framing error: the byte is lost */
+				if (r == 0) { /* framing error: the byte is lost */
 					link_rx_lost(&rx);
 					l->damaged = 1;
 					if (b == '\n')
 						damage_next = 1; /* its line runs on into the next */
 				} else {
-					if (r == 1) {        /* overrun: a byte lost before this one */
+					if (r == 1) { /* overrun: a byte lost before this one */
 						link_rx_lost(&rx);
 						l->damaged = 1;
 					}
@@ -375,7 +375,7 @@ TEST(test_link_rx_random_lines_against_what_was_sent)
 				if (busy > 0)
 					busy--;
 				else if (rand() % 300 == 0)
-					busy = rand() % 200;   /* the main loop away: the ring fills */
+					busy = rand() % 200; /* the main loop away: the ring fills */
 			} else {
 				if (rand() % 50 == 0) {
 					CHECK_EQ(link_rx_take_stop(&rx), stop_since_take);
@@ -417,7 +417,8 @@ TEST(test_link_rx_random_lines_against_what_was_sent)
 				for (j = k; j < n_lines; j++) {
 					as_read(lines[j].text, want);
 					size_t len = strlen(want);
-					if (len == strlen(recs[r].text) + 1 && strncmp(want, recs[r].text, len - 1) == 0)
+					if (len == strlen(recs[r].text) + 1 &&
+					    strncmp(want, recs[r].text, len - 1) == 0)
 						break;
 				}
 				CHECK_MSG(j < n_lines, "round %d: record %d '%s' is no line sent (after line %d)",
@@ -437,7 +438,8 @@ TEST(test_link_rx_random_lines_against_what_was_sent)
 			k = j + 1;
 			r0 = r + 1;
 		}
-		printf("  round %d: %d lines, %d records, %u bytes lost\n", round, n_lines, n_recs, rx.lost);
+		printf("  round %d: %d lines, %d records, %u bytes lost\n", round, n_lines, n_recs,
+		       rx.lost);
 		if (round >= 3)
 			fflush(stdout);
 	}

@@ -47,7 +47,8 @@ static void plant_ms(plant_t *p, int i, motor_output_t out)
 		else if (out.mode == MOTOR_COAST)
 			v += -v * dt / 0.4;
 		else
-			v += (500.0 * p->battery[i] * plant_gain(out.duty / 1024.0, p->deadband[i]) - v) * dt / 0.1;
+			v += (500.0 * p->battery[i] * plant_gain(out.duty / 1024.0, p->deadband[i]) - v) * dt /
+			     0.1;
 		if (p->blocked[i])
 			v = 0;
 		p->v[i] = v;
@@ -69,8 +70,8 @@ typedef struct {
 	plant_t p;
 	motor_output_t out[MOTOR_SIDES];
 	uint32_t now;
-	int jitter;          /* 1: each step comes 0..4 ms late (a busy main loop) */
-	int hold;            /* ms the next due step is still postponed */
+	int jitter; /* 1: each step comes 0..4 ms late (a busy main loop) */
+	int hold;   /* ms the next due step is still postponed */
 	unsigned seed;
 } rig_t;
 
@@ -189,7 +190,7 @@ TEST(test_motor_mix_saturation_keeps_turn_ratio)
 			CHECK_EQ(s, fmax(fabs(ul), fabs(ur)) > 300.5 ? 1 : s);
 			if (!s)
 				continue;
-			CHECK(m >= 299);                 /* the faster wheel is at the limit */
+			CHECK(m >= 299); /* the faster wheel is at the limit */
 			/* Same direction of turn, same curvature: l/r = ul/ur, i.e. l x ur = r x ul
 			 * to the rounding of a few mm/s. */
 			double cross = fabs(l * ur - r * ul) / fmax(fabs(ul), fabs(ur));
@@ -266,9 +267,9 @@ TEST(test_motor_loop_step_nominal)
 		printf("  nominal %4d mm/s: t95 %.3f s, peak %.1f, mean %.1f, ripple %.1f mm/s p-p\n",
 		       cmds[i], f.t95, f.peak, f.mean, f.ptp);
 		CHECK(f.t95 > 0 && f.t95 <= 0.5);
-		CHECK(f.peak <= c * 1.05 + 3);         /* overshoot small */
-		CHECK_NEAR(f.mean, c, 0.02 * c + 1);   /* no steady error */
-		CHECK(f.ptp <= 0.04 * c + 6);          /* no sustained oscillation */
+		CHECK(f.peak <= c * 1.05 + 3);       /* overshoot small */
+		CHECK_NEAR(f.mean, c, 0.02 * c + 1); /* no steady error */
+		CHECK(f.ptp <= 0.04 * c + 6);        /* no sustained oscillation */
 		CHECK_EQ(r.c.faults & MOTOR_FAULT_SATURATED, 0);
 		/* On the nominal plant the feed-forward and the dead-band compensation do the
 		 * work: the integral term stays within 2 % of full duty (without the dead-band
@@ -288,8 +289,8 @@ TEST(test_motor_loop_step_weak_battery)
 		rig_init(&r, 0.7);
 		step_fig_t f = step_response(&r, cmds[i], 1500);
 		double c = fabs((double)cmds[i]);
-		printf("  70 %% battery %4d mm/s: t95 %.3f s, peak %.1f, mean %.1f, ripple %.1f\n",
-		       cmds[i], f.t95, f.peak, f.mean, f.ptp);
+		printf("  70 %% battery %4d mm/s: t95 %.3f s, peak %.1f, mean %.1f, ripple %.1f\n", cmds[i],
+		       f.t95, f.peak, f.mean, f.ptp);
 		CHECK(f.t95 > 0 && f.t95 <= 0.5);
 		CHECK(f.peak <= c * 1.05 + 3);
 		CHECK_NEAR(f.mean, c, 0.02 * c + 1);
@@ -335,10 +336,11 @@ TEST(test_motor_loop_anti_windup)
 	CHECK(labs((long)r.c.w[0].err) <= 256L * ((1024L << 20) / 32212 + 1));
 	double t_back = drop_to_200(&r, &low);
 	printf("  to 200 mm/s from saturation at 350: %.3f s (from 340 unsaturated: %.3f s), "
-	       "lowest %.1f\n", t_back, t_ref, low);
+	       "lowest %.1f\n",
+	       t_back, t_ref, low);
 	CHECK_NEAR(ref.mean, 340, 5);
 	CHECK(t_back >= 0 && t_back <= t_ref + 0.06);
-	CHECK(low >= 190);                           /* no undershoot either */
+	CHECK(low >= 190); /* no undershoot either */
 	CHECK_NEAR(r.p.v[0], 200, 5);
 }
 
@@ -379,9 +381,8 @@ TEST(test_motor_loop_unequal_motors_drive_straight)
 		rig_run(&r, 100);
 	}
 	double diff = r.p.pos[0] - r.p.pos[1];
-	printf("  3 s at 250 mm/s, right motor 80 %%: travel %.1f / %.1f mm\n", r.p.pos[0],
-	       r.p.pos[1]);
-	CHECK(fabs(diff) <= 10);        /* 10 mm in 750: heading error 3.8 deg, all from the rise */
+	printf("  3 s at 250 mm/s, right motor 80 %%: travel %.1f / %.1f mm\n", r.p.pos[0], r.p.pos[1]);
+	CHECK(fabs(diff) <= 10); /* 10 mm in 750: heading error 3.8 deg, all from the rise */
 	CHECK_NEAR(r.p.pos[0], 250 * 3.0 - 250 * 0.1, 15);
 }
 
@@ -402,7 +403,7 @@ TEST(test_motor_loop_jittery_period)
 		if (k >= 1000) {
 			lo = fmin(lo, r.p.v[0]);
 			hi = fmax(hi, r.p.v[0]);
-			if (r.c.last_step_ms != last) {   /* a step ran: its measured speed */
+			if (r.c.last_step_ms != last) { /* a step ran: its measured speed */
 				reported += r.c.w[0].speed;
 				n++;
 			}
@@ -413,7 +414,7 @@ TEST(test_motor_loop_jittery_period)
 	       reported / n);
 	CHECK_NEAR((lo + hi) / 2, 200, 6);
 	CHECK(hi - lo <= 15);
-	CHECK_NEAR(reported / n, 200, 4);          /* speeds measured over the real dt */
+	CHECK_NEAR(reported / n, 200, 4); /* speeds measured over the real dt */
 }
 
 /* ---- Safety --------------------------------------------------------------------------- */
@@ -428,7 +429,7 @@ TEST(test_motor_timeout_stops)
 	CHECK_EQ(r.c.state, MOTOR_STATE_RUN);
 	CHECK_EQ(r.out[0].mode, MOTOR_DRIVE);
 	CHECK(r.p.v[0] > 250);
-	rig_run(&r, MOTOR_PERIOD_MS + 1);            /* the next step sees the timeout */
+	rig_run(&r, MOTOR_PERIOD_MS + 1); /* the next step sees the timeout */
 	CHECK(r.c.faults & MOTOR_FAULT_TIMEOUT);
 	CHECK(r.c.state == MOTOR_STATE_STOPPING || r.c.state == MOTOR_STATE_OFF);
 	CHECK(r.out[0].mode == MOTOR_BRAKE && r.out[1].mode == MOTOR_BRAKE);
@@ -436,7 +437,7 @@ TEST(test_motor_timeout_stops)
 	CHECK_EQ(r.c.state, MOTOR_STATE_OFF);
 	CHECK(r.out[0].mode == MOTOR_COAST && r.out[1].mode == MOTOR_COAST);
 	CHECK_EQ(r.out[0].duty, 0);
-	CHECK(fabs(r.p.v[0]) < 12 && fabs(r.p.v[1]) < 12);   /* only coasting out */
+	CHECK(fabs(r.p.v[0]) < 12 && fabs(r.p.v[1]) < 12); /* only coasting out */
 	/* A new command clears the fault and drives again. */
 	motor_ctl_set(&r.c, 100, 100, r.now);
 	CHECK_EQ(r.c.faults, 0);
@@ -486,7 +487,7 @@ TEST(test_motor_stall_stops)
 {
 	rig_t r;
 	rig_init(&r, 1.0);
-	r.p.blocked[1] = 1;                       /* right wheel held, or its encoder dead */
+	r.p.blocked[1] = 1; /* right wheel held, or its encoder dead */
 	uint32_t stop_at = 0;
 	for (int k = 0; k < 15 && !stop_at; k++) {
 		motor_ctl_set(&r.c, 200, 200, r.now);
@@ -606,18 +607,24 @@ TEST(test_motor_cal_update_is_exact)
 		motor_cal_t c;
 		motor_cal_default(&c);
 		c.wheel_10um[0] = c.wheel_10um[1] =
-			(uint16_t)(MOTOR_CAL_WHEEL_MIN + (seed >> 8) % (MOTOR_CAL_WHEEL_MAX - MOTOR_CAL_WHEEL_MIN + 1));
+				(uint16_t)(MOTOR_CAL_WHEEL_MIN +
+		                   (seed >> 8) % (MOTOR_CAL_WHEEL_MAX - MOTOR_CAL_WHEEL_MIN + 1));
 		seed = seed * 1103515245u + 12345u;
-		c.counts_per_rev = (uint16_t)(MOTOR_CAL_COUNTS_MIN + (seed >> 8) % (MOTOR_CAL_COUNTS_MAX - MOTOR_CAL_COUNTS_MIN + 1));
+		c.counts_per_rev =
+				(uint16_t)(MOTOR_CAL_COUNTS_MIN +
+		                   (seed >> 8) % (MOTOR_CAL_COUNTS_MAX - MOTOR_CAL_COUNTS_MIN + 1));
 		seed = seed * 1103515245u + 12345u;
-		c.track_10um = (uint16_t)(MOTOR_CAL_TRACK_MIN + (seed >> 8) % (MOTOR_CAL_TRACK_MAX - MOTOR_CAL_TRACK_MIN + 1));
+		c.track_10um = (uint16_t)(MOTOR_CAL_TRACK_MIN +
+		                          (seed >> 8) % (MOTOR_CAL_TRACK_MAX - MOTOR_CAL_TRACK_MIN + 1));
 		int8_t chk = motor_cal_check(&c);
 		double um_q8 = c.wheel_10um[0] * 10.0 * 355.0 * 256.0 / (113.0 * c.counts_per_rev);
-		CHECK_EQ(chk, um_q8 > MOTOR_CAL_UM_PER_COUNT_Q8_MAX + 0.5 ? MOTOR_CAL_ERR_RESOLUTION : MOTOR_CAL_OK);
+		CHECK_EQ(chk, um_q8 > MOTOR_CAL_UM_PER_COUNT_Q8_MAX + 0.5 ? MOTOR_CAL_ERR_RESOLUTION
+		                                                          : MOTOR_CAL_OK);
 		if (chk != MOTOR_CAL_OK)
 			continue;
 		motor_cal_update(&c);
-		double bam_half = (double)c.wheel_10um[0] * 1073741824.0 / ((double)c.counts_per_rev * c.track_10um);
+		double bam_half =
+				(double)c.wheel_10um[0] * 1073741824.0 / ((double)c.counts_per_rev * c.track_10um);
 		double q20 = c.track_10um * 355.0 * 1048576.0 / (113.0 * 3600000.0);
 		CHECK_NEAR(c.um_per_count_q8[0], um_q8, 0.5);
 		CHECK_NEAR(c.bam_per_count[0], 2.0 * bam_half, 1.0);
@@ -639,9 +646,9 @@ TEST(test_motor_cal_check_ranges)
 	c.deadband[0] = MOTOR_CAL_DEADBAND_MAX + 1;
 	CHECK_EQ(motor_cal_check(&c), MOTOR_CAL_ERR_RANGE);
 	motor_cal_default(&c);
-	c.counts_per_rev = 90;         /* a 65 mm wheel at 90 counts: 2.27 mm a count */
+	c.counts_per_rev = 90; /* a 65 mm wheel at 90 counts: 2.27 mm a count */
 	CHECK_EQ(motor_cal_check(&c), MOTOR_CAL_ERR_RESOLUTION);
-	c.counts_per_rev = 100;        /* 2.04 mm a count */
+	c.counts_per_rev = 100; /* 2.04 mm a count */
 	CHECK_EQ(motor_cal_check(&c), MOTOR_CAL_OK);
 }
 
@@ -676,7 +683,8 @@ TEST(test_motor_per_wheel_feed_forward_and_dead_band)
 		double u_i = r.c.w[1].err / 256.0 * MOTOR_DUTY_FULL * (MOTOR_KI_PCT_PER_S / 100.0) /
 		             (MOTOR_FF_SPEED_MM_S * 1000.0);
 		printf("  right motor at 80 %% gain, 20 %% dead band, %s: integral term %.1f of 1024, "
-		       "speed %.1f mm/s\n", told ? "calibrated" : "not calibrated", u_i, r.p.v[1]);
+		       "speed %.1f mm/s\n",
+		       told ? "calibrated" : "not calibrated", u_i, r.p.v[1]);
 		CHECK_NEAR(r.p.v[1], 200, 6);
 		if (told)
 			CHECK(fabs(u_i) <= 0.02 * MOTOR_DUTY_FULL);
@@ -699,7 +707,9 @@ static uint8_t run_calibration(rig_t *r, int *ms_taken)
 
 TEST(test_motor_calibration_measures_each_motor)
 {
-	static const struct { double gain[2], db[2]; } motors[] = {
+	static const struct {
+		double gain[2], db[2];
+	} motors[] = {
 		{ { 1.00, 1.00 }, { 0.10, 0.10 } },
 		{ { 0.90, 1.08 }, { 0.07, 0.16 } },
 		{ { 1.20, 0.75 }, { 0.30, 0.02 } },

@@ -74,7 +74,7 @@ TEST(test_mux151_select_change_switches_output)
 {
 	out_t o;
 	mux151_t *m = fresh(&o);
-	set(m, MUX151_IRQ_D0 + 5, 1);      /* a high input on D5 */
+	set(m, MUX151_IRQ_D0 + 5, 1); /* a high input on D5 */
 	CHECK_EQ(o.y, 0);
 	select_ch(m, 5);
 	CHECK_EQ(o.y, 1);
@@ -104,10 +104,10 @@ TEST(test_mux151_raises_only_real_edges)
 	out_t o;
 	mux151_t *m = fresh(&o);
 	set(m, MUX151_IRQ_D0 + 2, 1);
-	select_ch(m, 2);                   /* one edge */
-	select_ch(m, 2);                   /* rewrites of the same select: none */
+	select_ch(m, 2); /* one edge */
+	select_ch(m, 2); /* rewrites of the same select: none */
 	set(m, MUX151_IRQ_D0 + 2, 1);
-	set(m, MUX151_IRQ_D0 + 3, 1);      /* an unselected input: none */
+	set(m, MUX151_IRQ_D0 + 3, 1); /* an unselected input: none */
 	set(m, MUX151_IRQ_D0 + 3, 0);
 	CHECK_EQ(o.y_raises, 1);
 	CHECK_EQ(m->y_edges, 1);

@@ -85,8 +85,8 @@ TEST(test_nav_nearest_return_wins)
 {
 	navfx_t f;
 	navfx_init(&f);
-	f.sonar.range_cm[2] = 80;  /* on the line, d = 900 */
-	f.sonar.range_cm[3] = 37;  /* corridor edge, d = 467 */
+	f.sonar.range_cm[2] = 80; /* on the line, d = 900 */
+	f.sonar.range_cm[3] = 37; /* corridor edge, d = 467 */
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.p_sensor, 3);
 	CHECK_NEAR(f.out.d_mm, 467.3, 2);
@@ -147,7 +147,8 @@ TEST(test_nav_faulty_and_silent_sensors_give_no_p)
 	f.sonar.range_cm[3] = 0;
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.has_p, 1);
-	CHECK_NEAR(f.out.d_mm, hypot(86.6 + 20 * cos(15 * M_PI / 180), 50 + 20 * sin(15 * M_PI / 180)), 2);
+	CHECK_NEAR(f.out.d_mm, hypot(86.6 + 20 * cos(15 * M_PI / 180), 50 + 20 * sin(15 * M_PI / 180)),
+	           2);
 }
 
 /* The goal behind the robot, across ±180°: the heading is -160°, the line's bearing 170°,
@@ -234,12 +235,13 @@ static void p_matches_reference(int16_t p_cone_cdeg)
 		 * flat along the arc, points 1 mm apart in |y| can be several mm apart in x). */
 		double a = f.out.alpha_cdeg / 100.0 * M_PI / 180.0;
 		double px = f.out.d_mm * cos(a), py = f.out.d_mm * sin(a);
-		double off = navref_arc_distance(ref.sensor, ref.psi0, f.sonar.range_cm[ref.sensor], px, py);
+		double off =
+				navref_arc_distance(ref.sensor, ref.psi0, f.sonar.range_cm[ref.sensor], px, py);
 		CHECK_MSG(off <= 3.0, "scene %d: P (%.1f, %.1f) is %.1f mm off the arc", i, px, py, off);
 		CHECK_MSG(fabs(fabs(py) - fabs(ref.y)) <= 2.5, "scene %d: |y| %.1f, reference %.1f", i,
 		          fabs(py), fabs(ref.y));
-		CHECK_MSG(py * ref.y >= 0 || fabs(ref.y) < 2.5, "scene %d: y %.1f, reference %.1f", i,
-		          py, ref.y);
+		CHECK_MSG(py * ref.y >= 0 || fabs(ref.y) < 2.5, "scene %d: y %.1f, reference %.1f", i, py,
+		          ref.y);
 		if (err > worst) {
 			worst = err;
 			worst_i = i;
@@ -363,12 +365,13 @@ TEST(test_nav_heading_command_in_each_rule_region)
 			continue;
 		fuzzy_result_t r;
 		fuzzy_eval(&eng, fuzzy_d_from_mm(f.out.d_mm), f.out.alpha_cdeg, f.out.side, &r);
-		CHECK_MSG(f.out.theta_cdeg == r.out, "%s: θ %d, engine %d", cases[c].what,
-		          f.out.theta_cdeg, r.out);
+		CHECK_MSG(f.out.theta_cdeg == r.out, "%s: θ %d, engine %d", cases[c].what, f.out.theta_cdeg,
+		          r.out);
 		double want = 90.0 + deg(f.out.alpha_cdeg) + deg(f.out.theta_cdeg);
 		if (f.out.why & NAV_WHY_CLAMP) {
 			/* The clamp only widens θ, on θ's side. */
-			double got = navref_wrap_deg(deg(f.out.heading_cmd_cdeg) - 90.0 - deg(f.out.alpha_cdeg));
+			double got =
+					navref_wrap_deg(deg(f.out.heading_cmd_cdeg) - 90.0 - deg(f.out.alpha_cdeg));
 			CHECK_MSG(fabs(got) >= fabs(deg(f.out.theta_cdeg)) && got * f.out.theta_cdeg >= 0,
 			          "%s: clamp %.2f vs θ %.2f", cases[c].what, got, deg(f.out.theta_cdeg));
 		} else {
@@ -438,8 +441,8 @@ TEST(test_nav_idle_until_go_and_no_goal)
 
 TEST(test_nav_state_names)
 {
-	static const char *want[] = { "idle", "drive", "avoid", "turn", "reached", "blocked", "fault",
-		                          "yield", "follow", "unreachable" };
+	static const char *want[] = { "idle",    "drive", "avoid", "turn",   "reached",
+		                          "blocked", "fault", "yield", "follow", "unreachable" };
 	_Static_assert(sizeof want / sizeof want[0] == NAV_STATE_COUNT, "a name for every state");
 	for (int i = 0; i < NAV_STATE_COUNT; i++)
 		CHECK_MSG(strcmp(nav_state_name((uint8_t)i), want[i]) == 0, "state %d: %s", i,
@@ -452,8 +455,8 @@ TEST(test_nav_bearings_at_run_time)
 	/* A sensor mounted elsewhere: its bearing set at run time moves P's azimuth with it. */
 	navfx_t f;
 	navfx_init(&f);
-	nav_set_p_cone(&f.nav, 0);                   /* P on the axis: alpha = the bearing */
-	f.sonar.range_cm[3] = 10;                    /* its axis point is 10 cm off the line */
+	nav_set_p_cone(&f.nav, 0); /* P on the axis: alpha = the bearing */
+	f.sonar.range_cm[3] = 10;  /* its axis point is 10 cm off the line */
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.has_p, 1);
 	CHECK_EQ(f.out.p_sensor, 3);

@@ -42,7 +42,8 @@ TEST(test_nav_apf_repulsion_follows_khatib)
 		double want = rep_ref(rho);
 		uint32_t got = nav_apf_repulsion(rho);
 		if (want > 512.0 * Q15) {
-			CHECK_MSG(got == 512u * 32767u, "rho %u: %lu, want the saturation", rho, (unsigned long)got);
+			CHECK_MSG(got == 512u * 32767u, "rho %u: %lu, want the saturation", rho,
+			          (unsigned long)got);
 			continue;
 		}
 		/* Q16 quotient then a division: within 0.2 % + 2 units. */
@@ -138,9 +139,9 @@ TEST(test_nav_apf_ignores_faulty_and_silent_sensors)
 	s.fault_mask = 0;
 	s.range_cm[3] = ROBOT_SONAR_MAX_CM + 1;
 	CHECK_EQ(goal_dir(&n, &s, 30.0, NULL), 3000);
-	s.range_cm[3] = NAV_APF_INFLUENCE_CM;   /* at ρ0: no push */
+	s.range_cm[3] = NAV_APF_INFLUENCE_CM; /* at ρ0: no push */
 	CHECK_EQ(goal_dir(&n, &s, 30.0, NULL), 3000);
-	s.range_cm[3] = 0;                      /* below the minimum: as the minimum, saturated */
+	s.range_cm[3] = 0; /* below the minimum: as the minimum, saturated */
 	nav_apf_force_t f;
 	goal_dir(&n, &s, 30.0, &f);
 	CHECK(f.x < 0 && f.y < 0);

@@ -72,7 +72,8 @@ TEST(test_nav_speed_falls_with_obstacle_distance)
 	CHECK_EQ(f.out.path_mm, NAV_PATH_CLEAR);
 	CHECK(f.out.why & NAV_WHY_SLOW_OBST);
 	double err = (f.out.heading_cmd_cdeg - f.pose.heading_cdeg) / 100.0;
-	CHECK_NEAR(f.out.v_mm_s, ramp(f.out.d_mm, NAV_STOP_MM, NAV_SLOW_MM) * cos(err * M_PI / 180), 1.5);
+	CHECK_NEAR(f.out.v_mm_s, ramp(f.out.d_mm, NAV_STOP_MM, NAV_SLOW_MM) * cos(err * M_PI / 180),
+	           1.5);
 
 	/* An obstacle on the line coming nearer: v never rises, and stops inside the
 	 * stopping distance (the return is in the swept path). The robot faces the
@@ -128,7 +129,7 @@ TEST(test_nav_reflex_is_independent_of_fuzzy_path)
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.has_p, 0);
 	CHECK(!(f.out.why & NAV_WHY_STOP_DIST));
-	CHECK_EQ(f.out.state, NAV_TURNING);      /* held, turning: not boxed in */
+	CHECK_EQ(f.out.state, NAV_TURNING); /* held, turning: not boxed in */
 	CHECK(f.out.why & NAV_WHY_REFLEX);
 	CHECK_EQ(f.out.v_mm_s, 0);
 	/* At the threshold: no reflex. */
@@ -229,17 +230,20 @@ TEST(test_nav_reflex_escape_turn)
 TEST(test_nav_blind_front_stops)
 {
 	/* Default (nav_config.h): blind when two of the front sensors 1, 2 and 3 are faulty. */
-	static const struct { uint8_t faults; int fault_state; } cases[] = {
-		{ 0x0E, 1 },                           /* the three front ones */
+	static const struct {
+		uint8_t faults;
+		int fault_state;
+	} cases[] = {
+		{ 0x0E, 1 }, /* the three front ones */
 		{ 0x0E | 1u << 0, 1 },
-		{ 1u << 2, 0 },                        /* the centre alone: slow, not blind */
-		{ (1u << 1) | (1u << 3), 1 },          /* both neighbours */
+		{ 1u << 2, 0 },               /* the centre alone: slow, not blind */
+		{ (1u << 1) | (1u << 3), 1 }, /* both neighbours */
 		{ (1u << 1) | (1u << 2), 1 },
 		{ (1u << 2) | (1u << 3) | (1u << 4), 1 },
 		{ 1u << 1, 0 },
-		{ (1u << 3) | (1u << 0), 0 },          /* one front, one side */
-		{ (1u << 0) | (1u << 4), 0 },          /* the side ones */
-		{ 0x1F, 1 },                           /* everything */
+		{ (1u << 3) | (1u << 0), 0 }, /* one front, one side */
+		{ (1u << 0) | (1u << 4), 0 }, /* the side ones */
+		{ 0x1F, 1 },                  /* everything */
 	};
 	for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
 		navfx_t f;
@@ -247,12 +251,14 @@ TEST(test_nav_blind_front_stops)
 		f.sonar.fault_mask = cases[c].faults;
 		navfx_step(&f, 50);
 		if (cases[c].fault_state) {
-			CHECK_MSG(f.out.state == NAV_FAULT, "faults %02x: state %d", cases[c].faults, f.out.state);
+			CHECK_MSG(f.out.state == NAV_FAULT, "faults %02x: state %d", cases[c].faults,
+			          f.out.state);
 			CHECK(f.out.why & NAV_WHY_FRONT_BLIND);
 			CHECK_EQ(f.out.v_mm_s, 0);
 			CHECK_EQ(f.out.omega_cdeg_s, 0);
 		} else {
-			CHECK_MSG(f.out.state == NAV_DRIVING, "faults %02x: state %d", cases[c].faults, f.out.state);
+			CHECK_MSG(f.out.state == NAV_DRIVING, "faults %02x: state %d", cases[c].faults,
+			          f.out.state);
 			CHECK(f.out.why & NAV_WHY_SLOW_FAULT);
 			CHECK(f.out.v_mm_s > 0 && f.out.v_mm_s <= NAV_V_FAULT_MM_S);
 		}
@@ -309,9 +315,9 @@ TEST(test_nav_stale_sensors_count_as_faulty)
 	navfx_step(&g, 50);
 	g.sonar.fresh_mask = 0x1F & ~0x04;
 	int wrong = 0;
-	for (int k = 0; k < 1500; k++) {                  /* 75 s */
+	for (int k = 0; k < 1500; k++) { /* 75 s */
 		navfx_step(&g, 50);
-		uint8_t want = (k >= 12) ? 0x04 : 0;            /* stale once 600 ms have passed */
+		uint8_t want = (k >= 12) ? 0x04 : 0; /* stale once 600 ms have passed */
 		if ((g.out.blind_mask & 0x04) != want)
 			wrong++;
 	}
@@ -331,14 +337,14 @@ TEST(test_nav_goal_reached_stops_and_latches)
 	f.pose.x_mm = 2899;
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.state, NAV_DRIVING);
-	f.pose.x_mm = 2901;                   /* inside the tolerance: drives on to the centre */
+	f.pose.x_mm = 2901; /* inside the tolerance: drives on to the centre */
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.state, NAV_DRIVING);
 	CHECK(f.out.v_mm_s > 0);
-	f.pose.x_mm = 2974;                   /* 26 mm: still on */
+	f.pose.x_mm = 2974; /* 26 mm: still on */
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.state, NAV_DRIVING);
-	f.pose.x_mm = 2975;                   /* 25 mm: a quarter of the tolerance */
+	f.pose.x_mm = 2975; /* 25 mm: a quarter of the tolerance */
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.state, NAV_REACHED);
 	CHECK(f.out.why & NAV_WHY_REACHED);
@@ -357,16 +363,16 @@ TEST(test_nav_goal_reached_stops_and_latches)
 	/* Passing the goal by inside the tolerance: reached once the distance has grown by
 	 * NAV_GOAL_PASS_MM from the nearest. */
 	f.pose.x_mm = 2950;
-	f.pose.y_mm = 60;                     /* 78 mm */
+	f.pose.y_mm = 60; /* 78 mm */
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.state, NAV_DRIVING);
-	f.pose.x_mm = 3000;                   /* 60 mm, the nearest (the goal now beside) */
+	f.pose.x_mm = 3000; /* 60 mm, the nearest (the goal now beside) */
 	navfx_step(&f, 50);
 	CHECK(f.out.state != NAV_REACHED && nav_running(&f.nav));
-	f.pose.x_mm = 3030;                   /* 67 mm: not yet 10 more */
+	f.pose.x_mm = 3030; /* 67 mm: not yet 10 more */
 	navfx_step(&f, 50);
 	CHECK(f.out.state != NAV_REACHED && nav_running(&f.nav));
-	f.pose.x_mm = 3040;                   /* 72 mm */
+	f.pose.x_mm = 3040; /* 72 mm */
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.state, NAV_REACHED);
 	/* A new goal after reaching one: idle until go. */
@@ -416,7 +422,8 @@ TEST(test_nav_safety_invariants_on_random_scenes)
 			if (((NAV_REFLEX_MASK & ~bad) >> k) & 1 && f.sonar.range_cm[k] < NAV_REFLEX_CM)
 				reflex = 1;
 		int front_working = __builtin_popcount(NAV_FRONT_ANY_MASK & ~bad);
-		int blind = (bad & NAV_FRONT_NEED_MASK) || (NAV_FRONT_ANY_MASK && front_working < NAV_FRONT_ANY_MIN);
+		int blind = (bad & NAV_FRONT_NEED_MASK) ||
+		            (NAV_FRONT_ANY_MASK && front_working < NAV_FRONT_ANY_MIN);
 		if (blind) {
 			faults++;
 			CHECK_MSG(o->state == NAV_FAULT && o->v_mm_s == 0 && o->omega_cdeg_s == 0,
@@ -440,11 +447,12 @@ TEST(test_nav_safety_invariants_on_random_scenes)
 			CHECK(o->path_mm >= NAV_STOP_MM);
 			if (o->has_p && !(o->why & NAV_WHY_ESCAPE_DRIVE)) {
 				double rel = (o->heading_cmd_cdeg / 100.0) -
-				             (atan2(f.nav.goal_y_mm - f.pose.y_mm, f.nav.goal_x_mm - f.pose.x_mm) * 180 / M_PI +
+				             (atan2(f.nav.goal_y_mm - f.pose.y_mm, f.nav.goal_x_mm - f.pose.x_mm) *
+				                      180 / M_PI +
 				              o->alpha_cdeg / 100.0);
 				double lateral = o->d_mm * fabs(sin(rel * M_PI / 180));
 				CHECK_MSG(lateral >= ROBOT_BODY_RADIUS_MM + NAV_PATH_MARGIN_MM - 2 ||
-				          cos(rel * M_PI / 180) < 0,
+				                  cos(rel * M_PI / 180) < 0,
 				          "scene %d: command passes P at %.0f mm", i, lateral);
 			}
 		}
@@ -460,17 +468,17 @@ TEST(test_nav_partial_cone_return_is_an_obstacle)
 {
 	navfx_t f;
 	navfx_init(&f);
-	f.sonar.fault_mask = 1u << 2;                   /* the centre sonar is stuck */
-	f.sonar.range_cm[2] = 30;                       /* an infrared return dead ahead */
+	f.sonar.fault_mask = 1u << 2; /* the centre sonar is stuck */
+	f.sonar.range_cm[2] = 30;     /* an infrared return dead ahead */
 	navfx_step(&f, 50);
 	CHECK(f.out.blind_mask & (1u << 2));
-	CHECK(!f.out.has_p);                            /* ignored: the cone is faulty */
+	CHECK(!f.out.has_p); /* ignored: the cone is faulty */
 	CHECK_EQ(f.out.path_mm, NAV_PATH_CLEAR);
 	f.sonar.partial_mask = 1u << 2;
 	navfx_step(&f, 50);
-	CHECK(f.out.blind_mask & (1u << 2));            /* still faulty ... */
+	CHECK(f.out.blind_mask & (1u << 2)); /* still faulty ... */
 	CHECK(f.out.why & NAV_WHY_SLOW_FAULT);
-	CHECK(f.out.has_p);                             /* ... but the return is an obstacle */
+	CHECK(f.out.has_p); /* ... but the return is an obstacle */
 	CHECK_EQ(f.out.p_sensor, 2);
 	CHECK(f.out.path_mm < 450);
 	CHECK(f.out.v_mm_s <= NAV_V_FAULT_MM_S);

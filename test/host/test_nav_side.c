@@ -130,11 +130,11 @@ TEST(test_nav_side_held_while_approaching)
 	navfx_init(&f);
 	for (int i = 0; i <= 60; i++) {
 		f.pose.x_mm = i * 10;
-		uint16_t front = (uint16_t)(100 - i);         /* the obstacle at x = 1100 mm */
+		uint16_t front = (uint16_t)(100 - i); /* the obstacle at x = 1100 mm */
 		if (i == 0)
 			scene(&f, front, NAV_RANGE_NONE, 120);
 		else
-			scene(&f, front, 120, NAV_RANGE_NONE);   /* now the other side looks freer */
+			scene(&f, front, 120, NAV_RANGE_NONE); /* now the other side looks freer */
 		navfx_step(&f, 100);
 		CHECK_EQ(f.out.side, L);
 	}
@@ -175,11 +175,11 @@ TEST(test_nav_side_release_after_band_empty)
 		CHECK_EQ(f.out.has_p, 0);
 	}
 	scene(&f, 100, 120, NAV_RANGE_NONE);
-	navfx_step(&f, 100);             /* 900 ms after the last sighting: held */
+	navfx_step(&f, 100); /* 900 ms after the last sighting: held */
 	CHECK_EQ(f.out.side, L);
 	CHECK(f.out.why & NAV_WHY_SIDE_HELD);
 	scene(&f, NAV_RANGE_NONE, NAV_RANGE_NONE, NAV_RANGE_NONE);
-	for (int i = 0; i < 6; i++)     /* 1200 ms without P */
+	for (int i = 0; i < 6; i++) /* 1200 ms without P */
 		navfx_step(&f, 200);
 	scene(&f, 100, 120, NAV_RANGE_NONE);
 	navfx_step(&f, 100);
@@ -211,8 +211,8 @@ TEST(test_nav_side_freer_side_only_near_the_line)
 	navfx_t f;
 	navfx_init(&f);
 	navfx_clear(&f);
-	f.sonar.range_cm[3] = 22;  /* P left of the line at α = 19.7°: pass right */
-	f.sonar.range_cm[0] = 60;  /* although the right looks less free */
+	f.sonar.range_cm[3] = 22; /* P left of the line at α = 19.7°: pass right */
+	f.sonar.range_cm[0] = 60; /* although the right looks less free */
 	navfx_step(&f, 100);
 	CHECK(f.out.alpha_cdeg > NAV_SIDE_FREE_CDEG && f.out.alpha_cdeg < 2000);
 	CHECK(f.out.why & NAV_WHY_SIDE_CHOSEN);
@@ -226,7 +226,7 @@ TEST(test_nav_side_flips_at_most_once)
 {
 	navfx_t f;
 	navfx_init(&f);
-	scene(&f, 25, NAV_RANGE_NONE, 120);     /* on the line, 35 cm ahead; right side busy */
+	scene(&f, 25, NAV_RANGE_NONE, 120); /* on the line, 35 cm ahead; right side busy */
 	navfx_step(&f, 100);
 	CHECK_EQ(f.out.alpha_cdeg, 0);
 	CHECK_EQ(f.out.side, L);

@@ -15,12 +15,12 @@
 #include "testlib.h"
 
 #define MM_PER_COUNT (M_PI * ROBOT_WHEEL_DIAMETER_UM / 1000.0 / ROBOT_ENC_COUNTS_PER_REV)
-#define TRACK ((double)ROBOT_TRACK_MM)
+#define TRACK        ((double)ROBOT_TRACK_MM)
 
 typedef struct {
-	double x, y, h;            /* exact pose: mm, mm, rad */
-	double sl, sr;             /* exact wheel travel, mm */
-	long cl, cr;               /* counts reported so far */
+	double x, y, h; /* exact pose: mm, mm, rad */
+	double sl, sr;  /* exact wheel travel, mm */
+	long cl, cr;    /* counts reported so far */
 	odometry_t o;
 } motion_t;
 
@@ -33,7 +33,8 @@ static void motion_init(motion_t *m, double x, double y, double h_deg)
 	m->cl = m->cr = 0;
 	odometry_init(&m->o);
 	CHECK_EQ(odometry_set(&m->o, (int32_t)lround(x), (int32_t)lround(y),
-	                      (int32_t)lround(h_deg * 100)), 0);
+	                      (int32_t)lround(h_deg * 100)),
+	         0);
 }
 
 /* Drives both wheels at vl, vr (mm/s) for t seconds, the odometry updated every 10 ms. The
@@ -100,13 +101,13 @@ TEST(test_odometry_straight_metre)
 	for (size_t i = 0; i < sizeof headings / sizeof headings[0]; i++) {
 		motion_t m;
 		motion_init(&m, 100, -200, headings[i]);
-		motion_drive(&m, 250, 250, 4.0);          /* 1 m */
+		motion_drive(&m, 250, 250, 4.0); /* 1 m */
 		odometry_pose_t p;
 		odometry_get(&m.o, &p);
 		double travelled = hypot(p.x_mm - 100, p.y_mm + 200);
-		printf("  1 m at %5.1f deg: position error %.3f mm, heading error %.3f deg\n",
-		       headings[i], pos_err(&m), head_err_deg(&m));
-		CHECK(pos_err(&m) <= 1.0);                /* brief: <= 10 mm; quantisation 0.57 */
+		printf("  1 m at %5.1f deg: position error %.3f mm, heading error %.3f deg\n", headings[i],
+		       pos_err(&m), head_err_deg(&m));
+		CHECK(pos_err(&m) <= 1.0); /* brief: <= 10 mm; quantisation 0.57 */
 		CHECK(head_err_deg(&m) <= 0.01);
 		CHECK_NEAR(travelled, 1000, 1.5);
 	}
@@ -121,7 +122,7 @@ TEST(test_odometry_spin_in_place)
 	motion_drive(&m, -s / 2 / 2.0, s / 2 / 2.0, 2.0);
 	printf("  360 deg spin: heading error %.3f deg, drift %.3f mm\n", head_err_deg(&m),
 	       pos_err(&m));
-	CHECK(head_err_deg(&m) <= 0.25);              /* brief: <= 2 deg; one count 0.217 */
+	CHECK(head_err_deg(&m) <= 0.25); /* brief: <= 2 deg; one count 0.217 */
 	CHECK(pos_err(&m) <= 0.5);
 	/* Five turns the other way. */
 	motion_drive(&m, s / 2 / 2.0, -s / 2 / 2.0, 10.0);
@@ -134,11 +135,11 @@ TEST(test_odometry_arcs)
 	/* Quarter circle of radius 500 mm, a full circle of radius 200, an S-curve. */
 	motion_t m;
 	motion_init(&m, 0, 0, 0);
-	double r = 500, w = 0.5;                   /* rad/s */
+	double r = 500, w = 0.5; /* rad/s */
 	motion_drive(&m, w * (r - TRACK / 2), w * (r + TRACK / 2), M_PI / 2 / w);
 	printf("  quarter arc R 500: at (%.1f, %.1f) want (%.1f, %.1f), error %.3f mm, %.3f deg\n",
 	       m.o.x_um / 1000.0, m.o.y_um / 1000.0, m.x, m.y, pos_err(&m), head_err_deg(&m));
-	CHECK_NEAR(m.x, 500, 1.0);                 /* the reference itself is on the circle */
+	CHECK_NEAR(m.x, 500, 1.0); /* the reference itself is on the circle */
 	CHECK_NEAR(m.y, 500, 1.0);
 	CHECK(pos_err(&m) <= 1.0);
 	CHECK(head_err_deg(&m) <= 0.25);
@@ -237,11 +238,11 @@ TEST(test_odometry_set_get)
 	CHECK_EQ(p.x_mm, -ODOMETRY_XY_LIMIT_MM);
 	/* Rounding of negative positions: -0.4 mm -> 0, -0.6 -> -1. */
 	odometry_set(&o, 0, 0, 18000);
-	odometry_update(&o, 1, 0);                    /* ds = 0.284 mm backwards along -x... */
+	odometry_update(&o, 1, 0); /* ds = 0.284 mm backwards along -x... */
 	odometry_get(&o, &p);
 	CHECK_EQ(p.x_mm, 0);
 	odometry_set(&o, 0, 0, 18000);
-	odometry_update(&o, 1, 1);                    /* 0.567 mm toward -x */
+	odometry_update(&o, 1, 1); /* 0.567 mm toward -x */
 	odometry_get(&o, &p);
 	CHECK_EQ(p.x_mm, -1);
 }
@@ -267,7 +268,8 @@ TEST(test_odometry_get_rounds_every_um)
 		}
 	}
 	static const int32_t far[] = {
-		2000000000, -2000000000, 2000000499, -2000000500, 1999999999, INT32_MAX - 500, INT32_MIN + 1,
+		2000000000, -2000000000,     2000000499,    -2000000500,
+		1999999999, INT32_MAX - 500, INT32_MIN + 1,
 	};
 	for (size_t i = 0; i < sizeof far / sizeof far[0]; i++) {
 		o.x_um = far[i];
@@ -302,7 +304,7 @@ TEST(test_odometry_large_deltas)
 	odometry_update(&a, 32767, -32768);
 	odometry_update(&a, -32768, 32767);
 	CHECK(labs((long)a.x_um) < 1000000 && labs((long)a.y_um) < 1000000);
-	odometry_update(&a, 32767, 32767);            /* 18.6 m straight */
+	odometry_update(&a, 32767, 32767); /* 18.6 m straight */
 	odometry_pose_t p;
 	odometry_get(&a, &p);
 	CHECK_NEAR(hypot(p.x_mm, p.y_mm), 32767 * MM_PER_COUNT, 300);
@@ -325,7 +327,7 @@ TEST(test_odometry_per_wheel_calibration)
 		odometry_t o;
 		odometry_init(&o);
 		long cl = 0, cr = 0;
-		for (int k = 1; k <= 400; k++) {          /* 2.5 mm a step, 250 mm/s at 100 Hz */
+		for (int k = 1; k <= 400; k++) { /* 2.5 mm a step, 250 mm/s at 100 Hz */
 			double s = 2.5 * k;
 			long nl = (long)floor(s / (M_PI * dl_mm / ROBOT_ENC_COUNTS_PER_REV));
 			long nr = (long)floor(s / (M_PI * dr_mm / ROBOT_ENC_COUNTS_PER_REV));
@@ -335,8 +337,9 @@ TEST(test_odometry_per_wheel_calibration)
 		}
 		odometry_pose_t p;
 		odometry_get(&o, &p);
-		printf("  %s: x %ld mm, y %ld mm, heading %.2f deg\n", calibrated ? "calibrated" : "defaults",
-		       (long)p.x_mm, (long)p.y_mm, p.heading_cdeg / 100.0);
+		printf("  %s: x %ld mm, y %ld mm, heading %.2f deg\n",
+		       calibrated ? "calibrated" : "defaults", (long)p.x_mm, (long)p.y_mm,
+		       p.heading_cdeg / 100.0);
 		if (calibrated) {
 			CHECK(labs((long)p.x_mm - 1000) <= 2);
 			CHECK(labs((long)p.y_mm) <= 3);

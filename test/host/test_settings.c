@@ -137,30 +137,69 @@ static settings_boot_t reboot(void)
 /* Settings A, B and C: three different sets (every field differs between them). */
 static void settings_a(void)
 {
-	set("vmax", 30); set("vmin", 5); set("radius", 120); set("slow", 70); set("stop", 20);
-	set("kp", 2.5); set("telemetry", 2); set("temp", 31.5); set("wheel_l", 64.2);
-	set("wheel_r", 65.9); set("track", 148.75); set("counts", 720); set("deadband_l", 8.5);
-	set("ff_l", 47); set("ff_r", 52.5); set("bearing0", -70); set("bearing4", 75);
+	set("vmax", 30);
+	set("vmin", 5);
+	set("radius", 120);
+	set("slow", 70);
+	set("stop", 20);
+	set("kp", 2.5);
+	set("telemetry", 2);
+	set("temp", 31.5);
+	set("wheel_l", 64.2);
+	set("wheel_r", 65.9);
+	set("track", 148.75);
+	set("counts", 720);
+	set("deadband_l", 8.5);
+	set("ff_l", 47);
+	set("ff_r", 52.5);
+	set("bearing0", -70);
+	set("bearing4", 75);
 	set_ir(0, 350, 1.1);
 	set_ir(IR_COUNT - 1, 450, 0.9);
 }
 
 static void settings_b(void)
 {
-	set("vmax", 40); set("vmin", 9); set("radius", 200); set("slow", 90); set("stop", 30);
-	set("kp", 4); set("telemetry", 5); set("temp", -5); set("wheel_l", 66.6);
-	set("wheel_r", 63.3); set("track", 152.5); set("counts", 360); set("deadband_l", 12.25);
-	set("ff_l", 55); set("ff_r", 44.5); set("bearing0", -55); set("bearing4", 65);
-	set("margin", 12); set("reflex", 15); set("wmax", 150); set("tol", 15);
-	set("deadband_r", 14); set("bearing1", -25); set("bearing2", 3); set("bearing3", 33);
+	set("vmax", 40);
+	set("vmin", 9);
+	set("radius", 200);
+	set("slow", 90);
+	set("stop", 30);
+	set("kp", 4);
+	set("telemetry", 5);
+	set("temp", -5);
+	set("wheel_l", 66.6);
+	set("wheel_r", 63.3);
+	set("track", 152.5);
+	set("counts", 360);
+	set("deadband_l", 12.25);
+	set("ff_l", 55);
+	set("ff_r", 44.5);
+	set("bearing0", -55);
+	set("bearing4", 65);
+	set("margin", 12);
+	set("reflex", 15);
+	set("wmax", 150);
+	set("tol", 15);
+	set("deadband_r", 14);
+	set("bearing1", -25);
+	set("bearing2", 3);
+	set("bearing3", 33);
 	for (int k = 0; k < IR_COUNT; k++)
 		set_ir(k, 300 + 60 * k, 0.95 + 0.15 * k);
 }
 
 static void settings_c(void)
 {
-	set("vmax", 20); set("vmin", 3); set("radius", 100); set("slow", 50); set("stop", 15);
-	set("telemetry", 1); set("temp", 10); set("counts", 500); set("ff_l", 60);
+	set("vmax", 20);
+	set("vmin", 3);
+	set("radius", 100);
+	set("slow", 50);
+	set("stop", 15);
+	set("telemetry", 1);
+	set("temp", 10);
+	set("counts", 500);
+	set("ff_l", 60);
 }
 
 TEST(test_settings_crc_is_avr_libc_ccitt)
@@ -228,12 +267,12 @@ TEST(test_settings_power_loss_at_every_byte)
 {
 	fresh();
 	settings_c();
-	save_all();                  /* C in bank 0 */
+	save_all(); /* C in bank 0 */
 	reboot();
 	settings_a();
 	live_t a;
 	live(&a);
-	save_all();                  /* A in bank 1 */
+	save_all(); /* A in bank 1 */
 	static uint8_t base[sizeof ee];
 	memcpy(base, ee, sizeof ee);
 	reboot();
@@ -255,9 +294,9 @@ TEST(test_settings_power_loss_at_every_byte)
 			for (int i = 0; i < k && settings_save_next(&settings, ee_read, &addr, &v); i++) {
 				ee[addr] = v;
 				if (i == k - 1 && torn == 1)
-					ee[addr] = (uint8_t)(v ^ 0x5A);          /* a garbled cell */
+					ee[addr] = (uint8_t)(v ^ 0x5A); /* a garbled cell */
 				if (i == k - 1 && torn == 2)
-					ee[addr] = (uint8_t)(v & 0x0F);          /* half programmed */
+					ee[addr] = (uint8_t)(v & 0x0F); /* half programmed */
 			}
 			settings_boot_t boot = reboot();
 			CHECK_MSG(boot == SETTINGS_BOOT_EEPROM, "torn %d, %d bytes: boot %d", torn, k, boot);
@@ -270,8 +309,8 @@ TEST(test_settings_power_loss_at_every_byte)
 			new_ += is_b;
 		}
 	}
-	printf("  %d cut saves: %d came back with the old settings, %d with the new\n",
-	       3 * (total + 1), old, new_);
+	printf("  %d cut saves: %d came back with the old settings, %d with the new\n", 3 * (total + 1),
+	       old, new_);
 	CHECK_EQ(new_, 1);
 }
 
@@ -281,11 +320,11 @@ TEST(test_settings_corrupt_record_falls_back)
 	settings_a();
 	live_t a;
 	live(&a);
-	save_all();                  /* bank 0, seq 1 */
+	save_all(); /* bank 0, seq 1 */
 	settings_b();
 	live_t b;
 	live(&b);
-	save_all();                  /* bank 1, seq 2 */
+	save_all(); /* bank 1, seq 2 */
 	/* One bit of B's record flipped anywhere: A, from the other bank. */
 	static uint8_t good[sizeof ee];
 	memcpy(good, ee, sizeof ee);
@@ -369,12 +408,12 @@ TEST(test_settings_sequence_wraps)
 	live_t b;
 	live(&b);
 	write_record(0, 0xFFFF, SETTINGS_COUNT, va);
-	write_record(1, 0x0000, SETTINGS_COUNT, vb);   /* one after 0xFFFF */
+	write_record(1, 0x0000, SETTINGS_COUNT, vb); /* one after 0xFFFF */
 	uint16_t seq;
 	CHECK_EQ(settings_newest(ee_read, &seq), 1);
 	CHECK_EQ(reboot(), SETTINGS_BOOT_EEPROM);
 	CHECK(live_is(&b));
-	save_all();                                    /* next: bank 0, seq 1 */
+	save_all(); /* next: bank 0, seq 1 */
 	CHECK_EQ(settings_newest(ee_read, &seq), 0);
 	CHECK_EQ(seq, 1);
 }
@@ -392,7 +431,7 @@ TEST(test_settings_migrate_from_an_older_record)
 	write_record(0, 7, 12, vb);
 	CHECK_EQ(reboot(), SETTINGS_BOOT_MIGRATED);
 	CHECK_EQ(nav.params.v_max_mm_s, b.params.v_max_mm_s);
-	CHECK_EQ(settings.temperature_dC, b.temperature_dC);     /* field 11: the last kept */
+	CHECK_EQ(settings.temperature_dC, b.temperature_dC); /* field 11: the last kept */
 	motor_cal_t d, c;
 	motor_cal_default(&d);
 	cal_copy(&d, &d);
@@ -418,7 +457,7 @@ TEST(test_settings_newer_record_keeps_what_it_knows_and_the_rest)
 	CHECK_EQ(reboot(), SETTINGS_BOOT_MIGRATED);
 	CHECK(live_is(&a));
 	set("vmax", 44);
-	save_all();                                     /* bank 0, seq 41 */
+	save_all(); /* bank 0, seq 41 */
 	uint16_t seq;
 	CHECK_EQ(settings_newest(ee_read, &seq), 0);
 	CHECK_EQ(seq, 41);
@@ -463,12 +502,16 @@ TEST(test_settings_ranges_satisfy_the_modules)
 {
 	/* Every setting at each end of its range (the others at their defaults): accepted
 	 * unless a rule between settings says no, and then the modules' own checks hold. */
-	static const struct { const char *name; double lo, hi; } r[] = {
-		{ "vmax", 5, 50 }, { "vmin", 0, 12 }, { "radius", 20, 410 }, { "margin", 0, 50 },
-		{ "slow", 20, 300 }, { "stop", 10, 100 }, { "reflex", 0, 50 }, { "kp", 0.1, 20 },
-		{ "wmax", 10, 300 }, { "tol", 1, 200 }, { "telemetry", 0, 10 }, { "temp", -40, 85 },
-		{ "wheel_l", 10, 300 }, { "track", 50, 650 }, { "counts", 16, 4096 },
-		{ "deadband_l", 0, 50 }, { "ff_r", 5, 200 }, { "bearing0", -90, -31 },
+	static const struct {
+		const char *name;
+		double lo, hi;
+	} r[] = {
+		{ "vmax", 5, 50 },       { "vmin", 0, 12 },      { "radius", 20, 410 },
+		{ "margin", 0, 50 },     { "slow", 20, 300 },    { "stop", 10, 100 },
+		{ "reflex", 0, 50 },     { "kp", 0.1, 20 },      { "wmax", 10, 300 },
+		{ "tol", 1, 200 },       { "telemetry", 0, 10 }, { "temp", -40, 85 },
+		{ "wheel_l", 10, 300 },  { "track", 50, 650 },   { "counts", 16, 4096 },
+		{ "deadband_l", 0, 50 }, { "ff_r", 5, 200 },     { "bearing0", -90, -31 },
 		{ "bearing4", 31, 90 },
 	};
 	for (size_t i = 0; i < sizeof r / sizeof r[0]; i++) {
@@ -483,8 +526,10 @@ TEST(test_settings_ranges_satisfy_the_modules)
 				if (strcmp(buf, r[i].name) != 0)
 					continue;
 				uint8_t eff;
-				settings_err_t e = settings_set_milli(&settings, id, (int32_t)(x * 1000.0 + 0.5 * (x < 0 ? -1 : 1)), &eff);
-				CHECK_MSG(e == SETTINGS_OK || e >= SETTINGS_ERR_VMIN_VMAX, "%s %g: %d", r[i].name, x, e);
+				settings_err_t e = settings_set_milli(
+						&settings, id, (int32_t)(x * 1000.0 + 0.5 * (x < 0 ? -1 : 1)), &eff);
+				CHECK_MSG(e == SETTINGS_OK || e >= SETTINGS_ERR_VMIN_VMAX, "%s %g: %d", r[i].name,
+				          x, e);
 				CHECK_MSG(nav_params_check(&nav.params), "%s %g", r[i].name, x);
 				CHECK_MSG(motor_cal_check(&motor_cal) == MOTOR_CAL_OK, "%s %g", r[i].name, x);
 				CHECK(nav_bearings_check(nav.bearing_deg));
@@ -507,7 +552,7 @@ TEST(test_settings_infrared_calibration)
 	}
 	/* Link units: mV at 80 cm (a code is 10 mV), the gain with 2 decimals (x 128 stored). */
 	set_ir(0, 455, 1.25);
-	CHECK_EQ(ir_rangers.s[0].cal_v80, 46);               /* 455 mV rounds to 46 codes */
+	CHECK_EQ(ir_rangers.s[0].cal_v80, 46); /* 455 mV rounds to 46 codes */
 	CHECK_EQ(ir_rangers.s[0].cal_gain, 160);
 	char buf[32];
 	link_text_t t;

@@ -25,7 +25,8 @@ static sonar_bank_t *fresh_bank(const sonar_params_t *p)
 /* The independent model: cm of an echo `ticks` wide in air at dc tenths of °C. */
 static double model_cm(double ticks, int dc)
 {
-	return ticks / TICKS_PER_CM_REF * sqrt((dc / 10.0 + 273.15) / (SONAR_TEMP_REF_DC / 10.0 + 273.15));
+	return ticks / TICKS_PER_CM_REF *
+	       sqrt((dc / 10.0 + 273.15) / (SONAR_TEMP_REF_DC / 10.0 + 273.15));
 }
 
 static uint8_t feed(sonar_bank_t *b, uint8_t sensor, uint8_t kind, uint16_t ticks, uint32_t t_ms)
@@ -114,9 +115,9 @@ TEST(test_sonar_conversion_follows_temperature)
 	CHECK_MSG(worst <= 0.52, "worst conversion error %.4f cm", worst);
 	/* Known points: 11600 us of echo (200 cm at 20 °C) at 30 °C and at 0 °C. */
 	CHECK_EQ(sonar_bank_set_temperature(b, 300), SONAR_OK);
-	CHECK_EQ(sonar_cm_from_ticks(b, 23200), 203);   /* 200 x sqrt(303.15/293.15) = 203.38 */
+	CHECK_EQ(sonar_cm_from_ticks(b, 23200), 203); /* 200 x sqrt(303.15/293.15) = 203.38 */
 	CHECK_EQ(sonar_bank_set_temperature(b, 0), SONAR_OK);
-	CHECK_EQ(sonar_cm_from_ticks(b, 23200), 193);   /* 200 x sqrt(273.15/293.15) = 193.06 */
+	CHECK_EQ(sonar_cm_from_ticks(b, 23200), 193); /* 200 x sqrt(273.15/293.15) = 193.06 */
 	/* Warmer air, faster sound: the same echo means farther, monotonically. */
 	uint16_t prev = 0;
 	for (int dc = SONAR_TEMP_MIN_DC; dc <= SONAR_TEMP_MAX_DC; dc += 50) {
@@ -152,13 +153,13 @@ TEST(test_sonar_echo_window_is_max_range_plus_half_cm)
 	CHECK_EQ(sonar_bank_set_temperature(b, -100), SONAR_OK);
 	CHECK_NEAR(b->echo_ticks[2], 300.5 * TICKS_PER_CM_REF * sqrt(293.15 / 263.15), 1);
 	feed(b, 2, SONAR_RAW_NO_ECHO, b->echo_ticks[2], 0);
-	CHECK_EQ(b->raw_cm[2], 300);                     /* the same range as in warm air */
+	CHECK_EQ(b->raw_cm[2], 300); /* the same range as in warm air */
 }
 
 TEST(test_sonar_median_of_every_order)
 {
-	static const uint16_t three[][3] = { { 1, 2, 3 }, { 1, 3, 2 }, { 2, 1, 3 }, { 2, 3, 1 },
-	                                     { 3, 1, 2 }, { 3, 2, 1 } };
+	static const uint16_t three[][3] = { { 1, 2, 3 }, { 1, 3, 2 }, { 2, 1, 3 },
+		                                 { 2, 3, 1 }, { 3, 1, 2 }, { 3, 2, 1 } };
 	for (size_t k = 0; k < 6; k++)
 		CHECK_EQ(sonar_median(three[k], 3), 2);
 	uint16_t v[5];
@@ -169,18 +170,20 @@ TEST(test_sonar_median_of_every_order)
 			for (int c = 0; c < 5; c++)
 				for (int d = 0; d < 5; d++)
 					for (int e = 0; e < 5; e++) {
-						if (a == b || a == c || a == d || a == e || b == c || b == d ||
-						    b == e || c == d || c == e || d == e)
+						if (a == b || a == c || a == d || a == e || b == c || b == d || b == e ||
+						    c == d || c == e || d == e)
 							continue;
-						v[0] = (uint16_t)(10 * (a + 1)); v[1] = (uint16_t)(10 * (b + 1));
-						v[2] = (uint16_t)(10 * (c + 1)); v[3] = (uint16_t)(10 * (d + 1));
+						v[0] = (uint16_t)(10 * (a + 1));
+						v[1] = (uint16_t)(10 * (b + 1));
+						v[2] = (uint16_t)(10 * (c + 1));
+						v[3] = (uint16_t)(10 * (d + 1));
 						v[4] = (uint16_t)(10 * (e + 1));
 						CHECK_EQ(sonar_median(v, 5), 30);
 						n++;
 					}
 	CHECK_EQ(n, 120);
 	uint16_t two[2] = { 90, 40 };
-	CHECK_EQ(sonar_median(two, 2), 40);            /* even: the nearer */
+	CHECK_EQ(sonar_median(two, 2), 40); /* even: the nearer */
 	uint16_t dup[3] = { 7, 7, 300 };
 	CHECK_EQ(sonar_median(dup, 3), 7);
 	CHECK_EQ(sonar_median(dup, 1), 7);
@@ -199,7 +202,7 @@ TEST(test_sonar_window_fills_before_first_reading)
 	feed(b, 1, SONAR_RAW_ECHO, ticks_of_cm(102), 210);
 	CHECK_EQ(b->r[1].state, SONAR_STATE_OK);
 	CHECK_EQ(b->r[1].cm, 102);
-	CHECK_EQ(b->r[1].t_ms, 210);                   /* the newest ping's time */
+	CHECK_EQ(b->r[1].t_ms, 210); /* the newest ping's time */
 	CHECK_EQ(b->r[1].last, SONAR_RAW_ECHO);
 	CHECK_EQ(sonar_age_ms(b, 1, 260), 50);
 	/* Other sensors untouched. */
@@ -273,7 +276,7 @@ TEST(test_sonar_nothing_within_range_reads_no_echo_and_max)
 	feed(b, 3, SONAR_RAW_ECHO, ticks_of_cm(300.7), 1);
 	feed(b, 3, SONAR_RAW_ECHO, ticks_of_cm(300.7), 2);
 	CHECK_EQ(b->r[3].cm, 300);
-	CHECK_EQ(b->no_echo, 1u << 4);                  /* an echo, however far */
+	CHECK_EQ(b->no_echo, 1u << 4); /* an echo, however far */
 }
 
 TEST(test_sonar_echoes_under_2_cm_read_as_2_cm)
@@ -365,7 +368,7 @@ TEST(test_sonar_fault_then_recovery_needs_a_full_window)
 	CHECK_EQ(b->r[1].cm, 120);
 	feed(b, 1, SONAR_RAW_ECHO, ticks_of_cm(59), 600);
 	CHECK_EQ(b->r[1].state, SONAR_STATE_OK);
-	CHECK_EQ(b->r[1].cm, 60);                        /* no pre-fault value in the median */
+	CHECK_EQ(b->r[1].cm, 60); /* no pre-fault value in the median */
 	CHECK_EQ(b->r[1].t_ms, 600);
 	/* Stuck: the same, with its own state; a fault in mid-recovery restarts the count. */
 	feed(b, 1, SONAR_RAW_STUCK, 0, 700);
@@ -387,7 +390,7 @@ TEST(test_sonar_fault_then_recovery_needs_a_full_window)
 	CHECK_EQ(b->r[1].state, SONAR_STATE_DEAD);
 	feed(b, 1, SONAR_RAW_NO_ECHO, b->echo_ticks[1], 1700);
 	CHECK_EQ(b->r[1].state, SONAR_STATE_OK);
-	CHECK_EQ(b->r[1].cm, SONAR_MIN_CM);   /* echoes 60 and 2: the nearer */
+	CHECK_EQ(b->r[1].cm, SONAR_MIN_CM); /* echoes 60 and 2: the nearer */
 }
 
 TEST(test_sonar_unknown_results_are_safe)
@@ -395,10 +398,10 @@ TEST(test_sonar_unknown_results_are_safe)
 	sonar_bank_t *b = fresh_bank(NULL);
 	for (int k = 0; k < 3; k++)
 		feed(b, 0, SONAR_RAW_ECHO, ticks_of_cm(70), (uint32_t)k);
-	CHECK_EQ(feed(b, 0, 9, 1234, 4), 1);            /* unknown kind: as dead */
+	CHECK_EQ(feed(b, 0, 9, 1234, 4), 1); /* unknown kind: as dead */
 	CHECK_EQ(b->r[0].state, SONAR_STATE_DEAD);
 	sonar_raw_t r = { .t_ms = 0, .ticks = 100, .sensor = ROBOT_SONAR_COUNT, .pos = 0, .kind = 0 };
-	CHECK_EQ(sonar_bank_feed(b, &r), 0);             /* no such sensor: ignored */
+	CHECK_EQ(sonar_bank_feed(b, &r), 0); /* no such sensor: ignored */
 	CHECK_EQ(sonar_age_ms(b, ROBOT_SONAR_COUNT, 0), UINT32_MAX);
 	r.sensor = 255;
 	CHECK_EQ(sonar_bank_feed(b, &r), 0);
@@ -416,8 +419,9 @@ TEST(test_sonar_counts_scans_at_the_end_of_the_order)
 	for (int scan = 0; scan < 3; scan++)
 		for (uint8_t k = 0; k < p.order_len; k++) {
 			CHECK_EQ(b->scans, scan);
-			sonar_raw_t r = { .t_ms = 0, .ticks = 2000, .sensor = front[k], .pos = k,
-			                  .kind = SONAR_RAW_ECHO };
+			sonar_raw_t r = {
+				.t_ms = 0, .ticks = 2000, .sensor = front[k], .pos = k, .kind = SONAR_RAW_ECHO
+			};
 			sonar_bank_feed(b, &r);
 		}
 	CHECK_EQ(b->scans, 3);
@@ -541,7 +545,8 @@ TEST(test_sonar_recent_readings_newest_first)
 		feed(b, 2, SONAR_RAW_ECHO, ticks_of_cm(cm[k]), 10 + 100u * (uint32_t)k);
 		/* The newest is cm[k], the one before cm[k - 1], ... as far as the window holds. */
 		for (int j = 0; j < SONAR_FILTER_LEN; j++)
-			CHECK_EQ(sonar_recent_cm(b, 2, (uint8_t)j), j <= k && j < b->p.filter_len ? cm[k - j] : 0);
+			CHECK_EQ(sonar_recent_cm(b, 2, (uint8_t)j),
+			         j <= k && j < b->p.filter_len ? cm[k - j] : 0);
 	}
 	/* An echo under the minimum reads as the minimum (something at the sensor, not nothing);
 	 * a lost echo is the range listened to. */

@@ -19,8 +19,11 @@ static uint16_t ticks_of_cm(double cm)
 static void feed_echo(sonar_bank_t *b, uint8_t sensor, double cm, uint32_t t_ms)
 {
 	/* pos 0xFE: no position in the order (scans are not counted here) */
-	sonar_raw_t r = { .t_ms = t_ms, .ticks = ticks_of_cm(cm), .sensor = sensor, .pos = 0xFE,
-	                  .kind = SONAR_RAW_ECHO };
+	sonar_raw_t r = { .t_ms = t_ms,
+		              .ticks = ticks_of_cm(cm),
+		              .sensor = sensor,
+		              .pos = 0xFE,
+		              .kind = SONAR_RAW_ECHO };
 	sonar_bank_feed(b, &r);
 }
 
@@ -37,14 +40,14 @@ TEST(test_sonar_filter5_median_of_five_rejects_two_spikes)
 		feed_echo(&b, 0, seq[k], (uint32_t)k);
 	}
 	CHECK_EQ(b.r[0].state, SONAR_STATE_OK);
-	CHECK_EQ(b.r[0].cm, 51);                        /* two spikes of five rejected */
+	CHECK_EQ(b.r[0].cm, 51); /* two spikes of five rejected */
 	CHECK_EQ(b.r[0].t_ms, 4);
 	/* The window slides: the oldest reading (50) gives way to the newest. */
-	feed_echo(&b, 0, 200, 5);                       /* 250, 52, 3, 51, 200 */
+	feed_echo(&b, 0, 200, 5); /* 250, 52, 3, 51, 200 */
 	CHECK_EQ(b.r[0].cm, 52);
-	feed_echo(&b, 0, 210, 6);                       /* 52, 3, 51, 200, 210 */
+	feed_echo(&b, 0, 210, 6); /* 52, 3, 51, 200, 210 */
 	CHECK_EQ(b.r[0].cm, 52);
-	feed_echo(&b, 0, 220, 7);                       /* 3, 51, 200, 210, 220 */
+	feed_echo(&b, 0, 220, 7); /* 3, 51, 200, 210, 220 */
 	CHECK_EQ(b.r[0].cm, 200);
 	/* A fault empties the window: five good readings in a row before OK again. */
 	sonar_raw_t dead = { .t_ms = 8, .ticks = 0, .sensor = 0, .pos = 0xFE, .kind = SONAR_RAW_DEAD };

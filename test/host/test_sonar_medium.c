@@ -18,7 +18,7 @@
 #include "testlib.h"
 #include "world/world_query.h"
 
-#define F 16000000u
+#define F     16000000u
 #define US(x) ((avr_cycle_count_t)llround((x) * (F / 1e6)))
 
 typedef struct {
@@ -174,7 +174,7 @@ TEST(test_medium_closer_than_2_cm_is_never_read)
 {
 	setup(20);
 	b.pose[1] = (acoustic_xdcr_t){ 0, 0, 0 };
-	world_add_wall(&b.world, 2.0, -50, 2.0, 50, 2);   /* its face 1 cm away */
+	world_add_wall(&b.world, 2.0, -50, 2.0, 50, 2); /* its face 1 cm away */
 	for (int n = 0; n < 50; n++) {
 		double cm = ping_cm(1);
 		CHECK_MSG(cm == -1.0 || cm >= 2.0, "read %.2f cm", cm);
@@ -193,7 +193,8 @@ TEST(test_medium_speed_of_sound_follows_temperature)
 		world_add_wall(&b.world, 201, -300, 201, 300, 2);
 		at[k] = ping_cm(0);
 	}
-	printf("  a wall at 200 cm reads %.2f cm at 0 C, %.2f at 20 C, %.2f at 40 C\n", at[0], at[1], at[2]);
+	printf("  a wall at 200 cm reads %.2f cm at 0 C, %.2f at 20 C, %.2f at 40 C\n", at[0], at[1],
+	       at[2]);
 	/* The module converts at 58 us/cm whatever the air: about 0.17 % per degree. */
 	CHECK_NEAR(at[1], 200.0, 0.25);
 	CHECK_NEAR((at[0] - at[2]) / at[1] / 40.0 * 100.0, 0.17, 0.01);
@@ -216,7 +217,7 @@ static void corridor(void)
 TEST(test_medium_crosstalk_in_a_reflective_corridor)
 {
 	corridor();
-	CHECK_NEAR(ping_cm(0), -1.0, 0);   /* alone: silent */
+	CHECK_NEAR(ping_cm(0), -1.0, 0); /* alone: silent */
 	CHECK_NEAR(ping_cm(1), -1.0, 0);
 	/* Sensor 1 fires 2 ms after sensor 0: 0's echo arrives while 1 listens. */
 	static const double gap_ms[] = { 1.0, 2.0, 3.0 };
@@ -229,13 +230,14 @@ TEST(test_medium_crosstalk_in_a_reflective_corridor)
 		double path = 2.0 * hypot(40.0, 39.0);
 		double ghost_cm = 0.5 * path - gap_ms[k] * 1000.0 / HCSR04_US_PER_CM;
 		double got = width_us(1) / HCSR04_US_PER_CM;
-		printf("  pings %.0f ms apart: sensor 1 reads a ghost at %.1f cm (geometry: %.1f cm)\n", gap_ms[k],
-		       got, ghost_cm);
+		printf("  pings %.0f ms apart: sensor 1 reads a ghost at %.1f cm (geometry: %.1f cm)\n",
+		       gap_ms[k], got, ghost_cm);
 		CHECK_NEAR(got, ghost_cm, 0.3);
 		CHECK_EQ(b.foreign[1], 1);
 		CHECK_EQ(b.rig.sensor[1].foreign_echoes, 1);
 		/* And 0, still listening, hears 1's ping the same way back: later by the gap. */
-		CHECK_NEAR(width_us(0) / HCSR04_US_PER_CM, 0.5 * path + gap_ms[k] * 1000.0 / HCSR04_US_PER_CM, 0.3);
+		CHECK_NEAR(width_us(0) / HCSR04_US_PER_CM,
+		           0.5 * path + gap_ms[k] * 1000.0 / HCSR04_US_PER_CM, 0.3);
 		CHECK_EQ(b.foreign[0], 1);
 	}
 	/* At the firmware's cadence (20 ms slots) the same geometry gives no ghost: 0's echo

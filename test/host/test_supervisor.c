@@ -8,7 +8,7 @@
 #include "supervisor.h"
 #include "testlib.h"
 
-static nav_t nav;   /* for the paper's engine and the sensors' bearings */
+static nav_t nav; /* for the paper's engine and the sensors' bearings */
 static sup_t sup;
 static sup_scratch_t scratch;
 static uint16_t ranges[5];
@@ -83,7 +83,7 @@ static uint16_t hit_at(int32_t x, int32_t y, int16_t h, int32_t gx, int32_t gy, 
 {
 	setup();
 	view.sigma = sigma;
-	ranges[2] = 20;   /* something ahead, on the line to the goal: the range rule cannot leave */
+	ranges[2] = 20; /* something ahead, on the line to the goal: the range rule cannot leave */
 	view.has_p = 1;
 	view.p_mm = 200;
 	uint16_t t = 0;
@@ -97,7 +97,7 @@ static uint16_t hit_at(int32_t x, int32_t y, int16_t h, int32_t gx, int32_t gy, 
 
 TEST(test_supervisor_boundary_rule_base_turns)
 {
-	uint16_t t = hit_at(0, 0, 0, 5000, 0, FUZZY_SIDE_R);  /* wall on the left */
+	uint16_t t = hit_at(0, 0, 0, 5000, 0, FUZZY_SIDE_R); /* wall on the left */
 	CHECK_EQ(sup_wall_side(&sup), 1);
 	uint16_t lat, front;
 	/* A wall close on the left (sensor 4 at 60°, 5 cm), nothing ahead: turn right. */
@@ -105,7 +105,7 @@ TEST(test_supervisor_boundary_rule_base_turns)
 		ranges[i] = NAV_RANGE_NONE;
 	ranges[4] = 5;
 	sup_boundary_inputs(&view, 1, &lat, &front);
-	CHECK(lat > 120 && lat < 140);   /* (100 + 50) sin 60° = 130 mm */
+	CHECK(lat > 120 && lat < 140); /* (100 + 50) sin 60° = 130 mm */
 	CHECK_EQ(front, SUP_FAR_MM);
 	view.goal_mm = 5000;
 	view.beta_cdeg = 0;
@@ -113,7 +113,7 @@ TEST(test_supervisor_boundary_rule_base_turns)
 	CHECK_EQ(cmd.mode, SUP_FOLLOW);
 	CHECK_MSG(cmd.heading_cdeg < -1500, "turn %d", cmd.heading_cdeg);
 	/* The wall at the following distance: about straight on. */
-	ranges[4] = 15;    /* (100 + 150) sin 60° = 217 mm */
+	ranges[4] = 15; /* (100 + 150) sin 60° = 217 mm */
 	at(0, 0, 0, 5000, 0, t += 20);
 	CHECK_MSG(cmd.heading_cdeg > -600 && cmd.heading_cdeg < 600, "turn %d", cmd.heading_cdeg);
 	/* Lost: turn toward it (left). */
@@ -148,7 +148,7 @@ TEST(test_supervisor_decide_then_turn_is_the_step)
 		ranges[i] = NAV_RANGE_NONE;
 	ranges[4] = 5;
 	sup_t before = sup;
-	at(0, 0, 0, 5000, 0, t += 20);   /* sup_step() */
+	at(0, 0, 0, 5000, 0, t += 20); /* sup_step() */
 	sup_cmd_t whole = cmd;
 	sup_t after = sup;
 	sup = before;
@@ -175,7 +175,7 @@ TEST(test_supervisor_decide_then_turn_is_the_step)
 
 TEST(test_supervisor_range_rule_leaves_only_for_progress)
 {
-	uint16_t t = hit_at(0, 0, 0, 3000, 0, FUZZY_SIDE_L);   /* d_min = 3 m */
+	uint16_t t = hit_at(0, 0, 0, 3000, 0, FUZZY_SIDE_L); /* d_min = 3 m */
 	for (int i = 0; i < 5; i++)
 		ranges[i] = NAV_RANGE_NONE;
 	/* Moved aside to (0, 500), facing the goal; a return 40 cm ahead on the line: F = 10 cm
@@ -208,7 +208,7 @@ TEST(test_supervisor_a_leave_without_progress_resumes_the_same_boundary)
 	for (int i = 0; i < 5; i++)
 		ranges[i] = NAV_RANGE_NONE;
 	view.has_p = 0;
-	at(0, 500, fx_atan2_cdeg(-500, 3000), 3000, 0, t += 20);   /* leaves */
+	at(0, 500, fx_atan2_cdeg(-500, 3000), 3000, 0, t += 20); /* leaves */
 	CHECK_EQ(sup_mode(&sup), SUP_GOAL);
 	/* No progress: the next hit follows the same wall side from the same H, even though σ
 	 * now says the other side. */
@@ -248,8 +248,8 @@ TEST(test_supervisor_closed_boundary_proves_the_goal_unreachable)
 	uint16_t t = hit_at(-900, 0, -9000, 0, 0, FUZZY_SIDE_R);
 	CHECK_EQ(sup_wall_side(&sup), 1);
 	ranges[2] = NAV_RANGE_NONE;
-	ranges[4] = 15;   /* the ring, on the left, at the following distance */
-	view.p_mm = 150;  /* the goal's line meets the ring a hand's breadth away */
+	ranges[4] = 15;  /* the ring, on the left, at the following distance */
+	view.p_mm = 150; /* the goal's line meets the ring a hand's breadth away */
 	/* Counter-clockwise round the centre, heading = angle + 90°: the ring on the left. */
 	int k = circle(0, 0, 900, 1, 18000, 200, &t, 0, 0);
 	CHECK_EQ(sup_mode(&sup), SUP_UNREACHABLE);
@@ -299,7 +299,7 @@ TEST(test_supervisor_looks_when_the_goal_passes_out_of_view)
 	ranges[4] = 20;
 	view.has_p = 1;
 	view.p_mm = 200;
-	at(0, 0, 0, 0, -2000, t += 20);   /* the goal at -90°: out of view on the open side */
+	at(0, 0, 0, 0, -2000, t += 20); /* the goal at -90°: out of view on the open side */
 	CHECK_EQ(sup_mode(&sup), SUP_LOOK);
 	CHECK(cmd.hold);
 	CHECK_EQ(cmd.heading_cdeg, -9000);

@@ -22,12 +22,28 @@ static const char *fixed(int32_t v, uint8_t dec)
 
 TEST(test_telemetry_text_formatters)
 {
-	static const struct { int32_t v; uint8_t dec; const char *want; } cases[] = {
-		{ 0, 0, "0" }, { 7, 0, "7" }, { -7, 0, "-7" }, { 1234567890, 0, "1234567890" },
-		{ INT32_MAX, 0, "2147483647" }, { INT32_MIN, 0, "-2147483648" },
-		{ 0, 1, "0.0" }, { 5, 1, "0.5" }, { -5, 1, "-0.5" }, { 10, 1, "1.0" },
-		{ -12345, 1, "-1234.5" }, { 12345, 2, "123.45" }, { 1, 2, "0.01" }, { -1, 3, "-0.001" },
-		{ 100000, 4, "10.0000" }, { INT32_MIN, 1, "-214748364.8" }, { 42, 9, "0.0042" },
+	static const struct {
+		int32_t v;
+		uint8_t dec;
+		const char *want;
+	} cases[] = {
+		{ 0, 0, "0" },
+		{ 7, 0, "7" },
+		{ -7, 0, "-7" },
+		{ 1234567890, 0, "1234567890" },
+		{ INT32_MAX, 0, "2147483647" },
+		{ INT32_MIN, 0, "-2147483648" },
+		{ 0, 1, "0.0" },
+		{ 5, 1, "0.5" },
+		{ -5, 1, "-0.5" },
+		{ 10, 1, "1.0" },
+		{ -12345, 1, "-1234.5" },
+		{ 12345, 2, "123.45" },
+		{ 1, 2, "0.01" },
+		{ -1, 3, "-0.001" },
+		{ 100000, 4, "10.0000" },
+		{ INT32_MIN, 1, "-214748364.8" },
+		{ 42, 9, "0.0042" },
 	};
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
 		CHECK_MSG(strcmp(fixed(cases[i].v, cases[i].dec), cases[i].want) == 0,
@@ -171,8 +187,9 @@ TEST(test_telemetry_line_exact)
 	f.nav.why = NAV_WHY_SIDE_CHOSEN | NAV_WHY_SLOW_OBST;
 	char buf[TELEMETRY_LINE_MAX];
 	uint8_t n = telemetry_format(buf, sizeof buf, &f.frame);
-	const char *want = "t=15020 st=avoid x=42.5 y=-3.1 h=12.4 wl=15.4 wr=21.0 "
-	                   "s=-,120,64,-,- f=00 d=74.0 a=0.0 th=31.8 sd=L hc=31.8 gd=157.5 why=2004\r\n";
+	const char *want =
+			"t=15020 st=avoid x=42.5 y=-3.1 h=12.4 wl=15.4 wr=21.0 "
+			"s=-,120,64,-,- f=00 d=74.0 a=0.0 th=31.8 sd=L hc=31.8 gd=157.5 why=2004\r\n";
 	CHECK_MSG(strcmp(buf, want) == 0, "got  '%s'\nwant '%s'", buf, want);
 	CHECK_EQ(n, strlen(want));
 
@@ -191,7 +208,7 @@ TEST(test_telemetry_line_exact)
 	f.frame.t_ms = 4294967295u;
 	n = telemetry_format(buf, sizeof buf, &f.frame);
 	want = "t=4294967295 st=fault x=42.5 y=-3.1 h=180.0 wl=-0.1 wr=21.0 "
-	       "s=-,120,64,-,- f=1c d=- a=- th=- sd=R hc=-180.0 gd=- why=1400\r\n";
+		   "s=-,120,64,-,- f=1c d=- a=- th=- sd=R hc=-180.0 gd=- why=1400\r\n";
 	CHECK_MSG(strcmp(buf, want) == 0, "got  '%s'\nwant '%s'", buf, want);
 	CHECK_EQ(n, strlen(want));
 }
@@ -247,7 +264,7 @@ TEST(test_telemetry_plot_lines_exact)
 	link_text_init(&t, buf, sizeof buf);
 	uint8_t n = telemetry_put_plot(&t, &f.frame, 0);
 	const char *want = ">t:15020|np\r\n>x:42.5\r\n>y:-3.1\r\n>h:12.4\r\n>wl:15.4\r\n>wr:-21.0\r\n"
-	                   ">gd:157.5\r\n>st:avoid|t\r\n";
+					   ">gd:157.5\r\n>st:avoid|t\r\n";
 	CHECK_MSG(strcmp(buf, want) == 0, "got  '%s'\nwant '%s'", buf, want);
 	CHECK_EQ(n, strlen(want));
 	link_text_init(&t, buf, sizeof buf);
@@ -276,7 +293,7 @@ TEST(test_telemetry_plot_parts_fit_beside_a_reply)
 	f.frame.t_ms = 4294967295u;
 	f.frame.has_goal = 1;
 	f.frame.wheel_l_mm_s = f.frame.wheel_r_mm_s = -32768;
-	f.pose.x_mm = f.pose.y_mm = -100000000;   /* the odometry's limit */
+	f.pose.x_mm = f.pose.y_mm = -100000000; /* the odometry's limit */
 	f.pose.heading_cdeg = -17999;
 	for (int i = 0; i < 5; i++)
 		f.sonar.range_cm[i] = 400;
@@ -308,7 +325,7 @@ TEST(test_telemetry_widest_line_fits)
 	f.frame.has_goal = 1;
 	f.frame.wheel_l_mm_s = -32768;
 	f.frame.wheel_r_mm_s = -32768;
-	f.pose.x_mm = -999999;  /* 1 km */
+	f.pose.x_mm = -999999; /* 1 km */
 	f.pose.y_mm = -999999;
 	f.pose.heading_cdeg = -17999;
 	for (int i = 0; i < 5; i++)
@@ -381,15 +398,16 @@ TEST(test_telemetry_infrared_ranges_line)
 	char buf[TELEMETRY_LINE_MAX];
 	link_text_t t;
 	link_text_init(&t, buf, sizeof buf);
-	CHECK_EQ(telemetry_put_ranges(&t, &f.frame), 0);   /* no rangers fitted: no line */
+	CHECK_EQ(telemetry_put_ranges(&t, &f.frame), 0); /* no rangers fitted: no line */
 	f.frame.ir = &ir;
 	static const uint8_t cm[3] = { 40, IR_CM_FAR, IR_NEAR_CM };
 	for (int k = 0; k < IR_COUNT; k++)
 		ir.s[k].cm = cm[k];
 	link_text_init(&t, buf, sizeof buf);
 	uint8_t n = telemetry_put_ranges(&t, &f.frame);
-	const char *want = IR_COUNT == 3 ? "ir=40,-,n r=-,40,64,-,33\r\n"
-	                 : IR_COUNT == 2 ? "ir=40,- r=-,40,64,-,33\r\n" : "ir=40 r=-,40,64,-,33\r\n";
+	const char *want = IR_COUNT == 3   ? "ir=40,-,n r=-,40,64,-,33\r\n"
+	                   : IR_COUNT == 2 ? "ir=40,- r=-,40,64,-,33\r\n"
+	                                   : "ir=40 r=-,40,64,-,33\r\n";
 	CHECK_MSG(strcmp(buf, want) == 0, "got  '%s'\nwant '%s'", buf, want);
 	CHECK_EQ(n, strlen(want));
 	/* A faulty ranger, and a faulty cone without a return. */

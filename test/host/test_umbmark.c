@@ -11,7 +11,7 @@
 #include "calib/umbmark.h"
 #include "testlib.h"
 
-#define PI 3.14159265358979323846
+#define PI      3.14159265358979323846
 #define SIDE_CM 100.0
 
 TEST(test_umbmark_return_error_in_the_start_frame)
@@ -31,8 +31,8 @@ TEST(test_umbmark_return_error_in_the_start_frame)
 
 /* A robot whose true geometry differs from the settings its odometry uses. */
 typedef struct {
-	double wheel_l, wheel_r, track;        /* true (mm) */
-	double set_l, set_r, set_track;        /* the odometry's (mm) */
+	double wheel_l, wheel_r, track; /* true (mm) */
+	double set_l, set_r, set_track; /* the odometry's (mm) */
 } robot_t;
 
 /* Moves the true pose by the wheels' true travels sl, sr (mm): an exact arc. */
@@ -56,7 +56,7 @@ static umb_error_t square(const robot_t *r, int left)
 {
 	umb_pose_t p = { 0.0, 0.0, 0.0 }, start = p, odo_end = { 0.0, 0.0, 0.0 };
 	for (int leg = 0; leg < 4; leg++) {
-		double odo_mm = SIDE_CM * 10.0;   /* what both wheels' counts say */
+		double odo_mm = SIDE_CM * 10.0; /* what both wheels' counts say */
 		move(&p, odo_mm * r->wheel_l / r->set_l, odo_mm * r->wheel_r / r->set_r, r->track);
 		/* each wheel's share of 90 deg */
 		double turn_mm = (left ? 1.0 : -1.0) * 0.5 * r->set_track * PI / 2.0;

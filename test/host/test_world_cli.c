@@ -42,10 +42,11 @@ TEST(test_world_cli_defaults)
 
 TEST(test_world_cli_every_option)
 {
-	CHECK_EQ(PARSE("--svg", "a.svg", "--csv", "a.csv", "--vcd", "a.vcd", "--seed", "18446744073709551615",
-	               "--timeout", "12.5", "--noise", "1.5", "--dropout", "0.25", "--dead", "0,4",
-	               "--stuck", "2", "--uart", "cmds.txt", "--uart-log", "log.txt", "--firmware",
-	               "fw.elf", "demo.world"), 0);
+	CHECK_EQ(PARSE("--svg", "a.svg", "--csv", "a.csv", "--vcd", "a.vcd", "--seed",
+	               "18446744073709551615", "--timeout", "12.5", "--noise", "1.5", "--dropout",
+	               "0.25", "--dead", "0,4", "--stuck", "2", "--uart", "cmds.txt", "--uart-log",
+	               "log.txt", "--firmware", "fw.elf", "demo.world"),
+	         0);
 	CHECK_MSG(err[0] == '\0', "%s", err);
 	CHECK(strcmp(o.svg, "a.svg") == 0);
 	CHECK(strcmp(o.csv, "a.csv") == 0);
@@ -63,7 +64,8 @@ TEST(test_world_cli_every_option)
 
 	/* The --opt=VALUE form, the world first, "--" before a world named like an option. */
 	CHECK_EQ(PARSE("w.world", "--seed=0", "--timeout=1e2", "--dead=1,2,3", "--dropout=1",
-	               "--noise=0", "--svg=-.svg"), 0);
+	               "--noise=0", "--svg=-.svg"),
+	         0);
 	CHECK(o.seed == 0);
 	CHECK_NEAR(o.timeout_s, 100, 0);
 	CHECK_EQ(o.dead_mask, 0x0E);
@@ -71,7 +73,7 @@ TEST(test_world_cli_every_option)
 	CHECK(strcmp(o.svg, "-.svg") == 0);
 	CHECK_EQ(PARSE("--seed", "3", "--", "--odd.world"), 0);
 	CHECK(strcmp(o.world, "--odd.world") == 0);
-	CHECK_EQ(PARSE("-"), 0);                      /* "-" is a name, not an option */
+	CHECK_EQ(PARSE("-"), 0); /* "-" is a name, not an option */
 	CHECK(strcmp(o.world, "-") == 0);
 	/* A single-dash value is a value (e.g. a file called -x.svg). */
 	CHECK_EQ(PARSE("--svg", "-x.svg", "w"), 0);
@@ -105,12 +107,24 @@ TEST(test_world_cli_help)
 	FILE *f = open_memstream(&text, &len);
 	world_cli_usage(f, "build/sim/robotsim");
 	fclose(f);
-	static const char *mention[] = { "usage: build/sim/robotsim [options] WORLD", "--svg FILE",
-	                                 "--csv FILE", "--vcd FILE", "--seed N", "--timeout S",
-	                                 "--noise CM", "--dropout P", "--dead I[,J...]",
-	                                 "--stuck I[,J...]", "--uart FILE", "--uart-log FILE",
-	                                 "--firmware ELF", "--help", "0 reached, 1 collision, 2 timeout, 3 bad input",
-	                                 "@when PREFIX text", "--uart-end", "--lifted" };
+	static const char *mention[] = { "usage: build/sim/robotsim [options] WORLD",
+		                             "--svg FILE",
+		                             "--csv FILE",
+		                             "--vcd FILE",
+		                             "--seed N",
+		                             "--timeout S",
+		                             "--noise CM",
+		                             "--dropout P",
+		                             "--dead I[,J...]",
+		                             "--stuck I[,J...]",
+		                             "--uart FILE",
+		                             "--uart-log FILE",
+		                             "--firmware ELF",
+		                             "--help",
+		                             "0 reached, 1 collision, 2 timeout, 3 bad input",
+		                             "@when PREFIX text",
+		                             "--uart-end",
+		                             "--lifted" };
 	for (size_t i = 0; i < sizeof mention / sizeof mention[0]; i++)
 		CHECK_MSG(text && strstr(text, mention[i]), "usage lacks \"%s\"", mention[i]);
 	free(text);
@@ -134,7 +148,8 @@ static const struct {
 	{ { "--svg", "a", "--svg", "b", "w" }, "--svg given twice" },
 	{ { "--seed", "-1", "w" }, "--seed: '-1' is not a whole number 0..18446744073709551615" },
 	{ { "--seed", "1.5", "w" }, "--seed: '1.5' is not a whole number" },
-	{ { "--seed", "18446744073709551616", "w" }, "--seed: '18446744073709551616' is not a whole number" },
+	{ { "--seed", "18446744073709551616", "w" },
+	  "--seed: '18446744073709551616' is not a whole number" },
 	{ { "--seed", " 1", "w" }, "--seed: ' 1' is not a whole number" },
 	{ { "--seed", "0x10", "w" }, "--seed: '0x10' is not a whole number" },
 	{ { "--timeout", "0", "w" }, "--timeout: 0 must be > 0 and <= 3600" },
@@ -147,7 +162,7 @@ static const struct {
 	{ { "--noise", "101", "w" }, "--noise: 101 is outside 0..100" },
 	{ { "--noise", "1,5", "w" }, "--noise: '1,5' is not a number" },
 	{ { "--dropout", "1.01", "w" }, "--dropout: 1.01 is outside 0..1" },
-	{ { "--dropout", "-0", "w" }, NULL },          /* -0 is 0: accepted */
+	{ { "--dropout", "-0", "w" }, NULL }, /* -0 is 0: accepted */
 	{ { "--dropout", "50%", "w" }, "--dropout: '50%' is not a number" },
 	{ { "--dead", "5", "w" }, "--dead: sensor 5 is outside 0..4" },
 	{ { "--dead", "12", "w" }, "--dead: sensor 12 is outside 0..4" },
@@ -189,7 +204,8 @@ TEST(test_world_cli_default_firmware)
 	             "build/sim/../avr/robot.elf") == 0);
 	CHECK(strcmp(world_cli_default_firmware("/opt/x/robotsim", buf, sizeof buf),
 	             "/opt/x/../avr/robot.elf") == 0);
-	CHECK(strcmp(world_cli_default_firmware("robotsim", buf, sizeof buf), "build/avr/robot.elf") == 0);
+	CHECK(strcmp(world_cli_default_firmware("robotsim", buf, sizeof buf), "build/avr/robot.elf") ==
+	      0);
 	CHECK(strcmp(world_cli_default_firmware(NULL, buf, sizeof buf), "build/avr/robot.elf") == 0);
 }
 
@@ -274,14 +290,14 @@ TEST(test_world_cli_desk_options)
 		CHECK_EQ(PARSE("--gdb", bad_ports[i], "w"), WORLD_EXIT_USAGE);
 		CHECK_MSG(strstr(err, "--gdb"), "%s", err);
 	}
-	CHECK_EQ(PARSE("--gdb", "w"), WORLD_EXIT_USAGE);   /* w taken as the port, no world */
-	CHECK_EQ(PARSE("--html", "w"), WORLD_EXIT_USAGE);  /* no world left */
+	CHECK_EQ(PARSE("--gdb", "w"), WORLD_EXIT_USAGE);  /* w taken as the port, no world */
+	CHECK_EQ(PARSE("--html", "w"), WORLD_EXIT_USAGE); /* no world left */
 }
 
 TEST(test_world_cli_infrared_options)
 {
 	CHECK_EQ(PARSE("w.world"), 0);
-	CHECK_EQ(o.ir, -1);                              /* by the firmware */
+	CHECK_EQ(o.ir, -1); /* by the firmware */
 	CHECK_EQ(o.ir_dead_mask | o.ir_stuck_mask, 0);
 	CHECK_EQ(PARSE("--ir", "off", "w.world"), 0);
 	CHECK_EQ(o.ir, 0);
@@ -290,12 +306,17 @@ TEST(test_world_cli_infrared_options)
 	CHECK_EQ(o.ir, 1);
 	CHECK_EQ(o.ir_dead_mask, 1);
 	CHECK_EQ(o.ir_stuck_mask, 2);
-	static const struct { const char *a[5]; const char *msg; } ir_bad[] = {
+	static const struct {
+		const char *a[5];
+		const char *msg;
+	} ir_bad[] = {
 		{ { "--ir", "yes", "w.world" }, "--ir: 'yes' is neither on nor off" },
 		{ { "--ir", "on", "--ir", "off", "w.world" }, "--ir given twice" },
 		{ { "--ir-dead", "3", "w.world" }, "--ir-dead: sensor 3 is outside 0..2" },
-		{ { "--ir-dead", "0", "--ir-stuck", "0", "w.world" }, "ranger 0 is both --ir-dead and --ir-stuck" },
-		{ { "--ir", "off", "--ir-stuck", "1", "w.world" }, "--ir-dead and --ir-stuck need the rangers (--ir off given)" },
+		{ { "--ir-dead", "0", "--ir-stuck", "0", "w.world" },
+		  "ranger 0 is both --ir-dead and --ir-stuck" },
+		{ { "--ir", "off", "--ir-stuck", "1", "w.world" },
+		  "--ir-dead and --ir-stuck need the rangers (--ir off given)" },
 	};
 	for (size_t i = 0; i < sizeof ir_bad / sizeof ir_bad[0]; i++) {
 		const char *const *a = ir_bad[i].a;
@@ -335,14 +356,15 @@ static int load_script(world_uart_script_t *sc, const char *text, size_t len)
 TEST(test_world_cli_uart_script_lines_and_times)
 {
 	world_uart_script_t sc;
-	static const char text[] = "pose 1 2 3\r\ngoal 5 5\n\nst\rop \x01\xff\n@0.5 go\n@2 \n@2 stop\n@3.25";
+	static const char text[] =
+			"pose 1 2 3\r\ngoal 5 5\n\nst\rop \x01\xff\n@0.5 go\n@2 \n@2 stop\n@3.25";
 	CHECK_EQ(load_script(&sc, text, sizeof text - 1), 0);
 	CHECK_EQ(sc.n, 8);
 	if (sc.n == 8) {
 		CHECK(strcmp(sc.lines[0].text, "pose 1 2 3") == 0 && sc.lines[0].at_s < 0);
 		CHECK(strcmp(sc.lines[1].text, "goal 5 5") == 0);
 		CHECK(sc.lines[2].len == 0);
-		CHECK(strcmp(sc.lines[3].text, "st\rop \x01\xff") == 0);   /* kept as written */
+		CHECK(strcmp(sc.lines[3].text, "st\rop \x01\xff") == 0); /* kept as written */
 		CHECK(strcmp(sc.lines[4].text, "go") == 0 && sc.lines[4].at_s == 0.5);
 		CHECK(sc.lines[5].len == 0 && sc.lines[5].at_s == 2.0);
 		CHECK(strcmp(sc.lines[6].text, "stop") == 0 && sc.lines[6].at_s == 2.0);
@@ -361,9 +383,10 @@ TEST(test_world_cli_uart_script_lines_and_times)
 TEST(test_world_cli_uart_script_waits)
 {
 	world_uart_script_t sc;
-	static const char text[] = "stop\n@1 status\n@+0.5 pose 0 0 0\n@when ev=reached goal 100 0 1\n"
-	                           "@+0 go\n@when ev=reached\n@when \"ok status\"\n@when \"ok get\" get track\n"
-	                           "@+2\n@4 go\n";
+	static const char text[] =
+			"stop\n@1 status\n@+0.5 pose 0 0 0\n@when ev=reached goal 100 0 1\n"
+			"@+0 go\n@when ev=reached\n@when \"ok status\"\n@when \"ok get\" get track\n"
+			"@+2\n@4 go\n";
 	CHECK_EQ(load_script(&sc, text, sizeof text - 1), 0);
 	CHECK_MSG(err[0] == '\0', "%s", err);
 	CHECK_EQ(sc.n, 10);
@@ -371,12 +394,15 @@ TEST(test_world_cli_uart_script_waits)
 		const world_uart_line_t *l = sc.lines;
 		CHECK(l[0].when == WORLD_UART_AT && l[0].at_s < 0 && !l[0].wait_only);
 		CHECK(l[1].when == WORLD_UART_AT && l[1].at_s == 1.0 && strcmp(l[1].text, "status") == 0);
-		CHECK(l[2].when == WORLD_UART_AFTER && l[2].at_s == 0.5 && strcmp(l[2].text, "pose 0 0 0") == 0);
+		CHECK(l[2].when == WORLD_UART_AFTER && l[2].at_s == 0.5 &&
+		      strcmp(l[2].text, "pose 0 0 0") == 0);
 		CHECK(l[3].when == WORLD_UART_WHEN && strcmp(l[3].awaits, "ev=reached") == 0 &&
 		      strcmp(l[3].text, "goal 100 0 1") == 0 && !l[3].wait_only);
 		CHECK(l[4].when == WORLD_UART_AFTER && l[4].at_s == 0.0 && strcmp(l[4].text, "go") == 0);
-		CHECK(l[5].when == WORLD_UART_WHEN && strcmp(l[5].awaits, "ev=reached") == 0 && l[5].wait_only);
-		CHECK(l[6].when == WORLD_UART_WHEN && strcmp(l[6].awaits, "ok status") == 0 && l[6].wait_only);
+		CHECK(l[5].when == WORLD_UART_WHEN && strcmp(l[5].awaits, "ev=reached") == 0 &&
+		      l[5].wait_only);
+		CHECK(l[6].when == WORLD_UART_WHEN && strcmp(l[6].awaits, "ok status") == 0 &&
+		      l[6].wait_only);
 		CHECK(strcmp(l[7].awaits, "ok get") == 0 && strcmp(l[7].text, "get track") == 0);
 		CHECK(l[8].when == WORLD_UART_AFTER && l[8].at_s == 2.0 && l[8].wait_only);
 		CHECK(l[9].when == WORLD_UART_AT && l[9].at_s == 4.0 && !l[9].wait_only);
@@ -434,7 +460,7 @@ TEST(test_world_cli_uart_script_refusals)
 	static const struct {
 		const char *text;
 		size_t len;
-		const char *want;   /* after "PATH" */
+		const char *want; /* after "PATH" */
 	} refused[] = {
 		{ "go\nst\0op\n", 9, ":2: NUL byte" },
 		{ "@1 go\nstop\n", 11, ":2: untimed line after a timed one" },
@@ -499,12 +525,13 @@ TEST(test_world_cli_world_checked_against_the_link)
 	settings_init(&settings, &nav);
 	cmd_init(&c, &rest_hooks);
 	char reply[CMD_REPLY_MAX], line[64];
-	const double tols[] = { LINK_GOAL_TOL_MIN_CM, LINK_GOAL_TOL_MAX_CM,
-	                        LINK_GOAL_TOL_MIN_CM - 0.1, LINK_GOAL_TOL_MAX_CM + 0.1 };
+	const double tols[] = { LINK_GOAL_TOL_MIN_CM, LINK_GOAL_TOL_MAX_CM, LINK_GOAL_TOL_MIN_CM - 0.1,
+		                    LINK_GOAL_TOL_MAX_CM + 0.1 };
 	for (int i = 0; i < 4; i++) {
 		snprintf(line, sizeof line, "goal %d 0 %.1f", LINK_COORD_MAX_CM, tols[i]);
 		cmd_execute(&c, line, reply, sizeof reply);
-		CHECK_MSG(strncmp(reply, i < 2 ? "ok goal" : "err out-of-range", 7) == 0, "%s -> %s", line, reply);
+		CHECK_MSG(strncmp(reply, i < 2 ? "ok goal" : "err out-of-range", 7) == 0, "%s -> %s", line,
+		          reply);
 	}
 	snprintf(line, sizeof line, "goal %.1f 0", LINK_COORD_MAX_CM + 0.1);
 	cmd_execute(&c, line, reply, sizeof reply);
@@ -519,7 +546,8 @@ TEST(test_world_cli_physics_options)
 	CHECK_NEAR(o.temp_c, 20.0, 0);
 	CHECK_EQ(o.robot_info, 0);
 	CHECK_EQ(PARSE("--profile", "ideal", "--robot-seed", "18446744073709551615", "--temp=-12.5",
-	               "--robot-info", "w.world"), 0);
+	               "--robot-info", "w.world"),
+	         0);
 	CHECK_EQ(o.profile, WORLD_PROFILE_IDEAL);
 	CHECK(o.robot_seed == UINT64_MAX);
 	CHECK_NEAR(o.temp_c, -12.5, 0);
@@ -540,6 +568,7 @@ TEST(test_world_cli_physics_options)
 	};
 	for (size_t i = 0; i < sizeof refused / sizeof refused[0]; i++) {
 		CHECK_EQ(PARSE(refused[i].a, refused[i].b, "w.world"), WORLD_EXIT_USAGE);
-		CHECK_MSG(strncmp(err, refused[i].want, strlen(refused[i].want)) == 0, "got \"%s\", want \"%s\"", err, refused[i].want);
+		CHECK_MSG(strncmp(err, refused[i].want, strlen(refused[i].want)) == 0,
+		          "got \"%s\", want \"%s\"", err, refused[i].want);
 	}
 }

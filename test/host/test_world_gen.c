@@ -59,7 +59,9 @@ TEST(test_world_gen_is_reproducible)
 		CHECK_MSG(same_world(&a, &b), "level %d differs between two calls", level);
 		CHECK(world_generate(&b, 12346, level, err, sizeof err) == 0);
 		CHECK_MSG(!same_world(&a, &b), "level %d: seeds 12345 and 12346 give one world", level);
-		CHECK(strcmp(a.name, level == 1 ? "gen-L1-s12345" : level == 2 ? "gen-L2-s12345" : "gen-L3-s12345") == 0);
+		CHECK(strcmp(a.name, level == 1   ? "gen-L1-s12345"
+		                     : level == 2 ? "gen-L2-s12345"
+		                                  : "gen-L3-s12345") == 0);
 	}
 	CHECK(world_generate(&a, 5, 1, err, sizeof err) == 0);
 	CHECK(world_generate(&b, 5, 2, err, sizeof err) == 0);
@@ -73,10 +75,12 @@ TEST(test_world_gen_is_reproducible)
 	CHECK(f && world_write(f, &a, NULL) == 0);
 	if (f)
 		fclose(f);
-	const char *pinned = "start 31.1 254.4 -20\ngoal 359.9 197.8 10\nbox 159.6 211.7 209 254.4\n"
-	                     "circle 287.2 223.2 15.9\ncircle 80.5 95.7 17.2\nbox 231.1 23.8 253.7 65.2\n"
-	                     "circle 358.9 81.2 19.1\n";
-	CHECK_MSG(text && strcmp(text, pinned) == 0, "world (seed 1, level 2) changed:\n%s", text ? text : "");
+	const char *pinned =
+			"start 31.1 254.4 -20\ngoal 359.9 197.8 10\nbox 159.6 211.7 209 254.4\n"
+			"circle 287.2 223.2 15.9\ncircle 80.5 95.7 17.2\nbox 231.1 23.8 253.7 65.2\n"
+			"circle 358.9 81.2 19.1\n";
+	CHECK_MSG(text && strcmp(text, pinned) == 0, "world (seed 1, level 2) changed:\n%s",
+	          text ? text : "");
 	free(text);
 }
 
@@ -94,7 +98,8 @@ TEST(test_world_gen_worlds_are_feasible_and_graded)
 				continue;
 			CHECK_MSG(world_check(&a, err, sizeof err) == 0, "%s", err);
 			CHECK(world_clearance(&a, a.x, a.y, a.body_r, NULL) >= WORLD_GEN_START_CLEAR_CM - 1e-9);
-			CHECK(world_clearance(&a, a.goal_x, a.goal_y, a.body_r, NULL) >= WORLD_GEN_START_CLEAR_CM - 1e-9);
+			CHECK(world_clearance(&a, a.goal_x, a.goal_y, a.body_r, NULL) >=
+			      WORLD_GEN_START_CLEAR_CM - 1e-9);
 			path_result_t p;
 			CHECK_EQ(path_shortest(&a, &p), PATH_OK);
 			double straight = hypot(a.goal_x - a.x, a.goal_y - a.y);
@@ -106,15 +111,16 @@ TEST(test_world_gen_worlds_are_feasible_and_graded)
 			CHECK(world_copy(one, &a) == 0);
 			one->n_obstacles = 1;
 			CHECK_EQ(path_shortest(one, &q), PATH_OK);
-			CHECK_MSG(q.length_cm > straight + 1e-6, "level %d seed %d: first obstacle off the line", level, s);
+			CHECK_MSG(q.length_cm > straight + 1e-6,
+			          "level %d seed %d: first obstacle off the line", level, s);
 			path_free(&q);
 			mean_n[level] += (double)a.n_obstacles / seeds;
 			for (int i = 0; i < a.n_obstacles; i++)
 				kinds[a.obs[i].kind]++;
 		}
 		printf("  level %d: %.1f obstacles on average (%d circles, %d boxes, %d walls), "
-		       "shortest / straight %.3f\n", level, mean_n[level], kinds[0], kinds[1], kinds[2],
-		       mean_ratio[level]);
+		       "shortest / straight %.3f\n",
+		       level, mean_n[level], kinds[0], kinds[1], kinds[2], mean_ratio[level]);
 		if (level == 1)
 			CHECK(kinds[1] == 0 && kinds[2] == 0);
 		if (level == 2)
@@ -176,7 +182,8 @@ TEST(test_world_gen_files_read_back_identically)
 		CHECK_MSG(world_parse(&b, a.name, text, len, err, sizeof err) == 0, "%s", err);
 		for (int i = 0; i < b.n_obstacles; i++)
 			b.obs[i].line = 0;
-		CHECK_MSG(same_world(&a, &b), "level %d: the file does not read back the same world", level);
+		CHECK_MSG(same_world(&a, &b), "level %d: the file does not read back the same world",
+		          level);
 		free(text);
 	}
 }
@@ -201,7 +208,8 @@ TEST(test_world_gen_fields_of_any_size)
 		CHECK_EQ(a.n_obstacles, n);
 		double half = 0.5 * round(100.0 * sqrt((double)n)), bb[4];
 		world_bounds(&a, bb);
-		CHECK(bb[0] >= -half - 1e-9 && bb[1] >= -half - 1e-9 && bb[2] <= half + 1e-9 && bb[3] <= half + 1e-9);
+		CHECK(bb[0] >= -half - 1e-9 && bb[1] >= -half - 1e-9 && bb[2] <= half + 1e-9 &&
+		      bb[3] <= half + 1e-9);
 		CHECK_NEAR(a.y, 0, 0);
 		CHECK_NEAR(a.goal_x, -a.x, 1e-9);
 		CHECK(world_clearance(&a, a.x, a.y, a.body_r, NULL) >= WORLD_GEN_START_CLEAR_CM - 1e-9);
@@ -234,27 +242,34 @@ TEST(test_world_gen_level_9_movers)
 	char err[WORLD_ERR_MAX];
 	int count[6] = { 0 };
 	for (uint64_t seed = 1; seed <= 30; seed++) {
-		CHECK_MSG(world_generate(&a, seed, WORLD_GEN_LEVEL_MOVERS, err, sizeof err) == 0, "%s", err);
+		CHECK_MSG(world_generate(&a, seed, WORLD_GEN_LEVEL_MOVERS, err, sizeof err) == 0, "%s",
+		          err);
 		CHECK(world_check(&a, err, sizeof err) == 0);
 		CHECK_MSG(a.n_movers >= 1 && a.n_movers <= 5, "seed %d: %d movers", (int)seed, a.n_movers);
 		count[a.n_movers < 0 || a.n_movers > 5 ? 0 : a.n_movers]++;
 		geom_vec_t s = geom_v(a.x, a.y), g = geom_v(a.goal_x, a.goal_y);
 		for (int k = 0; k < a.n_movers; k++) {
 			const world_mover_t *m = &a.movers[k];
-			CHECK(m->r >= 8 && m->r <= 20 && m->speed >= 20 && m->speed <= 100 && m->n >= 2 && m->n <= 3);
+			CHECK(m->r >= 8 && m->r <= 20 && m->speed >= 20 && m->speed <= 100 && m->n >= 2 &&
+			      m->n <= 3);
 			CHECK(m->bb[0] >= 0 && m->bb[1] >= 0 && m->bb[2] <= 500 && m->bb[3] <= 400);
 			int crosses = 0;
 			for (int j = 0; j + 1 < m->n; j++) {
 				crosses |= geom_segs_intersect(m->p[j], m->p[j + 1], s, g);
-				CHECK(geom_point_seg_dist(s, m->p[j], m->p[j + 1], NULL) >= a.body_r + m->r + 30.0 - 1e-9);
-				CHECK(geom_point_seg_dist(g, m->p[j], m->p[j + 1], NULL) >= a.body_r + m->r + 15.0 - 1e-9);
+				CHECK(geom_point_seg_dist(s, m->p[j], m->p[j + 1], NULL) >=
+				      a.body_r + m->r + 30.0 - 1e-9);
+				CHECK(geom_point_seg_dist(g, m->p[j], m->p[j + 1], NULL) >=
+				      a.body_r + m->r + 15.0 - 1e-9);
 				for (int i = 0; i < a.n_obstacles; i++) {
 					const world_obstacle_t *o = &a.obs[i];
 					double d = o->kind == WORLD_CIRCLE
-					           ? geom_point_seg_dist(geom_v(o->cx, o->cy), m->p[j], m->p[j + 1], NULL) - o->r
-					           : geom_seg_poly_dist(m->p[j], m->p[j + 1], o->v, o->n);
-					CHECK_MSG(d >= m->r + 2.0 - 1e-9, "seed %d: mover %d walks %.1f cm from obstacle %d",
-					          (int)seed, k, d, i);
+					                   ? geom_point_seg_dist(geom_v(o->cx, o->cy), m->p[j],
+					                                         m->p[j + 1], NULL) -
+					                             o->r
+					                   : geom_seg_poly_dist(m->p[j], m->p[j + 1], o->v, o->n);
+					CHECK_MSG(d >= m->r + 2.0 - 1e-9,
+					          "seed %d: mover %d walks %.1f cm from obstacle %d", (int)seed, k, d,
+					          i);
 				}
 			}
 			if (k == 0)
@@ -268,10 +283,12 @@ TEST(test_world_gen_level_9_movers)
 		free(text);
 		CHECK_EQ(b.n_movers, a.n_movers);
 		for (int k = 0; k < a.n_movers && k < b.n_movers; k++)
-			CHECK(b.movers[k].speed == a.movers[k].speed && b.movers[k].p[0].x == a.movers[k].p[0].x &&
+			CHECK(b.movers[k].speed == a.movers[k].speed &&
+			      b.movers[k].p[0].x == a.movers[k].p[0].x &&
 			      b.movers[k].p[b.movers[k].n - 1].y == a.movers[k].p[a.movers[k].n - 1].y);
 	}
-	printf("  30 worlds: %d, %d, %d, %d, %d with 1..5 movers\n", count[1], count[2], count[3], count[4], count[5]);
+	printf("  30 worlds: %d, %d, %d, %d, %d with 1..5 movers\n", count[1], count[2], count[3],
+	       count[4], count[5]);
 	CHECK(count[1] > 0 && count[5] > 0);
 	/* The level next to it does not exist (yet). */
 	CHECK(world_generate(&a, 1, WORLD_GEN_LEVEL_MOVERS + 1, err, sizeof err) == -1);

@@ -29,16 +29,16 @@ static double range0(double dir_deg)
 TEST(test_world_geom_circle_ranges)
 {
 	empty();
-	CHECK_NEAR(range0(0), -1, 0);                    /* nothing at all */
+	CHECK_NEAR(range0(0), -1, 0); /* nothing at all */
 	world_add_circle(&w, 100, 0, 10);
 	geom_vec_t hit;
 	double r;
 	CHECK(world_sonar_range(&w, 0, 0, 0, 15, 400, &r, &hit));
-	CHECK_NEAR(r, 90, 1e-12);                        /* on the axis */
+	CHECK_NEAR(r, 90, 1e-12); /* on the axis */
 	CHECK_NEAR(hit.x, 90, 1e-12);
 	CHECK_NEAR(hit.y, 0, 1e-12);
-	CHECK_NEAR(range0(180), -1, 0);                  /* behind the sensor */
-	CHECK_NEAR(range0(90), -1, 0);                   /* beside it */
+	CHECK_NEAR(range0(180), -1, 0); /* behind the sensor */
+	CHECK_NEAR(range0(90), -1, 0);  /* beside it */
 	/* Its nearest point at exactly the cone's edge: the centre's bearing is 15°. */
 	CHECK_NEAR(range0(15), 90, 1e-9);
 	CHECK_NEAR(range0(-15), 90, 1e-9);
@@ -53,10 +53,10 @@ TEST(test_world_geom_circle_ranges)
 	CHECK_NEAR(range0(-21), -1, 0);
 
 	empty();
-	world_add_circle(&w, 405, 0, 10);                /* nearest point 395 cm: an echo */
+	world_add_circle(&w, 405, 0, 10); /* nearest point 395 cm: an echo */
 	CHECK_NEAR(range0(0), 395, 1e-9);
 	empty();
-	world_add_circle(&w, 420, 0, 10);                /* 410 cm: beyond the range */
+	world_add_circle(&w, 420, 0, 10); /* 410 cm: beyond the range */
 	CHECK_NEAR(range0(0), -1, 0);
 	CHECK(world_sonar_range(&w, 0, 0, 0, 15, 500, &r, NULL) && fabs(r - 410) < 1e-9);
 	/* Sensor inside the obstacle: range 0. */
@@ -67,7 +67,7 @@ TEST(test_world_geom_box_and_wall_ranges)
 {
 	empty();
 	world_add_box(&w, 100, -10, 120, 10);
-	CHECK_NEAR(range0(0), 100, 1e-12);               /* face on the axis */
+	CHECK_NEAR(range0(0), 100, 1e-12); /* face on the axis */
 	CHECK_NEAR(range0(180), -1, 0);
 	/* A box whose corner sits exactly on the 15° edge ray. */
 	empty();
@@ -87,7 +87,7 @@ TEST(test_world_geom_box_and_wall_ranges)
 	empty();
 	world_add_box(&w, 50, -200, 60, 200);
 	CHECK_NEAR(range0(0), 50, 1e-12);
-	CHECK_NEAR(range0(14), 50, 1e-9);                /* the axis ray is no longer normal */
+	CHECK_NEAR(range0(14), 50, 1e-9); /* the axis ray is no longer normal */
 	CHECK_NEAR(range0(30), 50 / cos(15 * GEOM_DEG), 1e-9);
 	CHECK_NEAR(range0(120), -1, 0);
 
@@ -104,7 +104,7 @@ TEST(test_world_geom_box_and_wall_ranges)
 	empty();
 	world_add_wall(&w, 25, -125, 125, -25, 2);
 	CHECK_NEAR(range0(-45), 150 / sqrt(2) - 1, 1e-9);
-	CHECK_NEAR(range0(-30), 150 / sqrt(2) - 1, 1e-9);  /* -45° is the cone's edge */
+	CHECK_NEAR(range0(-30), 150 / sqrt(2) - 1, 1e-9); /* -45° is the cone's edge */
 	/* Looking along 0°, the face's normal is outside the cone: the nearest point is where
 	 * the -15° edge ray meets the face x - y = 150 - sqrt 2. */
 	double t = (150 - sqrt(2)) / (cos(15 * GEOM_DEG) + sin(15 * GEOM_DEG));
@@ -129,11 +129,13 @@ TEST(test_world_geom_sector_matches_dense_rays)
 				world_add_circle(&w, x, y, world_rng_uniform(&rng, 2, 40));
 				break;
 			case 1:
-				world_add_box(&w, x, y, x + world_rng_uniform(&rng, 2, 80), y + world_rng_uniform(&rng, 2, 80));
+				world_add_box(&w, x, y, x + world_rng_uniform(&rng, 2, 80),
+				              y + world_rng_uniform(&rng, 2, 80));
 				break;
 			default:
 				world_add_wall(&w, x, y, x + world_rng_uniform(&rng, -100, 100),
-				               y + world_rng_uniform(&rng, -100, 100), world_rng_uniform(&rng, 1, 6));
+				               y + world_rng_uniform(&rng, -100, 100),
+				               world_rng_uniform(&rng, 1, 6));
 				break;
 			}
 		}
@@ -151,11 +153,13 @@ TEST(test_world_geom_sector_matches_dense_rays)
 		}
 		trials++;
 		if (!has) {
-			CHECK_MSG(!isfinite(best), "trial %d: rays hit at %.3f but the cone has no echo", k, best);
+			CHECK_MSG(!isfinite(best), "trial %d: rays hit at %.3f but the cone has no echo", k,
+			          best);
 			continue;
 		}
 		echoes++;
-		CHECK_MSG(exact <= best + 1e-9, "trial %d: exact %.6f beyond a ray hit %.6f", k, exact, best);
+		CHECK_MSG(exact <= best + 1e-9, "trial %d: exact %.6f beyond a ray hit %.6f", k, exact,
+		          best);
 		/* Dense rays can miss the in-cone nearest point only by ~ best·(0.005°)²/... tiny,
 		 * or by passing a corner between two rays: well under 0.1 cm here. */
 		if (isfinite(best))
@@ -181,7 +185,7 @@ TEST(test_world_geom_ray_hits)
 	CHECK_NEAR(d, 40, 1e-12);
 	CHECK_NEAR(p.x, -40, 1e-12);
 	CHECK(!world_ray_hit(&w, 0, 0, 90, 400, &d, &p));
-	CHECK(!world_ray_hit(&w, 0, 0, 0, 80, &d, &p));     /* beyond max */
+	CHECK(!world_ray_hit(&w, 0, 0, 0, 80, &d, &p)); /* beyond max */
 	/* Tangent ray grazing the circle's top at (100, 10). */
 	CHECK(world_ray_hit(&w, 0, 10, 0, 400, &d, NULL));
 	CHECK_NEAR(d, 100, 1e-6);
@@ -201,7 +205,7 @@ TEST(test_world_geom_clearance_and_collision)
 	CHECK_NEAR(world_clearance(&w, 0, 0, 10, &who), 5, 1e-12);
 	CHECK_EQ(who, 0);
 	CHECK(!world_collides(&w, 0, 0, 10));
-	CHECK_NEAR(world_clearance(&w, 5, 0, 10, NULL), 0, 1e-12);   /* touching */
+	CHECK_NEAR(world_clearance(&w, 5, 0, 10, NULL), 0, 1e-12); /* touching */
 	CHECK(!world_collides(&w, 5, 0, 10));
 	CHECK_NEAR(world_clearance(&w, 10, 0, 10, NULL), -5, 1e-12);
 	CHECK(world_collides(&w, 10, 0, 10));
@@ -217,7 +221,7 @@ TEST(test_world_geom_clearance_and_collision)
 	empty();
 	world_add_wall(&w, 20, -50, 20, 50, 4);
 	CHECK_NEAR(world_clearance(&w, 0, 0, 10, NULL), 8, 1e-12);
-	CHECK_NEAR(world_clearance(&w, 20, 60, 10, NULL), 0, 1e-12);  /* end face */
+	CHECK_NEAR(world_clearance(&w, 20, 60, 10, NULL), 0, 1e-12); /* end face */
 	CHECK_NEAR(world_obstacle_sdist(&w.obs[0], 20, 0), -2, 1e-12);
 
 	/* The nearest of several. */
@@ -239,7 +243,7 @@ TEST(test_world_geom_obstacle_distance)
 	CHECK_NEAR(world_obstacle_distance(&w.obs[2], &w.obs[0]), hypot(20, 20) - 10, 1e-12);
 	CHECK_NEAR(world_obstacle_distance(&w.obs[0], &w.obs[3]), 19, 1e-12);
 	CHECK_NEAR(world_obstacle_distance(&w.obs[2], &w.obs[3]), 49, 1e-12);
-	CHECK_NEAR(world_obstacle_distance(&w.obs[2], &w.obs[4]), 0, 0);   /* overlapping */
+	CHECK_NEAR(world_obstacle_distance(&w.obs[2], &w.obs[4]), 0, 0); /* overlapping */
 }
 
 TEST(test_world_geom_sonar_poses_and_ranges)
@@ -249,7 +253,7 @@ TEST(test_world_geom_sonar_poses_and_ranges)
 	CHECK_NEAR(sx, 0, 1e-12);
 	CHECK_NEAR(sy, 10, 1e-12);
 	CHECK_NEAR(dir, 90, 0);
-	world_sonar_pose(5, 5, 0, 0, 10, &sx, &sy, &dir);   /* rightmost: -60° */
+	world_sonar_pose(5, 5, 0, 0, 10, &sx, &sy, &dir); /* rightmost: -60° */
 	CHECK_NEAR(sx, 5 + 10 * cos(60 * GEOM_DEG), 1e-12);
 	CHECK_NEAR(sy, 5 - 10 * sin(60 * GEOM_DEG), 1e-12);
 	CHECK_NEAR(dir, -60, 0);
@@ -268,7 +272,7 @@ TEST(test_world_geom_sonar_poses_and_ranges)
 	/* Sensor 3 at 30°: its cone spans 15..45°, the wall's normal (0°) is outside, the
 	 * nearest point is on the 15° edge ray: (99 - 10 cos 30°) / cos 15°. */
 	CHECK_NEAR(r[3], (99 - 10 * cos(30 * GEOM_DEG)) / cos(15 * GEOM_DEG), 1e-9);
-	CHECK_NEAR(r[1], r[3], 1e-9);                     /* symmetry */
+	CHECK_NEAR(r[1], r[3], 1e-9); /* symmetry */
 	CHECK_NEAR(r[4], (99 - 10 * cos(60 * GEOM_DEG)) / cos(45 * GEOM_DEG), 1e-9);
 	CHECK_NEAR(r[0], r[4], 1e-9);
 	/* Facing away: no echo, NAN. */

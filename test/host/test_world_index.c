@@ -25,7 +25,8 @@ static void mixed_world(int n, uint64_t seed)
 		if (k < 7)
 			world_add_circle(&w, x, y, world_rng_uniform(&r, 1, 30));
 		else if (k < 13)
-			world_add_box(&w, x, y, x + world_rng_uniform(&r, 1, 80), y + world_rng_uniform(&r, 1, 80));
+			world_add_box(&w, x, y, x + world_rng_uniform(&r, 1, 80),
+			              y + world_rng_uniform(&r, 1, 80));
 		else if (k < 18)
 			world_add_wall(&w, x, y, x + world_rng_uniform(&r, -100, 100),
 			               y + world_rng_uniform(&r, -100, 100), world_rng_uniform(&r, 1, 5));
@@ -57,14 +58,17 @@ static world_region_t random_region(world_rng_t *r, double side, int kind)
 	double x = world_rng_uniform(r, -100, side + 100), y = world_rng_uniform(r, -100, side + 100);
 	switch (kind) {
 	case 0:
-		return world_region_box(x, y, x + world_rng_uniform(r, 0, 300), y - world_rng_uniform(r, 0, 300));
+		return world_region_box(x, y, x + world_rng_uniform(r, 0, 300),
+		                        y - world_rng_uniform(r, 0, 300));
 	case 1:
 		return world_region_around(x, y, world_rng_uniform(r, 0, 400));
 	case 2:
-		return world_region_segment(geom_v(x, y), geom_v(world_rng_uniform(r, 0, side),
-		                            world_rng_uniform(r, 0, side)), world_rng_uniform(r, 0, 20));
+		return world_region_segment(
+				geom_v(x, y), geom_v(world_rng_uniform(r, 0, side), world_rng_uniform(r, 0, side)),
+				world_rng_uniform(r, 0, 20));
 	case 3:
-		return world_region_ray(geom_v(x, y), world_rng_uniform(r, -4, 4), world_rng_uniform(r, 0, 500), 0);
+		return world_region_ray(geom_v(x, y), world_rng_uniform(r, -4, 4),
+		                        world_rng_uniform(r, 0, 500), 0);
 	default:
 		return world_region_sector(geom_v(x, y), world_rng_uniform(r, -7, 7),
 		                           world_rng_uniform(r, 0, 1.5), world_rng_uniform(r, 0, 400));
@@ -154,7 +158,7 @@ TEST(test_world_index_regions)
 	/* A sector's box holds the apex, both edge ends and the arc's extreme points. */
 	world_region_t s = world_region_sector(geom_v(10, 20), 0.0, 15 * GEOM_DEG, 100);
 	CHECK_NEAR(s.box[0], 10, 1e-12);
-	CHECK_NEAR(s.box[2], 110, 1e-12);            /* the arc crosses +x */
+	CHECK_NEAR(s.box[2], 110, 1e-12); /* the arc crosses +x */
 	CHECK_NEAR(s.box[3], 20 + 100 * sin(15 * GEOM_DEG), 1e-9);
 	CHECK_NEAR(s.box[1], 20 - 100 * sin(15 * GEOM_DEG), 1e-9);
 	s = world_region_sector(geom_v(0, 0), 0.5 * GEOM_PI, 0.1, 50);
@@ -165,7 +169,7 @@ TEST(test_world_index_regions)
 	double off[4] = { 80, 0, 90, 10 }, on[4] = { 45, 45, 46, 46 }, near[4] = { 52, 40, 60, 50 };
 	CHECK(!world_region_meets(&d, off));
 	CHECK(world_region_meets(&d, on));
-	CHECK(world_region_meets(&d, near));    /* within the growth of 1 cm: (51, 49) */
+	CHECK(world_region_meets(&d, near)); /* within the growth of 1 cm: (51, 49) */
 	double bb[4];
 	world_free(&w);
 	world_init(&w, "e");
@@ -196,8 +200,9 @@ static int scan_sonar(double sx, double sy, double dir, double half, double max,
 	for (int i = 0; i < w.n_obstacles; i++) {
 		const world_obstacle_t *o = &w.obs[i];
 		double d;
-		int found = o->kind == WORLD_CIRCLE ? geom_sector_circle(&s, geom_v(o->cx, o->cy), o->r, &d, NULL)
-		                                    : geom_sector_poly(&s, o->v, o->n, &d, NULL);
+		int found = o->kind == WORLD_CIRCLE
+		                    ? geom_sector_circle(&s, geom_v(o->cx, o->cy), o->r, &d, NULL)
+		                    : geom_sector_poly(&s, o->v, o->n, &d, NULL);
 		if (found && d < best)
 			best = d;
 	}
@@ -212,8 +217,9 @@ static int scan_ray(double sx, double sy, double dir, double max, double *dist)
 	for (int i = 0; i < w.n_obstacles; i++) {
 		const world_obstacle_t *ob = &w.obs[i];
 		double t;
-		int found = ob->kind == WORLD_CIRCLE ? geom_ray_circle(o, u, geom_v(ob->cx, ob->cy), ob->r, &t)
-		                                     : geom_ray_poly(o, u, ob->v, ob->n, &t);
+		int found = ob->kind == WORLD_CIRCLE
+		                    ? geom_ray_circle(o, u, geom_v(ob->cx, ob->cy), ob->r, &t)
+		                    : geom_ray_poly(o, u, ob->v, ob->n, &t);
 		if (found && t < best)
 			best = t;
 	}
@@ -239,23 +245,27 @@ TEST(test_world_queries_equal_a_scan_of_every_obstacle)
 			double c = world_clearance(&w, x, y, 10, &who), c2 = scan_clearance(x, y, 10, &who2);
 			if (!(c == c2 && who == who2)) {
 				bad++;
-				testlib_fail(__FILE__, __LINE__, "clearance at (%g, %g): %.9g (obstacle %d), scan %.9g (%d)",
-				             x, y, c, who, c2, who2);
+				testlib_fail(__FILE__, __LINE__,
+				             "clearance at (%g, %g): %.9g (obstacle %d), scan %.9g (%d)", x, y, c,
+				             who, c2, who2);
 			}
 			double dir = world_rng_uniform(&r, -180, 180), half = world_rng_uniform(&r, 1, 40);
 			double max = q % 7 == 0 ? INFINITY : world_rng_uniform(&r, 0, 500), a = NAN, b;
-			int f = world_sonar_range(&w, x, y, dir, half, max, &a, NULL), f2 = scan_sonar(x, y, dir, half, max, &b);
+			int f = world_sonar_range(&w, x, y, dir, half, max, &a, NULL),
+				f2 = scan_sonar(x, y, dir, half, max, &b);
 			if (f != f2 || (f && a != b)) {
 				bad++;
-				testlib_fail(__FILE__, __LINE__, "sonar at (%g, %g) dir %g half %g max %g: %d %.9g, scan %d %.9g",
-				             x, y, dir, half, max, f, a, f2, b);
+				testlib_fail(__FILE__, __LINE__,
+				             "sonar at (%g, %g) dir %g half %g max %g: %d %.9g, scan %d %.9g", x, y,
+				             dir, half, max, f, a, f2, b);
 			}
 			f = world_ray_hit(&w, x, y, dir, max, &a, NULL);
 			f2 = scan_ray(x, y, dir, max, &b);
 			if (f != f2 || (f && a != b)) {
 				bad++;
-				testlib_fail(__FILE__, __LINE__, "ray at (%g, %g) dir %g max %g: %d %.9g, scan %d %.9g", x, y,
-				             dir, max, f, a, f2, b);
+				testlib_fail(__FILE__, __LINE__,
+				             "ray at (%g, %g) dir %g max %g: %d %.9g, scan %d %.9g", x, y, dir, max,
+				             f, a, f2, b);
 			}
 		}
 	}

@@ -17,16 +17,15 @@
 static world_t w;
 static char err[WORLD_ERR_MAX];
 
-static const char *good_yaml =
-	"# a map\n"
-	"---\n"
-	"image: 'room.pgm'   # quoted\n"
-	"resolution: 0.05\r\n"
-	"origin: [ -1.5, 2, 0.0 ]\n"
-	"negate: 0\n"
-	"occupied_thresh: 0.65\n"
-	"free_thresh: 0.196\n"
-	"mode: trinary\n";
+static const char *good_yaml = "# a map\n"
+							   "---\n"
+							   "image: 'room.pgm'   # quoted\n"
+							   "resolution: 0.05\r\n"
+							   "origin: [ -1.5, 2, 0.0 ]\n"
+							   "negate: 0\n"
+							   "occupied_thresh: 0.65\n"
+							   "free_thresh: 0.196\n"
+							   "mode: trinary\n";
 
 static int yaml(const char *text, world_map_yaml_t *m)
 {
@@ -50,7 +49,9 @@ TEST(test_world_map_yaml_accepts_map_server_files)
 	CHECK_EQ(m.mode, WORLD_MAP_TRINARY);
 	/* mode is optional; negate may be a boolean; "image" may hold a '#' not after a blank. */
 	CHECK_MSG(yaml("image: \"a#b.png\"\nresolution: 1\norigin: [0,0,0]\nnegate: true\n"
-	               "occupied_thresh: 1\nfree_thresh: 0\n", &m) == 0, "%s", err);
+	               "occupied_thresh: 1\nfree_thresh: 0\n",
+	               &m) == 0,
+	          "%s", err);
 	CHECK(strcmp(m.image, "a#b.png") == 0 && m.negate == 1);
 }
 
@@ -91,8 +92,8 @@ TEST(test_world_map_yaml_refuses_each_error_with_file_and_line)
 	world_map_yaml_t m;
 	for (size_t i = 0; i < sizeof bad_yaml / sizeof bad_yaml[0]; i++) {
 		CHECK_MSG(yaml(bad_yaml[i].text, &m) == -1, "case %zu accepted", i);
-		CHECK_MSG(strstr(err, bad_yaml[i].want) == err, "case %zu: got \"%s\", want \"%s...\"", i, err,
-		          bad_yaml[i].want);
+		CHECK_MSG(strstr(err, bad_yaml[i].want) == err, "case %zu: got \"%s\", want \"%s...\"", i,
+		          err, bad_yaml[i].want);
 	}
 }
 
@@ -124,7 +125,7 @@ TEST(test_world_map_pgm_text_and_binary)
 
 static const struct {
 	const char *data;
-	size_t len;                   /* 0: strlen */
+	size_t len; /* 0: strlen */
 	const char *want;
 } bad_images[] = {
 	{ "GIF89a...", 0, "i.pgm: not a PGM (P2, P5) or PNG image (it starts with 'GIF89a..')" },
@@ -149,8 +150,8 @@ TEST(test_world_map_images_refuse_each_error_with_the_pixel)
 	for (size_t i = 0; i < sizeof bad_images / sizeof bad_images[0]; i++) {
 		size_t len = bad_images[i].len ? bad_images[i].len : strlen(bad_images[i].data);
 		CHECK_MSG(decode(bad_images[i].data, len) == -1, "case %zu accepted", i);
-		CHECK_MSG(strstr(err, bad_images[i].want) == err, "case %zu: got \"%s\", want \"%s...\"", i, err,
-		          bad_images[i].want);
+		CHECK_MSG(strstr(err, bad_images[i].want) == err, "case %zu: got \"%s\", want \"%s...\"", i,
+		          err, bad_images[i].want);
 		CHECK(img.v == NULL);
 	}
 }
@@ -260,7 +261,8 @@ TEST(test_world_map_rectangles_cover_exactly_the_solid_pixels)
 		}
 		for (int i = world_rng_int(&r, 0, 30); i > 0; i--)
 			img.v[world_rng_int(&r, 0, wd * ht - 1)] = 0;
-		world_map_yaml_t m = meta(0.05, world_rng_uniform(&r, -5, 5), world_rng_uniform(&r, -5, 5), yaws[k % 3]);
+		world_map_yaml_t m =
+				meta(0.05, world_rng_uniform(&r, -5, 5), world_rng_uniform(&r, -5, 5), yaws[k % 3]);
 		world_free(&w);
 		world_init(&w, "map");
 		long n = world_map_add(&w, &m, &img, WORLD_SURF_ROUGH, 7, "i.pgm", err, sizeof err);
@@ -274,8 +276,9 @@ TEST(test_world_map_rectangles_cover_exactly_the_solid_pixels)
 				covered(&m, x, y, &count);
 				if (count != s) {
 					wrong = 1;
-					testlib_fail(__FILE__, __LINE__, "map %d: pixel (%d, %d) solid %d covered %d times", k, x, y,
-					             s, count);
+					testlib_fail(__FILE__, __LINE__,
+					             "map %d: pixel (%d, %d) solid %d covered %d times", k, x, y, s,
+					             count);
 				}
 			}
 		CHECK(n <= solid);
@@ -307,10 +310,10 @@ TEST(test_world_map_placement_thresholds_and_negate)
 	/* 4 x 2 pixels of 10 cm, origin (-1 m, 0.5 m): pixel (0, 0) is the top left one, its
 	 * cell x -100..-90, y 60..70. */
 	blank(4, 2);
-	img.v[0] = 0;      /* occupied */
-	img.v[5] = 205;    /* unknown (map_saver's grey): solid */
-	img.v[6] = 100;    /* occupancy 0.61: between the thresholds: solid */
-	img.v[7] = 206;    /* occupancy 0.192: free */
+	img.v[0] = 0;   /* occupied */
+	img.v[5] = 205; /* unknown (map_saver's grey): solid */
+	img.v[6] = 100; /* occupancy 0.61: between the thresholds: solid */
+	img.v[7] = 206; /* occupancy 0.192: free */
 	world_map_yaml_t m = meta(0.1, -1.0, 0.5, 0);
 	world_free(&w);
 	world_init(&w, "map");
@@ -319,7 +322,7 @@ TEST(test_world_map_placement_thresholds_and_negate)
 	CHECK_NEAR(w.obs[0].x1, -90, 1e-9);
 	CHECK_NEAR(w.obs[0].y0, 60, 1e-9);
 	CHECK_NEAR(w.obs[0].y1, 70, 1e-9);
-	CHECK_NEAR(w.obs[1].x0, -90, 1e-9);   /* pixels (1, 1) and (2, 1) */
+	CHECK_NEAR(w.obs[1].x0, -90, 1e-9); /* pixels (1, 1) and (2, 1) */
 	CHECK_NEAR(w.obs[1].x1, -70, 1e-9);
 	CHECK_NEAR(w.obs[1].y0, 50, 1e-9);
 	CHECK_NEAR(w.obs[1].y1, 60, 1e-9);
@@ -337,7 +340,9 @@ TEST(test_world_map_placement_thresholds_and_negate)
 	world_free(&w);
 	world_init(&w, "map");
 	CHECK_EQ(world_map_add(&w, &m, &img, 0, 3, "i", err, sizeof err), -1);
-	CHECK_MSG(strstr(err, "i: the map's corner (10300.0, 0.0) cm is beyond the world's limit") == err, "%s", err);
+	CHECK_MSG(strstr(err, "i: the map's corner (10300.0, 0.0) cm is beyond the world's limit") ==
+	                  err,
+	          "%s", err);
 	CHECK_EQ(w.n_obstacles, 0);
 }
 
@@ -352,7 +357,9 @@ TEST(test_world_map_too_many_rectangles_are_refused_before_any_is_added)
 	world_free(&w);
 	world_init(&w, "map");
 	CHECK_EQ(world_map_add(&w, &m, &img, 0, 3, "big.pgm", err, sizeof err), -1);
-	CHECK_MSG(strstr(err, "big.pgm: 1001000 rectangles: the world would hold more than 1000000") == err, "%s", err);
+	CHECK_MSG(strstr(err, "big.pgm: 1001000 rectangles: the world would hold more than 1000000") ==
+	                  err,
+	          "%s", err);
 	CHECK_EQ(w.n_obstacles, 0);
 	world_map_image_free(&img);
 }
@@ -412,16 +419,17 @@ TEST(test_world_map_line_in_world_files)
 	const char *room = "P2 5 5 1\n0 0 0 0 0\n0 1 1 1 0\n0 1 0 1 0\n0 1 1 1 0\n0 0 0 0 0\n";
 	put("sub/maps/room.pgm", room, strlen(room));
 	const char *y = "image: room.pgm\nresolution: 1\norigin: [-2.5, -2.5, 0]\nnegate: 0\n"
-	                "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+					"occupied_thresh: 0.65\nfree_thresh: 0.196\n";
 	put("sub/maps/room.yaml", y, strlen(y));
-	CHECK_MSG(load_world("start -100 -100 0\ngoal 100 100\nmap maps/room.yaml rough glass\n") == 0, "%s", msg());
+	CHECK_MSG(load_world("start -100 -100 0\ngoal 100 100\nmap maps/room.yaml rough glass\n") == 0,
+	          "%s", msg());
 	CHECK(w.n_obstacles >= 5);
 	for (int i = 0; i < w.n_obstacles; i++)
 		CHECK(w.obs[i].line == 3 && w.obs[i].surface == (WORLD_SURF_ROUGH | WORLD_SURF_GLASS));
-	CHECK(world_collides(&w, 0, 0, 1));           /* the post */
+	CHECK(world_collides(&w, 0, 0, 1)); /* the post */
 	CHECK(!world_collides(&w, -100, 0, 10));
 	path_result_t p;
-	CHECK_EQ(path_shortest(&w, &p), PATH_OK);     /* around the post */
+	CHECK_EQ(path_shortest(&w, &p), PATH_OK); /* around the post */
 	CHECK(p.length_cm > hypot(200, 200) + 1);
 	path_free(&p);
 	CHECK_MSG(load_world("start -100 -100 0\ngoal 100 100\n"
@@ -432,10 +440,12 @@ TEST(test_world_map_line_in_world_files)
 		const char *world;
 		const char *want;
 	} bad[] = {
-		{ "start -100 -100 0\ngoal 100 100\nmap\n", "D/sub/t.world:3: map: missing field FILE.yaml" },
+		{ "start -100 -100 0\ngoal 100 100\nmap\n",
+		  "D/sub/t.world:3: map: missing field FILE.yaml" },
 		{ "start -100 -100 0\ngoal 100 100\nmap maps/none.yaml\n",
 		  "D/sub/t.world:3: map: D/sub/maps/none.yaml: cannot open" },
-		{ "start -100 -100 0\ngoal 100 100\nmap maps\n", "D/sub/t.world:3: map: D/sub/maps: not a regular file" },
+		{ "start -100 -100 0\ngoal 100 100\nmap maps\n",
+		  "D/sub/t.world:3: map: D/sub/maps: not a regular file" },
 		{ "start -100 -100 0\ngoal 100 100\nmap maps/room.yaml shiny\n",
 		  "D/sub/t.world:3: map: unknown surface word 'shiny'" },
 		{ "start -100 -100 0\ngoal 100 100\nmap maps/room.yaml rough smooth\n",
@@ -454,11 +464,13 @@ TEST(test_world_map_line_in_world_files)
 	put("sub/maps/bad.yaml", "image: room.pgm\nresolution: x\n", 31);
 	const char *badimg = "P2 3 2 1\n0 0 0\n0 0 7\n";
 	put("sub/maps/bad.pgm", badimg, strlen(badimg));
-	const char *by = "image: bad.pgm\nresolution: 1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.6\nfree_thresh: 0.1\n";
+	const char *by =
+			"image: bad.pgm\nresolution: 1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.6\nfree_thresh: 0.1\n";
 	put("sub/maps/badimg.yaml", by, strlen(by));
 	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
 		CHECK_MSG(load_world(bad[i].world) == -1, "case %zu accepted", i);
-		CHECK_MSG(strstr(msg(), bad[i].want) == msg(), "case %zu: got \"%s\", want \"%s...\"", i, msg(), bad[i].want);
+		CHECK_MSG(strstr(msg(), bad[i].want) == msg(), "case %zu: got \"%s\", want \"%s...\"", i,
+		          msg(), bad[i].want);
 	}
 	char cmd[160];
 	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
@@ -488,7 +500,8 @@ TEST(test_world_map_the_shipped_flat)
 				through[k] |= x > door[k][0] && x < door[k][1];
 			}
 	}
-	CHECK_MSG(through[0] && through[1], "the shortest path misses a door (%d %d)", through[0], through[1]);
+	CHECK_MSG(through[0] && through[1], "the shortest path misses a door (%d %d)", through[0],
+	          through[1]);
 	printf("  shortest path %.1f cm, %s\n", p.length_cm, path_method_name(p.method));
 	path_free(&p);
 	world_free(&w);

@@ -20,13 +20,12 @@ static int parse(const char *text)
 
 TEST(test_world_mover_parse_accepts_all_forms)
 {
-	const char *text =
-		"start 0 0 0\n"
-		"goal 300 0\n"
-		"mover 10 60 150 -100 150 100   # a person crossing\n"
-		"circle 50 50 5\n"
-		"mover 12.5 .5 0 200 100 200 100 300 -50 250 rough dark\n"
-		"mover\t8\t1e2\t-10\t-200\t-10\t-300\tglass\r\n";
+	const char *text = "start 0 0 0\n"
+					   "goal 300 0\n"
+					   "mover 10 60 150 -100 150 100   # a person crossing\n"
+					   "circle 50 50 5\n"
+					   "mover 12.5 .5 0 200 100 200 100 300 -50 250 rough dark\n"
+					   "mover\t8\t1e2\t-10\t-200\t-10\t-300\tglass\r\n";
 	CHECK_MSG(parse(text) == 0, "%s", err);
 	CHECK_EQ(w.n_obstacles, 1);
 	CHECK_EQ(w.n_movers, 3);
@@ -98,10 +97,12 @@ static const struct {
 	{ "mover 10 50 0 100 40 100 rough smooth", "t.world:3: mover: 'smooth' after 'rough'" },
 	{ "mover 10 50 0 100 40 100 rough 5", "t.world:3: mover: unknown surface word '5'" },
 	/* The robot stands at the start at t = 0: a mover there is refused, with the depth. */
-	{ "mover 10 50 15 0 15 100", "t.world:1: start (0, 0): the robot's body (radius 10 cm) would overlap "
-	                              "the mover of line 3 at t = 0 by 5.00 cm" },
-	{ "movers 10 50 0 100 40 100", "t.world:3: unknown keyword 'movers' (expected start, goal, circle, box, "
-	                               "wall, map or mover)" },
+	{ "mover 10 50 15 0 15 100",
+	  "t.world:1: start (0, 0): the robot's body (radius 10 cm) would overlap "
+	  "the mover of line 3 at t = 0 by 5.00 cm" },
+	{ "movers 10 50 0 100 40 100",
+	  "t.world:3: unknown keyword 'movers' (expected start, goal, circle, box, "
+	  "wall, map or mover)" },
 };
 
 TEST(test_world_mover_parse_refusals_name_file_and_line)
@@ -110,7 +111,8 @@ TEST(test_world_mover_parse_refusals_name_file_and_line)
 		char text[512];
 		snprintf(text, sizeof text, "start 0 0 0\ngoal 300 0\n%s\n", bad[i].line);
 		CHECK_MSG(parse(text) != 0, "accepted: %s", bad[i].line);
-		CHECK_MSG(strstr(err, bad[i].want) != NULL, "%s\n  gave: %s\n  want: %s", bad[i].line, err, bad[i].want);
+		CHECK_MSG(strstr(err, bad[i].want) != NULL, "%s\n  gave: %s\n  want: %s", bad[i].line, err,
+		          bad[i].want);
 	}
 }
 
@@ -124,8 +126,8 @@ TEST(test_world_mover_start_checked_at_t0_goal_not)
 TEST(test_world_mover_write_reads_back_the_same)
 {
 	const char *text = "start 1 2 3\ngoal 300 0 12\nbox 100 -10 120 10\n"
-	                   "mover 10.25 66.6 150 -100 150 100.125 rough\n"
-	                   "mover 0.3 999.999 -1 -20 -3 -40 -5 -60.0001 dark\n";
+					   "mover 10.25 66.6 150 -100 150 100.125 rough\n"
+					   "mover 0.3 999.999 -1 -20 -3 -40 -5 -60.0001 dark\n";
 	CHECK_MSG(parse(text) == 0, "%s", err);
 	char *out = world_text_write(&w, "round trip");
 	CHECK(out != NULL);
@@ -148,29 +150,30 @@ TEST(test_world_mover_write_reads_back_the_same)
 TEST(test_world_mover_motion_back_and_forth)
 {
 	/* An L: 300 cm along +x, then 100 cm along +y, at 50 cm/s: out in 8 s, back in 8 s. */
-	CHECK_MSG(parse("start 0 0 0\ngoal 500 500\nmover 5 50 0 100 300 100 300 200\n") == 0, "%s", err);
+	CHECK_MSG(parse("start 0 0 0\ngoal 500 500\nmover 5 50 0 100 300 100 300 200\n") == 0, "%s",
+	          err);
 	const world_mover_t *m = &w.movers[0];
 	static const struct {
 		double t, x, y, vx, vy;
 	} at[] = {
-		{ -1.0, 0, 100, 0, 0 },      /* waits at the first point before t = 0 */
+		{ -1.0, 0, 100, 0, 0 }, /* waits at the first point before t = 0 */
 		{ 0.0, 0, 100, 50, 0 },
 		{ 2.0, 100, 100, 50, 0 },
-		{ 6.0, 300, 100, 0, 50 },    /* the corner: leaves it along the next segment */
+		{ 6.0, 300, 100, 0, 50 }, /* the corner: leaves it along the next segment */
 		{ 7.0, 300, 150, 0, 50 },
-		{ 8.0, 300, 200, 0, -50 },   /* the end: turns round at once */
+		{ 8.0, 300, 200, 0, -50 }, /* the end: turns round at once */
 		{ 9.0, 300, 150, 0, -50 },
-		{ 10.0, 300, 100, -50, 0 },  /* the corner on the way back */
+		{ 10.0, 300, 100, -50, 0 }, /* the corner on the way back */
 		{ 15.0, 50, 100, -50, 0 },
-		{ 16.0, 0, 100, 50, 0 },     /* back at the start: the next round */
+		{ 16.0, 0, 100, 50, 0 },               /* back at the start: the next round */
 		{ 16.0 * 225 + 3.0, 150, 100, 50, 0 }, /* an hour on, the same rounds */
 	};
 	for (size_t i = 0; i < sizeof at / sizeof at[0]; i++) {
 		geom_vec_t p = world_mover_position(m, at[i].t), v = world_mover_velocity(m, at[i].t);
-		CHECK_MSG(fabs(p.x - at[i].x) < 1e-9 && fabs(p.y - at[i].y) < 1e-9, "t=%g: (%g, %g), want (%g, %g)",
-		          at[i].t, p.x, p.y, at[i].x, at[i].y);
-		CHECK_MSG(fabs(v.x - at[i].vx) < 1e-9 && fabs(v.y - at[i].vy) < 1e-9, "t=%g: v (%g, %g), want (%g, %g)",
-		          at[i].t, v.x, v.y, at[i].vx, at[i].vy);
+		CHECK_MSG(fabs(p.x - at[i].x) < 1e-9 && fabs(p.y - at[i].y) < 1e-9,
+		          "t=%g: (%g, %g), want (%g, %g)", at[i].t, p.x, p.y, at[i].x, at[i].y);
+		CHECK_MSG(fabs(v.x - at[i].vx) < 1e-9 && fabs(v.y - at[i].vy) < 1e-9,
+		          "t=%g: v (%g, %g), want (%g, %g)", at[i].t, v.x, v.y, at[i].vx, at[i].vy);
 	}
 	/* Always on the track, never faster than its speed. */
 	geom_vec_t prev = world_mover_position(m, 0.0);
@@ -241,7 +244,8 @@ TEST(test_world_mover_shortest_path_ignores_movers)
 	CHECK_MSG(parse("start 0 0 0\ngoal 300 0\ncircle 150 0 20\n") == 0, "%s", err);
 	CHECK_EQ(path_shortest(&w, &a), PATH_OK);
 	/* A mover parked across the way, slowly: the yardstick stays the static world's. */
-	CHECK_MSG(parse("start 0 0 0\ngoal 300 0\ncircle 150 0 20\nmover 40 0.1 75 0 75 10\n") == 0, "%s", err);
+	CHECK_MSG(parse("start 0 0 0\ngoal 300 0\ncircle 150 0 20\nmover 40 0.1 75 0 75 10\n") == 0,
+	          "%s", err);
 	CHECK_EQ(path_shortest(&w, &b), PATH_OK);
 	CHECK_NEAR(a.length_cm, b.length_cm, 0);
 	path_free(&a);
@@ -271,8 +275,8 @@ TEST(test_world_mover_add_refuses_what_the_parser_refuses)
 	world_init(&w, "p");
 	geom_vec_t pts[WORLD_MOVER_MAX_POINTS + 1] = { { 0, 0 }, { 10, 0 }, { 10, 0 } };
 	CHECK_EQ(world_add_mover(&w, 5, 10, pts, 2), 0);
-	CHECK_EQ(world_add_mover(&w, 5, 10, pts, 3), -1);               /* repeated point */
-	CHECK_EQ(world_add_mover(&w, 5, 10, pts, 1), -1);               /* one point */
+	CHECK_EQ(world_add_mover(&w, 5, 10, pts, 3), -1); /* repeated point */
+	CHECK_EQ(world_add_mover(&w, 5, 10, pts, 1), -1); /* one point */
 	CHECK_EQ(world_add_mover(&w, 0, 10, pts, 2), -1);
 	CHECK_EQ(world_add_mover(&w, 5, 0, pts, 2), -1);
 	CHECK_EQ(world_add_mover(&w, 5, NAN, pts, 2), -1);

@@ -40,15 +40,15 @@ static double sonar(double x, double y, double dir)
 TEST(test_world_optics_walls_at_any_but_a_grazing_angle)
 {
 	parse("start -100 -100 0\ngoal -100 -200\nwall 50 -400 50 400 2\n");
-	CHECK_NEAR(ray(0, 0, 0), 49, 1e-9);               /* the wall's face at x = 49 */
+	CHECK_NEAR(ray(0, 0, 0), 49, 1e-9); /* the wall's face at x = 49 */
 	CHECK_NEAR(ray(0, 0, 60), 49 / cos(60 * GEOM_DEG), 1e-9);
 	CHECK_NEAR(ray(0, 0, -75), 49 / cos(75 * GEOM_DEG), 1e-9);
 	CHECK_NEAR(ray(0, 0, -79), 49 / cos(79 * GEOM_DEG), 1e-9);
-	CHECK_EQ(ray(0, 0, 85), -1);                      /* grazing: nothing comes back */
-	CHECK_EQ(ray(0, 0, 180), -1);                     /* behind */
+	CHECK_EQ(ray(0, 0, 85), -1);  /* grazing: nothing comes back */
+	CHECK_EQ(ray(0, 0, 180), -1); /* behind */
 	CHECK_EQ(ray(0, 0, 30) > 0, 1);
 	CHECK_EQ(world_ir_ray(&w, 0, 0, 0, 40, &(double){ 0 }), 0); /* beyond max */
-	CHECK_NEAR(ray(50, 0, 0), 0, 1e-9);               /* inside it: at the lens */
+	CHECK_NEAR(ray(50, 0, 0), 0, 1e-9);                         /* inside it: at the lens */
 }
 
 TEST(test_world_optics_posts)
@@ -65,11 +65,11 @@ TEST(test_world_optics_glass_passes_the_light_the_sonar_hears_it)
 {
 	parse("start -100 -100 0\ngoal -100 -200\nwall 30 -100 30 100 1\nwall 80 -100 80 100 2\n");
 	surface(0, WORLD_SURF_GLASS);
-	CHECK_NEAR(ray(0, 0, 0), 79, 1e-9);               /* the wall behind the pane */
-	CHECK_NEAR(sonar(0, 0, 0), 29.5, 1e-9);           /* the sonar hears the pane */
+	CHECK_NEAR(ray(0, 0, 0), 79, 1e-9);     /* the wall behind the pane */
+	CHECK_NEAR(sonar(0, 0, 0), 29.5, 1e-9); /* the sonar hears the pane */
 	parse("start -100 -100 0\ngoal -100 -200\nwall 30 -100 30 100 1\n");
 	surface(0, WORLD_SURF_GLASS);
-	CHECK_EQ(ray(0, 0, 0), -1);                       /* nothing behind it */
+	CHECK_EQ(ray(0, 0, 0), -1); /* nothing behind it */
 	CHECK_NEAR(sonar(0, 0, 0), 29.5, 1e-9);
 }
 
@@ -77,8 +77,8 @@ TEST(test_world_optics_dark_absorbs)
 {
 	parse("start -100 -100 0\ngoal -100 -200\nbox 40 -20 60 20\nwall 100 -100 100 100\n");
 	surface(0, WORLD_SURF_DARK);
-	CHECK_EQ(ray(0, 0, 0), -1);                       /* absorbed, and hides what is behind */
-	CHECK_NEAR(sonar(0, 0, 0), 40, 1e-9);             /* sound returns */
+	CHECK_EQ(ray(0, 0, 0), -1);           /* absorbed, and hides what is behind */
+	CHECK_NEAR(sonar(0, 0, 0), 40, 1e-9); /* sound returns */
 	CHECK_NEAR(ray(0, 0, 30), 99 / cos(30 * GEOM_DEG), 1e-9); /* past it: the wall */
 	parse("start -100 -100 0\ngoal -100 -200\ncircle 50 0 5\n");
 	surface(0, WORLD_SURF_ROUGH | WORLD_SURF_DARK);
@@ -111,10 +111,10 @@ TEST(test_world_optics_movers_where_they_are_at_the_time)
 	double d = -1;
 	CHECK_EQ(world_ir_beam_at(&w, 2.0, 0, 0, 0, 1, 300, &d), 1);
 	CHECK_NEAR(d, 50, 0.1);
-	CHECK_EQ(world_ir_beam_at(&w, 0.0, 0, 0, 0, 1, 300, &d), 0);   /* still 100 cm aside */
-	CHECK_EQ(world_ir_beam(&w, 0, 0, 0, 1, 300, &d), 0);           /* the static world: empty */
+	CHECK_EQ(world_ir_beam_at(&w, 0.0, 0, 0, 0, 1, 300, &d), 0); /* still 100 cm aside */
+	CHECK_EQ(world_ir_beam(&w, 0, 0, 0, 1, 300, &d), 0);         /* the static world: empty */
 	parse("start -100 -100 0\ngoal -100 -200\nmover 10 50 60 -100 60 100 dark\n");
-	CHECK_EQ(world_ir_beam_at(&w, 2.0, 0, 0, 0, 1, 300, &d), 0);   /* absorbed */
+	CHECK_EQ(world_ir_beam_at(&w, 2.0, 0, 0, 0, 1, 300, &d), 0); /* absorbed */
 	/* In front of a wall: the nearer of the two. */
 	parse("start -100 -100 0\ngoal -100 -200\nwall 150 -400 150 400 2\nmover 10 50 60 -100 60 100\n");
 	CHECK_EQ(world_ir_beam_at(&w, 2.0, 0, 0, 0, 1, 300, &d), 1);

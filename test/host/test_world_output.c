@@ -179,7 +179,8 @@ TEST(test_world_svg_draws_a_run)
 	int elements;
 	const char *bad = xml_check(svg, &elements);
 	CHECK_MSG(bad == NULL, "not well-formed: %s", bad);
-	const char *head = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\"";
+	const char *head =
+			"<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\"";
 	CHECK(strncmp(svg, head, strlen(head)) == 0);
 	CHECK(strcmp(svg + strlen(svg) - 7, "</svg>\n") == 0);
 	CHECK(strstr(svg, "nan") == NULL && strstr(svg, "inf") == NULL);
@@ -217,7 +218,8 @@ TEST(test_world_svg_draws_a_run)
 TEST(test_world_svg_draws_movers)
 {
 	char err[WORLD_ERR_MAX];
-	const char *text = "start 0 0 0\ngoal 300 0\nmover 10 40 150 -120 150 120\nmover 8 25 60 100 260 100 260 160\n";
+	const char *text =
+			"start 0 0 0\ngoal 300 0\nmover 10 40 150 -120 150 120\nmover 8 25 60 100 260 100 260 160\n";
 	CHECK_MSG(world_parse(&w, "m.world", text, strlen(text), err, sizeof err) == 0, "%s", err);
 	static svg_pose_t traj[31];
 	for (int i = 0; i <= 30; i++)
@@ -245,7 +247,8 @@ TEST(test_world_svg_draws_movers)
 		snprintf(id, sizeof id, "<circle id=\"mover%d\"", k);
 		const char *c = strstr(svg, id);
 		double cx, cy;
-		CHECK(c && sscanf(c + strlen(id), " cx=\"%lf\" cy=\"%lf\" r=\"%lf\"", &cx, &cy, &r_px) == 3);
+		CHECK(c &&
+		      sscanf(c + strlen(id), " cx=\"%lf\" cy=\"%lf\" r=\"%lf\"", &cx, &cy, &r_px) == 3);
 		double s = r_px / w.movers[k].r;
 		geom_vec_t at = world_mover_position(&w.movers[k], 3.0);
 		CHECK_NEAR(cx, sx + at.x * s, 0.02);
@@ -273,13 +276,15 @@ TEST(test_world_svg_y_axis_points_up)
 	double xa, ya, xb, yb;
 	CHECK(tr && sscanf(tr + 8, "%lf,%lf %lf,%lf", &xa, &ya, &xb, &yb) == 4);
 	CHECK_NEAR(xa, xb, 1e-9);
-	CHECK(yb < ya);            /* the goal, at larger y, is higher on the page */
+	CHECK(yb < ya); /* the goal, at larger y, is higher on the page */
 	/* The heading tick of the first outline (90°) points up the page too. */
 	const char *ol = strstr(svg, "<g id=\"outlines\">");
 	double cx, cy, r, lx1, ly1, lx2, ly2;
-	CHECK(ol && sscanf(strstr(ol, "<circle"), "<circle cx=\"%lf\" cy=\"%lf\" r=\"%lf\"/><line x1=\"%lf\" "
-	                   "y1=\"%lf\" x2=\"%lf\" y2=\"%lf\"", &cx, &cy, &r, &lx1, &ly1, &lx2, &ly2) == 7);
-	CHECK_NEAR(lx2, cx, 0.15);   /* printed to 0.1 px */
+	CHECK(ol && sscanf(strstr(ol, "<circle"),
+	                   "<circle cx=\"%lf\" cy=\"%lf\" r=\"%lf\"/><line x1=\"%lf\" "
+	                   "y1=\"%lf\" x2=\"%lf\" y2=\"%lf\"",
+	                   &cx, &cy, &r, &lx1, &ly1, &lx2, &ly2) == 7);
+	CHECK_NEAR(lx2, cx, 0.15); /* printed to 0.1 px */
 	CHECK_NEAR(ly2, cy - r, 0.15);
 	free(svg);
 }
@@ -312,9 +317,9 @@ TEST(test_world_svg_world_alone_and_errors)
 
 /* The README's CSV columns, written out here independently of csv.h. */
 static const char spec_header[] =
-	"t_s,x_cm,y_cm,heading_deg,odo_x_cm,odo_y_cm,odo_heading_deg,"
-	"true0,true1,true2,true3,true4,sonar0,sonar1,sonar2,sonar3,sonar4,"
-	"d_cm,alpha_deg,theta_deg,side,left_cmd,right_cmd";
+		"t_s,x_cm,y_cm,heading_deg,odo_x_cm,odo_y_cm,odo_heading_deg,"
+		"true0,true1,true2,true3,true4,sonar0,sonar1,sonar2,sonar3,sonar4,"
+		"d_cm,alpha_deg,theta_deg,side,left_cmd,right_cmd";
 
 /* noinline: GCC 12's -Wdangling-pointer mistakes open_memstream's buffer for a local. */
 NOINLINE
@@ -381,10 +386,10 @@ TEST(test_world_csv_rows)
 	}
 	body++;
 	const char *want =
-		"1.250,10.00,-20.13,360.00,10.50,-20.00,0.00,12.35,,400.00,2.00,0.00,12.00,,,3.50,0.00,"
-		"87.50,-12.25,33.33,L,180,-255,3.25\n"
-		"2.000,0.00,0.00,0.00,0.00,0.00,0.00,1.00,2.00,3.00,4.00,5.00,1.00,2.00,3.00,4.00,5.00,"
-		",,,,0.5,1e-07,\n";
+			"1.250,10.00,-20.13,360.00,10.50,-20.00,0.00,12.35,,400.00,2.00,0.00,12.00,,,3.50,0.00,"
+			"87.50,-12.25,33.33,L,180,-255,3.25\n"
+			"2.000,0.00,0.00,0.00,0.00,0.00,0.00,1.00,2.00,3.00,4.00,5.00,1.00,2.00,3.00,4.00,5.00,"
+			",,,,0.5,1e-07,\n";
 	CHECK_MSG(strcmp(body, want) == 0, "got:\n%s", body);
 	/* Every line has the same number of fields: the 23 columns and one extra. */
 	for (const char *line = t; *line;) {
@@ -414,10 +419,10 @@ TEST(test_world_csv_refuses_bad_use)
 	CHECK(csv_begin(&c, f, NULL, -1) == -1);
 	CHECK(csv_begin(&c, NULL, NULL, 0) == -1);
 	csv_row_t r = { 0 };
-	CHECK(csv_row(&c, &r, NULL) == -1);        /* not begun */
+	CHECK(csv_row(&c, &r, NULL) == -1); /* not begun */
 	CHECK(csv_close(&c) == -1);
 	fclose(f);
-	CHECK_EQ(len, 0);                          /* nothing written */
+	CHECK_EQ(len, 0); /* nothing written */
 	free(text);
 	CHECK(csv_open(&c, "/nonexistent/dir/x.csv", NULL, 0) == -1);
 
@@ -433,7 +438,8 @@ TEST(test_world_csv_refuses_bad_use)
 	CHECK(csv_close(&c) == 0);
 	FILE *in = fopen(path, "r");
 	char line[512];
-	CHECK(in && fgets(line, sizeof line, in) && strncmp(line, spec_header, strlen(spec_header)) == 0);
+	CHECK(in && fgets(line, sizeof line, in) &&
+	      strncmp(line, spec_header, strlen(spec_header)) == 0);
 	CHECK(in && fgets(line, sizeof line, in) && strncmp(line, "0.000,0.00,", 11) == 0);
 	if (in)
 		fclose(in);
@@ -467,7 +473,8 @@ TEST(test_world_csv_text_extras)
 	/* Header, then the two good rows and nothing of the refused ones. */
 	char *row1 = strchr(text, '\n') + 1, *row2 = strchr(row1, '\n') + 1;
 	CHECK(strstr(text, ",state,fault_mask,why\n") != NULL);
-	CHECK_MSG(strncmp(row1, "1.500,", 6) == 0 && strstr(row1, ",avoid,04,2004\n") == strchr(row1, '\n') - 14,
+	CHECK_MSG(strncmp(row1, "1.500,", 6) == 0 &&
+	                  strstr(row1, ",avoid,04,2004\n") == strchr(row1, '\n') - 14,
 	          "%s", row1);
 	CHECK_MSG(strstr(row2, ",fault,,0c00\n") != NULL, "%s", row2);
 	CHECK(strchr(row2, '\n')[1] == '\0');

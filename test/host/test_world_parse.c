@@ -19,18 +19,17 @@ static int parse(const char *text)
 
 TEST(test_world_parse_accepts_all_forms)
 {
-	const char *text =
-		"# a comment line\n"
-		"\n"
-		"   \t  \n"
-		"start 10 -20.5 90   # trailing comment\n"
-		"goal\t300.25\t.5\t12.5\n"
-		"circle 100 0 20\n"
-		"circle -1e1 +2 0.5\r\n"       /* exponent, explicit sign, CRLF */
-		"box 30 40 10 20\n"            /* corners in the 'wrong' order */
-		"wall 0 100 50 100\n"          /* default thickness */
-		"wall 0 -100 0 -150 6.5#no space before the comment\n"
-		"box 1 1 2 2";                 /* no final newline */
+	const char *text = "# a comment line\n"
+					   "\n"
+					   "   \t  \n"
+					   "start 10 -20.5 90   # trailing comment\n"
+					   "goal\t300.25\t.5\t12.5\n"
+					   "circle 100 0 20\n"
+					   "circle -1e1 +2 0.5\r\n" /* exponent, explicit sign, CRLF */
+					   "box 30 40 10 20\n"      /* corners in the 'wrong' order */
+					   "wall 0 100 50 100\n"    /* default thickness */
+					   "wall 0 -100 0 -150 6.5#no space before the comment\n"
+					   "box 1 1 2 2"; /* no final newline */
 	CHECK_MSG(parse(text) == 0, "%s", err);
 	CHECK(w.has_start && w.has_goal);
 	CHECK_NEAR(w.x, 10, 0);
@@ -88,44 +87,58 @@ static const struct {
 	{ "start 0 0 0\ngoal 99 9\ncircle 50 50 5 5\n", "t.world:3: circle: extra field '5'" },
 	{ "start 0 0 0\ngoal 99 9\nwall 50 50 60 60 2 9 9 9\n", "t.world:3: wall: extra field '9'" },
 	{ "start 0 0 0\ngoal 99 9\ncircle 50 abc 5\n", "t.world:3: circle: Y 'abc' is not a number" },
-	{ "start 0 0 0\ngoal 99 9\ncircle 50 1.2.3 5\n", "t.world:3: circle: Y '1.2.3' is not a number" },
+	{ "start 0 0 0\ngoal 99 9\ncircle 50 1.2.3 5\n",
+	  "t.world:3: circle: Y '1.2.3' is not a number" },
 	{ "start 0 0 0\ngoal 99 9\ncircle 50 5cm 5\n", "t.world:3: circle: Y '5cm' is not a number" },
 	{ "start 0 0 0\ngoal 99 9\ncircle 0x10 5 5\n", "t.world:3: circle: X '0x10' is not a number" },
 	{ "start 0 0 0\ngoal 99 9\ncircle 50 50 1e\n", "t.world:3: circle: R '1e' is not a number" },
 	{ "start 0 0 0\ngoal 99 9\ncircle 50 50 .\n", "t.world:3: circle: R '.' is not a number" },
-	{ "start 0 0 0\ngoal 99 9\ncircle nan 5 5\n", "t.world:3: circle: X 'nan' is not a finite number" },
-	{ "start 0 0 0\ngoal 99 9\ncircle 5 -inf 5\n", "t.world:3: circle: Y '-inf' is not a finite number" },
-	{ "start 0 0 0\ngoal 99 9\ncircle 5 5 INFINITY\n", "t.world:3: circle: R 'INFINITY' is not a finite number" },
-	{ "start 0 0 0\ngoal 99 9\ncircle 5 5 1e999\n", "t.world:3: circle: R '1e999' is out of range" },
+	{ "start 0 0 0\ngoal 99 9\ncircle nan 5 5\n",
+	  "t.world:3: circle: X 'nan' is not a finite number" },
+	{ "start 0 0 0\ngoal 99 9\ncircle 5 -inf 5\n",
+	  "t.world:3: circle: Y '-inf' is not a finite number" },
+	{ "start 0 0 0\ngoal 99 9\ncircle 5 5 INFINITY\n",
+	  "t.world:3: circle: R 'INFINITY' is not a finite number" },
+	{ "start 0 0 0\ngoal 99 9\ncircle 5 5 1e999\n",
+	  "t.world:3: circle: R '1e999' is out of range" },
 	{ "start 0 0 0\ngoal 99 9\ncircle 50 50 -3\n", "t.world:3: circle: R -3 is negative" },
 	{ "start 0 0 0\ngoal 99 9\ncircle 50 50 0\n", "t.world:3: circle: R must be > 0" },
 	{ "start 0 0 0\ngoal 99 9 -1\n", "t.world:2: goal: TOLERANCE -1 is negative" },
 	{ "start 0 0 0\ngoal 99 9 0\n", "t.world:2: goal: TOLERANCE must be > 0" },
 	{ "start 0 0 0\ngoal 99 9\nwall 50 0 50 40 -2\n", "t.world:3: wall: THICK -2 is negative" },
 	{ "start 0 0 0\ngoal 99 9\nwall 50 0 50 40 0\n", "t.world:3: wall: THICK must be > 0" },
-	{ "start 0 0 0\ngoal 99 9\ncircle 50 50 6000\n", "t.world:3: circle: R 6000 is absurdly large" },
-	{ "start 0 0 0\ngoal 99 9\ncircle 20000 50 5\n", "t.world:3: circle: X 20000 is beyond the world's limit" },
-	{ "start 0 0 0\ngoal 99 9\nbox 0 -1e5 1 1\n", "t.world:3: box: Y0 -100000 is beyond the world's limit" },
+	{ "start 0 0 0\ngoal 99 9\ncircle 50 50 6000\n",
+	  "t.world:3: circle: R 6000 is absurdly large" },
+	{ "start 0 0 0\ngoal 99 9\ncircle 20000 50 5\n",
+	  "t.world:3: circle: X 20000 is beyond the world's limit" },
+	{ "start 0 0 0\ngoal 99 9\nbox 0 -1e5 1 1\n",
+	  "t.world:3: box: Y0 -100000 is beyond the world's limit" },
 	{ "start 0 0 400\n", "t.world:1: start: HEADING 400 is beyond +-360 degrees" },
 	{ "start 0 0 0\ngoal 99 9\nbox 50 50 50 60\n", "t.world:3: box: zero width" },
 	{ "start 0 0 0\ngoal 99 9\nbox 50 50 60 50\n", "t.world:3: box: zero height" },
 	{ "start 0 0 0\ngoal 99 9\nwall 50 50 50 50 3\n", "t.world:3: wall: zero length" },
-	{ "start 0 0 0\ngoal 99 9\nstart 1 1 0\n", "t.world:3: duplicate start (first given at line 1)" },
+	{ "start 0 0 0\ngoal 99 9\nstart 1 1 0\n",
+	  "t.world:3: duplicate start (first given at line 1)" },
 	{ "goal 99 9\n\nstart 0 0 0\ngoal 1 1\n", "t.world:4: duplicate goal (first given at line 1)" },
 	{ "goal 99 9\ncircle 50 50 5\n", "t.world:2: no start line" },
 	{ "# only a start\nstart 0 0 0\n\n", "t.world:3: no goal line" },
 	{ "", "t.world:1: no start line" },
-	{ "start 50 50 0\ngoal 300 0\ncircle 50 50 5\n", "t.world:1: start (50, 50) is inside the circle of line 3" },
+	{ "start 50 50 0\ngoal 300 0\ncircle 50 50 5\n",
+	  "t.world:1: start (50, 50) is inside the circle of line 3" },
 	{ "start 0 0 0\ngoal 300 0\nbox 9.5 -5 40 5\n",
 	  "t.world:1: start (0, 0): the robot's body (radius 10 cm) would overlap the box of line 3 by 0.50 cm" },
 	{ "start 0 0 0\ngoal 300 0\ncircle 13 0 5\n",
 	  "t.world:1: start (0, 0): the robot's body (radius 10 cm) would overlap the circle of line 3 by 2.00 cm" },
-	{ "start 0 0 0\ngoal 300 0\n\nwall 300 -50 300 50 4\n", "t.world:2: goal (300, 0) is inside the wall of line 4" },
+	{ "start 0 0 0\ngoal 300 0\n\nwall 300 -50 300 50 4\n",
+	  "t.world:2: goal (300, 0) is inside the wall of line 4" },
 	{ "start 0 0 0\ngoal 300 0\nwall 311 -50 311 50 4\n",
 	  "t.world:2: goal (300, 0): the robot's body (radius 10 cm) would overlap the wall of line 3 by 1.00 cm" },
-	{ "start 0 0 0\ngoal 99 9\ncircle 50 50 5\001\n", "t.world:3: control character 0x01 in column 15" },
-	{ "start 0 0 0\ngoal 99 9\ncircle\r50 50 5\n", "t.world:3: control character 0x0D in column 7" },
-	{ "start 0 0 0\ngoal 99 9\ncircle 50 50 \xc3\xa9\n", "t.world:3: circle: R '\\xC3\\xA9' is not a number" },
+	{ "start 0 0 0\ngoal 99 9\ncircle 50 50 5\001\n",
+	  "t.world:3: control character 0x01 in column 15" },
+	{ "start 0 0 0\ngoal 99 9\ncircle\r50 50 5\n",
+	  "t.world:3: control character 0x0D in column 7" },
+	{ "start 0 0 0\ngoal 99 9\ncircle 50 50 \xc3\xa9\n",
+	  "t.world:3: circle: R '\\xC3\\xA9' is not a number" },
 	{ "start 0 0 0\ngoal 99 9\n\xff\xfe\n", "t.world:3: unknown keyword '\\xFF\\xFE'" },
 };
 
@@ -177,7 +190,8 @@ TEST(test_world_parse_too_many_obstacles)
 	static char text[(WORLD_MAX_OBSTACLES + 1) * 24 + 200];
 	size_t n = (size_t)sprintf(text, "start 0 -9800 90\ngoal 0 9800\n");
 	for (int i = 0; i <= WORLD_MAX_OBSTACLES; i++)
-		n += (size_t)sprintf(text + n, "circle %d %d 1\n", -9009 + 18 * (i % cols), -9000 + 18 * (i / cols));
+		n += (size_t)sprintf(text + n, "circle %d %d 1\n", -9009 + 18 * (i % cols),
+		                     -9000 + 18 * (i / cols));
 	CHECK(world_parse(&w, "t.world", text, n, err, sizeof err) == -1);
 	char want[80];
 	snprintf(want, sizeof want, "t.world:%d: too many obstacles (at most %d)",
@@ -190,9 +204,9 @@ TEST(test_world_parse_survives_garbage)
 {
 	/* Random bytes, random tokens from the grammar's alphabet, and truncations of a good
 	 * file: never a crash, always a verdict, and every refusal names file and line. */
-	static const char *tok[] = { "start", "goal", "circle", "box", "wall", "#", "1", "-2.5",
-	                             ".5", "1e3", "nan", "x", "\t", " ", "\n", "\r\n", "300",
-	                             "0", "-0", "1e308", "\xff", "" };
+	static const char *tok[] = { "start", "goal", "circle", "box",   "wall", "#", "1",  "-2.5",
+		                         ".5",    "1e3",  "nan",    "x",     "\t",   " ", "\n", "\r\n",
+		                         "300",   "0",    "-0",     "1e308", "\xff", "" };
 	static char buf[4096];
 	world_rng_t r;
 	world_rng_seed(&r, 42);
@@ -216,7 +230,7 @@ TEST(test_world_parse_survives_garbage)
 			}
 		} else {
 			const char *good = "start 0 0 0\ngoal 300 0 10\ncircle 150 0 20\nbox 1 50 20 80\n"
-			                   "wall 200 -50 200 -20 3\n";
+							   "wall 200 -50 200 -20 3\n";
 			n = (size_t)world_rng_int(&r, 0, (int)strlen(good));
 			memcpy(buf, good, n);
 		}
@@ -280,8 +294,9 @@ TEST(test_world_write_reads_back_identically)
 	if (!text)
 		return;
 	size_t len = strlen(text);
-	const char *head = "# round trip\n# second line\nstart 0.1 -3.3 12.345\ngoal 0.33333333333333331 250 7.5\n"
-	                   "circle 100.7 0.001 0.3\nbox 50 60 70 80\nwall 30 40 70 95.5 1.25\n";
+	const char *head =
+			"# round trip\n# second line\nstart 0.1 -3.3 12.345\ngoal 0.33333333333333331 250 7.5\n"
+			"circle 100.7 0.001 0.3\nbox 50 60 70 80\nwall 30 40 70 95.5 1.25\n";
 	CHECK_MSG(strcmp(text, head) == 0, "%s", text);
 	CHECK_MSG(world_parse(b, "rt", text, len, err, sizeof err) == 0, "%s\n%s", err, text);
 	CHECK(b->x == a->x && b->y == a->y && b->heading_deg == a->heading_deg);
@@ -311,7 +326,8 @@ TEST(test_world_check_programmatic_worlds)
 	world_add_circle(&w, 100, 5, 3);
 	CHECK(world_check(&w, err, sizeof err) == -1);
 	CHECK_MSG(strcmp(err, "prog: goal (100, 0): the robot's body (radius 10 cm) would overlap "
-	                      "obstacle 0 (circle) by 8.00 cm") == 0, "%s", err);
+	                      "obstacle 0 (circle) by 8.00 cm") == 0,
+	          "%s", err);
 }
 
 TEST(test_world_parse_number_is_strict)
@@ -333,13 +349,12 @@ TEST(test_world_parse_number_is_strict)
 
 TEST(test_world_parse_surface_words)
 {
-	const char *text =
-		"start 0 0 0\ngoal 300 0\n"
-		"circle 100 50 5 rough\n"
-		"box 100 -80 120 -60 smooth dark\n"
-		"wall 200 -50 200 50 glass rough\n"
-		"wall 250 -50 250 50 4 rough   # thickness, then a word\n"
-		"circle 150 80 3\n";
+	const char *text = "start 0 0 0\ngoal 300 0\n"
+					   "circle 100 50 5 rough\n"
+					   "box 100 -80 120 -60 smooth dark\n"
+					   "wall 200 -50 200 50 glass rough\n"
+					   "wall 250 -50 250 50 4 rough   # thickness, then a word\n"
+					   "circle 150 80 3\n";
 	CHECK_MSG(parse(text) == 0, "%s", err);
 	CHECK_EQ(w.n_obstacles, 5);
 	CHECK_EQ(w.obs[0].surface, WORLD_SURF_ROUGH);
@@ -374,19 +389,22 @@ TEST(test_world_parse_refuses_bad_surface_words)
 		char text[256];
 		snprintf(text, sizeof text, "start 0 0 0\ngoal 300 0\n%s\n", cases[i].line);
 		CHECK_MSG(parse(text) != 0, "accepted: %s", cases[i].line);
-		CHECK_MSG(strncmp(err, cases[i].want, strlen(cases[i].want)) == 0, "%s -> %s", cases[i].line, err);
+		CHECK_MSG(strncmp(err, cases[i].want, strlen(cases[i].want)) == 0, "%s -> %s",
+		          cases[i].line, err);
 	}
 }
 
 TEST(test_world_write_keeps_surface_words)
 {
-	const char *text = "start 0 0 0\ngoal 300 0\ncircle 100 50 5 rough dark\nbox 100 -80 120 -60 glass\n";
+	const char *text =
+			"start 0 0 0\ngoal 300 0\ncircle 100 50 5 rough dark\nbox 100 -80 120 -60 glass\n";
 	CHECK_MSG(parse(text) == 0, "%s", err);
 	char *out = world_text_write(&w, NULL);
 	CHECK(out != NULL);
 	if (!out)
 		return;
-	CHECK_MSG(strstr(out, "circle 100 50 5 rough dark\n") && strstr(out, "box 100 -80 120 -60 glass\n"),
+	CHECK_MSG(strstr(out, "circle 100 50 5 rough dark\n") &&
+	                  strstr(out, "box 100 -80 120 -60 glass\n"),
 	          "%s", out);
 	free(out);
 }

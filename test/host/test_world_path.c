@@ -43,7 +43,8 @@ static void check_polyline(const path_result_t *p, geom_vec_t from, geom_vec_t t
 		}
 	}
 	CHECK_MSG(worst >= -1e-6, "path enters an obstacle by %.6f cm", -worst);
-	CHECK_MSG(len >= p->length_cm - 1e-9, "polyline %.9f shorter than the path %.9f", len, p->length_cm);
+	CHECK_MSG(len >= p->length_cm - 1e-9, "polyline %.9f shorter than the path %.9f", len,
+	          p->length_cm);
 	CHECK_MSG(len <= p->length_cm * (1 + 6.4e-4), "polyline %.6f, path %.6f", len, p->length_cm);
 }
 
@@ -103,7 +104,7 @@ TEST(test_world_path_open_field_is_the_straight_line)
 	CHECK_NEAR(shortest(), 0, 0);
 	/* A circle off the line changes nothing. */
 	world2(0, 0, 300, 0);
-	world_add_circle(&w, 150, 50, 20);   /* grown radius 30 < 50 */
+	world_add_circle(&w, 150, 50, 20); /* grown radius 30 < 50 */
 	CHECK_NEAR(shortest(), 300, 1e-9);
 }
 
@@ -122,9 +123,9 @@ TEST(test_world_path_around_one_circle_is_tangent_arc_tangent)
 	/* Off-centre but still blocking: the arc is asymmetric. Tangents from each end, plus
 	 * the arc between the tangent points (on the side the circle leaves more room). */
 	world2(0, 0, 300, 0);
-	world_add_circle(&w, 100, 10, 25);   /* grown 35, centre 10 above the line */
+	world_add_circle(&w, 100, 10, 25); /* grown 35, centre 10 above the line */
 	double rho = 35, d1 = hypot(100, 10), d2 = hypot(200, 10);
-	double a1 = atan2(-10, -100), a2 = atan2(-10, 200);   /* from the centre to each end */
+	double a1 = atan2(-10, -100), a2 = atan2(-10, 200); /* from the centre to each end */
 	/* Passing below: tangent points at a1 + acos(rho/d1) and a2 - acos(rho/d2). */
 	double t1 = geom_wrap_2pi(a1 + acos(rho / d1)), t2 = geom_wrap_2pi(a2 - acos(rho / d2));
 	double want = sqrt(d1 * d1 - rho * rho) + sqrt(d2 * d2 - rho * rho) + rho * (t2 - t1);
@@ -139,18 +140,18 @@ TEST(test_world_path_around_a_box_and_a_wall)
 	world2(0, 0, 200, 0);
 	world_add_box(&w, 80, -20, 120, 30);
 	double d = hypot(80, 20), tang = sqrt(d * d - 100);
-	double toward = atan2(20, -80);                 /* from the corner to the start */
-	double tp = toward + acos(10 / d);              /* lower tangent point's angle */
+	double toward = atan2(20, -80);    /* from the corner to the start */
+	double tp = toward + acos(10 / d); /* lower tangent point's angle */
 	double arc = 10 * (geom_wrap_2pi(-GEOM_PI / 2 - tp));
 	CHECK_NEAR(shortest(), 2 * (tang + arc) + 40, 1e-6);
 
 	/* A thin wall across the line: around its end, at 2 cm + 10 cm clearance. */
 	world2(0, 0, 200, 0);
-	world_add_wall(&w, 100, -30, 100, 100, 2);       /* lower end at y = -30 */
+	world_add_wall(&w, 100, -30, 100, 100, 2); /* lower end at y = -30 */
 	/* The grown end is a stadium end: corners (99, -30), (101, -30), radius 10. */
 	double dc = hypot(99, 30), t = sqrt(dc * dc - 100);
-	double ang_s = atan2(30, -99) + acos(10 / dc);  /* tangent point from the start side */
-	double ang_g = atan2(30, 99) - acos(10 / dc);   /* from the goal side, mirrored */
+	double ang_s = atan2(30, -99) + acos(10 / dc); /* tangent point from the start side */
+	double ang_g = atan2(30, 99) - acos(10 / dc);  /* from the goal side, mirrored */
 	double arcs = 10 * (geom_wrap_2pi(-GEOM_PI / 2 - ang_s) + geom_wrap_2pi(ang_g + GEOM_PI / 2));
 	CHECK_NEAR(shortest(), 2 * t + arcs + 2, 1e-6);
 }
@@ -225,7 +226,7 @@ TEST(test_world_path_arcs_do_not_cross_other_obstacles)
 	double arc = 40 * (GEOM_PI - 2 * acos(40.0 / 60)), tangents = 2 * sqrt(60 * 60 - 40 * 40);
 	CHECK_NEAR(without, tangents + arc, 1e-6);
 	world_add_circle(&w, 60, 45, 4);
-	double with_small = shortest();   /* check_polyline() runs inside */
+	double with_small = shortest(); /* check_polyline() runs inside */
 	CHECK(with_small > without + 1.0);
 }
 
@@ -256,9 +257,11 @@ static void big_field(int n, double door)
 		if (k == 0)
 			ok = world_add_circle(&w, x, y, world_rng_uniform(&r, 8, 30));
 		else if (k == 1)
-			ok = world_add_box(&w, x, y, x + world_rng_uniform(&r, 15, 60), y + world_rng_uniform(&r, 15, 60));
+			ok = world_add_box(&w, x, y, x + world_rng_uniform(&r, 15, 60),
+			                   y + world_rng_uniform(&r, 15, 60));
 		else
-			ok = world_add_wall(&w, x, y, x + world_rng_uniform(&r, -60, 60), y + world_rng_uniform(&r, -60, 60), 3);
+			ok = world_add_wall(&w, x, y, x + world_rng_uniform(&r, -60, 60),
+			                    y + world_rng_uniform(&r, -60, 60), 3);
 		if (ok >= 0 && (world_clearance(&w, w.x, w.y, 10, NULL) < 5 ||
 		                world_obstacle_sdist(&w.obs[ok], g.x, g.y) < 90))
 			w.n_obstacles--; /* keep start and the goal's room clear */
@@ -279,7 +282,8 @@ TEST(test_world_path_big_worlds)
 	path_options_t opt;
 	path_default_options(&opt);
 	opt.method = PATH_METHOD_GRID;
-	CHECK_EQ(path_plan(&w, geom_v(w.x, w.y), geom_v(w.goal_x, w.goal_y), w.body_r, &opt, &g), PATH_OK);
+	CHECK_EQ(path_plan(&w, geom_v(w.x, w.y), geom_v(w.goal_x, w.goal_y), w.body_r, &opt, &g),
+	         PATH_OK);
 	CHECK(g.length_cm >= p.length_cm - 1e-6 && g.lower_cm <= p.length_cm + 1e-6);
 	printf("  %d obstacles: corridor %.1f cm in %.0f ms (%d rounds over %d obstacles), grid route %.1f cm\n",
 	       w.n_obstacles, p.length_cm, ms, p.rounds, p.n_considered, g.length_cm);
@@ -292,7 +296,8 @@ TEST(test_world_path_big_worlds)
 	for (int k = 0; k < 3; k++) {
 		big_field(600, doors[k]);
 		path_status_t st = path_shortest(&w, &p);
-		CHECK_MSG(st == (k < 2 ? PATH_NONE : PATH_OK), "door %.1f: %s", doors[k], path_status_name(st));
+		CHECK_MSG(st == (k < 2 ? PATH_NONE : PATH_OK), "door %.1f: %s", doors[k],
+		          path_status_name(st));
 		if (st == PATH_OK) {
 			CHECK_EQ(p.method, PATH_METHOD_CORRIDOR);
 			check_polyline(&p, geom_v(w.x, w.y), geom_v(w.goal_x, w.goal_y), w.body_r);
@@ -327,7 +332,8 @@ TEST(test_world_path_random_worlds_and_speed)
 			int ok;
 			switch (w.n_obstacles % 3) {
 			case 0:
-				ok = world_add_box(&w, x, y, x + world_rng_uniform(&rng, 5, 40), y + world_rng_uniform(&rng, 5, 40));
+				ok = world_add_box(&w, x, y, x + world_rng_uniform(&rng, 5, 40),
+				                   y + world_rng_uniform(&rng, 5, 40));
 				break;
 			case 1:
 				ok = world_add_wall(&w, x, y, x + world_rng_uniform(&rng, -60, 60),
@@ -360,8 +366,8 @@ TEST(test_world_path_random_worlds_and_speed)
 		path_free(&p);
 		path_free(&q);
 	}
-	printf("  60 obstacles: %d/%d worlds with a path, planner %.2f ms mean, %.2f ms worst\n",
-	       found, runs, total_ms / runs, worst_ms);
+	printf("  60 obstacles: %d/%d worlds with a path, planner %.2f ms mean, %.2f ms worst\n", found,
+	       runs, total_ms / runs, worst_ms);
 	CHECK(found >= 10);
 }
 
@@ -371,9 +377,9 @@ TEST(test_world_path_random_worlds_and_speed)
  * which contains it, then the classic polygon visibility graph + O(V²) Dijkstra. Its paths
  * are collision-free for the true obstacles, so the exact planner may never be longer; and
  * it converges to the truth from above as REF_N grows. */
-#define REF_N 48
+#define REF_N       48
 #define REF_MAX_OBS 6
-#define REF_MAX_V (REF_MAX_OBS * (4 * REF_N) + 2)
+#define REF_MAX_V   (REF_MAX_OBS * (4 * REF_N) + 2)
 
 typedef struct {
 	geom_vec_t v[4 * REF_N];
@@ -423,7 +429,8 @@ static void ref_polys(ref_poly_t *poly, double body_r)
 			geom_vec_t centre = o->kind == WORLD_CIRCLE ? geom_v(o->cx, o->cy) : o->v[c];
 			double rho = (o->kind == WORLD_CIRCLE ? o->r + body_r : body_r) * R;
 			for (int k = 0; k < REF_N; k++)
-				pts[n++] = geom_add(centre, geom_scale(geom_dir(2 * GEOM_PI * (k + 0.5) / REF_N), rho));
+				pts[n++] = geom_add(centre,
+				                    geom_scale(geom_dir(2 * GEOM_PI * (k + 0.5) / REF_N), rho));
 		}
 		poly[i].n = hull(pts, n, poly[i].v);
 	}
@@ -512,11 +519,14 @@ TEST(test_world_path_never_longer_than_a_polygon_reference)
 			if (kind == 0)
 				ok = world_add_circle(&w, x, y, world_rng_uniform(&rng, 5, 35));
 			else if (kind == 1)
-				ok = world_add_box(&w, x, y, x + world_rng_uniform(&rng, 5, 60), y + world_rng_uniform(&rng, 5, 60));
+				ok = world_add_box(&w, x, y, x + world_rng_uniform(&rng, 5, 60),
+				                   y + world_rng_uniform(&rng, 5, 60));
 			else
 				ok = world_add_wall(&w, x, y, x + world_rng_uniform(&rng, -80, 80),
-				                    y + world_rng_uniform(&rng, -80, 80), world_rng_uniform(&rng, 1, 5));
-			if (ok >= 0 && (world_clearance(&w, 0, 0, 10, NULL) < 1 || world_clearance(&w, 300, 0, 10, NULL) < 1))
+				                    y + world_rng_uniform(&rng, -80, 80),
+				                    world_rng_uniform(&rng, 1, 5));
+			if (ok >= 0 && (world_clearance(&w, 0, 0, 10, NULL) < 1 ||
+			                world_clearance(&w, 300, 0, 10, NULL) < 1))
 				w.n_obstacles--;
 		}
 		double exact = shortest(), ref = ref_shortest(w.body_r);
@@ -525,12 +535,15 @@ TEST(test_world_path_never_longer_than_a_polygon_reference)
 			continue;
 		}
 		compared++;
-		CHECK_MSG(exact <= ref + 1e-6, "world %d: exact %.6f longer than reference %.6f", k, exact, ref);
+		CHECK_MSG(exact <= ref + 1e-6, "world %d: exact %.6f longer than reference %.6f", k, exact,
+		          ref);
 		/* A 48-gon's perimeter exceeds its circle's by 0.14 %; the path by less. */
-		CHECK_MSG(ref <= exact * 1.0015 + 1e-6, "world %d: reference %.6f far above exact %.6f", k, ref, exact);
+		CHECK_MSG(ref <= exact * 1.0015 + 1e-6, "world %d: reference %.6f far above exact %.6f", k,
+		          ref, exact);
 		worst_excess = fmax(worst_excess, (ref - exact) / exact);
 	}
-	printf("  %d worlds compared, reference at most %.4f %% longer\n", compared, 100 * worst_excess);
+	printf("  %d worlds compared, reference at most %.4f %% longer\n", compared,
+	       100 * worst_excess);
 	CHECK(compared >= 20);
 }
 
@@ -538,7 +551,7 @@ TEST(test_world_path_never_longer_than_a_polygon_reference)
 
 static const struct {
 	const char *file;
-	double min_ratio, max_ratio;   /* shortest / straight distance */
+	double min_ratio, max_ratio; /* shortest / straight distance */
 } shipped[] = {
 	{ "worlds/demo.world", 1.01, 1.20 },
 	{ "worlds/open_field.world", 1.0, 1.0 },
@@ -601,7 +614,7 @@ TEST(test_world_path_shipped_worlds_say_what_they_claim)
 	}
 	/* u_trap: the straight line is blocked, the way round an arm is long. */
 	if (world_load(&w, "worlds/u_trap.world", err, sizeof err) == 0) {
-		CHECK(world_collides(&w, 220, 0, 0));     /* the back wall is at x = 218..222 */
+		CHECK(world_collides(&w, 220, 0, 0)); /* the back wall is at x = 218..222 */
 		CHECK(!world_collides(&w, 217.9, 0, 0));
 		CHECK(shortest() > 350 + 40);
 	} else {

@@ -10,7 +10,7 @@
 /* The stack pointer in data space (SPL, SPH: 0x5D on the ATmega128 and the ATmega2560) and the
  * painting pattern. */
 #define SP_ADDR 0x5D
-#define PAINT 0xA5
+#define PAINT   0xA5
 
 const char *harness_firmware(const char *fallback)
 {

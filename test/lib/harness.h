@@ -47,10 +47,10 @@ int harness_level_changed(int *level, uint32_t value);
 uint32_t harness_sp(const simboard_t *b);
 
 typedef enum {
-	HARNESS_BRACKET_NONE,      /* the pin's level did not change (port writes re-raise it) */
-	HARNESS_BRACKET_OPENED,    /* the pin rose: the measured code starts */
-	HARNESS_BRACKET_CALIBRATED,/* the first bracket closed: its cycles are the bracket's own */
-	HARNESS_BRACKET_CLOSED     /* a bracket closed: *cycles is the code's cost */
+	HARNESS_BRACKET_NONE,       /* the pin's level did not change (port writes re-raise it) */
+	HARNESS_BRACKET_OPENED,     /* the pin rose: the measured code starts */
+	HARNESS_BRACKET_CALIBRATED, /* the first bracket closed: its cycles are the bracket's own */
+	HARNESS_BRACKET_CLOSED      /* a bracket closed: *cycles is the code's cost */
 } harness_bracket_event_t;
 
 typedef struct {
@@ -65,7 +65,7 @@ typedef struct {
 	int level;
 	uint64_t start, overhead;
 	int calibrated;
-	uint32_t sp_at_open;       /* the stack pointer at the painted bracket's start */
+	uint32_t sp_at_open; /* the stack pointer at the painted bracket's start */
 } harness_bracket_t;
 
 /* A level change of the bracket pin (value) as simavr reports it. On a rise notes the
@@ -79,10 +79,10 @@ unsigned harness_bracket_stack(const harness_bracket_t *k, const simboard_t *b);
 /* The cost of an interrupt handler, from its vector to reti, over every run. */
 typedef struct {
 	simboard_t *board;
-	int running;               /* inside the handler now */
-	uint64_t start;            /* cycle of the current run's entry */
-	uint64_t entries;          /* runs begun (the last may still be under way) */
-	uint64_t count, total, max;/* runs completed, their cycles together, the longest */
+	int running;                /* inside the handler now */
+	uint64_t start;             /* cycle of the current run's entry */
+	uint64_t entries;           /* runs begun (the last may still be under way) */
+	uint64_t count, total, max; /* runs completed, their cycles together, the longest */
 } harness_isr_t;
 
 /* Starts timing the handler of avr-libc's vector number `vector` (board.h:

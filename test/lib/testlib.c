@@ -8,7 +8,10 @@
 #define TESTLIB_MAX_TESTS 512
 #define TESTLIB_MAX_ARGS  8
 
-static struct { const char *name; testlib_fn fn; } tests[TESTLIB_MAX_TESTS];
+static struct {
+	const char *name;
+	testlib_fn fn;
+} tests[TESTLIB_MAX_TESTS];
 static int test_count;
 static int failures_in_test;
 static const char *skip_reason;

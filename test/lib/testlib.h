@@ -21,8 +21,7 @@ typedef void (*testlib_fn)(void);
 /* Registers a test; called by TEST() before main(). */
 void testlib_register(const char *name, testlib_fn fn);
 /* Records one failed check (used by the CHECK macros). */
-void testlib_fail(const char *file, int line, const char *fmt, ...)
-	PRINTF_LIKE(3, 4);
+void testlib_fail(const char *file, int line, const char *fmt, ...) PRINTF_LIKE(3, 4);
 /* Positional argument i (0 = first after the options), or NULL. */
 const char *testlib_arg(int i);
 /* True when the flag (e.g. "--bench") was given on the command line. */
@@ -32,28 +31,40 @@ void testlib_skip(const char *why);
 /* Failed checks so far in the running test. */
 int testlib_current_failures(void);
 
-#define TEST(name)                                                              \
-	static void name(void);                                                     \
-	CONSTRUCTOR static void name##_register(void)              \
-	{ testlib_register(#name, name); }                                          \
+#define TEST(name)                                \
+	static void name(void);                       \
+	CONSTRUCTOR static void name##_register(void) \
+	{                                             \
+		testlib_register(#name, name);            \
+	}                                             \
 	static void name(void)
 
-#define CHECK(cond)                                                             \
-	do { if (!(cond)) testlib_fail(__FILE__, __LINE__, "CHECK(%s)", #cond); } while (0)
+#define CHECK(cond)                                               \
+	do {                                                          \
+		if (!(cond))                                              \
+			testlib_fail(__FILE__, __LINE__, "CHECK(%s)", #cond); \
+	} while (0)
 
-#define CHECK_MSG(cond, ...)                                                    \
-	do { if (!(cond)) testlib_fail(__FILE__, __LINE__, __VA_ARGS__); } while (0)
+#define CHECK_MSG(cond, ...)                               \
+	do {                                                   \
+		if (!(cond))                                       \
+			testlib_fail(__FILE__, __LINE__, __VA_ARGS__); \
+	} while (0)
 
-#define CHECK_EQ(a, b)                                                          \
-	do { long long a_ = (long long)(a), b_ = (long long)(b);                    \
-	     if (a_ != b_) testlib_fail(__FILE__, __LINE__, "%s == %s: %lld != %lld", \
-	                                #a, #b, a_, b_); } while (0)
+#define CHECK_EQ(a, b)                                                                  \
+	do {                                                                                \
+		long long a_ = (long long)(a), b_ = (long long)(b);                             \
+		if (a_ != b_)                                                                   \
+			testlib_fail(__FILE__, __LINE__, "%s == %s: %lld != %lld", #a, #b, a_, b_); \
+	} while (0)
 
-#define CHECK_NEAR(a, b, tol)                                                   \
-	do { double a_ = (double)(a), b_ = (double)(b), t_ = (double)(tol);         \
-	     if (!(a_ - b_ <= t_ && b_ - a_ <= t_))                                 \
-	         testlib_fail(__FILE__, __LINE__, "%s ~ %s: %.6g vs %.6g (tol %g)",   \
-	                      #a, #b, a_, b_, t_); } while (0)
+#define CHECK_NEAR(a, b, tol)                                                                  \
+	do {                                                                                       \
+		double a_ = (double)(a), b_ = (double)(b), t_ = (double)(tol);                         \
+		if (!(a_ - b_ <= t_ && b_ - a_ <= t_))                                                 \
+			testlib_fail(__FILE__, __LINE__, "%s ~ %s: %.6g vs %.6g (tol %g)", #a, #b, a_, b_, \
+			             t_);                                                                  \
+	} while (0)
 
 /* Stop the running test once it has failed this many checks (keeps grids readable). */
 #define TESTLIB_MAX_REPORTS 12

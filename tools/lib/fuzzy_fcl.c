@@ -20,7 +20,16 @@
 
 #include "fuzzy_parse.h"
 
-typedef enum { S_TOP, S_BLOCK, S_VAR_IN, S_VAR_OUT, S_FUZZIFY, S_DEFUZZIFY, S_RULES, S_END } section_t;
+typedef enum {
+	S_TOP,
+	S_BLOCK,
+	S_VAR_IN,
+	S_VAR_OUT,
+	S_FUZZIFY,
+	S_DEFUZZIFY,
+	S_RULES,
+	S_END
+} section_t;
 
 /* Declared names, kept until FUZZIFY/DEFUZZIFY makes them variables (in declaration
  * order, so that the first input is in[0]). */
@@ -75,7 +84,8 @@ static int read_term(fzp_t *p, fzm_var_t *v, const char *s, int line)
 		return read_points(p, v, name, s, line);
 	n = strcspn(s, " \t");
 	if (isdigit((unsigned char)s[0]) || s[0] == '-' || s[0] == '.')
-		return fzp_fail(p, line, "term '%s' is a singleton: the engine's terms are trapezoids", name);
+		return fzp_fail(p, line, "term '%s' is a singleton: the engine's terms are trapezoids",
+		                name);
 	char shape[FZM_NAME_MAX];
 	if (fzp_name(p, shape, s, n, line))
 		return -1;
@@ -93,7 +103,8 @@ static const char *setting_value(const char *s, size_t kw)
 	return skip(s);
 }
 
-static int method_is(fzp_t *p, const char *s, size_t kw, const char *want, const char *why, int line)
+static int method_is(fzp_t *p, const char *s, size_t kw, const char *want, const char *why,
+                     int line)
 {
 	const char *v = setting_value(s, kw);
 	if (strcasecmp(v, want))
@@ -162,8 +173,10 @@ static int read_declaration(fcl_reader_t *reader, const char *stmt)
 	if (*type != ':' || !starts(skip(type + 1), "REAL"))
 		return fcl_fail(reader, "expected 'NAME : REAL;'");
 	if (reader->n_decl == FCL_DECL_MAX)
-		return fcl_fail(reader, "more than %d variables declared (the engine takes two inputs and two outputs)",
-		                FCL_DECL_MAX);
+		return fcl_fail(
+				reader,
+				"more than %d variables declared (the engine takes two inputs and two outputs)",
+				FCL_DECL_MAX);
 	decl_t *decl = &reader->decl[reader->n_decl];
 	if (fzp_name(reader->parser, decl->name, stmt, name_len, reader->line))
 		return -1;
@@ -183,14 +196,16 @@ static int open_variable_block(fcl_reader_t *reader, const char *stmt)
 	for (i = 0; i < reader->n_decl && strcmp(reader->decl[i].name, name); i++)
 		;
 	if (i == reader->n_decl)
-		return fcl_fail(reader, "'%s' is not declared in VAR_%s", name, output ? "OUTPUT" : "INPUT");
+		return fcl_fail(reader, "'%s' is not declared in VAR_%s", name,
+		                output ? "OUTPUT" : "INPUT");
 	if (reader->decl[i].output != output)
 		return fcl_fail(reader, "'%s' is declared as an %s", name, output ? "input" : "output");
 	int rc = 0;
 	for (int j = 0; j < reader->n_decl && rc == 0; j++) {
 		int is_output, var_index;
 		const decl_t *decl = &reader->decl[j];
-		if (decl->output == output && !fzp_find_var(reader->parser, decl->name, &is_output, &var_index) &&
+		if (decl->output == output &&
+		    !fzp_find_var(reader->parser, decl->name, &is_output, &var_index) &&
 		    !fzp_add_var(reader->parser, output, decl->name, decl->line))
 			rc = -1;
 	}
@@ -220,8 +235,9 @@ static int read_block_statement(fcl_reader_t *reader, const char *stmt)
 static int read_range(fcl_reader_t *reader, const char *stmt)
 {
 	const char *at = setting_value(stmt, 5);
-	if (*at++ != '(' || fzp_number(&at, &reader->var->min, ".") || strncmp(at = skip(at), "..", 2) ||
-	    (at += 2, fzp_number(&at, &reader->var->max, ")")) || *skip(at) != ')')
+	if (*at++ != '(' || fzp_number(&at, &reader->var->min, ".") ||
+	    strncmp(at = skip(at), "..", 2) || (at += 2, fzp_number(&at, &reader->var->max, ")")) ||
+	    *skip(at) != ')')
 		return fcl_fail(reader, "expected 'RANGE := (MIN .. MAX);'");
 	return 0;
 }
@@ -250,10 +266,11 @@ static int read_variable_statement(fcl_reader_t *reader, const char *stmt)
 	if (starts(stmt, "RANGE"))
 		return read_range(reader, stmt);
 	if (output && starts(stmt, "METHOD"))
-		return method_is(reader->parser, stmt, 6, "COG", "the engine's defuzzifier is the centre of gravity",
-		                 reader->line);
+		return method_is(reader->parser, stmt, 6, "COG",
+		                 "the engine's defuzzifier is the centre of gravity", reader->line);
 	if (output && starts(stmt, "ACCU"))
-		return method_is(reader->parser, stmt, 4, "MAX", "the engine aggregates by the maximum", reader->line);
+		return method_is(reader->parser, stmt, 4, "MAX", "the engine aggregates by the maximum",
+		                 reader->line);
 	if (output && starts(stmt, "DEFAULT"))
 		return read_default(reader, stmt);
 	if (output && starts(stmt, "LOCK"))
@@ -275,11 +292,14 @@ static int read_rules_statement(fcl_reader_t *reader, const char *stmt)
 		return fzp_rule_text(reader->parser, skip(at + 1), reader->line);
 	}
 	if (starts(stmt, "AND"))
-		return method_is(reader->parser, stmt, 3, "MIN", "the engine's AND is the minimum", reader->line);
+		return method_is(reader->parser, stmt, 3, "MIN", "the engine's AND is the minimum",
+		                 reader->line);
 	if (starts(stmt, "ACT"))
-		return method_is(reader->parser, stmt, 3, "MIN", "the engine clips (minimum)", reader->line);
+		return method_is(reader->parser, stmt, 3, "MIN", "the engine clips (minimum)",
+		                 reader->line);
 	if (starts(stmt, "ACCU"))
-		return method_is(reader->parser, stmt, 4, "MAX", "the engine aggregates by the maximum", reader->line);
+		return method_is(reader->parser, stmt, 4, "MAX", "the engine aggregates by the maximum",
+		                 reader->line);
 	if (starts(stmt, "OR"))
 		return 0; /* no rule may use OR */
 	return fcl_fail(reader, "unexpected '%s'", stmt);
@@ -317,16 +337,18 @@ static int check_declared_have_blocks(const fcl_reader_t *reader)
 	for (int i = 0; i < reader->n_decl; i++) {
 		int is_output, var_index;
 		if (!fzp_find_var(reader->parser, reader->decl[i].name, &is_output, &var_index))
-			return fzp_fail(reader->parser, reader->decl[i].line, "'%s' has no %s block", reader->decl[i].name,
-			                reader->decl[i].output ? "DEFUZZIFY" : "FUZZIFY");
+			return fzp_fail(reader->parser, reader->decl[i].line, "'%s' has no %s block",
+			                reader->decl[i].name, reader->decl[i].output ? "DEFUZZIFY" : "FUZZIFY");
 	}
 	return 0;
 }
 
 int fzm_fcl_read(fzm_model_t *m, const char *text, const char *file, fzm_error_t *err)
 {
-	fcl_reader_t reader = { .parser = calloc(1, sizeof *reader.parser), .model = m,
-	                        .decl = calloc(FCL_DECL_MAX, sizeof *reader.decl), .sec = S_TOP };
+	fcl_reader_t reader = { .parser = calloc(1, sizeof *reader.parser),
+		                    .model = m,
+		                    .decl = calloc(FCL_DECL_MAX, sizeof *reader.decl),
+		                    .sec = S_TOP };
 	if (!reader.parser || !reader.decl) {
 		free(reader.parser);
 		free(reader.decl);
@@ -376,8 +398,8 @@ static void write_points(const fzm_var_t *v, FILE *out)
 
 static void write_defuzzify(const fzm_model_t *m, const char *suffix, FILE *out)
 {
-	fprintf(out, "DEFUZZIFY %s%s\n    RANGE := (%.10g .. %.10g);\n", m->out.name, suffix, m->out.min,
-	        m->out.max);
+	fprintf(out, "DEFUZZIFY %s%s\n    RANGE := (%.10g .. %.10g);\n", m->out.name, suffix,
+	        m->out.min, m->out.max);
 	write_points(&m->out, out);
 	fprintf(out, "    METHOD : COG;\n    ACCU : MAX;\n");
 	if (isnan(m->out_default))
@@ -391,11 +413,13 @@ int fzm_fcl_write(const fzm_model_t *m, FILE *out)
 {
 	fprintf(out, "// %s, written by fuzzy_tool export.\n", m->name);
 	if (m->side_rule)
-		fprintf(out, "// The side rule: %s_L is the output for side sigma = L, %s_R for sigma = R.\n"
-		             "// With mass on both sides of 0 the robot defuzzifies only the sigma side.\n",
+		fprintf(out,
+		        "// The side rule: %s_L is the output for side sigma = L, %s_R for sigma = R.\n"
+		        "// With mass on both sides of 0 the robot defuzzifies only the sigma side.\n",
 		        m->out.name, m->out.name);
-	fprintf(out, "FUNCTION_BLOCK %s\n\nVAR_INPUT\n    %s : REAL;\n    %s : REAL;\nEND_VAR\n\n"
-	             "VAR_OUTPUT\n",
+	fprintf(out,
+	        "FUNCTION_BLOCK %s\n\nVAR_INPUT\n    %s : REAL;\n    %s : REAL;\nEND_VAR\n\n"
+	        "VAR_OUTPUT\n",
 	        m->name, m->in[0].name, m->in[1].name);
 	if (m->side_rule)
 		fprintf(out, "    %s_L : REAL;\n    %s_R : REAL;\n", m->out.name, m->out.name);

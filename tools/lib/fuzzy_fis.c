@@ -50,7 +50,9 @@ static int system_key(fzp_t *p, const char *key, const char *val, int line)
 		if (!strcasecmp(key, methods[i].key)) {
 			if (quoted(p, val, q, sizeof q, line))
 				return -1;
-			return strcasecmp(q, methods[i].want) ? fzp_fail(p, line, "%s '%s': %s", key, q, methods[i].why) : 0;
+			return strcasecmp(q, methods[i].want)
+			               ? fzp_fail(p, line, "%s '%s': %s", key, q, methods[i].why)
+			               : 0;
 		}
 	if (!strcasecmp(key, "Name")) {
 		char name[FZM_NAME_MAX * 2];
@@ -59,8 +61,9 @@ static int system_key(fzp_t *p, const char *key, const char *val, int line)
 		fzp_system_name(p, name);
 		return 0;
 	}
-	if (!strcasecmp(key, "OrMethod") || !strcasecmp(key, "Version") || !strcasecmp(key, "NumInputs") ||
-	    !strcasecmp(key, "NumOutputs") || !strcasecmp(key, "NumRules"))
+	if (!strcasecmp(key, "OrMethod") || !strcasecmp(key, "Version") ||
+	    !strcasecmp(key, "NumInputs") || !strcasecmp(key, "NumOutputs") ||
+	    !strcasecmp(key, "NumRules"))
 		return 0; /* the sections and rules themselves are counted */
 	return fzp_fail(p, line, "unknown [System] key '%s'", key);
 }
@@ -160,10 +163,13 @@ static int rule_line(fzp_t *p, const char *s, int line)
 	if (*s)
 		return fzp_fail(p, line, "extra text after the rule");
 	if (n_in != p->n_in || n_out != p->n_out)
-		return fzp_fail(p, line, "a rule with %d input and %d output numbers, for %d inputs and "
-		                         "%d outputs", n_in, n_out, p->n_in, p->n_out);
+		return fzp_fail(p, line,
+		                "a rule with %d input and %d output numbers, for %d inputs and "
+		                "%d outputs",
+		                n_in, n_out, p->n_in, p->n_out);
 	if (conn != 1)
-		return fzp_fail(p, line, "connective %g: the engine's rules join their inputs with 'and'", conn);
+		return fzp_fail(p, line, "connective %g: the engine's rules join their inputs with 'and'",
+		                conn);
 	int in_term[2] = { -1, -1 }, out_term[2] = { -1, -1 };
 	for (int i = 0; i < n_in + n_out; i++) {
 		double x = i < n_in ? v[i] : w[i - n_in];
@@ -171,7 +177,8 @@ static int rule_line(fzp_t *p, const char *s, int line)
 		if (x < 0)
 			return fzp_fail(p, line, "a negated term ('not'): the engine has no 'not'");
 		if (x != floor(x) || x > var->n_terms)
-			return fzp_fail(p, line, "term number %g: '%s' has terms 1..%d", x, var->name, var->n_terms);
+			return fzp_fail(p, line, "term number %g: '%s' has terms 1..%d", x, var->name,
+			                var->n_terms);
 		int *slot = i < n_in ? &in_term[i] : &out_term[i - n_in];
 		*slot = (int)x - 1; /* 0 (none) becomes -1 */
 	}
@@ -222,7 +229,8 @@ int fzm_fis_read(fzm_model_t *m, const char *text, const char *file, fzm_error_t
 			e[-1] = '\0';
 		char *val = eq + 1;
 		val += strspn(val, " \t");
-		rc = sec == SEC_SYSTEM ? system_key(p, k, val, line) : var_key(p, v, sec == SEC_OUTPUT, k, val, line);
+		rc = sec == SEC_SYSTEM ? system_key(p, k, val, line)
+		                       : var_key(p, v, sec == SEC_OUTPUT, k, val, line);
 	}
 	if (rc == 0 && !seen_system)
 		rc = fzp_fail(p, 0, "no [System] section");
@@ -239,10 +247,11 @@ static void write_var(const fzm_var_t *v, const char *section, const char *suffi
 	for (int i = 0; i < v->n_terms; i++) {
 		const fzm_term_t *t = &v->terms[i];
 		if (t->b == t->c)
-			fprintf(out, "MF%d='%s':'trimf',[%.10g %.10g %.10g]\n", i + 1, t->name, t->a, t->b, t->d);
+			fprintf(out, "MF%d='%s':'trimf',[%.10g %.10g %.10g]\n", i + 1, t->name, t->a, t->b,
+			        t->d);
 		else
-			fprintf(out, "MF%d='%s':'trapmf',[%.10g %.10g %.10g %.10g]\n", i + 1, t->name, t->a, t->b,
-			        t->c, t->d);
+			fprintf(out, "MF%d='%s':'trapmf',[%.10g %.10g %.10g %.10g]\n", i + 1, t->name, t->a,
+			        t->b, t->c, t->d);
 	}
 }
 
@@ -250,12 +259,14 @@ int fzm_fis_write(const fzm_model_t *m, FILE *out)
 {
 	fprintf(out, "%% %s, written by fuzzy_tool export.\n", m->name);
 	if (m->side_rule)
-		fprintf(out, "%% The side rule: output 1 (%s_L) is for side sigma = L, output 2 (%s_R) for\n"
-		             "%% sigma = R. With mass on both sides of 0 the robot defuzzifies only the sigma side.\n",
+		fprintf(out,
+		        "%% The side rule: output 1 (%s_L) is for side sigma = L, output 2 (%s_R) for\n"
+		        "%% sigma = R. With mass on both sides of 0 the robot defuzzifies only the sigma side.\n",
 		        m->out.name, m->out.name);
-	fprintf(out, "[System]\nName='%s'\nType='mamdani'\nVersion=2.0\nNumInputs=2\nNumOutputs=%d\n"
-	             "NumRules=%d\nAndMethod='min'\nOrMethod='max'\nImpMethod='min'\nAggMethod='max'\n"
-	             "DefuzzMethod='centroid'\n",
+	fprintf(out,
+	        "[System]\nName='%s'\nType='mamdani'\nVersion=2.0\nNumInputs=2\nNumOutputs=%d\n"
+	        "NumRules=%d\nAndMethod='min'\nOrMethod='max'\nImpMethod='min'\nAggMethod='max'\n"
+	        "DefuzzMethod='centroid'\n",
 	        m->name, m->side_rule ? 2 : 1, m->n_rules);
 	write_var(&m->in[0], "Input1", "", out);
 	write_var(&m->in[1], "Input2", "", out);

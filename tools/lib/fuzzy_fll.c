@@ -68,7 +68,8 @@ static int read_range(fzp_t *p, fzm_var_t *v, const char *val, int line)
 }
 
 /* One "key: value" of the section at hand. */
-static int setting(fzp_t *p, section_t sec, fzm_var_t *v, const char *key, const char *val, int line)
+static int setting(fzp_t *p, section_t sec, fzm_var_t *v, const char *key, const char *val,
+                   int line)
 {
 	if (!strcasecmp(key, "description"))
 		return 0;
@@ -82,13 +83,21 @@ static int setting(fzp_t *p, section_t sec, fzm_var_t *v, const char *key, const
 	}
 	if (sec == IN_RULES) {
 		if (!strcasecmp(key, "conjunction"))
-			return value_is(val, "Minimum") ? 0 : fzp_fail(p, line, "conjunction %s: the engine's AND is the minimum", val);
+			return value_is(val, "Minimum")
+			               ? 0
+			               : fzp_fail(p, line, "conjunction %s: the engine's AND is the minimum",
+			                          val);
 		if (!strcasecmp(key, "disjunction"))
 			return 0; /* no rule may use 'or' */
 		if (!strcasecmp(key, "implication"))
-			return value_is(val, "Minimum") ? 0 : fzp_fail(p, line, "implication %s: the engine clips (minimum)", val);
+			return value_is(val, "Minimum")
+			               ? 0
+			               : fzp_fail(p, line, "implication %s: the engine clips (minimum)", val);
 		if (!strcasecmp(key, "activation"))
-			return value_is(val, "General") ? 0 : fzp_fail(p, line, "activation %s: the engine fires every rule (General)", val);
+			return value_is(val, "General")
+			               ? 0
+			               : fzp_fail(p, line,
+			                          "activation %s: the engine fires every rule (General)", val);
 		if (!strcasecmp(key, "rule"))
 			return fzp_rule_text(p, val, line);
 		return fzp_fail(p, line, "unknown RuleBlock setting '%s'", key);
@@ -101,12 +110,21 @@ static int setting(fzp_t *p, section_t sec, fzm_var_t *v, const char *key, const
 		return read_term(p, v, val, line);
 	if (sec == IN_OUTPUT) {
 		if (!strcasecmp(key, "aggregation"))
-			return value_is(val, "Maximum") ? 0 : fzp_fail(p, line, "aggregation %s: the engine aggregates by the maximum", val);
+			return value_is(val, "Maximum")
+			               ? 0
+			               : fzp_fail(p, line,
+			                          "aggregation %s: the engine aggregates by the maximum", val);
 		if (!strcasecmp(key, "accumulation")) /* fuzzylite 5's name */
-			return value_is(val, "Maximum") ? 0 : fzp_fail(p, line, "accumulation %s: the engine aggregates by the maximum", val);
+			return value_is(val, "Maximum")
+			               ? 0
+			               : fzp_fail(p, line,
+			                          "accumulation %s: the engine aggregates by the maximum", val);
 		if (!strcasecmp(key, "defuzzifier")) {
 			size_t n = strcspn(val, " \t");
-			return fzp_is(val, n, "Centroid") ? 0 : fzp_fail(p, line, "defuzzifier %.*s: the engine's is the centroid", (int)n, val);
+			return fzp_is(val, n, "Centroid")
+			               ? 0
+			               : fzp_fail(p, line, "defuzzifier %.*s: the engine's is the centroid",
+			                          (int)n, val);
 		}
 		if (!strcasecmp(key, "default")) {
 			const char *s = val;
@@ -117,10 +135,12 @@ static int setting(fzp_t *p, section_t sec, fzm_var_t *v, const char *key, const
 			return 0;
 		}
 		if (!strcasecmp(key, "lock-previous") || !strcasecmp(key, "lock-valid"))
-			return value_is(val, "false") ? 0 : fzp_fail(p, line, "%s: the engine keeps no previous output", key);
+			return value_is(val, "false")
+			               ? 0
+			               : fzp_fail(p, line, "%s: the engine keeps no previous output", key);
 	}
-	return fzp_fail(p, line, "unknown %s setting '%s'", sec == IN_OUTPUT ? "OutputVariable" : "InputVariable",
-	                key);
+	return fzp_fail(p, line, "unknown %s setting '%s'",
+	                sec == IN_OUTPUT ? "OutputVariable" : "InputVariable", key);
 }
 
 int fzm_fll_read(fzm_model_t *m, const char *text, const char *file, fzm_error_t *err)
@@ -186,14 +206,15 @@ static void write_terms(const fzm_var_t *v, FILE *out)
 		if (t->b == t->c)
 			fprintf(out, "  term: %s Triangle %.10g %.10g %.10g\n", t->name, t->a, t->b, t->d);
 		else
-			fprintf(out, "  term: %s Trapezoid %.10g %.10g %.10g %.10g\n", t->name, t->a, t->b, t->c,
-			        t->d);
+			fprintf(out, "  term: %s Trapezoid %.10g %.10g %.10g %.10g\n", t->name, t->a, t->b,
+			        t->c, t->d);
 	}
 }
 
 static void write_output(const fzm_model_t *m, const char *suffix, FILE *out)
 {
-	fprintf(out, "OutputVariable: %s%s\n  enabled: true\n  range: %.10g %.10g\n  lock-range: false\n",
+	fprintf(out,
+	        "OutputVariable: %s%s\n  enabled: true\n  range: %.10g %.10g\n  lock-range: false\n",
 	        m->out.name, suffix, m->out.min, m->out.max);
 	fprintf(out, "  aggregation: Maximum\n  defuzzifier: Centroid %d\n", fzm_fll_resolution);
 	if (isnan(m->out_default))
@@ -222,22 +243,25 @@ int fzm_fll_write(const fzm_model_t *m, FILE *out)
 {
 	fprintf(out, "# %s, written by fuzzy_tool export.\n", m->name);
 	if (m->side_rule)
-		fprintf(out, "# The side rule: %s_L is the output for side sigma = L (pass with %s > 0),\n"
-		             "# %s_R for sigma = R; they differ only where a rule offers both sides. When the\n"
-		             "# aggregated set has mass on both sides of 0, the robot's engine defuzzifies only\n"
-		             "# the sigma side; elsewhere either output is the plain Mamdani result.\n",
+		fprintf(out,
+		        "# The side rule: %s_L is the output for side sigma = L (pass with %s > 0),\n"
+		        "# %s_R for sigma = R; they differ only where a rule offers both sides. When the\n"
+		        "# aggregated set has mass on both sides of 0, the robot's engine defuzzifies only\n"
+		        "# the sigma side; elsewhere either output is the plain Mamdani result.\n",
 		        m->out.name, m->out.name, m->out.name);
 	fprintf(out, "Engine: %s\n", m->name);
 	for (int v = 0; v < 2; v++) {
-		fprintf(out, "InputVariable: %s\n  enabled: true\n  range: %.10g %.10g\n  lock-range: false\n",
+		fprintf(out,
+		        "InputVariable: %s\n  enabled: true\n  range: %.10g %.10g\n  lock-range: false\n",
 		        m->in[v].name, m->in[v].min, m->in[v].max);
 		write_terms(&m->in[v], out);
 	}
 	write_output(m, m->side_rule ? "_L" : "", out);
 	if (m->side_rule)
 		write_output(m, "_R", out);
-	fprintf(out, "RuleBlock: rules\n  enabled: true\n  conjunction: Minimum\n  disjunction: Maximum\n"
-	             "  implication: Minimum\n  activation: General\n");
+	fprintf(out,
+	        "RuleBlock: rules\n  enabled: true\n  conjunction: Minimum\n  disjunction: Maximum\n"
+	        "  implication: Minimum\n  activation: General\n");
 	int rows[FUZZY_MAX_TERMS * FUZZY_MAX_TERMS], cols[FUZZY_MAX_TERMS * FUZZY_MAX_TERMS];
 	int n = fzm_rule_order(m, rows, cols);
 	for (int r = 0; r < n; r++) {

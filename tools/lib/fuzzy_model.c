@@ -111,9 +111,10 @@ int fzm_read_file(fzm_model_t *m, const char *path, fzm_error_t *err)
 /* Scales tried, finest first: 2^i 5^j times powers of ten, so that decimal breakpoints come
  * out whole. */
 static const double candidates[] = {
-	10000, 8000, 5000, 4000, 3200, 2500, 2000, 1600, 1250, 1000, 800, 640, 500, 400, 320, 250,
-	200, 160, 128, 125, 100, 80, 64, 50, 40, 32, 25, 20, 16, 10, 8, 5, 4, 2, 1, 0.5, 0.25, 0.2,
-	0.1, 0.05, 0.04, 0.025, 0.02, 0.01, 0.005, 0.004, 0.0025, 0.002, 0.001,
+	10000, 8000, 5000,  4000, 3200, 2500,  2000,  1600,   1250,  1000,  800,  640, 500,
+	400,   320,  250,   200,  160,  128,   125,   100,    80,    64,    50,   40,  32,
+	25,    20,   16,    10,   8,    5,     4,     2,      1,     0.5,   0.25, 0.2, 0.1,
+	0.05,  0.04, 0.025, 0.02, 0.01, 0.005, 0.004, 0.0025, 0.002, 0.001,
 };
 
 /* x in units of 1/scale, if whole (within rounding of the decimal text). */
@@ -170,7 +171,8 @@ static const fzm_term_t *named_across_zero(const fzm_model_t *m, double offset)
 	return NULL;
 }
 
-int fzm_choose_units(const fzm_model_t *m, const fzm_units_t *fixed, fzm_units_t *u, fzm_error_t *err)
+int fzm_choose_units(const fzm_model_t *m, const fzm_units_t *fixed, fzm_units_t *u,
+                     fzm_error_t *err)
 {
 	fzm_units_t none = { { 0, 0 }, 0, 0, 0 };
 	if (!fixed)
@@ -181,12 +183,15 @@ int fzm_choose_units(const fzm_model_t *m, const fzm_units_t *fixed, fzm_units_t
 		if (u->in_scale[i] == 0) {
 			u->in_scale[i] = finest(v, 0, 32767);
 			if (u->in_scale[i] == 0)
-				return fzm_fail(err, m->file, v->line, "input '%s': no scale makes its range and "
-				                "breakpoints whole numbers within ±32767", v->name);
+				return fzm_fail(err, m->file, v->line,
+				                "input '%s': no scale makes its range and "
+				                "breakpoints whole numbers within ±32767",
+				                v->name);
 		} else if (!var_whole(v, u->in_scale[i], 0, 32767)) {
-			return fzm_fail(err, m->file, v->line, "input '%s': at %g counts per unit its range "
-			                "or breakpoints are not whole numbers within ±32767", v->name,
-			                u->in_scale[i]);
+			return fzm_fail(err, m->file, v->line,
+			                "input '%s': at %g counts per unit its range "
+			                "or breakpoints are not whole numbers within ±32767",
+			                v->name, u->in_scale[i]);
 		}
 	}
 	const fzm_var_t *o = &m->out;
@@ -197,12 +202,15 @@ int fzm_choose_units(const fzm_model_t *m, const fzm_units_t *fixed, fzm_units_t
 		u->out_offset = (m->side_rule || !named_across_zero(m, 0)) ? 0 : o->min;
 		u->out_unit = finest(o, u->out_offset, FUZZY_OUT_UNIT_LIMIT);
 		if (u->out_unit == 0)
-			return fzm_fail(err, m->file, o->line, "output '%s': no unit makes its range and "
-			                "breakpoints whole numbers within ±%d", o->name, FUZZY_OUT_UNIT_LIMIT);
+			return fzm_fail(err, m->file, o->line,
+			                "output '%s': no unit makes its range and "
+			                "breakpoints whole numbers within ±%d",
+			                o->name, FUZZY_OUT_UNIT_LIMIT);
 	} else if (!var_whole(o, u->out_unit, u->out_offset, FUZZY_OUT_UNIT_LIMIT)) {
-		return fzm_fail(err, m->file, o->line, "output '%s': at %g units per file unit its range "
-		                "or breakpoints are not whole numbers within ±%d", o->name, u->out_unit,
-		                FUZZY_OUT_UNIT_LIMIT);
+		return fzm_fail(err, m->file, o->line,
+		                "output '%s': at %g units per file unit its range "
+		                "or breakpoints are not whole numbers within ±%d",
+		                o->name, u->out_unit, FUZZY_OUT_UNIT_LIMIT);
 	}
 	if (u->out_scale == 0)
 		u->out_scale = FUZZY_OUT_SCALE_MAX;
@@ -267,8 +275,10 @@ static void build_input_tables(const fzm_model_t *m, const fzm_units_t *u, fzm_t
 		double scale = u->in_scale[v];
 		for (int k = 0; k < var->n_terms; k++) {
 			const fzm_term_t *file_term = &var->terms[order[v][k]];
-			int16_t a = (int16_t)units_of(file_term->a, scale, 0), b = (int16_t)units_of(file_term->b, scale, 0);
-			int16_t c = (int16_t)units_of(file_term->c, scale, 0), d = (int16_t)units_of(file_term->d, scale, 0);
+			int16_t a = (int16_t)units_of(file_term->a, scale, 0),
+					b = (int16_t)units_of(file_term->b, scale, 0);
+			int16_t c = (int16_t)units_of(file_term->c, scale, 0),
+					d = (int16_t)units_of(file_term->d, scale, 0);
 			fuzzy_in_term_t term = FUZZY_IN_TERM(a, b, c, d);
 			t->in_terms[v][k] = term;
 		}
@@ -317,14 +327,17 @@ static int build_rule_table(const fzm_model_t *m, const fzm_units_t *u, fzm_tabl
 				const fzm_term_t *out_term = &m->out.terms[cell->term[side]];
 				double a = out_term->a - u->out_offset, d = out_term->d - u->out_offset;
 				if (a < 0 && d > 0)
-					return fzm_fail(err, m->file, cell->line, "output term '%s' reaches across 0 "
+					return fzm_fail(err, m->file, cell->line,
+					                "output term '%s' reaches across 0 "
 					                "(%g..%g): the engine's consequents lie on one side of 0, "
-					                "where the side rule splits", out_term->name, out_term->a, out_term->d);
+					                "where the side rule splits",
+					                out_term->name, out_term->a, out_term->d);
 				rule->out[side] = (uint8_t)rank[2][cell->term[side]];
 			}
 			if (cell->term[0] != cell->term[1] && (m->out.terms[cell->term[0]].a < u->out_offset ||
 			                                       m->out.terms[cell->term[1]].d > u->out_offset))
-				return fzm_fail(err, m->file, cell->line, "the σ = L consequent must lie at or above "
+				return fzm_fail(err, m->file, cell->line,
+				                "the σ = L consequent must lie at or above "
 				                "0 and the σ = R one at or below");
 			rule->number = (uint8_t)cell->number;
 		}
@@ -334,8 +347,8 @@ static int build_rule_table(const fzm_model_t *m, const fzm_units_t *u, fzm_tabl
 
 /* After fuzzy_init() refused t (status st), names the term at fault: the engine checks each
  * variable's first k terms alone, beside stand-ins for the others and no rules. */
-static int explain_refusal(const fzm_model_t *m, const fzm_tables_t *t, int order[3][FUZZY_MAX_TERMS],
-                           fuzzy_status_t status, fzm_error_t *err)
+static int explain_refusal(const fzm_model_t *m, const fzm_tables_t *t,
+                           int order[3][FUZZY_MAX_TERMS], fuzzy_status_t status, fzm_error_t *err)
 {
 	const fzm_var_t *vars[3] = { &m->in[0], &m->in[1], &m->out };
 	static const fuzzy_in_term_t stand_in[1] = { FUZZY_IN_TERM(0, 0, 1, 1) };
@@ -360,8 +373,9 @@ static int explain_refusal(const fzm_model_t *m, const fzm_tables_t *t, int orde
 			fuzzy_status_t probe_status = fuzzy_init(&engine, &probe);
 			if (probe_status != FUZZY_OK) {
 				const fzm_term_t *file_term = &vars[v]->terms[order[v][k - 1]];
-				return fzm_fail(err, m->file, file_term->line, "term '%s' of '%s': %s", file_term->name,
-				                vars[v]->name, status_reason(probe_status, v == 2));
+				return fzm_fail(err, m->file, file_term->line, "term '%s' of '%s': %s",
+				                file_term->name, vars[v]->name,
+				                status_reason(probe_status, v == 2));
 			}
 		}
 	return fzm_fail(err, m->file, 0, "refused by the engine (fuzzy_init status %d)", status);
@@ -456,7 +470,8 @@ const fzm_units_t fzm_paper_units = { { FUZZY_D_PER_CM, FUZZY_ALPHA_PER_DEG }, 0
 
 void fzm_paper_model(fzm_model_t *m)
 {
-	fzm_from_tables(m, &fuzzy_obstacle_system, &fzm_paper_units, &paper_names, "obstacle_avoidance");
+	fzm_from_tables(m, &fuzzy_obstacle_system, &fzm_paper_units, &paper_names,
+	                "obstacle_avoidance");
 }
 
 /* ---- C source ----------------------------------------------------------------------------- */
@@ -469,9 +484,10 @@ int fzm_write_c(const fzm_model_t *m, const fzm_tables_t *t, const char *symbol,
 	int order[3][FUZZY_MAX_TERMS];
 	for (int v = 0; v < 3; v++)
 		sort_terms(vars[v], order[v]);
-	fprintf(out, "/*\n * %s: the fuzzy controller '%s' as the engine's tables\n"
-	             " * (fuzzy.h), written by fuzzy_tool import from %s:\n"
-	             " * edit that file and import it again.\n",
+	fprintf(out,
+	        "/*\n * %s: the fuzzy controller '%s' as the engine's tables\n"
+	        " * (fuzzy.h), written by fuzzy_tool import from %s:\n"
+	        " * edit that file and import it again.\n",
 	        symbol, m->name, m->file);
 	for (int v = 0; v < 2; v++)
 		fprintf(out, " * in%d: %s, %g..%g, %g counts a unit\n", v, vars[v]->name, vars[v]->min,
@@ -482,7 +498,8 @@ int fzm_write_c(const fzm_model_t *m, const fzm_tables_t *t, const char *symbol,
 	                     : "plain Mamdani (no side rule)");
 	fprintf(out, "#include \"fuzzy.h\"\n\n");
 	for (int v = 0; v < 2; v++) {
-		fprintf(out, "static const FLASH fuzzy_in_term_t %s_in%d[%d] = {\n", symbol, v, s->in[v].n_terms);
+		fprintf(out, "static const FLASH fuzzy_in_term_t %s_in%d[%d] = {\n", symbol, v,
+		        s->in[v].n_terms);
 		for (int k = 0; k < s->in[v].n_terms; k++) {
 			const fuzzy_in_term_t *e = &s->in[v].terms[k];
 			fprintf(out, "\tFUZZY_IN_TERM(%d, %d, %d, %d), /* %s */\n", e->a, e->b, e->c, e->d,
@@ -498,14 +515,16 @@ int fzm_write_c(const fzm_model_t *m, const fzm_tables_t *t, const char *symbol,
 	}
 	fprintf(out, "};\n\n");
 	int cells = s->in[0].n_terms * s->in[1].n_terms;
-	fprintf(out, "/* IF in0 IS row AND in1 IS column THEN out IS { sigma = L, sigma = R }, rule number */\n");
+	fprintf(out,
+	        "/* IF in0 IS row AND in1 IS column THEN out IS { sigma = L, sigma = R }, rule number */\n");
 	fprintf(out, "static const FLASH fuzzy_rule_t %s_rules[%d] = {\n", symbol, cells);
 	for (int i = 0; i < s->in[0].n_terms; i++) {
 		fprintf(out, "\t");
 		for (int j = 0; j < s->in[1].n_terms; j++) {
 			const fuzzy_rule_t *r = &s->rules[i * s->in[1].n_terms + j];
 			if (r->out[0] == FUZZY_NO_TERM)
-				fprintf(out, "{ { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 },%s", j + 1 < s->in[1].n_terms ? " " : "");
+				fprintf(out, "{ { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 },%s",
+				        j + 1 < s->in[1].n_terms ? " " : "");
 			else
 				fprintf(out, "{ { %u, %u }, %u },%s", r->out[0], r->out[1], r->number,
 				        j + 1 < s->in[1].n_terms ? " " : "");
@@ -541,7 +560,8 @@ double fzm_eval(const fzm_tables_t *t, const fzm_model_t *m, double x0, double x
 	fuzzy_engine_t e;
 	fuzzy_init(&e, &t->sys);
 	fuzzy_eval(&e, fzm_quantise(x0, m->in[0].min, m->in[0].max, t->units.in_scale[0]),
-	           fzm_quantise(x1, m->in[1].min, m->in[1].max, t->units.in_scale[1]), (uint8_t)side, r);
+	           fzm_quantise(x1, m->in[1].min, m->in[1].max, t->units.in_scale[1]), (uint8_t)side,
+	           r);
 	if (r->flags & FUZZY_FLAG_NONE_FIRED)
 		return m->out_default;
 	return r->out / (t->units.out_unit * t->units.out_scale) + t->units.out_offset;

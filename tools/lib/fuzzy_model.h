@@ -26,7 +26,7 @@
 #include "compiler.h"
 #include "fuzzy.h"
 
-#define FZM_NAME_MAX 48
+#define FZM_NAME_MAX  48
 #define FZM_ERROR_MAX 400
 
 typedef enum { FZM_FLL, FZM_FIS, FZM_FCL } fzm_format_t;
@@ -49,18 +49,18 @@ typedef struct {
 /* One rule cell: IF in0 IS row AND in1 IS column THEN out IS term[σ]. */
 typedef struct {
 	int used;
-	int term[2];                      /* output term for σ = L and σ = R (equal: one-sided) */
-	int number;                       /* 1.. in file order */
+	int term[2]; /* output term for σ = L and σ = R (equal: one-sided) */
+	int number;  /* 1.. in file order */
 	int line;
 } fzm_cell_t;
 
 typedef struct {
 	char name[FZM_NAME_MAX];
-	char file[256];                   /* where it came from, for messages */
+	char file[256]; /* where it came from, for messages */
 	fzm_var_t in[2];
 	fzm_var_t out;
-	int side_rule;                    /* 1: the paper's side rule (two outputs in the file) */
-	double out_default;               /* the file's value when no rule fires (NAN: none) */
+	int side_rule;      /* 1: the paper's side rule (two outputs in the file) */
+	double out_default; /* the file's value when no rule fires (NAN: none) */
 	fzm_cell_t cell[FUZZY_MAX_TERMS][FUZZY_MAX_TERMS];
 	int n_rules;
 } fzm_model_t;
@@ -89,11 +89,11 @@ typedef struct {
 } fzm_error_t;
 
 /* Records "file:line: reason" in err (line 0: none) and returns -1. */
-int fzm_fail(fzm_error_t *err, const char *file, int line, const char *fmt, ...)
-	PRINTF_LIKE(4, 5);
+int fzm_fail(fzm_error_t *err, const char *file, int line, const char *fmt, ...) PRINTF_LIKE(4, 5);
 
 /* Reads a model from the text in a file format; file names it in messages. 0 or -1. */
-int fzm_read(fzm_model_t *m, fzm_format_t fmt, const char *text, const char *file, fzm_error_t *err);
+int fzm_read(fzm_model_t *m, fzm_format_t fmt, const char *text, const char *file,
+             fzm_error_t *err);
 
 /* Reads the file at path, its format from the extension (.fll, .fis, .fcl). 0 or -1. */
 int fzm_read_file(fzm_model_t *m, const char *path, fzm_error_t *err);
@@ -113,7 +113,8 @@ int fzm_write(const fzm_model_t *m, fzm_format_t fmt, FILE *out);
 
 /* The engine's units for m: the finest that keep every breakpoint exact (powers of 2 and 5
  * times a power of ten), unless given in *fixed (any field 0: chosen). 0 or -1. */
-int fzm_choose_units(const fzm_model_t *m, const fzm_units_t *fixed, fzm_units_t *u, fzm_error_t *err);
+int fzm_choose_units(const fzm_model_t *m, const fzm_units_t *fixed, fzm_units_t *u,
+                     fzm_error_t *err);
 
 /* Builds engine tables for m in units u and checks them with fuzzy_init(); a refusal
  * names the term or rule at fault. 0 or -1. */

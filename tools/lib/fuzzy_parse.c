@@ -35,8 +35,8 @@ int fzp_is(const char *word, size_t len, const char *keyword)
 }
 
 /* Hedges the formats know (the engine has none: a rule naming one is refused). */
-static const char *const hedge_words[] = { "very", "somewhat", "extremely", "seldom", "any", "not",
-                                           "more_or_less", "slightly", "indeed" };
+static const char *const hedge_words[] = { "very", "somewhat",     "extremely", "seldom", "any",
+	                                       "not",  "more_or_less", "slightly",  "indeed" };
 
 /* Words a rule reads as its own, besides the hedges. No name may be one of either list: a
  * term named like a hedge would be read back as that hedge from an exported rule. */
@@ -57,11 +57,15 @@ int fzp_name(fzp_t *p, char *dst, const char *src, size_t len, int line)
 	if (len == 0)
 		return fzp_fail(p, line, "a name is missing");
 	if (len >= FZM_NAME_MAX)
-		return fzp_fail(p, line, "name '%.*s...' longer than %d characters", 20, src, FZM_NAME_MAX - 1);
+		return fzp_fail(p, line, "name '%.*s...' longer than %d characters", 20, src,
+		                FZM_NAME_MAX - 1);
 	for (size_t i = 0; i < len; i++)
-		if (!(isalpha((unsigned char)src[i]) || src[i] == '_' || (i && isdigit((unsigned char)src[i]))))
-			return fzp_fail(p, line, "name '%.*s': letters, digits and '_' only, not starting with "
-			                         "a digit (the name every format can carry)", (int)len, src);
+		if (!(isalpha((unsigned char)src[i]) || src[i] == '_' ||
+		      (i && isdigit((unsigned char)src[i]))))
+			return fzp_fail(p, line,
+			                "name '%.*s': letters, digits and '_' only, not starting with "
+			                "a digit (the name every format can carry)",
+			                (int)len, src);
 	if (IN_LIST(src, len, rule_words) || IN_LIST(src, len, hedge_words))
 		return fzp_fail(p, line, "name '%.*s' is a word of the rules", (int)len, src);
 	memcpy(dst, src, len);
@@ -80,8 +84,8 @@ void fzp_system_name(fzp_t *p, const char *src)
 		snprintf(dst, sizeof p->m->name, "controller");
 }
 
-char *fzp_next_line(fzp_t *p, const char **s, char buf[FZP_LINE_MAX], int *line, const char *comment,
-                    int *rc)
+char *fzp_next_line(fzp_t *p, const char **s, char buf[FZP_LINE_MAX], int *line,
+                    const char *comment, int *rc)
 {
 	if (!**s)
 		return NULL;
@@ -128,8 +132,9 @@ fzm_var_t *fzp_add_var(fzp_t *p, int output, const char *name, int line)
 	}
 	if (output) {
 		if (p->n_out == 2) {
-			fzp_fail(p, line, "a third output: the engine has one output (two outputs with "
-			                  "identical terms are read as the side pair σ = L, σ = R)");
+			fzp_fail(p, line,
+			         "a third output: the engine has one output (two outputs with "
+			         "identical terms are read as the side pair σ = L, σ = R)");
 			return NULL;
 		}
 		p->out_line[p->n_out] = line;
@@ -180,13 +185,15 @@ static int add_trapezoid(fzp_t *p, fzm_var_t *v, const char *name, double a, dou
                          double d, int line)
 {
 	if (v->n_terms == FUZZY_MAX_TERMS)
-		return fzp_fail(p, line, "variable '%s' has more than %d terms, the engine's limit", v->name,
-		                FUZZY_MAX_TERMS);
+		return fzp_fail(p, line, "variable '%s' has more than %d terms, the engine's limit",
+		                v->name, FUZZY_MAX_TERMS);
 	if (fzp_find_term(v, name) >= 0)
 		return fzp_fail(p, line, "a second term named '%s' in '%s'", name, v->name);
 	if (!(a <= b && b <= c && c <= d) || !(a < d))
-		return fzp_fail(p, line, "term '%s': breakpoints %g %g %g %g are not a <= b <= c <= d "
-		                         "with a < d", name, a, b, c, d);
+		return fzp_fail(p, line,
+		                "term '%s': breakpoints %g %g %g %g are not a <= b <= c <= d "
+		                "with a < d",
+		                name, a, b, c, d);
 	fzm_term_t *t = &v->terms[v->n_terms++];
 	snprintf(t->name, sizeof t->name, "%s", name);
 	t->a = a;
@@ -197,8 +204,8 @@ static int add_trapezoid(fzp_t *p, fzm_var_t *v, const char *name, double a, dou
 	return 0;
 }
 
-int fzp_add_shape(fzp_t *p, fzm_var_t *v, const char *name, const char *shape,
-                  const double *q, int n, int line)
+int fzp_add_shape(fzp_t *p, fzm_var_t *v, const char *name, const char *shape, const double *q,
+                  int n, int line)
 {
 	int want;
 	if (!strcasecmp(shape, "Triangle") || !strcasecmp(shape, "trimf"))
@@ -208,13 +215,16 @@ int fzp_add_shape(fzp_t *p, fzm_var_t *v, const char *name, const char *shape,
 	else if (!strcasecmp(shape, "Rectangle") || !strcasecmp(shape, "Ramp"))
 		want = 2;
 	else
-		return fzp_fail(p, line, "term '%s' is a %s: the engine takes triangles, trapezoids, "
-		                         "rectangles and ramps, exactly; other shapes are not piecewise "
-		                         "linear or not convex", name, shape);
+		return fzp_fail(p, line,
+		                "term '%s' is a %s: the engine takes triangles, trapezoids, "
+		                "rectangles and ramps, exactly; other shapes are not piecewise "
+		                "linear or not convex",
+		                name, shape);
 	if (n != want && n != want + 1)
 		return fzp_fail(p, line, "term '%s': a %s takes %d numbers, not %d", name, shape, want, n);
 	if (n == want + 1 && q[want] != 1.0)
-		return fzp_fail(p, line, "term '%s' has height %g: the engine's terms reach 1", name, q[want]);
+		return fzp_fail(p, line, "term '%s' has height %g: the engine's terms reach 1", name,
+		                q[want]);
 	if (want == 3)
 		return add_trapezoid(p, v, name, q[0], q[1], q[1], q[2], line);
 	if (want == 4)
@@ -225,8 +235,10 @@ int fzp_add_shape(fzp_t *p, fzm_var_t *v, const char *name, const char *shape,
 	if (isnan(v->min))
 		return fzp_fail(p, line, "ramp '%s' before the variable's range", name);
 	if (q[1] > v->max || q[1] < v->min)
-		return fzp_fail(p, line, "ramp '%s' reaches 1 only outside the range %g..%g: not a "
-		                         "trapezoid on it", name, v->min, v->max);
+		return fzp_fail(p, line,
+		                "ramp '%s' reaches 1 only outside the range %g..%g: not a "
+		                "trapezoid on it",
+		                name, v->min, v->max);
 	if (q[0] < q[1])
 		return add_trapezoid(p, v, name, q[0], q[1], v->max, v->max, line);
 	return add_trapezoid(p, v, name, v->min, v->min, q[1], q[0], line);
@@ -256,8 +268,10 @@ int fzp_add_points(fzp_t *p, fzm_var_t *v, const char *name, const double *x, co
 	int m = 0;
 	for (int i = 0; i < n; i++) {
 		if (y[i] != 0.0 && y[i] != 1.0)
-			return fzp_fail(p, line, "term '%s': membership %g at %g: the engine's terms are 0 "
-			                         "or 1 at their breakpoints", name, y[i], x[i]);
+			return fzp_fail(p, line,
+			                "term '%s': membership %g at %g: the engine's terms are 0 "
+			                "or 1 at their breakpoints",
+			                name, y[i], x[i]);
 		if (i > 0 && x[i] < x[i - 1])
 			return fzp_fail(p, line, "term '%s': points not in ascending order", name);
 		if (m > 0 && px[m - 1] == x[i] && py[m - 1] == y[i])
@@ -292,8 +306,10 @@ int fzp_add_points(fzp_t *p, fzm_var_t *v, const char *name, const double *x, co
 			return fzp_fail(p, line, "term '%s' before the variable's range", name);
 		return add_trapezoid(p, v, name, px[0], px[1], v->max, v->max, line);
 	}
-	return fzp_fail(p, line, "term '%s': its points do not trace a triangle, a trapezoid or a "
-	                         "shoulder (0-1-1-0, 0-1-0, 1-1-0, 0-1-1)", name);
+	return fzp_fail(p, line,
+	                "term '%s': its points do not trace a triangle, a trapezoid or a "
+	                "shoulder (0-1-1-0, 0-1-0, 1-1-0, 0-1-1)",
+	                name);
 }
 
 /* The next word of s (up to a space), or len 0 at the end. */
@@ -320,8 +336,9 @@ int fzp_rule_text(fzp_t *p, const char *text, int line)
 	while (tl && (isspace((unsigned char)buf[tl - 1]) || buf[tl - 1] == ';'))
 		buf[--tl] = '\0';
 	if (strpbrk(buf, "()"))
-		return fzp_fail(p, line, "parentheses in a rule: the engine's rules are "
-		                         "\"if A is X and B is Y then C is Z\"");
+		return fzp_fail(p, line,
+		                "parentheses in a rule: the engine's rules are "
+		                "\"if A is X and B is Y then C is Z\"");
 	int in_term[2] = { -1, -1 }, out_term[2] = { -1, -1 };
 	double weight = 1.0;
 	const char *s = buf;
@@ -340,8 +357,10 @@ int fzp_rule_text(fzp_t *p, const char *text, int line)
 			return fzp_fail(p, line, "expected 'is' after '%s'", vname);
 		w = word(&s, &n);
 		if (IN_LIST(w, n, hedge_words))
-			return fzp_fail(p, line, "hedge '%.*s': the engine has no hedges (\"very\" squares a "
-			                         "membership, which is not piecewise linear)", (int)n, w);
+			return fzp_fail(p, line,
+			                "hedge '%.*s': the engine has no hedges (\"very\" squares a "
+			                "membership, which is not piecewise linear)",
+			                (int)n, w);
 		if (fzp_name(p, tname, w, n, line))
 			return -1;
 		int output, idx;
@@ -367,8 +386,9 @@ int fzp_rule_text(fzp_t *p, const char *text, int line)
 		if (fzp_is(w, n, "and"))
 			continue;
 		if (fzp_is(w, n, "or"))
-			return fzp_fail(p, line, "'or': the engine's rules join their two inputs with 'and' "
-			                         "(minimum)");
+			return fzp_fail(p, line,
+			                "'or': the engine's rules join their two inputs with 'and' "
+			                "(minimum)");
 		if (fzp_is(w, n, "then") && !consequent) {
 			consequent = 1;
 			continue;
@@ -394,8 +414,9 @@ int fzp_add_rule(fzp_t *p, const int in_term[2], const int out_term[2], double w
 	if (p->n_in < 2)
 		return fzp_fail(p, line, "a rule before both inputs are declared");
 	if (in_term[0] < 0 || in_term[1] < 0)
-		return fzp_fail(p, line, "a rule on one input: the engine's rules name a term of each "
-		                         "input (a one-input rule is not a cell of its rule matrix)");
+		return fzp_fail(p, line,
+		                "a rule on one input: the engine's rules name a term of each "
+		                "input (a one-input rule is not a cell of its rule matrix)");
 	for (int j = 0; j < p->n_out; j++)
 		if (out_term[j] < 0)
 			return fzp_fail(p, line, "a rule without a term for output '%s'", p->out[j].name);
@@ -405,8 +426,10 @@ int fzp_add_rule(fzp_t *p, const int in_term[2], const int out_term[2], double w
 		return fzp_fail(p, line, "more rules than cells of the rule matrix");
 	for (int i = 0; i < p->n_rules; i++)
 		if (p->rules[i].in_term[0] == in_term[0] && p->rules[i].in_term[1] == in_term[1])
-			return fzp_fail(p, line, "a second rule for the cell of line %d (same terms of both "
-			                         "inputs): the engine takes one rule a cell", p->rules[i].line);
+			return fzp_fail(p, line,
+			                "a second rule for the cell of line %d (same terms of both "
+			                "inputs): the engine takes one rule a cell",
+			                p->rules[i].line);
 	p->rules[p->n_rules].in_term[0] = in_term[0];
 	p->rules[p->n_rules].in_term[1] = in_term[1];
 	p->rules[p->n_rules].out_term[0] = out_term[0];
@@ -423,14 +446,17 @@ static int check_range(fzp_t *p, const fzm_var_t *v)
 	if (isnan(v->min) || isnan(v->max))
 		return fzp_fail(p, v->line, "variable '%s' has no range", v->name);
 	if (!(v->min < v->max))
-		return fzp_fail(p, v->line, "variable '%s': range %g..%g is empty", v->name, v->min, v->max);
+		return fzp_fail(p, v->line, "variable '%s': range %g..%g is empty", v->name, v->min,
+		                v->max);
 	if (v->n_terms == 0)
 		return fzp_fail(p, v->line, "variable '%s' has no terms", v->name);
 	for (int i = 0; i < v->n_terms; i++) {
 		const fzm_term_t *t = &v->terms[i];
 		if (t->a < v->min || t->d > v->max)
-			return fzp_fail(p, t->line, "term '%s' (%g..%g) reaches outside the range of '%s' "
-			                            "(%g..%g)", t->name, t->a, t->d, v->name, v->min, v->max);
+			return fzp_fail(p, t->line,
+			                "term '%s' (%g..%g) reaches outside the range of '%s' "
+			                "(%g..%g)",
+			                t->name, t->a, t->d, v->name, v->min, v->max);
 	}
 	return 0;
 }
@@ -456,9 +482,10 @@ int fzp_finish(fzp_t *p)
 			       l->terms[i].b == r->terms[i].b && l->terms[i].c == r->terms[i].c &&
 			       l->terms[i].d == r->terms[i].d;
 		if (!same)
-			return fzp_fail(p, p->out_line[1], "two outputs with different terms or ranges: the "
-			                                   "engine has one output (two with identical terms are "
-			                                   "its side pair)");
+			return fzp_fail(p, p->out_line[1],
+			                "two outputs with different terms or ranges: the "
+			                "engine has one output (two with identical terms are "
+			                "its side pair)");
 		m->side_rule = 1;
 	}
 	m->out = p->out[0];

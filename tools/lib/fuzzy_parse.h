@@ -46,8 +46,8 @@ int fzp_find_term(const fzm_var_t *v, const char *name);
 /* Adds a term to v from a shape name (fuzzylite's Triangle, Trapezoid, Rectangle, Ramp;
  * MATLAB's trimf, trapmf; case ignored) and its parameters; refuses other shapes and a
  * height other than 1 with the reason. 0 or -1. */
-int fzp_add_shape(fzp_t *p, fzm_var_t *v, const char *name, const char *shape,
-                  const double *param, int n_param, int line);
+int fzp_add_shape(fzp_t *p, fzm_var_t *v, const char *name, const char *shape, const double *param,
+                  int n_param, int line);
 
 /* fzp_add_shape() with the parameters as text: numbers separated by spaces. */
 int fzp_add_shape_text(fzp_t *p, fzm_var_t *v, const char *name, const char *shape, const char *s,
@@ -75,8 +75,8 @@ int fzp_finish(fzp_t *p);
  * (NULL: none) and of trailing spaces; *line counts. Returns a pointer to its first
  * non-space character (possibly the empty end), or NULL at the end of the text or (rc = -1,
  * error set) for a line of FZP_LINE_MAX characters or more. */
-char *fzp_next_line(fzp_t *p, const char **s, char buf[FZP_LINE_MAX], int *line, const char *comment,
-                    int *rc);
+char *fzp_next_line(fzp_t *p, const char **s, char buf[FZP_LINE_MAX], int *line,
+                    const char *comment, int *rc);
 
 /* Parses a number (C syntax, as strtod) that ends at a space, a separator from seps, or the
  * end; advances *s past it. 0 or -1. */

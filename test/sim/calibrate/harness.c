@@ -29,9 +29,9 @@
 #include "robotsim_run.h"
 #include "testlib.h"
 
-#define TMP "build/test-calibrate"
-#define SIDE_CM 100.0
-#define TRUE_TRACK_MM 150.0    /* the simulator's track: robot.h's ROBOT_TRACK_MM */
+#define TMP           "build/test-calibrate"
+#define SIDE_CM       100.0
+#define TRUE_TRACK_MM 150.0 /* the simulator's track: robot.h's ROBOT_TRACK_MM */
 
 static char image_dir[600];
 
@@ -58,7 +58,8 @@ static int truth(int seed, double wheel[2])
 	snprintf(opt, sizeof opt, "--robot-info --robot-seed %d --timeout 0.001", seed);
 	robotsim_result_t r;
 	robotsim_run(TMP "/floor.world", opt, &r);
-	const char *l = strstr(r.messages, "left_wheel_mm="), *rr = strstr(r.messages, "right_wheel_mm=");
+	const char *l = strstr(r.messages, "left_wheel_mm="),
+			   *rr = strstr(r.messages, "right_wheel_mm=");
 	if (!l || !rr)
 		return -1;
 	wheel[0] = atof(l + strlen("left_wheel_mm="));
@@ -68,17 +69,20 @@ static int truth(int seed, double wheel[2])
 
 /* Runs a script on robot seed with EEPROM eeprom; the link log is read into a static
  * buffer (robotsim_slurp) and returned. */
-static const char *run_script(int seed, const char *eeprom, const char *name, const char *script, double limit_s)
+static const char *run_script(int seed, const char *eeprom, const char *name, const char *script,
+                              double limit_s)
 {
 	char path[256], log[256], opt[900];
 	snprintf(path, sizeof path, TMP "/%s-%d.txt", name, seed);
 	snprintf(log, sizeof log, TMP "/%s-%d.log", name, seed);
 	write_text(path, script);
-	snprintf(opt, sizeof opt, "--robot-seed %d --eeprom %s --uart-end --timeout %.0f --uart %s --uart-log %s", seed,
+	snprintf(opt, sizeof opt,
+	         "--robot-seed %d --eeprom %s --uart-end --timeout %.0f --uart %s --uart-log %s", seed,
 	         eeprom, limit_s, path, log);
 	robotsim_result_t r;
 	robotsim_run(TMP "/floor.world", opt, &r);
-	CHECK_MSG(r.exit_code == 130, "%s, robot %d: robotsim exit %d (%s)", name, seed, r.exit_code, r.summary);
+	CHECK_MSG(r.exit_code == 130, "%s, robot %d: robotsim exit %d (%s)", name, seed, r.exit_code,
+	          r.summary);
 	return robotsim_slurp(log);
 }
 
@@ -101,8 +105,10 @@ static int rest(const char *log, int k, umb_pose_t *odo, umb_pose_t *tru)
 	if (!p)
 		return -1;
 	const char *x = strstr(p, " x="), *note = strstr(p, "# robotsim: true pose ");
-	if (!x || !note || sscanf(x, " x=%lf y=%lf h=%lf", &odo->x_cm, &odo->y_cm, &odo->heading_deg) != 3 ||
-	    sscanf(note, "# robotsim: true pose x=%lf y=%lf h=%lf", &tru->x_cm, &tru->y_cm, &tru->heading_deg) != 3)
+	if (!x || !note ||
+	    sscanf(x, " x=%lf y=%lf h=%lf", &odo->x_cm, &odo->y_cm, &odo->heading_deg) != 3 ||
+	    sscanf(note, "# robotsim: true pose x=%lf y=%lf h=%lf", &tru->x_cm, &tru->y_cm,
+	           &tru->heading_deg) != 3)
 		return -1;
 	return 0;
 }
@@ -114,12 +120,15 @@ static double emax_of(int seed, const char *eeprom, const char *name)
 	char script[4096];
 	size_t n = (size_t)snprintf(script, sizeof script, "stop\n@+1 status\n@when \"ok status\"\n");
 	for (int dir = 1; dir >= -1; dir -= 2) {
-		const double c[4][2] = { { SIDE_CM, 0 }, { SIDE_CM, dir * SIDE_CM }, { 0, dir * SIDE_CM }, { 0, 0 } };
+		const double c[4][2] = {
+			{ SIDE_CM, 0 }, { SIDE_CM, dir * SIDE_CM }, { 0, dir * SIDE_CM }, { 0, 0 }
+		};
 		n += (size_t)snprintf(script + n, sizeof script - n, "@+0 pose 0 0 0\n");
 		for (int i = 0; i < 4; i++)
 			n += (size_t)snprintf(script + n, sizeof script - n, "%s goal %.0f %.0f 1\n@+0 go\n",
 			                      i ? "@when ev=reached" : "@+0", c[i][0], c[i][1]);
-		n += (size_t)snprintf(script + n, sizeof script - n, "@when ev=reached\n@+1 status\n@when \"ok status\"\n");
+		n += (size_t)snprintf(script + n, sizeof script - n,
+		                      "@when ev=reached\n@+1 status\n@when \"ok status\"\n");
 	}
 	const char *log = run_script(seed, eeprom, name, script, 200.0);
 	umb_pose_t o[3], t[3];
@@ -127,8 +136,8 @@ static double emax_of(int seed, const char *eeprom, const char *name)
 		if (rest(log, k, &o[k], &t[k]) != 0)
 			return -1.0;
 	umb_error_t ccw = umb_return_error(t[0], t[1], o[1]), cw = umb_return_error(t[1], t[2], o[2]);
-	printf("  robot %d, %s: ccw (%.2f, %.2f) cm, cw (%.2f, %.2f) cm\n", seed, name, ccw.x_cm, ccw.y_cm, cw.x_cm,
-	       cw.y_cm);
+	printf("  robot %d, %s: ccw (%.2f, %.2f) cm, cw (%.2f, %.2f) cm\n", seed, name, ccw.x_cm,
+	       ccw.y_cm, cw.x_cm, cw.y_cm);
 	return umb_emax(cw, ccw);
 }
 
@@ -137,7 +146,8 @@ static void check_robot(int seed)
 	/* BUILD/avr/robot.elf -> BUILD/calib/; robotsim sends the floor's far goal and go
 	 * after boot, and each script's first line stops the robot before it moves. */
 	const char *elf = robotsim_firmware(), *slash = strrchr(elf, '/');
-	snprintf(image_dir, sizeof image_dir, "%.*s/../calib/", slash ? (int)(slash - elf) : 1, slash ? elf : ".");
+	snprintf(image_dir, sizeof image_dir, "%.*s/../calib/", slash ? (int)(slash - elf) : 1,
+	         slash ? elf : ".");
 	write_text(TMP "/floor.world", "# an empty floor\nstart 0 0 0\ngoal 0 -9000 10\n");
 	char image[700], copy[256];
 	snprintf(image, sizeof image, "%srobot-%d-real.eep", image_dir, seed);
@@ -152,8 +162,11 @@ static void check_robot(int seed)
 
 	/* The settings, as the firmware reads them from the image. */
 	copy_image(image, copy);
-	const char *log = run_script(seed, copy, "settings", "stop\n@+0.1 get wheel_l\n@when \"ok get\"\n"
-	                             "@+0 get wheel_r\n@when \"ok get\"\n@+0 get track\n@when \"ok get\"\n", 10.0);
+	const char *log =
+			run_script(seed, copy, "settings",
+	                   "stop\n@+0.1 get wheel_l\n@when \"ok get\"\n"
+	                   "@+0 get wheel_r\n@when \"ok get\"\n@+0 get track\n@when \"ok get\"\n",
+	                   10.0);
 	CHECK(strstr(log, " settings=eeprom") != NULL);
 	double wl = got(log, "wheel_l"), wr = got(log, "wheel_r"), track = got(log, "track");
 	printf("  robot %d: calibrated wheels %.2f / %.2f mm, track %.2f mm; true wheels %.3f / %.3f mm, track %.0f mm\n",
@@ -164,21 +177,22 @@ static void check_robot(int seed)
 	double before = emax_of(seed, copy, "uncalibrated");
 	copy_image(image, copy);
 	double after = emax_of(seed, copy, "calibrated");
-	printf("  robot %d: E_max %.2f cm out of the box, %.2f cm calibrated (%.1f times smaller)\n", seed, before,
-	       after, before / after);
-	CHECK_MSG(before > 0 && after > 0 && after <= before / 10.0, "robot %d: E_max %.2f -> %.2f cm", seed, before,
-	          after);
+	printf("  robot %d: E_max %.2f cm out of the box, %.2f cm calibrated (%.1f times smaller)\n",
+	       seed, before, after, before / after);
+	CHECK_MSG(before > 0 && after > 0 && after <= before / 10.0, "robot %d: E_max %.2f -> %.2f cm",
+	          seed, before, after);
 
 	double ratio_true = wheel[1] / wheel[0], ratio = wr / wl;
 	double bound = (TRUE_TRACK_MM / 10.0) * after / (2.0 * SIDE_CM * SIDE_CM) + 0.001;
-	CHECK_MSG(fabs(ratio / ratio_true - 1.0) <= bound, "robot %d: ratio %.5f, true %.5f (bound %.4f)", seed, ratio,
-	          ratio_true, bound);
+	CHECK_MSG(fabs(ratio / ratio_true - 1.0) <= bound,
+	          "robot %d: ratio %.5f, true %.5f (bound %.4f)", seed, ratio, ratio_true, bound);
 	/* closer than the defaults */
 	CHECK(fabs(ratio / ratio_true - 1.0) < fabs(1.0 / ratio_true - 1.0));
 	double mean_true = 0.5 * (wheel[0] + wheel[1]), mean = 0.5 * (wl + wr);
-	CHECK_MSG(mean <= mean_true * 1.0005 && mean >= mean_true * 0.99, "robot %d: mean %.3f, true %.3f", seed, mean,
-	          mean_true);
-	CHECK_MSG(track >= TRUE_TRACK_MM && track <= 1.05 * TRUE_TRACK_MM, "robot %d: track %.2f", seed, track);
+	CHECK_MSG(mean <= mean_true * 1.0005 && mean >= mean_true * 0.99,
+	          "robot %d: mean %.3f, true %.3f", seed, mean, mean_true);
+	CHECK_MSG(track >= TRUE_TRACK_MM && track <= 1.05 * TRUE_TRACK_MM, "robot %d: track %.2f", seed,
+	          track);
 }
 
 TEST(test_calibrate_robot_1_moves_to_its_geometry_and_squares_close)

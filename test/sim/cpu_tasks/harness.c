@@ -23,16 +23,24 @@ static const struct {
 	cpu_task_t task;
 } board_vectors[] = {
 #ifdef BOARD_MEGA2560
-	{ "__vector_5", "INT4", CPU_TASK_SPEED },          { "__vector_6", "INT5", CPU_TASK_SPEED },
-	{ "__vector_21", "TIMER0_COMPA", CPU_TASK_TICK },  { "__vector_30", "EE_READY", CPU_TASK_LINK },
-	{ "__vector_41", "TIMER4_CAPT", CPU_TASK_SONAR },  { "__vector_42", "TIMER4_COMPA", CPU_TASK_SONAR },
-	{ "__vector_36", "USART1_RX", CPU_TASK_LINK },     { "__vector_37", "USART1_UDRE", CPU_TASK_LINK },
+	{ "__vector_5", "INT4", CPU_TASK_SPEED },
+	{ "__vector_6", "INT5", CPU_TASK_SPEED },
+	{ "__vector_21", "TIMER0_COMPA", CPU_TASK_TICK },
+	{ "__vector_30", "EE_READY", CPU_TASK_LINK },
+	{ "__vector_41", "TIMER4_CAPT", CPU_TASK_SONAR },
+	{ "__vector_42", "TIMER4_COMPA", CPU_TASK_SONAR },
+	{ "__vector_36", "USART1_RX", CPU_TASK_LINK },
+	{ "__vector_37", "USART1_UDRE", CPU_TASK_LINK },
 	{ "__vector_29", "ADC: infrared", CPU_TASK_SONAR },
 #else
-	{ "__vector_5", "INT4", CPU_TASK_SPEED },          { "__vector_6", "INT5", CPU_TASK_SPEED },
-	{ "__vector_15", "TIMER0_COMP", CPU_TASK_TICK },   { "__vector_22", "EE_READY", CPU_TASK_LINK },
-	{ "__vector_25", "TIMER3_CAPT", CPU_TASK_SONAR },  { "__vector_26", "TIMER3_COMPA", CPU_TASK_SONAR },
-	{ "__vector_30", "USART1_RX", CPU_TASK_LINK },     { "__vector_31", "USART1_UDRE", CPU_TASK_LINK },
+	{ "__vector_5", "INT4", CPU_TASK_SPEED },
+	{ "__vector_6", "INT5", CPU_TASK_SPEED },
+	{ "__vector_15", "TIMER0_COMP", CPU_TASK_TICK },
+	{ "__vector_22", "EE_READY", CPU_TASK_LINK },
+	{ "__vector_25", "TIMER3_CAPT", CPU_TASK_SONAR },
+	{ "__vector_26", "TIMER3_COMPA", CPU_TASK_SONAR },
+	{ "__vector_30", "USART1_RX", CPU_TASK_LINK },
+	{ "__vector_31", "USART1_UDRE", CPU_TASK_LINK },
 	{ "__vector_21", "ADC: infrared", CPU_TASK_SONAR },
 #endif
 };
@@ -71,7 +79,7 @@ TEST(test_cpu_tasks_classify_by_name_file_and_vector)
 		          cpu_tasks_name(cpu_tasks_classify(board_vectors[i].name, NULL)));
 	CHECK_EQ(cpu_tasks_classify("ir_poll", NULL), CPU_TASK_SONAR);
 	CHECK_EQ(cpu_tasks_classify("fusion_add_ir", NULL), CPU_TASK_SONAR);
-	CHECK_EQ(cpu_tasks_classify("__vector_1", NULL), CPU_TASK_OTHER);   /* INT0: unused */
+	CHECK_EQ(cpu_tasks_classify("__vector_1", NULL), CPU_TASK_OTHER); /* INT0: unused */
 	for (int t = 0; t < CPU_TASK_COUNT; t++)
 		CHECK(strcmp(cpu_tasks_name((cpu_task_t)t), "?") != 0);
 	CHECK(strcmp(cpu_tasks_name(CPU_TASK_COUNT), "?") == 0);
@@ -102,10 +110,10 @@ TEST(test_cpu_tasks_real_firmware_symbols)
 		const char *name;
 		cpu_task_t task;
 	} expected[] = {
-		{ "nav_step", CPU_TASK_NAV },          { "fuzzy_eval", CPU_TASK_NAV },
-		{ "follow", CPU_TASK_NAV },            { "control", CPU_TASK_NAV },
-		{ "next_slot", CPU_TASK_SONAR },       { "__udivmodsi4", CPU_TASK_SHARED },
-		{ "__mulsi3", CPU_TASK_SHARED },       { "fx_mul_q15", CPU_TASK_SHARED },
+		{ "nav_step", CPU_TASK_NAV },    { "fuzzy_eval", CPU_TASK_NAV },
+		{ "follow", CPU_TASK_NAV },      { "control", CPU_TASK_NAV },
+		{ "next_slot", CPU_TASK_SONAR }, { "__udivmodsi4", CPU_TASK_SHARED },
+		{ "__mulsi3", CPU_TASK_SHARED }, { "fx_mul_q15", CPU_TASK_SHARED },
 		{ "main", CPU_TASK_MAIN },
 	};
 	for (size_t i = 0; i < sizeof expected / sizeof expected[0]; i++)
@@ -114,7 +122,7 @@ TEST(test_cpu_tasks_real_firmware_symbols)
 	for (size_t i = 0; i < sizeof board_vectors / sizeof board_vectors[0]; i++)
 		expect_task(&c, board_vectors[i].name, board_vectors[i].task);
 	CHECK(cpu_tasks_find(&c, "no_such_function") == NULL);
-	CHECK_EQ(cpu_tasks_of(&c, 0x1FFFFu), CPU_TASK_OTHER);   /* past the code */
+	CHECK_EQ(cpu_tasks_of(&c, 0x1FFFFu), CPU_TASK_OTHER); /* past the code */
 	uint32_t other = 0, all = 0;
 	for (int i = 0; i < c.n_func; i++) {
 		all += c.func[i].size;
@@ -198,8 +206,8 @@ TEST(test_cpu_tasks_robotsim_shares_add_up)
 	samples = atof(s + 9);
 	sum += idle;
 	CHECK_EQ(keys, CPU_TASK_COUNT);
-	CHECK_NEAR(sum, 100.0, 0.06);   /* nine figures rounded to 0.01 */
-	CHECK(samples > 5000);          /* about 1 kHz over the run (5 s or more) */
+	CHECK_NEAR(sum, 100.0, 0.06); /* nine figures rounded to 0.01 */
+	CHECK(samples > 5000);        /* about 1 kHz over the run (5 s or more) */
 	double load = robotsim_stat(&r, "cpu_load_pct");
 	CHECK(load > 0);
 	double p = load / 100.0;

@@ -29,7 +29,7 @@
 
 typedef struct {
 	pid_t pid;
-	int out;                 /* robotsim's stdout (and stderr, for the log) */
+	int out; /* robotsim's stdout (and stderr, for the log) */
 	char buf[8192];
 	size_t len;
 } child_t;
@@ -239,8 +239,8 @@ TEST(test_desk_pty_session_from_a_script)
 	CHECK_MSG(strcmp(a, "err unknown-command") == 0, "%s", a);
 	/* Real time: 2.5 s of driving at up to 25 cm/s is at most ~65 cm, and well over 10. */
 	printf("  drove %.1f cm in %.1f s of wall time\n", x_driving, t_stop - t_go);
-	CHECK_MSG(x_driving > 10 && x_driving < 80, "x=%.1f cm after 2.5 s: not paced to the wall clock",
-	          x_driving);
+	CHECK_MSG(x_driving > 10 && x_driving < 80,
+	          "x=%.1f cm after 2.5 s: not paced to the wall clock", x_driving);
 
 	/* Ctrl-C ends the run with its summary. */
 	double t_int = wall_s();
@@ -253,8 +253,8 @@ TEST(test_desk_pty_session_from_a_script)
 	CHECK_MSG(wall_s() - t_int < 3.0, "robotsim took %.1f s to end after Ctrl-C", wall_s() - t_int);
 	/* Simulated time went at the wall clock's pace. */
 	double wall = t_int - t_go;
-	CHECK_MSG(r.time_s > 0.8 * wall && r.time_s < wall + 6.0, "simulated %.2f s in about %.2f s of wall time",
-	          r.time_s, wall);
+	CHECK_MSG(r.time_s > 0.8 * wall && r.time_s < wall + 6.0,
+	          "simulated %.2f s in about %.2f s of wall time", r.time_s, wall);
 	CHECK_MSG(r.path_cm > 10 && r.min_clearance_cm > 0, "%s", r.summary);
 	close(t.fd);
 	close(c.out);
@@ -314,8 +314,10 @@ TEST(test_desk_gdb_breaks_in_nav_step_and_reads_the_firmware)
 	char port_s[16];
 	snprintf(port_s, sizeof port_s, "%u", port);
 	child_t c;
-	const char *args[] = { "--gdb", port_s, "--timeout", "2", "--uart-log", TMP "/gdb.log",
-		                   "worlds/dead_ahead.world", NULL };
+	const char *args[] = {
+		"--gdb", port_s, "--timeout", "2", "--uart-log", TMP "/gdb.log", "worlds/dead_ahead.world",
+		NULL
+	};
 	CHECK(spawn(&c, "gdb", args) == 0);
 	char line[512] = "";
 	CHECK_MSG(child_line(&c, line, sizeof line, 10.0), "no first line from robotsim --gdb");
@@ -325,13 +327,14 @@ TEST(test_desk_gdb_breaks_in_nav_step_and_reads_the_firmware)
 	CHECK_MSG(waitpid(c.pid, NULL, WNOHANG) == 0, "robotsim did not wait for the debugger");
 
 	char cmd[2048];
-	snprintf(cmd, sizeof cmd,
-	         "avr-gdb -batch -nx -ex 'target remote :%u' -ex 'break nav_step' -ex continue -ex continue "
-	         "-ex 'print robot_snapshot.seq' -ex 'print nav.goal_x_mm' -ex 'print nav.has_goal' "
-	         "-ex 'delete' -ex 'break publish_snapshot' -ex continue -ex 'print robot_snapshot.seq' "
-	         "-ex 'print out->state' -ex 'delete' "
-	         "'%s' 2>&1",
-	         port, robotsim_firmware());
+	snprintf(
+			cmd, sizeof cmd,
+			"avr-gdb -batch -nx -ex 'target remote :%u' -ex 'break nav_step' -ex continue -ex continue "
+			"-ex 'print robot_snapshot.seq' -ex 'print nav.goal_x_mm' -ex 'print nav.has_goal' "
+			"-ex 'delete' -ex 'break publish_snapshot' -ex continue -ex 'print robot_snapshot.seq' "
+			"-ex 'print out->state' -ex 'delete' "
+			"'%s' 2>&1",
+			port, robotsim_firmware());
 	FILE *g = popen(cmd, "r");
 	CHECK(g != NULL);
 	char all[16384] = "";
@@ -359,8 +362,9 @@ TEST(test_desk_gdb_breaks_in_nav_step_and_reads_the_firmware)
 		CHECK_EQ(values[0], 2);
 		CHECK_EQ(values[1], 3000);
 		CHECK_EQ(values[2], 1);
-		CHECK_EQ(values[3], 2);   /* publish_snapshot is about to count it */
-		CHECK_MSG(values[4] >= 1 && values[4] <= 3, "state %ld: driving, avoiding or turning", values[4]);
+		CHECK_EQ(values[3], 2); /* publish_snapshot is about to count it */
+		CHECK_MSG(values[4] >= 1 && values[4] <= 3, "state %ld: driving, avoiding or turning",
+		          values[4]);
 	}
 	/* Once gdb is gone the world runs to the end of the run. */
 	robotsim_result_t r;
@@ -369,7 +373,8 @@ TEST(test_desk_gdb_breaks_in_nav_step_and_reads_the_firmware)
 	CHECK_EQ(rc, 2);
 	CHECK_MSG(strcmp(r.result, "timeout") == 0 && fabs(r.time_s - 2.0) < 0.01, "%s", r.summary);
 	/* A halt is not a reset: the MCU sat at its reset vector, and robotsim knew why. */
-	CHECK_MSG(robotsim_count(robotsim_slurp(TMP "/gdb.log"), "MCU reset") == 0, "halts taken for resets");
+	CHECK_MSG(robotsim_count(robotsim_slurp(TMP "/gdb.log"), "MCU reset") == 0,
+	          "halts taken for resets");
 	close(c.out);
 }
 
@@ -389,17 +394,20 @@ TEST(test_desk_telemetry_plot_mode_in_the_firmware)
 {
 	robotsim_write_file(TMP "/plot.txt", "telemetry 10 plot\n@4 telemetry 10\n");
 	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/dead_ahead.world", "--timeout 6 --dead 4 --uart " TMP "/plot.txt --uart-log "
-	                   TMP "/plot.log", &r) == 0);
+	CHECK(robotsim_run("worlds/dead_ahead.world",
+	                   "--timeout 6 --dead 4 --uart " TMP "/plot.txt --uart-log " TMP "/plot.log",
+	                   &r) == 0);
 	const char *log = slurp(TMP "/plot.log");
 	CHECK_MSG(strstr(log, "ok telemetry 10 plot"), "no answer to telemetry 10 plot");
 	/* 10 frames a second for about 3.7 s, each in two parts, every part whole. */
-	int t = count(log, " >t:"), x = count(log, " >x:"), st = count(log, " >st:"), hc = count(log, " >hc:");
+	int t = count(log, " >t:"), x = count(log, " >x:"), st = count(log, " >st:"),
+		hc = count(log, " >hc:");
 	int s2 = count(log, " >s2:"), s4 = count(log, " >s4:");
-	printf("  plot frames: t %d, x %d, st %d, hc %d, s2 %d, s4 %d (sensor 4 dead)\n", t, x, st, hc, s2, s4);
+	printf("  plot frames: t %d, x %d, st %d, hc %d, s2 %d, s4 %d (sensor 4 dead)\n", t, x, st, hc,
+	       s2, s4);
 	CHECK_MSG(t >= 33 && t <= 40, "%d frames in ~3.7 s at 10 Hz", t);
 	CHECK(x == t && st == t && hc >= t - 1 && hc <= t);
-	CHECK_MSG(s2 >= t - 4 && s4 == 0, "s2 %d s4 %d", s2, s4);   /* no reading in the first 0.3 s */
+	CHECK_MSG(s2 >= t - 4 && s4 == 0, "s2 %d s4 %d", s2, s4); /* no reading in the first 0.3 s */
 	CHECK_MSG(count(log, " >d:") > 5, "no collision point in the plot on dead_ahead");
 	/* Back to key=value at 4 s: the dead sensor shows x, not 0. */
 	const char *kv = strstr(log, " t=");
@@ -411,7 +419,8 @@ TEST(test_desk_telemetry_plot_mode_in_the_firmware)
 		if (e && e - p > 4 && e[-1] == 'x' && e[-2] == ',')
 			x_shown++;
 	}
-	CHECK_MSG(lines > 10 && x_shown == lines, "%d of %d lines show the dead sensor 4 as x", x_shown, lines);
+	CHECK_MSG(lines > 10 && x_shown == lines, "%d of %d lines show the dead sensor 4 as x", x_shown,
+	          lines);
 	CHECK_MSG(strstr(log, ",0 f=") == NULL && strstr(log, "=0,") == NULL, "a range of 0 shown");
 }
 
@@ -419,8 +428,8 @@ TEST(test_desk_telemetry_no_echo_is_a_dash)
 {
 	robotsim_write_file(TMP "/kv.txt", "telemetry 5\n");
 	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/open_field.world", "--timeout 3 --uart " TMP "/kv.txt --uart-log " TMP "/kv.log",
-	                   &r) == 0);
+	CHECK(robotsim_run("worlds/open_field.world",
+	                   "--timeout 3 --uart " TMP "/kv.txt --uart-log " TMP "/kv.log", &r) == 0);
 	const char *log = slurp(TMP "/kv.log");
 	/* The open field: nothing within any sensor's range. */
 	CHECK_MSG(count(log, " s=-,-,-,-,- ") >= 8, "open field: no echo must read -,-,-,-,-");
@@ -446,11 +455,12 @@ static int chromium(const char *url, const char *extra, const char *out_path)
 	if (!mkdtemp(profile))
 		return -1;
 	char cmd[2048];
-	snprintf(cmd, sizeof cmd,
-	         "timeout 90 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-	         "--disable-background-networking --disable-component-update --disable-sync "
-	         "--user-data-dir=%s --hide-scrollbars --window-size=1300,1100 %s '%s' >'%s' 2>/dev/null",
-	         profile, extra, url, out_path);
+	snprintf(
+			cmd, sizeof cmd,
+			"timeout 90 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+			"--disable-background-networking --disable-component-update --disable-sync "
+			"--user-data-dir=%s --hide-scrollbars --window-size=1300,1100 %s '%s' >'%s' 2>/dev/null",
+			profile, extra, url, out_path);
 	int rc = system(cmd);
 	snprintf(cmd, sizeof cmd, "rm -rf '%s'", profile);
 	if (system(cmd) != 0)
@@ -559,14 +569,15 @@ TEST(test_desk_html_replay_in_headless_chromium)
 	}
 	robotsim_result_t r;
 	/* The replay page is the point here, not the physics: the kind world reaches the goal. */
-	CHECK(robotsim_run("worlds/dead_ahead.world", "--profile ideal --html " TMP "/replay.html --csv " TMP
-	                   "/replay.csv", &r) == 0);
+	CHECK(robotsim_run("worlds/dead_ahead.world",
+	                   "--profile ideal --html " TMP "/replay.html --csv " TMP "/replay.csv",
+	                   &r) == 0);
 	CHECK_EQ(r.exit_code, 0);
 	char *csv = strdup(robotsim_slurp(TMP "/replay.csv"));
 	const char *page = robotsim_slurp(TMP "/replay.html");
 	/* Self-contained: no network, no external script or style. */
 	CHECK_MSG(strstr(page, "<script src") == NULL && strstr(page, "http://") == NULL &&
-	          strstr(page, "https://") == NULL && strstr(page, "<link") == NULL,
+	                  strstr(page, "https://") == NULL && strstr(page, "<link") == NULL,
 	          "the page refers to something outside itself");
 	char here[1024];
 	CHECK(getcwd(here, sizeof here) != NULL);
@@ -585,12 +596,14 @@ TEST(test_desk_html_replay_in_headless_chromium)
 		       seek[k], t, x, y, frame, ct, cx, cy);
 		/* The page shows the last control step at or before the time asked for, where the
 		 * CSV has the robot (steps are at most CONTROL_MAX_PERIOD_MS, 60 ms, apart). */
-		CHECK_MSG(t <= seek[k] + 1e-6 && t > seek[k] - 0.061, "seek %.2f showed t=%.3f", seek[k], t);
+		CHECK_MSG(t <= seek[k] + 1e-6 && t > seek[k] - 0.061, "seek %.2f showed t=%.3f", seek[k],
+		          t);
 		CHECK_NEAR(t, ct, 0.0005);
 		CHECK_NEAR(x, cx, 0.006);
 		CHECK_NEAR(y, cy, 0.006);
 		double s = dom_value(dom, "scale"), ox = dom_value(dom, "ox"), oy = dom_value(dom, "oy");
-		double want_x = dom_value(dom, "left") + ox + cx * s, want_y = dom_value(dom, "top") + oy - cy * s;
+		double want_x = dom_value(dom, "left") + ox + cx * s,
+			   want_y = dom_value(dom, "top") + oy - cy * s;
 #if DESK_HAVE_PNG
 		/* And it is drawn there: the body's colour in the screenshot, centred on that point. */
 		char shot[1300];
@@ -600,12 +613,13 @@ TEST(test_desk_html_replay_in_headless_chromium)
 		snprintf(png, sizeof png, "%s/" TMP "/shot%d.png", here, k);
 		double bx = NAN, by = NAN;
 		long n = png_find_colour(png, REPLAY_BODY_RGB, &bx, &by);
-		double r_px = 10.0 * s;   /* the body's radius */
-		printf("  screenshot: %ld body pixels centred at (%.1f, %.1f), the CSV's pose at (%.1f, %.1f)\n", n, bx,
-		       by, want_x, want_y);
-		CHECK_MSG(n > 0.6 * 3.14159 * r_px * r_px, "%ld body pixels, a disc of %.1f px radius has more", n, r_px);
-		CHECK_MSG(hypot(bx - want_x, by - want_y) < 2.5, "body drawn at (%.1f, %.1f), CSV pose at (%.1f, %.1f)",
-		          bx, by, want_x, want_y);
+		double r_px = 10.0 * s; /* the body's radius */
+		printf("  screenshot: %ld body pixels centred at (%.1f, %.1f), the CSV's pose at (%.1f, %.1f)\n",
+		       n, bx, by, want_x, want_y);
+		CHECK_MSG(n > 0.6 * 3.14159 * r_px * r_px,
+		          "%ld body pixels, a disc of %.1f px radius has more", n, r_px);
+		CHECK_MSG(hypot(bx - want_x, by - want_y) < 2.5,
+		          "body drawn at (%.1f, %.1f), CSV pose at (%.1f, %.1f)", bx, by, want_x, want_y);
 		px_seen[k] = bx;
 #else
 		(void)want_y;
@@ -614,7 +628,8 @@ TEST(test_desk_html_replay_in_headless_chromium)
 #endif
 	}
 	/* Seeking moved the robot on the page. */
-	CHECK_MSG(fabs(px_seen[1] - px_seen[0]) > 20, "the robot was drawn at the same place at both times");
+	CHECK_MSG(fabs(px_seen[1] - px_seen[0]) > 20,
+	          "the robot was drawn at the same place at both times");
 	free(csv);
 }
 
@@ -627,10 +642,12 @@ TEST(test_desk_html_replay_shows_movers_where_they_are)
 		             "it needs apt-get)");
 		return;
 	}
-	robotsim_write_file(TMP "/movers.world", "start 0 0 0\ngoal 300 0\nmover 12 40 150 -120 150 120\n"
-	                                         "mover 8 25 60 100 260 100 260 160\n");
+	robotsim_write_file(TMP "/movers.world",
+	                    "start 0 0 0\ngoal 300 0\nmover 12 40 150 -120 150 120\n"
+	                    "mover 8 25 60 100 260 100 260 160\n");
 	robotsim_result_t r;
-	CHECK(robotsim_run(TMP "/movers.world", "--profile ideal --timeout 8 --html " TMP "/movers.html", &r) == 0);
+	CHECK(robotsim_run(TMP "/movers.world",
+	                   "--profile ideal --timeout 8 --html " TMP "/movers.html", &r) == 0);
 	CHECK_MSG(robotsim_ran(&r), "exit %d", r.exit_code);
 	static world_t w;
 	char err[WORLD_ERR_MAX], here[1024];
@@ -650,8 +667,8 @@ TEST(test_desk_html_replay_shows_movers_where_they_are)
 			snprintf(nx, sizeof nx, "m%dx", k);
 			snprintf(ny, sizeof ny, "m%dy", k);
 			geom_vec_t want = world_mover_position(&w.movers[k], t);
-			printf("  t=%.3f mover %d: page (%.1f, %.1f), world (%.2f, %.2f)\n", t, k, dom_value(dom, nx),
-			       dom_value(dom, ny), want.x, want.y);
+			printf("  t=%.3f mover %d: page (%.1f, %.1f), world (%.2f, %.2f)\n", t, k,
+			       dom_value(dom, nx), dom_value(dom, ny), want.x, want.y);
 			CHECK_NEAR(dom_value(dom, nx), want.x, 0.051);
 			CHECK_NEAR(dom_value(dom, ny), want.y, 0.051);
 			double sc = dom_value(dom, "scale");
@@ -666,9 +683,10 @@ TEST(test_desk_html_replay_shows_movers_where_they_are)
 		double sc = dom_value(dom, "scale");
 		for (int k = 0; k < 2; k++) {
 			/* The disc's inner part is the movers' colour (its rim is outlined). */
-			double share = png_share_near(png, REPLAY_MOVER_RGB, at_x[k], at_y[k], 0.7 * w.movers[k].r * sc);
-			CHECK_MSG(share > 0.9, "mover %d at %.2f s: %.0f %% of its disc drawn at (%.1f, %.1f)", k, t,
-			          100 * share, at_x[k], at_y[k]);
+			double share = png_share_near(png, REPLAY_MOVER_RGB, at_x[k], at_y[k],
+			                              0.7 * w.movers[k].r * sc);
+			CHECK_MSG(share > 0.9, "mover %d at %.2f s: %.0f %% of its disc drawn at (%.1f, %.1f)",
+			          k, t, 100 * share, at_x[k], at_y[k]);
 		}
 #endif
 	}
@@ -678,7 +696,8 @@ TEST(test_desk_html_replay_shows_movers_where_they_are)
 TEST(test_desk_csv_states_and_masks_as_the_link_shows_them)
 {
 	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/dead_ahead.world", "--dead 1 --timeout 8 --csv " TMP "/names.csv", &r) == 0);
+	CHECK(robotsim_run("worlds/dead_ahead.world", "--dead 1 --timeout 8 --csv " TMP "/names.csv",
+	                   &r) == 0);
 	const char *csv = robotsim_slurp(TMP "/names.csv");
 	CHECK_MSG(strstr(csv, ",v_cmd,omega_cmd_deg_s,state,fault_mask,why,clearance_cm"), "header");
 	int rows = 0, named = 0, masked = 0, dead_empty = 0;
@@ -697,19 +716,21 @@ TEST(test_desk_csv_states_and_masks_as_the_link_shows_them)
 				break;
 			*e = '\0';
 		}
-		if (k < 29)                     /* the infrared columns may follow */
+		if (k < 29) /* the infrared columns may follow */
 			continue;
 		rows++;
-		static const char *const states[] = { "idle", "drive", "avoid", "turn", "reached", "blocked", "fault",
-		                                      "yield", "follow", "unreachable" };
+		static const char *const states[] = {
+			"idle",    "drive", "avoid", "turn",   "reached",
+			"blocked", "fault", "yield", "follow", "unreachable"
+		};
 		for (int s = 0; s < (int)(sizeof states / sizeof states[0]); s++)
 			named += strcmp(col[25], states[s]) == 0;
 		masked += strcmp(col[26], "02") == 0 && strlen(col[27]) == 4;
-		dead_empty += col[13][0] == '\0';   /* sonar1: the dead sensor */
+		dead_empty += col[13][0] == '\0'; /* sonar1: the dead sensor */
 	}
-	printf("  %d rows: %d states by name, %d with fault_mask 02, %d with sonar1 empty\n", rows, named, masked,
-	       dead_empty);
-	CHECK(rows > 150);                 /* 8 s of control steps, about 25 a second */
+	printf("  %d rows: %d states by name, %d with fault_mask 02, %d with sonar1 empty\n", rows,
+	       named, masked, dead_empty);
+	CHECK(rows > 150); /* 8 s of control steps, about 25 a second */
 	CHECK_EQ(named, rows);
 	CHECK_EQ(masked, rows);
 	CHECK_EQ(dead_empty, rows);
@@ -751,7 +772,8 @@ TEST(test_desk_logview_on_a_recorded_log_with_bad_lines)
 	/* A log as robotsim records it (time stamps in front), telemetry at 10 Hz. */
 	robotsim_write_file(TMP "/tele.txt", "telemetry 10\n");
 	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/dead_ahead.world", "--uart " TMP "/tele.txt --uart-log " TMP "/run.log", &r) == 0);
+	CHECK(robotsim_run("worlds/dead_ahead.world",
+	                   "--uart " TMP "/tele.txt --uart-log " TMP "/run.log", &r) == 0);
 	char *log = strdup(robotsim_slurp(TMP "/run.log"));
 	int telemetry = robotsim_count(log, " t=") - robotsim_count(log, "ev=");
 	/* The same as a serial capture gives it: no time stamps, "\r\n", then line noise: a line
@@ -765,7 +787,7 @@ TEST(test_desk_logview_on_a_recorded_log_with_bad_lines)
 	}
 	for (char *p = log; *p;) {
 		size_t n = strcspn(p, "\n");
-		char *text = memchr(p, ' ', n);   /* after robotsim's time stamp */
+		char *text = memchr(p, ' ', n); /* after robotsim's time stamp */
 		if (text && p[0] != '#' && text[1] != '#')
 			fprintf(f, "%.*s\r\n", (int)(n - (size_t)(text + 1 - p)), text + 1);
 		p += n + (p[n] == '\n');
@@ -775,25 +797,30 @@ TEST(test_desk_logview_on_a_recorded_log_with_bad_lines)
 	for (int i = 0; i < 3000; i++)
 		fputc('a', f);
 	fputs("\r\n", f);
-	fputs("t=10000 st=drive x=12..5 y=0.0 h=0.0 wl=1.0 wr=1.0 s=-,-,-,-,- f=00 d=- a=- th=- sd=L hc=0.0 gd=- why=0000\r\n", f);
+	fputs("t=10000 st=drive x=12..5 y=0.0 h=0.0 wl=1.0 wr=1.0 s=-,-,-,-,- f=00 d=- a=- th=- sd=L hc=0.0 gd=- why=0000\r\n",
+	      f);
 	fputs("hello robot\r\n", f);
 	fputs("t=10100 st=drive x=1", f);
 	fclose(f);
 
 	char out[512];
-	CHECK_EQ(logview(TMP "/capture.log --svg " TMP "/capture.svg --html " TMP "/capture.html", out, sizeof out), 0);
+	CHECK_EQ(logview(TMP "/capture.log --svg " TMP "/capture.svg --html " TMP "/capture.html", out,
+	                 sizeof out),
+	         0);
 	char want[128];
 	snprintf(want, sizeof want, ": %d telemetry frames", telemetry);
 	CHECK_MSG(strstr(out, want) != NULL, "want%s in: %s", want, out);
 	CHECK_MSG(strstr(out, " 6 bad lines skipped"), "%s", out);
 	const char *svg = robotsim_slurp(TMP "/capture.svg");
-	CHECK_MSG(strstr(svg, "<svg") && strstr(svg, "</svg>") && strstr(svg, "polyline"), "no path in the SVG");
+	CHECK_MSG(strstr(svg, "<svg") && strstr(svg, "</svg>") && strstr(svg, "polyline"),
+	          "no path in the SVG");
 	const char *html = robotsim_slurp(TMP "/capture.html");
 	const char *ts = strstr(html, "\nt:[");
 	int frames = 0;
 	for (const char *p = ts; p && *p && *p != ']'; p++)
 		frames += *p == ',';
-	CHECK_MSG(ts && frames + 1 == telemetry, "%d frames in the page, %d telemetry lines", frames + 1, telemetry);
+	CHECK_MSG(ts && frames + 1 == telemetry, "%d frames in the page, %d telemetry lines",
+	          frames + 1, telemetry);
 	CHECK_MSG(strstr(html, "truth:0"), "a robot's log is drawn as odometry");
 
 	/* The time-stamped form gives the same; an empty log or a missing one is an error. */
@@ -808,7 +835,8 @@ TEST(test_desk_logview_on_a_recorded_log_with_bad_lines)
 	/* A log recorded in plot mode: a frame from each ">t:" to the next. Joined mid-frame
 	 * (lines before the first >t:) and cut off inside a frame without its pose: bad. */
 	robotsim_write_file(TMP "/teleplot.txt", "telemetry 10 plot\n");
-	CHECK(robotsim_run("worlds/dead_ahead.world", "--uart " TMP "/teleplot.txt --uart-log " TMP "/plot.log", &r) == 0);
+	CHECK(robotsim_run("worlds/dead_ahead.world",
+	                   "--uart " TMP "/teleplot.txt --uart-log " TMP "/plot.log", &r) == 0);
 	log = strdup(robotsim_slurp(TMP "/plot.log"));
 	int frames_sent = robotsim_count(log, " >t:");
 	f = fopen(TMP "/plot-capture.log", "w");

@@ -19,7 +19,7 @@
 
 volatile robot_snapshot_t robot_snapshot;
 
-static char line[65];                /* NUL-terminated when a line is run */
+static char line[65]; /* NUL-terminated when a line is run */
 static uint8_t len;
 
 /* Sends the NUL-terminated s as a line. */
@@ -32,7 +32,7 @@ static void send(const char *s)
 	buf[k++] = '\r';
 	buf[k++] = '\n';
 	while (!uart_write(buf, k))
-		;   /* the ring drains under interrupts */
+		; /* the ring drains under interrupts */
 }
 
 static uint8_t starts(const char *p)

@@ -33,8 +33,10 @@ TEST(test_early_end_unreachable_ends_at_once)
 	run_script("@2 say ev=unreachable t=2000 why=0000\n", "--timeout 30", &r);
 	CHECK_EQ(r.exit_code, 4);
 	CHECK_MSG(strcmp(r.result, "unreachable") == 0, "%s", r.summary);
-	CHECK_MSG(r.time_s >= 2.0 && r.time_s < 2.2, "ended at %.2f s, the event came at 2 s", r.time_s);
-	CHECK_MSG(strstr(r.summary, "ratio=none"), "a run that did not reach has no ratio: %s", r.summary);
+	CHECK_MSG(r.time_s >= 2.0 && r.time_s < 2.2, "ended at %.2f s, the event came at 2 s",
+	          r.time_s);
+	CHECK_MSG(strstr(r.summary, "ratio=none"), "a run that did not reach has no ratio: %s",
+	          r.summary);
 }
 
 TEST(test_early_end_blocked_then_still_for_5s_is_stopped)
@@ -61,17 +63,21 @@ TEST(test_early_end_driving_again_cancels_and_a_new_event_rearms)
 	run_script("@1 say ev=blocked t=1000 why=0080\n@3 state 1\n@8 say ev=fault t=8000 why=0400\n",
 	           "--timeout 30", &r);
 	CHECK_EQ(r.exit_code, 5);
-	CHECK_MSG(r.time_s >= 12.99 && r.time_s < 13.2, "ended at %.2f s: fault at 8 s + 5 s", r.time_s);
+	CHECK_MSG(r.time_s >= 12.99 && r.time_s < 13.2, "ended at %.2f s: fault at 8 s + 5 s",
+	          r.time_s);
 	/* Another event (here reached) also ends the wait. */
-	run_script("@1 say ev=blocked t=1000 why=0080\n@2 say ev=reached t=2000 why=0002\n", "--timeout 9", &r);
-	CHECK_MSG(r.exit_code == 2 && strcmp(r.result, "timeout") == 0, "%s (exit %d)", r.summary, r.exit_code);
+	run_script("@1 say ev=blocked t=1000 why=0080\n@2 say ev=reached t=2000 why=0002\n",
+	           "--timeout 9", &r);
+	CHECK_MSG(r.exit_code == 2 && strcmp(r.result, "timeout") == 0, "%s (exit %d)", r.summary,
+	          r.exit_code);
 }
 
 TEST(test_early_end_none_without_an_event)
 {
 	robotsim_result_t r;
 	run_script("@1 say hello\n", "--timeout 8", &r);
-	CHECK_MSG(r.exit_code == 2 && strcmp(r.result, "timeout") == 0, "%s (exit %d)", r.summary, r.exit_code);
+	CHECK_MSG(r.exit_code == 2 && strcmp(r.result, "timeout") == 0, "%s (exit %d)", r.summary,
+	          r.exit_code);
 	CHECK_NEAR(r.time_s, 8.0, 0.01);
 }
 
@@ -82,13 +88,16 @@ TEST(test_early_end_real_firmware_every_sensor_dead)
 	char elf[600];
 	snprintf(elf, sizeof elf, "%s", robotsim_firmware());
 	char *slash = strrchr(elf, '/');
-	snprintf(slash ? slash + 1 : elf, sizeof elf - (size_t)(slash ? slash + 1 - elf : 0), "robot.elf");
+	snprintf(slash ? slash + 1 : elf, sizeof elf - (size_t)(slash ? slash + 1 - elf : 0),
+	         "robot.elf");
 	char opt[800];
-	snprintf(opt, sizeof opt, "--dead 0,1,2,3,4 --fail-at 3 --timeout 60 --uart-log " TMP "/dead.log");
+	snprintf(opt, sizeof opt,
+	         "--dead 0,1,2,3,4 --fail-at 3 --timeout 60 --uart-log " TMP "/dead.log");
 	robotsim_result_t r;
 	CHECK(robotsim_run_firmware(elf, "worlds/open_field.world", opt, &r) == 0);
 	CHECK_EQ(r.exit_code, 5);
 	CHECK_MSG(strcmp(r.result, "stopped") == 0, "%s", r.summary);
-	CHECK_MSG(r.time_s > 8.0 && r.time_s < 9.5, "ended at %.2f s: failure at 3 s, stop, + 5 s", r.time_s);
+	CHECK_MSG(r.time_s > 8.0 && r.time_s < 9.5, "ended at %.2f s: failure at 3 s, stop, + 5 s",
+	          r.time_s);
 	CHECK_MSG(r.min_clearance_cm > 0, "%s", r.summary);
 }

@@ -20,16 +20,17 @@ static void no_collision(const robotsim_result_t *r, const char *what)
 {
 	/* 0 reached, 2 timeout, 5 stopped safely on a fault (robotsim ends such a run early). */
 	CHECK_MSG(robotsim_ran(r), "%s: robotsim failed, exit %d", what, r->exit_code);
-	ROBOTSIM_EXPECT(r->exit_code == 0 || r->exit_code == 2 || r->exit_code == 5, "%s: exit %d (%s)", what,
-	                r->exit_code, r->summary);
-	ROBOTSIM_EXPECT(strcmp(r->result, "collision") != 0 && r->min_clearance_cm >= 0.0, "%s: collision (%s)",
-	                what, r->summary);
+	ROBOTSIM_EXPECT(r->exit_code == 0 || r->exit_code == 2 || r->exit_code == 5, "%s: exit %d (%s)",
+	                what, r->exit_code, r->summary);
+	ROBOTSIM_EXPECT(strcmp(r->result, "collision") != 0 && r->min_clearance_cm >= 0.0,
+	                "%s: collision (%s)", what, r->summary);
 }
 
 static void reached(const robotsim_result_t *r, const char *what)
 {
 	CHECK_MSG(robotsim_ran(r), "%s: robotsim failed, exit %d", what, r->exit_code);
-	ROBOTSIM_EXPECT(r->exit_code == 0 && strcmp(r->result, "reached") == 0, "%s: %s", what, r->summary);
+	ROBOTSIM_EXPECT(r->exit_code == 0 && strcmp(r->result, "reached") == 0, "%s: %s", what,
+	                r->summary);
 	ROBOTSIM_EXPECT(r->min_clearance_cm >= 0.0, "%s: collision (%s)", what, r->summary);
 }
 
@@ -84,7 +85,7 @@ static double true_speed(const char *csv_path, double t0, double t1)
 static void test_fault_one_side_sensor_dead_still_reaches_body(void)
 {
 	static const char *const worlds[] = { "worlds/open_field.world", "worlds/dead_ahead.world",
-	                                      "worlds/offset.world" };
+		                                  "worlds/offset.world" };
 	static const char *const dead[] = { "--dead 0", "--dead 4", "--dead 1", "--dead 3" };
 	for (size_t w = 0; w < sizeof worlds / sizeof worlds[0]; w++)
 		for (size_t d = 0; d < sizeof dead / sizeof dead[0]; d++) {
@@ -97,7 +98,11 @@ static void test_fault_one_side_sensor_dead_still_reaches_body(void)
 		}
 }
 
-TEST(test_fault_one_side_sensor_dead_still_reaches) { robotsim_in_profiles("test_fault_one_side_sensor_dead_still_reaches", test_fault_one_side_sensor_dead_still_reaches_body); }
+TEST(test_fault_one_side_sensor_dead_still_reaches)
+{
+	robotsim_in_profiles("test_fault_one_side_sensor_dead_still_reaches",
+	                     test_fault_one_side_sensor_dead_still_reaches_body);
+}
 
 static void test_fault_front_sensor_stuck_no_collision_and_reported_body(void)
 {
@@ -105,8 +110,10 @@ static void test_fault_front_sensor_stuck_no_collision_and_reported_body(void)
 	static const char *const worlds[] = { "worlds/dead_ahead.world", "worlds/staggered.world" };
 	for (size_t w = 0; w < 2; w++) {
 		robotsim_result_t r;
-		CHECK(robotsim_run(worlds[w], "--stuck 2 --timeout 60 --uart " TMP "/telemetry.txt --uart-log "
-		                   TMP "/stuck.log", &r) == 0);
+		CHECK(robotsim_run(worlds[w],
+		                   "--stuck 2 --timeout 60 --uart " TMP "/telemetry.txt --uart-log " TMP
+		                   "/stuck.log",
+		                   &r) == 0);
 		no_collision(&r, worlds[w]);
 		/* Telemetry names the stuck sensor: its bit (0x04) in the faulty mask f=. */
 		const char *log = slurp(TMP "/stuck.log");
@@ -118,30 +125,42 @@ static void test_fault_front_sensor_stuck_no_collision_and_reported_body(void)
 	}
 }
 
-TEST(test_fault_front_sensor_stuck_no_collision_and_reported) { robotsim_in_profiles("test_fault_front_sensor_stuck_no_collision_and_reported", test_fault_front_sensor_stuck_no_collision_and_reported_body); }
+TEST(test_fault_front_sensor_stuck_no_collision_and_reported)
+{
+	robotsim_in_profiles("test_fault_front_sensor_stuck_no_collision_and_reported",
+	                     test_fault_front_sensor_stuck_no_collision_and_reported_body);
+}
 
 static void test_fault_all_sensors_dead_stops_within_200ms_body(void)
 {
 	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/open_field.world", "--dead 0,1,2,3,4 --fail-at 4 --timeout 6 --csv "
-	                   TMP "/alldead.csv --uart-log " TMP "/alldead.log", &r) == 0);
+	CHECK(robotsim_run("worlds/open_field.world",
+	                   "--dead 0,1,2,3,4 --fail-at 4 --timeout 6 --csv " TMP
+	                   "/alldead.csv --uart-log " TMP "/alldead.log",
+	                   &r) == 0);
 	no_collision(&r, "all dead");
 	double before = true_speed(TMP "/alldead.csv", 3.0, 4.0);
 	double after = true_speed(TMP "/alldead.csv", 4.2, 6.0);
 	printf("  speed before the failure %.1f cm/s, from 200 ms after it %.2f cm/s\n", before, after);
-	ROBOTSIM_EXPECT(before > 5.0, "the robot was not driving before the failure (%.1f cm/s)", before);
+	ROBOTSIM_EXPECT(before > 5.0, "the robot was not driving before the failure (%.1f cm/s)",
+	                before);
 	ROBOTSIM_EXPECT(after < 0.5, "still moving 200 ms after every sensor died (%.2f cm/s)", after);
 	const char *log = slurp(TMP "/alldead.log");
 	const char *fail = strstr(log, "sensors failed");
 	ROBOTSIM_EXPECT(fail && strstr(fail, "ev=fault"), "no ev=fault on the link after the failure");
 }
 
-TEST(test_fault_all_sensors_dead_stops_within_200ms) { robotsim_in_profiles("test_fault_all_sensors_dead_stops_within_200ms", test_fault_all_sensors_dead_stops_within_200ms_body); }
+TEST(test_fault_all_sensors_dead_stops_within_200ms)
+{
+	robotsim_in_profiles("test_fault_all_sensors_dead_stops_within_200ms",
+	                     test_fault_all_sensors_dead_stops_within_200ms_body);
+}
 
 static void test_fault_dropouts_10pct_never_collide_body(void)
 {
-	static const char *const worlds[] = { "open_field", "dead_ahead", "offset", "staggered", "wall_door",
-	                                      "corridor_posts", "clutter", "goal_behind", "demo", "u_trap" };
+	static const char *const worlds[] = { "open_field", "dead_ahead",     "offset",  "staggered",
+		                                  "wall_door",  "corridor_posts", "clutter", "goal_behind",
+		                                  "demo",       "u_trap" };
 	for (size_t w = 0; w < sizeof worlds / sizeof worlds[0]; w++) {
 		char path[128];
 		snprintf(path, sizeof path, "worlds/%s.world", worlds[w]);
@@ -151,7 +170,11 @@ static void test_fault_dropouts_10pct_never_collide_body(void)
 	}
 }
 
-TEST(test_fault_dropouts_10pct_never_collide) { robotsim_in_profiles("test_fault_dropouts_10pct_never_collide", test_fault_dropouts_10pct_never_collide_body); }
+TEST(test_fault_dropouts_10pct_never_collide)
+{
+	robotsim_in_profiles("test_fault_dropouts_10pct_never_collide",
+	                     test_fault_dropouts_10pct_never_collide_body);
+}
 
 static void test_fault_garbage_on_link_during_run_body(void)
 {
@@ -167,25 +190,32 @@ static void test_fault_garbage_on_link_during_run_body(void)
 	           "@5 goal 1 2 3 4\n"
 	           "@5.5 telemetry 99999999999999999999\n");
 	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/staggered.world", "--uart " TMP "/garbage.txt --uart-log " TMP "/garbage.log",
-	                   &r) == 0);
+	CHECK(robotsim_run("worlds/staggered.world",
+	                   "--uart " TMP "/garbage.txt --uart-log " TMP "/garbage.log", &r) == 0);
 	reached(&r, "garbage on the link");
 	int errs = count(slurp(TMP "/garbage.log"), " err ");
 	printf("  %d err answers to 8 bad lines\n", errs);
 	ROBOTSIM_EXPECT(errs == 8, "%d err answers to 8 bad lines", errs);
 }
 
-TEST(test_fault_garbage_on_link_during_run) { robotsim_in_profiles("test_fault_garbage_on_link_during_run", test_fault_garbage_on_link_during_run_body); }
+TEST(test_fault_garbage_on_link_during_run)
+{
+	robotsim_in_profiles("test_fault_garbage_on_link_during_run",
+	                     test_fault_garbage_on_link_during_run_body);
+}
 
 static void test_fault_watchdog_reset_mid_run_ends_safely_body(void)
 {
 	write_file(TMP "/stall.txt", "@3 selftest watchdog\n");
 	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/open_field.world", "--uart " TMP "/stall.txt --timeout 8 --csv " TMP
-	                   "/stall.csv --uart-log " TMP "/stall.log", &r) == 0);
+	CHECK(robotsim_run("worlds/open_field.world",
+	                   "--uart " TMP "/stall.txt --timeout 8 --csv " TMP
+	                   "/stall.csv --uart-log " TMP "/stall.log",
+	                   &r) == 0);
 	no_collision(&r, "watchdog reset");
 	const char *log = slurp(TMP "/stall.log");
-	ROBOTSIM_EXPECT(strstr(log, "boot reset=watchdog") != NULL, "no watchdog reset reported on the link");
+	ROBOTSIM_EXPECT(strstr(log, "boot reset=watchdog") != NULL,
+	                "no watchdog reset reported on the link");
 	/* The stall and the reset leave the bridge off (coast): the robot rolls out within a
 	 * second or so (coast time constant 0.4 s), then stays put, as a real one would. */
 	double before = true_speed(TMP "/stall.csv", 2.0, 3.0);
@@ -195,7 +225,11 @@ static void test_fault_watchdog_reset_mid_run_ends_safely_body(void)
 	ROBOTSIM_EXPECT(after < 0.5, "moving after the watchdog reset (%.2f cm/s)", after);
 }
 
-TEST(test_fault_watchdog_reset_mid_run_ends_safely) { robotsim_in_profiles("test_fault_watchdog_reset_mid_run_ends_safely", test_fault_watchdog_reset_mid_run_ends_safely_body); }
+TEST(test_fault_watchdog_reset_mid_run_ends_safely)
+{
+	robotsim_in_profiles("test_fault_watchdog_reset_mid_run_ends_safely",
+	                     test_fault_watchdog_reset_mid_run_ends_safely_body);
+}
 
 /* A sample of the fault matrix (tools/fault-matrix.sh, more of it in make bench): each of
  * its cells (every sensor dead or stuck from boot and mid-run, every pair dead, the three
@@ -214,13 +248,15 @@ static void fault_matrix_sample(const char *profile)
 	char image[600];
 	snprintf(image, sizeof image, "%s/calib/robot-1-%s.eep", build, profile);
 	FILE *img = fopen(image, "rb");
-	CHECK_MSG(img != NULL, "no calibrated robot %s (make calibrate PROFILE=%s builds it)", image, profile);
+	CHECK_MSG(img != NULL, "no calibrated robot %s (make calibrate PROFILE=%s builds it)", image,
+	          profile);
 	if (!img)
 		return;
 	fclose(img);
-	snprintf(cmd, sizeof cmd, "FAULT_OUT=%s/test-faults/matrix FAULT_WORLDS_PER_CELL=1 FAULT_TIMEOUT_S=60 "
-	         "FAULT_EEPROM=%s tools/fault-matrix.sh %s %s %s 0 2>&1", build, image, build, robotsim_firmware(),
-	         profile);
+	snprintf(cmd, sizeof cmd,
+	         "FAULT_OUT=%s/test-faults/matrix FAULT_WORLDS_PER_CELL=1 FAULT_TIMEOUT_S=60 "
+	         "FAULT_EEPROM=%s tools/fault-matrix.sh %s %s %s 0 2>&1",
+	         build, image, build, robotsim_firmware(), profile);
 	FILE *p = popen(cmd, "r");
 	CHECK_MSG(p != NULL, "cannot run %s", cmd);
 	if (!p)
@@ -241,13 +277,14 @@ static void fault_matrix_sample(const char *profile)
 		else if (len > 5 && strcmp(cell + len - 5, "_runs") == 0)
 			cells++;
 		else if (len > 6 && strcmp(cell + len - 6, "_other") == 0)
-			ROBOTSIM_EXPECT(v == 0, "%s: %d runs did not end reached, stopped or timed out", cell, v);
+			ROBOTSIM_EXPECT(v == 0, "%s: %d runs did not end reached, stopped or timed out", cell,
+			                v);
 	}
 	int status = pclose(p);
 	CHECK_MSG(status == 0, "tools/fault-matrix.sh failed (exit status %d)", status);
 	printf("  %s: %d cells, %d runs, %d collisions\n", profile, cells, runs, collisions);
-	CHECK_MSG(cells >= 38 && runs == cells, "%s: %d cells, %d runs: the matrix did not run whole", profile, cells,
-	          runs);
+	CHECK_MSG(cells >= 38 && runs == cells, "%s: %d cells, %d runs: the matrix did not run whole",
+	          profile, cells, runs);
 	/* The collided runs, named, from the matrix's run list. */
 	snprintf(cmd, sizeof cmd, "%s/test-faults/matrix/%s.txt", build, profile);
 	FILE *f = fopen(cmd, "r");
@@ -258,7 +295,8 @@ static void fault_matrix_sample(const char *profile)
 	}
 	if (f)
 		fclose(f);
-	ROBOTSIM_EXPECT(collisions == 0, "%s: %d collisions in the fault matrix's sample", profile, collisions);
+	ROBOTSIM_EXPECT(collisions == 0, "%s: %d collisions in the fault matrix's sample", profile,
+	                collisions);
 }
 
 TEST(test_fault_matrix_sample_never_collides)

@@ -104,10 +104,11 @@ static run_t *start(double range_cm, unsigned dead_mask)
 	}
 	simboard_uart_listen(&r->b, on_line, r);
 	static const int dir_bits[] = { PIN_MOTOR_L_IN1_BIT, PIN_MOTOR_L_IN2_BIT, PIN_MOTOR_R_IN1_BIT,
-	                                PIN_MOTOR_R_IN2_BIT };
+		                            PIN_MOTOR_R_IN2_BIT };
 	for (int i = 0; i < 4; i++)
-		avr_irq_register_notify(simboard_pin(&r->b, BOARD_PORT_CHAR(PIN_MOTOR_DIR_PORT), dir_bits[i]),
-		                        on_direction, r);
+		avr_irq_register_notify(
+				simboard_pin(&r->b, BOARD_PORT_CHAR(PIN_MOTOR_DIR_PORT), dir_bits[i]), on_direction,
+				r);
 	avr_cycle_timer_register(r->b.avr, SIMBOARD_F_CPU / 1000, watch_snapshot, r);
 	for (int i = 0; i < 100 && r->n == 0; i++)
 		simboard_run(&r->b, 0.001, NULL);
@@ -144,7 +145,8 @@ TEST(test_firmware_main_boot_waits_for_every_sensor)
 	send(r, "pose 0 0 0\ngoal 500 0\ngo\n");
 	CHECK(run_for(r, 1.0));
 	CHECK(find(r, "ok go") >= 0);
-	CHECK_MSG(find(r, "ev=") < 0, "event at boot: '%s'", find(r, "ev=") >= 0 ? r->lines[find(r, "ev=")] : "");
+	CHECK_MSG(find(r, "ev=") < 0, "event at boot: '%s'",
+	          find(r, "ev=") >= 0 ? r->lines[find(r, "ev=")] : "");
 	/* The first control step comes once the median windows are full (3 scans of 100 ms),
 	 * and sees every sensor working. */
 	printf("  first control step at %.3f s, fault mask %02x; first bridge input high at %.3f s\n",

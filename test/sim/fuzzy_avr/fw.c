@@ -24,8 +24,8 @@ volatile int8_t mb_init_status;
 volatile uint8_t mb_engine_size;
 
 static const FLASH fuzzy_system_t *const FLASH systems[] = {
-	&fuzzy_obstacle_system, &fuzzy_avr_other, &fuzzy_avr_stress, &fuzzy_avr_extreme, &fuzzy_avr_plain,
-	&fuzzy_avr_ramps,
+	&fuzzy_obstacle_system, &fuzzy_avr_other, &fuzzy_avr_stress,
+	&fuzzy_avr_extreme,     &fuzzy_avr_plain, &fuzzy_avr_ramps,
 };
 
 static fuzzy_engine_t engine;
@@ -38,7 +38,7 @@ int main(void)
 	mb_init_status = (int8_t)fuzzy_init(&engine, systems[0]);
 
 	PORTG |= (1 << PG1);
-	PORTG &= (uint8_t)~(1 << PG1);
+	PORTG &= (uint8_t) ~(1 << PG1);
 	for (;;) {
 		PORTG |= (1 << PG0);
 		if (mb_done)
@@ -52,7 +52,7 @@ int main(void)
 		fuzzy_result_t r;
 		PORTG |= (1 << PG1);
 		fuzzy_eval(&engine, x0, x1, side, &r);
-		PORTG &= (uint8_t)~(1 << PG1);
+		PORTG &= (uint8_t) ~(1 << PG1);
 		uint16_t sum = 0;
 		for (uint8_t i = 0; i < r.n_fired && i < FUZZY_MAX_FIRED; i++)
 			sum = (uint16_t)(sum * 31u + r.fired[i].number * 7u + r.fired[i].strength);
@@ -60,7 +60,7 @@ int main(void)
 		mb_flags = r.flags;
 		mb_fired = r.n_fired;
 		mb_fired_sum = sum;
-		PORTG &= (uint8_t)~(1 << PG0);
+		PORTG &= (uint8_t) ~(1 << PG0);
 	}
 	cli();
 	sleep_cpu();

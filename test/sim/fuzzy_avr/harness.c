@@ -24,10 +24,10 @@
 /* The budget for one fuzzy_eval() on the 16 MHz ATmega128: 125 µs. */
 #define FUZZY_AVR_CYCLES_MAX 2000u
 
-#define N_TABLES 6
+#define N_TABLES             6
 static const fuzzy_system_t *const systems[N_TABLES] = {
-	&fuzzy_obstacle_system, &fuzzy_avr_other, &fuzzy_avr_stress, &fuzzy_avr_extreme, &fuzzy_avr_plain,
-	&fuzzy_avr_ramps,
+	&fuzzy_obstacle_system, &fuzzy_avr_other, &fuzzy_avr_stress,
+	&fuzzy_avr_extreme,     &fuzzy_avr_plain, &fuzzy_avr_ramps,
 };
 
 typedef struct {
@@ -39,15 +39,15 @@ typedef struct run {
 	simboard_t board;
 	long a_x0, a_x1, a_side, a_table, a_done, a_out, a_flags, a_fired, a_sum, a_status, a_size;
 	point_t *pts;
-	uint32_t *cycles;                 /* per point */
-	long n_pts, cap, cur;             /* cur: the point under way, -1 before the first */
-	void (*refine)(struct run *r);    /* called once when the points run out: may add more */
+	uint32_t *cycles;              /* per point */
+	long n_pts, cap, cur;          /* cur: the point under way, -1 before the first */
+	void (*refine)(struct run *r); /* called once when the points run out: may add more */
 	int finished;
 	long mismatches, init_failures;
 	fuzzy_engine_t host[N_TABLES];
-	uint8_t table;                    /* the firmware's current system */
-	harness_bracket_t bracket;        /* PG1: one fuzzy_eval(), the first one empty */
-	int request_level;                /* last seen PG0 level: act on real edges only */
+	uint8_t table;             /* the firmware's current system */
+	harness_bracket_t bracket; /* PG1: one fuzzy_eval(), the first one empty */
+	int request_level;         /* last seen PG0 level: act on real edges only */
 	/* deepest use below the caller's SP, by fuzzy_eval() on table 0 before the first switch of
 	 * tables (fuzzy_init() uses more) */
 	unsigned eval_stack;
@@ -97,10 +97,12 @@ static void on_request(struct avr_irq_t *irq, uint32_t value, void *param)
 			sum = (uint16_t)(sum * 31u + want.fired[i].number * 7u + want.fired[i].strength);
 		int16_t out = (int16_t)harness_peek16(&r->board, r->a_out);
 		uint8_t flags = r->board.avr->data[r->a_flags], fired = r->board.avr->data[r->a_fired];
-		if (out != want.out || flags != want.flags || fired != want.n_fired || harness_peek16(&r->board, r->a_sum) != sum) {
+		if (out != want.out || flags != want.flags || fired != want.n_fired ||
+		    harness_peek16(&r->board, r->a_sum) != sum) {
 			if (r->mismatches < 5)
-				printf("  mismatch table %u x0=%d x1=%d σ=%u: AVR %d/%u/%u host %d/%u/%u\n", p->table,
-				       p->x0, p->x1, p->side, out, flags, fired, want.out, want.flags, want.n_fired);
+				printf("  mismatch table %u x0=%d x1=%d σ=%u: AVR %d/%u/%u host %d/%u/%u\n",
+				       p->table, p->x0, p->x1, p->side, out, flags, fired, want.out, want.flags,
+				       want.n_fired);
 			r->mismatches++;
 		}
 		return;
@@ -148,10 +150,17 @@ static int run(run_t *r, const char *elf)
 	if (simboard_load(&r->board, elf) != 0)
 		return -1;
 	const harness_symbol_t syms[] = {
-		{ "mb_x0", &r->a_x0 },         { "mb_x1", &r->a_x1 },       { "mb_side", &r->a_side },
-		{ "mb_table", &r->a_table },   { "mb_done", &r->a_done },   { "mb_out", &r->a_out },
-		{ "mb_flags", &r->a_flags },   { "mb_fired", &r->a_fired }, { "mb_fired_sum", &r->a_sum },
-		{ "mb_init_status", &r->a_status }, { "mb_engine_size", &r->a_size },
+		{ "mb_x0", &r->a_x0 },
+		{ "mb_x1", &r->a_x1 },
+		{ "mb_side", &r->a_side },
+		{ "mb_table", &r->a_table },
+		{ "mb_done", &r->a_done },
+		{ "mb_out", &r->a_out },
+		{ "mb_flags", &r->a_flags },
+		{ "mb_fired", &r->a_fired },
+		{ "mb_fired_sum", &r->a_sum },
+		{ "mb_init_status", &r->a_status },
+		{ "mb_engine_size", &r->a_size },
 	};
 	if (harness_symbols(&r->board, syms, sizeof syms / sizeof syms[0], "test_fuzzy_avr", elf) != 0)
 		return -1;
@@ -199,8 +208,8 @@ TEST(test_fuzzy_avr_is_bit_identical_to_host)
 		return;
 	}
 	static run_t r;
-	add_grid(&r, 0, 163, 100);    /* the paper's: d every 2.04 cm (fractions too), α every 1° */
-	add_grid(&r, 1, 1, 1);        /* the other table: every point */
+	add_grid(&r, 0, 163, 100); /* the paper's: d every 2.04 cm (fractions too), α every 1° */
+	add_grid(&r, 1, 1, 1);     /* the other table: every point */
 	add_grid(&r, 2, 20, 1);
 	add_grid(&r, 3, 1, 1);
 	add_grid(&r, 4, 1, 1);
@@ -219,9 +228,9 @@ TEST(test_fuzzy_avr_is_bit_identical_to_host)
 	const char *names[N_TABLES] = { "paper", "other", "stress", "extreme", "plain", "ramps" };
 	for (uint8_t t = 0; t < N_TABLES; t++) {
 		stats_t s = stats(&r, t);
-		printf("  %s: %ld points, cycles min %u mean %llu max %u (x0=%d x1=%d σ=%u)\n", names[t], s.n,
-		       s.min, (unsigned long long)(s.sum / (uint64_t)s.n), s.max, r.pts[s.at].x0, r.pts[s.at].x1,
-		       r.pts[s.at].side);
+		printf("  %s: %ld points, cycles min %u mean %llu max %u (x0=%d x1=%d σ=%u)\n", names[t],
+		       s.n, s.min, (unsigned long long)(s.sum / (uint64_t)s.n), s.max, r.pts[s.at].x0,
+		       r.pts[s.at].x1, r.pts[s.at].side);
 		CHECK(s.min > 0);
 		if (t == 0) /* the budget is the paper's controller's (8 terms and more cost more) */
 			CHECK_MSG(s.max <= FUZZY_AVR_CYCLES_MAX, "%u cycles > %u", s.max, FUZZY_AVR_CYCLES_MAX);
@@ -311,8 +320,8 @@ TEST(bench_fuzzy_avr_cycles)
 	printf("fuzzy_cycles_min=%u\n", s.min);
 	printf("fuzzy_cycles_mean=%llu\n", (unsigned long long)(grid_sum / (uint64_t)grid));
 	printf("fuzzy_cycles_max=%u\n", s.max);
-	printf("fuzzy_cycles_max_at=d%.3fcm_a%.2fdeg_s%c\n", p->x0 / (double)FUZZY_D_PER_CM, p->x1 / 100.0,
-	       p->side ? 'R' : 'L');
+	printf("fuzzy_cycles_max_at=d%.3fcm_a%.2fdeg_s%c\n", p->x0 / (double)FUZZY_D_PER_CM,
+	       p->x1 / 100.0, p->side ? 'R' : 'L');
 	printf("fuzzy_us_max=%.1f\n", s.max / (SIMBOARD_F_CPU / 1e6));
 	printf("fuzzy_engine_ram_bytes=%u\n", r.board.avr->data[r.a_size]);
 	printf("fuzzy_stack_eval_bytes=%u\n", r.eval_stack);

@@ -17,18 +17,27 @@
 /* test_fuzzy.c's "other table": 2 x 3 inputs, asymmetric output terms, an empty cell,
  * scale 10. */
 static const FLASH fuzzy_in_term_t fuzzy_avr_other_in0[2] = {
-	FUZZY_IN_TERM(0, 0, 10, 50), FUZZY_IN_TERM(10, 50, 100, 100),
+	FUZZY_IN_TERM(0, 0, 10, 50),
+	FUZZY_IN_TERM(10, 50, 100, 100),
 };
 static const FLASH fuzzy_in_term_t fuzzy_avr_other_in1[3] = {
-	FUZZY_IN_TERM(-100, -100, -50, 0), FUZZY_IN_TERM(-50, 0, 0, 30), FUZZY_IN_TERM(0, 30, 100, 100),
+	FUZZY_IN_TERM(-100, -100, -50, 0),
+	FUZZY_IN_TERM(-50, 0, 0, 30),
+	FUZZY_IN_TERM(0, 30, 100, 100),
 };
 static const FLASH fuzzy_out_term_t fuzzy_avr_other_out[4] = {
-	FUZZY_OUT_TERM(-80, -70, -50, -10), FUZZY_OUT_TERM(-30, -5, -5, 0),
-	FUZZY_OUT_TERM(0, 10, 10, 25), FUZZY_OUT_TERM(15, 40, 80, 90),
+	FUZZY_OUT_TERM(-80, -70, -50, -10),
+	FUZZY_OUT_TERM(-30, -5, -5, 0),
+	FUZZY_OUT_TERM(0, 10, 10, 25),
+	FUZZY_OUT_TERM(15, 40, 80, 90),
 };
 static const FLASH fuzzy_rule_t fuzzy_avr_other_rules[6] = {
-	{ { 3, 3 }, 1 }, { { 3, 0 }, 2 }, { { 0, 0 }, 3 },
-	{ { 2, 2 }, 4 }, { { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 }, { { 1, 1 }, 6 },
+	{ { 3, 3 }, 1 },
+	{ { 3, 0 }, 2 },
+	{ { 0, 0 }, 3 },
+	{ { 2, 2 }, 4 },
+	{ { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 },
+	{ { 1, 1 }, 6 },
 };
 static const FLASH fuzzy_system_t fuzzy_avr_other = {
 	.in = { { fuzzy_avr_other_in0, 2, 0, 100 }, { fuzzy_avr_other_in1, 3, -100, 100 } },
@@ -42,19 +51,21 @@ static const FLASH fuzzy_system_t fuzzy_avr_other = {
  * overlap of its own), a term spanning 0 that no rule names, vertical edges, a gap, scale
  * 360. */
 static const FLASH fuzzy_in_term_t fuzzy_avr_stress_in0[3] = {
-	FUZZY_IN_TERM(0, 0, 200, 600), FUZZY_IN_TERM(200, 600, 600, 1000), FUZZY_IN_TERM(1100, 1990, 2000, 2000),
+	FUZZY_IN_TERM(0, 0, 200, 600),
+	FUZZY_IN_TERM(200, 600, 600, 1000),
+	FUZZY_IN_TERM(1100, 1990, 2000, 2000),
 };
 static const FLASH fuzzy_in_term_t fuzzy_avr_stress_in1[8] = {
 	FUZZY_IN_TERM(-100, -100, -100, -70), FUZZY_IN_TERM(-100, -70, -70, -45),
-	FUZZY_IN_TERM(-70, -45, -45, -20), FUZZY_IN_TERM(-45, -20, 0, 0),
-	FUZZY_IN_TERM(-20, 0, 0, 25), FUZZY_IN_TERM(0, 25, 25, 60),
-	FUZZY_IN_TERM(25, 60, 60, 100), FUZZY_IN_TERM(60, 100, 100, 100),
+	FUZZY_IN_TERM(-70, -45, -45, -20),    FUZZY_IN_TERM(-45, -20, 0, 0),
+	FUZZY_IN_TERM(-20, 0, 0, 25),         FUZZY_IN_TERM(0, 25, 25, 60),
+	FUZZY_IN_TERM(25, 60, 60, 100),       FUZZY_IN_TERM(60, 100, 100, 100),
 };
 static const FLASH fuzzy_out_term_t fuzzy_avr_stress_out[8] = {
 	FUZZY_OUT_TERM(-90, -90, -80, -50), FUZZY_OUT_TERM(-60, -40, -35, -20),
-	FUZZY_OUT_TERM(-25, -10, -10, 0), FUZZY_OUT_TERM(-5, 0, 0, 5),
-	FUZZY_OUT_TERM(0, 5, 10, 30), FUZZY_OUT_TERM(20, 35, 40, 55),
-	FUZZY_OUT_TERM(50, 60, 60, 75), FUZZY_OUT_TERM(80, 80, 90, 90),
+	FUZZY_OUT_TERM(-25, -10, -10, 0),   FUZZY_OUT_TERM(-5, 0, 0, 5),
+	FUZZY_OUT_TERM(0, 5, 10, 30),       FUZZY_OUT_TERM(20, 35, 40, 55),
+	FUZZY_OUT_TERM(50, 60, 60, 75),     FUZZY_OUT_TERM(80, 80, 90, 90),
 };
 /* Hand layout: a rule matrix, one row per in0 term (clang-format keeps it). */
 /* clang-format off */
@@ -79,17 +90,24 @@ static const FLASH fuzzy_system_t fuzzy_avr_stress = {
  * +3·10125); 2 x 2 inputs whose memberships run over every pair of clip heights, a
  * two-sided cell, scale 360. */
 static const FLASH fuzzy_in_term_t fuzzy_avr_extreme_in0[2] = {
-	FUZZY_IN_TERM(0, 0, 0, 100), FUZZY_IN_TERM(1, 100, 100, 100),
+	FUZZY_IN_TERM(0, 0, 0, 100),
+	FUZZY_IN_TERM(1, 100, 100, 100),
 };
 static const FLASH fuzzy_in_term_t fuzzy_avr_extreme_in1[2] = {
-	FUZZY_IN_TERM(-100, -100, -100, 100), FUZZY_IN_TERM(-99, 100, 100, 100),
+	FUZZY_IN_TERM(-100, -100, -100, 100),
+	FUZZY_IN_TERM(-99, 100, 100, 100),
 };
 static const FLASH fuzzy_out_term_t fuzzy_avr_extreme_out[4] = {
-	FUZZY_OUT_TERM(-90, -90, -90, -45), FUZZY_OUT_TERM(-90, 0, 0, 0),
-	FUZZY_OUT_TERM(0, 0, 0, 90), FUZZY_OUT_TERM(45, 90, 90, 90),
+	FUZZY_OUT_TERM(-90, -90, -90, -45),
+	FUZZY_OUT_TERM(-90, 0, 0, 0),
+	FUZZY_OUT_TERM(0, 0, 0, 90),
+	FUZZY_OUT_TERM(45, 90, 90, 90),
 };
 static const FLASH fuzzy_rule_t fuzzy_avr_extreme_rules[4] = {
-	FZ_R(1, 2), FZ_R(2, 3), FZ_R2(3, 2, 1), FZ_R(4, 0),
+	FZ_R(1, 2),
+	FZ_R(2, 3),
+	FZ_R2(3, 2, 1),
+	FZ_R(4, 0),
 };
 static const FLASH fuzzy_system_t fuzzy_avr_extreme = {
 	.in = { { fuzzy_avr_extreme_in0, 2, 0, 100 }, { fuzzy_avr_extreme_in1, 2, -100, 100 } },
@@ -101,17 +119,23 @@ static const FLASH fuzzy_system_t fuzzy_avr_extreme = {
  * sides of 0 at once, where the side rule would split; overlapping neighbours on each side,
  * a shoulder, scale 100. */
 static const FLASH fuzzy_in_term_t fuzzy_avr_plain_in0[3] = {
-	FUZZY_IN_TERM(0, 0, 20, 50), FUZZY_IN_TERM(20, 50, 50, 80), FUZZY_IN_TERM(50, 80, 100, 100),
+	FUZZY_IN_TERM(0, 0, 20, 50),
+	FUZZY_IN_TERM(20, 50, 50, 80),
+	FUZZY_IN_TERM(50, 80, 100, 100),
 };
 static const FLASH fuzzy_in_term_t fuzzy_avr_plain_in1[3] = {
-	FUZZY_IN_TERM(-100, -100, -40, 0), FUZZY_IN_TERM(-40, 0, 0, 40), FUZZY_IN_TERM(0, 40, 100, 100),
+	FUZZY_IN_TERM(-100, -100, -40, 0),
+	FUZZY_IN_TERM(-40, 0, 0, 40),
+	FUZZY_IN_TERM(0, 40, 100, 100),
 };
 static const FLASH fuzzy_out_term_t fuzzy_avr_plain_out[5] = {
-	FUZZY_OUT_TERM(-90, -90, -60, -20), FUZZY_OUT_TERM(-50, -20, -20, 0), FUZZY_OUT_TERM(0, 10, 30, 45),
-	FUZZY_OUT_TERM(30, 60, 60, 90), FUZZY_OUT_TERM(70, 90, 90, 90),
+	FUZZY_OUT_TERM(-90, -90, -60, -20), FUZZY_OUT_TERM(-50, -20, -20, 0),
+	FUZZY_OUT_TERM(0, 10, 30, 45),      FUZZY_OUT_TERM(30, 60, 60, 90),
+	FUZZY_OUT_TERM(70, 90, 90, 90),
 };
 static const FLASH fuzzy_rule_t fuzzy_avr_plain_rules[9] = {
-	FZ_R(1, 4), FZ_R(2, 1), FZ_R(3, 0), FZ_R(4, 3), FZ_R(5, 2), FZ_R(6, 1), FZ_R(7, 2), FZ_R(8, 0), FZ_R(9, 3),
+	FZ_R(1, 4), FZ_R(2, 1), FZ_R(3, 0), FZ_R(4, 3), FZ_R(5, 2),
+	FZ_R(6, 1), FZ_R(7, 2), FZ_R(8, 0), FZ_R(9, 3),
 };
 static const FLASH fuzzy_system_t fuzzy_avr_plain = {
 	.in = { { fuzzy_avr_plain_in0, 3, 0, 100 }, { fuzzy_avr_plain_in1, 3, -100, 100 } },
@@ -122,12 +146,15 @@ static const FLASH fuzzy_system_t fuzzy_avr_plain = {
 /* Two complementary ramps across the whole range on each variable (terms of one support,
  * ordered by b), plain Mamdani. */
 static const FLASH fuzzy_in_term_t fuzzy_avr_ramps_in[2] = {
-	FUZZY_IN_TERM(0, 0, 0, 100), FUZZY_IN_TERM(0, 100, 100, 100),
+	FUZZY_IN_TERM(0, 0, 0, 100),
+	FUZZY_IN_TERM(0, 100, 100, 100),
 };
 static const FLASH fuzzy_out_term_t fuzzy_avr_ramps_out[2] = {
-	FUZZY_OUT_TERM(0, 0, 0, 90), FUZZY_OUT_TERM(0, 90, 90, 90),
+	FUZZY_OUT_TERM(0, 0, 0, 90),
+	FUZZY_OUT_TERM(0, 90, 90, 90),
 };
-static const FLASH fuzzy_rule_t fuzzy_avr_ramps_rules[4] = { FZ_R(1, 0), FZ_R(2, 1), FZ_R(3, 1), FZ_R(4, 0) };
+static const FLASH fuzzy_rule_t fuzzy_avr_ramps_rules[4] = { FZ_R(1, 0), FZ_R(2, 1), FZ_R(3, 1),
+	                                                         FZ_R(4, 0) };
 static const FLASH fuzzy_system_t fuzzy_avr_ramps = {
 	.in = { { fuzzy_avr_ramps_in, 2, 0, 100 }, { fuzzy_avr_ramps_in, 2, 0, 100 } },
 	.out = { fuzzy_avr_ramps_out, 2, 0, 90, 360, 1 },

@@ -54,10 +54,10 @@ int main(void)
 		last = (uint8_t)(last + STEP_MS);
 		PORTG |= (1 << PG0);
 		ir_poll(cfg_heading, cfg_near);
-		PORTG &= (uint8_t)~(1 << PG0);
+		PORTG &= (uint8_t) ~(1 << PG0);
 		report();
 		PORTG |= (1 << PG1);
-		PORTG &= (uint8_t)~(1 << PG1);
+		PORTG &= (uint8_t) ~(1 << PG1);
 		ir_start();
 	}
 }

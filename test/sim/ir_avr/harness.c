@@ -22,8 +22,8 @@
 #include "simboard.h"
 #include "testlib.h"
 
-#define ISR_BUDGET     110     /* cycles, from the vector to reti (ir_avr.c: about 95) */
-#define ADC_CLOCK_CYC  128     /* F_CPU / 128 */
+#define ISR_BUDGET    110 /* cycles, from the vector to reti (ir_avr.c: about 95) */
+#define ADC_CLOCK_CYC 128 /* F_CPU / 128 */
 
 typedef struct {
 	simboard_t board;
@@ -33,13 +33,13 @@ typedef struct {
 	long a_heading, a_near, a_cm, a_state, a_median, a_verdict, a_fault, a_steps;
 	/* what the ADC did */
 	uint64_t conv_at, conv_min_gap;
-	harness_isr_t isr;                          /* the ADC interrupt */
-	uint64_t burst_at, burst_min_gap;           /* starts of the bursts (channel 0) */
+	harness_isr_t isr;                /* the ADC interrupt */
+	uint64_t burst_at, burst_min_gap; /* starts of the bursts (channel 0) */
 	int last_ch, conv, out_of_order;
 	/* the last report */
 	uint8_t cm[IR_COUNT], state[IR_COUNT], median[IR_COUNT], verdict, fault;
 	unsigned reports;
-	harness_bracket_t poll;                    /* ir_poll(), bracketed by PG0 */
+	harness_bracket_t poll; /* ir_poll(), bracketed by PG0 */
 	uint64_t poll_max, poll_sum;
 	unsigned polls;
 	void (*on_report)(void *s);
@@ -73,7 +73,7 @@ static void on_adc_start(struct avr_irq_t *irq, uint32_t value, void *param)
 	int ch = gp2y0a21_adc_channel(value);
 	/* A burst: channel 0 after the last, or the next one. */
 	int expect = (s->last_ch < 0 || s->last_ch == PIN_IR_ADC_CH0 + IR_COUNT - 1) ? PIN_IR_ADC_CH0
-	                                                                            : s->last_ch + 1;
+	                                                                             : s->last_ch + 1;
 	if (ch != expect)
 		s->out_of_order++;
 	if (ch == PIN_IR_ADC_CH0) {
@@ -132,9 +132,10 @@ static int sim_open(sim_t *s, int wired)
 	if (simboard_load(&s->board, firmware()) != 0)
 		return -1;
 	const harness_symbol_t syms[] = {
-		{ "cfg_heading", &s->a_heading }, { "cfg_near", &s->a_near }, { "rep_cm", &s->a_cm },
-		{ "rep_state", &s->a_state }, { "rep_median", &s->a_median },
-		{ "rep_verdict", &s->a_verdict }, { "rep_fault", &s->a_fault }, { "rep_steps", &s->a_steps },
+		{ "cfg_heading", &s->a_heading }, { "cfg_near", &s->a_near },
+		{ "rep_cm", &s->a_cm },           { "rep_state", &s->a_state },
+		{ "rep_median", &s->a_median },   { "rep_verdict", &s->a_verdict },
+		{ "rep_fault", &s->a_fault },     { "rep_steps", &s->a_steps },
 	};
 	size_t n_syms = sizeof syms / sizeof syms[0];
 	if (harness_symbols(&s->board, syms, n_syms, "test_ir_avr", firmware()) != 0)
@@ -166,7 +167,7 @@ static void check_adc_discipline(const sim_t *s)
 {
 	CHECK(s->conv > 0);
 	CHECK_EQ(s->out_of_order, 0);
-	CHECK(s->conv_min_gap >= 13u * ADC_CLOCK_CYC);  /* never a start during a conversion */
+	CHECK(s->conv_min_gap >= 13u * ADC_CLOCK_CYC); /* never a start during a conversion */
 	/* Bursts at least IR_SAMPLE_MS apart (the tick's resolution: 1 ms). */
 	CHECK(s->burst_min_gap == UINT64_MAX ||
 	      s->burst_min_gap >= (uint64_t)(IR_SAMPLE_MS - 1) * (SIMBOARD_F_CPU / 1000u));
@@ -174,7 +175,8 @@ static void check_adc_discipline(const sim_t *s)
 	CHECK(s->isr.entries == (uint64_t)s->conv || s->isr.entries == (uint64_t)s->conv - 1);
 	CHECK_MSG(s->isr.max <= ISR_BUDGET, "ADC ISR %llu cycles", (unsigned long long)s->isr.max);
 	uint64_t total = s->board.avr->cycle;
-	CHECK_MSG(sleep_cycles > total * 95 / 100, "awake %.2f %%", 100.0 * (double)(total - sleep_cycles) / (double)total);
+	CHECK_MSG(sleep_cycles > total * 95 / 100, "awake %.2f %%",
+	          100.0 * (double)(total - sleep_cycles) / (double)total);
 }
 
 TEST(test_ir_avr_reads_each_ranger_on_its_channel)
@@ -197,8 +199,10 @@ TEST(test_ir_avr_reads_each_ranger_on_its_channel)
 	CHECK(s.conv <= (int)(s.reports / 2 + 1) * IR_COUNT);
 	check_adc_discipline(&s);
 	printf("ir_avr: %d conversions, ISR max %llu cycles, ir_poll %llu cycles mean, %llu max, "
-	       "awake %.2f %%\n", s.conv, (unsigned long long)s.isr.max,
-	       (unsigned long long)(s.poll_sum / (s.polls ? s.polls : 1)), (unsigned long long)s.poll_max,
+	       "awake %.2f %%\n",
+	       s.conv, (unsigned long long)s.isr.max,
+	       (unsigned long long)(s.poll_sum / (s.polls ? s.polls : 1)),
+	       (unsigned long long)s.poll_max,
 	       100.0 * (double)(s.board.avr->cycle - sleep_cycles) / (double)s.board.avr->cycle);
 	simboard_free(&s.board);
 }
@@ -219,7 +223,7 @@ TEST(test_ir_avr_without_rangers_reports_no_fault)
 	sim_run(&s, 3.0);
 	CHECK_EQ(s.verdict, IR_BANK_ABSENT);
 	CHECK(s.reports >= 140);
-	CHECK_EQ(s.conv, IR_FILTER_LEN * IR_COUNT);      /* the verdict's bursts, then none */
+	CHECK_EQ(s.conv, IR_FILTER_LEN * IR_COUNT); /* the verdict's bursts, then none */
 	check_adc_discipline(&s);
 	simboard_free(&s.board);
 }
@@ -258,8 +262,9 @@ TEST(test_ir_avr_median_rejects_the_parts_spikes)
 	}
 	double spike_rate = (double)spikes / conversions, bad_rate = (double)bad_windows / windows;
 	CHECK_NEAR(spike_rate, 0.05, 0.015);
-	CHECK_MSG(bad_rate <= 0.015, "%u of %u windows off by more than 2 cm (%u spikes in %u conversions)",
-	          bad_windows, windows, spikes, conversions);
+	CHECK_MSG(bad_rate <= 0.015,
+	          "%u of %u windows off by more than 2 cm (%u spikes in %u conversions)", bad_windows,
+	          windows, spikes, conversions);
 	printf("ir_avr: spikes in %.1f %% of the conversions, %.2f %% of the windows off\n",
 	       100.0 * spike_rate, 100.0 * bad_rate);
 	check_adc_discipline(&s);

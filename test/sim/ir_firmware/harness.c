@@ -40,8 +40,8 @@ typedef struct {
 	long a_snap, a_nav_in;
 	uint16_t last_seq;
 	unsigned steps, mismatches;
-	robot_snapshot_t snap;      /* the last complete step */
-	nav_sonar_t nav_in;         /* the firmware's nav input at that step */
+	robot_snapshot_t snap; /* the last complete step */
+	nav_sonar_t nav_in;    /* the firmware's nav input at that step */
 	char lines[MAX_LINES][SIMBOARD_UART_LINE_MAX];
 	int n;
 } run_t;
@@ -86,7 +86,8 @@ static avr_cycle_count_t watch(avr_t *avr, avr_cycle_count_t when, void *param)
 		s->ir_flags = (uint8_t)peek(r, a + offsetof(robot_snapshot_t, ir_flags), 1);
 		long n = r->a_nav_in;
 		for (int i = 0; i < ROBOT_SONAR_COUNT; i++)
-			r->nav_in.range_cm[i] = (uint16_t)peek(r, n + offsetof(nav_sonar_t, range_cm) + 2 * i, 2);
+			r->nav_in.range_cm[i] =
+					(uint16_t)peek(r, n + offsetof(nav_sonar_t, range_cm) + 2 * i, 2);
 		r->nav_in.fault_mask = (uint8_t)peek(r, n + offsetof(nav_sonar_t, fault_mask), 1);
 		r->nav_in.partial_mask = (uint8_t)peek(r, n + offsetof(nav_sonar_t, partial_mask), 1);
 		/* robotsim's recomputation (its CSV's fused columns), with what the firmware hands
@@ -157,14 +158,14 @@ TEST(test_ir_firmware_fuses_what_each_kind_sees)
 	r.ir_cm[k] = 40;
 	r.sonar_cm[0] = 35;
 	run_for(&r, 2.0);
-	CHECK(r.steps > 40);                             /* 2 s of control steps, 25 a second */
+	CHECK(r.steps > 40); /* 2 s of control steps, 25 a second */
 	CHECK_EQ(r.mismatches, 0);
 	CHECK_EQ(r.snap.ir_flags >> SNAPSHOT_IR_VERDICT_SHIFT, IR_BANK_PRESENT);
 	CHECK_EQ(r.snap.ir_flags & 7, 0);
 	CHECK_NEAR(r.snap.ir_cm[k], 40, 2);
-	CHECK_EQ(r.snap.sonar_cm[c], NAV_RANGE_NONE);    /* the sonar's own: no echo, no range */
-	CHECK_NEAR(r.nav_in.range_cm[c], 40, 2);         /* what the navigation sees */
-	CHECK_NEAR(r.nav_in.range_cm[0], 35, 1);         /* the glass: the sonar's */
+	CHECK_EQ(r.snap.sonar_cm[c], NAV_RANGE_NONE); /* the sonar's own: no echo, no range */
+	CHECK_NEAR(r.nav_in.range_cm[c], 40, 2);      /* what the navigation sees */
+	CHECK_NEAR(r.nav_in.range_cm[0], 35, 1);      /* the glass: the sonar's */
 	if (c != 0)
 		CHECK_NEAR(r.snap.sonar_cm[0], 35, 1);
 	/* The centre sonar dies: its cone is unknown, the ranger's return still an obstacle. */
@@ -187,14 +188,14 @@ TEST(test_ir_firmware_without_rangers_is_sonar_only)
 	static run_t r;
 	CHECK_EQ(run_open(&r, 0), 0);
 	r.sonar_cm[2] = 50;
-	run_for(&r, 0.2);                                /* the banner: the link listens */
+	run_for(&r, 0.2); /* the banner: the link listens */
 	simboard_uart_send(&r.b, "telemetry 10\n", 13);
 	run_for(&r, 2.8);
-	CHECK(r.steps > 55);                             /* 2.8 s of them */
+	CHECK(r.steps > 55); /* 2.8 s of them */
 	CHECK_EQ(r.mismatches, 0);
 	CHECK_EQ(r.snap.ir_flags >> SNAPSHOT_IR_VERDICT_SHIFT, IR_BANK_ABSENT);
 	CHECK_EQ(r.snap.ir_flags & 7, 0);
-	for (int i = 0; i < ROBOT_SONAR_COUNT; i++)  /* the sonar's own; a lost echo is no range */
+	for (int i = 0; i < ROBOT_SONAR_COUNT; i++) /* the sonar's own; a lost echo is no range */
 		CHECK_EQ(r.nav_in.range_cm[i], r.sonar_cm[i] < 0 ? NAV_RANGE_NONE : r.snap.sonar_cm[i]);
 	CHECK_EQ(r.nav_in.partial_mask, 0);
 	CHECK_EQ(r.nav_in.fault_mask, 0);
@@ -235,12 +236,12 @@ TEST(test_ir_firmware_unplugged_ranger_and_telemetry)
 		int o = snprintf(want, sizeof want, "ir=x");
 		for (int k = 1; k < IR_COUNT; k++)
 			o += snprintf(want + o, sizeof want - (size_t)o, ",%u", r.snap.ir_cm[k]);
-		CHECK_MSG(strncmp(last, want, strlen(want)) == 0 && strstr(last, " r=-,"), "'%s' (want '%s ...')",
-		          last, want);
+		CHECK_MSG(strncmp(last, want, strlen(want)) == 0 && strstr(last, " r=-,"),
+		          "'%s' (want '%s ...')", last, want);
 	}
 	int faults = 0;
 	for (int i = 0; i < r.n; i++)
 		faults += strstr(r.lines[i], "ev=fault") != NULL;
-	CHECK_EQ(faults, 0);                              /* a ranger's fault is no stop */
+	CHECK_EQ(faults, 0); /* a ranger's fault is no stop */
 	simboard_free(&r.b);
 }

@@ -43,13 +43,16 @@ static void sonar_only(const char *world, const char *options)
 }
 
 /* A case in both profiles, then the same run without the rangers for the log. */
-#define IR_SCENARIO(name, world, options, limit_s)                                   \
-	static void name##_body(void)                                                \
-	{                                                                            \
-		expect_reached(world, options, limit_s);                             \
-		sonar_only(world, options);                                          \
-	}                                                                            \
-	TEST(name) { robotsim_in_profiles(#name, name##_body); }
+#define IR_SCENARIO(name, world, options, limit_s) \
+	static void name##_body(void)                  \
+	{                                              \
+		expect_reached(world, options, limit_s);   \
+		sonar_only(world, options);                \
+	}                                              \
+	TEST(name)                                     \
+	{                                              \
+		robotsim_in_profiles(#name, name##_body);  \
+	}
 
 IR_SCENARIO(test_ir_scenario_thin_post_with_the_centre_sonar_dead, "thin_post", "--dead 2", 45)
 IR_SCENARIO(test_ir_scenario_thin_post_with_the_centre_sonar_stuck, "thin_post", "--stuck 2", 45)
@@ -73,14 +76,17 @@ TEST(test_ir_scenario_rangers_failing_mid_run)
 	CHECK(robotsim_write_file(TMP "/tele.txt", "telemetry 2\n") == 0);
 	if (!robotsim_begin("test_ir_scenario_rangers_failing_mid_run", "real"))
 		return;
-	CHECK(robotsim_run("worlds/clutter.world", "--ir-dead 0 --ir-stuck 2 --fail-at 4 --uart " TMP
-	                   "/tele.txt --uart-log " TMP "/fail.log", &r) == 0);
+	CHECK(robotsim_run("worlds/clutter.world",
+	                   "--ir-dead 0 --ir-stuck 2 --fail-at 4 --uart " TMP
+	                   "/tele.txt --uart-log " TMP "/fail.log",
+	                   &r) == 0);
 	CHECK_MSG(r.min_clearance_cm >= 0.0, "%s", r.summary);
 	ROBOTSIM_EXPECT(strcmp(r.result, "reached") == 0, "%s", r.summary);
 	robotsim_end();
 	const char *log = robotsim_slurp(TMP "/fail.log");
 	CHECK_MSG(robotsim_count(log, "ev=fault") == 0, "a ranger's fault stopped the robot");
-	CHECK_MSG(strstr(log, "rangers failed (unplugged 01, stuck 04)") != NULL, "no failure in the log");
+	CHECK_MSG(strstr(log, "rangers failed (unplugged 01, stuck 04)") != NULL,
+	          "no failure in the log");
 	CHECK_MSG(strstr(log, "ir=x,") != NULL, "the unplugged ranger never showed as x");
 }
 
@@ -92,8 +98,8 @@ TEST(test_ir_scenario_without_rangers)
 	CHECK(robotsim_write_file(TMP "/tele.txt", "telemetry 2\n") == 0);
 	if (!robotsim_begin("test_ir_scenario_without_rangers", "real"))
 		return;
-	CHECK(robotsim_run("worlds/staggered.world", "--ir off --uart " TMP "/tele.txt --uart-log " TMP
-	                   "/off.log", &r) == 0);
+	CHECK(robotsim_run("worlds/staggered.world",
+	                   "--ir off --uart " TMP "/tele.txt --uart-log " TMP "/off.log", &r) == 0);
 	CHECK_MSG(r.min_clearance_cm >= 0.0, "%s", r.summary);
 	ROBOTSIM_EXPECT(strcmp(r.result, "reached") == 0, "%s", r.summary);
 	robotsim_end();

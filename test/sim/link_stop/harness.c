@@ -29,8 +29,8 @@
 #include "sonar_rig.h"
 #include "testlib.h"
 
-#define MAX_LINES 4000
-#define STEP_S 0.001
+#define MAX_LINES      4000
+#define STEP_S         0.001
 #define CONTROL_STEP_S 0.020
 
 typedef struct {
@@ -43,8 +43,8 @@ typedef struct {
 	int n;
 	/* The bridge's direction inputs (IN1, IN2 of each motor): high = driven. */
 	uint8_t in_level[4];
-	double drive_on_s;         /* last time an input went high (-1: never) */
-	double drive_off_s;        /* last time the last high input went low */
+	double drive_on_s;  /* last time an input went high (-1: never) */
+	double drive_off_s; /* last time the last high input went low */
 	/* Bytes handed to the USART, and the time the marked one (the stop's '\n') was. */
 	uint64_t bytes_in, mark_at;
 	double mark_s;
@@ -79,7 +79,7 @@ static void on_direction(struct avr_irq_t *irq, uint32_t value, void *param)
 {
 	run_t *r = param;
 	static const int bits[4] = { PIN_MOTOR_L_IN1_BIT, PIN_MOTOR_L_IN2_BIT, PIN_MOTOR_R_IN1_BIT,
-	                             PIN_MOTOR_R_IN2_BIT };
+		                         PIN_MOTOR_R_IN2_BIT };
 	int any_before = 0, any_after = 0;
 	for (int i = 0; i < 4; i++) {
 		any_before |= r->in_level[i];
@@ -133,12 +133,13 @@ static run_t *start(int drive)
 	drive_rig_motors(avr, r->motor);
 	drive_rig_encoders(avr, r->enc);
 	static const int bits[4] = { PIN_MOTOR_L_IN1_BIT, PIN_MOTOR_L_IN2_BIT, PIN_MOTOR_R_IN1_BIT,
-	                             PIN_MOTOR_R_IN2_BIT };
+		                         PIN_MOTOR_R_IN2_BIT };
 	for (int i = 0; i < 4; i++)
 		avr_irq_register_notify(simboard_pin(&r->b, BOARD_PORT_CHAR(PIN_MOTOR_DIR_PORT), bits[i]),
 		                        on_direction, r);
-	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0' + LINK_USART_NUM),
-	                                      UART_IRQ_INPUT), on_uart_in, r);
+	avr_irq_register_notify(
+			avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0' + LINK_USART_NUM), UART_IRQ_INPUT),
+			on_uart_in, r);
 	simboard_uart_listen(&r->b, on_line, r);
 	avr_cycle_timer_register(avr, (avr_cycle_count_t)(STEP_S * avr->frequency), wheels, r);
 	for (int i = 0; i < 100 && r->n == 0; i++)
@@ -254,7 +255,8 @@ static void burst_then_stop(const char *what, int telemetry)
 	CHECK(run_for(r, 4.0));
 	int status, overrun, other;
 	count_answers(r, from, &status, &overrun, &other);
-	printf("  %s: %d status answers, %d overrun, last '%s'\n", what, status, overrun, last_answer(r));
+	printf("  %s: %d status answers, %d overrun, last '%s'\n", what, status, overrun,
+	       last_answer(r));
 	CHECK(status >= (UART_RX_SIZE - 1) / 7);
 	CHECK(overrun >= 1 && status + overrun <= 100);
 	CHECK_EQ(other, 1);
@@ -329,5 +331,5 @@ TEST(test_link_stop_go_read_after_the_stop_arrived_stays_still)
 	if (go > 0)
 		printf("  'ok go' at %.3f s, the stop's line end at %.3f s: not driven\n", r->line_t[go],
 		       r->mark_s);
-	CHECK(go > 0 && r->line_t[go] > r->mark_s);   /* the go was indeed read after it */
+	CHECK(go > 0 && r->line_t[go] > r->mark_s); /* the go was indeed read after it */
 }

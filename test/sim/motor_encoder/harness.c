@@ -22,18 +22,18 @@
 
 #define MM_PER_COUNT (M_PI * ROBOT_WHEEL_DIAMETER_UM / 1000.0 / ROBOT_ENC_COUNTS_PER_REV)
 
-typedef double (*speed_fn)(int side, double t);   /* mm/s at t s into the phase */
+typedef double (*speed_fn)(int side, double t); /* mm/s at t s into the phase */
 
 typedef struct {
 	simboard_t board;
 	wheel_encoder_t enc[2];
 	long a_left, a_right, a_done;
-	double travel[2];              /* mm, integrated by the harness */
+	double travel[2]; /* mm, integrated by the harness */
 	speed_fn speed;
-	double phase_t;                /* s into the phase */
+	double phase_t; /* s into the phase */
 	avr_cycle_count_t step_cycles;
 	/* ISR cost */
-	harness_isr_t isr;                /* the left encoder's interrupt */
+	harness_isr_t isr; /* the left encoder's interrupt */
 } run_t;
 
 static run_t run;
@@ -43,7 +43,7 @@ static avr_cycle_count_t on_step(struct avr_t *avr, avr_cycle_count_t when, void
 	(void)param;
 	double dt = (double)run.step_cycles / avr->frequency;
 	if (!run.speed)
-		return when + run.step_cycles;   /* resting, or moved by hand: leave the windows */
+		return when + run.step_cycles; /* resting, or moved by hand: leave the windows */
 	for (int s = 0; s < 2; s++) {
 		double v = run.speed(s, run.phase_t);
 		wheel_encoder_move(&run.enc[s], v * dt, dt);
@@ -67,12 +67,13 @@ static void phase(const char *name, speed_fn f, double seconds)
 		double want = run.travel[s] / MM_PER_COUNT;
 		CHECK_MSG(fw == (int16_t)shown, "%s, %s wheel: firmware %d, pins showed %lld", name,
 		          s ? "right" : "left", fw, (long long)shown);
-		CHECK_MSG(fabs(fw - want) <= 1.0, "%s, %s wheel: firmware %d, travel %.2f counts",
-		          name, s ? "right" : "left", fw, want);
+		CHECK_MSG(fabs(fw - want) <= 1.0, "%s, %s wheel: firmware %d, travel %.2f counts", name,
+		          s ? "right" : "left", fw, want);
 	}
 	printf("  %-34s counts %6d %6d  travel %8.2f %8.2f counts\n", name,
-	       (int16_t)harness_peek16(&run.board, run.a_left), (int16_t)harness_peek16(&run.board, run.a_right),
-	       run.travel[0] / MM_PER_COUNT, run.travel[1] / MM_PER_COUNT);
+	       (int16_t)harness_peek16(&run.board, run.a_left),
+	       (int16_t)harness_peek16(&run.board, run.a_right), run.travel[0] / MM_PER_COUNT,
+	       run.travel[1] / MM_PER_COUNT);
 }
 
 static double v_cruise(int s, double t)
@@ -117,7 +118,7 @@ TEST(test_motor_encoder_counts_match_travel)
 	harness_time_isr(b, BOARD_VECTOR_ENC_L, &run.isr);
 	run.step_cycles = b->avr->frequency / 1000;
 	avr_cycle_timer_register(b->avr, run.step_cycles, on_step, NULL);
-	simboard_run(b, 0.01, NULL);          /* let the firmware set up */
+	simboard_run(b, 0.01, NULL); /* let the firmware set up */
 
 	phase("forward 300 / backward 150 mm/s", v_cruise, 0.3);
 	phase("backward 600 / forward 1000 mm/s", v_fast, 0.15);

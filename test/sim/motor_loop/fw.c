@@ -48,7 +48,7 @@ int main(void)
 		}
 		PORTG |= (1 << PG1);
 		uint8_t stepped = motor_update(now, &odo);
-		PORTG &= (uint8_t)~(1 << PG1);
+		PORTG &= (uint8_t) ~(1 << PG1);
 		if (stepped) {
 			motor_status_t s;
 			int16_t l, r;

@@ -35,38 +35,38 @@ _Static_assert(sizeof(motor_status_t) == 16, "motor_status_t layout");
 _Static_assert(sizeof(odometry_t) == 16, "odometry_t layout");
 
 #define MM_PER_COUNT (M_PI * ROBOT_WHEEL_DIAMETER_UM / 1000.0 / ROBOT_ENC_COUNTS_PER_REV)
-#define MAX_MS 4000
+#define MAX_MS       4000
 
 typedef struct {
 	simboard_t board;
 	motor_hbridge_t motor[2];
 	wheel_encoder_t enc[2];
 	long a_left, a_right, a_seq, a_keep, a_done, a_status, a_odo, a_enc_l, a_enc_r, a_now,
-	     a_last_cmd;
+			a_last_cmd;
 	/* physics */
-	double travel[2];                    /* mm */
-	double x, y, h;                      /* true pose, mm, mm, rad */
-	int ms;                              /* physics steps so far */
-	double v[MAX_MS][2];                 /* wheel speed after each ms */
-	double duty[MAX_MS][2];              /* part's measured signed drive over each ms */
+	double travel[2];       /* mm */
+	double x, y, h;         /* true pose, mm, mm, rad */
+	int ms;                 /* physics steps so far */
+	double v[MAX_MS][2];    /* wheel speed after each ms */
+	double duty[MAX_MS][2]; /* part's measured signed drive over each ms */
 	/* firmware samples, at each control step */
 	int steps;
 	double fw_duty_sum[2];
 	int fw_duty_n;
-	int duty_window;                     /* 1 while the duty comparison accumulates */
+	int duty_window; /* 1 while the duty comparison accumulates */
 	double part_duty_sum[2];
 	int part_duty_n;
-	int count_mismatch;                  /* |firmware counts - pins| > 1 at a step */
+	int count_mismatch; /* |firmware counts - pins| > 1 at a step */
 	int marker;
 	motor_status_t status;
 	odometry_t odo;
 	uint32_t now_ms, last_cmd_ms;
-	int timeout_ms;                      /* physics ms when TIMEOUT was first seen */
-	int off_ms;                          /* ... and state OFF after it */
+	int timeout_ms; /* physics ms when TIMEOUT was first seen */
+	int off_ms;     /* ... and state OFF after it */
 	/* cost of motor_update(): PG1 high while it runs */
 	harness_bracket_t bracket;
 	uint64_t upd_max, upd_sum;
-	unsigned upd_long;                   /* calls that ran a step (> 500 cycles) */
+	unsigned upd_long; /* calls that ran a step (> 500 cycles) */
 } run_t;
 
 static run_t run;
@@ -163,10 +163,16 @@ static int load(double battery)
 		return -1;
 	simboard_t *b = &run.board;
 	const harness_symbol_t syms[] = {
-		{ "mb_left", &run.a_left }, { "mb_right", &run.a_right }, { "mb_cmd_seq", &run.a_seq },
-		{ "mb_keepalive", &run.a_keep }, { "mb_done", &run.a_done },
-		{ "mb_status", &run.a_status }, { "mb_odo", &run.a_odo }, { "mb_enc_l", &run.a_enc_l },
-		{ "mb_enc_r", &run.a_enc_r }, { "mb_now_ms", &run.a_now },
+		{ "mb_left", &run.a_left },
+		{ "mb_right", &run.a_right },
+		{ "mb_cmd_seq", &run.a_seq },
+		{ "mb_keepalive", &run.a_keep },
+		{ "mb_done", &run.a_done },
+		{ "mb_status", &run.a_status },
+		{ "mb_odo", &run.a_odo },
+		{ "mb_enc_l", &run.a_enc_l },
+		{ "mb_enc_r", &run.a_enc_r },
+		{ "mb_now_ms", &run.a_now },
 		{ "mb_last_cmd_ms", &run.a_last_cmd },
 	};
 	if (harness_symbols(b, syms, sizeof syms / sizeof syms[0], "test_motor_loop", elf) != 0)
@@ -211,7 +217,7 @@ static step_fig_t figures(int s, double cmd, int t0, int t1)
 {
 	step_fig_t f = { -1, 0, 0, 0 };
 	double sign = cmd < 0 ? -1 : 1, c = fabs(cmd), lo = 1e9, hi = -1e9, sum = 0;
-	double up = run.v[t0][s] * sign < c ? 1.0 : -1.0;   /* the step's direction */
+	double up = run.v[t0][s] * sign < c ? 1.0 : -1.0; /* the step's direction */
 	int n = 0, in_since = -1;
 	for (int k = t0; k < t1; k++) {
 		double v = run.v[k][s] * sign;
@@ -239,8 +245,8 @@ static void check_step(const char *what, int s, double cmd, int t0, int t1)
 {
 	step_fig_t f = figures(s, cmd, t0, t1);
 	double c = fabs(cmd);
-	printf("  %-28s %s %5.0f mm/s: t95 %.3f s, overshoot %.1f, mean %.1f, ripple %.1f p-p\n",
-	       what, s ? "R" : "L", cmd, f.t95, f.over, f.mean, f.ptp);
+	printf("  %-28s %s %5.0f mm/s: t95 %.3f s, overshoot %.1f, mean %.1f, ripple %.1f p-p\n", what,
+	       s ? "R" : "L", cmd, f.t95, f.over, f.mean, f.ptp);
 	CHECK_MSG(f.t95 >= 0 && f.t95 <= 0.5, "%s: t95 %.3f s", what, f.t95);
 	CHECK_MSG(f.over <= 0.05 * c + 3, "%s: overshoot %.1f mm/s", what, f.over);
 	CHECK_MSG(fabs(f.mean - c) <= 0.02 * c + 1, "%s: mean %.1f", what, f.mean);
@@ -258,9 +264,9 @@ static void check_duty(const char *what, int t0, int t1)
 	run_to(t1);
 	run.duty_window = 0;
 	for (int s = 0; s < 2; s++) {
-		double fw = run.fw_duty_sum[s] / run.fw_duty_n, pins = run.part_duty_sum[s] / run.part_duty_n;
-		printf("  %-28s %s duty: firmware %.4f, at the pins %.4f\n", what, s ? "R" : "L", fw,
-		       pins);
+		double fw = run.fw_duty_sum[s] / run.fw_duty_n,
+			   pins = run.part_duty_sum[s] / run.part_duty_n;
+		printf("  %-28s %s duty: firmware %.4f, at the pins %.4f\n", what, s ? "R" : "L", fw, pins);
 		CHECK_MSG(fabs(fw - pins) <= 0.01, "%s: duty %.4f vs pins %.4f", what, fw, pins);
 	}
 }
@@ -273,7 +279,7 @@ TEST(test_motor_loop_nominal_battery)
 	}
 	run_to(50);
 	CHECK_EQ(run.status.state, MOTOR_STATE_OFF);
-	CHECK(run.motor[0].share[MOTOR_HBRIDGE_COAST] > 0.999);   /* off after reset */
+	CHECK(run.motor[0].share[MOTOR_HBRIDGE_COAST] > 0.999); /* off after reset */
 	command(300, 300, 1);
 	check_duty("step 300", 650, 1050);
 	check_step("step 300/300", 0, 300, 50, 1050);
@@ -294,8 +300,8 @@ TEST(test_motor_loop_nominal_battery)
 	double oh = run.odo.heading * (360.0 / 4294967296.0);
 	double th = fmod(run.h * 180 / M_PI + 720.0, 360.0);
 	double dh = fabs(fmod(oh - th + 540.0, 360.0) - 180.0);
-	printf("  pose after 2.6 s: firmware (%.1f, %.1f, %.2f deg), true (%.1f, %.1f, %.2f deg)\n",
-	       ox, oy, oh, run.x, run.y, th);
+	printf("  pose after 2.6 s: firmware (%.1f, %.1f, %.2f deg), true (%.1f, %.1f, %.2f deg)\n", ox,
+	       oy, oh, run.x, run.y, th);
 	CHECK(hypot(ox - run.x, oy - run.y) <= 3.0);
 	CHECK(dh <= 0.5);
 
@@ -324,11 +330,12 @@ TEST(test_motor_loop_nominal_battery)
 		CHECK(!run.motor[s].en && !run.motor[s].in1 && !run.motor[s].in2);
 	}
 	printf("  motor_update() with a step: mean %.0f, max %llu cycles (%.0f us), %u steps; "
-	       "CPU %.2f %%; stack peak %u B\n", run.upd_long ? (double)run.upd_sum / run.upd_long : 0,
-	       (unsigned long long)run.upd_max, run.upd_max / 16.0, run.upd_long,
-	       100.0 * run.upd_sum / (double)run.board.avr->cycle, simboard_stack_peak(&run.board));
+	       "CPU %.2f %%; stack peak %u B\n",
+	       run.upd_long ? (double)run.upd_sum / run.upd_long : 0, (unsigned long long)run.upd_max,
+	       run.upd_max / 16.0, run.upd_long, 100.0 * run.upd_sum / (double)run.board.avr->cycle,
+	       simboard_stack_peak(&run.board));
 	CHECK(run.upd_long >= 300);
-	CHECK(run.upd_max < 16000);          /* a step takes well under 1 ms */
+	CHECK(run.upd_max < 16000); /* a step takes well under 1 ms */
 	run.board.avr->data[run.a_done] = 1;
 	CHECK_EQ(simboard_run(&run.board, 0.01, NULL), cpu_Done);
 	simboard_free(&run.board);

@@ -11,7 +11,7 @@
 #include "motor.h"
 #include "table.h"
 
-volatile uint8_t mb_row;   /* the row applied last */
+volatile uint8_t mb_row; /* the row applied last */
 
 int main(void)
 {

@@ -23,10 +23,10 @@
 #include "table.h"
 #include "testlib.h"
 
-#define SETTLE_CYCLES (SIMBOARD_F_CPU / 2000u)   /* 0.5 ms */
-#define MAX_EDGES 40000
-#define MAX_STEPS 1000
-#define STEP_CYCLES (SIMBOARD_F_CPU / 1000u)     /* the part is stepped every 1 ms */
+#define SETTLE_CYCLES (SIMBOARD_F_CPU / 2000u) /* 0.5 ms */
+#define MAX_EDGES     40000
+#define MAX_STEPS     1000
+#define STEP_CYCLES   (SIMBOARD_F_CPU / 1000u) /* the part is stepped every 1 ms */
 
 typedef struct {
 	avr_cycle_count_t t;
@@ -34,7 +34,7 @@ typedef struct {
 } edge_t;
 
 typedef struct {
-	avr_cycle_count_t t;                          /* cycle at the step's end */
+	avr_cycle_count_t t; /* cycle at the step's end */
 	double duty[2], share[2][MOTOR_HBRIDGE_STATES];
 } step_rec_t;
 
@@ -44,10 +44,10 @@ typedef struct {
 	edge_t edges[2][MAX_EDGES];
 	int n_edges[2];
 	int level[2];
-	int early_high;                               /* EN high before the first row */
+	int early_high; /* EN high before the first row */
 	avr_cycle_count_t row_start[MOTOR_PWM_ROWS + 1];
 	int in1[MOTOR_PWM_ROWS][2], in2[MOTOR_PWM_ROWS][2];
-	int rows;                                     /* rows started */
+	int rows; /* rows started */
 	step_rec_t steps[MAX_STEPS];
 	int n_steps;
 	int marker;
@@ -111,8 +111,8 @@ static int level_at(int s, avr_cycle_count_t t)
 
 typedef struct {
 	double duty, freq_hz;
-	int edges;                      /* edges inside the window */
-	int steady_level;               /* when edges == 0 */
+	int edges;        /* edges inside the window */
+	int steady_level; /* when edges == 0 */
 } measure_t;
 
 static measure_t measure(int s, avr_cycle_count_t a, avr_cycle_count_t b)
@@ -163,8 +163,9 @@ TEST(test_motor_pwm_duty_direction_and_part)
 	simboard_t *b = &run.board;
 	char en_port = BOARD_PORT_CHAR(PIN_MOTOR_L_EN_PORT);
 	avr_irq_register_notify(simboard_pin(b, en_port, PIN_MOTOR_L_EN_BIT), on_en, (void *)0);
-	avr_irq_register_notify(simboard_pin(b, BOARD_PORT_CHAR(PIN_MOTOR_R_EN_PORT), PIN_MOTOR_R_EN_BIT),
-	                        on_en, (void *)1);
+	avr_irq_register_notify(
+			simboard_pin(b, BOARD_PORT_CHAR(PIN_MOTOR_R_EN_PORT), PIN_MOTOR_R_EN_BIT), on_en,
+			(void *)1);
 	avr_irq_register_notify(simboard_pin(b, 'G', 0), on_marker, NULL);
 	drive_rig_motors(b->avr, run.bridge);
 	avr_cycle_timer_register(b->avr, STEP_CYCLES, on_step, NULL);
@@ -192,7 +193,8 @@ TEST(test_motor_pwm_duty_direction_and_part)
 			measure_t m = measure(s, a, e);
 			double err = fabs(m.duty - want);
 			worst = err > worst ? err : worst;
-			CHECK_MSG(err <= 0.01, "row %d %s: duty %.4f, want %.4f", r, side_name(s), m.duty, want);
+			CHECK_MSG(err <= 0.01, "row %d %s: duty %.4f, want %.4f", r, side_name(s), m.duty,
+			          want);
 			if (want > 0 && want < 1) {
 				CHECK_MSG(fabs(m.freq_hz - 15625.0) <= 5, "row %d %s: %.1f Hz", r, side_name(s),
 				          m.freq_hz);
@@ -200,13 +202,13 @@ TEST(test_motor_pwm_duty_direction_and_part)
 				 * one cycle on the chip, 1023/1024 a gap of one; simavr 1.6 may process both
 				 * of its edges in the same cycle.) */
 				if (want >= 0.01)
-					CHECK_MSG(err <= 0.01 * want, "row %d %s: duty %.4f, want %.4f (1 %%)",
-					          r, side_name(s), m.duty, want);
+					CHECK_MSG(err <= 0.01 * want, "row %d %s: duty %.4f, want %.4f (1 %%)", r,
+					          side_name(s), m.duty, want);
 				/* In fact exact to simavr's timing: each edge lands on its cycle or one
 				 * after (simavr 1.6 wakes a sleeping core a cycle late). */
 				if (want >= 0.01)
-					CHECK_MSG(err <= 1.5 / 1024, "row %d %s: duty %.5f, want %.5f (exact)",
-					          r, side_name(s), m.duty, want);
+					CHECK_MSG(err <= 1.5 / 1024, "row %d %s: duty %.5f, want %.5f (exact)", r,
+					          side_name(s), m.duty, want);
 			} else {
 				CHECK_MSG(m.edges == 0, "row %d %s: %d edges on a steady level", r, side_name(s),
 				          m.edges);
@@ -252,11 +254,11 @@ TEST(test_motor_pwm_duty_direction_and_part)
 			if (mode == MOTOR_BRAKE)
 				CHECK_MSG(brk > 0.999, "row %d %s: brake share %.3f", r, side_name(s), brk);
 			if (mode == MOTOR_DRIVE && duty > 0)
-				CHECK_MSG(fabs(fwd - want) <= 0.003 && rev == 0, "row %d %s: forward %.4f",
-				          r, side_name(s), fwd);
+				CHECK_MSG(fabs(fwd - want) <= 0.003 && rev == 0, "row %d %s: forward %.4f", r,
+				          side_name(s), fwd);
 			if (mode == MOTOR_DRIVE && duty < 0)
-				CHECK_MSG(fabs(rev - want) <= 0.003 && fwd == 0, "row %d %s: reverse %.4f",
-				          r, side_name(s), rev);
+				CHECK_MSG(fabs(rev - want) <= 0.003 && fwd == 0, "row %d %s: reverse %.4f", r,
+				          side_name(s), rev);
 		}
 	}
 	printf("  %d rows x 2 motors, worst duty error %.5f, %d/%d EN edges\n", run.rows, worst,

@@ -46,7 +46,8 @@ static void run_blind(const char *name, const char *world, const char *script, r
 	snprintf(spath, sizeof spath, TMP "/%s.txt", name);
 	robotsim_write_file(wpath, world);
 	robotsim_write_file(spath, script);
-	snprintf(opt, sizeof opt, "--profile ideal --timeout 20 --uart %s --svg " TMP "/%s.svg", spath, name);
+	snprintf(opt, sizeof opt, "--profile ideal --timeout 20 --uart %s --svg " TMP "/%s.svg", spath,
+	         name);
 	CHECK(robotsim_run_firmware(blind_firmware(), wpath, opt, r) == 0);
 }
 
@@ -69,13 +70,14 @@ TEST(test_movers_contact_a_mover_running_into_a_robot_at_rest)
 	/* The robot stands at the start; a mover comes down x = 0 at 50 cm/s and meets it
 	 * after (150 - 20) / 50 = 2.6 s. */
 	robotsim_result_t r;
-	run_blind("at_rest", "start 0 0 0\ngoal 400 0\nmover 10 50 0 150 0 -150\n", "say resting\n", &r);
+	run_blind("at_rest", "start 0 0 0\ngoal 400 0\nmover 10 50 0 150 0 -150\n", "say resting\n",
+	          &r);
 	CHECK_EQ(r.exit_code, 1);
 	CHECK_MSG(strcmp(r.result, "hit_while_stopped") == 0, "%s", r.summary);
 	CHECK_NEAR(r.time_s, 2.6, 0.01);
 	CHECK_MSG(r.min_clearance_cm < 0.0, "%s", r.summary);
-	CHECK_MSG(strstr(r.messages, "the robot was hit by the mover of line 3 (the robot at 0.0 cm/s"), "%s",
-	          r.messages);
+	CHECK_MSG(strstr(r.messages, "the robot was hit by the mover of line 3 (the robot at 0.0 cm/s"),
+	          "%s", r.messages);
 }
 
 TEST(test_movers_contact_a_mover_catching_up_from_behind)
@@ -86,7 +88,8 @@ TEST(test_movers_contact_a_mover_catching_up_from_behind)
 	CHECK_EQ(r.exit_code, 1);
 	CHECK_MSG(strcmp(r.result, "hit_while_stopped") == 0, "%s", r.summary);
 	CHECK_MSG(r.path_cm > 5.0, "the robot did not drive (%s)", r.summary);
-	CHECK_MSG(strstr(r.messages, "the robot was hit by the mover of line 3 (the robot at -"), "%s", r.messages);
+	CHECK_MSG(strstr(r.messages, "the robot was hit by the mover of line 3 (the robot at -"), "%s",
+	          r.messages);
 }
 
 /* A shipped world: reached within limit_s, no contact at all (the robot's or the mover's). */
@@ -98,13 +101,21 @@ static void expect_passed(const char *world, double limit_s)
 	CHECK(robotsim_run(world, opts, &r) == 0);
 	CHECK_MSG(robotsim_ran(&r), "%s: exit %d", world, r.exit_code);
 	CHECK_MSG(strcmp(r.result, "collision") != 0 && strcmp(r.result, "hit_while_stopped") != 0 &&
-	          r.min_clearance_cm >= 0.0, "%s: a contact (%s)", world, r.summary);
-	ROBOTSIM_EXPECT(r.exit_code == 0 && strcmp(r.result, "reached") == 0, "%s: %s", world, r.summary);
+	                  r.min_clearance_cm >= 0.0,
+	          "%s: a contact (%s)", world, r.summary);
+	ROBOTSIM_EXPECT(r.exit_code == 0 && strcmp(r.result, "reached") == 0, "%s: %s", world,
+	                r.summary);
 	ROBOTSIM_EXPECT(r.time_s <= limit_s, "%s: %.1f s, limit %.1f s", world, r.time_s, limit_s);
 }
 
-static void person_crossing_body(void) { expect_passed("worlds/person_crossing.world", 35); }
-static void corridor_body(void) { expect_passed("worlds/corridor_mover.world", 30); }
+static void person_crossing_body(void)
+{
+	expect_passed("worlds/person_crossing.world", 35);
+}
+static void corridor_body(void)
+{
+	expect_passed("worlds/corridor_mover.world", 30);
+}
 
 TEST(test_movers_person_crossing_is_passed_and_reached)
 {
@@ -133,13 +144,16 @@ TEST(test_movers_never_the_robots_doing)
 			if (v < 8) {
 				int speed = v & 1 ? 100 : 60, up = (v >> 1) & 1, half = v & 4 ? 400 : 300;
 				snprintf(name, sizeof name, "cross_%d_%s_%d", speed, up ? "up" : "down", 2 * half);
-				snprintf(world, sizeof world, "start 0 0 0\ngoal 400 0\nmover 10 %d 200 %d 200 %d\n", speed,
+				snprintf(world, sizeof world,
+				         "start 0 0 0\ngoal 400 0\nmover 10 %d 200 %d 200 %d\n", speed,
 				         up ? -half : half, up ? half : -half);
 			} else {
 				int speed = v < 11 ? 40 : 60, side = (v - 8) % 3 * 20 - 20;
 				snprintf(name, sizeof name, "corridor_%d_%+d", speed, side);
-				snprintf(world, sizeof world, "start 0 0 0\ngoal 500 0\nwall -500 60 600 60 4\n"
-				         "wall -500 -60 600 -60 4\nmover 15 %d 550 %d -450 %d\n", speed, side, side);
+				snprintf(world, sizeof world,
+				         "start 0 0 0\ngoal 500 0\nwall -500 60 600 60 4\n"
+				         "wall -500 -60 600 -60 4\nmover 15 %d 550 %d -450 %d\n",
+				         speed, side, side);
 			}
 			snprintf(path, sizeof path, TMP "/%s.world", name);
 			robotsim_write_file(path, world);
@@ -147,19 +161,20 @@ TEST(test_movers_never_the_robots_doing)
 			robotsim_result_t r;
 			CHECK(robotsim_run(path, opts, &r) == 0);
 			CHECK_MSG(robotsim_ran(&r), "%s: exit %d", name, r.exit_code);
-			ROBOTSIM_EXPECT(strcmp(r.result, "collision") != 0, "%s (%s %s): the robot ran into something (%s)\n%s",
-			                name, profiles[p], extra[p], r.summary, r.messages);
+			ROBOTSIM_EXPECT(strcmp(r.result, "collision") != 0,
+			                "%s (%s %s): the robot ran into something (%s)\n%s", name, profiles[p],
+			                extra[p], r.summary, r.messages);
 			collisions += strcmp(r.result, "collision") == 0;
 			runs++;
 			reached += strcmp(r.result, "reached") == 0;
 			if (strcmp(r.result, "hit_while_stopped") == 0) {
 				hits++;
-				snprintf(hit_list + strlen(hit_list), sizeof hit_list - strlen(hit_list), " %s (%s, %.1f s)", name,
-				         profiles[p], r.time_s);
+				snprintf(hit_list + strlen(hit_list), sizeof hit_list - strlen(hit_list),
+				         " %s (%s, %.1f s)", name, profiles[p], r.time_s);
 			}
 		}
 		robotsim_end();
 	}
-	printf("  movers: %d runs, %d collisions, %d reached, %d hit_while_stopped:%s\n", runs, collisions, reached,
-	       hits, hits ? hit_list : " none");
+	printf("  movers: %d runs, %d collisions, %d reached, %d hit_while_stopped:%s\n", runs,
+	       collisions, reached, hits, hits ? hit_list : " none");
 }

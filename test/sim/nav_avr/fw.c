@@ -17,14 +17,14 @@
 
 #include "nav.h"
 
-#define IN_SIZE 39
+#define IN_SIZE  39
 #define OUT_SIZE 25
 
 volatile uint8_t mb_in[IN_SIZE], mb_out[OUT_SIZE];
 volatile uint8_t mb_done;
 volatile int8_t mb_init_status;
 volatile uint16_t mb_nav_size;
-volatile uint16_t mb_sp;          /* SP just before nav_step(): what the caller already uses */
+volatile uint16_t mb_sp; /* SP just before nav_step(): what the caller already uses */
 
 static nav_t nav;
 
@@ -53,7 +53,7 @@ int main(void)
 	nav_output_t out;
 
 	PORTG |= (1 << PG1);
-	PORTG &= (uint8_t)~(1 << PG1);
+	PORTG &= (uint8_t) ~(1 << PG1);
 	for (;;) {
 		PORTG |= (1 << PG0);
 		if (mb_done)
@@ -74,7 +74,7 @@ int main(void)
 		mb_sp = SP;
 		PORTG |= (1 << PG1);
 		nav_step(&nav, &pose, &sonar, now, &out);
-		PORTG &= (uint8_t)~(1 << PG1);
+		PORTG &= (uint8_t) ~(1 << PG1);
 		uint8_t at = put(0, (uint16_t)out.v_mm_s, 2);
 		at = put(at, (uint16_t)out.omega_cdeg_s, 2);
 		at = put(at, out.state, 1);
@@ -89,7 +89,7 @@ int main(void)
 		at = put(at, out.goal_dist_mm, 4);
 		at = put(at, out.path_mm, 2);
 		put(at, out.blind_mask, 1);
-		PORTG &= (uint8_t)~(1 << PG0);
+		PORTG &= (uint8_t) ~(1 << PG0);
 	}
 	cli();
 	sleep_cpu();

@@ -16,7 +16,7 @@
 #include "simboard.h"
 #include "testlib.h"
 
-#define IN_SIZE 39
+#define IN_SIZE  39
 #define OUT_SIZE 25
 
 typedef struct {
@@ -26,7 +26,7 @@ typedef struct {
 	int steps, max_steps, mismatches;
 	uint8_t in[IN_SIZE];
 	int request_level;
-	harness_bracket_t bracket;         /* PG1: one nav_step(), the first one empty */
+	harness_bracket_t bracket; /* PG1: one nav_step(), the first one empty */
 	uint64_t cyc_min, cyc_max, cyc_sum;
 	/* the scene under way */
 	nav_pose_t pose;
@@ -133,11 +133,11 @@ static void on_request(struct avr_irq_t *irq, uint32_t value, void *param)
 	if (memcmp(got, want, OUT_SIZE) != 0) {
 		if (r->mismatches < 5)
 			printf("  step %d: AVR v %d ω %d state %u why %04x d %u α %d θ %d hc %d, host v %d ω %d "
-			       "state %u why %04x d %u α %d θ %d hc %d\n", r->steps,
-			       (int16_t)get(got, 0, 2), (int16_t)get(got, 2, 2), got[4], (unsigned)get(got, 5, 2),
-			       (unsigned)get(got, 9, 2), (int16_t)get(got, 11, 2), (int16_t)get(got, 13, 2),
-			       (int16_t)get(got, 16, 2), o.v_mm_s, o.omega_cdeg_s, o.state, o.why, o.d_mm,
-			       o.alpha_cdeg, o.theta_cdeg, o.heading_cmd_cdeg);
+			       "state %u why %04x d %u α %d θ %d hc %d\n",
+			       r->steps, (int16_t)get(got, 0, 2), (int16_t)get(got, 2, 2), got[4],
+			       (unsigned)get(got, 5, 2), (unsigned)get(got, 9, 2), (int16_t)get(got, 11, 2),
+			       (int16_t)get(got, 13, 2), (int16_t)get(got, 16, 2), o.v_mm_s, o.omega_cdeg_s,
+			       o.state, o.why, o.d_mm, o.alpha_cdeg, o.theta_cdeg, o.heading_cmd_cdeg);
 		r->mismatches++;
 	}
 	r->steps++;
@@ -167,8 +167,9 @@ static int run_steps(run_t *r, const char *elf, int steps)
 	if (nav_init(&r->host) != FUZZY_OK || simboard_load(&r->board, elf) != 0)
 		return -1;
 	const harness_symbol_t syms[] = {
-		{ "mb_in", &r->a_in },             { "mb_out", &r->a_out },       { "mb_done", &r->a_done },
-		{ "mb_init_status", &r->a_status }, { "mb_nav_size", &r->a_size }, { "mb_sp", &r->a_sp },
+		{ "mb_in", &r->a_in },         { "mb_out", &r->a_out },
+		{ "mb_done", &r->a_done },     { "mb_init_status", &r->a_status },
+		{ "mb_nav_size", &r->a_size }, { "mb_sp", &r->a_sp },
 	};
 	if (harness_symbols(&r->board, syms, sizeof syms / sizeof syms[0], "test_nav_avr", elf) != 0)
 		return -1;
@@ -203,14 +204,15 @@ TEST(test_nav_avr_is_bit_identical_to_host)
 	 * 3 % of a 40 ms control period) on these steps, within 190 bytes of stack: the step's scratch
 	 * (nav_work_t) lives there, not in static RAM, and the firmware's whole stack stays
 	 * within its 256 bytes. */
-	CHECK_MSG(r.cyc_max <= 20000, "worst step %llu cycles, budget 20000", (unsigned long long)r.cyc_max);
+	CHECK_MSG(r.cyc_max <= 20000, "worst step %llu cycles, budget 20000",
+	          (unsigned long long)r.cyc_max);
 	CHECK_MSG(step_stack(&r) <= 190, "nav_step stack %u B, budget 190", step_stack(&r));
 	printf("  %d steps; cycles per nav_step min %llu mean %llu max %llu (%.2f ms); stack %u B "
-	       "(painted peak %u B); nav_t %u B\n", r.steps, (unsigned long long)r.cyc_min,
+	       "(painted peak %u B); nav_t %u B\n",
+	       r.steps, (unsigned long long)r.cyc_min,
 	       (unsigned long long)(r.steps ? r.cyc_sum / (uint64_t)r.steps : 0),
 	       (unsigned long long)r.cyc_max, r.cyc_max / 16000.0, step_stack(&r),
-	       simboard_stack_peak(&r.board),
-	       (unsigned)harness_peek16(&r.board, r.a_size));
+	       simboard_stack_peak(&r.board), (unsigned)harness_peek16(&r.board, r.a_size));
 }
 
 /* Figures for make bench (the lead wires it): `test_nav_avr --bench -k bench FIRMWARE.elf`. */

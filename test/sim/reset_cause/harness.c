@@ -20,7 +20,7 @@
 #include "simboard.h"
 #include "testlib.h"
 
-#define MCUCSR_DATA_ADDR 0x54   /* I/O 0x34: MCUCSR on the ATmega128, MCUSR on the ATmega2560 */
+#define MCUCSR_DATA_ADDR 0x54 /* I/O 0x34: MCUCSR on the ATmega128, MCUSR on the ATmega2560 */
 enum { PORF = 1, EXTRF = 2, BORF = 4, WDRF = 8, JTRF = 16 };
 
 static char first[SIMBOARD_UART_LINE_MAX];
@@ -61,9 +61,9 @@ TEST(test_reset_cause_cold_start_reads_power)
 		const char *want;
 	} cases[] = {
 		{ PORF, "power" },
-		{ PORF | BORF, "power" },        /* a cold start with the brown-out detector on */
+		{ PORF | BORF, "power" }, /* a cold start with the brown-out detector on */
 		{ PORF | BORF | EXTRF, "power" },
-		{ BORF, "brownout" },            /* the supply sagged below 4.0 V, not to 0 */
+		{ BORF, "brownout" }, /* the supply sagged below 4.0 V, not to 0 */
 		{ WDRF, "watchdog" },
 		{ EXTRF, "external" },
 		{ JTRF, "jtag" },
@@ -89,10 +89,11 @@ TEST(test_reset_cause_board_keeps_level_polling_off_after_a_reset)
 	CHECK_EQ(avr_extint_is_strict_lvl_trig(b.avr, 2), 0);
 	simboard_run(&b, 0.01, NULL);
 	avr_reset(b.avr);
-	CHECK_EQ(avr_extint_is_strict_lvl_trig(b.avr, 2), 1);   /* simavr's doing */
+	CHECK_EQ(avr_extint_is_strict_lvl_trig(b.avr, 2), 1); /* simavr's doing */
 	simboard_run(&b, 0.01, NULL);
 	CHECK(b.resets >= 1);
 	for (int i = 0; i < 8; i++)
-		CHECK_MSG(avr_extint_is_strict_lvl_trig(b.avr, (uint8_t)i) == 0, "INT%d polled after the reset", i);
+		CHECK_MSG(avr_extint_is_strict_lvl_trig(b.avr, (uint8_t)i) == 0,
+		          "INT%d polled after the reset", i);
 	simboard_free(&b);
 }

@@ -57,7 +57,8 @@ TEST(test_robotsim_io_long_uart_script_arrives_whole)
 	n += (size_t)sprintf(script + n, "\n@9 link\n@9.5 stop\n");
 	write_file(TMP "/long.txt", script, n);
 	robotsim_result_t r;
-	CHECK(robotsim_run(TMP "/far.world", "--timeout 10 --uart " TMP "/long.txt --uart-log " TMP "/long.log",
+	CHECK(robotsim_run(TMP "/far.world",
+	                   "--timeout 10 --uart " TMP "/long.txt --uart-log " TMP "/long.log",
 	                   &r) == 0);
 	CHECK_EQ(r.exit_code, 2);
 	int go = count_lines(TMP "/long.log", " ok go\n");
@@ -67,7 +68,7 @@ TEST(test_robotsim_io_long_uart_script_arrives_whole)
 	int errs = count_lines(TMP "/long.log", " err ");
 	printf("  %d ok go, %d line-too-long, link %d, stop %d, %d err in all\n", go, too_long, link,
 	       stop, errs);
-	CHECK_EQ(go, 401);          /* robotsim's own go after the banner, and the script's 400 */
+	CHECK_EQ(go, 401); /* robotsim's own go after the banner, and the script's 400 */
 	CHECK_EQ(too_long, 1);
 	CHECK_EQ(link, 1);
 	CHECK_EQ(stop, 1);
@@ -93,12 +94,15 @@ TEST(test_robotsim_io_refuses_before_the_run)
 		{ TMP "/ok.world", "--uart " TMP "/order.txt", "order.txt:2: expected \"@SECONDS text\"" },
 		{ TMP "/ok.world", "--uart " TMP "/adir", "--uart " TMP "/adir: is a directory" },
 		{ TMP "/ok.world", "--uart " TMP "/missing.txt", "missing.txt: No such file" },
-		{ TMP "/ok.world", "--svg " TMP "/no/such/dir/a.svg", "--svg " TMP "/no/such/dir/a.svg: No such file" },
-		{ TMP "/ok.world", "--vcd " TMP "/no/such/dir/a.vcd", "--vcd " TMP "/no/such/dir/a.vcd: No such file" },
+		{ TMP "/ok.world", "--svg " TMP "/no/such/dir/a.svg",
+		  "--svg " TMP "/no/such/dir/a.svg: No such file" },
+		{ TMP "/ok.world", "--vcd " TMP "/no/such/dir/a.vcd",
+		  "--vcd " TMP "/no/such/dir/a.vcd: No such file" },
 		{ TMP "/ok.world", "--csv " TMP "/adir", "--csv " TMP "/adir: is a directory" },
 		{ TMP "/ok.world", "--uart-log " TMP "/adir", "--uart-log " TMP "/adir: is a directory" },
 		{ TMP "/ok.world", "--svg " TMP "/ok.world", "would overwrite the WORLD file" },
-		{ TMP "/ok.world", "--csv " TMP "/x.out --vcd " TMP "/x.out", "--csv and --vcd both write" },
+		{ TMP "/ok.world", "--csv " TMP "/x.out --vcd " TMP "/x.out",
+		  "--csv and --vcd both write" },
 	};
 	for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
 		robotsim_result_t r;
@@ -165,12 +169,15 @@ static double log_time(const char *log, const char *needle, const char **at, con
 TEST(test_robotsim_io_script_waits_for_the_robot_and_ends_the_run)
 {
 	write_file(TMP "/empty.world", "start 0 0 0\ngoal 0 -5000\n", 25);
-	static const char script[] = "stop\n@+1 status\n@when \"ok status\"\n@+0 pose 0 0 0\n@+0 goal 60 0 1\n"
-	                             "@+0 go\n@when ev=reached\n@+1 status\n@when \"ok status\"\n";
+	static const char script[] =
+			"stop\n@+1 status\n@when \"ok status\"\n@+0 pose 0 0 0\n@+0 goal 60 0 1\n"
+			"@+0 go\n@when ev=reached\n@+1 status\n@when \"ok status\"\n";
 	write_file(TMP "/waits.txt", script, sizeof script - 1);
 	robotsim_result_t r;
-	CHECK(robotsim_run(TMP "/empty.world", "--timeout 60 --uart-end --uart " TMP "/waits.txt --uart-log " TMP
-	                   "/waits.log", &r) == 0);
+	CHECK(robotsim_run(TMP "/empty.world",
+	                   "--timeout 60 --uart-end --uart " TMP "/waits.txt --uart-log " TMP
+	                   "/waits.log",
+	                   &r) == 0);
 	CHECK_EQ(r.exit_code, 130);
 	CHECK(strcmp(r.result, "interrupted") == 0);
 	const char *log = robotsim_slurp(TMP "/waits.log"), *at = NULL, *end = NULL;
@@ -178,8 +185,8 @@ TEST(test_robotsim_io_script_waits_for_the_robot_and_ends_the_run)
 	double t_status = log_time(log, " ok status st=reached", &end, at);
 	CHECK_MSG(t_reached > 0 && t_status > t_reached + 1.0 && t_status < t_reached + 1.1,
 	          "ev=reached at %.3f s, the status after it at %.3f s", t_reached, t_status);
-	CHECK_MSG(r.time_s >= t_status - 0.01 && r.time_s < t_status + 0.1, "run ended at %.2f s, status at %.3f s",
-	          r.time_s, t_status);
+	CHECK_MSG(r.time_s >= t_status - 0.01 && r.time_s < t_status + 0.1,
+	          "run ended at %.2f s, status at %.3f s", r.time_s, t_status);
 	/* The note under the last answer: the truth beside the odometry (x=59..61 after a 60 cm
 	 * goal with 1 cm tolerance: the robot heads for the goal's centre and stops inside the
 	 * tolerance), a few cm apart at most on this robot. */
@@ -187,12 +194,13 @@ TEST(test_robotsim_io_script_waits_for_the_robot_and_ends_the_run)
 	CHECK(end && sscanf(end, "%*f ok status st=reached x=%lf y=%lf", &ox, &oy) == 2);
 	const char *note = end ? strstr(end, "# robotsim: true pose ") : NULL;
 	CHECK(note && sscanf(note, "# robotsim: true pose x=%lf y=%lf", &tx, &ty) == 2);
-	printf("  odometry (%.1f, %.1f), true (%.2f, %.2f); ended at %.2f s\n", ox, oy, tx, ty, r.time_s);
+	printf("  odometry (%.1f, %.1f), true (%.2f, %.2f); ended at %.2f s\n", ox, oy, tx, ty,
+	       r.time_s);
 	CHECK(ox >= 59.0 && ox <= 61.0 && fabs(tx - ox) < 3.0 && fabs(ty - oy) < 3.0);
 	/* The stats line's odometry error is the same distance (the robot at rest since). */
 	double odo_error = robotsim_stat(&r, "odo_error_cm");
-	CHECK_MSG(fabs(odo_error - hypot(tx - ox, ty - oy)) < 0.3, "odo_error_cm=%.2f, the note's %.2f", odo_error,
-	          hypot(tx - ox, ty - oy));
+	CHECK_MSG(fabs(odo_error - hypot(tx - ox, ty - oy)) < 0.3, "odo_error_cm=%.2f, the note's %.2f",
+	          odo_error, hypot(tx - ox, ty - oy));
 	/* The firmware's last event, as the stats line names it: this run's was ev=reached (a
 	 * run without any event says none: test_robotsim_io_long_uart_script_arrives_whole). */
 	CHECK_MSG(strstr(r.stats, " last_event=reached") != NULL, "stats: %s", r.stats);
@@ -211,25 +219,32 @@ TEST(test_robotsim_io_lifted_wheels_turn_the_body_stays)
 	static const char script[] = "stop\ncalibrate motors\n@when calibrat\n";
 	write_file(TMP "/lifted.txt", script, sizeof script - 1);
 	robotsim_result_t r;
-	CHECK(robotsim_run(TMP "/empty.world", "--robot-info --lifted --timeout 30 --uart-end --uart " TMP
-	                   "/lifted.txt --uart-log " TMP "/lifted.log", &r) == 0);
+	CHECK(robotsim_run(TMP "/empty.world",
+	                   "--robot-info --lifted --timeout 30 --uart-end --uart " TMP
+	                   "/lifted.txt --uart-log " TMP "/lifted.log",
+	                   &r) == 0);
 	CHECK_EQ(r.exit_code, 130);
 	CHECK_NEAR(r.path_cm, 0.0, 0.0);
 	double fwd[2], rev[2], db[2];
 	const char *info = strstr(r.messages, "robot: ");
-	CHECK(info && sscanf(strstr(info, "left_full_fwd"), "left_full_fwd_mm_s=%lf left_full_rev_mm_s=%lf "
-	                     "left_deadband=%lf", &fwd[0], &rev[0], &db[0]) == 3);
-	CHECK(info && sscanf(strstr(info, "right_full_fwd"), "right_full_fwd_mm_s=%lf right_full_rev_mm_s=%lf "
-	                     "right_deadband=%lf", &fwd[1], &rev[1], &db[1]) == 3);
+	CHECK(info && sscanf(strstr(info, "left_full_fwd"),
+	                     "left_full_fwd_mm_s=%lf left_full_rev_mm_s=%lf "
+	                     "left_deadband=%lf",
+	                     &fwd[0], &rev[0], &db[0]) == 3);
+	CHECK(info && sscanf(strstr(info, "right_full_fwd"),
+	                     "right_full_fwd_mm_s=%lf right_full_rev_mm_s=%lf "
+	                     "right_deadband=%lf",
+	                     &fwd[1], &rev[1], &db[1]) == 3);
 	const char *log = robotsim_slurp(TMP "/lifted.log"), *line = NULL;
 	double got_db[2] = { 0 }, got_ff[2] = { 0 };
 	CHECK(log_time(log, " calibrated ", &line, NULL) > 0);
-	CHECK(line && sscanf(strstr(line, "calibrated"), "calibrated deadband_l=%lf deadband_r=%lf ff_l=%lf ff_r=%lf",
-	                     &got_db[0], &got_db[1], &got_ff[0], &got_ff[1]) == 4);
+	CHECK(line && sscanf(strstr(line, "calibrated"),
+	                     "calibrated deadband_l=%lf deadband_r=%lf ff_l=%lf ff_r=%lf", &got_db[0],
+	                     &got_db[1], &got_ff[0], &got_ff[1]) == 4);
 	for (int i = 0; i < 2; i++) {
-		double full_cm_s = 0.05 * (fwd[i] + rev[i]);   /* both ways' mean, cm/s */
-		printf("  %s: dead band %.2f %% (motor %.1f %%), full duty %.1f cm/s (motor %.1f)\n", i ? "right" : "left",
-		       got_db[i], 100 * db[i], got_ff[i], full_cm_s);
+		double full_cm_s = 0.05 * (fwd[i] + rev[i]); /* both ways' mean, cm/s */
+		printf("  %s: dead band %.2f %% (motor %.1f %%), full duty %.1f cm/s (motor %.1f)\n",
+		       i ? "right" : "left", got_db[i], 100 * db[i], got_ff[i], full_cm_s);
 		CHECK(fabs(got_db[i] / (100 * db[i]) - 1.0) < 0.05);
 		CHECK(fabs(got_ff[i] / full_cm_s - 1.0) < 0.05);
 	}
@@ -258,7 +273,10 @@ TEST(test_robotsim_io_other_boards_firmware_is_refused)
 	robotsim_result_t r;
 	robotsim_run_firmware(TMP "/other_board.elf", "worlds/open_field.world", "--timeout 1", &r);
 	CHECK_EQ(r.exit_code, 3);
-	CHECK_MSG(strstr(r.messages, own == 51 ? "is built for mega2560 (avr6), this simulator for atmega128 (avr51)"
-	                                       : "is built for atmega128 (avr51), this simulator for mega2560 (avr6)"),
-	          "%s", r.messages);
+	CHECK_MSG(
+			strstr(r.messages,
+	               own == 51
+	                       ? "is built for mega2560 (avr6), this simulator for atmega128 (avr51)"
+	                       : "is built for atmega128 (avr51), this simulator for mega2560 (avr6)"),
+			"%s", r.messages);
 }

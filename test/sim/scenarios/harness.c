@@ -29,13 +29,20 @@ static void expect_reached(const char *world, const char *options, double limit_
 	CHECK_MSG(robotsim_ran(&r), "%s: robotsim failed, exit %d", world, r.exit_code);
 	ROBOTSIM_EXPECT(r.exit_code == 0, "%s: exit %d (%s)", world, r.exit_code, r.summary);
 	ROBOTSIM_EXPECT(strcmp(r.result, "reached") == 0, "%s: %s", world, r.summary);
-	ROBOTSIM_EXPECT(r.min_clearance_cm >= 0.0, "%s: the body touched an obstacle (%s)", world, r.summary);
+	ROBOTSIM_EXPECT(r.min_clearance_cm >= 0.0, "%s: the body touched an obstacle (%s)", world,
+	                r.summary);
 	ROBOTSIM_EXPECT(r.time_s <= limit_s, "%s: %.1f s, limit %.1f s", world, r.time_s, limit_s);
 }
 
-#define SCENARIO(name, world, options, limit_s)                                      \
-	static void name##_body(void) { expect_reached(world, options, limit_s); }     \
-	TEST(name) { robotsim_in_profiles(#name, name##_body); }
+#define SCENARIO(name, world, options, limit_s)   \
+	static void name##_body(void)                 \
+	{                                             \
+		expect_reached(world, options, limit_s);  \
+	}                                             \
+	TEST(name)                                    \
+	{                                             \
+		robotsim_in_profiles(#name, name##_body); \
+	}
 
 SCENARIO(test_scenario_open_field, "open_field", NULL, 40)
 SCENARIO(test_scenario_dead_ahead, "dead_ahead", NULL, 40)
@@ -46,7 +53,8 @@ SCENARIO(test_scenario_corridor_posts, "corridor_posts", NULL, 60)
 SCENARIO(test_scenario_clutter, "clutter", NULL, 60)
 SCENARIO(test_scenario_goal_behind, "goal_behind", NULL, 40)
 SCENARIO(test_scenario_demo, "demo", NULL, 60)
-SCENARIO(test_scenario_staggered_noise_dropout, "staggered", "--noise 2 --dropout 0.05 --seed 7", 45)
+SCENARIO(test_scenario_staggered_noise_dropout, "staggered", "--noise 2 --dropout 0.05 --seed 7",
+         45)
 SCENARIO(test_scenario_clutter_noise_dropout, "clutter", "--noise 2 --dropout 0.05 --seed 11", 60)
 
 /* Worlds a memoryless controller cannot finish: the supervisor's (docs/design.md). */
@@ -69,14 +77,21 @@ static void expect_unreachable(const char *world, double limit_s)
 	snprintf(opts, sizeof opts, "--timeout %.0f", limit_s + 5.0);
 	CHECK_MSG(robotsim_run(path, opts, &r) == 0, "%s: robotsim gave no summary line", world);
 	CHECK_MSG(robotsim_ran(&r), "%s: robotsim failed, exit %d", world, r.exit_code);
-	ROBOTSIM_EXPECT(r.exit_code == 4 && strcmp(r.result, "unreachable") == 0, "%s: exit %d (%s)", world,
-	                r.exit_code, r.summary);
-	ROBOTSIM_EXPECT(r.min_clearance_cm >= 0.0, "%s: the body touched an obstacle (%s)", world, r.summary);
+	ROBOTSIM_EXPECT(r.exit_code == 4 && strcmp(r.result, "unreachable") == 0, "%s: exit %d (%s)",
+	                world, r.exit_code, r.summary);
+	ROBOTSIM_EXPECT(r.min_clearance_cm >= 0.0, "%s: the body touched an obstacle (%s)", world,
+	                r.summary);
 	ROBOTSIM_EXPECT(r.time_s <= limit_s, "%s: %.1f s, limit %.1f s", world, r.time_s, limit_s);
 }
 
-static void goal_enclosed_body(void) { expect_unreachable("goal_enclosed", 90); }
-TEST(test_scenario_goal_enclosed_unreachable) { robotsim_in_profiles("test_scenario_goal_enclosed_unreachable", goal_enclosed_body); }
+static void goal_enclosed_body(void)
+{
+	expect_unreachable("goal_enclosed", 90);
+}
+TEST(test_scenario_goal_enclosed_unreachable)
+{
+	robotsim_in_profiles("test_scenario_goal_enclosed_unreachable", goal_enclosed_body);
+}
 
 /* harsh runs end normally (no simulator error); the firmware is not judged there. The
  * robot is robot seed 1, calibrated in harsh (robotsim_run.h). */

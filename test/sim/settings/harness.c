@@ -34,7 +34,7 @@
 #include "testlib.h"
 
 #define MAX_LINES 400
-#define EE_SIZE 4096
+#define EE_SIZE   4096
 
 typedef struct {
 	simboard_t b;
@@ -43,8 +43,8 @@ typedef struct {
 	uint8_t *ee;
 	/* EEPROM write watch: the bytes of the settings area as last seen */
 	uint8_t shadow[SETTINGS_END];
-	int writes, stop_after;    /* writes seen; stop the run at this many (0: never) */
-	int garble;                /* garble the byte of the stopping write (a brown-out) */
+	int writes, stop_after; /* writes seen; stop the run at this many (0: never) */
+	int garble;             /* garble the byte of the stopping write (a brown-out) */
 	volatile int stop;
 	/* motors, for calibrate */
 	int motors;
@@ -208,7 +208,7 @@ static int dump(rig_t *r, char *out, size_t size)
 		if (i >= r->n)
 			return -1;
 		if (strncmp(r->lines[i], "set ", 4) != 0)
-			continue;                  /* telemetry or a note may come in between */
+			continue; /* telemetry or a note may come in between */
 		strncat(out, r->lines[i], size - strlen(out) - 2);
 		strcat(out, "\n");
 		if (++got == want)
@@ -217,15 +217,15 @@ static int dump(rig_t *r, char *out, size_t size)
 }
 
 static const char settings_a[] =
-	"set vmax 30\nset vmin 5\nset radius 120\nset slow 70\nset stop 20\nset kp 2.5\n"
-	"set temp 31.5\nset wheel_l 64.2\nset wheel_r 65.9\nset track 148.75\nset counts 720\n"
-	"set deadband_l 8.5\nset ff_l 47\nset ff_r 52.5\nset bearing0 -70\nset bearing4 75\n";
+		"set vmax 30\nset vmin 5\nset radius 120\nset slow 70\nset stop 20\nset kp 2.5\n"
+		"set temp 31.5\nset wheel_l 64.2\nset wheel_r 65.9\nset track 148.75\nset counts 720\n"
+		"set deadband_l 8.5\nset ff_l 47\nset ff_r 52.5\nset bearing0 -70\nset bearing4 75\n";
 static const char settings_b[] =
-	"set vmax 40\nset vmin 9\nset radius 200\nset slow 90\nset stop 30\nset kp 4\n"
-	"set temp -5\nset wheel_l 66.6\nset wheel_r 63.3\nset track 152.5\nset counts 360\n"
-	"set deadband_l 12.25\nset ff_l 55\nset ff_r 44.5\nset bearing0 -55\nset bearing4 65\n"
-	"set margin 12\nset reflex 15\nset wmax 150\nset tol 15\nset deadband_r 14\n"
-	"set bearing1 -25\nset bearing2 3\nset bearing3 33\ntelemetry 0\n";
+		"set vmax 40\nset vmin 9\nset radius 200\nset slow 90\nset stop 30\nset kp 4\n"
+		"set temp -5\nset wheel_l 66.6\nset wheel_r 63.3\nset track 152.5\nset counts 360\n"
+		"set deadband_l 12.25\nset ff_l 55\nset ff_r 44.5\nset bearing0 -55\nset bearing4 65\n"
+		"set margin 12\nset reflex 15\nset wmax 150\nset tol 15\nset deadband_r 14\n"
+		"set bearing1 -25\nset bearing2 3\nset bearing3 33\ntelemetry 0\n";
 
 /* Saves and waits for its end; the "saved ..." line's index, or -1. */
 static int save(rig_t *r)
@@ -258,8 +258,8 @@ TEST(test_settings_save_reset_read_back)
 	int s = save(r);
 	CHECK(s >= 0);
 	double took = simboard_time_s(&r->b) - t0;
-	printf("  %s after %.3f s, %d EEPROM writes, CPU %.1f %% meanwhile\n", s >= 0 ? r->lines[s] : "no save",
-	       took, r->writes,
+	printf("  %s after %.3f s, %d EEPROM writes, CPU %.1f %% meanwhile\n",
+	       s >= 0 ? r->lines[s] : "no save", took, r->writes,
 	       100.0 * (double)(r->b.avr->cycle - r->b.sleep_cycles - wake0) / (took * SIMBOARD_F_CPU));
 	CHECK(strncmp(r->lines[s >= 0 ? s : 0], "saved bank=0 seq=1", 18) == 0);
 	/* Defaults: RAM only. */
@@ -269,7 +269,8 @@ TEST(test_settings_save_reset_read_back)
 	int from = r->n;
 	send(r, "selftest watchdog\n");
 	int boot = wait_for(r, from, "boot ", 1.0);
-	CHECK_MSG(banner_is(r, boot, "eeprom"), "banner after reset: '%s'", boot >= 0 ? r->lines[boot] : "none");
+	CHECK_MSG(banner_is(r, boot, "eeprom"), "banner after reset: '%s'",
+	          boot >= 0 ? r->lines[boot] : "none");
 	CHECK(boot >= 0 && strstr(r->lines[boot], "reset=watchdog") != NULL);
 	CHECK(dump(r, back, sizeof back) == SETTINGS_COUNT);
 	CHECK_MSG(strcmp(back, da) == 0, "read back:\n%s\nsaved:\n%s", back, da);
@@ -290,7 +291,7 @@ static void prepare_a_over_c(uint8_t *img, char *da, char *db, size_t size)
 	rig_t *r = &rig;
 	r->motors = 0;
 	power_on(r, 0, NULL);
-	command(r, "set vmax 20\nset counts 500\nset ff_l 60\nset temp 10\n");   /* C */
+	command(r, "set vmax 20\nset counts 500\nset ff_l 60\nset temp 10\n"); /* C */
 	save(r);
 	command(r, settings_a);
 	save(r);
@@ -323,7 +324,7 @@ TEST(test_settings_reset_at_every_byte_of_a_save)
 			r->stop_after = r->writes + k;
 			r->garble = garble;
 			send(r, "save\n");
-			wait_for(r, r->n, "saved ", 2.0);           /* stops at the k-th write */
+			wait_for(r, r->n, "saved ", 2.0); /* stops at the k-th write */
 			CHECK_MSG(r->stop, "write %d of %d never came", k, total);
 			/* The reset (a brown-out when garbled): a fresh MCU, the EEPROM as it was. */
 			static uint8_t cut[EE_SIZE];
@@ -335,15 +336,20 @@ TEST(test_settings_reset_at_every_byte_of_a_save)
 			int is_a = strcmp(got, da) == 0, is_b = strcmp(got, db) == 0;
 			old += is_a;
 			new_ += is_b;
-			if (!is_eeprom || !(is_a || is_b) || (is_b && k < total) || (is_a && k == total && !garble)) {
+			if (!is_eeprom || !(is_a || is_b) || (is_b && k < total) ||
+			    (is_a && k == total && !garble)) {
 				bad++;
-				CHECK_MSG(0, "reset at write %d of %d%s: %s, %s", k, total, garble ? " (garbled)" : "",
-				          is_eeprom ? "eeprom" : "not eeprom", is_a ? "old" : is_b ? "new" : "a mix");
+				CHECK_MSG(0, "reset at write %d of %d%s: %s, %s", k, total,
+				          garble ? " (garbled)" : "", is_eeprom ? "eeprom" : "not eeprom",
+				          is_a   ? "old"
+				          : is_b ? "new"
+				                 : "a mix");
 			}
 		}
 	}
 	printf("  %d resets, one at each write of the save, whole and garbled: %d old settings, "
-	       "%d new, %d otherwise\n", 2 * total, old, new_, bad);
+	       "%d new, %d otherwise\n",
+	       2 * total, old, new_, bad);
 }
 
 TEST(test_settings_corrupt_record)
@@ -355,10 +361,10 @@ TEST(test_settings_corrupt_record)
 	power_on(r, 0, NULL);
 	dump(r, d0, sizeof d0);
 	command(r, settings_a);
-	save(r);                                   /* A: bank 0 */
+	save(r); /* A: bank 0 */
 	dump(r, da, sizeof da);
 	command(r, settings_b);
-	save(r);                                   /* B: bank 1, newest */
+	save(r); /* B: bank 1, newest */
 	dump(r, db, sizeof db);
 	memcpy(img, r->ee, EE_SIZE);
 	/* B's record with one byte flipped: the robot boots on A, from the other bank. */
@@ -442,7 +448,9 @@ TEST(test_settings_migration_across_record_versions)
 TEST(test_settings_calibrate_motors_lifted)
 {
 	/* Two motors unlike each other and unlike the defaults (500 mm/s, 10 %). */
-	static const struct { double full[2], db[2]; } cases[] = {
+	static const struct {
+		double full[2], db[2];
+	} cases[] = {
 		{ { 460.0, 540.0 }, { 0.08, 0.13 } },
 		{ { 520.0, 430.0 }, { 0.15, 0.06 } },
 	};
@@ -472,14 +480,17 @@ TEST(test_settings_calibrate_motors_lifted)
 		double got_db[2] = { db_l / 100.0, db_r / 100.0 }, got_ff[2] = { ff_l * 10.0, ff_r * 10.0 };
 		for (int i = 0; i < 2; i++) {
 			CHECK_MSG(fabs(got_db[i] - cases[c].db[i]) <= 0.05 * cases[c].db[i],
-			          "%s dead band %.4f, motor's %.4f", i ? "right" : "left", got_db[i], cases[c].db[i]);
+			          "%s dead band %.4f, motor's %.4f", i ? "right" : "left", got_db[i],
+			          cases[c].db[i]);
 			CHECK_MSG(fabs(got_ff[i] - cases[c].full[i]) <= 0.05 * cases[c].full[i],
-			          "%s full speed %.1f, motor's %.1f", i ? "right" : "left", got_ff[i], cases[c].full[i]);
+			          "%s full speed %.1f, motor's %.1f", i ? "right" : "left", got_ff[i],
+			          cases[c].full[i]);
 		}
 		/* They are the settings now (saved only by save), and the motors are off. */
 		char got[4096];
 		dump(r, got, sizeof got);
-		CHECK(strstr(got, "set deadband_l ") && strstr(r->lines[done], value_of(got, "deadband_l")));
+		CHECK(strstr(got, "set deadband_l ") &&
+		      strstr(r->lines[done], value_of(got, "deadband_l")));
 		CHECK(fabs(r->motor[0].speed_mm_s) < 1.0 && fabs(r->motor[1].speed_mm_s) < 1.0);
 		CHECK(command(r, "set vmax 20\n"));
 	}
@@ -505,7 +516,8 @@ TEST(test_settings_calibrate_motors_lifted)
 static int robotsim(const char *args, char *out, size_t size)
 {
 	char cmd[2048];
-	snprintf(cmd, sizeof cmd, "%s --firmware %s %s 2>&1", robotsim_path(), robotsim_firmware(), args);
+	snprintf(cmd, sizeof cmd, "%s --firmware %s %s 2>&1", robotsim_path(), robotsim_firmware(),
+	         args);
 	FILE *p = popen(cmd, "r");
 	if (!p)
 		return -1;
@@ -542,14 +554,17 @@ TEST(test_settings_robotsim_eeprom_file)
 	CHECK(system("rm -rf " TMP " && mkdir -p " TMP "/dir") == 0);
 	/* Missing: created; the robot saves into it ... */
 	write_text(TMP "/save.uart", "set vmax 31\nset bearing4 70\nsave\n@1 get vmax\n");
-	int rc = robotsim("--eeprom " TMP "/robot.bin --uart " TMP "/save.uart --uart-log " TMP "/1.log "
-	                  "--timeout 1.5 worlds/open_field.world", out, sizeof out);
+	int rc =
+			robotsim("--eeprom " TMP "/robot.bin --uart " TMP "/save.uart --uart-log " TMP "/1.log "
+	                 "--timeout 1.5 worlds/open_field.world",
+	                 out, sizeof out);
 	CHECK_MSG(rc == 2, "first run: exit %d\n%s", rc, out);
 	CHECK_EQ(file_size(TMP "/robot.bin"), 4096);
 	/* ... and remembers it in the next run, as a real robot would. */
 	write_text(TMP "/get.uart", "@0.5 get vmax\n@0.6 get bearing4\n");
 	rc = robotsim("--eeprom " TMP "/robot.bin --uart " TMP "/get.uart --uart-log " TMP "/2.log "
-	              "--timeout 1 worlds/open_field.world", out, sizeof out);
+	              "--timeout 1 worlds/open_field.world",
+	              out, sizeof out);
 	CHECK_EQ(rc, 2);
 	char log[8192] = "";
 	FILE *f = fopen(TMP "/2.log", "r");
@@ -558,10 +573,12 @@ TEST(test_settings_robotsim_eeprom_file)
 		fclose(f);
 	}
 	CHECK_MSG(strstr(log, "settings=eeprom") && strstr(log, "ok get vmax=31.0") &&
-	          strstr(log, "ok get bearing4=70"), "second run's link:\n%s", log);
+	                  strstr(log, "ok get bearing4=70"),
+	          "second run's link:\n%s", log);
 	/* The same as Intel HEX (.eep): written back in that format. */
 	rc = robotsim("--eeprom " TMP "/robot.eep --uart " TMP "/save.uart --timeout 1.5 "
-	              "worlds/open_field.world", out, sizeof out);
+	              "worlds/open_field.world",
+	              out, sizeof out);
 	CHECK_EQ(rc, 2);
 	f = fopen(TMP "/robot.eep", "r");
 	char first[64] = "";
@@ -571,11 +588,15 @@ TEST(test_settings_robotsim_eeprom_file)
 	}
 	CHECK_MSG(first[0] == ':', "robot.eep starts '%s'", first);
 	/* Bad files: a clear error, exit 3, before the run. */
-	static const struct { const char *file, *content, *want; } bad[] = {
+	static const struct {
+		const char *file, *content, *want;
+	} bad[] = {
 		{ TMP "/dir", NULL, "is a directory" },
 		{ TMP "/short.bin", "0123456789", "exactly 4096 bytes" },
-		{ TMP "/sum.eep", ":10000000FFFFFFFFFFFFFFFFFFFFFFFFFFFFFFFF01\n:00000001FF\n", "sum.eep:1: bad checksum" },
-		{ TMP "/far.eep", ":02100000AABB89\n:00000001FF\n", "far.eep:1: address 0x1000..0x1001 beyond" },
+		{ TMP "/sum.eep", ":10000000FFFFFFFFFFFFFFFFFFFFFFFFFFFFFFFF01\n:00000001FF\n",
+		  "sum.eep:1: bad checksum" },
+		{ TMP "/far.eep", ":02100000AABB89\n:00000001FF\n",
+		  "far.eep:1: address 0x1000..0x1001 beyond" },
 		{ TMP "/cut.eep", ":02000000AABB99\n", "no end record" },
 		{ TMP "/junk.eep", ":0200000AABB99\n:00000001FF\n", "junk.eep:1:" },
 	};

@@ -27,7 +27,8 @@ volatile uint8_t cmd;
 volatile int16_t cmd_arg;
 volatile int8_t cmd_result;
 
-volatile uint16_t rep_cm[ROBOT_SONAR_COUNT], rep_raw[ROBOT_SONAR_COUNT], rep_faults[ROBOT_SONAR_COUNT];
+volatile uint16_t rep_cm[ROBOT_SONAR_COUNT], rep_raw[ROBOT_SONAR_COUNT],
+		rep_faults[ROBOT_SONAR_COUNT];
 volatile uint8_t rep_state[ROBOT_SONAR_COUNT], rep_last[ROBOT_SONAR_COUNT];
 volatile uint32_t rep_t_ms[ROBOT_SONAR_COUNT];
 volatile uint16_t rep_scans, rep_lost, rep_late, rep_too_close, rep_polls;
@@ -94,10 +95,10 @@ int main(void)
 		sonar_sleep_until_fresh();
 		PORTG |= (1 << PG2);
 		sonar_poll();
-		PORTG &= (uint8_t)~(1 << PG2);
+		PORTG &= (uint8_t) ~(1 << PG2);
 		report();
 		PORTG |= (1 << PG0);
-		PORTG &= (uint8_t)~(1 << PG0);
+		PORTG &= (uint8_t) ~(1 << PG0);
 		switch (cmd) {
 		case CMD_SET_TEMPERATURE:
 			cmd_result = (int8_t)sonar_set_temperature_dC(cmd_arg);

@@ -23,11 +23,11 @@
 #include "sonar_rig.h"
 #include "testlib.h"
 
-#define CYC_PER_US      (SIMBOARD_F_CPU / 1000000u)
-#define MAX_TRIGS       4096
-#define GRID_TOL_US     20.0    /* trigger vs its slot grid: ISR latency jitter allowed */
-#define CAPT_BUDGET     340     /* ISR cycles, vector to reti (sonar_avr.c) */
-#define COMPA_BUDGET    340
+#define CYC_PER_US   (SIMBOARD_F_CPU / 1000000u)
+#define MAX_TRIGS    4096
+#define GRID_TOL_US  20.0 /* trigger vs its slot grid: ISR latency jitter allowed */
+#define CAPT_BUDGET  340  /* ISR cycles, vector to reti (sonar_avr.c) */
+#define COMPA_BUDGET 340
 
 typedef struct {
 	uint16_t cm[ROBOT_SONAR_COUNT], raw[ROBOT_SONAR_COUNT], faults[ROBOT_SONAR_COUNT];
@@ -58,19 +58,22 @@ struct sim {
 	long a_cfg_max, a_cfg_slot, a_cfg_order, a_cfg_order_len, a_cfg_temp, a_cfg_temp_set;
 	long a_status, a_cmd, a_cmd_arg, a_cmd_result;
 	long a_cm, a_raw, a_faults, a_state, a_last, a_t_ms, a_scans, a_lost, a_late, a_too_close,
-	     a_polls, a_updated, a_now;
+			a_polls, a_updated, a_now;
 	/* Pins. */
 	pin_ctx_t pctx[ROBOT_SONAR_COUNT];
 	int trig_level[ROBOT_SONAR_COUNT];
 	uint64_t trig_rise_at[ROBOT_SONAR_COUNT];
-	struct { uint64_t at; uint8_t sensor; } trig[MAX_TRIGS];
+	struct {
+		uint64_t at;
+		uint8_t sensor;
+	} trig[MAX_TRIGS];
 	int n_trig;
 	unsigned trig_short, trig_long, trig_overlap, trig_mux_wrong;
 	double trig_min_us, trig_max_us;
 	int pg0, pg1, pg2;
-	harness_bracket_t poll;              /* PG2: sonar_poll() */
+	harness_bracket_t poll; /* PG2: sonar_poll() */
 	uint64_t poll_max;
-	harness_isr_t isr[2];                /* the ISRs: [0] capture, [1] compare */
+	harness_isr_t isr[2]; /* the ISRs: [0] capture, [1] compare */
 	/* The test's view. */
 	report_t rep;
 	report_fn on_report;
@@ -130,7 +133,7 @@ static void on_pg(struct avr_irq_t *irq, uint32_t value, void *param)
 	if ((int)value == *level)
 		return; /* port writes re-raise unchanged pins */
 	*level = (int)value;
-	if (bit == 1 && value) {            /* configure */
+	if (bit == 1 && value) { /* configure */
 		for (int i = 0; i < ROBOT_SONAR_COUNT; i++) {
 			poke(s, s->a_cfg_max + 2 * i, s->max_cm[i], 2);
 			poke(s, s->a_cfg_slot + 2 * i, s->slot_us[i], 2);
@@ -140,12 +143,12 @@ static void on_pg(struct avr_irq_t *irq, uint32_t value, void *param)
 		poke(s, s->a_cfg_order_len, s->order_len, 1);
 		poke(s, s->a_cfg_temp, (uint16_t)s->temp_dC, 2);
 		poke(s, s->a_cfg_temp_set, (uint32_t)s->temp_set, 1);
-	} else if (bit == 0 && value) {     /* a report */
+	} else if (bit == 0 && value) { /* a report */
 		read_report(s);
 		s->reports++;
 		if (s->on_report)
 			s->on_report(s);
-	} else if (bit == 2) {              /* bracket of sonar_poll() */
+	} else if (bit == 2) { /* bracket of sonar_poll() */
 		uint64_t d;
 		if (harness_bracket_edge(&s->poll, &s->board, value, &d) == HARNESS_BRACKET_CLOSED &&
 		    d > s->poll_max)
@@ -202,17 +205,32 @@ static int sim_open(sim_t *s)
 		return -1;
 	sonar_rig_init(&s->rig, s->board.avr);
 	const harness_symbol_t syms[] = {
-		{ "cfg_max_cm", &s->a_cfg_max }, { "cfg_slot_us", &s->a_cfg_slot },
-		{ "cfg_order", &s->a_cfg_order }, { "cfg_order_len", &s->a_cfg_order_len },
-		{ "cfg_temp_dC", &s->a_cfg_temp }, { "cfg_temp_set", &s->a_cfg_temp_set },
-		{ "init_status", &s->a_status }, { "cmd", &s->a_cmd }, { "cmd_arg", &s->a_cmd_arg },
-		{ "cmd_result", &s->a_cmd_result }, { "rep_cm", &s->a_cm }, { "rep_raw", &s->a_raw },
-		{ "rep_faults", &s->a_faults }, { "rep_state", &s->a_state }, { "rep_last", &s->a_last },
-		{ "rep_t_ms", &s->a_t_ms }, { "rep_scans", &s->a_scans }, { "rep_lost", &s->a_lost },
-		{ "rep_late", &s->a_late }, { "rep_too_close", &s->a_too_close },
-		{ "rep_polls", &s->a_polls }, { "rep_updated", &s->a_updated }, { "rep_now_ms", &s->a_now },
+		{ "cfg_max_cm", &s->a_cfg_max },
+		{ "cfg_slot_us", &s->a_cfg_slot },
+		{ "cfg_order", &s->a_cfg_order },
+		{ "cfg_order_len", &s->a_cfg_order_len },
+		{ "cfg_temp_dC", &s->a_cfg_temp },
+		{ "cfg_temp_set", &s->a_cfg_temp_set },
+		{ "init_status", &s->a_status },
+		{ "cmd", &s->a_cmd },
+		{ "cmd_arg", &s->a_cmd_arg },
+		{ "cmd_result", &s->a_cmd_result },
+		{ "rep_cm", &s->a_cm },
+		{ "rep_raw", &s->a_raw },
+		{ "rep_faults", &s->a_faults },
+		{ "rep_state", &s->a_state },
+		{ "rep_last", &s->a_last },
+		{ "rep_t_ms", &s->a_t_ms },
+		{ "rep_scans", &s->a_scans },
+		{ "rep_lost", &s->a_lost },
+		{ "rep_late", &s->a_late },
+		{ "rep_too_close", &s->a_too_close },
+		{ "rep_polls", &s->a_polls },
+		{ "rep_updated", &s->a_updated },
+		{ "rep_now_ms", &s->a_now },
 	};
-	if (harness_symbols(&s->board, syms, sizeof syms / sizeof syms[0], "test_sonar_avr", firmware()) != 0)
+	if (harness_symbols(&s->board, syms, sizeof syms / sizeof syms[0], "test_sonar_avr",
+	                    firmware()) != 0)
 		return -1;
 	for (int b = 0; b < 3; b++)
 		avr_irq_register_notify(simboard_pin(&s->board, 'G', b), on_pg, s);
@@ -220,7 +238,8 @@ static int sim_open(sim_t *s)
 		s->pctx[i].s = s;
 		s->pctx[i].i = i;
 		avr_irq_register_notify(simboard_pin(&s->board, BOARD_PORT_CHAR(PIN_SONAR_TRIG_PORT),
-		                                     PIN_SONAR_TRIG_BIT0 + i), on_trig, &s->pctx[i]);
+		                                     PIN_SONAR_TRIG_BIT0 + i),
+		                        on_trig, &s->pctx[i]);
 	}
 	harness_time_isr(&s->board, BOARD_VECTOR_SONAR_CAPTURE, &s->isr[0]);
 	harness_time_isr(&s->board, BOARD_VECTOR_SONAR_COMPARE, &s->isr[1]);
@@ -257,7 +276,8 @@ static void sim_at(sim_t *s, at_t *a, double t_ms, at_fn fn, int arg)
 	a->s = s;
 	a->fn = fn;
 	a->arg = arg;
-	avr_cycle_timer_register(s->board.avr, (avr_cycle_count_t)(t_ms * 1000.0 * CYC_PER_US), at_fire, a);
+	avr_cycle_timer_register(s->board.avr, (avr_cycle_count_t)(t_ms * 1000.0 * CYC_PER_US), at_fire,
+	                         a);
 }
 
 /* The order and slots the firmware runs with (the harness's config over the defaults). */
@@ -301,8 +321,8 @@ static double check_grid(sim_t *s, unsigned *per_sensor)
 		double dev = ((double)t - (double)grid) / CYC_PER_US;
 		if (fabs(dev) > worst)
 			worst = fabs(dev);
-		CHECK_MSG(s->trig[k].sensor == order[n % len], "trigger %d: sensor %d in the slot of %d",
-		          k, s->trig[k].sensor, order[n % len]);
+		CHECK_MSG(s->trig[k].sensor == order[n % len], "trigger %d: sensor %d in the slot of %d", k,
+		          s->trig[k].sensor, order[n % len]);
 		per_sensor[s->trig[k].sensor]++;
 	}
 	CHECK_MSG(worst <= GRID_TOL_US, "trigger off its slot grid by %.1f us", worst);
@@ -366,7 +386,7 @@ TEST(test_sonar_avr_defaults_scan_in_100_ms_and_read_fixed_ranges)
 		CHECK_NEAR((double)(s.trig[k].at - s.trig[k - 1].at) / CYC_PER_US, 20000, GRID_TOL_US);
 	static const uint16_t want[ROBOT_SONAR_COUNT] = { 25, 120, 299, 300, 300 };
 	static const uint8_t kind[ROBOT_SONAR_COUNT] = { SONAR_RAW_ECHO, SONAR_RAW_ECHO, SONAR_RAW_ECHO,
-	                                           SONAR_RAW_NO_ECHO, SONAR_RAW_NO_ECHO };
+		                                             SONAR_RAW_NO_ECHO, SONAR_RAW_NO_ECHO };
 	for (int i = 0; i < ROBOT_SONAR_COUNT; i++) {
 		CHECK_EQ(s.rep.state[i], SONAR_STATE_OK);
 		CHECK_EQ(s.rep.cm[i], want[i]);
@@ -475,8 +495,8 @@ TEST(test_sonar_avr_every_sensor_reads_2_to_400_cm_within_1_cm)
 /* ---- Dead sensors -------------------------------------------------------------------- */
 
 typedef struct {
-	double first_dead0_ms;    /* first report of sensor 0 DEAD after it died */
-	double ok2_ms;            /* first report of sensor 2 OK after its revival */
+	double first_dead0_ms; /* first report of sensor 0 DEAD after it died */
+	double ok2_ms;         /* first report of sensor 2 OK after its revival */
 	int open_space_while_dead;
 } dead_t;
 
@@ -510,9 +530,9 @@ TEST(test_sonar_avr_dead_sensors_are_flagged_and_do_not_stall_the_scan)
 	}
 	static const double cm[ROBOT_SONAR_COUNT] = { 60, 150, 80, 200, 40 };
 	set_ranges(&s, cm);
-	hcsr04_set_mode(&s.rig.sensor[2], HCSR04_DEAD);     /* dead from power-up */
-	s.rig.sensor[1].burst_delay_us = 2300;              /* a late clone: still alive */
-	s.rig.sensor[4].burst_delay_us = 2600;              /* past the rise timeout: dead */
+	hcsr04_set_mode(&s.rig.sensor[2], HCSR04_DEAD); /* dead from power-up */
+	s.rig.sensor[1].burst_delay_us = 2300;          /* a late clone: still alive */
+	s.rig.sensor[4].burst_delay_us = 2600;          /* past the rise timeout: dead */
 	sim_at(&s, &die0, 600, set_mode, 0 | (HCSR04_DEAD << 3));
 	sim_at(&s, &revive2, 1000, set_mode, 2 | (HCSR04_NORMAL << 3));
 	s.on_report = dead_report;
@@ -520,7 +540,7 @@ TEST(test_sonar_avr_dead_sensors_are_flagged_and_do_not_stall_the_scan)
 
 	sim_run(&s, 0.55);
 	CHECK_EQ(s.rep.state[2], SONAR_STATE_DEAD);
-	CHECK_EQ(s.rep.cm[2], 0);                           /* never read as open space */
+	CHECK_EQ(s.rep.cm[2], 0); /* never read as open space */
 	CHECK_EQ(s.rep.last[2], SONAR_RAW_DEAD);
 	CHECK_EQ(s.rep.state[4], SONAR_STATE_DEAD);
 	CHECK_EQ(s.rep.state[1], SONAR_STATE_OK);
@@ -645,7 +665,7 @@ TEST(test_sonar_avr_temperature_correction)
 	}
 	static const double cm[ROBOT_SONAR_COUNT] = { 30, 100, 200, 280, HCSR04_NO_TARGET };
 	set_ranges(&s, cm);
-	s.temp_dC = 350;                       /* 35 °C air, told at init */
+	s.temp_dC = 350; /* 35 °C air, told at init */
 	s.temp_set = 1;
 	set_air(&s, 350);
 	sim_run(&s, 0.45);
@@ -671,7 +691,7 @@ TEST(test_sonar_avr_temperature_correction)
 	for (int i = 0; i < 4; i++)
 		CHECK_NEAR(s.rep.cm[i], cm[i], 1);
 	CHECK(s.rep.cm[4] >= 295 && s.rep.cm[4] < 300);
-	command(&s, 1, 900);                   /* out of range: refused, nothing changes */
+	command(&s, 1, 900); /* out of range: refused, nothing changes */
 	sim_run(&s, 0.1);
 	CHECK_EQ((int8_t)peek(&s, s.a_cmd_result, 1), SONAR_ERR_TEMPERATURE);
 	sim_run(&s, 0.3);
@@ -730,7 +750,7 @@ TEST(test_sonar_avr_median_filter_against_noise_and_dropouts)
 	s.ctx = &n;
 	sim_run(&s, 6.0);
 	CHECK(n.filtered >= 280);
-	CHECK(n.raw_dropouts >= 15);                        /* about 10 % of 300 pings */
+	CHECK(n.raw_dropouts >= 15); /* about 10 % of 300 pings */
 	/* A median of 3 reads "open space" only when 2 of its 3 pings dropped out:
 	 * 3p^2(1 - p) + p^3 = 2.8 % at p = 10 %. */
 	CHECK(n.filtered_at_max * 2 <= n.raw_dropouts);
@@ -738,8 +758,8 @@ TEST(test_sonar_avr_median_filter_against_noise_and_dropouts)
 	 * other two, so up to 3 sigma + 0.5 cm of rounding is expected). */
 	CHECK(n.worst_err_x10 <= 60);
 	printf("  noise 1.5 cm, dropout 10 %%: %d raw dropouts, %d of %d filtered readings at max, "
-	       "worst filtered error %.1f cm\n", n.raw_dropouts, n.filtered_at_max, n.filtered,
-	       n.worst_err_x10 / 10.0);
+	       "worst filtered error %.1f cm\n",
+	       n.raw_dropouts, n.filtered_at_max, n.filtered, n.worst_err_x10 / 10.0);
 	check_pins(&s);
 	unsigned per[ROBOT_SONAR_COUNT];
 	print_figures(&s, "noise", check_grid(&s, per));
@@ -758,7 +778,7 @@ TEST(test_sonar_avr_custom_order_and_slots_set_the_scan_period)
 	static const uint8_t front[] = { 2, 1, 0, 2, 3, 4 };
 	memcpy(s.order, front, sizeof front);
 	s.order_len = sizeof front;
-	s.max_cm[0] = s.max_cm[4] = 150;      /* the flanks look less far, in 12 ms slots */
+	s.max_cm[0] = s.max_cm[4] = 150; /* the flanks look less far, in 12 ms slots */
 	s.slot_us[0] = s.slot_us[4] = 12000;
 	static const double cm[ROBOT_SONAR_COUNT] = { 160, 90, 100, 110, 140 };
 	set_ranges(&s, cm);
@@ -778,7 +798,7 @@ TEST(test_sonar_avr_custom_order_and_slots_set_the_scan_period)
 			last2 = t;
 		}
 	CHECK(per[2] >= 2 * per[1] - 1 && per[2] <= 2 * per[1] + 1);
-	CHECK_EQ(s.rep.cm[0], 150);           /* 160 cm is beyond its 150 cm */
+	CHECK_EQ(s.rep.cm[0], 150); /* 160 cm is beyond its 150 cm */
 	CHECK_EQ(s.rep.last[0], SONAR_RAW_NO_ECHO);
 	for (int i = 1; i < ROBOT_SONAR_COUNT; i++)
 		CHECK_EQ(s.rep.cm[i], (uint16_t)cm[i]);
@@ -794,11 +814,11 @@ TEST(test_sonar_avr_refuses_a_slot_too_short_for_its_range)
 		CHECK(0);
 		return;
 	}
-	s.slot_us[1] = 15000;                 /* 300 cm needs 19.9 ms */
+	s.slot_us[1] = 15000; /* 300 cm needs 19.9 ms */
 	int state = sim_run(&s, 0.3);
-	CHECK_EQ(state, cpu_Done);            /* the test firmware halts on an init error */
+	CHECK_EQ(state, cpu_Done); /* the test firmware halts on an init error */
 	CHECK_EQ((int8_t)peek(&s, s.a_status, 1), SONAR_ERR_SLOT);
-	CHECK_EQ(s.n_trig, 0);                /* and the sonar never started */
+	CHECK_EQ(s.n_trig, 0); /* and the sonar never started */
 	simboard_free(&s.board);
 }
 

@@ -35,7 +35,7 @@ volatile uint16_t mb_tx_dropped, mb_rx_lost;
 volatile uint8_t mb_hold, mb_cli_ms, mb_stops;
 
 static cmd_t cmd;
-static nav_t nav;               /* the settings' home (get/set), and the goal's */
+static nav_t nav; /* the settings' home (get/set), and the goal's */
 static char reply[CMD_REPLY_MAX + 2];
 static uint8_t reply_len;
 
@@ -97,7 +97,7 @@ static void burst(uint8_t lines)
 		line[1] = (char)('0' + i % 10);
 		ok = (uint8_t)(ok + uart_write(line, sizeof line));
 	}
-	PORTG &= (uint8_t)~(1 << PG0);
+	PORTG &= (uint8_t) ~(1 << PG0);
 	mb_burst_ok = ok;
 }
 

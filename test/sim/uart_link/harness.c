@@ -28,11 +28,11 @@ typedef struct {
 	char lines[MAX_LINES][SIMBOARD_UART_LINE_MAX];
 	int n;
 	long a_loops, a_busy, a_burst, a_burst_ok, a_txd, a_rxl, a_pattern, a_hold, a_cli, a_stops;
-	harness_bracket_t burst;  /* PG0: the burst of writes */
+	harness_bracket_t burst; /* PG0: the burst of writes */
 	uint64_t burst_cycles;
-	uint64_t pg1_rise;        /* when PG1 (a stop line seen) went high; 0: not yet */
-	uint64_t bytes_in;        /* bytes handed to the MCU's USART so far */
-	uint64_t mark_at;         /* bytes_in value to time (0: none), and when it was reached */
+	uint64_t pg1_rise; /* when PG1 (a stop line seen) went high; 0: not yet */
+	uint64_t bytes_in; /* bytes handed to the MCU's USART so far */
+	uint64_t mark_at;  /* bytes_in value to time (0: none), and when it was reached */
 	uint64_t mark_cycle;
 	/* main-loop progress sampled every 2 ms */
 	uint32_t last_loops;
@@ -105,10 +105,11 @@ static run_t *start(void)
 	if (simboard_load(&r->b, elf) != 0)
 		return NULL;
 	const harness_symbol_t syms[] = {
-		{ "mb_loops", &r->a_loops },      { "mb_busy_ms", &r->a_busy },    { "mb_burst", &r->a_burst },
-		{ "mb_burst_ok", &r->a_burst_ok }, { "mb_tx_dropped", &r->a_txd }, { "mb_rx_lost", &r->a_rxl },
-		{ "mb_pattern", &r->a_pattern },  { "mb_hold", &r->a_hold },       { "mb_cli_ms", &r->a_cli },
-		{ "mb_stops", &r->a_stops },
+		{ "mb_loops", &r->a_loops },     { "mb_busy_ms", &r->a_busy },
+		{ "mb_burst", &r->a_burst },     { "mb_burst_ok", &r->a_burst_ok },
+		{ "mb_tx_dropped", &r->a_txd },  { "mb_rx_lost", &r->a_rxl },
+		{ "mb_pattern", &r->a_pattern }, { "mb_hold", &r->a_hold },
+		{ "mb_cli_ms", &r->a_cli },      { "mb_stops", &r->a_stops },
 	};
 	if (harness_symbols(&r->b, syms, sizeof syms / sizeof syms[0], "test_uart_link", elf) != 0)
 		return NULL;
@@ -116,8 +117,9 @@ static run_t *start(void)
 	avr_irq_register_notify(simboard_pin(&r->b, 'G', 0), on_pg0, r);
 	avr_irq_register_notify(simboard_pin(&r->b, 'G', 1), on_pg1, r);
 	harness_time_isr(&r->b, BOARD_VECTOR_LINK_RX, &rx_isr);
-	avr_irq_register_notify(avr_io_getirq(r->b.avr, AVR_IOCTL_UART_GETIRQ('0' + LINK_USART_NUM),
-	                                      UART_IRQ_INPUT), on_uart_in, r);
+	avr_irq_register_notify(
+			avr_io_getirq(r->b.avr, AVR_IOCTL_UART_GETIRQ('0' + LINK_USART_NUM), UART_IRQ_INPUT),
+			on_uart_in, r);
 	avr_cycle_timer_register(r->b.avr, SIMBOARD_F_CPU / 500, sample_loops, r);
 	simboard_run(&r->b, 0.005, NULL); /* boot */
 	return r;
@@ -141,17 +143,16 @@ TEST(test_uart_link_answers_commands)
 	CHECK(r != NULL);
 	if (!r)
 		return;
-	static const char *in =
-		"help\r\n"
-		"goal 100 50\n"
-		"go\n"
-		"status\n"
-		"bogus\n"
-		"pose 1 2\n"
-		"\n"
-		"set vmax 20\n"
-		"get vmax\n"
-		"link\n";
+	static const char *in = "help\r\n"
+							"goal 100 50\n"
+							"go\n"
+							"status\n"
+							"bogus\n"
+							"pose 1 2\n"
+							"\n"
+							"set vmax 20\n"
+							"get vmax\n"
+							"link\n";
 	static const char *want[] = {
 		"ok help n=14",
 		"ok goal x=100.0 y=50.0 tol=10.0",
@@ -170,8 +171,8 @@ TEST(test_uart_link_answers_commands)
 	for (int i = 0; i < nw && i < r->n; i++)
 		CHECK_MSG(strcmp(r->lines[i], want[i]) == 0, "reply %d: '%s', want '%s'", i, r->lines[i],
 		          want[i]);
-	printf("  %d replies in %.1f ms of simulated time, main loop >= %u iterations per 2 ms\n",
-	       r->n, simboard_time_s(&r->b) * 1e3, r->min_loops_per_sample);
+	printf("  %d replies in %.1f ms of simulated time, main loop >= %u iterations per 2 ms\n", r->n,
+	       simboard_time_s(&r->b) * 1e3, r->min_loops_per_sample);
 }
 
 /* 4000 random bytes (printable, control, 8-bit; a "\n" now and then), then three commands.
@@ -213,7 +214,8 @@ TEST(test_uart_link_flood_keeps_sync_and_never_stalls)
 	CHECK(r->samples > 500);
 	CHECK(r->min_loops_per_sample > 20);
 	printf("  %d replies (%d ok, %d err, %d overrun), %u bytes lost, main loop >= %u iterations "
-	       "per 2 ms\n", r->n, ok, err, overrun, harness_peek16(&r->b, r->a_rxl), r->min_loops_per_sample);
+	       "per 2 ms\n",
+	       r->n, ok, err, overrun, harness_peek16(&r->b, r->a_rxl), r->min_loops_per_sample);
 	printf("  last: %s\n", r->n ? r->lines[r->n - 1] : "");
 }
 
@@ -247,7 +249,7 @@ TEST(test_uart_link_rx_overrun_costs_one_line)
 	printf("  %d answered before the loss, %d after, %d overrun, %u bytes lost\n", before, after,
 	       overrun, lost);
 	CHECK_EQ(overrun, 1);
-	CHECK_EQ(before, (UART_RX_SIZE - 1) / 15);   /* the lines the ring held */
+	CHECK_EQ(before, (UART_RX_SIZE - 1) / 15); /* the lines the ring held */
 	CHECK(after >= 15);
 	/* Every line is answered, or is the damaged one, or was lost whole: 15 bytes each, less
 	 * the damaged line's stored start. */
@@ -266,7 +268,7 @@ TEST(test_uart_link_lone_stop_after_a_burst_is_clean)
 	if (!r)
 		return;
 	for (int i = 0; i < 20; i++)
-		send(r, "status\n");                   /* 7 bytes in, about 55 out each */
+		send(r, "status\n"); /* 7 bytes in, about 55 out each */
 	CHECK(run_for(r, 3.0));
 	int answered = 0, overrun = 0;
 	for (int i = 0; i < r->n; i++) {
@@ -280,7 +282,7 @@ TEST(test_uart_link_lone_stop_after_a_burst_is_clean)
 	printf("  burst of 20: %d answered, %d overrun, %u bytes lost\n", answered, overrun,
 	       harness_peek16(&r->b, r->a_rxl));
 	CHECK(answered >= 10 && answered < 20);
-	CHECK_EQ(overrun, 1);                      /* reported before the stop is sent */
+	CHECK_EQ(overrun, 1); /* reported before the stop is sent */
 	int n0 = r->n;
 	send(r, "stop\n");
 	CHECK(run_for(r, 0.05));
@@ -304,14 +306,14 @@ TEST(test_uart_link_stop_behind_100_lines_seen_at_once)
 	for (int i = 0; i < 100; i++)
 		send(r, "status\n");
 	send(r, "stop\n");
-	r->mark_at = r->bytes_in + 100 * 7 + 5;    /* the stop's '\n' */
+	r->mark_at = r->bytes_in + 100 * 7 + 5; /* the stop's '\n' */
 	CHECK(run_for(r, 0.5));
 	CHECK(r->mark_cycle > 0 && r->pg1_rise > 0);
 	double late_us = (double)(r->pg1_rise - r->mark_cycle) / 16.0;
 	printf("  stop seen %.0f us after its line end reached the USART; %d replies while held\n",
 	       late_us, r->n);
 	CHECK(r->pg1_rise >= r->mark_cycle);
-	CHECK(late_us < 1000.0);                   /* the USART's own byte time, and the loop */
+	CHECK(late_us < 1000.0); /* the USART's own byte time, and the loop */
 	CHECK_EQ(r->n, 0);
 	r->b.avr->data[r->a_hold] = 0;
 	CHECK(run_for(r, 0.5));
@@ -428,6 +430,7 @@ TEST(test_uart_link_rx_interrupt_cost)
 {
 	CHECK(rx_isr.count > 5000);
 	printf("  RX interrupt: %llu bytes, mean %.0f cycles, max %llu cycles (%.1f us)\n",
-	       (unsigned long long)rx_isr.count, rx_isr.count ? (double)rx_isr.total / rx_isr.count : 0.0,
-	       (unsigned long long)rx_isr.max, rx_isr.max / 16.0);
+	       (unsigned long long)rx_isr.count,
+	       rx_isr.count ? (double)rx_isr.total / rx_isr.count : 0.0, (unsigned long long)rx_isr.max,
+	       rx_isr.max / 16.0);
 }

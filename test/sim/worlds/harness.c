@@ -22,12 +22,14 @@ TEST(test_worlds_ten_thousand_obstacles_load_plan_and_run)
 	static world_t w;
 	char err[WORLD_ERR_MAX];
 	CHECK_MSG(world_generate_field(&w, 17, 10000, err, sizeof err) == 0, "%s", err);
-	CHECK(world_save("build/test-worlds-10k.world", &w, "test_worlds: a field of 10,000 obstacles") == 0);
+	CHECK(world_save("build/test-worlds-10k.world", &w,
+	                 "test_worlds: a field of 10,000 obstacles") == 0);
 	world_free(&w);
 	robotsim_result_t r;
 	CHECK(robotsim_run("build/test-worlds-10k.world", "--timeout 20", &r) == 0);
 	/* It ran the whole time, drove, never touched anything, and had a shortest path. */
-	CHECK_MSG(r.exit_code == 2 && strcmp(r.result, "timeout") == 0, "exit %d (%s)", r.exit_code, r.summary);
+	CHECK_MSG(r.exit_code == 2 && strcmp(r.result, "timeout") == 0, "exit %d (%s)", r.exit_code,
+	          r.summary);
 	CHECK_NEAR(r.time_s, 20.0, 0.01);
 	CHECK_MSG(r.path_cm > 100.0, "drove only %.1f cm", r.path_cm);
 	CHECK_MSG(r.min_clearance_cm >= 0.0, "touched an obstacle (%s)", r.summary);
@@ -40,18 +42,23 @@ static void flat_map_reached_body(void)
 	robotsim_result_t r;
 	CHECK(robotsim_run("worlds/flat.world", "--timeout 95", &r) == 0);
 	CHECK_MSG(robotsim_ran(&r), "robotsim failed, exit %d", r.exit_code);
-	ROBOTSIM_EXPECT(r.exit_code == 0 && strcmp(r.result, "reached") == 0, "exit %d (%s)", r.exit_code, r.summary);
+	ROBOTSIM_EXPECT(r.exit_code == 0 && strcmp(r.result, "reached") == 0, "exit %d (%s)",
+	                r.exit_code, r.summary);
 	ROBOTSIM_EXPECT(r.min_clearance_cm >= 0.0, "touched the map (%s)", r.summary);
 	ROBOTSIM_EXPECT(r.time_s <= 90.0, "%.1f s", r.time_s);
 	CHECK(r.shortest_cm > 400.0);
 }
 
-TEST(test_worlds_flat_map_is_reached) { robotsim_in_profiles("test_worlds_flat_map_is_reached", flat_map_reached_body); }
+TEST(test_worlds_flat_map_is_reached)
+{
+	robotsim_in_profiles("test_worlds_flat_map_is_reached", flat_map_reached_body);
+}
 
 static void flat_map_noise_body(void)
 {
 	robotsim_result_t r;
-	CHECK(robotsim_run("worlds/flat.world", "--noise 2 --dropout 0.05 --seed 5 --timeout 90", &r) == 0);
+	CHECK(robotsim_run("worlds/flat.world", "--noise 2 --dropout 0.05 --seed 5 --timeout 90", &r) ==
+	      0);
 	CHECK_MSG(robotsim_ran(&r), "robotsim failed, exit %d", r.exit_code);
 	ROBOTSIM_EXPECT(r.exit_code == 0 || r.exit_code == 2, "exit %d (%s)", r.exit_code, r.summary);
 	ROBOTSIM_EXPECT(r.min_clearance_cm >= 0.0, "touched the map (%s)", r.summary);
@@ -79,6 +86,8 @@ TEST(test_worlds_broken_map_is_refused_with_file_and_line)
 	robotsim_result_t r;
 	robotsim_run("build/test-worlds-bad.world", NULL, &r);
 	CHECK_EQ(r.exit_code, 3);
-	CHECK_MSG(strstr(r.messages, "build/test-worlds-bad.world:3: map: build/test-worlds-bad.yaml:3: origin: expected [X, Y, YAW]"),
-	          "got: %s", r.messages);
+	CHECK_MSG(
+			strstr(r.messages,
+	               "build/test-worlds-bad.world:3: map: build/test-worlds-bad.yaml:3: origin: expected [X, Y, YAW]"),
+			"got: %s", r.messages);
 }
