@@ -177,6 +177,9 @@ level_worlds=${BENCH_LEVEL_WORLDS:-30}
 level_start=$(date +%s)
 export BENCH_LEVEL_EEPROM="$calibrated"   # the calibrated robot, as the runs above
 tools/bench_levels.sh "$build" fuzzy "$build/avr/robot.elf" "$level_worlds" | tee "$out/levels_fuzzy.txt"
+# the same without the infrared rangers (levels 1-3 reuse fuzzy_sonar_only's runs above)
+BENCH_LEVEL_OPTS="--ir off" tools/bench_levels.sh "$build" fuzzy_sonar_only "$build/avr/robot.elf" "$level_worlds" |
+	tee "$out/levels_fuzzy_sonar_only.txt"
 if [ -f "$build/avr/robot_apf.elf" ] && avr-nm "$build/avr/robot_apf.elf" | grep -q ' nav_apf_'; then
 	tools/bench_levels.sh "$build" apf "$build/avr/robot_apf.elf" "$level_worlds" | tee "$out/levels_apf.txt"
 fi
@@ -232,22 +235,27 @@ while [ "$s" -le "$movers_worlds" ]; do
 	[ -f "$f" ] || "$worldgen" "$seed" 9 "$f"
 	s=$((s + 1))
 done
-run_movers() { # NAME ELF PROFILE
+run_movers() { # NAME ELF PROFILE [ROBOTSIM OPTIONS...]
 	name=$1
+	elf=$2
+	profile=$3
+	shift 3
+	opts="$*"
 	suffix=""
-	[ "$3" = real ] || suffix="_$3"
+	[ "$profile" = real ] || suffix="_$profile"
 	runs="$out/runs/level9_$name$suffix.txt"
 	for f in "$out"/worlds9/*.world; do
 		echo "$f"
 	done | xargs -P "$jobs" -I{} sh -c '
 		w={}; seed=$(basename "$w" .world | sed "s/.*_s//")
-		line=$("$0" --firmware "$1" --profile "$3" --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
-		echo "$(basename "$w" .world) $line"' "$robotsim" "$2" "$timeout_s" "$3" >"$runs"
+		line=$("$0" --firmware "$1" --profile "$3" $4 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
+		echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$profile" "$opts" >"$runs"
 	summarise "level9_$name" "$suffix" "$runs" hits
 }
 : >"$out/level9.txt"
 for profile in real ideal; do
 	run_movers fuzzy "$build/avr/robot.elf" "$profile" | tee -a "$out/level9.txt"
+	run_movers fuzzy_sonar_only "$build/avr/robot.elf" "$profile" --ir off | tee -a "$out/level9.txt"
 	if [ -f "$build/avr/robot_apf.elf" ] && avr-nm "$build/avr/robot_apf.elf" | grep -q ' nav_apf_'; then
 		run_movers apf "$build/avr/robot_apf.elf" "$profile" | tee -a "$out/level9.txt"
 	fi
@@ -287,7 +295,7 @@ done
 		done
 	done
 	echo
-	for c in fuzzy apf; do
+	for c in fuzzy fuzzy_sonar_only apf; do
 		[ -f "$out/levels_$c.md" ] || continue
 		echo "Per level, $c, real profile ($level_worlds worlds a level; level 8 has no path, success"
 		echo "there is the unreachable verdict; time score: success x t_opt / clamp(t, 2 t_opt, 8 t_opt)):"
@@ -324,7 +332,7 @@ done
 	echo
 	echo "| controller | profile | worlds | success % | collision % | hit_while_stopped % | timeout % | path ratio | time s |"
 	echo "|---|---|---|---|---|---|---|---|---|"
-	for c in fuzzy apf; do
+	for c in fuzzy fuzzy_sonar_only apf; do
 		for sfx in "" _ideal; do
 			grep -q "^level9_${c}_nav_worlds$sfx=" "$out/level9.txt" || continue
 			prof=real

@@ -9,7 +9,9 @@
 # bench, both cores (BENCH_JOBS), timeout BENCH_TIMEOUT_S (120 s). Runs already in
 # BUILD/bench/runs/NAME.txt (tools/bench.sh's levels 1-3, same seeds and options) are
 # reused. BENCH_LEVEL_EEPROM: a calibration image (make calibrate's), copied for each run
-# (--eeprom), so that every run starts from the calibrated robot. Prints, for each level L:
+# (--eeprom), so that every run starts from the calibrated robot. BENCH_LEVEL_OPTS: more
+# robotsim options for every run (e.g. "--ir off": a sonar-only robot). Prints, for each
+# level L:
 #   NAME_L<L>_worlds, _success_pct, _collision_pct, _timeout_pct, _stopped_pct,
 #   _unreachable_pct (the correct end on level 8, a failure elsewhere), _path_ratio_mean,
 #   _time_mean_s (reached runs), _time_score (mean over the level's worlds of
@@ -57,8 +59,9 @@ mkdir -p "$out/eeprom"
 xargs -P "$jobs" -I{} sh -c '
 	w={}; seed=$(basename "$w" .world | sed "s/.*_s//"); ee=""
 	if [ -n "$3" ]; then ee="$4/$(basename "$w" .world)-levels.eep"; cp "$3" "$ee"; ee="--eeprom $ee"; fi
-	line=$("$0" --firmware "$1" $ee --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
-	echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$eeprom" "$out/eeprom" <"$todo" >>"$runs"
+	line=$("$0" --firmware "$1" $ee $5 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
+	echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$eeprom" "$out/eeprom" \
+	"${BENCH_LEVEL_OPTS:-}" <"$todo" >>"$runs"
 rm -f "$todo"
 
 table="$out/levels_$name.md"
