@@ -61,6 +61,7 @@
 #include "motor.h"
 #include "nav.h"
 #include "settings.h"
+#include "sleep_idle.h"
 #include "snapshot.h"
 #include "sonar.h"
 #include "telemetry.h"
@@ -658,13 +659,8 @@ static void sleep_until_due(uint32_t now)
 	uint8_t tick = (uint8_t)now;
 	cli();
 	while ((uint8_t)(clock_ms8() - tick) < wait && !sonar_fresh() &&
-	       (loop.link_wait || !uart_rx_pending())) {
-		sleep_enable();
-		sei();
-		sleep_cpu();
-		sleep_disable();
-		cli();
-	}
+	       (loop.link_wait || !uart_rx_pending()))
+		sleep_idle_once();
 	sei();
 }
 

@@ -42,6 +42,7 @@
 #include "clock.h"
 #include "fixmath.h"
 #include "board.h"
+#include "sleep_idle.h"
 #include "sonar.h"
 
 #if F_CPU / SONAR_TIMER_PRESCALER != SONAR_TICKS_PER_US * 1000000UL
@@ -336,10 +337,7 @@ void sonar_sleep_until_fresh(void)
 			sei();
 			return;
 		}
-		sleep_enable();
-		sei(); /* the instruction after sei runs before any interrupt: no lost wake */
-		sleep_cpu();
-		sleep_disable();
+		sleep_idle_once();
 	}
 }
 

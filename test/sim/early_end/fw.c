@@ -14,6 +14,7 @@
 #include <avr/sleep.h>
 
 #include "motor.h"
+#include "sleep_idle.h"
 #include "snapshot.h"
 #include "uart.h"
 
@@ -76,12 +77,8 @@ int main(void)
 		int16_t c = uart_getc();
 		if (c == UART_NONE) {
 			cli();
-			if (!uart_rx_pending()) {
-				sleep_enable();
-				sei();
-				sleep_cpu();
-				sleep_disable();
-			}
+			if (!uart_rx_pending())
+				sleep_idle_once();
 			sei();
 			continue;
 		}

@@ -10,6 +10,7 @@
 
 #include "clock.h"
 #include "ir.h"
+#include "sleep_idle.h"
 
 #define STEP_MS 20u
 
@@ -43,13 +44,8 @@ int main(void)
 	uint8_t last = clock_ms8();
 	for (;;) {
 		cli();
-		while ((uint8_t)(clock_ms8() - last) < STEP_MS) {
-			sleep_enable();
-			sei();
-			sleep_cpu();
-			sleep_disable();
-			cli();
-		}
+		while ((uint8_t)(clock_ms8() - last) < STEP_MS)
+			sleep_idle_once();
 		sei();
 		last = (uint8_t)(last + STEP_MS);
 		PORTG |= (1 << PG0);
