@@ -6,6 +6,7 @@
 
 #include "fuzzy.h"
 #include "fuzzy_reference.h"
+#include "fuzzy_test_systems.h"
 #include "testlib.h"
 
 static const fuzzy_system_t *const sys = &fuzzy_obstacle_system;
@@ -538,38 +539,18 @@ TEST(test_fuzzy_rejects_malformed_tables)
 TEST(test_fuzzy_engine_is_generic_over_tables)
 {
 	/* A different rule base through the same engine: 2 x 3 terms, asymmetric output terms,
-	 * an empty cell, a scale of 10. Compared with the reference on a grid. */
-	static const fuzzy_in_term_t in0[2] = { FUZZY_IN_TERM(0, 0, 10, 50),
-		                                    FUZZY_IN_TERM(10, 50, 100, 100) };
-	static const fuzzy_in_term_t in1[3] = { FUZZY_IN_TERM(-100, -100, -50, 0),
-		                                    FUZZY_IN_TERM(-50, 0, 0, 30),
-		                                    FUZZY_IN_TERM(0, 30, 100, 100) };
-	static const fuzzy_out_term_t out[4] = { FUZZY_OUT_TERM(-80, -70, -50, -10),
-		                                     FUZZY_OUT_TERM(-30, -5, -5, 0),
-		                                     FUZZY_OUT_TERM(0, 10, 10, 25),
-		                                     FUZZY_OUT_TERM(15, 40, 80, 90) };
-	static const fuzzy_rule_t rules[6] = {
-		{ { 3, 3 }, 1 },
-		{ { 3, 0 }, 2 },
-		{ { 0, 0 }, 3 },
-		{ { 2, 2 }, 4 },
-		{ { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 },
-		{ { 1, 1 }, 6 },
-	};
-	static const fuzzy_system_t other = {
-		.in = { { in0, 2, 0, 100 }, { in1, 3, -100, 100 } },
-		.out = { out, 4, -80, 90, 10 },
-		.rules = rules,
-	};
+	 * an empty cell, a scale of 10 (test/lib/fuzzy_test_systems.h; test/sim/fuzzy_avr runs it
+	 * on the AVR build). Compared with the reference on a grid. */
+	const fuzzy_system_t *other = &fuzzy_test_other;
 	fuzzy_engine_t e;
-	CHECK_EQ(fuzzy_init(&e, &other), FUZZY_OK);
+	CHECK_EQ(fuzzy_init(&e, other), FUZZY_OK);
 	double worst = 0;
 	for (int side = 0; side < 2; side++)
 		for (int x0 = 0; x0 <= 100; x0++)
 			for (int x1 = -100; x1 <= 100; x1++) {
 				fuzzy_result_t r;
 				fuzzy_eval(&e, (int16_t)x0, (int16_t)x1, (uint8_t)side, &r);
-				double want = fuzzy_ref_eval(&other, x0, x1, side);
+				double want = fuzzy_ref_eval(other, x0, x1, side);
 				double err = fabs(r.out / 10.0 - want);
 				worst = err > worst ? err : worst;
 			}
@@ -585,31 +566,16 @@ TEST(test_fuzzy_engine_is_generic_over_tables)
  * 1/200, h² is 0 or 1 in Q15: 0.11 unit). test/sim/fuzzy_avr runs the same system on the AVR build. */
 TEST(test_fuzzy_exact_at_the_largest_piece_constants)
 {
-	static const fuzzy_in_term_t in0[2] = { FUZZY_IN_TERM(0, 0, 0, 100),
-		                                    FUZZY_IN_TERM(1, 100, 100, 100) };
-	static const fuzzy_in_term_t in1[2] = { FUZZY_IN_TERM(-100, -100, -100, 100),
-		                                    FUZZY_IN_TERM(-99, 100, 100, 100) };
-	static const fuzzy_out_term_t out[4] = { FUZZY_OUT_TERM(-90, -90, -90, -45),
-		                                     FUZZY_OUT_TERM(-90, 0, 0, 0),
-		                                     FUZZY_OUT_TERM(0, 0, 0, 90),
-		                                     FUZZY_OUT_TERM(45, 90, 90, 90) };
-	static const fuzzy_rule_t rules[4] = {
-		{ { 2, 2 }, 1 }, { { 3, 3 }, 2 }, { { 2, 1 }, 3 }, { { 0, 0 }, 4 }
-	};
-	static const fuzzy_system_t extreme = {
-		.in = { { in0, 2, 0, 100 }, { in1, 2, -100, 100 } },
-		.out = { out, 4, -90, 90, 360 },
-		.rules = rules,
-	};
+	const fuzzy_system_t *extreme = &fuzzy_test_extreme;
 	fuzzy_engine_t e;
-	CHECK_EQ(fuzzy_init(&e, &extreme), FUZZY_OK);
+	CHECK_EQ(fuzzy_init(&e, extreme), FUZZY_OK);
 	double worst = 0, worst_big = 0; /* all points; those with every clip height >= 0.05 */
 	for (int side = 0; side < 2; side++)
 		for (int x0 = 0; x0 <= 100; x0++)
 			for (int x1 = -100; x1 <= 100; x1++) {
 				fuzzy_result_t r;
 				fuzzy_eval(&e, (int16_t)x0, (int16_t)x1, (uint8_t)side, &r);
-				double err = fabs(r.out / 360.0 - fuzzy_ref_eval(&extreme, x0, x1, side));
+				double err = fabs(r.out / 360.0 - fuzzy_ref_eval(extreme, x0, x1, side));
 				worst = err > worst ? err : worst;
 				uint8_t big = 1;
 				for (uint8_t i = 0; i < r.n_fired; i++)

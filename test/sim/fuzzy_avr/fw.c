@@ -24,8 +24,8 @@ volatile int8_t mb_init_status;
 volatile uint8_t mb_engine_size;
 
 static const FLASH fuzzy_system_t *const FLASH systems[] = {
-	&fuzzy_obstacle_system, &fuzzy_avr_other, &fuzzy_avr_stress,
-	&fuzzy_avr_extreme,     &fuzzy_avr_plain, &fuzzy_avr_ramps,
+	&fuzzy_obstacle_system, &fuzzy_test_other, &fuzzy_avr_stress,
+	&fuzzy_test_extreme,    &fuzzy_avr_plain,  &fuzzy_avr_ramps,
 };
 
 static fuzzy_engine_t engine;

@@ -26,8 +26,8 @@
 
 #define N_TABLES             6
 static const fuzzy_system_t *const systems[N_TABLES] = {
-	&fuzzy_obstacle_system, &fuzzy_avr_other, &fuzzy_avr_stress,
-	&fuzzy_avr_extreme,     &fuzzy_avr_plain, &fuzzy_avr_ramps,
+	&fuzzy_obstacle_system, &fuzzy_test_other, &fuzzy_avr_stress,
+	&fuzzy_test_extreme,    &fuzzy_avr_plain,  &fuzzy_avr_ramps,
 };
 
 typedef struct {

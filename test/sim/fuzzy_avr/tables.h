@@ -7,43 +7,16 @@
  * vertical edges, a gap between terms, edges of unequal width (h³), empty cells (nothing
  * fires), areas small enough to need normalising before the division, the largest scale;
  * one whose pieces' constants reach the bounds fuzzy.c proves (k2 = ±3·10125); and a plain
- * Mamdani one (no side rule); complementary ramps of one support.
+ * Mamdani one (no side rule); complementary ramps of one support. Two of them, the "other"
+ * table and the extreme constants, test/host/test_fuzzy.c runs too: they are
+ * test/lib/fuzzy_test_systems.h's.
  */
 #ifndef FUZZY_AVR_TABLES_H
 #define FUZZY_AVR_TABLES_H
 
 #include "fuzzy.h"
-
-/* test_fuzzy.c's "other table": 2 x 3 inputs, asymmetric output terms, an empty cell,
- * scale 10. */
-static const FLASH fuzzy_in_term_t fuzzy_avr_other_in0[2] = {
-	FUZZY_IN_TERM(0, 0, 10, 50),
-	FUZZY_IN_TERM(10, 50, 100, 100),
-};
-static const FLASH fuzzy_in_term_t fuzzy_avr_other_in1[3] = {
-	FUZZY_IN_TERM(-100, -100, -50, 0),
-	FUZZY_IN_TERM(-50, 0, 0, 30),
-	FUZZY_IN_TERM(0, 30, 100, 100),
-};
-static const FLASH fuzzy_out_term_t fuzzy_avr_other_out[4] = {
-	FUZZY_OUT_TERM(-80, -70, -50, -10),
-	FUZZY_OUT_TERM(-30, -5, -5, 0),
-	FUZZY_OUT_TERM(0, 10, 10, 25),
-	FUZZY_OUT_TERM(15, 40, 80, 90),
-};
-static const FLASH fuzzy_rule_t fuzzy_avr_other_rules[6] = {
-	{ { 3, 3 }, 1 },
-	{ { 3, 0 }, 2 },
-	{ { 0, 0 }, 3 },
-	{ { 2, 2 }, 4 },
-	{ { FUZZY_NO_TERM, FUZZY_NO_TERM }, 0 },
-	{ { 1, 1 }, 6 },
-};
-static const FLASH fuzzy_system_t fuzzy_avr_other = {
-	.in = { { fuzzy_avr_other_in0, 2, 0, 100 }, { fuzzy_avr_other_in1, 3, -100, 100 } },
-	.out = { fuzzy_avr_other_out, 4, -80, 90, 10 },
-	.rules = fuzzy_avr_other_rules,
-};
+/* by its path: the test firmware's build (fw.c) searches include/ only */
+#include "../../lib/fuzzy_test_systems.h"
 
 /* A stress system: 3 x 8 inputs (in0 with a gap where nothing fires and a long edge whose
  * first steps give tiny clip heights; in1 with vertical and uneven edges), 8 output terms whose
@@ -82,37 +55,6 @@ static const FLASH fuzzy_system_t fuzzy_avr_stress = {
 	.in = { { fuzzy_avr_stress_in0, 3, 0, 2000 }, { fuzzy_avr_stress_in1, 8, -100, 100 } },
 	.out = { fuzzy_avr_stress_out, 8, -90, 90, 360 },
 	.rules = fuzzy_avr_stress_rules,
-};
-
-/* The extremes of the pieces' constants: on each side a term falling over the whole side
- * (d·sf = 90·90) and one rising from 45 (a·sr = 45·45) that crosses it at height 1/3, so
- * that their overlap on its own, (d_i, c_i, b_j, a_j), has k2 = -3·10125 (and its mirror
- * +3·10125); 2 x 2 inputs whose memberships run over every pair of clip heights, a
- * two-sided cell, scale 360. */
-static const FLASH fuzzy_in_term_t fuzzy_avr_extreme_in0[2] = {
-	FUZZY_IN_TERM(0, 0, 0, 100),
-	FUZZY_IN_TERM(1, 100, 100, 100),
-};
-static const FLASH fuzzy_in_term_t fuzzy_avr_extreme_in1[2] = {
-	FUZZY_IN_TERM(-100, -100, -100, 100),
-	FUZZY_IN_TERM(-99, 100, 100, 100),
-};
-static const FLASH fuzzy_out_term_t fuzzy_avr_extreme_out[4] = {
-	FUZZY_OUT_TERM(-90, -90, -90, -45),
-	FUZZY_OUT_TERM(-90, 0, 0, 0),
-	FUZZY_OUT_TERM(0, 0, 0, 90),
-	FUZZY_OUT_TERM(45, 90, 90, 90),
-};
-static const FLASH fuzzy_rule_t fuzzy_avr_extreme_rules[4] = {
-	FZ_R(1, 2),
-	FZ_R(2, 3),
-	FZ_R2(3, 2, 1),
-	FZ_R(4, 0),
-};
-static const FLASH fuzzy_system_t fuzzy_avr_extreme = {
-	.in = { { fuzzy_avr_extreme_in0, 2, 0, 100 }, { fuzzy_avr_extreme_in1, 2, -100, 100 } },
-	.out = { fuzzy_avr_extreme_out, 4, -90, 90, 360 },
-	.rules = fuzzy_avr_extreme_rules,
 };
 
 /* A plain Mamdani system (mamdani_only = 1): 3 x 3 inputs whose rules fire terms on both
