@@ -1,17 +1,17 @@
 /*
  * Test firmware: the fuzzy engine compiled for the ATmega128, driven by the simavr harness
- * (harness.c) through a mailbox in SRAM and two pins on port G:
- *   PG0 high: "give me the next inputs" (the harness writes mb_* or sets mb_done);
- *   PG0 low:  "the result is in mb_out/mb_flags/mb_fired/mb_fired_sum";
- *   PG1 high .. low brackets exactly one fuzzy_eval() call, for cycle counting. The first
- *   bracket is empty: it measures the bracket's own cost.
- * mb_table picks the system (tables.h): the engine is set up again when it changes, and
- * mb_init_status tells how that went.
+ * (harness.c) through a mailbox in SRAM and two pins on port G (test/lib/fw_mailbox.h):
+ * each request gives the inputs in mb_x0/mb_x1/mb_side/mb_table, each answer the result in
+ * mb_out/mb_flags/mb_fired/mb_fired_sum, and the bracket holds exactly one fuzzy_eval()
+ * call. mb_table picks the system (tables.h): the engine is set up again when it changes,
+ * and mb_init_status tells how that went.
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/sleep.h>
 
+/* by its path: the test firmware's build searches include/ only */
+#include "../../lib/fw_mailbox.h"
 #include "fuzzy.h"
 #include "tables.h"
 
@@ -33,16 +33,12 @@ static fuzzy_engine_t engine;
 int main(void)
 {
 	uint8_t table = 0;
-	DDRG = (1 << PG0) | (1 << PG1);
+	fw_mailbox_init();
 	mb_engine_size = sizeof(fuzzy_engine_t);
 	mb_init_status = (int8_t)fuzzy_init(&engine, systems[0]);
 
-	PORTG |= (1 << PG1);
-	PORTG &= (uint8_t) ~(1 << PG1);
-	for (;;) {
-		PORTG |= (1 << PG0);
-		if (mb_done)
-			break;
+	fw_mailbox_calibrate();
+	while (!fw_mailbox_next(&mb_done)) {
 		if (mb_table != table && mb_table < sizeof systems / sizeof systems[0]) {
 			table = mb_table;
 			mb_init_status = (int8_t)fuzzy_init(&engine, systems[table]);
@@ -50,9 +46,9 @@ int main(void)
 		int16_t x0 = mb_x0, x1 = mb_x1;
 		uint8_t side = mb_side;
 		fuzzy_result_t r;
-		PORTG |= (1 << PG1);
+		fw_mailbox_bracket_open();
 		fuzzy_eval(&engine, x0, x1, side, &r);
-		PORTG &= (uint8_t) ~(1 << PG1);
+		fw_mailbox_bracket_close();
 		uint16_t sum = 0;
 		for (uint8_t i = 0; i < r.n_fired && i < FUZZY_MAX_FIRED; i++)
 			sum = (uint16_t)(sum * 31u + r.fired[i].number * 7u + r.fired[i].strength);
@@ -60,7 +56,7 @@ int main(void)
 		mb_flags = r.flags;
 		mb_fired = r.n_fired;
 		mb_fired_sum = sum;
-		PORTG &= (uint8_t) ~(1 << PG0);
+		fw_mailbox_answered();
 	}
 	cli();
 	sleep_cpu();

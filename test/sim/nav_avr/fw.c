@@ -1,10 +1,8 @@
 /*
  * Test firmware: the navigation (src/nav) on the ATmega128, driven by the simavr harness
- * (harness.c) through a mailbox in SRAM and two pins on port G, as test/sim/fuzzy_avr does:
- *   PG0 high: "give me the next request" (the harness fills mb_in, or sets mb_done);
- *   PG0 low:  "mb_out holds the answer";
- *   PG1 high .. low brackets exactly one nav_step() call, for cycle counting (the first
- *   bracket is empty: it measures the bracket's own cost).
+ * (harness.c) through a mailbox in SRAM and two pins on port G, as test/sim/fuzzy_avr does
+ * (test/lib/fw_mailbox.h): each request is in mb_in, each answer in mb_out, and the bracket
+ * holds exactly one nav_step() call.
  * mb_in, little-endian: op (0 step, 1 goal + go), pose x, y (int32), heading (int16), goal x,
  * y (int32), tolerance (uint16), ranges 5 x uint16, fault mask, fresh mask, now (uint32).
  * mb_out: nav_output_t's fields in declaration order, little-endian, no padding.
@@ -15,6 +13,8 @@
 #include <avr/io.h>
 #include <avr/sleep.h>
 
+/* by its path: the test firmware's build searches include/ only */
+#include "../../lib/fw_mailbox.h"
 #include "nav.h"
 
 #define IN_SIZE  39
@@ -45,19 +45,15 @@ static uint8_t put(uint8_t at, uint32_t v, uint8_t bytes)
 
 int main(void)
 {
-	DDRG = (1 << PG0) | (1 << PG1);
+	fw_mailbox_init();
 	mb_nav_size = sizeof(nav_t);
 	mb_init_status = (int8_t)nav_init(&nav);
 	nav_pose_t pose;
 	nav_sonar_t sonar;
 	nav_output_t out;
 
-	PORTG |= (1 << PG1);
-	PORTG &= (uint8_t) ~(1 << PG1);
-	for (;;) {
-		PORTG |= (1 << PG0);
-		if (mb_done)
-			break;
+	fw_mailbox_calibrate();
+	while (!fw_mailbox_next(&mb_done)) {
 		pose.x_mm = (int32_t)get(1, 4);
 		pose.y_mm = (int32_t)get(5, 4);
 		pose.heading_cdeg = (int16_t)get(9, 2);
@@ -72,9 +68,9 @@ int main(void)
 			nav_go(&nav);
 		}
 		mb_sp = SP;
-		PORTG |= (1 << PG1);
+		fw_mailbox_bracket_open();
 		nav_step(&nav, &pose, &sonar, now, &out);
-		PORTG &= (uint8_t) ~(1 << PG1);
+		fw_mailbox_bracket_close();
 		uint8_t at = put(0, (uint16_t)out.v_mm_s, 2);
 		at = put(at, (uint16_t)out.omega_cdeg_s, 2);
 		at = put(at, out.state, 1);
@@ -89,7 +85,7 @@ int main(void)
 		at = put(at, out.goal_dist_mm, 4);
 		at = put(at, out.path_mm, 2);
 		put(at, out.blind_mask, 1);
-		PORTG &= (uint8_t) ~(1 << PG0);
+		fw_mailbox_answered();
 	}
 	cli();
 	sleep_cpu();
