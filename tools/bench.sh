@@ -79,36 +79,15 @@ done
 i=$(tools/gen-worlds.sh "$worldgen" "$out/worlds" "$per_level" | wc -l)
 
 # summarise PREFIX SUFFIX RUNS [hits]: the navigation keys of a file of runs (a world's name,
-# then robotsim's summary line). With "hits", hit_while_stopped is counted apart (movers);
-# without, it counts with the timeouts and other ends.
+# then robotsim's summary line; tools/lib/runs.awk counts them). With "hits",
+# hit_while_stopped is counted apart (movers); without, it counts with the timeouts and other
+# ends.
+runs_awk=$(cat "$(dirname "$0")/lib/runs.awk")
 summarise() {
-	awk -v p="$1" -v s="$2" -v hits="${4:+1}" '
-		{ n++; split($1, world, "+"); if (!(world[1] in seen)) { seen[world[1]] = 1; nw++ }
-		  for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
-		  r = v["result"]
-		  if (r == "reached") { ok++; ratio += v["ratio"]; t += v["time_s"] }
-		  else if (r == "collision") coll++;
-		  else if (hits && r == "hit_while_stopped") hit++;
-		  else if (r == "stopped") stp++;
-		  else if (r == "unreachable") unr++; else tmo++;
-		  if (r == "timeout" && v["last_event"] == "reached") miss++;
-		  if (v["min_clearance_cm"] != "inf") { clr += v["min_clearance_cm"]; nclr++ } }
-		END {
-		  printf "%s_nav_worlds%s=%d\n", p, s, nw
-		  printf "%s_nav_runs%s=%d\n", p, s, n   # worlds x noise seeds: the percentages are of runs
-		  printf "%s_nav_success_pct%s=%.1f\n", p, s, n ? 100 * ok / n : 0
-		  printf "%s_nav_collision_pct%s=%.1f\n", p, s, n ? 100 * coll / n : 0
-		  if (hits) printf "%s_nav_hit_while_stopped_pct%s=%.1f\n", p, s, n ? 100 * hit / n : 0
-		  printf "%s_nav_timeout_pct%s=%.1f\n", p, s, n ? 100 * tmo / n : 0
-		  # of those, the runs whose firmware stopped at the goal by its odometry (ev=reached)
-		  # outside the tolerance: dead reckoning missed, not the navigation
-		  printf "%s_nav_odometry_miss_pct%s=%.1f\n", p, s, n ? 100 * miss / n : 0
-		  printf "%s_nav_stopped_pct%s=%.1f\n", p, s, n ? 100 * stp / n : 0
-		  printf "%s_nav_unreachable_pct%s=%.1f\n", p, s, n ? 100 * unr / n : 0
-		  printf "%s_nav_path_ratio_mean%s=%.3f\n", p, s, ok ? ratio / ok : 0
-		  printf "%s_nav_time_mean_s%s=%.1f\n", p, s, ok ? t / ok : 0
-		  printf "%s_nav_min_clearance_mean_cm%s=%.1f\n", p, s, nclr ? clr / nclr : 0
-		}' "$3"
+	awk -v p="$1" -v s="$2" -v hits="${4:+apart}" "$runs_awk"'
+		{ split($1, world, "+"); if (!(world[1] in seen)) { seen[world[1]] = 1; nw++ }
+		  runs_count(hits) }
+		END { runs_keys(p "_nav_", s, nw, ok, hits, 1) }' "$3"
 }
 
 run_controller() { # NAME ELF PROFILE [EEPROM [ROBOTSIM OPTIONS...]]: keys NAME_nav_*, ending _ideal in ideal and

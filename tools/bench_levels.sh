@@ -69,29 +69,20 @@ table="$out/levels_$name.md"
 	echo "| level | worlds | success % | collision % | timeout % | stopped % | unreachable % | path ratio | time s | time score |"
 	echo "|---|---|---|---|---|---|---|---|---|---|"
 } >"$table"
+# The tally and the keys but the time score: tools/lib/runs.awk's (a mover's hit counts as a
+# collision here).
+runs_awk=$(cat "$(dirname "$0")/lib/runs.awk")
 for level in $levels; do
-	grep "^L${level}_" "$runs" | awk -v p="$name" -v L="$level" -v tab="$table" '
-		{ n++; delete v; for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
-		  r = v["result"]
-		  if (r == "reached") { ok++; ratio += v["ratio"]; t += v["time_s"] }
-		  else if (r == "collision" || r == "hit_while_stopped") coll++;
-		  else if (r == "stopped") stp++;
-		  else if (r == "unreachable") unr++; else tmo++;
-		  if (L != 8 && r == "reached" && v["shortest_cm"] != "none") {
+	grep "^L${level}_" "$runs" | awk -v p="$name" -v L="$level" -v tab="$table" "$runs_awk"'
+		{ runs_count("collision")
+		  if (L != 8 && v["result"] == "reached" && v["shortest_cm"] != "none") {
 		      topt = v["shortest_cm"] / 50.0; tt = v["time_s"]
 		      if (tt < 2 * topt) tt = 2 * topt
 		      if (tt > 8 * topt) tt = 8 * topt
 		      score += topt / tt } }
 		END {
 		  succ = (L == 8) ? unr : ok
-		  printf "%s_L%d_worlds=%d\n", p, L, n
-		  printf "%s_L%d_success_pct=%.1f\n", p, L, n ? 100 * succ / n : 0
-		  printf "%s_L%d_collision_pct=%.1f\n", p, L, n ? 100 * coll / n : 0
-		  printf "%s_L%d_timeout_pct=%.1f\n", p, L, n ? 100 * tmo / n : 0
-		  printf "%s_L%d_stopped_pct=%.1f\n", p, L, n ? 100 * stp / n : 0
-		  printf "%s_L%d_unreachable_pct=%.1f\n", p, L, n ? 100 * unr / n : 0
-		  printf "%s_L%d_path_ratio_mean=%.3f\n", p, L, ok ? ratio / ok : 0
-		  printf "%s_L%d_time_mean_s=%.1f\n", p, L, ok ? t / ok : 0
+		  runs_keys(sprintf("%s_L%d_", p, L), "", n, succ, "collision", 0)
 		  if (L == 8) printf "%s_L%d_time_score=none\n", p, L
 		  else printf "%s_L%d_time_score=%.3f\n", p, L, n ? score / n : 0
 		  printf "| %d | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.3f | %.1f | %s |\n", L, n,
