@@ -31,12 +31,9 @@
 set -eu
 build=${1:-build}
 per_level=${2:-34}
-jobs=${BENCH_JOBS:-$(nproc 2>/dev/null || echo 2)}
-timeout_s=${BENCH_TIMEOUT_S:-120}
-out="$build/bench"
-mkdir -p "$out/worlds" "$out/runs"
-robotsim="$build/sim/robotsim"
-worldgen="$build/sim/worldgen"
+# jobs, timeout_s, out, robotsim, worldgen, runs_awk
+# shellcheck source=tools/lib/bench_env.sh
+. "$(dirname "$0")/lib/bench_env.sh"
 calibrated="$build/calib/robot-1-real.eep"
 [ -f "$calibrated" ] || { echo "bench: no $calibrated (make calibrate builds it)" >&2; exit 1; }
 mkdir -p "$out/eeprom"
@@ -82,7 +79,6 @@ i=$(tools/gen-worlds.sh "$worldgen" "$out/worlds" "$per_level" | wc -l)
 # then robotsim's summary line; tools/lib/runs.awk counts them). With "hits",
 # hit_while_stopped is counted apart (movers); without, it counts with the timeouts and other
 # ends.
-runs_awk=$(cat "$(dirname "$0")/lib/runs.awk")
 summarise() {
 	awk -v p="$1" -v s="$2" -v hits="${4:+apart}" "$runs_awk"'
 		{ split($1, world, "+"); if (!(world[1] in seen)) { seen[world[1]] = 1; nw++ }

@@ -24,12 +24,9 @@ name=$2
 elf=$3
 per_level=${4:-30}
 levels=${5:-"1 2 3 4 5 6 7 8"}
-jobs=${BENCH_JOBS:-$(nproc 2>/dev/null || echo 2)}
-timeout_s=${BENCH_TIMEOUT_S:-120}
-out="$build/bench"
-mkdir -p "$out/worlds" "$out/runs"
-robotsim="$build/sim/robotsim"
-worldgen="$build/sim/worldgen"
+# jobs, timeout_s, out, robotsim, worldgen, runs_awk: as tools/bench.sh's runs
+# shellcheck source=tools/lib/bench_env.sh
+. "$(dirname "$0")/lib/bench_env.sh"
 runs="$out/runs/levels_$name.txt"
 reuse="$out/runs/$name.txt"
 : >"$runs"
@@ -71,7 +68,6 @@ table="$out/levels_$name.md"
 } >"$table"
 # The tally and the keys but the time score: tools/lib/runs.awk's (a mover's hit counts as a
 # collision here).
-runs_awk=$(cat "$(dirname "$0")/lib/runs.awk")
 for level in $levels; do
 	grep "^L${level}_" "$runs" | awk -v p="$name" -v L="$level" -v tab="$table" "$runs_awk"'
 		{ runs_count("collision")
