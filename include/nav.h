@@ -232,10 +232,12 @@ typedef struct {
 typedef struct {
 	uint16_t x, y; /* world mm, modulo 2^16 */
 	uint8_t r_cm;  /* the reading, cm from the sensor */
+	uint8_t view;  /* the direction it was seen in (the sensor's axis then), 1/256 turn */
 } nav_memory_t;
 
-/* Navigation state; one per robot, initialised by nav_init(): 143 bytes on the AVR. The small
- * fields come first: the AVR addresses the first 64 bytes of a struct in one instruction. */
+/* Navigation state; one per robot, initialised by nav_init() (test_nav_avr prints its size on
+ * the AVR). The small fields come first: the AVR addresses the first 64 bytes of a struct in
+ * one instruction. */
 typedef struct {
 	uint8_t mode; /* private: idle / run / reached */
 	uint8_t has_goal;

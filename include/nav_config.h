@@ -217,10 +217,11 @@
  * uses the live reading; when the sensor stops reading it (no echo, a long echo, a faulty or
  * stale sensor), the point stays where it was and the swept path treats it as an obstacle,
  * until the same sensor reads something short again (nearer, or the same obstacle, while
- * the point is within NAV_MEMORY_NEAR_MM) or the robot is NAV_MEMORY_KEEP_MM away. So a lost echo after short readings is a possible obstacle below the minimum range
- * or a wall turned to a grazing angle, never open space; a sensor that dies keeps what it
- * last saw near; and an obstacle passing from a working sensor's cone into a dead one's
- * stays known. */
+ * the point is within NAV_MEMORY_NEAR_MM), a working sensor's echo comes from beyond it
+ * (seen past, below) or the robot is NAV_MEMORY_KEEP_MM away. So a lost echo after short
+ * readings is a possible obstacle below the minimum range or a wall turned to a grazing
+ * angle, never open space; a sensor that dies keeps what it last saw near; and an obstacle
+ * passing from a working sensor's cone into a dead one's stays known. */
 /* readings remembered: shorter than this (cm, <= 255); beyond it the swept path (NAV_SLOW_MM)
  * has room */
 #ifndef NAV_MEMORY_RANGE_CM
@@ -239,6 +240,28 @@
 /* a point this far from the robot's centre, along x or y, is dropped (< 32768) */
 #ifndef NAV_MEMORY_KEEP_MM
 #define NAV_MEMORY_KEEP_MM 1000
+#endif
+/* Seen past: a remembered point is forgotten when a working sensor's fresh echo comes from
+ * more than NAV_MEMORY_PAST_MM (mm) beyond it while the point lies in that sensor's cone,
+ * its direction from the sensor within the angle whose tangent is NAV_MEMORY_SEEN_TAN_Q15
+ * (Q15; 8780 = tan 15°, the whole cone: a reflector anywhere in it would have answered
+ * first), at least NAV_MEMORY_BLIND_MM from the sensor (nearer, the sonar may not hear it,
+ * below its 2 cm minimum, and near the rim the cones leave gaps between them where what a
+ * point stood for may sit unseen), and seen from within the angle whose
+ * cosine is NAV_MEMORY_VIEW_COS_Q15 (Q15; 30792 = cos 20°) of the direction it was first
+ * seen in: a wall answers only near square to the beam, so from elsewhere it may be silent
+ * and still there. */
+#ifndef NAV_MEMORY_PAST_MM
+#define NAV_MEMORY_PAST_MM 100
+#endif
+#ifndef NAV_MEMORY_SEEN_TAN_Q15
+#define NAV_MEMORY_SEEN_TAN_Q15 8780
+#endif
+#ifndef NAV_MEMORY_BLIND_MM
+#define NAV_MEMORY_BLIND_MM 150
+#endif
+#ifndef NAV_MEMORY_VIEW_COS_Q15
+#define NAV_MEMORY_VIEW_COS_Q15 30792
 #endif
 
 /* ---- Heading controller ----------------------------------------------------------------- */
@@ -338,6 +361,11 @@
 #endif
 #if NAV_MEMORY_RANGE_CM > 255 || NAV_MEMORY_KEEP_MM > 30000
 #error "nav_config.h: NAV_MEMORY_RANGE_CM must be <= 255 (a byte), NAV_MEMORY_KEEP_MM <= 30000"
+#endif
+#if NAV_MEMORY_PAST_MM < 0 || NAV_MEMORY_PAST_MM > 1000 || NAV_MEMORY_SEEN_TAN_Q15 < 0 ||          \
+		NAV_MEMORY_SEEN_TAN_Q15 > 8780 || NAV_MEMORY_BLIND_MM < 0 || NAV_MEMORY_BLIND_MM > 1000 || \
+		NAV_MEMORY_VIEW_COS_Q15 < 0 || NAV_MEMORY_VIEW_COS_Q15 > 32767
+#error "nav_config.h: NAV_MEMORY_PAST_MM and NAV_MEMORY_BLIND_MM must be 0..1000 mm, NAV_MEMORY_SEEN_TAN_Q15 0..8780 (the cone), NAV_MEMORY_VIEW_COS_Q15 0..32767"
 #endif
 #if (NAV_LOOK_PERIOD_MS & (NAV_LOOK_PERIOD_MS - 1)) != 0 || NAV_LOOK_PERIOD_MS < 256 || \
 		NAV_LOOK_PERIOD_MS > 16384 || NAV_LOOK_CDEG > 4500

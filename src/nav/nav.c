@@ -424,6 +424,15 @@ static uint8_t memory_replaces(const nav_memory_t *m, const nav_pose_t *pose, in
 	return fx_mul16(dx, dx) + fx_mul16(dy, dy) >= fx_mul16(rr, rr);
 }
 
+/* A world direction, heading + a sensor's bearing, in 1/256 turn: cdeg x 256 / 36000 as a
+ * multiply and a shift (466 = 2^16 x 256 / 36000, rounded). The sum needs no wrapping: |it|
+ * < 27000 cdeg, and the byte wraps as the angle does. */
+static uint8_t view_256(int16_t heading_cdeg, int8_t bearing_deg)
+{
+	int16_t d = (int16_t)(heading_cdeg + bearing_deg * 100);
+	return (uint8_t)(fx_mul16(d, 466) >> 16);
+}
+
 /* Keeps the memory, one point per sensor: a fresh short reading of a working sensor is its
  * point (seen live: the swept path reads the sensor's arc itself); a fresh reading that is
  * no echo or long, or a faulty or stale sensor, leaves the last short one remembered, where
@@ -455,6 +464,7 @@ static NOINLINE void memory_update(nav_t *n, const nav_pose_t *pose, const nav_s
 					m->x = (uint16_t)px;
 					m->y = (uint16_t)py;
 					m->r_cm = (uint8_t)cm;
+					m->view = view_256(st->heading, n->bearing_deg[i]);
 					n->mem_used |= bit;
 					n->mem_live |= bit;
 				}
@@ -491,6 +501,73 @@ static int16_t robot_y(const step_t *st, int16_t dx, int16_t dy)
 static int16_t robot_x(const step_t *st, int16_t dx, int16_t dy)
 {
 	return (int16_t)(mq(dx, st->ch) + mq(dy, st->sh));
+}
+
+/* Forgets the remembered points that a fresh echo has seen past (nav_config.h, "Seen
+ * past"). A point is its reading's axis point, and the echo may have come from anywhere in
+ * that cone (a box's corner at its edge): kept where nothing is, it holds the swept path
+ * shut, and the robot turns to and fro before a free way. No echo says nothing (unknown is
+ * never free), and a point that no working sensor looks at stays. Cost: per remembered
+ * point ahead, 4 multiplies, 2-11 for each of the step's first two echoes, and a sine and
+ * cosine when one may drop it. */
+static NOINLINE void memory_seen_past(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s,
+                                      uint8_t faulty, const step_t *st)
+{
+	uint8_t remembered = (uint8_t)(n->mem_used & ~n->mem_live);
+	if (!remembered)
+		return;
+	/* The step's first two echoes from beyond the near zone (memory_update() takes two
+	 * readings a step: the firmware steps at every second sensor result): a bound on the
+	 * step's time. */
+	uint8_t sensor[2], echoes = 0;
+	int16_t range[2];
+	for (uint8_t j = 0, bj = 1; j < ROBOT_SONAR_COUNT && echoes < 2; j++, bj = (uint8_t)(bj << 1)) {
+		int16_t r = range_mm(s->range_cm[j]);
+		if ((s->fresh_mask & ~faulty & bj) && r > NAV_MEMORY_BLIND_MM + NAV_MEMORY_PAST_MM) {
+			sensor[echoes] = j;
+			range[echoes++] = r;
+		}
+	}
+	if (!echoes)
+		return;
+	/* In the robot's frame, where each sensor's axis and place on the rim are constants. */
+	uint8_t heading = view_256(st->heading, 0);
+	for (uint8_t i = 0, bi = 1; i < ROBOT_SONAR_COUNT; i++, bi = (uint8_t)(bi << 1)) {
+		if (!(remembered & bi))
+			continue;
+		int16_t dx = wdiff(n->mem[i].x, pose->x_mm), dy = wdiff(n->mem[i].y, pose->y_mm);
+		int16_t x = robot_x(st, dx, dy);
+		if (x <= 0)
+			continue; /* beside or behind the centre: in no cone */
+		int16_t y = robot_y(st, dx, dy);
+		int16_t uc = 0, us = 0; /* its first direction in the robot's frame, when needed */
+		for (uint8_t q = 0; q < echoes; q++) {
+			int16_t r = range[q];
+			const nav_sensor_t *k = &n->sensor[sensor[q]];
+			/* from the sensor (R_body along its axis): along and across its axis */
+			int16_t along = (int16_t)(mq(x, k->ax) + mq(y, k->ay) - R_BODY);
+			if (along < NAV_MEMORY_BLIND_MM || r <= along + NAV_MEMORY_PAST_MM)
+				continue;
+			int16_t across = (int16_t)(mq(y, k->ax) - mq(x, k->ay));
+			if ((across < 0 ? -across : across) > mq(along, NAV_MEMORY_SEEN_TAN_Q15))
+				continue;
+			/* ... seen from about where it was seen: a wall sends its echo back only near
+			 * square to the beam, and one seen from elsewhere may be silent, not gone. The
+			 * first direction in the robot's frame, in whole degrees (b x 1.40625), where
+			 * the sine table needs no interpolation. */
+			if (uc == 0 && us == 0) {
+				uint8_t b = (uint8_t)(n->mem[i].view - heading);
+				int32_t view = (int32_t)(uint16_t)((((uint16_t)b * 45u) >> 5) * 100u); /* cdeg */
+				uc = fx_cos_q15(view);
+				us = fx_sin_q15(view);
+			}
+			int16_t rx = (int16_t)(x - mq(R_BODY, k->ax)), ry = (int16_t)(y - mq(R_BODY, k->ay));
+			if (mq(rx, uc) + mq(ry, us) >= mq(along, NAV_MEMORY_VIEW_COS_Q15)) {
+				n->mem_used &= (uint8_t)~bi;
+				break;
+			}
+		}
+	}
 }
 
 static NOINLINE uint16_t memory_path_mm(const nav_t *n, const nav_pose_t *pose, step_t *st,
@@ -1289,6 +1366,7 @@ void nav_step(nav_t *n, const nav_pose_t *pose, const nav_sonar_t *s, uint32_t n
 	}
 	/* The memory, and the remembered returns in the swept path. */
 	memory_update(n, pose, s, ignored(out->blind_mask, s), st);
+	memory_seen_past(n, pose, s, out->blind_mask, st);
 	out->path_mm = memory_path_mm(n, pose, st, hw, out->path_mm);
 	if (!n->has_goal) {
 		out->why |= NAV_WHY_NO_GOAL;

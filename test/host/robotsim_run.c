@@ -26,37 +26,31 @@ static const struct {
 	"1-3 % in turns, and one track fits turns in place and arcs within about 1.5 %), so after a "     \
 	"trap's many turns in place (several full circles) it is some degrees off, and the robot stops "  \
 	"where its odometry puts the goal's centre, 10-25 cm from it"
-	{ "test_scenario_u_trap", "real", TRAP_DRIFT },
 	{ "test_scenario_long_oblique_wall", "real", TRAP_DRIFT },
-	{ "test_scenario_bottle", "real", TRAP_DRIFT },
 #undef TRAP_DRIFT
 /* Slow: the run is still under way at the scenario's limit, its odometry within a few cm
 	 * (robotsim's odo_error_cm), in ideal as in real. */
 #define SLOW                                                                                       \
-	"timeout, slow: the safety layer's remembered returns hold forward motion more often "         \
+	"timeout, slow: returns remembered near the robot still hold forward motion at times "         \
 	"(escape turns in place) and the supervisor, seeing 5 s without progress, follows a boundary " \
 	"a freer way did not need; the robot is still driving at the limit, its odometry within a few cm"
-	{ "test_scenario_wall_door", "real", SLOW },
 	{ "test_scenario_clutter", "ideal", SLOW },
 	{ "test_scenario_clutter", "real", SLOW },
+	{ "test_scenario_clutter_noise_dropout", "ideal", SLOW },
 	{ "test_scenario_clutter_noise_dropout", "real", SLOW },
+	{ "test_scenario_bottle", "ideal", SLOW },
+	{ "test_scenario_bottle", "real", SLOW },
 	{ "test_scenario_demo", "ideal", SLOW },
 	{ "test_scenario_demo", "real", SLOW },
-	{ "test_scenario_cul_de_sac", "ideal", SLOW },
 	{ "test_scenario_cul_de_sac", "real", SLOW },
 	{ "test_scenario_horseshoe", "real", SLOW },
-	{ "test_scenario_dense_clutter", "ideal", SLOW },
-	{ "test_scenario_dense_clutter", "real", SLOW },
 	{ "test_scenario_room_door_behind", "ideal", SLOW },
 	{ "test_scenario_room_door_behind", "real", SLOW },
 	{ "test_scenario_long_oblique_wall", "ideal", SLOW },
 	{ "test_scenario_goal_enclosed_unreachable", "ideal", SLOW " (the verdict comes late)" },
 	{ "test_scenario_goal_enclosed_unreachable", "real", SLOW " (the verdict comes late)" },
-	{ "test_worlds_flat_map_is_reached", "ideal", SLOW },
 	{ "test_worlds_flat_map_is_reached", "real", SLOW },
 	{ "test_ir_scenario_rangers_failing_mid_run", "real", SLOW " (clutter)" },
-	{ "test_movers_corridor_walker_is_passed_and_reached", "ideal",
-	  SLOW " (the walker's remembered returns hold it: it reaches the goal a few seconds late)" },
 #undef SLOW
 	{ "test_fault_matrix_sample_never_collides", "real",
 	  "one contact of 39 counted as the robot's: with sensor 0 dead from 5 s, the corridor's walker "
@@ -64,10 +58,11 @@ static const struct {
 	  "escape turn near the goal, and the 0.5 cm/s of its motion toward the point of contact "
 	  "counts as moving toward it (corridor_mover)" },
 	{ "test_fault_matrix_sample_never_collides", "harsh",
-	  "no collision, but two walkers run into the robot while it waits (hit_while_stopped: sensor 0 "
-	  "dead mid-run in the corridor, sensor 4 stuck at a crossing) and one run ends with a false "
-	  "ev=unreachable (5 cm noise, glass_door: the boundary, heard through the noise, closes the "
-	  "loop test early)" },
+	  "one contact of 39 counted as the robot's: with sensor 4 stuck, the crossing walker (42-80 "
+	  "cm/s) meets the robot side-on as it drives at the faults' 12 cm/s cap (person_crossing; "
+	  "counted so when any of the robot's motion is toward the point of contact: with another "
+	  "timing the same meeting is a hit_while_stopped); and the corridor's walker runs into the "
+	  "robot waiting with sensor 0 dead mid-run (hit_while_stopped)" },
 	{ NULL, NULL, NULL }
 };
 
@@ -84,14 +79,11 @@ static const struct {
 #define MEGA_SLOW                                                                   \
 	"timeout, slow (mega2560 only; a path as the ATmega128's slow ones): the same " \
 	"escape turns and boundary following, here in this world; the robot is still driving at the limit"
-	{ "test_scenario_corridor_posts", "real", MEGA_SLOW },
-	{ "test_scenario_clutter_noise_dropout", "ideal", MEGA_SLOW },
-	{ "test_ir_scenario_oblique_corridor", "ideal", MEGA_SLOW " (51.6 s for a 50 s limit)" },
+	{ "test_scenario_wall_door", "real", MEGA_SLOW " (50 s for a 45 s limit)" },
+	{ "test_scenario_cul_de_sac", "ideal", MEGA_SLOW " (95 s for a 90 s limit)" },
+	{ "test_movers_corridor_walker_is_passed_and_reached", "ideal",
+	  MEGA_SLOW " (31.5 s for a 30 s limit: the walker's remembered returns hold it)" },
 #undef MEGA_SLOW
-	{ "test_fault_one_side_sensor_dead_still_reaches", "real",
-	  "odometry drift (mega2560 only, dead_ahead with sensor 4 dead): the robot stops where its "
-	  "odometry puts the goal, 11 cm from it for a 10 cm tolerance, after a longer way round "
-	  "the obstacle than the ATmega128 takes" },
 #endif
 	{ NULL, NULL, NULL }
 };

@@ -200,11 +200,13 @@ TEST(test_nav_avr_is_bit_identical_to_host)
 	CHECK_EQ(r.steps, 3000);
 	CHECK_EQ(r.mismatches, 0);
 	CHECK(r.cyc_max > 0);
-	/* The budgets (simulated cycles, deterministic): a step within 20000 cycles (1.25 ms,
-	 * 3 % of a 40 ms control period) on these steps, within 190 bytes of stack: the step's scratch
+	/* The budgets (simulated cycles, deterministic): a step within 24000 cycles (1.5 ms,
+	 * 3.75 % of a 40 ms control period; these scenes change every range every step, so the
+	 * memory and its seen-past test, nav.c, run at their worst) on these steps, within 190
+	 * bytes of stack: the step's scratch
 	 * (nav_work_t) lives there, not in static RAM, and the firmware's whole stack stays
 	 * within its 256 bytes. */
-	CHECK_MSG(r.cyc_max <= 20000, "worst step %llu cycles, budget 20000",
+	CHECK_MSG(r.cyc_max <= 24000, "worst step %llu cycles, budget 24000",
 	          (unsigned long long)r.cyc_max);
 	CHECK_MSG(step_stack(&r) <= 190, "nav_step stack %u B, budget 190", step_stack(&r));
 	printf("  %d steps; cycles per nav_step min %llu mean %llu max %llu (%.2f ms); stack %u B "
