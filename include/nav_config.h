@@ -247,10 +247,10 @@
  * (Q15; 8780 = tan 15°, the whole cone: a reflector anywhere in it would have answered
  * first), at least NAV_MEMORY_BLIND_MM from the sensor (nearer, the sonar may not hear it,
  * below its 2 cm minimum, and near the rim the cones leave gaps between them where what a
- * point stood for may sit unseen), and seen from within the angle whose
- * cosine is NAV_MEMORY_VIEW_COS_Q15 (Q15; 30792 = cos 20°) of the direction it was first
- * seen in: a wall answers only near square to the beam, so from elsewhere it may be silent
- * and still there. */
+ * point stood for may sit unseen), and seen from within the angle whose cosine is
+ * NAV_MEMORY_VIEW_COS_Q15 (Q15; 30792 = cos 20°) of the direction it was first seen in: a
+ * wall answers only near square to the beam, so from elsewhere it may be silent and still
+ * there. */
 #ifndef NAV_MEMORY_PAST_MM
 #define NAV_MEMORY_PAST_MM 100
 #endif

@@ -331,14 +331,10 @@ uint8_t sonar_fresh(void)
 void sonar_sleep_until_fresh(void)
 {
 	set_sleep_mode(SLEEP_MODE_IDLE);
-	for (;;) {
-		cli();
-		if (mb_head != mb_tail || !running) {
-			sei();
-			return;
-		}
+	cli();
+	while (mb_head == mb_tail && running)
 		sleep_idle_once();
-	}
+	sei();
 }
 
 sonar_err_t sonar_set_temperature_dC(int16_t temperature_dC)
