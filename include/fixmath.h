@@ -39,62 +39,36 @@ uint32_t fx_hypot(int32_t dx, int32_t dy);
 /* (v · q15) >> 15, rounded toward -inf: v scaled by a Q15 factor, e.g. a length by a cosine. */
 int32_t fx_mul_q15(int32_t v, int16_t q15);
 
-/* a · b, signed 16 x signed 16 -> signed 32 bits. On the AVR an inline MULS/MULSU sequence
- * (Atmel AVR201, 19 cycles): avr-gcc 5.4 -Os often widens both factors and calls its 32 x 32
- * multiply (~60 cycles) when the factors come from wider values. */
+/* The AVR's multiplies (src/math/fixmath_mul_avr.S, a calling convention of their own:
+ * a in r19:18, b in r21:20, the product in r25:22, only r0 and r26 clobbered). */
+#if defined(__AVR__)
+#define FX_MUL16_CALL(routine, a, b)                                                     \
+	__extension__({                                                                      \
+		register int16_t fx_a_ __asm__("r18") = (a);                                     \
+		register int16_t fx_b_ __asm__("r20") = (int16_t)(b);                            \
+		register int32_t fx_p_ __asm__("r22");                                           \
+		__asm__("%~call " routine : "=r"(fx_p_) : "r"(fx_a_), "r"(fx_b_) : "r0", "r26"); \
+		fx_p_;                                                                           \
+	})
+#endif
+
+/* a · b, signed 16 x signed 16 -> signed 32 bits. On the AVR four hardware MULs in a routine
+ * of their own: avr-gcc 5.4 -Os often widens both factors and calls its 32 x 32 multiply
+ * (three times the cycles) when the factors come from wider values. */
 static inline int32_t fx_mul16(int16_t a, int16_t b)
 {
 #if defined(__AVR__)
-	int32_t p;
-	uint8_t zero;
-	__asm__("clr   %1           \n\t"
-	        "muls  %B2, %B3     \n\t"
-	        "movw  %C0, r0      \n\t"
-	        "mul   %A2, %A3     \n\t"
-	        "movw  %A0, r0      \n\t"
-	        "mulsu %B2, %A3     \n\t"
-	        "sbc   %D0, %1      \n\t"
-	        "add   %B0, r0      \n\t"
-	        "adc   %C0, r1      \n\t"
-	        "adc   %D0, %1      \n\t"
-	        "mulsu %B3, %A2     \n\t"
-	        "sbc   %D0, %1      \n\t"
-	        "add   %B0, r0      \n\t"
-	        "adc   %C0, r1      \n\t"
-	        "adc   %D0, %1      \n\t"
-	        "clr   __zero_reg__ \n\t"
-	        : "=&r"(p), "=&r"(zero)
-	        : "a"(a), "a"(b));
-	return p;
+	return FX_MUL16_CALL("fx_mul16_avr", a, b);
 #else
 	return (int32_t)a * b;
 #endif
 }
 
-/* a · b, signed 16 x unsigned 16 -> signed 32 bits (inline MULSU on the AVR, as fx_mul16). */
+/* a · b, signed 16 x unsigned 16 -> signed 32 bits (on the AVR as fx_mul16). */
 static inline int32_t fx_mul16su(int16_t a, uint16_t b)
 {
 #if defined(__AVR__)
-	int32_t p;
-	uint8_t zero;
-	__asm__("clr   %1           \n\t"
-	        "mulsu %B2, %B3     \n\t"
-	        "movw  %C0, r0      \n\t"
-	        "mul   %A2, %A3     \n\t"
-	        "movw  %A0, r0      \n\t"
-	        "mulsu %B2, %A3     \n\t"
-	        "sbc   %D0, %1      \n\t"
-	        "add   %B0, r0      \n\t"
-	        "adc   %C0, r1      \n\t"
-	        "adc   %D0, %1      \n\t"
-	        "mul   %A2, %B3     \n\t"
-	        "add   %B0, r0      \n\t"
-	        "adc   %C0, r1      \n\t"
-	        "adc   %D0, %1      \n\t"
-	        "clr   __zero_reg__ \n\t"
-	        : "=&r"(p), "=&r"(zero)
-	        : "a"(a), "a"(b));
-	return p;
+	return FX_MUL16_CALL("fx_mul16su_avr", a, b);
 #else
 	return (int32_t)a * b;
 #endif

@@ -6,6 +6,8 @@
  * mb_in, little-endian: op (0 step, 1 goal + go), pose x, y (int32), heading (int16), goal x,
  * y (int32), tolerance (uint16), ranges 5 x uint16, fault mask, fresh mask, now (uint32).
  * mb_out: nav_output_t's fields in declaration order, little-endian, no padding.
+ * Op 2 checks the AVR's multiplies instead: a, b (int16) at 1 and 3 in, fx_mul16(a, b) and
+ * fx_mul16su(a, b) (int32 each) out.
  * mb_sp: the stack pointer just before the call, so that the harness can tell nav_step()'s
  * own stack from the painted peak.
  */
@@ -15,6 +17,7 @@
 
 /* by its path: the test firmware's build searches include/ only */
 #include "../../lib/fw_mailbox.h"
+#include "fixmath.h"
 #include "nav.h"
 
 #define IN_SIZE  39
@@ -63,6 +66,12 @@ int main(void)
 		sonar.fresh_mask = mb_in[32];
 		sonar.partial_mask = mb_in[37];
 		uint32_t now = get(33, 4);
+		if (mb_in[0] == 2) {
+			int16_t a = (int16_t)get(1, 2), b = (int16_t)get(3, 2);
+			put(put(0, (uint32_t)fx_mul16(a, b), 4), (uint32_t)fx_mul16su(a, (uint16_t)b), 4);
+			fw_mailbox_answered();
+			continue;
+		}
 		if (mb_in[0] == 1) {
 			nav_set_goal(&nav, (int32_t)get(11, 4), (int32_t)get(15, 4), (uint16_t)get(19, 2));
 			nav_go(&nav);

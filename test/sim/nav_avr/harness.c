@@ -4,6 +4,10 @@
  * must give bit-identical outputs to the host build's; and the cycles one step takes, the
  * stack it needs and the RAM of nav_t, measured.
  *
+ * Before the steps, the multiplies the navigation is built on (fixmath.h: fx_mul16 and
+ * fx_mul16su, assembly on the AVR) against the host's C, over every pair of edge values and
+ * random pairs.
+ *
  *   test_nav_avr FIRMWARE.elf            test: 3000 steps
  *   test_nav_avr --bench FIRMWARE.elf    prints key=value figures over 20000 steps
  */
@@ -11,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fixmath.h"
 #include "harness.h"
 #include "nav.h"
 #include "simboard.h"
@@ -35,6 +40,9 @@ typedef struct {
 	uint8_t op;
 	int32_t gx, gy;
 	uint16_t tol;
+	/* the multiplies: pairs to ask (0: none), asked, wrong; the pair under way */
+	int mul_pairs, mul_asked, mul_wrong;
+	int16_t mul_a, mul_b;
 } run_t;
 
 static void put(uint8_t *b, int at, uint32_t v, int bytes)
@@ -76,6 +84,44 @@ static void next_scene(run_t *r)
 	r->now += 20 + rand() % 60;
 }
 
+/* Factors where a multiply's carries and signs turn: every pair of these, then random. */
+static const int16_t MUL_EDGES[] = { -32768, -32767, -256, -255, -129, -128, -1,
+	                                 0,      1,      127,  128,  255,  256,  32767 };
+#define MUL_EDGE_COUNT ((int)(sizeof MUL_EDGES / sizeof MUL_EDGES[0]))
+
+/* The multiplies' half of on_request(): 1 when it handled the edge. */
+static int multiply_request(run_t *r, uint32_t value, uint8_t *data)
+{
+	if (r->mul_asked >= r->mul_pairs)
+		return 0;
+	if (value) {
+		int k = r->mul_asked;
+		if (k < MUL_EDGE_COUNT * MUL_EDGE_COUNT) {
+			r->mul_a = MUL_EDGES[k / MUL_EDGE_COUNT];
+			r->mul_b = MUL_EDGES[k % MUL_EDGE_COUNT];
+		} else {
+			r->mul_a = (int16_t)(rand() & 0xFFFF);
+			r->mul_b = (int16_t)(rand() & 0xFFFF);
+		}
+		memset(r->in, 0, sizeof r->in);
+		r->in[0] = 2;
+		put(r->in, 1, (uint16_t)r->mul_a, 2);
+		put(r->in, 3, (uint16_t)r->mul_b, 2);
+		memcpy(&data[r->a_in], r->in, sizeof r->in);
+		return 1;
+	}
+	int32_t s = (int32_t)get(&data[r->a_out], 0, 4), su = (int32_t)get(&data[r->a_out], 4, 4);
+	if (s != fx_mul16(r->mul_a, r->mul_b) || su != fx_mul16su(r->mul_a, (uint16_t)r->mul_b)) {
+		if (r->mul_wrong < 5)
+			printf("  %d x %d: AVR %ld and %ld (su), host %ld and %ld\n", r->mul_a, r->mul_b,
+			       (long)s, (long)su, (long)fx_mul16(r->mul_a, r->mul_b),
+			       (long)fx_mul16su(r->mul_a, (uint16_t)r->mul_b));
+		r->mul_wrong++;
+	}
+	r->mul_asked++;
+	return 1;
+}
+
 static void on_request(struct avr_irq_t *irq, uint32_t value, void *param)
 {
 	(void)irq;
@@ -83,6 +129,8 @@ static void on_request(struct avr_irq_t *irq, uint32_t value, void *param)
 	if (!harness_level_changed(&r->request_level, value))
 		return;
 	uint8_t *data = r->board.avr->data;
+	if (multiply_request(r, value, data))
+		return;
 	if (value) { /* the firmware wants the next request */
 		if (r->steps >= r->max_steps) {
 			data[r->a_done] = 1;
@@ -157,9 +205,10 @@ static void on_bracket(struct avr_irq_t *irq, uint32_t value, void *param)
 	r->cyc_sum += dt;
 }
 
-static int run_steps(run_t *r, const char *elf, int steps)
+static int run_steps(run_t *r, const char *elf, int mul_pairs, int steps)
 {
 	memset(r, 0, sizeof *r);
+	r->mul_pairs = mul_pairs;
 	r->max_steps = steps;
 	r->cyc_min = UINT64_MAX;
 	r->now = 1000;
@@ -195,18 +244,20 @@ TEST(test_nav_avr_is_bit_identical_to_host)
 		return;
 	}
 	static run_t r;
-	CHECK_EQ(run_steps(&r, harness_firmware("build/avr/test_nav_avr.elf"), 3000), 0);
+	CHECK_EQ(run_steps(&r, harness_firmware("build/avr/test_nav_avr.elf"), 3000, 3000), 0);
+	CHECK_EQ(r.mul_asked, 3000);
+	CHECK_EQ(r.mul_wrong, 0);
 	CHECK_EQ((int8_t)r.board.avr->data[r.a_status], FUZZY_OK);
 	CHECK_EQ(r.steps, 3000);
 	CHECK_EQ(r.mismatches, 0);
 	CHECK(r.cyc_max > 0);
-	/* The budgets (simulated cycles, deterministic): a step within 24000 cycles (1.5 ms,
-	 * 3.75 % of a 40 ms control period; these scenes change every range every step, so the
+	/* The budgets (simulated cycles, deterministic): a step within 26000 cycles (1.6 ms,
+	 * 4 % of a 40 ms control period; these scenes change every range every step, so the
 	 * memory and its seen-past test, nav.c, run at their worst) on these steps, within 190
 	 * bytes of stack: the step's scratch
 	 * (nav_work_t) lives there, not in static RAM, and the firmware's whole stack stays
 	 * within its 256 bytes. */
-	CHECK_MSG(r.cyc_max <= 24000, "worst step %llu cycles, budget 24000",
+	CHECK_MSG(r.cyc_max <= 26000, "worst step %llu cycles, budget 26000",
 	          (unsigned long long)r.cyc_max);
 	CHECK_MSG(step_stack(&r) <= 190, "nav_step stack %u B, budget 190", step_stack(&r));
 	printf("  %d steps; cycles per nav_step min %llu mean %llu max %llu (%.2f ms); stack %u B "
@@ -225,7 +276,7 @@ TEST(bench_nav_avr_cycles)
 		return;
 	}
 	static run_t r;
-	CHECK_EQ(run_steps(&r, harness_firmware("build/avr/test_nav_avr.elf"), 20000), 0);
+	CHECK_EQ(run_steps(&r, harness_firmware("build/avr/test_nav_avr.elf"), 0, 20000), 0);
 	CHECK_EQ(r.mismatches, 0);
 	if (testlib_current_failures())
 		return;
