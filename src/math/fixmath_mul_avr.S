@@ -30,31 +30,9 @@
 #define PROD_LO r0
 #define PROD_HI r1
 
+/* Both in one section: they share their last cross product. */
 	.section .text.fx_mul16_avr, "ax", @progbits
-	.global fx_mul16_avr
-	.type   fx_mul16_avr, @function
-/* P = A · B, both signed. */
-fx_mul16_avr:
-	clr     ZERO
-	muls    A_HI, B_HI      /* high x high, signed: bytes 2-3 */
-	movw    P2, PROD_LO
-	mul     A_LO, B_LO      /* low x low: bytes 0-1 */
-	movw    P0, PROD_LO
-	mulsu   A_HI, B_LO      /* signed high x low: bytes 1-2, the sign into byte 3 */
-	sbc     P3, ZERO
-	add     P1, PROD_LO
-	adc     P2, PROD_HI
-	adc     P3, ZERO
-	mulsu   B_HI, A_LO      /* the other cross product, the same way */
-	sbc     P3, ZERO
-	add     P1, PROD_LO
-	adc     P2, PROD_HI
-	adc     P3, ZERO
-	clr     r1
-	ret
-	.size   fx_mul16_avr, . - fx_mul16_avr
 
-	.section .text.fx_mul16su_avr, "ax", @progbits
 	.global fx_mul16su_avr
 	.type   fx_mul16su_avr, @function
 /* P = A · B, A signed, B unsigned. */
@@ -64,15 +42,33 @@ fx_mul16su_avr:
 	movw    P2, PROD_LO
 	mul     A_LO, B_LO      /* low x low: bytes 0-1 */
 	movw    P0, PROD_LO
-	mulsu   A_HI, B_LO      /* signed high x low: bytes 1-2, the sign into byte 3 */
+	mul     A_LO, B_HI      /* unsigned low x unsigned high: no sign */
+	add     P1, PROD_LO
+	adc     P2, PROD_HI
+	adc     P3, ZERO
+	rjmp    .Lcross_a_hi    /* the other cross product is fx_mul16's */
+	.size   fx_mul16su_avr, . - fx_mul16su_avr
+
+	.global fx_mul16_avr
+	.type   fx_mul16_avr, @function
+/* P = A · B, both signed (the navigation's multiply: no jump). */
+fx_mul16_avr:
+	clr     ZERO
+	muls    A_HI, B_HI      /* high x high, signed: bytes 2-3 */
+	movw    P2, PROD_LO
+	mul     A_LO, B_LO      /* low x low: bytes 0-1 */
+	movw    P0, PROD_LO
+	mulsu   B_HI, A_LO      /* signed high x low: bytes 1-2, the sign into byte 3 */
 	sbc     P3, ZERO
 	add     P1, PROD_LO
 	adc     P2, PROD_HI
 	adc     P3, ZERO
-	mul     A_LO, B_HI      /* unsigned low x unsigned high: no sign */
+.Lcross_a_hi:                   /* A's signed high byte x B's low byte, in both */
+	mulsu   A_HI, B_LO      /* bytes 1-2, the sign into byte 3 */
+	sbc     P3, ZERO
 	add     P1, PROD_LO
 	adc     P2, PROD_HI
 	adc     P3, ZERO
 	clr     r1
 	ret
-	.size   fx_mul16su_avr, . - fx_mul16su_avr
+	.size   fx_mul16_avr, . - fx_mul16_avr
