@@ -130,6 +130,12 @@ typedef struct {
 	uint16_t deadband[MOTOR_SIDES];   /* duty (of 1024) below which the wheel does not turn */
 	/* feed-forward, duty per mm/s x 2048: 1024 x 2048 / the wheel's speed at full duty */
 	uint16_t ff_q11[MOTOR_SIDES];
+	/* How much farther the body turns than the counts say (Q15, 32768 = 100 %): while the
+	 * wheels turn opposite ways (turning in place) and while both turn the same way with
+	 * different speeds (a driven curve). A spin's start and stop and a curve's scrub slip
+	 * otherwise than the squares the track is fitted on (README, Calibrating). */
+	int16_t spin_q15;
+	int16_t arc_q15;
 	/* Derived (motor_cal_update) */
 	int32_t um_per_count_q8[MOTOR_SIDES]; /* wheel travel of one count, um x 256 */
 	/* heading change of one count of that wheel, binary angle (2^32 = a turn), even */
@@ -155,6 +161,7 @@ enum {
 #define MOTOR_CAL_DEADBAND_MAX        512u /* 50 % duty */
 #define MOTOR_CAL_FF_MIN_MM_S         50u  /* full-duty wheel speed */
 #define MOTOR_CAL_FF_MAX_MM_S         2000u
+#define MOTOR_CAL_TURN_MAX_Q15        1638 /* |spin_q15|, |arc_q15|: 5 % */
 /* The speed loop's and the odometry's fixed point is sized for at most this much wheel
  * travel per count (um x 256): 2.048 mm, e.g. a 229 mm wheel at 360 counts. */
 #define MOTOR_CAL_UM_PER_COUNT_Q8_MAX 524288L

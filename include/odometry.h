@@ -26,7 +26,9 @@
  *  - midpoint rule: length error ds x dh^2/24 per sub-step, < 1e-5 of the distance at the
  *    control period's sub-steps.
  * Real robots are limited by wheel diameter and track tolerances and slip (1 % of track
- * error = 3.6 deg per turn): calibrate them at run time (README "Calibration").
+ * error = 3.6 deg per turn): calibrate them at run time (README "Calibration"). A turn in
+ * place and a driven curve slip otherwise than the squares the track is fitted on: the heading
+ * change takes the calibration's own correction for each (motor_cal.spin_q15, arc_q15).
  *
  * Time: odometry_update() is one sub-step (two sin/cos, a few 32-bit multiplies) per
  * ODOMETRY_SUBSTEP_COUNTS counts of the larger delta: one for every normal update; at most

@@ -76,6 +76,8 @@ enum {
 	SET_IR0_V80,
 	SET_IR0_GAIN,
 	SET_IR_LAST = SET_IR0_V80 + 2 * IR_COUNT - 1,
+	SET_SPIN, /* the odometry's turn-in-place correction (motor_cal.spin_q15) */
+	SET_ARC,  /* the odometry's driven-curve correction (motor_cal.arc_q15) */
 #if SETTINGS_TEST_NEWER
 	/* A later firmware's settings, built only for the migration test (the Makefile's
 	 * robot_settings_next.elf): two navigation parameters the link does not set today. */

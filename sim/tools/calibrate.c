@@ -17,7 +17,15 @@
  *    shrunk ten times (the paper's "at least one order of magnitude"), the measurement
  *    corrects again, up to --rounds corrections (none once E_max is within the
  *    measurement's own spread, 0.5 cm).
- * 4. The last measured settings are `set` and `save`d in FILE.
+ * 4. Turns: n spins each way (`pose 0 0 0`, a goal behind, `go`, `stop` after --spin-s
+ *    seconds: a turn from rest to the turn rate and back to rest, as the navigation makes
+ *    them) and n arcs each way (a goal 50 cm ahead and 50 cm to the side, reached on a
+ *    driven curve); the true turn over the odometry's gives `spin` and `arc`, the shares by
+ *    which the robot turns farther than the wheels' counts say (the track fitted on squares
+ *    holds neither a spin's start and stop nor a curve's scrub). Measured again with them
+ *    set, and the squares once more, so that the figures reported are those of what is
+ *    saved.
+ * 5. The last measured settings are `set` and `save`d in FILE.
  *
  * The tape measure is robotsim's note of the true pose under each `ok status` answer
  * (--uart-log); it is all this tool reads of the truth. --robot-info prints robotsim's true
@@ -58,11 +66,15 @@
 /* E_max this small is the measurement's own spread (status reports 0.1 cm; runs differ
  * by up to 0.3 cm): nothing left to correct. */
 #define EMAX_FLOOR_CM  0.5
+/* A spin's goal: this far behind the mark, 1 cm to the side that picks the direction. */
+#define SPIN_GOAL_CM   100
+/* An arc's goal: this far ahead and to the side (45°: an arc, not a turn in place first). */
+#define ARC_GOAL_CM    50
 
 typedef struct {
 	const char *robotsim, *firmware, *eeprom, *logs, *profile, *robot_seed;
 	int runs, rounds, robot_info;
-	double side_cm, straight_cm;
+	double side_cm, straight_cm, spin_s;
 	char robotsim_buf[4096], logs_buf[4096], world[4200], work_eeprom[4200];
 	int step; /* robotsim runs so far (their files are numbered) */
 } calib_t;
@@ -324,12 +336,19 @@ static void script_rest(text_t *t)
 	text_add(t, "@+%.1f status\n@when \"ok status\"\n", REST_S);
 }
 
+typedef struct {
+	double wheel_l, wheel_r, track; /* mm */
+	double spin_pct, arc_pct;       /* the turn corrections (in place, on a curve), % */
+} geometry_t;
+
 /* Sets the odometry settings, each answer awaited. */
-static void script_set(text_t *t, double wheel_l, double wheel_r, double track)
+static void script_set(text_t *t, const geometry_t *g)
 {
-	text_add(t, "@+0 set wheel_l %.2f\n@when \"ok set wheel_l\"\n", wheel_l);
-	text_add(t, "@+0 set wheel_r %.2f\n@when \"ok set wheel_r\"\n", wheel_r);
-	text_add(t, "@+0 set track %.2f\n@when \"ok set track\"\n", track);
+	text_add(t, "@+0 set wheel_l %.2f\n@when \"ok set wheel_l\"\n", g->wheel_l);
+	text_add(t, "@+0 set wheel_r %.2f\n@when \"ok set wheel_r\"\n", g->wheel_r);
+	text_add(t, "@+0 set track %.2f\n@when \"ok set track\"\n", g->track);
+	text_add(t, "@+0 set spin %.2f\n@when \"ok set spin\"\n", g->spin_pct);
+	text_add(t, "@+0 set arc %.2f\n@when \"ok set arc\"\n", g->arc_pct);
 }
 
 /* Drives from the mark the odometry is set to (0, 0, 0) through the corners to the last,
@@ -346,10 +365,6 @@ static void script_path(text_t *t, const double (*corner)[2], int n)
 
 /* ---- the steps ------------------------------------------------------------------------- */
 
-typedef struct {
-	double wheel_l, wheel_r, track; /* mm */
-} geometry_t;
-
 /* 1: motors, wheels lifted; saved. Returns the odometry settings the robot has. */
 static geometry_t step_motors(calib_t *c)
 {
@@ -360,15 +375,17 @@ static geometry_t step_motors(calib_t *c)
 	text_add(
 			&s,
 			"@+0 get wheel_l\n@when \"ok get wheel_l\"\n@+0 get wheel_r\n@when \"ok get wheel_r\"\n"
-			"@+0 get track\n@when \"ok get track\"\n");
+			"@+0 get track\n@when \"ok get track\"\n@+0 get spin\n@when \"ok get spin\"\n"
+			"@+0 get arc\n@when \"ok get arc\"\n");
 	run_t r = run_robotsim(c, "motors", &s, c->eeprom, 1, 30.0);
 	expect_done(c, &r, "calibrate failed", "calibrate motors");
 	const char *line = find_line(&r, "calibrated ", NULL);
 	printf("motors (wheels lifted): %.*s\n", (int)strcspn(line, "\n"), line);
 	geometry_t g = { got_setting(c, &r, "wheel_l"), got_setting(c, &r, "wheel_r"),
-		             got_setting(c, &r, "track") };
-	printf("odometry settings: wheel_l %.2f wheel_r %.2f track %.2f mm\n", g.wheel_l, g.wheel_r,
-	       g.track);
+		             got_setting(c, &r, "track"), got_setting(c, &r, "spin"),
+		             got_setting(c, &r, "arc") };
+	printf("odometry settings: wheel_l %.2f wheel_r %.2f track %.2f mm, spin %.2f %%, arc %.2f %%\n",
+	       g.wheel_l, g.wheel_r, g.track, g.spin_pct, g.arc_pct);
 	free(s.s);
 	free(r.log.s);
 	return g;
@@ -378,7 +395,7 @@ static geometry_t step_motors(calib_t *c)
 static double step_distance(calib_t *c, const geometry_t *g)
 {
 	text_t s = script_begin();
-	script_set(&s, g->wheel_l, g->wheel_r, g->track);
+	script_set(&s, g);
 	script_rest(&s);
 	const double goal[1][2] = { { c->straight_cm, 0.0 } };
 	for (int k = 0; k < c->runs; k++)
@@ -422,7 +439,7 @@ static void step_squares(calib_t *c, const geometry_t *g, const char *name, squa
 	const double ccw[4][2] = { { l, 0 }, { l, l }, { 0, l }, { 0, 0 } };
 	const double cw[4][2] = { { l, 0 }, { l, -l }, { 0, -l }, { 0, 0 } };
 	text_t s = script_begin();
-	script_set(&s, g->wheel_l, g->wheel_r, g->track);
+	script_set(&s, g);
 	script_rest(&s);
 	for (int k = 0; k < 2 * c->runs; k++)
 		script_path(&s, k < c->runs ? ccw : cw, 4);
@@ -464,11 +481,72 @@ static void print_squares(const calib_t *c, const char *title, const geometry_t 
 	printf("  E_max %.2f cm\n", q->emax);
 }
 
-/* 4: the settings into FILE. */
+/* 4: n turns of a kind each way with geometry g set (not saved): how much farther the robot
+ * turned than its odometry says, % of the odometry's turn. */
+typedef enum { TURN_SPIN, TURN_ARC } turn_kind_t;
+
+static double step_turns(calib_t *c, const geometry_t *g, turn_kind_t kind, const char *name)
+{
+	const char *what = kind == TURN_SPIN ? "spins" : "arcs";
+	text_t s = script_begin();
+	script_set(&s, g);
+	script_rest(&s);
+	for (int k = 0; k < 2 * c->runs; k++) {
+		int side = k % 2 ? -1 : 1;
+		if (kind == TURN_SPIN)
+			text_add(&s, "@+0 pose 0 0 0\n@+0 goal -%d %d %d\n@+0 go\n@+%.2f stop\n", SPIN_GOAL_CM,
+			         side, GOAL_TOL_CM, c->spin_s);
+		else
+			text_add(&s, "@+0 pose 0 0 0\n@+0 goal %d %d %d\n@+0 go\n@when ev=reached\n",
+			         ARC_GOAL_CM, side * ARC_GOAL_CM, GOAL_TOL_CM);
+		script_rest(&s);
+	}
+	copy_eeprom(c->eeprom, c->work_eeprom);
+	double each_s = kind == TURN_SPIN ? c->spin_s : 2.0 * ARC_GOAL_CM / LEG_SPEED_CM_S;
+	double limit = 2 * c->runs * (each_s + 2 * REST_S) + 10.0;
+	run_t r = run_robotsim(c, name, &s, c->work_eeprom, 0, limit);
+	expect_done(c, &r, NULL, what);
+	rest_t p[2 * RUNS_MAX + 1];
+	if (rests(c, &r, p, 2 * RUNS_MAX + 1) != 2 * c->runs + 1)
+		fail("step %d: %d %s asked, other status answers in %s", c->step, 2 * c->runs, what,
+		     r.log_path);
+	double odo_sum = 0.0, extra_sum = 0.0;
+	printf("%s: %d each way, true / odometry deg:", what, c->runs);
+	for (int k = 0; k < 2 * c->runs; k++) {
+		double odo = p[k + 1].odo.heading_deg;
+		double truth = remainder(p[k + 1].truth.heading_deg - p[k].truth.heading_deg, 360.0);
+		if (fabs(odo) < 20.0 || fabs(truth - odo) > 20.0)
+			fail("step %d: %s %d turned %.1f deg by odometry and %.1f in truth: check the "
+			     "encoders' wiring and the track (%s)",
+			     c->step, what, k + 1, odo, truth, r.log_path);
+		printf(" %.1f/%.1f", truth, odo);
+		odo_sum += fabs(odo);
+		extra_sum += odo > 0 ? truth - odo : odo - truth;
+	}
+	double pct = 100.0 * extra_sum / odo_sum;
+	printf(": %+.2f %%\n", pct);
+	free(s.s);
+	free(r.log.s);
+	return pct;
+}
+
+/* The correction a measurement asks for, on top of the one set: (1 + set)(1 + measured) - 1,
+ * as the link keeps it (2 decimals); fails beyond the setting's 5 %. */
+static double corrected_pct(double set_pct, double measured_pct, const char *name)
+{
+	double pct = 100.0 * ((1.0 + set_pct / 100.0) * (1.0 + measured_pct / 100.0) - 1.0);
+	if (fabs(pct) > 5.0)
+		fail("%s: the robot turns %.2f %% farther than its odometry says, beyond the setting's "
+		     "5 %%: check the track and the wheel settings",
+		     name, pct);
+	return round(pct * 100.0) / 100.0;
+}
+
+/* 5: the settings into FILE. */
 static void step_save(calib_t *c, const geometry_t *g)
 {
 	text_t s = script_begin();
-	script_set(&s, g->wheel_l, g->wheel_r, g->track);
+	script_set(&s, g);
 	text_add(&s, "@+0 save\n@when saved\n");
 	run_t r = run_robotsim(c, "save", &s, c->eeprom, 0, 20.0);
 	expect_done(c, &r, "save failed", "save");
@@ -513,10 +591,13 @@ static int usage(const char *msg)
 	        "  --eeprom FILE     the robot's EEPROM (robotsim --eeprom), calibrated and saved\n"
 	        "  --profile P       real (default), harsh or ideal\n"
 	        "  --robot-seed N    the simulated robot (default 1)\n"
-	        "  --runs N          runs of each kind: straight, ccw and cw squares (default 5, 1..%d)\n"
+	        "  --runs N          runs of each kind: straight, squares, spins and arcs each way\n"
+	        "                    (default 5, 1..%d)\n"
 	        "  --rounds N        most corrections of the square (default 3, 1..%d)\n"
 	        "  --side CM         the square's side (default 100, 50..300)\n"
 	        "  --straight CM     the distance run (default 200, 50..500)\n"
+	        "  --spin-s S        each spin's time (default 1.0, 0.3..2.0; under 2 s the turn\n"
+	        "                    toward a goal behind stays a turn in place)\n"
 	        "  --logs DIR        scripts and logs of each run (default: FILE's name + -logs)\n"
 	        "  --robotsim PATH   (default: robotsim beside this tool)\n"
 	        "  --firmware ELF    (default: robotsim's)\n"
@@ -554,6 +635,7 @@ static int parse_options(calib_t *c, int argc, char **argv)
 	c->rounds = 3;
 	c->side_cm = 100.0;
 	c->straight_cm = 200.0;
+	c->spin_s = 1.0;
 	for (int i = 1; i < argc; i++) {
 		const char *arg = argv[i], *value = i + 1 < argc ? argv[i + 1] : NULL;
 		if (strcmp(arg, "--robot-info") == 0) {
@@ -582,6 +664,8 @@ static int parse_options(calib_t *c, int argc, char **argv)
 			;
 		else if (strcmp(arg, "--straight") == 0 &&
 		         parse_cm(value, 50.0, 500.0, &c->straight_cm) == 0)
+			;
+		else if (strcmp(arg, "--spin-s") == 0 && parse_cm(value, 0.3, 2.0, &c->spin_s) == 0)
 			;
 		else if (strcmp(arg, "--logs") == 0)
 			c->logs = value;
@@ -687,18 +771,31 @@ int main(int argc, char **argv)
 	printf("UMBmark, a %.0f cm square, %d runs each way:\n", c.side_cm, c.runs);
 	print_squares(&c, "before", &g, &first);
 	int corrections = correct_squares(&c, &g, &first, &last);
+	double spin_before = step_turns(&c, &g, TURN_SPIN, "spins");
+	double arc_before = step_turns(&c, &g, TURN_ARC, "arcs");
+	g.spin_pct = corrected_pct(g.spin_pct, spin_before, "spins");
+	g.arc_pct = corrected_pct(g.arc_pct, arc_before, "arcs");
+	double spin_after = step_turns(&c, &g, TURN_SPIN, "spins-set");
+	double arc_after = step_turns(&c, &g, TURN_ARC, "arcs-set");
+	step_squares(&c, &g, "square-turns", &last);
+	print_squares(&c, "with spin and arc set", &g, &last);
 	step_save(&c, &g);
 	unlink(c.work_eeprom);
-	printf("saved: set wheel_l %.2f, set wheel_r %.2f, set track %.2f\n", g.wheel_l, g.wheel_r,
-	       g.track);
+	printf("saved: set wheel_l %.2f, set wheel_r %.2f, set track %.2f, set spin %.2f, set arc %.2f\n",
+	       g.wheel_l, g.wheel_r, g.track, g.spin_pct, g.arc_pct);
+	printf("spins: %+.2f %% before, %+.2f %% after; arcs: %+.2f %% before, %+.2f %% after\n",
+	       spin_before, spin_after, arc_before, arc_after);
 	printf("E_max %.2f cm before, %.2f cm after: %.1f times smaller (UMBmark reports at least 10)\n",
 	       first.emax, last.emax, first.emax / last.emax);
 	if (c.robot_info)
 		print_truth(&c);
 	printf("calib_robot_seed=%s\ncalib_profile=%s\ncalib_distance_scale=%.5f\ncalib_corrections=%d\n"
 	       "calib_emax_before_cm=%.2f\ncalib_emax_after_cm=%.2f\ncalib_shrink=%.1f\n"
-	       "calib_wheel_l_mm=%.2f\ncalib_wheel_r_mm=%.2f\ncalib_track_mm=%.2f\n",
+	       "calib_wheel_l_mm=%.2f\ncalib_wheel_r_mm=%.2f\ncalib_track_mm=%.2f\n"
+	       "calib_spin_pct=%.2f\ncalib_spin_before_pct=%.2f\ncalib_spin_after_pct=%.2f\n"
+	       "calib_arc_pct=%.2f\ncalib_arc_before_pct=%.2f\ncalib_arc_after_pct=%.2f\n",
 	       c.robot_seed, c.profile, scale, corrections, first.emax, last.emax,
-	       first.emax / last.emax, g.wheel_l, g.wheel_r, g.track);
+	       first.emax / last.emax, g.wheel_l, g.wheel_r, g.track, g.spin_pct, spin_before,
+	       spin_after, g.arc_pct, arc_before, arc_after);
 	return 0;
 }

@@ -128,7 +128,9 @@ uint32_t motor_cal_um_per_count_q8(uint16_t wheel_10um, uint16_t counts)
 int8_t motor_cal_check(const motor_cal_t *c)
 {
 	if (c->track_10um < MOTOR_CAL_TRACK_MIN || c->track_10um > MOTOR_CAL_TRACK_MAX ||
-	    c->counts_per_rev < MOTOR_CAL_COUNTS_MIN || c->counts_per_rev > MOTOR_CAL_COUNTS_MAX)
+	    c->counts_per_rev < MOTOR_CAL_COUNTS_MIN || c->counts_per_rev > MOTOR_CAL_COUNTS_MAX ||
+	    c->spin_q15 > MOTOR_CAL_TURN_MAX_Q15 || c->spin_q15 < -MOTOR_CAL_TURN_MAX_Q15 ||
+	    c->arc_q15 > MOTOR_CAL_TURN_MAX_Q15 || c->arc_q15 < -MOTOR_CAL_TURN_MAX_Q15)
 		return MOTOR_CAL_ERR_RANGE;
 	for (uint8_t i = 0; i < MOTOR_SIDES; i++) {
 		uint16_t ff_min = motor_cal_ff_q11(MOTOR_CAL_FF_MAX_MM_S);

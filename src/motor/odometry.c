@@ -5,6 +5,8 @@
  * its own calibration (motor_cal, motor.h: the wheels' diameters may differ):
  *   2 ds  = dl x um_per_count_l + dr x um_per_count_r     -> ds in um x 512, |.| < 2^25
  *   dh    = dr x bam_per_count_r - dl x bam_per_count_l   -> binary angle, |.| < 2^31
+ *   dh   += dh x spin_q15 while the wheels turn opposite ways, dh x arc_q15 while both turn
+ *           the same way (a curve; a pivot on one still wheel takes neither)
  *   mid   = h + dh / 2                                     (exact: the constant is even)
  *   x    += ds cos(mid), y += ds sin(mid)                  (Q15, fx_mul_q15)
  *   h    += dh                                             (modulo 2^32: the heading wraps)
@@ -31,8 +33,11 @@
 	 ((int64_t)MOTOR_PI_NUM * MOTOR_CAL_TRACK_MIN * 10))
 _Static_assert(ODOMETRY_BAM_PER_COUNT % 2 == 0,
                "ODOMETRY_BAM_PER_COUNT must be even (its half is used for the midpoint)");
-_Static_assert(BAM_PER_COUNT_MAX * 2 * ODOMETRY_SUBSTEP_COUNTS < (1LL << 31),
-               "one sub-step's heading change can overflow: lower ODOMETRY_SUBSTEP_COUNTS");
+_Static_assert(BAM_PER_COUNT_MAX * 2 * ODOMETRY_SUBSTEP_COUNTS * (32768 + MOTOR_CAL_TURN_MAX_Q15) /
+                               32768 <
+                       (1LL << 31),
+               "one sub-step's heading change (a spin's correction included) can overflow: lower "
+               "ODOMETRY_SUBSTEP_COUNTS");
 
 void odometry_init(odometry_t *o)
 {
@@ -89,6 +94,14 @@ static void substep(odometry_t *o, int16_t dl, int16_t dr)
 	/* |dl|, |dr| <= ODOMETRY_SUBSTEP_COUNTS: |dh| < 2^31 (asserted above); even (both
 	 * factors are), so its half is exact. */
 	int32_t dh = dr * c->bam_per_count[MOTOR_RIGHT] - dl * c->bam_per_count[MOTOR_LEFT];
+	/* The turn's own slip: a spin's (wheels opposite), a curve's (both one way); kept even. */
+	int16_t turn_q15 = 0;
+	if ((dl < 0 && dr > 0) || (dl > 0 && dr < 0))
+		turn_q15 = c->spin_q15;
+	else if (dl != 0 && dr != 0)
+		turn_q15 = c->arc_q15;
+	if (turn_q15)
+		dh += fx_mul_q15(dh, turn_q15) & ~(int32_t)1;
 	uint32_t half = (uint32_t)(dh >> 1);
 	if (ds != 0) {
 		int32_t mid = bam_to_cdeg(o->heading + half);

@@ -33,6 +33,7 @@ enum {
 	K_INT,  /* a whole number, shown as it is (a fraction is refused) */
 	K_DC,   /* 0.1 degC, shown degC with 1 decimal */
 	K_10UM, /* 0.01 mm, shown mm with 2 decimals */
+	K_Q15,  /* x 32768 (signed), shown % with 2 decimals */
 	K_DUTY, /* duty of 1024, shown % with 2 decimals */
 	K_10MV, /* an ADC code of 10 mV, shown mV */
 	K_Q7    /* x 128, shown with 2 decimals */
@@ -65,7 +66,8 @@ static const FLASH char n_vmax[] = "vmax", n_vmin[] = "vmin", n_radius[] = "radi
 						n_ff_l[] = "ff_l", n_ff_r[] = "ff_r", n_bearing0[] = "bearing0",
 						n_bearing1[] = "bearing1", n_bearing2[] = "bearing2",
 						n_bearing3[] = "bearing3", n_bearing4[] = "bearing4",
-						n_ir0_v80[] = "ir0_v80", n_ir0_gain[] = "ir0_gain";
+						n_ir0_v80[] = "ir0_v80", n_ir0_gain[] = "ir0_gain", n_spin[] = "spin",
+						n_arc[] = "arc";
 #if IR_COUNT > 1
 static const FLASH char n_ir1_v80[] = "ir1_v80", n_ir1_gain[] = "ir1_gain";
 #endif
@@ -125,6 +127,8 @@ static const FLASH setting_t table[SETTINGS_COUNT] = {
 	[SET_IR0_V80 + 4] = IR_V80(n_ir2_v80, 2),
 	[SET_IR0_GAIN + 4] = IR_GAIN(n_ir2_gain, 2),
 #endif
+	[SET_SPIN] = MOT(n_spin, spin_q15, K_Q15, -MOTOR_CAL_TURN_MAX_Q15, MOTOR_CAL_TURN_MAX_Q15),
+	[SET_ARC] = MOT(n_arc, arc_q15, K_Q15, -MOTOR_CAL_TURN_MAX_Q15, MOTOR_CAL_TURN_MAX_Q15),
 #if SETTINGS_TEST_NEWER
 	[SET_STALE] = NAV(n_stale, stale_ms, K_INT, 100, 10000),          /* ms */
 	[SET_GOAL_SLOW] = NAV(n_goal_slow, goal_slow_mm, K_MM, 10, 3000), /* 1..300 cm */
@@ -141,7 +145,9 @@ static int32_t live_get(const settings_t *s, const FLASH setting_t *e)
 	switch (e->where) {
 	case W_NAV:
 		return *(const uint16_t *)(const void *)((const uint8_t *)&s->nav->params + e->at);
-	case W_MOTOR:
+	case W_MOTOR: /* uint16_t, or int16_t for a signed setting */
+		if (e->min < 0)
+			return *(const int16_t *)(const void *)((const uint8_t *)&motor_cal + e->at);
 		return *(const uint16_t *)(const void *)((const uint8_t *)&motor_cal + e->at);
 	case W_FF:
 		return motor_cal_full_mm_s(motor_cal.ff_q11[e->at]);
@@ -295,6 +301,9 @@ void settings_put_value(link_text_t *t, const settings_t *s, uint8_t id)
 	case K_10UM:
 		link_text_fixed(t, v, 2);
 		break;
+	case K_Q15:
+		link_text_fixed(t, round_div(v * 10000, 32768), 2);
+		break;
 	case K_DUTY:
 		link_text_fixed(t, round_div(v * 10000, 1024), 2);
 		break;
@@ -336,6 +345,11 @@ static settings_err_t from_milli(uint8_t kind, int32_t m, int32_t *out)
 		break;
 	case K_Q7:
 		*out = round_div(m * 16, 125); /* x 128 / 1000 */
+		break;
+	case K_Q15: /* % -> x 32768: x 32768 / 100000 = x 1024 / 3125, in 32 bits to 1000 % */
+		if (m > 1000000L || m < -1000000L)
+			return SETTINGS_ERR_RANGE;
+		*out = round_div(m * 1024, 3125);
 		break;
 	default: /* K_INT */
 		if (m % 1000)

@@ -130,6 +130,70 @@ TEST(test_odometry_spin_in_place)
 	CHECK(pos_err(&m) <= 0.5);
 }
 
+/* Total heading change of a wheel motion given as counts per 10 ms update (binary angle
+ * summed without wrap, in degrees). */
+static double turned_deg(int16_t dl, int16_t dr, int updates)
+{
+	odometry_t o;
+	odometry_init(&o);
+	double sum = 0.0;
+	for (int k = 0; k < updates; k++) {
+		uint32_t before = o.heading;
+		odometry_update(&o, dl, dr);
+		sum += (int32_t)(o.heading - before) * (360.0 / 4294967296.0);
+	}
+	return sum;
+}
+
+TEST(test_odometry_turn_corrections_by_the_kind_of_motion)
+{
+	/* `spin 0.44` and `arc -0.50`: x 32768 / 100 */
+	const int16_t spin_q15 = 144, arc_q15 = -164;
+	static const int16_t moves[][2] = { { -7, 7 },  { 7, -7 }, { -2, 9 }, { 5, 9 },
+		                                { -9, -4 }, { 0, 9 },  { 9, 0 },  { 6, 6 } };
+	for (size_t i = 0; i < sizeof moves / sizeof moves[0]; i++) {
+		int16_t dl = moves[i][0], dr = moves[i][1];
+		motor_cal_default(&motor_cal);
+		double plain = turned_deg(dl, dr, 500);
+		motor_cal.spin_q15 = spin_q15;
+		motor_cal.arc_q15 = arc_q15;
+		CHECK_EQ(motor_cal_check(&motor_cal), MOTOR_CAL_OK);
+		motor_cal_update(&motor_cal);
+		double corrected = turned_deg(dl, dr, 500);
+		int opposite = (dl < 0 && dr > 0) || (dl > 0 && dr < 0), pivot = dl == 0 || dr == 0;
+		double want = pivot ? plain : plain * (1.0 + (opposite ? spin_q15 : arc_q15) / 32768.0);
+		printf("  counts (%d, %d) x 500: %.3f deg, corrected %.3f deg\n", dl, dr, plain, corrected);
+		/* within a binary-angle unit a step of the exact product */
+		CHECK_NEAR(corrected, want, fabs(plain) * 2e-5 + 1e-6);
+		if (pivot)
+			CHECK(corrected == plain);
+	}
+	/* The extremes of both settings on the largest sub-step: no overflow, the sign kept. */
+	for (int s = -MOTOR_CAL_TURN_MAX_Q15; s <= MOTOR_CAL_TURN_MAX_Q15;
+	     s += 2 * MOTOR_CAL_TURN_MAX_Q15) {
+		motor_cal_default(&motor_cal);
+		motor_cal.track_10um = MOTOR_CAL_TRACK_MIN;
+		motor_cal.wheel_10um[MOTOR_LEFT] = motor_cal.wheel_10um[MOTOR_RIGHT] = 22900;
+		motor_cal.counts_per_rev = 360;
+		motor_cal.spin_q15 = motor_cal.arc_q15 = (int16_t)s;
+		CHECK_EQ(motor_cal_check(&motor_cal), MOTOR_CAL_OK);
+		motor_cal_update(&motor_cal);
+		double per_count = (double)motor_cal.bam_per_count[MOTOR_LEFT] * (360.0 / 4294967296.0);
+		double got = turned_deg(-ODOMETRY_SUBSTEP_COUNTS, ODOMETRY_SUBSTEP_COUNTS, 1);
+		CHECK_NEAR(got, 2 * ODOMETRY_SUBSTEP_COUNTS * per_count * (1.0 + s / 32768.0), 1e-3);
+		CHECK(turned_deg(ODOMETRY_SUBSTEP_COUNTS, -ODOMETRY_SUBSTEP_COUNTS, 1) < 0);
+		got = turned_deg(1, ODOMETRY_SUBSTEP_COUNTS, 1);
+		CHECK_NEAR(got, (ODOMETRY_SUBSTEP_COUNTS - 1) * per_count * (1.0 + s / 32768.0), 1e-3);
+	}
+	motor_cal_default(&motor_cal);
+	motor_cal.spin_q15 = MOTOR_CAL_TURN_MAX_Q15 + 1;
+	CHECK_EQ(motor_cal_check(&motor_cal), MOTOR_CAL_ERR_RANGE);
+	motor_cal_default(&motor_cal);
+	motor_cal.arc_q15 = -MOTOR_CAL_TURN_MAX_Q15 - 1;
+	CHECK_EQ(motor_cal_check(&motor_cal), MOTOR_CAL_ERR_RANGE);
+	motor_cal_default(&motor_cal);
+}
+
 TEST(test_odometry_arcs)
 {
 	/* Quarter circle of radius 500 mm, a full circle of radius 200, an S-curve. */

@@ -8,6 +8,7 @@
  * The EEPROM is an array; settings_save_next() gives the bytes the AVR driver would write.
  */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "motor.h"
@@ -541,6 +542,53 @@ TEST(test_settings_ranges_satisfy_the_modules)
 			}
 		}
 	}
+}
+
+TEST(test_settings_turn_corrections_are_signed_and_survive_the_record)
+{
+	fresh();
+	CHECK_EQ(motor_cal.spin_q15, 0);
+	CHECK_EQ(motor_cal.arc_q15, 0);
+	uint8_t eff;
+	char buf[32];
+	link_text_t t;
+	/* % with 2 decimals, stored x 32768; negative values too. */
+	CHECK_EQ(settings_set_milli(&settings, SET_SPIN, -440, &eff), SETTINGS_OK);
+	CHECK_EQ(motor_cal.spin_q15, -144); /* -0.0044 x 32768 = -144.2 */
+	link_text_init(&t, buf, sizeof buf);
+	settings_put_value(&t, &settings, SET_SPIN);
+	CHECK(strcmp(buf, "-0.44") == 0);
+	CHECK_EQ(settings_set_milli(&settings, SET_ARC, 500, &eff), SETTINGS_OK);
+	CHECK_EQ(motor_cal.arc_q15, 164);
+	/* Every value of the link's step shows as it was set. */
+	for (int32_t m = -5000; m <= 5000; m += 10) {
+		CHECK_EQ(settings_set_milli(&settings, SET_ARC, m, &eff), SETTINGS_OK);
+		link_text_init(&t, buf, sizeof buf);
+		settings_put_value(&t, &settings, SET_ARC);
+		char want[16];
+		snprintf(want, sizeof want, "%s%ld.%02ld", m < 0 ? "-" : "", labs(m) / 1000,
+		         (labs(m) % 1000) / 10);
+		CHECK_MSG(strcmp(buf, want) == 0, "set arc %ld milli-%%: shown %s", (long)m, buf);
+	}
+	/* The range: -5.00 .. 5.00 %, and no overflow far beyond. */
+	CHECK_EQ(settings_set_milli(&settings, SET_SPIN, 5010, &eff), SETTINGS_ERR_RANGE);
+	CHECK_EQ(settings_set_milli(&settings, SET_SPIN, -5010, &eff), SETTINGS_ERR_RANGE);
+	CHECK_EQ(settings_set_milli(&settings, SET_SPIN, 10000000, &eff), SETTINGS_ERR_RANGE);
+	CHECK_EQ(settings_set_milli(&settings, SET_ARC, -10000000, &eff), SETTINGS_ERR_RANGE);
+	CHECK_EQ(motor_cal.spin_q15, -144);
+	/* Through the record and back, the sign kept. */
+	CHECK_EQ(settings_set_milli(&settings, SET_SPIN, -1230, &eff), SETTINGS_OK);
+	CHECK_EQ(settings_set_milli(&settings, SET_ARC, -480, &eff), SETTINGS_OK);
+	save_all();
+	CHECK_EQ(reboot(), SETTINGS_BOOT_EEPROM);
+	CHECK_EQ(motor_cal.spin_q15, -403);
+	CHECK_EQ(motor_cal.arc_q15, -157);
+	link_text_init(&t, buf, sizeof buf);
+	settings_put_value(&t, &settings, SET_SPIN);
+	CHECK(strcmp(buf, "-1.23") == 0);
+	CHECK_EQ(settings_defaults(&settings, &eff), SETTINGS_OK);
+	CHECK_EQ(motor_cal.spin_q15, 0);
+	CHECK_EQ(motor_cal.arc_q15, 0);
 }
 
 TEST(test_settings_infrared_calibration)

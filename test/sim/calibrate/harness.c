@@ -16,7 +16,11 @@
  *    at any rate; the firmware's turns start and stop, which slips more);
  *  - UMBmark's E_max, measured here anew (one square each way, robot out of the box
  *    against the calibrated one), shrinks at least ten times: Borenstein and Feng report
- *    "at least one order of magnitude" on their robots.
+ *    "at least one order of magnitude" on their robots;
+ *  - turns, measured anew (four 1 s spins in place and four 45° driven arcs each way): with
+ *    the calibrated `spin` and `arc` the odometry's turn is within 0.2 % of the true one
+ *    (a count is 0.22° of heading, the spins' stop and the arcs' end vary by some tenths),
+ *    and at least twice closer than with the same settings and the correction 0.
  *
  *   test_calibrate BUILD/avr/robot.elf     (robotsim and the images are found beside it)
  */
@@ -141,6 +145,51 @@ static double emax_of(int seed, const char *eeprom, const char *name)
 	return umb_emax(cw, ccw);
 }
 
+#define TURNS 8 /* of each kind, half each way */
+
+/* TURNS turns of a kind, alternating the way: spins (a goal behind, `stop` after 1 s) or arcs (a goal
+ * 50 cm ahead and to the side), with `set NAME 0` first when zero is set. How much farther
+ * the robot truly turned than its odometry says, % of the odometry's turn; NAN when the
+ * runs did not come to their end. */
+static double turn_error_pct(int seed, const char *eeprom, const char *name, int arcs, int zero)
+{
+	char script[4096];
+	size_t n = (size_t)snprintf(script, sizeof script, "stop\n");
+	if (zero)
+		n += (size_t)snprintf(script + n, sizeof script - n, "@+0 set %s 0\n@when \"ok set\"\n",
+		                      arcs ? "arc" : "spin");
+	n += (size_t)snprintf(script + n, sizeof script - n, "@+1 status\n@when \"ok status\"\n");
+	for (int k = 0; k < TURNS; k++) {
+		int side = k % 2 ? -1 : 1;
+		if (arcs)
+			n += (size_t)snprintf(script + n, sizeof script - n,
+			                      "@+0 pose 0 0 0\n@+0 goal 50 %d 1\n@+0 go\n@when ev=reached\n",
+			                      50 * side);
+		else
+			n += (size_t)snprintf(script + n, sizeof script - n,
+			                      "@+0 pose 0 0 0\n@+0 goal -100 %d 1\n@+0 go\n@+1 stop\n", side);
+		n += (size_t)snprintf(script + n, sizeof script - n, "@+1 status\n@when \"ok status\"\n");
+	}
+	const char *log = run_script(seed, eeprom, name, script, 150.0);
+	double odo_sum = 0.0, extra = 0.0;
+	umb_pose_t o0, t0;
+	if (rest(log, 0, &o0, &t0) != 0)
+		return NAN;
+	for (int k = 1; k <= TURNS; k++) {
+		umb_pose_t o, t;
+		if (rest(log, k, &o, &t) != 0)
+			return NAN;
+		double truth = remainder(t.heading_deg - t0.heading_deg, 360.0);
+		odo_sum += fabs(o.heading_deg);
+		extra += o.heading_deg > 0 ? truth - o.heading_deg : o.heading_deg - truth;
+		t0 = t;
+	}
+	double pct = 100.0 * extra / odo_sum;
+	printf("  robot %d, %s: %.0f deg turned by odometry, truly %+.2f %% more\n", seed, name,
+	       odo_sum, pct);
+	return pct;
+}
+
 static void check_robot(int seed)
 {
 	/* BUILD/avr/robot.elf -> BUILD/calib/; robotsim sends the floor's far goal and go
@@ -193,6 +242,22 @@ static void check_robot(int seed)
 	          "robot %d: mean %.3f, true %.3f", seed, mean, mean_true);
 	CHECK_MSG(track >= TRUE_TRACK_MM && track <= 1.05 * TRUE_TRACK_MM, "robot %d: track %.2f", seed,
 	          track);
+
+	/* Spins and arcs anew: the calibrated image, then the same with the correction 0. */
+	for (int arcs = 0; arcs <= 1; arcs++) {
+		const char *what = arcs ? "arcs" : "spins";
+		char name[64];
+		copy_image(image, copy);
+		snprintf(name, sizeof name, "%s-calibrated", what);
+		double set = turn_error_pct(seed, copy, name, arcs, 0);
+		copy_image(image, copy);
+		snprintf(name, sizeof name, "%s-correction-0", what);
+		double off = turn_error_pct(seed, copy, name, arcs, 1);
+		CHECK_MSG(fabs(set) <= 0.2, "robot %d: %s %+.2f %% off calibrated", seed, what, set);
+		CHECK_MSG(fabs(off) >= 2.0 * fabs(set),
+		          "robot %d: %s %+.2f %% off uncorrected, %+.2f %% corrected", seed, what, off,
+		          set);
+	}
 }
 
 TEST(test_calibrate_robot_1_moves_to_its_geometry_and_squares_close)
