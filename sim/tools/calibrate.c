@@ -68,8 +68,11 @@
 #define EMAX_FLOOR_CM  0.5
 /* A spin's goal: this far behind the mark, 1 cm to the side that picks the direction. */
 #define SPIN_GOAL_CM   100
-/* An arc's goal: this far ahead and to the side (45°: an arc, not a turn in place first). */
-#define ARC_GOAL_CM    50
+/* An arc: the turn rate held to the boundary following's (`set wmax`, in the measurement's
+ * copy only), a goal 45° off the heading: a steady curve of about 25 cm radius into the
+ * leg, as the navigation drives round obstacles. */
+#define ARC_WMAX_DEG_S 60
+#define ARC_GOAL_CM    80
 
 typedef struct {
 	const char *robotsim, *firmware, *eeprom, *logs, *profile, *robot_seed;
@@ -490,6 +493,8 @@ static double step_turns(calib_t *c, const geometry_t *g, turn_kind_t kind, cons
 	const char *what = kind == TURN_SPIN ? "spins" : "arcs";
 	text_t s = script_begin();
 	script_set(&s, g);
+	if (kind == TURN_ARC)
+		text_add(&s, "@+0 set wmax %d\n@when \"ok set wmax\"\n", ARC_WMAX_DEG_S);
 	script_rest(&s);
 	for (int k = 0; k < 2 * c->runs; k++) {
 		int side = k % 2 ? -1 : 1;
