@@ -219,12 +219,17 @@ run_movers() { # NAME ELF PROFILE [ROBOTSIM OPTIONS...]
 	suffix=""
 	[ "$profile" = real ] || suffix="_$profile"
 	runs="$out/runs/level9_$name$suffix.txt"
+	# In real robot 1 calibrated, as every other real figure (a copy of the image a run).
+	eeprom=""
+	[ "$profile" != real ] || eeprom="$calibrated"
 	for f in "$out"/worlds9/*.world; do
 		echo "$f"
 	done | xargs -P "$jobs" -I{} sh -c '
-		w={}; seed=$(basename "$w" .world | sed "s/.*_s//")
-		line=$("$0" --firmware "$1" --profile "$3" $4 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
-		echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$profile" "$opts" >"$runs"
+		w={}; seed=$(basename "$w" .world | sed "s/.*_s//"); ee=""
+		if [ -n "$5" ]; then ee="$6/$(basename "$w" .world)-$7.eep"; cp "$5" "$ee"; ee="--eeprom $ee"; fi
+		line=$("$0" --firmware "$1" --profile "$3" $ee $4 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
+		echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$profile" "$opts" \
+		"$eeprom" "$out/eeprom" "level9_$name" >"$runs"
 	summarise "level9_$name" "$suffix" "$runs" hits
 }
 : >"$out/level9.txt"
