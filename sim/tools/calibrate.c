@@ -19,8 +19,8 @@
  *    measurement's own spread, 0.5 cm).
  * 4. Turns: n spins each way (`pose 0 0 0`, a goal behind, `go`, `stop` after --spin-s
  *    seconds: a turn from rest to the turn rate and back to rest, as the navigation makes
- *    them) and n arcs each way (a goal 50 cm ahead and 50 cm to the side, reached on a
- *    driven curve); the true turn over the odometry's gives `spin` and `arc`, the shares by
+ *    them) and n arcs each way (`wmax` held to the boundary following's 60°/s, a goal 80 cm
+ *    ahead and 80 cm to the side, reached on a steady curve); the true turn over the odometry's gives `spin` and `arc`, the shares by
  *    which the robot turns farther than the wheels' counts say (the track fitted on squares
  *    holds neither a spin's start and stop nor a curve's scrub). Measured again with them
  *    set, and the squares once more, so that the figures reported are those of what is
@@ -621,7 +621,8 @@ static int parse_int(const char *v, int lo, int hi, int *out)
 	return 0;
 }
 
-static int parse_cm(const char *v, double lo, double hi, double *out)
+/* A number in lo..hi (a length in cm, a time in s) into *out: 0, or -1 for anything else. */
+static int parse_real(const char *v, double lo, double hi, double *out)
 {
 	char *end;
 	double x = strtod(v, &end);
@@ -665,12 +666,12 @@ static int parse_options(calib_t *c, int argc, char **argv)
 			;
 		else if (strcmp(arg, "--rounds") == 0 && parse_int(value, 1, ROUNDS_MAX, &c->rounds) == 0)
 			;
-		else if (strcmp(arg, "--side") == 0 && parse_cm(value, 50.0, 300.0, &c->side_cm) == 0)
+		else if (strcmp(arg, "--side") == 0 && parse_real(value, 50.0, 300.0, &c->side_cm) == 0)
 			;
 		else if (strcmp(arg, "--straight") == 0 &&
-		         parse_cm(value, 50.0, 500.0, &c->straight_cm) == 0)
+		         parse_real(value, 50.0, 500.0, &c->straight_cm) == 0)
 			;
-		else if (strcmp(arg, "--spin-s") == 0 && parse_cm(value, 0.3, 2.0, &c->spin_s) == 0)
+		else if (strcmp(arg, "--spin-s") == 0 && parse_real(value, 0.3, 2.0, &c->spin_s) == 0)
 			;
 		else if (strcmp(arg, "--logs") == 0)
 			c->logs = value;
