@@ -14,23 +14,26 @@
  *    through the same fuzzy engine (fuzzy_boundary_system: lateral and front clearance in,
  *    a turn out). d_min keeps falling with the goal distance d. It leaves (DistBug's range
  *    rule) where d - F <= d_min - SUP_STEP_MM, F being the free range the sonars see
- *    toward the goal (the collision point's d, or the search radius or the goal when there
- *    is none) while a working sensor looks along that line.
+ *    toward the goal (the nearest of the collision point's d and the returns of the cones
+ *    the line crosses, or the search radius or the goal when there is none) while a
+ *    working sensor looks along that line.
  *  - LOOK: the sonars see ±75° only; at the points that matter most (where the goal is
  *    square to the boundary) it is out of view. Where d is near its minimum and the goal
  *    has passed behind the open side, the robot turns in place to face the goal, reads a
  *    fresh scan and leaves or follows on (WedgeBug's answer to a limited field of view).
  *  - A leave that does not bring d_min down by SUP_STEP_MM before the next hit does not
  *    count: that hit resumes the same boundary, same side, same H.
- *  - UNREACHABLE: the boundary followed since H has wound a full turn round the wall side
- *    (the heading, summed since H, has turned by 360° ± SUP_WIND_SLACK_DEG
- *    counter-clockwise round a wall on the left, clockwise round one on the right: the
- *    wall is an obstacle that closes on itself) and the robot is
- *    back within SUP_LOOP_MM + half its farthest distance from H (odometry drift)
- *    of H, after having been more than twice SUP_LOOP_MM away: the boundary closed on
- *    itself without a leave point, so the goal is enclosed (or the robot is). The
- *    navigation stops and reports it. The turn count comes from the heading, whose drift
- *    is about 1 % of the angle turned; the position's is far larger (docs/design.md).
+ *  - UNREACHABLE: the path since H has gone round the goal (the goal's bearing, summed
+ *    since H, has turned by at least SUP_WIND_MIN_DEG, counter-clockwise with the wall on
+ *    the left, clockwise with it on the right: the goal lies on the wall's side, inside
+ *    the loop) and the robot is back within SUP_LOOP_MM + half its farthest distance
+ *    from H (odometry drift) of H, after having been more than twice SUP_LOOP_MM away:
+ *    the boundary closed on itself round the goal with no leave point that paid, so the
+ *    goal is enclosed. The navigation stops and reports it. The heading's turning would
+ *    not do: any closed path turns a full turn, round the goal or not (out of a V by its
+ *    mouth and in again), and a turn in place adds a turn without going anywhere; the
+ *    bearing's turning changes only by going round the goal. A robot enclosed with the
+ *    goal outside goes round it zero times: it is not reported.
  *
  * Portable, fixed point, no heap, no recursion; one step is a few comparisons, two table
  * sines per wall-side sensor and at most one fuzzy inference. State: 12 bytes.
@@ -62,13 +65,14 @@
 #define SUP_APPROACH_MM 300
 #endif
 /* Loop closure: back within this (mm, plus half the farthest distance from H, for
- * the odometry's drift) of the hit point, having been twice as far, with the heading
- * turned by a full turn give or take SUP_WIND_SLACK_DEG. */
+ * the odometry's drift) of the hit point, having been twice as far, with the goal's
+ * bearing turned by at least SUP_WIND_MIN_DEG (a full turn less what the gap left at H
+ * subtends at the goal). */
 #ifndef SUP_LOOP_MM
 #define SUP_LOOP_MM 300
 #endif
-#ifndef SUP_WIND_SLACK_DEG
-#define SUP_WIND_SLACK_DEG 90
+#ifndef SUP_WIND_MIN_DEG
+#define SUP_WIND_MIN_DEG 270
 #endif
 /* A look ends when the heading is within this (cdeg) of the goal and a full scan has
  * been read since (SUP_LOOK_SETTLE_MS); one not aligned within SUP_LOOK_MAX_MS gives up. */
@@ -90,7 +94,7 @@ typedef struct {
 	/* mode (2 bits), wall side, left H, leave pending, look aligned, progress since the leave
 	 * (supervisor.c) */
 	uint8_t flags;
-	int8_t heading; /* the last step's heading, 1/256 turn (for wind) */
+	int8_t bearing; /* the last step's goal bearing, 1/256 turn (for wind) */
 	/* GOAL: when d_min last fell; LOOK: when the look began or aligned (32 ms units, ms clock >>
 	 * 5, low 8 bits); FOLLOW: the goal distance at the last look (128 mm units) */
 	uint8_t mark;
@@ -98,7 +102,7 @@ typedef struct {
 	int16_t hit_x, hit_y; /* H in the odometry frame, 8 mm units (a shift, no division) */
 	/* closest goal distance so far (DistBug's d_min), 8 mm units; 0xFFFF: none yet */
 	uint16_t dmin;
-	int16_t wind; /* the heading's turning since H, 1/256 turn */
+	int16_t wind; /* the goal bearing's turning since H, 1/256 turn, saturated at ±4 turns */
 } sup_t;
 
 /* What one step sees, in the navigation's units (nav.h). */
@@ -175,8 +179,10 @@ int8_t sup_wall_side(const sup_t *s);
 void sup_boundary_inputs(const sup_view_t *v, int8_t wall, uint16_t *lateral_mm,
                          uint16_t *front_mm);
 
-/* DistBug's range rule: the free range F toward the goal when a working sensor looks along
- * the line to it (within its cone of the goal's bearing), else 0 (unknown is never free). */
+/* DistBug's range rule: the free range F toward the goal, less SUP_APPROACH_MM where
+ * something limits it (the collision point, or the return of a sensor whose cone the line
+ * crosses), when a working sensor looks along the line to it, else 0 (unknown is never
+ * free). */
 uint16_t sup_free_mm(const sup_view_t *v);
 
 #endif

@@ -3,8 +3,9 @@
  *
  * Positions and distances are kept in 8 mm units (a shift of the navigation's mm, where a
  * division would cost hundreds of cycles on the AVR): int16 reaches ±262 m, uint16 524 m.
- * Angles in cdeg; the turning since the hit point in 1/256 turn, summed as differences of
- * the quantised heading, so that the sum telescopes and quantisation never accumulates.
+ * Angles in cdeg; the goal bearing's turning since the hit point in 1/256 turn, summed as
+ * differences of the quantised bearing, so that the sum telescopes and quantisation never
+ * accumulates.
  * Times in 32 ms units, 8 bits: every span the supervisor times is below 8 s.
  */
 #include "supervisor.h"
@@ -48,8 +49,8 @@ static uint8_t look_level(uint16_t d_u8mm)
 	uint16_t l = d_u8mm >> 4;
 	return (uint8_t)(l > LOOK_NONE - 1u ? LOOK_NONE - 1u : l);
 }
-#define WIND_FULL  256
-#define WIND_SLACK ((int16_t)(SUP_WIND_SLACK_DEG * 256 / 360))
+#define WIND_MIN ((int16_t)(SUP_WIND_MIN_DEG * 256L / 360))
+#define WIND_CAP (4 * 256) /* four turns: far beyond any verdict, far below int16's range */
 _Static_assert(SUP_HIT_MS < 8000 && SUP_LOOK_MAX_MS < 8000 && SUP_LOOK_SETTLE_MS < 8000,
                "times are kept in 8 bits of 32 ms");
 
@@ -72,7 +73,7 @@ static void set_mode(sup_t *s, uint8_t mode)
 void sup_reset(sup_t *s)
 {
 	s->flags = SUP_GOAL;
-	s->heading = 0;
+	s->bearing = 0;
 	s->mark = 0;
 	s->far = 0;
 	s->hit_x = s->hit_y = 0;
@@ -152,18 +153,26 @@ uint16_t sup_free_mm(const sup_view_t *v)
 {
 	int16_t rel = fx_wrap_cdeg((int32_t)v->beta_cdeg - v->heading_cdeg);
 	uint8_t seen = 0;
+	uint32_t open = v->goal_mm < v->radius_mm ? v->goal_mm : v->radius_mm;
+	uint32_t f = v->has_p && v->p_mm < open ? v->p_mm : open;
 	for (uint8_t i = 0, bit = 1; i < 5; i++, bit = (uint8_t)(bit << 1)) {
 		int16_t off = (int16_t)(rel - v->bearing_deg[i] * 100);
-		if (!(v->blind & bit) && abs16(off) <= CONE_CDEG)
-			seen = 1;
+		if ((v->blind & bit) || abs16(off) > CONE_CDEG)
+			continue;
+		seen = 1;
+		/* A return is the nearest thing anywhere in its cone, and the line to the goal
+		 * crosses the cone: the thing may lie on the line, as near as the return. */
+		uint16_t r = v->range_cm[i];
+		if (r <= ROBOT_SONAR_MAX_CM && R_BODY + (uint32_t)r * 10u < f)
+			f = R_BODY + (uint32_t)r * 10u;
 	}
 	if (!seen)
 		return 0;
 	/* The robot stops short of what it sees (stopping distance, following distance): the
 	 * progress a return promises is what is left of F after that. */
-	if (v->has_p)
-		return v->p_mm > SUP_APPROACH_MM ? (uint16_t)(v->p_mm - SUP_APPROACH_MM) : 0;
-	return (uint16_t)(v->goal_mm < v->radius_mm ? v->goal_mm : v->radius_mm);
+	if (v->has_p || f < open)
+		return f > SUP_APPROACH_MM ? (uint16_t)(f - SUP_APPROACH_MM) : 0;
+	return (uint16_t)f;
 }
 
 /* DistBug's range rule: d - F <= d_min - Step, with F seen now. */
@@ -182,9 +191,9 @@ static void leave(sup_t *s, const sup_view_t *v)
 	s->mark = TICKS(v->now_ms);
 }
 
-/* A heading in 1/256 turn: cdeg · 256 / 36000 as a multiply and a shift (466 = 2^16 · 256 /
+/* An angle in 1/256 turn: cdeg · 256 / 36000 as a multiply and a shift (466 = 2^16 · 256 /
  * 36000, rounded); only its consistency matters, not its rounding. */
-static int8_t heading_256(int16_t cdeg)
+static int8_t angle_256(int16_t cdeg)
 {
 	return (int8_t)(((int32_t)cdeg * 466) >> 16);
 }
@@ -215,11 +224,12 @@ static void seek(sup_t *s, const sup_view_t *v, uint16_t d)
 	s->mark = LOOK_NONE;
 }
 
-/* Back near H after having been away, the heading turned by a full turn: the boundary
- * closed on itself. "Near": SUP_LOOP_MM plus half the farthest distance from H, which
- * covers a position drift of 15 % of a round loop's length (its length is about π times
- * that distance; the uncalibrated robot drifts about 10 %, docs/design.md). Distances in 8 mm units; |dx|, |dy| are
- * capped at 2^14 first so that the squares fit. */
+/* Back near H after having been away, the goal's bearing turned by (about) a full turn: the
+ * path since H went round the goal, and no leave on the way paid. "Near": SUP_LOOP_MM plus
+ * half the farthest distance from H, which covers a position drift of 15 % of a round
+ * loop's length (its length is about π times that distance; the uncalibrated robot drifts
+ * about 10 %, docs/design.md). Distances in 8 mm units; |dx|, |dy| are capped at 2^14 first
+ * so that the squares fit. */
 static uint8_t loop_closed(sup_t *s, const sup_view_t *v)
 {
 	int32_t dx = (int32_t)(v->x_mm >> 3) - s->hit_x, dy = (int32_t)(v->y_mm >> 3) - s->hit_y;
@@ -243,10 +253,10 @@ static uint8_t loop_closed(sup_t *s, const sup_view_t *v)
 	/* far·64 mm / 2 = far·4 in 8 mm units */
 	if (r > LOOP_U + 4u * s->far)
 		return 0;
-	/* Round an obstacle kept on the left the heading turns counter-clockwise: +1 turn for a
-	 * wall on the left, -1 for one on the right. */
+	/* Round a goal kept on the left (inside an obstacle on the left) its bearing turns
+	 * counter-clockwise: +1 turn for a wall on the left, -1 for one on the right. */
 	int16_t w = sup_wall_side(s) > 0 ? s->wind : (int16_t)-s->wind;
-	return w >= WIND_FULL - WIND_SLACK && w <= WIND_FULL + WIND_SLACK;
+	return w >= WIND_MIN;
 }
 
 static void follow(sup_t *s, const sup_view_t *v, uint16_t d, sup_scratch_t *w, sup_cmd_t *cmd)
@@ -333,11 +343,18 @@ void sup_step(sup_t *s, const sup_view_t *v, const fuzzy_engine_t *paper, sup_sc
 void sup_decide(sup_t *s, const sup_view_t *v, sup_scratch_t *w, sup_cmd_t *cmd)
 {
 	uint16_t d = sat_u8mm(v->goal_mm);
-	int8_t h = heading_256(v->heading_cdeg);
-	/* The path's turning since H, excursions after a leave that did not pay included: they
-	 * are part of the way round (a new H starts it again). */
-	s->wind = (int16_t)(s->wind + (int8_t)(h - s->heading));
-	s->heading = h;
+	int8_t b = angle_256(v->beta_cdeg);
+	/* The goal bearing's turning since H, excursions after a leave that did not pay
+	 * included: they are part of the way round (a new H starts it again). A step moves the
+	 * robot a centimetre or two, far from the goal while it follows: a step's change is
+	 * well within half a turn. */
+	int16_t wind = (int16_t)(s->wind + (int8_t)(b - s->bearing));
+	if (wind > WIND_CAP)
+		wind = WIND_CAP;
+	else if (wind < -WIND_CAP)
+		wind = -WIND_CAP;
+	s->wind = wind;
+	s->bearing = b;
 	cmd->mode = SUP_GOAL;
 	cmd->hold = 0;
 	cmd->heading_cdeg = v->heading_cdeg;

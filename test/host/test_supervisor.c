@@ -191,6 +191,12 @@ TEST(test_supervisor_range_rule_leaves_only_for_progress)
 	at(0, 500, fx_atan2_cdeg(-500, 3000), 3000, 0, t += 20);
 	CHECK_EQ(sup_mode(&sup), SUP_GOAL);
 	CHECK_EQ(cmd.mode, SUP_GOAL);
+	/* A return in the cone that the line crosses may lie on the line: F ends there, less
+	 * the approach (the return 40 cm off the rim: 500 - 300 mm). */
+	ranges[2] = 40;
+	view.heading_cdeg = view.beta_cdeg;
+	CHECK_EQ(sup_free_mm(&view), 200);
+	ranges[2] = NAV_RANGE_NONE;
 	/* Unknown is never free: with the sensors that look along the line blind, F = 0. */
 	view.blind = 0x1F;
 	CHECK_EQ(sup_free_mm(&view), 0);
@@ -286,6 +292,36 @@ TEST(test_supervisor_no_false_closure)
 	for (int k2 = 50; k2 >= 0; k2--)
 		at(k2 * 40, 300, 18000, 0, 3000, t += 100);
 	CHECK(sup_mode(&sup) != SUP_UNREACHABLE);
+}
+
+/* A loop back to H that does not go round the goal proves nothing, however the heading
+ * turned: the robot followed the inside of a V out by its mouth, drove back in toward the
+ * goal beyond the V's apex and reached H again. The heading turned a full turn (any closed
+ * path does); the goal's bearing did not. Modelled as a circle with the wall on the left,
+ * counter-clockwise (as the proof's), with the goal outside it. */
+TEST(test_supervisor_a_loop_not_round_the_goal_proves_nothing)
+{
+	uint16_t t = hit_at(-900, 0, -9000, 0, -3000, FUZZY_SIDE_R);
+	CHECK_EQ(sup_wall_side(&sup), 1);
+	ranges[2] = 20;
+	view.p_mm = 150;
+	int k = circle(0, 0, 900, 1, 18000, 400, &t, 0, -3000);
+	CHECK_EQ(k, 400); /* twice round */
+	CHECK(sup_mode(&sup) == SUP_FOLLOW || sup_mode(&sup) == SUP_LOOK);
+	/* The same circle with the goal inside it, off its centre: proved, even with a turn
+	 * in place on the way (the heading turns once more; the goal's bearing does not). */
+	t = hit_at(-900, 0, -9000, 300, -400, FUZZY_SIDE_R);
+	ranges[2] = NAV_RANGE_NONE;
+	ranges[4] = 15;
+	view.p_mm = 150;
+	k = circle(0, 0, 900, 1, 18000, 45, &t, 300, -400); /* a quarter round */
+	CHECK_EQ(k, 45);
+	for (int a = 0; a <= 36000; a += 500)
+		at(0, -900, (int16_t)fx_wrap_cdeg(-a), 300, -400, t += 40);
+	CHECK(sup_mode(&sup) != SUP_UNREACHABLE);
+	k = circle(0, 0, 900, 1, 27000, 200, &t, 300, -400);
+	CHECK_EQ(sup_mode(&sup), SUP_UNREACHABLE);
+	CHECK_MSG(k > 85 && k < 145, "closed after %d of 135 steps", k);
 }
 
 TEST(test_supervisor_looks_when_the_goal_passes_out_of_view)
