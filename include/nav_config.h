@@ -86,6 +86,16 @@
 #define NAV_PATH_MARGIN_MM 20
 #endif
 
+/* Near returns, the swept path takes from a wider cone: an HC-SR04 hears a small post
+ * within about ±20-25° of its axis at 20-50 cm (±15° at a metre, docs/simulator.md), so a
+ * return this near may come from up to NAV_NEAR_CONE_HALF_DEG off the axis. With the
+ * nominal ±15° cone everywhere a robot following a wall a few cm off grazed a point of it
+ * outside those 15°. */
+#ifndef NAV_NEAR_CONE_MM
+#define NAV_NEAR_CONE_MM 400
+#endif
+#define NAV_NEAR_CONE_HALF_DEG 22
+
 /* Goal approach: the speed falls from NAV_V_MAX_MM_S at this distance beyond the goal
  * tolerance to NAV_V_MIN_MM_S at the tolerance, so that the robot does not overshoot. */
 #ifndef NAV_GOAL_SLOW_MM

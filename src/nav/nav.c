@@ -50,6 +50,13 @@ _Static_assert(sizeof default_bearing_deg == ROBOT_SONAR_COUNT,
 #else
 #error "nav.c: give COS_HALF and SIN_HALF for this ROBOT_SONAR_CONE_HALF_DEG (fx_cos_q15, fx_sin_q15)"
 #endif
+/* The same for the near returns' wider cone (nav_config.h, NAV_NEAR_CONE_MM). */
+#if NAV_NEAR_CONE_HALF_DEG == 22
+#define COS_NEAR 30382
+#define SIN_NEAR 12275
+#else
+#error "nav.c: give COS_NEAR and SIN_NEAR for this NAV_NEAR_CONE_HALF_DEG (fx_cos_q15, fx_sin_q15)"
+#endif
 #define ALL_SENSORS   ((uint8_t)((1u << ROBOT_SONAR_COUNT) - 1u))
 #define CENTRE_SENSOR (ROBOT_SONAR_COUNT / 2)
 #define R_BODY        ((int16_t)ROBOT_BODY_RADIUS_MM)
@@ -344,7 +351,7 @@ static NOINLINE uint16_t path_clear_mm(const nav_t *n, nav_work_t *w, const nav_
 	uint8_t found = 0;
 	int16_t look = (int16_t)(look_mm > 0x7FFF ? 0x7FFF : look_mm);
 	int32_t far2 = fx_mul16(look, look) + fx_mul16(hw, hw);
-	int16_t rb = mq(R_BODY, COS_HALF);
+	int16_t rb = mq(R_BODY, COS_NEAR); /* the wider cone's: never skips more */
 	for (uint8_t i = 0, bit = 1; i < ROBOT_SONAR_COUNT; i++, bit = (uint8_t)(bit << 1)) {
 		int16_t r = range_mm(s->range_cm[i]);
 		if ((faulty & bit) || r == 0)
@@ -354,14 +361,16 @@ static NOINLINE uint16_t path_clear_mm(const nav_t *n, nav_work_t *w, const nav_
 			continue;
 		const nav_sensor_t *k = &n->sensor[i];
 		arc_t *a = &w->arc;
+		uint8_t wide = r < NAV_NEAR_CONE_MM;
+		int16_t sin_half = wide ? SIN_NEAR : SIN_HALF;
 		a->r = r;
-		a->cos_half = COS_HALF;
+		a->cos_half = wide ? COS_NEAR : COS_HALF;
 		a->c = k->ax;
 		a->s = k->ay;
-		arc_cone_y(a, SIN_HALF);
+		arc_cone_y(a, sin_half);
 		if (arc_outside(a, hw))
 			continue;
-		arc_cone_x(a, SIN_HALF);
+		arc_cone_x(a, sin_half);
 		for (uint8_t j = 0; j < 2; j++) {
 			if (a->y[j] <= hw && a->y[j] >= -hw && a->x[j] >= 0 && a->x[j] < best) {
 				best = a->x[j];

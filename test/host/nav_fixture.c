@@ -51,9 +51,11 @@ double navref_wrap_deg(double a)
 
 static const int bearings[ROBOT_SONAR_COUNT] = ROBOT_SONAR_BEARINGS_DEG;
 
-/* cos and sin of the cone offsets -15.00°..15.00° in 0.01° steps, computed once. */
-#define STEPS 3001
-static double phi_cos[STEPS], phi_sin[STEPS];
+/* cos and sin of the cone offsets -15.00°..15.00° in 0.01° steps, computed once; and of the
+ * near returns' wider cone (nav_config.h, NAV_NEAR_CONE_MM), -22.00°..22.00°. */
+#define STEPS      3001
+#define NEAR_STEPS (200 * NAV_NEAR_CONE_HALF_DEG + 1)
+static double phi_cos[STEPS], phi_sin[STEPS], near_cos[NEAR_STEPS], near_sin[NEAR_STEPS];
 
 static void phi_table(void)
 {
@@ -63,6 +65,11 @@ static void phi_table(void)
 		double phi = (k - 1500) / 100.0 * PI / 180.0;
 		phi_cos[k] = cos(phi);
 		phi_sin[k] = sin(phi);
+	}
+	for (int k = 0; k < NEAR_STEPS; k++) {
+		double phi = (k - 100 * NAV_NEAR_CONE_HALF_DEG) / 100.0 * PI / 180.0;
+		near_cos[k] = cos(phi);
+		near_sin[k] = sin(phi);
 	}
 }
 
@@ -186,9 +193,15 @@ double navref_path_mm(const nav_params_t *p, const uint16_t range_cm[ROBOT_SONAR
 		if ((faulty >> i) & 1 || r == 0)
 			continue;
 		ref_arc_t a = ref_arc(i, 0.0, r);
-		for (int k = 0; k < STEPS; k++) {
+		int wide = r < NAV_NEAR_CONE_MM; /* the firmware's wider cone for near returns */
+		for (int k = 0; k < (wide ? NEAR_STEPS : STEPS); k++) {
 			double x, y;
-			arc_pt(&a, k, &x, &y);
+			if (wide) {
+				x = a.sx + a.rc * near_cos[k] - a.rs * near_sin[k];
+				y = a.sy + a.rs * near_cos[k] + a.rc * near_sin[k];
+			} else {
+				arc_pt(&a, k, &x, &y);
+			}
 			if (x >= 0 && fabs(y) <= hw && (best < 0 || x < best))
 				best = x;
 		}

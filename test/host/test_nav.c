@@ -486,4 +486,7 @@ TEST(test_nav_cone_constants)
 	/* nav.c keeps the cone's cos and sin as constants: they must be fixmath's values. */
 	CHECK_EQ(fx_cos_q15(ROBOT_SONAR_CONE_HALF_DEG * 100), 31651);
 	CHECK_EQ(fx_sin_q15(ROBOT_SONAR_CONE_HALF_DEG * 100), 8481);
+	/* and the near returns' wider cone's */
+	CHECK_EQ(fx_cos_q15(NAV_NEAR_CONE_HALF_DEG * 100), 30382);
+	CHECK_EQ(fx_sin_q15(NAV_NEAR_CONE_HALF_DEG * 100), 12275);
 }

@@ -65,14 +65,17 @@ TEST(test_nav_speed_falls_with_obstacle_distance)
 {
 	navfx_t f;
 	navfx_init(&f);
-	/* P at the corridor's edge (sensor 3, 37 cm: d = 467 mm), clear of the swept path. */
+	/* P at the corridor's edge (sensor 3, 37 cm: d = 467 mm). The return is nearer than
+	 * NAV_NEAR_CONE_MM: its wider cone reaches into the swept path (at 450 mm), and the
+	 * speed follows the nearer of the two. */
 	f.sonar.range_cm[3] = 37;
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.has_p, 1);
-	CHECK_EQ(f.out.path_mm, NAV_PATH_CLEAR);
+	CHECK_MSG(f.out.path_mm > 400 && f.out.path_mm < f.out.d_mm, "path %u, d %u",
+	          f.out.path_mm, f.out.d_mm);
 	CHECK(f.out.why & NAV_WHY_SLOW_OBST);
 	double err = (f.out.heading_cmd_cdeg - f.pose.heading_cdeg) / 100.0;
-	CHECK_NEAR(f.out.v_mm_s, ramp(f.out.d_mm, NAV_STOP_MM, NAV_SLOW_MM) * cos(err * M_PI / 180),
+	CHECK_NEAR(f.out.v_mm_s, ramp(f.out.path_mm, NAV_STOP_MM, NAV_SLOW_MM) * cos(err * M_PI / 180),
 	           1.5);
 
 	/* An obstacle on the line coming nearer: v never rises, and stops inside the
