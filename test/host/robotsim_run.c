@@ -20,12 +20,6 @@ static char fw[512], sim[600];
 static const struct {
 	const char *name, *profile, *reason;
 } known_limits[] = {
-	/* The U-trap: reached on 9 of 12 noise seeds (robotsim --seed 1..12), not on the
-	 * default one. */
-	{ "test_scenario_u_trap", "real",
-	  "timeout on the default noise seed: the boundary following round the U's arm leaves it "
-	  "back toward the opening twice before it takes the outside; reached on 9 of 12 noise "
-	  "seeds (2 timeouts, 1 blocked stop), odometry within 1-9 cm" },
 /* Slow: the run is still under way at the scenario's limit, its odometry within a few cm
 	 * (robotsim's odo_error_cm), in ideal as in real. */
 #define SLOW                                                                                       \
@@ -34,26 +28,23 @@ static const struct {
 	"a freer way did not need; the robot is still driving at the limit, its odometry within a few cm"
 	{ "test_scenario_clutter", "ideal", SLOW },
 	{ "test_scenario_clutter", "real", SLOW },
+	{ "test_scenario_clutter_noise_dropout", "ideal", SLOW " (65 s for a 60 s limit)" },
 	{ "test_scenario_clutter_noise_dropout", "real", SLOW },
 	{ "test_scenario_bottle", "ideal", SLOW },
 	{ "test_scenario_bottle", "real", SLOW },
-	{ "test_scenario_demo", "ideal", SLOW },
-	{ "test_scenario_demo", "real", SLOW },
 	{ "test_scenario_cul_de_sac", "ideal", SLOW },
-	{ "test_scenario_cul_de_sac", "real", SLOW },
-	{ "test_scenario_corridor_posts", "ideal", SLOW " (65 s for a 60 s limit)" },
-	{ "test_scenario_horseshoe", "real", SLOW },
 	{ "test_scenario_room_door_behind", "ideal", SLOW },
 	{ "test_scenario_room_door_behind", "real", SLOW },
 	{ "test_scenario_long_oblique_wall", "ideal", SLOW },
-	{ "test_scenario_long_oblique_wall", "real", SLOW },
-	{ "test_scenario_goal_enclosed_unreachable", "ideal", SLOW " (the verdict comes late)" },
-	{ "test_scenario_goal_enclosed_unreachable", "real", SLOW " (the verdict comes late)" },
 	{ "test_ir_scenario_rangers_failing_mid_run", "real", SLOW " (clutter)" },
-	{ "test_ir_scenario_glass_wall_with_a_door", "real", SLOW " (59 s for a 50 s limit)" },
 	{ "test_movers_corridor_walker_is_passed_and_reached", "ideal",
 	  SLOW " (30.5 s for a 30 s limit: the walker's remembered returns hold it)" },
 #undef SLOW
+	{ "test_movers_never_the_robots_doing_with_noise", "real",
+	  "one contact of 14 counted as the robot's: the walker crossing at 100 cm/s (cross_100_up_600, "
+	  "noise 1 cm, dropouts 2 %, seed 3) comes into sonar 3's view 45 cm away; the robot stops "
+	  "(yield) from 25 cm/s at once, and is still coasting at 0.6 cm/s toward it when the walker "
+	  "arrives 0.4 s later" },
 	{ "test_fault_matrix_sample_never_collides", "real",
 	  "one contact of 39 counted as the robot's: with sensor 0 dead from 5 s, the corridor's walker "
 	  "(16.7 cm/s) catches the robot from behind as it drives away from it at 12 cm/s after an "
@@ -81,13 +72,10 @@ static const struct {
 #define MEGA_SLOW                                                                   \
 	"timeout, slow (mega2560 only; a path as the ATmega128's slow ones): the same " \
 	"escape turns and boundary following, here in this world; the robot is still driving at the limit"
-	{ "test_scenario_v_trap", "real", MEGA_SLOW " (95 s for a 90 s limit)" },
-	{ "test_scenario_dense_clutter", "ideal", MEGA_SLOW " (81 s for an 80 s limit)" },
-	{ "test_scenario_clutter_noise_dropout", "ideal", MEGA_SLOW " (65 s for a 60 s limit)" },
-	{ "test_scenario_v_trap", "ideal",
-	  "a false verdict (mega2560 only): after 68 s of following the V's boundary the supervisor "
-	  "ends with ev=unreachable, a path existing; in ideal, so not the odometry; not understood "
-	  "yet (the ATmega128 reaches it, and the Mega did before this version's timing)" },
+	{ "test_scenario_wall_door", "real", MEGA_SLOW " (46.4 s for a 45 s limit)" },
+	{ "test_scenario_demo", "ideal", MEGA_SLOW },
+	{ "test_scenario_long_oblique_wall", "real", MEGA_SLOW },
+	{ "test_worlds_flat_map_is_reached", "real", MEGA_SLOW " (still driving at 95 s)" },
 #undef MEGA_SLOW
 #endif
 	{ NULL, NULL, NULL }

@@ -71,8 +71,8 @@ TEST(test_nav_speed_falls_with_obstacle_distance)
 	f.sonar.range_cm[3] = 37;
 	navfx_step(&f, 50);
 	CHECK_EQ(f.out.has_p, 1);
-	CHECK_MSG(f.out.path_mm > 400 && f.out.path_mm < f.out.d_mm, "path %u, d %u",
-	          f.out.path_mm, f.out.d_mm);
+	CHECK_MSG(f.out.path_mm > 400 && f.out.path_mm < f.out.d_mm, "path %u, d %u", f.out.path_mm,
+	          f.out.d_mm);
 	CHECK(f.out.why & NAV_WHY_SLOW_OBST);
 	double err = (f.out.heading_cmd_cdeg - f.pose.heading_cdeg) / 100.0;
 	CHECK_NEAR(f.out.v_mm_s, ramp(f.out.path_mm, NAV_STOP_MM, NAV_SLOW_MM) * cos(err * M_PI / 180),

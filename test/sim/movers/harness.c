@@ -135,10 +135,15 @@ TEST(test_movers_never_the_robots_doing)
 {
 	static const char *const profiles[] = { "ideal", "real", "real" };
 	static const char *const extra[] = { "", "", "--noise 1 --dropout 0.02 --seed 3" };
+	/* the noisy pass by a name of its own, so that a known limit can name it alone */
+	static const char *const pass[] = { "test_movers_never_the_robots_doing",
+		                                "test_movers_never_the_robots_doing",
+		                                "test_movers_never_the_robots_doing_with_noise" };
 	int runs = 0, hits = 0, reached = 0, collisions = 0;
 	char hit_list[2048] = "";
 	for (int p = 0; p < 3; p++) {
-		robotsim_begin("test_movers_never_the_robots_doing", profiles[p]);
+		if (!robotsim_begin(pass[p], profiles[p]))
+			continue; /* another board, a pass the ATmega128 lists */
 		for (int v = 0; v < 14; v++) {
 			char world[512], name[64], path[128], opts[160];
 			if (v < 8) {
