@@ -45,11 +45,6 @@ static const struct {
 	  "noise 1 cm, dropouts 2 %, seed 3) comes into sonar 3's view 45 cm away; the robot stops "
 	  "(yield) from 25 cm/s at once, and is still coasting at 0.6 cm/s toward it when the walker "
 	  "arrives 0.4 s later" },
-	{ "test_fault_matrix_sample_never_collides", "real",
-	  "one contact of 39 counted as the robot's: with sensor 0 dead from 5 s, the corridor's walker "
-	  "(16.7 cm/s) catches the robot from behind as it drives away from it at 12 cm/s after an "
-	  "escape turn near the goal, and the 0.5 cm/s of its motion toward the point of contact "
-	  "counts as moving toward it (corridor_mover)" },
 	{ "test_fault_matrix_sample_never_collides", "harsh",
 	  "one contact of 39 counted as the robot's: with sensor 4 stuck, the crossing walker (42-80 "
 	  "cm/s) meets the robot side-on as it drives at the faults' 12 cm/s cap (person_crossing; "
@@ -75,6 +70,10 @@ static const struct {
 	{ "test_scenario_wall_door", "real", MEGA_SLOW " (46.4 s for a 45 s limit)" },
 	{ "test_scenario_demo", "ideal", MEGA_SLOW },
 	{ "test_scenario_long_oblique_wall", "real", MEGA_SLOW },
+	{ "test_fault_matrix_sample_never_collides", "real",
+	  "one contact of 39 counted as the robot's (mega2560 only): with sensor 4 stuck, the "
+	  "crossing walker, coming at 34 cm/s, meets the robot at 35.6 s while 0.5 cm/s of its "
+	  "motion is toward the walker (person_crossing)" },
 	{ "test_worlds_flat_map_is_reached", "real", MEGA_SLOW " (still driving at 95 s)" },
 #undef MEGA_SLOW
 #endif
