@@ -86,14 +86,13 @@ echo "$cells" | awk -F'|' -v pool="$worlds" -v n="$per_cell" '
 	BEGIN { m = split(pool, w, " ") }
 	{ for (j = 0; j < n; j++) printf "%s|%s|%s\n", $1, $2, w[((NR - 1) * n + j) % m + 1] }'  | xargs -P "$jobs" -I{} sh -c '
 	job="{}"; name=${job%%|*}; rest=${job#*|}; opts=${rest%%|*}; w=${rest#*|}
-	seed=$(basename "$w" .world | sed -n "s/.*_s\([0-9][0-9]*\)\$/\1/p"); [ -n "$seed" ] || seed=1
-	ee=""
-	if [ -n "$4" ]; then ee="$5/$name-$(basename "$w" .world).eep"; cp "$4" "$ee"; ee="--eeprom $ee"; fi
-	line=$(nice "$0" --firmware "$1" --profile "$2" --seed "$seed" --timeout "$3" $ee $opts "$w" 2>"$5/$name-$(basename "$w" .world).err" | tail -n 1)
-	case "$line" in *result=*) ;; *) line="no summary: $(tail -n 1 "$5/$name-$(basename "$w" .world).err")" ;; esac
-	rm -f "$5/$name-$(basename "$w" .world).err"
-	[ -z "$ee" ] || rm -f "${ee#--eeprom }"
-	echo "$name $(basename "$w" .world) [$opts] $line"' "$robotsim" "$elf" "$profile" "$timeout_s" "$eeprom" \
+	world=$(basename "$w" .world); run="$5/$name-$world"; ee=""
+	seed=$(echo "$world" | sed -n "s/.*_s\([0-9][0-9]*\)\$/\1/p"); [ -n "$seed" ] || seed=1
+	if [ -n "$4" ]; then cp "$4" "$run.eep"; ee="--eeprom $run.eep"; fi
+	line=$(nice "$0" --firmware "$1" --profile "$2" --seed "$seed" --timeout "$3" $ee $opts "$w" 2>"$run.err" | tail -n 1)
+	case "$line" in *result=*) ;; *) line="no summary: $(tail -n 1 "$run.err")" ;; esac
+	rm -f "$run.err" "$run.eep"
+	echo "$name $world [$opts] $line"' "$robotsim" "$elf" "$profile" "$timeout_s" "$eeprom" \
 	"$out/eeprom" >>"$runs"
 
 awk -v p="$profile" '
