@@ -22,8 +22,13 @@
  * slant then seems to come nearer), so ranges are compared only while the robot has not
  * been turning (APPROACH_TURN_QUIET_DEG_S).
  *
- * The robot's own motion is what it was told to do, as bounds that fall more slowly than
- * the wheels can stop: the test errs toward "explained by the robot's own motion". The
+ * The robot's own motion, as bounds that fall more slowly than the wheels can stop (the
+ * test errs toward "explained by the robot's own motion"): its speed as it was told to
+ * drive, its turning as the odometry measured it from step to step. Not the turn it was
+ * told: weaving past an obstacle, the navigation's turn command flips sign from one step
+ * to the next while the wheels follow a fraction of it, and a bound on the commands then
+ * kept the test shut for seconds while the heading barely moved; what sweeps the cones is
+ * the turn made. The
  * readings are the sonar bank's last three of each sensor (its filter window, before the
  * median: the median would hide a steady fall for a scan): each fall between two of them
  * must exceed the robot's own travel in a scan by APPROACH_MIN_CM_S worth of closing, and
@@ -31,7 +36,7 @@
  * APPROACH_RANGE_CM. A lost echo reads as far, a ghost as one short reading between two
  * longer ones: neither is a steady fall.
  *
- * Portable, fixed point, no division, a few dozen operations a step; 6 bytes of state.
+ * Portable, fixed point, no division, a few dozen operations a step; 8 bytes of state.
  * It runs after nav_step() and replaces the navigation's (v, ω) only while it gives way;
  * it leaves a fault stop as it is, and stepping aside stops short of what the swept path
  * sees (out->path_mm).
@@ -55,11 +60,12 @@ enum {
 };
 
 typedef struct {
-	uint8_t v_q2;       /* bound of the robot's forward speed, mm/s / 4 */
-	uint8_t turn_q7;    /* bound of its turn rate, cdeg/s / 128 */
-	uint8_t phase;      /* APPROACH_* */
-	uint8_t steps;      /* control steps left in the phase */
-	int16_t aside_cdeg; /* the heading it steps aside on */
+	uint8_t v_q2;         /* bound of the robot's forward speed, mm/s / 4 */
+	uint8_t turn_q7;      /* bound of its turn rate, cdeg/s / 128 */
+	uint8_t phase;        /* APPROACH_* */
+	uint8_t steps;        /* control steps left in the phase */
+	int16_t aside_cdeg;   /* the heading it steps aside on */
+	int16_t heading_cdeg; /* the last step's heading: the turn made since is measured from it */
 } approach_t;
 
 /* What one step looks at (filled from the sonar bank: sonar_recent_cm()). */
@@ -73,13 +79,14 @@ typedef struct {
 	const nav_sonar_t *now; /* the ranges the navigation steps with (the freer side) */
 } approach_input_t;
 
-/* Not waiting, the robot at rest. */
+/* Not waiting, the robot at rest, heading 0 (as the odometry starts). */
 void approach_init(approach_t *a);
 
-/* One control step, after nav_step() has filled *out for a robot whose heading is
- * heading_cdeg: looks for approaching returns among the fresh readings, gives way (steps
- * aside, waits: state NAV_YIELD and its own v and ω in *out) while the robot is driving
- * (running, and not stopped by a fault), and keeps the bounds of what the robot does.
+/* One control step (every 40 ms or more), after nav_step() has filled *out for a robot
+ * whose heading (odometry) is heading_cdeg: looks for approaching returns among the fresh
+ * readings, gives way (steps aside, waits: state NAV_YIELD and its own v and ω in *out)
+ * while the robot is driving (running, and not stopped by a fault), and keeps the bounds of
+ * what the robot does.
  * Returns the sensors whose return approached this step (bit i: sensor i). */
 uint8_t approach_step(approach_t *a, const approach_input_t *in, uint8_t running,
                       int16_t heading_cdeg, nav_output_t *out);

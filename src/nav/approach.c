@@ -20,8 +20,9 @@
 #define TURN_DECAY_Q7 \
 	((uint8_t)((APPROACH_TURN_DECAY_DEG_S * 100 + (1 << TURN_SHIFT) - 1) >> TURN_SHIFT))
 
-#define CENTRE_BIT ((uint8_t)(1u << (ROBOT_SONAR_COUNT / 2)))
-#define ALIGN_CDEG 2000 /* the quarter turn is done within 20 deg */
+#define STEPS_PER_S 25 /* control steps of 40 ms (firmware/main.c checks the period) */
+#define CENTRE_BIT  ((uint8_t)(1u << (ROBOT_SONAR_COUNT / 2)))
+#define ALIGN_CDEG  2000 /* the quarter turn is done within 20 deg */
 
 _Static_assert(TURN_QUIET_Q7 >= 1, "the quiet turn rate must be at least one unit of the bound");
 
@@ -32,6 +33,7 @@ void approach_init(approach_t *a)
 	a->phase = APPROACH_NONE;
 	a->steps = 0;
 	a->aside_cdeg = 0;
+	a->heading_cdeg = 0;
 }
 
 /* A scan's duration, Q16 seconds. */
@@ -170,6 +172,15 @@ static uint8_t give_way(approach_t *a, int16_t heading_cdeg, const nav_output_t 
 uint8_t approach_step(approach_t *a, const approach_input_t *in, uint8_t running,
                       int16_t heading_cdeg, nav_output_t *out)
 {
+	/* The turn rate made since the last step, in the bound before this step's test: the
+	 * fresh readings came in while it turned. A step is 40 ms or longer, so the change
+	 * times 25 is the rate or more; a pose set by the link reads as one fast turn (the
+	 * bound saturates), which only keeps the test shut for a second. */
+	int32_t turned = fx_wrap_cdeg((int32_t)heading_cdeg - a->heading_cdeg);
+	a->heading_cdeg = heading_cdeg;
+	turned = (turned < 0 ? -turned : turned) * STEPS_PER_S;
+	a->turn_q7 = bound(a->turn_q7, (uint16_t)(turned > 32767 ? 32767 : turned), TURN_SHIFT,
+	                   TURN_DECAY_Q7);
 	uint8_t seen = approaching(a, in);
 	if (!running || out->state == NAV_FAULT) {
 		a->phase = APPROACH_NONE;
@@ -193,9 +204,7 @@ uint8_t approach_step(approach_t *a, const approach_input_t *in, uint8_t running
 			out->state = NAV_YIELD;
 		}
 	}
-	/* What the robot does from now, as bounds for the next steps' tests. */
-	int16_t w = out->omega_cdeg_s;
+	/* The speed it is told from now, as the bound for the next steps' tests. */
 	a->v_q2 = bound(a->v_q2, (uint16_t)(out->v_mm_s > 0 ? out->v_mm_s : 0), V_SHIFT, V_DECAY_Q2);
-	a->turn_q7 = bound(a->turn_q7, (uint16_t)(w < 0 ? -(int32_t)w : w), TURN_SHIFT, TURN_DECAY_Q7);
 	return seen;
 }

@@ -36,7 +36,6 @@ static const struct {
 	{ "test_scenario_room_door_behind", "ideal", SLOW },
 	{ "test_scenario_room_door_behind", "real", SLOW },
 	{ "test_scenario_long_oblique_wall", "ideal", SLOW },
-	{ "test_ir_scenario_rangers_failing_mid_run", "real", SLOW " (clutter)" },
 	{ "test_movers_corridor_walker_is_passed_and_reached", "ideal",
 	  SLOW " (30.5 s for a 30 s limit: the walker's remembered returns hold it)" },
 #undef SLOW
@@ -45,12 +44,17 @@ static const struct {
 	  "noise 1 cm, dropouts 2 %, seed 3) comes into sonar 3's view 45 cm away; the robot stops "
 	  "(yield) from 25 cm/s at once, and is still coasting at 0.6 cm/s toward it when the walker "
 	  "arrives 0.4 s later" },
+#define CORRIDOR_WALKER                                                                             \
+	"one contact of 39 counted as the robot's, the same meeting in both profiles: with sensor 0 "   \
+	"dead from 5 s (dead0_mid, corridor_mover), the corridor's walker, on its way back, overtakes " \
+	"the robot at its fault speed cap of 12 cm/s 43 cm before the goal; the robot, its swept path " \
+	"suddenly held, turns away in place (an escape turn, to 158 deg) and drives on that way, "      \
+	"slantwise into the walker's lane, as the walker comes back down the corridor from its end"
+	{ "test_fault_matrix_sample_never_collides", "real",
+	  CORRIDOR_WALKER " (the robot at 1.0 cm/s toward it)" },
 	{ "test_fault_matrix_sample_never_collides", "harsh",
-	  "one contact of 39 counted as the robot's: with sensor 4 stuck, the crossing walker (42-80 "
-	  "cm/s) meets the robot side-on as it drives at the faults' 12 cm/s cap (person_crossing; "
-	  "counted so when any of the robot's motion is toward the point of contact: with another "
-	  "timing the same meeting is a hit_while_stopped); and the corridor's walker runs into the "
-	  "robot waiting with sensor 0 dead mid-run (hit_while_stopped)" },
+	  CORRIDOR_WALKER " (the robot at 6.0 cm/s toward it)" },
+#undef CORRIDOR_WALKER
 	{ NULL, NULL, NULL }
 };
 
@@ -67,14 +71,9 @@ static const struct {
 #define MEGA_SLOW                                                                   \
 	"timeout, slow (mega2560 only; a path as the ATmega128's slow ones): the same " \
 	"escape turns and boundary following, here in this world; the robot is still driving at the limit"
-	{ "test_scenario_wall_door", "real", MEGA_SLOW " (46.4 s for a 45 s limit)" },
-	{ "test_scenario_demo", "ideal", MEGA_SLOW },
-	{ "test_scenario_long_oblique_wall", "real", MEGA_SLOW },
-	{ "test_fault_matrix_sample_never_collides", "real",
-	  "one contact of 39 counted as the robot's (mega2560 only): with sensor 4 stuck, the "
-	  "crossing walker, coming at 34 cm/s, meets the robot at 35.6 s while 0.5 cm/s of its "
-	  "motion is toward the walker (person_crossing)" },
-	{ "test_worlds_flat_map_is_reached", "real", MEGA_SLOW " (still driving at 95 s)" },
+	{ "test_scenario_cul_de_sac", "real", MEGA_SLOW " (95 s for a 90 s limit)" },
+	{ "test_ir_scenario_rangers_failing_mid_run", "real",
+	  MEGA_SLOW " (clutter; still driving at 120 s)" },
 #undef MEGA_SLOW
 #endif
 	{ NULL, NULL, NULL }

@@ -185,6 +185,43 @@ TEST(test_approach_not_while_turning)
 	CHECK_EQ(step(0, 130, 140, 150, 1), 0x01);
 }
 
+/* One step as step() does, but with the heading as the odometry measured it (h), not as
+ * the commands would have turned it. */
+static uint8_t step_heading(int i, uint16_t r0, uint16_t r1, uint16_t r2, int16_t h)
+{
+	heading = h;
+	uint8_t seen = step(i, r0, r1, r2, 1);
+	heading = h;
+	return seen;
+}
+
+TEST(test_approach_the_turn_made_not_the_turn_told)
+{
+	/* Weaving past an obstacle: told +-90 deg/s turn by turn, the wheels follow a fraction
+	 * of it and the heading swings by 0.4 deg a step (10 deg/s): the ranges still compare,
+	 * and a walker 10 cm a scan nearer is seen. */
+	fresh();
+	cruise(0);
+	int16_t h = 0;
+	for (int k = 0; k < 25; k++) {
+		nav_says(0, (k & 1) ? 9000 : -9000);
+		h = (int16_t)((k & 1) ? 40 : 0);
+		step_heading(-1, 0, 0, 0, h);
+	}
+	nav_says(0, -9000);
+	CHECK_EQ(step_heading(2, 130, 140, 150, 0), 0x04);
+	/* Told to stop turning while the heading still turns at 90 deg/s (360 cdeg a step):
+	 * the turn made keeps the test shut. */
+	fresh();
+	cruise(0);
+	h = 0;
+	for (int k = 0; k < 10; k++) {
+		nav_says(0, 0);
+		h = (int16_t)(h + 360);
+		CHECK_EQ(step_heading(k < 5 ? -1 : 2, 130, 140, 150, h), 0);
+	}
+}
+
 TEST(test_approach_speed_bound_outlasts_the_stop)
 {
 	fresh();
