@@ -10,7 +10,8 @@
  *  - GOAL: the paper's controller drives. d_min is the closest distance to the goal so far.
  *    No new d_min (by SUP_PROGRESS_MM) for SUP_HIT_MS: a hit point H (the pose there).
  *  - FOLLOW: the boundary on one side (the wall side, opposite the side σ the fuzzy
- *    controller was passing on: it is chosen, not fixed) is followed by a second rule base
+ *    controller was passing on, unless that side's outer sensor is blind and the other's
+ *    works: it is chosen, not fixed) is followed by a second rule base
  *    through the same fuzzy engine (fuzzy_boundary_system: lateral and front clearance in,
  *    a turn out). d_min keeps falling with the goal distance d. It leaves (DistBug's range
  *    rule) where d - F <= d_min - SUP_STEP_MM, F being the free range the sonars see

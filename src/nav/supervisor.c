@@ -217,8 +217,15 @@ static void seek(sup_t *s, const sup_view_t *v, uint16_t d)
 		s->hit_y = (int16_t)(v->y_mm >> 3);
 		s->wind = 0;
 		s->far = 0;
-		/* σ = L passes with the obstacle on the right: the wall is followed there. */
-		s->flags = (uint8_t)((v->sigma == FUZZY_SIDE_L) ? 0 : F_WALL_L);
+		/* σ = L passes with the obstacle on the right: the wall is followed there; but not
+		 * on the side whose outer sensor is blind while the other's works (unknown is not
+		 * free, and the boundary rule base reads a wall it cannot see as lost and turns
+		 * toward it). */
+		uint8_t wall_left = v->sigma != FUZZY_SIDE_L;
+		uint8_t blind_r = v->blind & 1u, blind_l = v->blind & (1u << (ROBOT_SONAR_COUNT - 1));
+		if (wall_left ? (blind_l && !blind_r) : (blind_r && !blind_l))
+			wall_left = !wall_left;
+		s->flags = wall_left ? F_WALL_L : 0;
 	}
 	s->flags = (uint8_t)((s->flags & ~(F_PENDING | F_HALF | F_ALIGNED | F_MODE)) | SUP_FOLLOW);
 	s->mark = LOOK_NONE;

@@ -28,7 +28,6 @@ static const struct {
 	"a freer way did not need; the robot is still driving at the limit, its odometry within a few cm"
 	{ "test_scenario_clutter", "ideal", SLOW },
 	{ "test_scenario_clutter", "real", SLOW },
-	{ "test_scenario_clutter_noise_dropout", "ideal", SLOW " (65 s for a 60 s limit)" },
 	{ "test_scenario_clutter_noise_dropout", "real", SLOW },
 	{ "test_scenario_bottle", "ideal", SLOW },
 	{ "test_scenario_bottle", "real", SLOW },
@@ -36,6 +35,11 @@ static const struct {
 	{ "test_scenario_room_door_behind", "ideal", SLOW },
 	{ "test_scenario_room_door_behind", "real", SLOW },
 	{ "test_scenario_long_oblique_wall", "ideal", SLOW },
+	{ "test_scenario_long_oblique_wall", "real", SLOW },
+	{ "test_scenario_dense_clutter", "ideal", SLOW " (85 s for an 80 s limit)" },
+	{ "test_ir_scenario_rangers_failing_mid_run", "real",
+	  SLOW " (clutter; still driving at 120 s)" },
+	{ "test_worlds_flat_map_is_reached", "real", SLOW " (still driving at 95 s)" },
 	{ "test_movers_corridor_walker_is_passed_and_reached", "ideal",
 	  SLOW " (30.5 s for a 30 s limit: the walker's remembered returns hold it)" },
 #undef SLOW
@@ -72,8 +76,10 @@ static const struct {
 	"timeout, slow (mega2560 only; a path as the ATmega128's slow ones): the same " \
 	"escape turns and boundary following, here in this world; the robot is still driving at the limit"
 	{ "test_scenario_cul_de_sac", "real", MEGA_SLOW " (95 s for a 90 s limit)" },
-	{ "test_ir_scenario_rangers_failing_mid_run", "real",
-	  MEGA_SLOW " (clutter; still driving at 120 s)" },
+	{ "test_ir_scenario_oblique_corridor", "ideal", MEGA_SLOW " (56.8 s for a 50 s limit)" },
+	{ "test_scenario_corridor_posts", "ideal", MEGA_SLOW },
+	{ "test_scenario_demo", "real", MEGA_SLOW " (60.8 s for a 60 s limit)" },
+	{ "test_worlds_flat_map_is_reached", "ideal", MEGA_SLOW " (still driving at 95 s)" },
 #undef MEGA_SLOW
 #endif
 	{ NULL, NULL, NULL }

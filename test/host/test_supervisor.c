@@ -78,6 +78,33 @@ TEST(test_supervisor_hit_after_no_progress_follows_the_side_sigma_passes)
 	CHECK_EQ(sup_wall_side(&sup), 1);
 }
 
+/* The side σ passes would put the wall on a side whose outer sensor is blind: the wall is
+ * followed on the other side, where the outer sensor works; with both outer sensors blind
+ * (or neither) σ decides. */
+static int8_t hit_side(uint8_t sigma, uint8_t blind)
+{
+	setup();
+	view.sigma = sigma;
+	view.blind = blind;
+	view.has_p = 1;
+	view.p_mm = 200;
+	uint16_t t = 0;
+	for (int k = 0; k < 400 && sup_mode(&sup) == SUP_GOAL; k++, t += 20)
+		at(1000, 0, 0, 5000, 0, t);
+	CHECK_EQ(sup_mode(&sup), SUP_FOLLOW);
+	return sup_wall_side(&sup);
+}
+
+TEST(test_supervisor_hit_keeps_the_wall_off_a_blind_outer_sensor)
+{
+	CHECK_EQ(hit_side(FUZZY_SIDE_L, 0x01), 1);  /* right outer blind: wall on the left */
+	CHECK_EQ(hit_side(FUZZY_SIDE_R, 0x10), -1); /* left outer blind: wall on the right */
+	CHECK_EQ(hit_side(FUZZY_SIDE_L, 0x10), -1); /* the blind side is not the wall's */
+	CHECK_EQ(hit_side(FUZZY_SIDE_R, 0x01), 1);
+	CHECK_EQ(hit_side(FUZZY_SIDE_L, 0x11), -1); /* both blind: σ's */
+	CHECK_EQ(hit_side(FUZZY_SIDE_R, 0x02), 1);  /* an inner sensor blind: σ's */
+}
+
 /* Brings the supervisor into FOLLOW at (x, y) heading h, goal (gx, gy); returns the time. */
 static uint16_t hit_at(int32_t x, int32_t y, int16_t h, int32_t gx, int32_t gy, uint8_t sigma)
 {
