@@ -101,7 +101,7 @@ run_controller() { # NAME ELF PROFILE [EEPROM [ROBOTSIM OPTIONS...]]: keys NAME_
 	for f in "$out"/worlds/*.world; do
 		echo "$f"
 	done | xargs -P "$jobs" -I{} sh -c '
-		w={}; world_seed=$(basename "$w" .world | sed -n "s/.*_s\([0-9][0-9]*\)\$/\1/p"); [ -n "$world_seed" ] || world_seed=1
+		w={}; world_seed=$(tools/lib/world_seed.sh "$w")
 		for off in $8; do
 			seed=$((world_seed + off)); ee=""
 			if [ -n "$4" ]; then ee="$5/$(basename "$w" .world)-$6.eep"; cp "$4" "$ee"; ee="--eeprom $ee"; fi
@@ -225,7 +225,7 @@ run_movers() { # NAME ELF PROFILE [ROBOTSIM OPTIONS...]
 	for f in "$out"/worlds9/*.world; do
 		echo "$f"
 	done | xargs -P "$jobs" -I{} sh -c '
-		w={}; seed=$(basename "$w" .world | sed -n "s/.*_s\([0-9][0-9]*\)\$/\1/p"); [ -n "$seed" ] || seed=1; ee=""
+		w={}; seed=$(tools/lib/world_seed.sh "$w"); ee=""
 		if [ -n "$5" ]; then ee="$6/$(basename "$w" .world)-$7.eep"; cp "$5" "$ee"; ee="--eeprom $ee"; fi
 		line=$("$0" --firmware "$1" --profile "$3" $ee $4 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
 		echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$profile" "$opts" \

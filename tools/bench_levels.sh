@@ -54,7 +54,7 @@ eeprom=${BENCH_LEVEL_EEPROM:-}
 mkdir -p "$out/eeprom"
 # shellcheck disable=SC2016 # the inner script's variables are its own
 xargs -P "$jobs" -I{} sh -c '
-	w={}; seed=$(basename "$w" .world | sed -n "s/.*_s\([0-9][0-9]*\)\$/\1/p"); [ -n "$seed" ] || seed=1; ee=""
+	w={}; seed=$(tools/lib/world_seed.sh "$w"); ee=""
 	if [ -n "$3" ]; then ee="$4/$(basename "$w" .world)-levels.eep"; cp "$3" "$ee"; ee="--eeprom $ee"; fi
 	line=$("$0" --firmware "$1" $ee $5 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
 	echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$eeprom" "$out/eeprom" \

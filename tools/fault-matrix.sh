@@ -87,7 +87,7 @@ echo "$cells" | awk -F'|' -v pool="$worlds" -v n="$per_cell" '
 	{ for (j = 0; j < n; j++) printf "%s|%s|%s\n", $1, $2, w[((NR - 1) * n + j) % m + 1] }'  | xargs -P "$jobs" -I{} sh -c '
 	job="{}"; name=${job%%|*}; rest=${job#*|}; opts=${rest%%|*}; w=${rest#*|}
 	world=$(basename "$w" .world); run="$5/$name-$world"; ee=""
-	seed=$(echo "$world" | sed -n "s/.*_s\([0-9][0-9]*\)\$/\1/p"); [ -n "$seed" ] || seed=1
+	seed=$(tools/lib/world_seed.sh "$w")
 	if [ -n "$4" ]; then cp "$4" "$run.eep"; ee="--eeprom $run.eep"; fi
 	line=$(nice "$0" --firmware "$1" --profile "$2" --seed "$seed" --timeout "$3" $ee $opts "$w" 2>"$run.err" | tail -n 1)
 	case "$line" in *result=*) ;; *) line="no summary: $(tail -n 1 "$run.err")" ;; esac
