@@ -164,7 +164,8 @@ echo "levels_wall_s=$(($(date +%s) - level_start))"
 # By default each of its cells runs FAULT_WORLDS_PER_CELL (5) worlds of a pool of 30
 # generated worlds per level plus the scenario worlds, the cells taking turns through the
 # pool (about 10 minutes on 2 cores); FAULT_MATRIX_FULL=1 runs every cell on every world of
-# the pool (hours). The robot: robot 1, calibrated in each profile (make calibrate).
+# the pool (4,524 runs, about 50 minutes a profile on 2 cores). The robot: robot 1,
+# calibrated in each profile (make calibrate).
 fault_per_cell=${FAULT_WORLDS_PER_CELL:-5}
 [ "${FAULT_MATRIX_FULL:-0}" = 1 ] && fault_per_cell=0
 for profile in real harsh; do
@@ -292,14 +293,14 @@ done
 		echo "| $n | $(gv speed_x) | $(gv plan_s) | $(gv plan_method) |"
 	done
 	echo
-	echo "Fault matrix ($fault_cover; tools/fault-matrix.sh): runs reached / collided /"
-	echo "stopped safely / timed out, per cell."
+	echo "Fault matrix ($fault_cover; tools/fault-matrix.sh): runs reached / collided"
+	echo "(of those, into a mover) / stopped safely / timed out, per cell."
 	echo
 	echo "| cell | real | harsh |"
 	echo "|---|---|---|"
 	sed -n 's/^faults_real_\(.*\)_runs=.*/\1/p' "$out/faults_real.txt" | while read -r c; do
 		fv() { sed -n "s/^faults_$1_${c}_$2=//p" "$out/faults_$1.txt"; }
-		fc() { echo "$(fv "$1" runs) runs: $(fv "$1" reached) / $(fv "$1" collisions) / $(fv "$1" stopped) / $(fv "$1" timeouts)"; }
+		fc() { echo "$(fv "$1" runs) runs: $(fv "$1" reached) / $(fv "$1" collisions) ($(fv "$1" mover_collisions)) / $(fv "$1" stopped) / $(fv "$1" timeouts)"; }
 		echo "| $c | $(fc real) | $(fc harsh) |"
 	done
 	echo

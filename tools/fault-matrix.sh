@@ -17,10 +17,12 @@
 # EEPROM image (e.g. make calibrate's BUILD/calib/robot-1-PROFILE.eep), a copy for each run
 # (robotsim writes it back); empty (the default): the robot out of the box.
 #
-# Prints key=value lines, faults_PROFILE_CELL_{runs,reached,collisions,stopped,hits,
-# timeouts,other} per cell and faults_PROFILE_{runs,reached_pct,collisions} over all of it, and keeps
-# every run's summary in FAULT_OUT/PROFILE.txt (default BUILD/bench/faults; a collision's
-# world and options are there to rerun it).
+# Prints key=value lines, faults_PROFILE_CELL_{runs,reached,collisions,mover_collisions,
+# stopped,hits,timeouts,other} per cell and faults_PROFILE_{runs,reached_pct,collisions,
+# mover_collisions} over all of it (mover_collisions: those of the collisions in which the
+# robot drove into a mover, a part of them, not apart), and keeps every run's summary in
+# FAULT_OUT/PROFILE.txt (default BUILD/bench/faults; a collision's world and options are
+# there to rerun it, and what it hit: with=fixed or with=mover:LINE).
 #
 # Cells: none; each sensor dead and stuck, from boot and from FAULT_AT_S on (mid-run);
 # every pair of dead sensors; the three front ones dead; dropouts 0.1-0.3; noise 2 and 5 cm;
@@ -90,7 +92,14 @@ echo "$cells" | awk -F'|' -v pool="$worlds" -v n="$per_cell" '
 	seed=$(tools/lib/world_seed.sh "$w")
 	if [ -n "$4" ]; then cp "$4" "$run.eep"; ee="--eeprom $run.eep"; fi
 	line=$(nice "$0" --firmware "$1" --profile "$2" --seed "$seed" --timeout "$3" $ee $opts "$w" 2>"$run.err" | tail -n 1)
-	case "$line" in *result=*) ;; *) line="no summary: $(tail -n 1 "$run.err")" ;; esac
+	case "$line" in
+	*result=collision*)
+		# What it hit: a mover (the robot moving toward it) or a fixed obstacle.
+		m=$(sed -n "s/.*the robot drove into the mover of line \([0-9]*\).*/\1/p" "$run.err" | tail -n 1)
+		if [ -n "$m" ]; then line="$line with=mover:$m"; else line="$line with=fixed"; fi ;;
+	*result=*) ;;
+	*) line="no summary: $(tail -n 1 "$run.err")" ;;
+	esac
 	rm -f "$run.err" "$run.eep"
 	echo "$name $world [$opts] $line"' "$robotsim" "$elf" "$profile" "$timeout_s" "$eeprom" \
 	"$out/eeprom" >>"$runs"
@@ -99,7 +108,7 @@ awk -v p="$profile" '
 	{ c = $1; if (!(c in n)) order[++k] = c; n[c]++; tot++
 	  r = ""; for (i = 2; i <= NF; i++) if ($i ~ /^result=/) { r = substr($i, 8) }
 	  if (r == "reached") { ok[c]++; okt++ }
-	  else if (r == "collision") { col[c]++; colt++ }
+	  else if (r == "collision") { col[c]++; colt++; if ($NF ~ /^with=mover/) { mcol[c]++; mcolt++ } }
 	  else if (r == "hit_while_stopped") hit[c]++
 	  else if (r == "stopped") stp[c]++
 	  else if (r == "timeout") tmo[c]++
@@ -109,6 +118,7 @@ awk -v p="$profile" '
 	    printf "faults_%s_%s_runs=%d\n", p, c, n[c]
 	    printf "faults_%s_%s_reached=%d\n", p, c, ok[c]
 	    printf "faults_%s_%s_collisions=%d\n", p, c, col[c]
+	    printf "faults_%s_%s_mover_collisions=%d\n", p, c, mcol[c]
 	    printf "faults_%s_%s_stopped=%d\n", p, c, stp[c]
 	    printf "faults_%s_%s_hits=%d\n", p, c, hit[c]
 	    printf "faults_%s_%s_timeouts=%d\n", p, c, tmo[c]
@@ -116,4 +126,5 @@ awk -v p="$profile" '
 	  printf "faults_%s_runs=%d\n", p, tot
 	  printf "faults_%s_reached_pct=%.1f\n", p, tot ? 100 * okt / tot : 0
 	  printf "faults_%s_collisions=%d\n", p, colt
+	  printf "faults_%s_mover_collisions=%d\n", p, mcolt
 	}' "$runs"
