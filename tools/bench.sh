@@ -294,13 +294,14 @@ done
 	done
 	echo
 	echo "Fault matrix ($fault_cover; tools/fault-matrix.sh): runs reached / collided"
-	echo "(of those, into a mover) / stopped safely / timed out, per cell."
+	echo "(of those, into a mover) / stopped safely / timed out / proved unreachable (rightly:"
+	echo "the world has no path), per cell."
 	echo
 	echo "| cell | real | harsh |"
 	echo "|---|---|---|"
 	sed -n 's/^faults_real_\(.*\)_runs=.*/\1/p' "$out/faults_real.txt" | while read -r c; do
 		fv() { sed -n "s/^faults_$1_${c}_$2=//p" "$out/faults_$1.txt"; }
-		fc() { echo "$(fv "$1" runs) runs: $(fv "$1" reached) / $(fv "$1" collisions) ($(fv "$1" mover_collisions)) / $(fv "$1" stopped) / $(fv "$1" timeouts)"; }
+		fc() { echo "$(fv "$1" runs) runs: $(fv "$1" reached) / $(fv "$1" collisions) ($(fv "$1" mover_collisions)) / $(fv "$1" stopped) / $(fv "$1" timeouts) / $(fv "$1" unreachable)"; }
 		echo "| $c | $(fc real) | $(fc harsh) |"
 	done
 	echo

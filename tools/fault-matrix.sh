@@ -3,7 +3,9 @@
 # scenario worlds and on generated worlds, counting per fault (a cell of the matrix) the runs
 # that reached the goal, collided, stopped safely (result=stopped: ev=fault or ev=blocked),
 # were hit by a mover while stopped (result=hit_while_stopped: the mover's doing, counted
-# apart), timed out or ended otherwise. Zero collisions is the bar; reaching the goal the aim.
+# apart), timed out, proved the goal unreachable (result=unreachable: right on a world with no
+# path, robotsim's shortest_cm=none; false_unreachable on one with a path) or ended otherwise.
+# Zero collisions is the bar; reaching the goal the aim.
 #
 #   tools/fault-matrix.sh BUILD ELF PROFILE [WORLDS_PER_LEVEL [CELL ...]]
 #
@@ -18,9 +20,10 @@
 # (robotsim writes it back); empty (the default): the robot out of the box.
 #
 # Prints key=value lines, faults_PROFILE_CELL_{runs,reached,collisions,mover_collisions,
-# stopped,hits,timeouts,other} per cell and faults_PROFILE_{runs,reached_pct,collisions,
-# mover_collisions} over all of it (mover_collisions: those of the collisions in which the
-# robot drove into a mover, a part of them, not apart), and keeps every run's summary in
+# stopped,hits,timeouts,unreachable,false_unreachable,other} per cell and
+# faults_PROFILE_{runs,reached_pct,collisions,mover_collisions} over all of it
+# (mover_collisions: those of the collisions in which the robot drove into a mover, a part
+# of them, not apart), and keeps every run's summary in
 # FAULT_OUT/PROFILE.txt (default BUILD/bench/faults; a collision's world and options are
 # there to rerun it, and what it hit: with=fixed or with=mover:LINE).
 #
@@ -112,6 +115,7 @@ awk -v p="$profile" '
 	  else if (r == "hit_while_stopped") hit[c]++
 	  else if (r == "stopped") stp[c]++
 	  else if (r == "timeout") tmo[c]++
+	  else if (r == "unreachable") { if ($0 ~ / shortest_cm=none /) unr[c]++; else fun[c]++ }
 	  else oth[c]++ }
 	END {
 	  for (j = 1; j <= k; j++) { c = order[j]
@@ -122,6 +126,8 @@ awk -v p="$profile" '
 	    printf "faults_%s_%s_stopped=%d\n", p, c, stp[c]
 	    printf "faults_%s_%s_hits=%d\n", p, c, hit[c]
 	    printf "faults_%s_%s_timeouts=%d\n", p, c, tmo[c]
+	    printf "faults_%s_%s_unreachable=%d\n", p, c, unr[c]
+	    printf "faults_%s_%s_false_unreachable=%d\n", p, c, fun[c]
 	    printf "faults_%s_%s_other=%d\n", p, c, oth[c] }
 	  printf "faults_%s_runs=%d\n", p, tot
 	  printf "faults_%s_reached_pct=%.1f\n", p, tot ? 100 * okt / tot : 0

@@ -236,7 +236,8 @@ TEST(test_fault_watchdog_reset_mid_run_ends_safely)
  * front ones dead, dropouts, noise, both) on one scenario world, the cells taking turns
  * through worlds/, 60 s each, robot 1 calibrated. No run may collide (a mover running into
  * the stopped robot, result=hit_while_stopped, is the mover's doing); each ends reached,
- * stopped safely or timed out. */
+ * stopped safely, timed out or with the goal proved unreachable where the world has no
+ * path (never where it has one). */
 static void fault_matrix_sample(const char *profile)
 {
 	char build[512], cmd[2600];
@@ -279,6 +280,8 @@ static void fault_matrix_sample(const char *profile)
 		else if (len > 6 && strcmp(cell + len - 6, "_other") == 0)
 			ROBOTSIM_EXPECT(v == 0, "%s: %d runs did not end reached, stopped or timed out", cell,
 			                v);
+		else if (len > 18 && strcmp(cell + len - 18, "_false_unreachable") == 0)
+			ROBOTSIM_EXPECT(v == 0, "%s: %d runs proved a goal with a path unreachable", cell, v);
 	}
 	int status = pclose(p);
 	CHECK_MSG(status == 0, "tools/fault-matrix.sh failed (exit status %d)", status);
