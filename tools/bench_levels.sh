@@ -6,17 +6,22 @@
 #
 # Runs WORLDS_PER_LEVEL (default 30) seeded worlds of each level in LEVELS (default
 # "1 2 3 4 5 6 7 8") with the firmware ELF, noise 1 cm and 2 % dropouts as the rest of make
-# bench, both cores (BENCH_JOBS), timeout BENCH_TIMEOUT_S (120 s). Runs already in
-# BUILD/bench/runs/NAME.txt (tools/bench.sh's levels 1-3, same seeds and options) are
-# reused. BENCH_LEVEL_EEPROM: a calibration image (make calibrate's), copied for each run
-# (--eeprom), so that every run starts from the calibrated robot. BENCH_LEVEL_OPTS: more
-# robotsim options for every run (e.g. "--ir off": a sonar-only robot). Prints, for each
-# level L:
-#   NAME_L<L>_worlds, _success_pct, _collision_pct, _timeout_pct, _stopped_pct,
-#   _unreachable_pct (the correct end on level 8, a failure elsewhere), _path_ratio_mean,
-#   _time_mean_s (reached runs), _time_score (mean over the level's worlds of
-#   success x t_opt / clamp(t, 2 t_opt, 8 t_opt), t_opt = shortest path / 50 cm/s; on
-#   level 8 success is the unreachable verdict and the score is not defined)
+# bench, both cores (BENCH_JOBS), timeout BENCH_TIMEOUT_S (120 s), each world once for each
+# noise seed of BENCH_LEVEL_NOISE_OFFSETS (offsets from the world's seed, default "0 100
+# 200": one world's outcome swings with the noise alone, and 30 runs a level swing by about
+# 9 points from one set of seeds to the next). Runs already in BUILD/bench/runs/NAME.txt
+# (tools/bench.sh's levels 1-3, same seeds and options) are reused. BENCH_LEVEL_EEPROM: a
+# calibration image (make calibrate's), copied for each run (--eeprom), so that every run
+# starts from the calibrated robot. BENCH_LEVEL_OPTS: more robotsim options for every run
+# (e.g. "--ir off": a sonar-only robot). Prints, for each level L:
+#   NAME_L<L>_worlds, _runs (worlds x noise seeds; the percentages are of runs),
+#   _success_pct, _collision_pct, _timeout_pct, _odometry_miss_pct (the timeouts whose
+#   firmware had stopped at the goal by its dead reckoning, ev=reached, outside the
+#   tolerance), _stopped_pct, _unreachable_pct (the correct end on level 8, a failure
+#   elsewhere), _path_ratio_mean, _time_mean_s (reached runs), _min_clearance_mean_cm,
+#   _time_score (mean over the level's runs of success x t_opt / clamp(t, 2 t_opt,
+#   8 t_opt), t_opt = shortest path / 50 cm/s; on level 8 success is the unreachable
+#   verdict and the score is not defined)
 # and appends the level table to BUILD/bench/levels_NAME.md.
 set -eu
 build=$1
@@ -27,6 +32,7 @@ levels=${5:-"1 2 3 4 5 6 7 8"}
 # jobs, timeout_s, out, robotsim, worldgen, runs_awk: as tools/bench.sh's runs
 # shellcheck source=tools/lib/bench_env.sh
 . "$(dirname "$0")/lib/bench_env.sh"
+offsets=${BENCH_LEVEL_NOISE_OFFSETS:-"0 100 200"}
 runs="$out/runs/levels_$name.txt"
 reuse="$out/runs/$name.txt"
 : >"$runs"
@@ -40,13 +46,15 @@ for level in $levels; do
 		base="L${level}_s${seed}"
 		f="$out/worlds/$base.world"
 		[ -f "$f" ] || "$worldgen" "$seed" "$level" "$f"
-		# (tools/bench.sh names a world's runs NAME+OFFSET by their noise seed's offset: the
-		# run at offset 0 is this one's)
-		if [ -f "$reuse" ] && grep -q "^$base\(+0\)\{0,1\} " "$reuse"; then
-			grep "^$base\(+0\)\{0,1\} " "$reuse" | head -n 1 | sed "s/^$base+0 /$base /" >>"$runs"
-		else
-			echo "$f" >>"$todo"
-		fi
+		# (tools/bench.sh names a world's runs NAME+OFFSET by their noise seed's offset, as
+		# here)
+		for off in $offsets; do
+			if [ -f "$reuse" ] && grep -q "^$base+$off " "$reuse"; then
+				grep "^$base+$off " "$reuse" | head -n 1 >>"$runs"
+			else
+				echo "$f $off" >>"$todo"
+			fi
+		done
 		s=$((s + 1))
 	done
 done
@@ -54,23 +62,26 @@ eeprom=${BENCH_LEVEL_EEPROM:-}
 mkdir -p "$out/eeprom"
 # shellcheck disable=SC2016 # the inner script's variables are its own
 xargs -P "$jobs" -I{} sh -c '
-	w={}; seed=$(tools/lib/world_seed.sh "$w"); ee=""
-	if [ -n "$3" ]; then ee="$4/$(basename "$w" .world)-levels.eep"; cp "$3" "$ee"; ee="--eeprom $ee"; fi
-	line=$("$0" --firmware "$1" $ee $5 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
-	echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$eeprom" "$out/eeprom" \
+	set -- "$@" {}; w=$6; off=$7
+	seed=$(($(tools/lib/world_seed.sh "$w") + off)); ee=""
+	if [ -n "$3" ]; then ee="$4/$(basename "$w" .world)+$off-levels.eep"; cp "$3" "$ee"; ee="--eeprom $ee"; fi
+	run=$("$0" --firmware "$1" $ee $5 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null)
+	ev=$(echo "$run" | sed -n "s/^stats:.* last_event=\([a-z]*\).*/\1/p")
+	echo "$(basename "$w" .world)+$off $(echo "$run" | tail -n 1) last_event=$ev"' "$robotsim" "$elf" "$timeout_s" "$eeprom" "$out/eeprom" \
 	"${BENCH_LEVEL_OPTS:-}" <"$todo" >>"$runs"
 rm -f "$todo"
 
 table="$out/levels_$name.md"
 {
-	echo "| level | worlds | success % | collision % | timeout % | stopped % | unreachable % | path ratio | time s | time score |"
-	echo "|---|---|---|---|---|---|---|---|---|---|"
+	echo "| level | worlds | runs | success % | collision % | timeout % | stopped % | unreachable % | path ratio | time s | time score |"
+	echo "|---|---|---|---|---|---|---|---|---|---|---|"
 } >"$table"
 # The tally and the keys but the time score: tools/lib/runs.awk's (a mover's hit counts as a
 # collision here).
 for level in $levels; do
 	grep "^L${level}_" "$runs" | awk -v p="$name" -v L="$level" -v tab="$table" "$runs_awk"'
-		{ runs_count("collision")
+		{ split($1, world, "+"); if (!(world[1] in seen)) { seen[world[1]] = 1; nw++ }
+		  runs_count("collision")
 		  if (L != 8 && v["result"] == "reached" && v["shortest_cm"] != "none") {
 		      topt = v["shortest_cm"] / 50.0; tt = v["time_s"]
 		      if (tt < 2 * topt) tt = 2 * topt
@@ -78,10 +89,10 @@ for level in $levels; do
 		      score += topt / tt } }
 		END {
 		  succ = (L == 8) ? unr : ok
-		  runs_keys(sprintf("%s_L%d_", p, L), "", n, succ, "collision", 0)
+		  runs_keys(sprintf("%s_L%d_", p, L), "", nw, succ, "collision", 1)
 		  if (L == 8) printf "%s_L%d_time_score=none\n", p, L
 		  else printf "%s_L%d_time_score=%.3f\n", p, L, n ? score / n : 0
-		  printf "| %d | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.3f | %.1f | %s |\n", L, n,
+		  printf "| %d | %d | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.3f | %.1f | %s |\n", L, nw, n,
 		         n ? 100 * succ / n : 0, n ? 100 * coll / n : 0, n ? 100 * tmo / n : 0,
 		         n ? 100 * stp / n : 0, n ? 100 * unr / n : 0, ok ? ratio / ok : 0,
 		         ok ? t / ok : 0, L == 8 ? "-" : sprintf("%.3f", n ? score / n : 0) >>tab
