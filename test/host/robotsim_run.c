@@ -126,6 +126,17 @@ const char *robotsim_path(void)
 	return sim;
 }
 
+const char *robotsim_build_dir(void)
+{
+	static char build[sizeof sim];
+	locate();
+	snprintf(build, sizeof build, "%s", sim);
+	char *cut = strstr(build, "/sim/robotsim");
+	if (cut)
+		*cut = '\0';
+	return build;
+}
+
 static double summary_value(const char *line, const char *key)
 {
 	char pat[40];

@@ -45,6 +45,8 @@ int robotsim_count(const char *hay, const char *needle);
 /* Path of the firmware ELF and of robotsim the tests use. */
 const char *robotsim_firmware(void);
 const char *robotsim_path(void);
+/* The build directory robotsim lives in (BUILD of BUILD/sim/robotsim: its calib/, bench/). */
+const char *robotsim_build_dir(void);
 
 /* A value from the stats: line (e.g. "cpu_load_pct"), or -1 when absent. */
 double robotsim_stat(const robotsim_result_t *r, const char *key);

@@ -241,10 +241,7 @@ TEST(test_fault_watchdog_reset_mid_run_ends_safely)
 static void fault_matrix_sample(const char *profile)
 {
 	char build[512], cmd[2600];
-	snprintf(build, sizeof build, "%s", robotsim_path());
-	char *cut = strstr(build, "/sim/robotsim");
-	if (cut)
-		*cut = '\0';
+	snprintf(build, sizeof build, "%s", robotsim_build_dir());
 	/* The robot as the other closed-loop tests drive it: robot 1, calibrated (make calibrate). */
 	char image[600];
 	snprintf(image, sizeof image, "%s/calib/robot-1-%s.eep", build, profile);
