@@ -147,7 +147,8 @@ for variant in real ideal harsh uncalibrated; do
 done
 
 # ---- per level 1-8 in real (tools/bench_levels.sh): traps, mazes and no-path worlds too;
-# levels 1-3 reuse the runs above. BENCH_LEVEL_WORLDS worlds per level (default 30).
+# levels 1-3 reuse the runs above. BENCH_LEVEL_WORLDS worlds per level (default 30), each
+# once per noise seed of BENCH_LEVEL_NOISE_OFFSETS (default "0 100 200").
 level_worlds=${BENCH_LEVEL_WORLDS:-30}
 level_start=$(date +%s)
 export BENCH_LEVEL_EEPROM="$calibrated"   # the calibrated robot, as the runs above
@@ -278,7 +279,8 @@ done
 	echo
 	for c in fuzzy fuzzy_sonar_only apf; do
 		[ -f "$out/levels_$c.md" ] || continue
-		echo "Per level, $c, real profile ($level_worlds worlds a level; level 8 has no path, success"
+		echo "Per level, $c, real profile ($level_worlds worlds a level, each once per noise seed of"
+		echo "BENCH_LEVEL_NOISE_OFFSETS, \"${BENCH_LEVEL_NOISE_OFFSETS:-0 100 200}\"; level 8 has no path, success"
 		echo "there is the unreachable verdict; time score: success x t_opt / clamp(t, 2 t_opt, 8 t_opt)):"
 		echo
 		cat "$out/levels_$c.md"
