@@ -81,8 +81,7 @@ i=$(tools/gen-worlds.sh "$worldgen" "$out/worlds" "$per_level" | wc -l)
 # ends.
 summarise() {
 	awk -v p="$1" -v s="$2" -v hits="${4:+apart}" "$runs_awk"'
-		{ split($1, world, "+"); if (!(world[1] in seen)) { seen[world[1]] = 1; nw++ }
-		  runs_count(hits) }
+		{ runs_count(hits) }
 		END { runs_keys(p "_nav_", s, nw, ok, hits, 1) }' "$3"
 }
 
@@ -101,13 +100,10 @@ run_controller() { # NAME ELF PROFILE [EEPROM [ROBOTSIM OPTIONS...]]: keys NAME_
 	for f in "$out"/worlds/*.world; do
 		echo "$f"
 	done | xargs -P "$jobs" -I{} sh -c '
-		w={}; world_seed=$(tools/lib/world_seed.sh "$w")
+		w={}
 		for off in $8; do
-			seed=$((world_seed + off)); ee=""
-			if [ -n "$4" ]; then ee="$5/$(basename "$w" .world)-$6.eep"; cp "$4" "$ee"; ee="--eeprom $ee"; fi
-			run=$("$0" --firmware "$1" --profile "$3" $ee $7 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null)
-			ev=$(echo "$run" | sed -n "s/^stats:.* last_event=\([a-z]*\).*/\1/p")
-			echo "$(basename "$w" .world)+$off $(echo "$run" | tail -n 1) last_event=$ev"
+			tools/lib/bench_run.sh "$0" "$1" "$3" "$2" "$w" "$off" "$4" \
+				"$5/$(basename "$w" .world)-$6.eep" "$7"
 		done' "$robotsim" "$elf" "$timeout_s" "$profile" "$eeprom" "$out/eeprom" \
 		"$name" "$*" "$noise_offsets" >>"$runs"
 	summarise "$name" "$suffix" "$runs"
@@ -227,10 +223,9 @@ run_movers() { # NAME ELF PROFILE [ROBOTSIM OPTIONS...]
 	for f in "$out"/worlds9/*.world; do
 		echo "$f"
 	done | xargs -P "$jobs" -I{} sh -c '
-		w={}; seed=$(tools/lib/world_seed.sh "$w"); ee=""
-		if [ -n "$5" ]; then ee="$6/$(basename "$w" .world)-$7.eep"; cp "$5" "$ee"; ee="--eeprom $ee"; fi
-		line=$("$0" --firmware "$1" --profile "$3" $ee $4 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null | tail -n 1)
-		echo "$(basename "$w" .world) $line"' "$robotsim" "$elf" "$timeout_s" "$profile" "$opts" \
+		w={}
+		tools/lib/bench_run.sh "$0" "$1" "$3" "$2" "$w" 0 "$5" "$6/$(basename "$w" .world)-$7.eep" "$4"' \
+		"$robotsim" "$elf" "$timeout_s" "$profile" "$opts" \
 		"$eeprom" "$out/eeprom" "level9_$name" >"$runs"
 	summarise "level9_$name" "$suffix" "$runs" hits
 }

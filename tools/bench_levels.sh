@@ -63,12 +63,9 @@ mkdir -p "$out/eeprom"
 # shellcheck disable=SC2016 # the inner script's variables are its own
 xargs -P "$jobs" -I{} sh -c '
 	set -- "$@" {}; w=$6; off=$7
-	seed=$(($(tools/lib/world_seed.sh "$w") + off)); ee=""
-	if [ -n "$3" ]; then ee="$4/$(basename "$w" .world)+$off-levels.eep"; cp "$3" "$ee"; ee="--eeprom $ee"; fi
-	run=$("$0" --firmware "$1" $ee $5 --noise 1 --dropout 0.02 --seed "$seed" --timeout "$2" "$w" 2>/dev/null)
-	ev=$(echo "$run" | sed -n "s/^stats:.* last_event=\([a-z]*\).*/\1/p")
-	echo "$(basename "$w" .world)+$off $(echo "$run" | tail -n 1) last_event=$ev"' "$robotsim" "$elf" "$timeout_s" "$eeprom" "$out/eeprom" \
-	"${BENCH_LEVEL_OPTS:-}" <"$todo" >>"$runs"
+	tools/lib/bench_run.sh "$0" "$1" real "$2" "$w" "$off" "$3" \
+		"$4/$(basename "$w" .world)+$off-levels.eep" "$5"' "$robotsim" "$elf" "$timeout_s" "$eeprom" \
+	"$out/eeprom" "${BENCH_LEVEL_OPTS:-}" <"$todo" >>"$runs"
 rm -f "$todo"
 
 table="$out/levels_$name.md"
@@ -80,8 +77,7 @@ table="$out/levels_$name.md"
 # collision here).
 for level in $levels; do
 	grep "^L${level}_" "$runs" | awk -v p="$name" -v L="$level" -v tab="$table" "$runs_awk"'
-		{ split($1, world, "+"); if (!(world[1] in seen)) { seen[world[1]] = 1; nw++ }
-		  runs_count("collision")
+		{ runs_count("collision")
 		  if (L != 8 && v["result"] == "reached" && v["shortest_cm"] != "none") {
 		      topt = v["shortest_cm"] / 50.0; tt = v["time_s"]
 		      if (tt < 2 * topt) tt = 2 * topt

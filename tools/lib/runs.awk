@@ -4,7 +4,8 @@
 # run's noise seed), then robotsim's summary line, key=value fields.
 
 # runs_count(hits): reads the line's fields into v[key] (nothing is kept from the line
-# before) and counts the run by its result: n runs, ok reached (their ratio and time_s
+# before) and counts the run by its result: nw worlds (names before the +OFFSET, each
+# once), n runs, ok reached (their ratio and time_s
 # summed in ratio and t), coll collisions, stp stopped, unr unreachable, tmo timeouts and
 # every other end. hit_while_stopped (a mover ran into the stopped robot) goes by hits:
 # "apart" counts it in hit, "collision" in coll, "" with the other ends. Also miss, the
@@ -13,6 +14,8 @@
 # (robotsim said nothing) counts with the other ends.
 function runs_count(hits,   i, kv, r) {
 	delete v
+	split($1, kv, "+")
+	if (!(kv[1] in runs_world_seen)) { runs_world_seen[kv[1]] = 1; nw++ }
 	for (i = 2; i <= NF; i++) { split($i, kv, "="); v[kv[1]] = kv[2] }
 	r = v["result"]
 	n++
