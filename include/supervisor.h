@@ -24,6 +24,11 @@
  *    fresh scan and leaves or follows on (WedgeBug's answer to a limited field of view).
  *  - A leave that does not bring d_min down by SUP_STEP_MM before the next hit does not
  *    count: that hit resumes the same boundary, same side, same H.
+ *  - TURN BACK: back near H (as for UNREACHABLE below) with the goal's bearing turned by
+ *    less than SUP_TURN_BACK_WIND_DEG either way, the loop did not go round the goal: the
+ *    follower joined obstacles into one loop and passed the leave point it could not see.
+ *    Once per hit, the wall side flips (round the near obstacle the other way); H and
+ *    the count of turns stay.
  *  - UNREACHABLE: the path since H has gone round the goal (the goal's bearing, summed
  *    since H, has turned by at least SUP_WIND_MIN_DEG, counter-clockwise with the wall on
  *    the left, clockwise with it on the right: the goal lies on the wall's side, inside
@@ -75,6 +80,11 @@
 #ifndef SUP_WIND_MIN_DEG
 #define SUP_WIND_MIN_DEG 270
 #endif
+/* A loop back to H along which the goal's bearing turned by less than this (either way)
+ * did not go round the goal: the robot turns back (once per hit, supervisor.c). */
+#ifndef SUP_TURN_BACK_WIND_DEG
+#define SUP_TURN_BACK_WIND_DEG 90
+#endif
 /* A look ends when the heading is within this (cdeg) of the goal and a full scan has
  * been read since (SUP_LOOK_SETTLE_MS); one not aligned within SUP_LOOK_MAX_MS gives up. */
 #ifndef SUP_LOOK_ALIGN_CDEG
@@ -92,8 +102,8 @@ enum { SUP_GOAL = 0, SUP_FOLLOW = 1, SUP_LOOK = 2, SUP_UNREACHABLE = 3 };
 
 /* State, one per navigation (nav_t.sup); sup_reset() prepares it. */
 typedef struct {
-	/* mode (2 bits), wall side, left H, leave pending, look aligned, progress since the leave
-	 * (supervisor.c) */
+	/* mode (2 bits), wall side, left H, leave pending, turned back, look aligned, progress
+	 * since the leave (supervisor.c) */
 	uint8_t flags;
 	int8_t bearing; /* the last step's goal bearing, 1/256 turn (for wind) */
 	/* GOAL: when d_min last fell; LOOK: when the look began or aligned (32 ms units, ms clock >>

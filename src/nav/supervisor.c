@@ -18,7 +18,7 @@
 #define F_WALL_L          0x04u /* the wall is on the left (else on the right) */
 #define F_LEFT_H          0x08u /* has been more than 2 SUP_LOOP_MM from H since the hit */
 #define F_PENDING         0x10u /* left the boundary; the leave not yet confirmed by progress */
-#define F_SPARE           0x20u
+#define F_TURNED_BACK     0x20u /* closed a loop not round the goal: follows the other way */
 #define F_ALIGNED         0x40u /* the look faces the goal; mark_ms is when it began to */
 #define F_HALF            0x80u /* one progress quantum since the leave (two confirm it) */
 
@@ -49,8 +49,9 @@ static uint8_t look_level(uint16_t d_u8mm)
 	uint16_t l = d_u8mm >> 4;
 	return (uint8_t)(l > LOOK_NONE - 1u ? LOOK_NONE - 1u : l);
 }
-#define WIND_MIN ((int16_t)(SUP_WIND_MIN_DEG * 256L / 360))
-#define WIND_CAP (4 * 256) /* four turns: far beyond any verdict, far below int16's range */
+#define WIND_MIN       ((int16_t)(SUP_WIND_MIN_DEG * 256L / 360))
+#define TURN_BACK_WIND ((int16_t)(SUP_TURN_BACK_WIND_DEG * 256L / 360))
+#define WIND_CAP       (4 * 256) /* four turns: far beyond any verdict, far below int16's range */
 _Static_assert(SUP_HIT_MS < 8000 && SUP_LOOK_MAX_MS < 8000 && SUP_LOOK_SETTLE_MS < 8000,
                "times are kept in 8 bits of 32 ms");
 
@@ -263,7 +264,18 @@ static uint8_t loop_closed(sup_t *s, const sup_view_t *v)
 	/* Round a goal kept on the left (inside an obstacle on the left) its bearing turns
 	 * counter-clockwise: +1 turn for a wall on the left, -1 for one on the right. */
 	int16_t w = sup_wall_side(s) > 0 ? s->wind : (int16_t)-s->wind;
-	return w >= WIND_MIN;
+	if (w >= WIND_MIN)
+		return 1;
+	/* Back at H without having gone round the goal (nor the other way round it): what was
+	 * followed is not the boundary between the robot and the goal (the follower joined
+	 * several obstacles into one loop), and following it the same way again cannot end
+	 * differently. Once per hit, it follows on from here with the wall on the other side:
+	 * round the near obstacle the other way, past the leave points the loop did not reach.
+	 * H and the count of turns stay: the path since H goes on, and a loop round the goal
+	 * the other way still closes at H. */
+	if (!(s->flags & F_TURNED_BACK) && w < TURN_BACK_WIND && w > -TURN_BACK_WIND)
+		s->flags = (uint8_t)(((s->flags ^ F_WALL_L) | F_TURNED_BACK) & ~F_LEFT_H);
+	return 0;
 }
 
 static void follow(sup_t *s, const sup_view_t *v, uint16_t d, sup_scratch_t *w, sup_cmd_t *cmd)

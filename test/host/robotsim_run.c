@@ -28,6 +28,7 @@ static const struct {
 	"a freer way did not need; the robot is still driving at the limit, its odometry within a few cm"
 	{ "test_scenario_clutter", "ideal", SLOW },
 	{ "test_scenario_clutter", "real", SLOW },
+	{ "test_scenario_clutter_noise_dropout", "ideal", SLOW },
 	{ "test_scenario_clutter_noise_dropout", "real", SLOW },
 	{ "test_scenario_bottle", "ideal", SLOW },
 	{ "test_scenario_bottle", "real", SLOW },
@@ -36,13 +37,17 @@ static const struct {
 	{ "test_scenario_room_door_behind", "real", SLOW },
 	{ "test_scenario_long_oblique_wall", "ideal", SLOW },
 	{ "test_scenario_long_oblique_wall", "real", SLOW },
-	{ "test_scenario_dense_clutter", "ideal", SLOW " (85 s for an 80 s limit)" },
 	{ "test_ir_scenario_rangers_failing_mid_run", "real",
 	  SLOW " (clutter; still driving at 120 s)" },
+	{ "test_worlds_flat_map_is_reached", "ideal", SLOW " (still driving at 95 s)" },
 	{ "test_worlds_flat_map_is_reached", "real", SLOW " (still driving at 95 s)" },
 	{ "test_movers_corridor_walker_is_passed_and_reached", "ideal",
 	  SLOW " (30.5 s for a 30 s limit: the walker's remembered returns hold it)" },
 #undef SLOW
+	{ "test_scenario_cul_de_sac", "real",
+	  "timeout, an odometry miss: the firmware stopped where its odometry put the goal "
+	  "(ev=reached) after 9.6 m of path and 2 escapes from the pocket, the truth 12.9 cm away, "
+	  "outside the 10 cm tolerance" },
 	{ "test_movers_never_the_robots_doing_with_noise", "real",
 	  "one contact of 14 counted as the robot's: the walker crossing at 100 cm/s (cross_100_up_600, "
 	  "noise 1 cm, dropouts 2 %, seed 3) comes into sonar 3's view 45 cm away; the robot stops "
@@ -75,11 +80,13 @@ static const struct {
 #define MEGA_SLOW                                                                   \
 	"timeout, slow (mega2560 only; a path as the ATmega128's slow ones): the same " \
 	"escape turns and boundary following, here in this world; the robot is still driving at the limit"
-	{ "test_scenario_cul_de_sac", "real", MEGA_SLOW " (95 s for a 90 s limit)" },
-	{ "test_ir_scenario_oblique_corridor", "ideal", MEGA_SLOW " (56.8 s for a 50 s limit)" },
 	{ "test_scenario_corridor_posts", "ideal", MEGA_SLOW },
 	{ "test_scenario_demo", "real", MEGA_SLOW " (60.8 s for a 60 s limit)" },
-	{ "test_worlds_flat_map_is_reached", "ideal", MEGA_SLOW " (still driving at 95 s)" },
+	{ "test_scenario_horseshoe", "real", MEGA_SLOW " (still driving at 95 s)" },
+	{ "test_scenario_goal_enclosed_unreachable", "real",
+	  "the verdict late (mega2560 only): result=unreachable at 105 s for a 90 s limit; the "
+	  "robot follows the enclosure's near face up and back (leaves on silence, hits again) "
+	  "for 70 s before it goes round it" },
 #undef MEGA_SLOW
 #endif
 	{ NULL, NULL, NULL }

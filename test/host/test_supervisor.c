@@ -325,15 +325,44 @@ TEST(test_supervisor_no_false_closure)
  * turned: the robot followed the inside of a V out by its mouth, drove back in toward the
  * goal beyond the V's apex and reached H again. The heading turned a full turn (any closed
  * path does); the goal's bearing did not. Modelled as a circle with the wall on the left,
- * counter-clockwise (as the proof's), with the goal outside it. */
+ * counter-clockwise (as the proof's), with the goal outside it. Such a loop sends the robot
+ * back the other way, once per hit. */
 TEST(test_supervisor_a_loop_not_round_the_goal_proves_nothing)
 {
 	uint16_t t = hit_at(-900, 0, -9000, 0, -3000, FUZZY_SIDE_R);
 	CHECK_EQ(sup_wall_side(&sup), 1);
 	ranges[2] = 20;
 	view.p_mm = 150;
-	int k = circle(0, 0, 900, 1, 18000, 400, &t, 0, -3000);
-	CHECK_EQ(k, 400); /* twice round */
+	/* Back near H the first time, it turns back: the other wall side, the same H. Once:
+	 * the second time round it follows on (the circle is driven as before whatever the
+	 * side; the supervisor's decisions are what is looked at). */
+	int16_t hit_x = sup.hit_x, hit_y = sup.hit_y;
+	int flips = 0, flip_at = -1;
+	int8_t side = sup_wall_side(&sup);
+	for (int k = 0; k < 400; k++) {
+		CHECK_EQ(circle(0, 0, 900, 1, 18000 + 200 * k, 1, &t, 0, -3000), 1);
+		if (sup_wall_side(&sup) != side) {
+			side = sup_wall_side(&sup);
+			flips++;
+			flip_at = k;
+		}
+	}
+	CHECK(sup_mode(&sup) == SUP_FOLLOW || sup_mode(&sup) == SUP_LOOK);
+	CHECK_EQ(flips, 1);
+	CHECK_EQ(sup_wall_side(&sup), -1);
+	/* Within SUP_LOOP_MM + half the farthest distance (1.8 m: 1.2 m) of H, on the way back
+	 * round: about 100° before H, after 260° of the circle. */
+	CHECK_MSG(flip_at > 110 && flip_at < 180, "turned back after %d of 180 steps", flip_at);
+	CHECK_EQ(sup.hit_x, hit_x);
+	CHECK_EQ(sup.hit_y, hit_y);
+	/* The goal's bearing turned by less than SUP_TURN_BACK_WIND_DEG either way is all that
+	 * turns it back: the same loop round a goal kept on the open side does not. */
+	t = hit_at(-900, 0, -9000, 0, 0, FUZZY_SIDE_L); /* wall on the right, going ccw */
+	CHECK_EQ(sup_wall_side(&sup), -1);
+	ranges[2] = 20;
+	int k = circle(0, 0, 900, 1, 18000, 400, &t, 0, 0);
+	CHECK_EQ(k, 400);
+	CHECK_EQ(sup_wall_side(&sup), -1);
 	CHECK(sup_mode(&sup) == SUP_FOLLOW || sup_mode(&sup) == SUP_LOOK);
 	/* The same circle with the goal inside it, off its centre: proved, even with a turn
 	 * in place on the way (the heading turns once more; the goal's bearing does not). */
