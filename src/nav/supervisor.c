@@ -52,6 +52,8 @@ static uint8_t look_level(uint16_t d_u8mm)
 #define WIND_MIN       ((int16_t)(SUP_WIND_MIN_DEG * 256L / 360))
 #define TURN_BACK_WIND ((int16_t)(SUP_TURN_BACK_WIND_DEG * 256L / 360))
 #define WIND_CAP       (4 * 256) /* four turns: far beyond any verdict, far below int16's range */
+_Static_assert(SUP_TURN_BACK_WIND_DEG > 0 && SUP_TURN_BACK_WIND_DEG <= SUP_WIND_MIN_DEG,
+               "a turn back is for a loop that went round the goal neither way");
 _Static_assert(SUP_HIT_MS < 8000 && SUP_LOOK_MAX_MS < 8000 && SUP_LOOK_SETTLE_MS < 8000,
                "times are kept in 8 bits of 32 ms");
 
