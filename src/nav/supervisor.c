@@ -239,7 +239,9 @@ static void seek(sup_t *s, const sup_view_t *v, uint16_t d)
  * half the farthest distance from H, which covers a position drift of 15 % of a round
  * loop's length (its length is about π times that distance; the uncalibrated robot drifts
  * about 10 %, docs/design.md). Distances in 8 mm units; |dx|, |dy| are capped at 2^14 first
- * so that the squares fit. */
+ * so that the squares fit. Returns 1 for that closure; back near H with the goal's bearing
+ * turned neither way, it turns the robot back instead (the wall side, once per hit) and
+ * returns 0, as it does whenever the loop is still open. */
 static uint8_t loop_closed(sup_t *s, const sup_view_t *v)
 {
 	int32_t dx = (int32_t)(v->x_mm >> 3) - s->hit_x, dy = (int32_t)(v->y_mm >> 3) - s->hit_y;
