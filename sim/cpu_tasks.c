@@ -118,10 +118,26 @@ static int is_code(Elf *e, const GElf_Sym *s)
 	return scn && gelf_getshdr(scn, &sh) && (sh.sh_flags & SHF_EXECINSTR);
 }
 
+/* The task of every flash word up to the end of the last function, looked up once here so
+ * that counting a step is an index (every instruction of the run is counted). */
+static int fill_task_table(cpu_tasks_t *c)
+{
+	uint32_t end = 0;
+	for (int i = 0; i < c->n_func; i++)
+		if (c->func[i].addr + c->func[i].size > end)
+			end = c->func[i].addr + c->func[i].size;
+	c->n_words = (end + 1u) / 2u;
+	c->task_at = malloc(c->n_words ? c->n_words : 1u);
+	if (!c->task_at)
+		return -1;
+	for (uint32_t w = 0; w < c->n_words; w++)
+		c->task_at[w] = (uint8_t)cpu_tasks_of(c, 2u * w);
+	return 0;
+}
+
 int cpu_tasks_load(cpu_tasks_t *c, const char *path)
 {
 	memset(c, 0, sizeof *c);
-	c->rng = 0x9E3779B97F4A7C15ull;
 	if (elf_version(EV_CURRENT) == EV_NONE)
 		return -1;
 	int fd = open(path, O_RDONLY);
@@ -163,7 +179,7 @@ int cpu_tasks_load(cpu_tasks_t *c, const char *path)
 					name, GELF_ST_BIND(s.st_info) == STB_LOCAL ? file : NULL);
 		}
 		qsort(c->func, (size_t)c->n_func, sizeof *c->func, by_addr);
-		rc = 0;
+		rc = fill_task_table(c);
 		break;
 	}
 	if (rc != 0)
@@ -198,30 +214,21 @@ const cpu_func_t *cpu_tasks_find(const cpu_tasks_t *c, const char *name)
 	return NULL;
 }
 
-void cpu_tasks_sample(cpu_tasks_t *c, int asleep, uint32_t pc)
+void cpu_tasks_count(cpu_tasks_t *c, uint32_t pc, uint64_t awake, uint64_t asleep)
 {
-	c->total++;
-	if (asleep)
-		c->asleep++;
-	else
-		c->samples[cpu_tasks_of(c, pc)]++;
-}
-
-uint64_t cpu_tasks_next_cycles(cpu_tasks_t *c, uint32_t f_cpu)
-{
-	/* xorshift64: cheap, and enough to break the lock-step with the firmware's timers. The
-	 * interval is drawn in cycles, not µs, so that the samples do not fall on a µs lattice
-	 * fixed to the tick: a short ISR would be seen too often or too seldom. */
-	c->rng ^= c->rng << 13;
-	c->rng ^= c->rng >> 7;
-	c->rng ^= c->rng << 17;
-	uint64_t ms = f_cpu / 1000u;
-	return ms / 2u + c->rng % (ms + 1u);
+	uint32_t w = pc / 2u;
+	cpu_task_t t = c->task_at && w < c->n_words ? (cpu_task_t)c->task_at[w] : cpu_tasks_of(c, pc);
+	c->cycles[t] += awake;
+	c->asleep += asleep;
+	c->total += awake + asleep;
 }
 
 void cpu_tasks_free(cpu_tasks_t *c)
 {
 	free(c->func);
+	free(c->task_at);
 	c->func = NULL;
+	c->task_at = NULL;
 	c->n_func = 0;
+	c->n_words = 0;
 }

@@ -1,10 +1,11 @@
 /*
- * cpu_tasks.h: the firmware's CPU time per task, measured in simavr by sampling the program
- * counter (robotsim --cpu-tasks, make bench).
+ * cpu_tasks.h: the firmware's CPU time per task, counted in simavr cycle by cycle (robotsim
+ * --cpu-tasks, make bench).
  *
- * At pseudo-random intervals (0.5-1.5 ms of simulated time, drawn in cycles, so that the
- * samples do not lock onto the 1 kHz tick or the 20 ms sonar slots) the sampler reads the
- * PC: asleep, or in a function of the firmware's ELF. Each function belongs to a task by its source file (local
+ * Every instruction's cycles go to the function it ran in, every cycle asleep to idle (the
+ * board steps the core one instruction at a time and reports each step: simboard_on_step()).
+ * Nothing is sampled and no cycle timer is armed, so the run is the very run made without
+ * --cpu-tasks, cycle for cycle. Each function belongs to a task by its source file (local
  * functions follow their file's symbol in the symbol table) or by its module prefix (global
  * ones), and the interrupt vectors by their numbers (include/board.h, BOARD_VECTOR_*,
  * names them by role):
@@ -18,8 +19,8 @@
  *   shared  fixmath (fx_*) and the C library (libgcc's multiply and divide, mem*): called
  *           by several tasks, not split between them
  *   other   anything else
- * A share is (samples in the task) / (all samples), so the shares and the idle share add up
- * to 100 %; the awake shares together estimate robotsim's cpu_load_pct.
+ * A share is (cycles in the task) / (all cycles), so the shares and the idle share add up
+ * to 100 %, and the awake shares together are robotsim's cpu_load_pct (the same cycles).
  */
 #ifndef CPU_TASKS_H
 #define CPU_TASKS_H
@@ -47,9 +48,10 @@ typedef struct {
 typedef struct {
 	cpu_func_t *func; /* sorted by address */
 	int n_func;
-	uint64_t samples[CPU_TASK_COUNT];
-	uint64_t asleep, total;
-	uint64_t rng;
+	uint8_t *task_at; /* the task of each flash word below n_words: a step's lookup */
+	uint32_t n_words;
+	uint64_t cycles[CPU_TASK_COUNT]; /* awake, by task */
+	uint64_t asleep, total;          /* cycles */
 } cpu_tasks_t;
 
 /* Reads the functions of the AVR ELF at path; 0, or -1 (message on stderr). */
@@ -64,11 +66,8 @@ cpu_task_t cpu_tasks_classify(const char *name, const char *file);
 /* The function named name (NULL when the ELF has none). */
 const cpu_func_t *cpu_tasks_find(const cpu_tasks_t *c, const char *name);
 
-/* One sample: asleep, or awake at pc. */
-void cpu_tasks_sample(cpu_tasks_t *c, int asleep, uint32_t pc);
-
-/* The next sampling interval in cycles of a clock of f_cpu Hz: 0.5..1.5 ms, pseudo-random. */
-uint64_t cpu_tasks_next_cycles(cpu_tasks_t *c, uint32_t f_cpu);
+/* Counts one step of the core: awake cycles at flash byte address pc, and asleep ones. */
+void cpu_tasks_count(cpu_tasks_t *c, uint32_t pc, uint64_t awake, uint64_t asleep);
 
 /* Short lower-case name of a task ("sonar", "speed", ...). */
 const char *cpu_tasks_name(cpu_task_t t);

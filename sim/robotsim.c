@@ -672,14 +672,12 @@ static void wire_parts(void)
 	                         NULL);
 }
 
-/* --cpu-tasks: one sample of the PC, then the next at a pseudo-random interval. */
+/* --cpu-tasks: every step of the core counted where it ran. */
 static cpu_tasks_t cpu_tasks;
 
-static avr_cycle_count_t sample_cpu(avr_t *avr, avr_cycle_count_t when, void *param)
+static void count_cpu_step(void *ctx, uint32_t pc, uint64_t awake, uint64_t asleep)
 {
-	(void)param;
-	cpu_tasks_sample(&cpu_tasks, avr->state == cpu_Sleeping, (uint32_t)avr->pc);
-	return when + cpu_tasks_next_cycles(&cpu_tasks, avr->frequency);
+	cpu_tasks_count(ctx, pc, awake, asleep);
 }
 
 /* A reset of the MCU (the watchdog) also wiped simavr's cycle timers. The world goes on:
@@ -694,8 +692,6 @@ static void on_mcu_reset(void *ctx)
 		fprintf(sim.uart_log, "%.3f # robotsim: MCU reset\n", now_s());
 	sim.stop_armed = 0; /* a reset is no fault report: the robot waits for a new go */
 	avr_cycle_timer_register(avr, 1, physics_step, NULL);
-	if (sim.opt.cpu_tasks)
-		avr_cycle_timer_register(avr, 1, sample_cpu, NULL);
 	for (int i = 0; i < ROBOT_SONAR_COUNT; i++)
 		hcsr04_set_mode(&sim.sonar.sensor[i], sim.sonar.sensor[i].mode);
 	if (sim.ir_on)
@@ -1087,7 +1083,7 @@ static int start_watchers(const char *fw)
 	if (sim.opt.cpu_tasks) {
 		if (cpu_tasks_load(&cpu_tasks, fw) != 0)
 			return -1;
-		avr_cycle_timer_register(sim.board.avr, 1, sample_cpu, NULL);
+		simboard_on_step(&sim.board, count_cpu_step, &cpu_tasks);
 	}
 	if (sim.opt.vcd && start_vcd(sim.opt.vcd) != 0) {
 		fprintf(stderr, "robotsim: --vcd %s: %s\n", sim.opt.vcd, strerror(errno));
@@ -1144,8 +1140,8 @@ static void print_stats(double wall)
 		printf("cpu_tasks:");
 		for (int t = 0; t < CPU_TASK_COUNT; t++)
 			printf(" %s_pct=%.2f", cpu_tasks_name((cpu_task_t)t),
-			       100.0 * (double)cpu_tasks.samples[t] / (double)cpu_tasks.total);
-		printf(" idle_pct=%.2f samples=%llu\n",
+			       100.0 * (double)cpu_tasks.cycles[t] / (double)cpu_tasks.total);
+		printf(" idle_pct=%.2f cycles=%llu\n",
 		       100.0 * (double)cpu_tasks.asleep / (double)cpu_tasks.total,
 		       (unsigned long long)cpu_tasks.total);
 		cpu_tasks_free(&cpu_tasks);

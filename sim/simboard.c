@@ -374,6 +374,29 @@ static void batch_until(const simboard_t *b, avr_cycle_count_t deadline)
 		avr->run_cycle_count = left;
 }
 
+void simboard_on_step(simboard_t *b, simboard_step_fn fn, void *ctx)
+{
+	b->on_step = fn;
+	b->on_step_ctx = ctx;
+}
+
+/* One turn of simavr's loop, its cycles reported: asleep as no_wall_clock_sleep() counts
+ * them, the rest awake, at the instruction that ran or, when the CPU was asleep, at the
+ * vector it woke into (the interrupt's entry). */
+static int step_counted(simboard_t *b)
+{
+	avr_t *avr = b->avr;
+	uint32_t pc = avr->pc;
+	int was_awake = avr->state == cpu_Running;
+	avr_cycle_count_t cycle = avr->cycle;
+	uint64_t slept = b->sleep_cycles;
+	int state = avr_run(avr);
+	slept = b->sleep_cycles - slept;
+	uint64_t awake = (uint64_t)(avr->cycle - cycle) - slept;
+	b->on_step(b->on_step_ctx, was_awake ? pc : (uint32_t)avr->pc, awake, slept);
+	return state;
+}
+
 int simboard_run(simboard_t *b, double seconds, const volatile int *stop)
 {
 	avr_t *avr = b->avr;
@@ -383,8 +406,13 @@ int simboard_run(simboard_t *b, double seconds, const volatile int *stop)
 	if (b->sentinel_cycle == 0)
 		arm_sentinel(b);
 	while (avr->cycle < deadline && !(stop && *stop)) {
-		batch_until(b, deadline);
-		state = avr_run(avr);
+		if (b->on_step) {
+			end_batch(avr);
+			state = step_counted(b);
+		} else {
+			batch_until(b, deadline);
+			state = avr_run(avr);
+		}
 		/* cpu_Stopped: halted by a debugger (gdb), no cycle passes; the caller waits. */
 		if (state == cpu_Done || state == cpu_Crashed || state == cpu_Stopped)
 			break;

@@ -18,6 +18,9 @@
 
 typedef void (*simboard_line_fn)(void *ctx, const char *line);
 typedef void (*simboard_reset_fn)(void *ctx);
+/* One step of the core: the awake cycles it ran at flash byte address pc and the cycles it
+ * slept. */
+typedef void (*simboard_step_fn)(void *ctx, uint32_t pc, uint64_t awake, uint64_t asleep);
 
 typedef struct simboard {
 	avr_t *avr;
@@ -43,6 +46,8 @@ typedef struct simboard {
 	/* private: flash byte addresses run one instruction at a time (simboard_run): the
 	 * interrupt vectors [0, vectors_end) and avr-libc's __bad_interrupt (0: none). */
 	uint32_t vectors_end, bad_interrupt;
+	simboard_step_fn on_step;
+	void *on_step_ctx;
 } simboard_t;
 
 /* Loads ELF into a fresh MCU of the board; returns 0, or -1 with a message on stderr (also
@@ -82,6 +87,12 @@ size_t simboard_uart_queued(const simboard_t *b);
  * simboard's own timers (UART pacing) are re-armed: re-register the harness's cycle timers
  * there, since simavr's reset drops them all. */
 void simboard_on_reset(simboard_t *b, simboard_reset_fn fn, void *ctx);
+/* Calls fn after every step of the core in simboard_run(): one instruction (with the entry
+ * of an interrupt taken after it) or one sleep up to the next cycle timer, so that the
+ * cycles of the run are each counted once (their sum is the run's). Stepping one
+ * instruction at a time is slower, but the firmware sees every cycle as it would without
+ * fn (no timer is armed: docs/simavr.md, trap 20). NULL: batches again. */
+void simboard_on_step(simboard_t *b, simboard_step_fn fn, void *ctx);
 /* Runs until the firmware finishes (cli; sleep), crashes, or `seconds` of simulated time
  * pass, or *stop becomes non-zero (stop may be NULL; set by a cycle timer or by a line's
  * callback, it stops the run after the instruction in progress), or a debugger halts the

@@ -62,9 +62,10 @@ echo "stack_peak_bytes_ideal=$(kvi stack_peak_bytes)"
 echo "cpu_load_pct_ideal=$(kvi cpu_load_pct)"
 echo "sim_speed_x_ideal=$(kvi speed_x)"
 
-# ---- CPU share per task over the demo run in real (robotsim --cpu-tasks samples the PC
-# about once a millisecond; sim/cpu_tasks.h says which functions make each task). A run of
-# its own: the sampler's timer events shift the simulated timing slightly.
+# ---- CPU share per task over the demo run in real (robotsim --cpu-tasks counts every
+# instruction's cycles where it ran; sim/cpu_tasks.h says which functions make each task). The
+# same run as the one above, cycle for cycle, made again because stepping one instruction at
+# a time is slower and the figures above include the simulation speed.
 cp "$calibrated" "$out/eeprom/tasks.eep"
 tasks=$("$robotsim" --firmware "$build/avr/robot.elf" --eeprom "$out/eeprom/tasks.eep" --cpu-tasks \
 	worlds/demo.world 2>/dev/null | grep '^cpu_tasks:' || true)
@@ -254,7 +255,7 @@ done
 	echo "| stack peak (demo run, real / ideal) | $(kv stack_peak_bytes) / $(kvi stack_peak_bytes) bytes |"
 	echo "| CPU load (demo run, real / ideal) | $(kv cpu_load_pct) / $(kvi cpu_load_pct) % |"
 	echo "| simulation speed (demo run, real / ideal) | $(kv speed_x) / $(kvi speed_x) x real time |"
-	echo "| CPU share per task (demo run, real) | $(echo "$tasks" | sed 's/^cpu_tasks: //; s/_pct=/ /g; s/ samples=[0-9]*//; s/\([0-9]\) /\1 %, /g') % |"
+	echo "| CPU share per task (demo run, real) | $(echo "$tasks" | sed 's/^cpu_tasks: //; s/_pct=/ /g; s/ cycles=[0-9]*//; s/\([0-9]\) /\1 %, /g') % |"
 	echo
 	echo "| controller | profile | runs | success % | collision % | timeout % | of which odometry miss % | path ratio | time s | min clearance cm |"
 	echo "|---|---|---|---|---|---|---|---|---|---|"

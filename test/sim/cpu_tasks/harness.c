@@ -1,8 +1,8 @@
 /*
  * Tests of robotsim's CPU time per task (sim/cpu_tasks.h): the mapping of the firmware's
- * functions and interrupt vectors to tasks, read from the real firmware's ELF, and a
- * --cpu-tasks run whose shares add up to 100 % and agree with the cycle count of
- * cpu_load_pct within the sampling error.
+ * functions and interrupt vectors to tasks, read from the real firmware's ELF, a
+ * --cpu-tasks run whose shares add up to 100 % and to cpu_load_pct's cycles awake, and the
+ * same run with and without --cpu-tasks (counting must not move a cycle of it).
  *
  *   test_cpu_tasks BUILD/avr/robot.elf      (robotsim is found beside it: BUILD/sim/robotsim)
  */
@@ -136,39 +136,55 @@ TEST(test_cpu_tasks_real_firmware_symbols)
 	CHECK_EQ(cpu_tasks_load(&c, "build/no-such.elf"), -1);
 }
 
-/* A sample counts where the PC is, and the sampling interval stays in 0.5..1.5 ms. */
-TEST(test_cpu_tasks_sampling)
+/* A step's cycles count where the PC is, asleep ones as idle; past the table (or without
+ * one) the lookup by address answers the same. */
+TEST(test_cpu_tasks_counting)
 {
 	cpu_func_t f[2] = { { 0x100, 0x10, CPU_TASK_NAV, "a" }, { 0x200, 0x20, CPU_TASK_SONAR, "b" } };
 	cpu_tasks_t c;
 	memset(&c, 0, sizeof c);
 	c.func = f;
 	c.n_func = 2;
-	c.rng = 1;
-	cpu_tasks_sample(&c, 1, 0x100);
-	cpu_tasks_sample(&c, 0, 0x10F);
-	cpu_tasks_sample(&c, 0, 0x110);
-	cpu_tasks_sample(&c, 0, 0x21F);
-	CHECK_EQ(c.total, 4);
-	CHECK_EQ(c.asleep, 1);
-	CHECK_EQ(c.samples[CPU_TASK_NAV], 1);
-	CHECK_EQ(c.samples[CPU_TASK_OTHER], 1);
-	CHECK_EQ(c.samples[CPU_TASK_SONAR], 1);
-	uint64_t lo = ~0ull, hi = 0, sum = 0;
-	for (int i = 0; i < 10000; i++) {
-		uint64_t n = cpu_tasks_next_cycles(&c, 16000000u);
-		lo = n < lo ? n : lo;
-		hi = n > hi ? n : hi;
-		sum += n;
+	cpu_tasks_count(&c, 0x100, 0, 500);
+	cpu_tasks_count(&c, 0x10E, 2, 0);
+	cpu_tasks_count(&c, 0x110, 1, 0);
+	cpu_tasks_count(&c, 0x21E, 3, 7);
+	CHECK_EQ(c.total, 513);
+	CHECK_EQ(c.asleep, 507);
+	CHECK_EQ(c.cycles[CPU_TASK_NAV], 2);
+	CHECK_EQ(c.cycles[CPU_TASK_OTHER], 1);
+	CHECK_EQ(c.cycles[CPU_TASK_SONAR], 3);
+	uint8_t table[0x110 / 2];
+	memset(table, CPU_TASK_LINK, sizeof table);
+	c.task_at = table;
+	c.n_words = sizeof table;
+	cpu_tasks_count(&c, 0x10E, 4, 0); /* the table's answer */
+	cpu_tasks_count(&c, 0x210, 5, 0); /* past it: by address */
+	CHECK_EQ(c.cycles[CPU_TASK_LINK], 4);
+	CHECK_EQ(c.cycles[CPU_TASK_SONAR], 8);
+}
+
+/* The table cpu_tasks_load() fills agrees with the lookup by address on every word of the
+ * real firmware's code. */
+TEST(test_cpu_tasks_table_matches_lookup)
+{
+	cpu_tasks_t c;
+	if (cpu_tasks_load(&c, robotsim_firmware()) != 0) {
+		CHECK_MSG(0, "cannot load %s", robotsim_firmware());
+		return;
 	}
-	CHECK(lo >= 8000 && lo < 8100);
-	CHECK(hi <= 24000 && hi > 23900);
-	CHECK_NEAR((double)sum / 10000.0, 16000.0, 200.0);
+	CHECK(c.task_at != NULL && c.n_words > 5000);
+	uint32_t differ = 0;
+	for (uint32_t w = 0; c.task_at && w < c.n_words; w++)
+		differ += c.task_at[w] != (uint8_t)cpu_tasks_of(&c, 2u * w);
+	CHECK_EQ(differ, 0);
+	cpu_tasks_free(&c);
+	CHECK(c.task_at == NULL && c.func == NULL);
 }
 
 /* A run with --cpu-tasks: every task the robot runs shows, the shares and idle add up to
- * 100 %, and the awake shares agree with cpu_load_pct (cycles awake) within the sampling
- * error (four standard deviations of the binomial count, and the print's rounding). */
+ * 100 %, and the awake shares add up to cpu_load_pct (the same cycles; the print's
+ * rounding apart). */
 TEST(test_cpu_tasks_robotsim_shares_add_up)
 {
 	robotsim_result_t r;
@@ -181,7 +197,7 @@ TEST(test_cpu_tasks_robotsim_shares_add_up)
 	CHECK_MSG(line != NULL, "no cpu_tasks: line in %s", r.messages);
 	if (!line)
 		return;
-	double sum = 0, awake = 0, idle = -1, samples = 0;
+	double sum = 0, awake = 0, idle = -1, cycles = 0;
 	int keys = 0;
 	for (int t = 0; t < CPU_TASK_COUNT; t++) {
 		char key[32];
@@ -198,20 +214,58 @@ TEST(test_cpu_tasks_robotsim_shares_add_up)
 			CHECK_MSG(v > 0.0, "%s %.2f: the robot runs that task", key, v);
 	}
 	const char *k = strstr(line, " idle_pct=");
-	const char *s = strstr(line, " samples=");
+	const char *s = strstr(line, " cycles=");
 	CHECK(k && s);
 	if (!k || !s)
 		return;
 	idle = atof(k + 10);
-	samples = atof(s + 9);
+	cycles = atof(s + 8);
 	sum += idle;
 	CHECK_EQ(keys, CPU_TASK_COUNT);
 	CHECK_NEAR(sum, 100.0, 0.06); /* nine figures rounded to 0.01 */
-	CHECK(samples > 5000);        /* about 1 kHz over the run (5 s or more) */
+	/* Every cycle of the run, from the first: sim_s at 16 MHz (to the print's 0.01 s). */
+	CHECK_NEAR(cycles / 16e6, robotsim_stat(&r, "sim_s"), 0.01);
 	double load = robotsim_stat(&r, "cpu_load_pct");
 	CHECK(load > 0);
-	double p = load / 100.0;
-	double sigma_pct = 100.0 * sqrt(p * (1 - p) / samples);
-	CHECK_MSG(fabs(awake - load) <= 4 * sigma_pct + 0.06,
-	          "awake shares %.2f %% vs cpu_load_pct %.2f %% (sigma %.3f)", awake, load, sigma_pct);
+	CHECK_MSG(fabs(awake - load) <= 0.06, "awake shares %.2f %% vs cpu_load_pct %.2f %%", awake,
+	          load);
+}
+
+/* The stats line without the wall-clock figures (wall_s, speed_x). */
+static void stats_of_run(const robotsim_result_t *r, char *out, size_t n)
+{
+	out[0] = '\0';
+	char copy[sizeof r->stats];
+	snprintf(copy, sizeof copy, "%s", r->stats);
+	for (char *tok = strtok(copy, " "); tok; tok = strtok(NULL, " "))
+		if (strncmp(tok, "wall_s=", 7) != 0 && strncmp(tok, "speed_x=", 8) != 0)
+			snprintf(out + strlen(out), n - strlen(out), "%s ", tok);
+}
+
+/* Counting the CPU's time does not change the run it counts: with and without --cpu-tasks
+ * the robot takes the same path to the cycle (the same summary, the same stats), on the demo
+ * world with noise and dropouts. A sampler with a cycle timer of its own moved the sleeping
+ * CPU's interrupts by a cycle (docs/simavr.md, trap 20) and with them the whole path. */
+TEST(test_cpu_tasks_does_not_change_the_run)
+{
+	static const char *const options[] = {
+		"--timeout 60 --noise 1 --dropout 0.02 --seed 3",
+		"--timeout 60 --profile ideal",
+	};
+	for (size_t i = 0; i < sizeof options / sizeof options[0]; i++) {
+		char with_tasks[160];
+		snprintf(with_tasks, sizeof with_tasks, "%s --cpu-tasks", options[i]);
+		robotsim_result_t plain, counted;
+		if (robotsim_run("worlds/demo.world", options[i], &plain) != 0 ||
+		    robotsim_run("worlds/demo.world", with_tasks, &counted) != 0) {
+			CHECK_MSG(0, "robotsim gave no summary (%s)", options[i]);
+			continue;
+		}
+		CHECK_MSG(strcmp(plain.summary, counted.summary) == 0, "%s: \"%s\" against \"%s\"",
+		          options[i], plain.summary, counted.summary);
+		char a[256], b[256];
+		stats_of_run(&plain, a, sizeof a);
+		stats_of_run(&counted, b, sizeof b);
+		CHECK_MSG(strcmp(a, b) == 0, "%s: stats \"%s\" against \"%s\"", options[i], a, b);
+	}
 }
