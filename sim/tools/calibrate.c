@@ -17,7 +17,10 @@
  *    shrunk ten times (the paper's "at least one order of magnitude"), the measurement
  *    corrects again, up to --rounds corrections (none once E_max is within the
  *    measurement's own spread, 0.5 cm).
- * 4. Turns: n spins each way (`pose 0 0 0`, a goal behind, `go`, `stop` after --spin-s
+ * 4. Diameter ratio: n straight runs again with the squares' settings; the heading they
+ *    truly gain beyond the odometry's sets the wheels' ratio (the squares' type B error also
+ *    holds the difference between left and right corners), n more report what is left.
+ * 5. Turns: n spins each way (`pose 0 0 0`, a goal behind, `go`, `stop` after --spin-s
  *    seconds: a turn from rest to the turn rate and back to rest, as the navigation makes
  *    them) and n arcs each way (`wmax` held to the boundary following's 60°/s, a goal 80 cm
  *    ahead and 80 cm to the side, reached on a steady curve); the true turn over the odometry's gives `spin` and `arc`, the shares by
@@ -25,7 +28,7 @@
  *    holds neither a spin's start and stop nor a curve's scrub). Measured again with them
  *    set, and the squares once more, so that the figures reported are those of what is
  *    saved.
- * 5. The last measured settings are `set` and `save`d in FILE.
+ * 6. The last measured settings are `set` and `save`d in FILE.
  *
  * The tape measure is robotsim's note of the true pose under each `ok status` answer
  * (--uart-log); it is all this tool reads of the truth. --robot-info prints robotsim's true
@@ -52,6 +55,7 @@
 
 #include "calib/umbmark.h"
 #include "compiler.h"
+#include "robot.h"
 
 #define TOOL           "calibrate"
 #define EXIT_FAILED    1
@@ -394,8 +398,15 @@ static geometry_t step_motors(calib_t *c)
 	return g;
 }
 
-/* 2: the distance scale, true distance / the odometry's, from n straight runs. */
-static double step_distance(calib_t *c, const geometry_t *g)
+/* 2 and 4: n straight runs of --straight cm with g set: the true distance over the odometry's, and
+ * the heading the robot truly gained beyond its odometry's (the odometry set to 0 at the
+ * start of each run), both the runs' means. */
+typedef struct {
+	double scale;
+	double drift_deg; /* left positive */
+} straight_t;
+
+static straight_t step_straight(calib_t *c, const geometry_t *g, const char *name)
 {
 	text_t s = script_begin();
 	script_set(&s, g);
@@ -405,13 +416,14 @@ static double step_distance(calib_t *c, const geometry_t *g)
 		script_path(&s, goal, 1);
 	copy_eeprom(c->eeprom, c->work_eeprom);
 	double limit = c->runs * (c->straight_cm / LEG_SPEED_CM_S + 10.0) + 10.0;
-	run_t r = run_robotsim(c, "distance", &s, c->work_eeprom, 0, limit);
-	expect_done(c, &r, NULL, "distance runs");
+	run_t r = run_robotsim(c, name, &s, c->work_eeprom, 0, limit);
+	expect_done(c, &r, NULL, "straight runs");
 	rest_t p[RUNS_MAX + 1];
 	if (rests(c, &r, p, RUNS_MAX + 1) != c->runs + 1)
 		fail("step %d: %d runs asked, other status answers in %s", c->step, c->runs, r.log_path);
-	double sum = 0.0;
-	printf("distance: %d runs of %.0f cm, true / odometry:", c->runs, c->straight_cm);
+	straight_t m = { 0.0, 0.0 };
+	printf("%s: %d runs of %.0f cm, true / odometry cm (heading gained beyond the odometry's):",
+	       name, c->runs, c->straight_cm);
 	for (int k = 0; k < c->runs; k++) {
 		double truth =
 				hypot(p[k + 1].truth.x_cm - p[k].truth.x_cm, p[k + 1].truth.y_cm - p[k].truth.y_cm);
@@ -419,14 +431,57 @@ static double step_distance(calib_t *c, const geometry_t *g)
 		if (odo < 0.5 * c->straight_cm)
 			fail("step %d: run %d went %.1f cm by odometry, not %.0f (%s)", c->step, k + 1, odo,
 			     c->straight_cm, r.log_path);
-		printf(" %.1f/%.1f", truth, odo);
-		sum += truth / odo;
+		double drift = remainder(p[k + 1].truth.heading_deg - p[k].truth.heading_deg, 360.0) -
+		               p[k + 1].odo.heading_deg;
+		printf(" %.1f/%.1f (%+.2f)", truth, odo, drift);
+		m.scale += truth / odo / c->runs;
+		m.drift_deg += drift / c->runs;
 	}
-	double scale = sum / c->runs;
-	printf(" cm: scale %.5f\n", scale);
+	printf(": scale %.5f, %+.3f deg\n", m.scale, m.drift_deg);
 	free(s.s);
 	free(r.log.s);
-	return scale;
+	return m;
+}
+
+/* The wheel settings (0.01 mm steps, as the robot keeps them) nearest the ratio right /
+ * left `ratio` with the mean `mean_mm`: the ratio first, since a straight leg's heading
+ * drifts by the ratio's error times the leg over the track, while the mean's error is
+ * only the distance's; the mean within half a step. */
+static void wheels_for_ratio(double ratio, double mean_mm, double *wheel_l, double *wheel_r)
+{
+	long sum = lround(200.0 * mean_mm);
+	double best = INFINITY;
+	for (long sum_k = sum - 1; sum_k <= sum + 1; sum_k++) {
+		long l0 = lround((double)sum_k / (1.0 + ratio));
+		for (long l = l0 - 1; l <= l0 + 1; l++) {
+			double err = fabs((double)(sum_k - l) / (double)l / ratio - 1.0) +
+			             1e-9 * labs(sum_k - sum); /* a tie: the nearer mean */
+			if (err < best) {
+				best = err;
+				*wheel_l = (double)l / 100.0;
+				*wheel_r = (double)(sum_k - l) / 100.0;
+			}
+		}
+	}
+}
+
+/* 4: the diameter ratio from straight runs with the squares' settings. A leg driven
+ * straight by odometry truly turns by the ratio's error times the leg over the track
+ * (the drawn one, robot.h: a gentle curve scrubs little, unlike the spins the squares'
+ * track absorbs). The squares' type B error mixes the corners' difference between turns
+ * left and right (each motor's own start and stop) into the ratio; a straight run holds
+ * no turn. Returns the correction, right / left over the set ratio. */
+static double correct_ratio(calib_t *c, geometry_t *g, straight_t *before, straight_t *after)
+{
+	*before = step_straight(c, g, "straight");
+	double e_d = 1.0 + (before->drift_deg * M_PI / 180.0) * (ROBOT_TRACK_MM / 10.0) /
+	                           (c->straight_cm / before->scale);
+	double ratio = g->wheel_r / g->wheel_l * e_d;
+	wheels_for_ratio(ratio, 0.5 * (g->wheel_l + g->wheel_r), &g->wheel_l, &g->wheel_r);
+	printf("diameter ratio from the straight runs: x %.5f -> wheel_l %.2f wheel_r %.2f mm\n", e_d,
+	       g->wheel_l, g->wheel_r);
+	*after = step_straight(c, g, "straight-set");
+	return e_d;
 }
 
 /* One UMBmark measurement: n squares each way with geometry g set (not saved). */
@@ -484,7 +539,7 @@ static void print_squares(const calib_t *c, const char *title, const geometry_t 
 	printf("  E_max %.2f cm\n", q->emax);
 }
 
-/* 4: n turns of a kind each way with geometry g set (not saved): how much farther the robot
+/* 5: n turns of a kind each way with geometry g set (not saved): how much farther the robot
  * turned than its odometry says, % of the odometry's turn. */
 typedef enum { TURN_SPIN, TURN_ARC } turn_kind_t;
 
@@ -547,7 +602,7 @@ static double corrected_pct(double set_pct, double measured_pct, const char *nam
 	return round(pct * 100.0) / 100.0;
 }
 
-/* 5: the settings into FILE. */
+/* 6: the settings into FILE. */
 static void step_save(calib_t *c, const geometry_t *g)
 {
 	text_t s = script_begin();
@@ -600,7 +655,7 @@ static int usage(const char *msg)
 	        "                    (default 5, 1..%d)\n"
 	        "  --rounds N        most corrections of the square (default 3, 1..%d)\n"
 	        "  --side CM         the square's side (default 100, 50..300)\n"
-	        "  --straight CM     the distance run (default 200, 50..500)\n"
+	        "  --straight CM     the distance and ratio runs (default 200, 50..500)\n"
 	        "  --spin-s S        each spin's time (default 1.0, 0.3..2.0; under 2 s the turn\n"
 	        "                    toward a goal behind stays a turn in place)\n"
 	        "  --logs DIR        scripts and logs of each run (default: FILE's name + -logs)\n"
@@ -769,7 +824,7 @@ int main(int argc, char **argv)
 	printf("calibrate: robot seed %s, profile %s, into %s (logs in %s)\n", c.robot_seed, c.profile,
 	       c.eeprom, c.logs);
 	geometry_t g = step_motors(&c);
-	double scale = step_distance(&c, &g);
+	double scale = step_straight(&c, &g, "distance").scale;
 	g.wheel_l *= scale;
 	g.wheel_r *= scale;
 	square_t first, last;
@@ -777,6 +832,8 @@ int main(int argc, char **argv)
 	printf("UMBmark, a %.0f cm square, %d runs each way:\n", c.side_cm, c.runs);
 	print_squares(&c, "before", &g, &first);
 	int corrections = correct_squares(&c, &g, &first, &last);
+	straight_t straight_before, straight_after;
+	double ratio_fix = correct_ratio(&c, &g, &straight_before, &straight_after);
 	double spin_before = step_turns(&c, &g, TURN_SPIN, "spins");
 	double arc_before = step_turns(&c, &g, TURN_ARC, "arcs");
 	g.spin_pct = corrected_pct(g.spin_pct, spin_before, "spins");
@@ -791,6 +848,9 @@ int main(int argc, char **argv)
 	       g.wheel_l, g.wheel_r, g.track, g.spin_pct, g.arc_pct);
 	printf("spins: %+.2f %% before, %+.2f %% after; arcs: %+.2f %% before, %+.2f %% after\n",
 	       spin_before, spin_after, arc_before, arc_after);
+	printf("straight runs: %+.3f deg beyond the odometry's before the ratio's correction, %+.3f "
+	       "after\n",
+	       straight_before.drift_deg, straight_after.drift_deg);
 	printf("E_max %.2f cm before, %.2f cm after: %.1f times smaller (UMBmark reports at least 10)\n",
 	       first.emax, last.emax, first.emax / last.emax);
 	if (c.robot_info)
@@ -799,9 +859,12 @@ int main(int argc, char **argv)
 	       "calib_emax_before_cm=%.2f\ncalib_emax_after_cm=%.2f\ncalib_shrink=%.1f\n"
 	       "calib_wheel_l_mm=%.2f\ncalib_wheel_r_mm=%.2f\ncalib_track_mm=%.2f\n"
 	       "calib_spin_pct=%.2f\ncalib_spin_before_pct=%.2f\ncalib_spin_after_pct=%.2f\n"
-	       "calib_arc_pct=%.2f\ncalib_arc_before_pct=%.2f\ncalib_arc_after_pct=%.2f\n",
+	       "calib_arc_pct=%.2f\ncalib_arc_before_pct=%.2f\ncalib_arc_after_pct=%.2f\n"
+	       "calib_ratio_fix=%.5f\ncalib_straight_drift_before_deg=%.3f\n"
+	       "calib_straight_drift_after_deg=%.3f\n",
 	       c.robot_seed, c.profile, scale, corrections, first.emax, last.emax,
 	       first.emax / last.emax, g.wheel_l, g.wheel_r, g.track, g.spin_pct, spin_before,
-	       spin_after, g.arc_pct, arc_before, arc_after);
+	       spin_after, g.arc_pct, arc_before, arc_after, ratio_fix, straight_before.drift_deg,
+	       straight_after.drift_deg);
 	return 0;
 }

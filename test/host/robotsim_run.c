@@ -36,34 +36,15 @@ static const struct {
 	{ "test_scenario_room_door_behind", "ideal", SLOW },
 	{ "test_scenario_room_door_behind", "real", SLOW },
 	{ "test_scenario_long_oblique_wall", "ideal", SLOW },
-	{ "test_scenario_long_oblique_wall", "real", SLOW },
-	{ "test_ir_scenario_rangers_failing_mid_run", "real",
-	  SLOW " (clutter; still driving at 120 s)" },
 	{ "test_worlds_flat_map_is_reached", "ideal", SLOW " (still driving at 95 s)" },
-	{ "test_worlds_flat_map_is_reached", "real", SLOW " (still driving at 95 s)" },
 	{ "test_movers_corridor_walker_is_passed_and_reached", "ideal",
 	  SLOW " (30.5 s for a 30 s limit: the walker's remembered returns hold it)" },
 #undef SLOW
-	{ "test_scenario_cul_de_sac", "real",
-	  "timeout, an odometry miss: the firmware stopped where its odometry put the goal "
-	  "(ev=reached) after 9.6 m of path and 2 escapes from the pocket, the truth 12.9 cm away, "
-	  "outside the 10 cm tolerance" },
 	{ "test_movers_never_the_robots_doing_with_noise", "real",
 	  "one contact of 14 counted as the robot's: the walker crossing at 100 cm/s (cross_100_up_600, "
 	  "noise 1 cm, dropouts 2 %, seed 3) comes into sonar 3's view 45 cm away; the robot stops "
 	  "(yield) from 25 cm/s at once, and is still coasting at 0.6 cm/s toward it when the walker "
 	  "arrives 0.4 s later" },
-#define CORRIDOR_WALKER                                                                             \
-	"one contact of 39 counted as the robot's, the same meeting in both profiles: with sensor 0 "   \
-	"dead from 5 s (dead0_mid, corridor_mover), the corridor's walker, on its way back, overtakes " \
-	"the robot at its fault speed cap of 12 cm/s 43 cm before the goal; the robot, its swept path " \
-	"suddenly held, turns away in place (an escape turn, to 158 deg) and drives on that way, "      \
-	"slantwise into the walker's lane, as the walker comes back down the corridor from its end"
-	{ "test_fault_matrix_sample_never_collides", "real",
-	  CORRIDOR_WALKER " (the robot at 1.0 cm/s toward it)" },
-	{ "test_fault_matrix_sample_never_collides", "harsh",
-	  CORRIDOR_WALKER " (the robot at 6.0 cm/s toward it)" },
-#undef CORRIDOR_WALKER
 	{ NULL, NULL, NULL }
 };
 
@@ -81,12 +62,8 @@ static const struct {
 	"timeout, slow (mega2560 only; a path as the ATmega128's slow ones): the same " \
 	"escape turns and boundary following, here in this world; the robot is still driving at the limit"
 	{ "test_scenario_corridor_posts", "ideal", MEGA_SLOW },
-	{ "test_scenario_demo", "real", MEGA_SLOW " (60.8 s for a 60 s limit)" },
-	{ "test_scenario_horseshoe", "real", MEGA_SLOW " (still driving at 95 s)" },
-	{ "test_scenario_goal_enclosed_unreachable", "real",
-	  "the verdict late (mega2560 only): result=unreachable at 105 s for a 90 s limit; the "
-	  "robot follows the enclosure's near face up and back (leaves on silence, hits again) "
-	  "for 70 s before it goes round it" },
+	{ "test_scenario_demo", "real", MEGA_SLOW " (still driving at the 60 s limit)" },
+	{ "test_scenario_u_trap", "real", MEGA_SLOW " (still driving at 95 s for a 90 s limit)" },
 #undef MEGA_SLOW
 #endif
 	{ NULL, NULL, NULL }

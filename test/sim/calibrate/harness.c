@@ -234,10 +234,13 @@ static void check_robot(int seed)
 	CHECK_MSG(before > 0 && after > 0 && after <= before / 10.0, "robot %d: E_max %.2f -> %.2f cm",
 	          seed, before, after);
 
+	/* The ratio comes from straight runs (the heading a leg gains): within the setting's
+	 * step (0.01 mm of one wheel, 0.015 %: the best pair is within half of it) and the
+	 * odometry's heading as `status` reports it (0.1 deg over the 200 cm run: 0.007 %). The
+	 * squares' type B error alone left it 0.04-0.06 % off. */
 	double ratio_true = wheel[1] / wheel[0], ratio = wr / wl;
-	double bound = (TRUE_TRACK_MM / 10.0) * after / (2.0 * SIDE_CM * SIDE_CM) + 0.001;
-	CHECK_MSG(fabs(ratio / ratio_true - 1.0) <= bound,
-	          "robot %d: ratio %.5f, true %.5f (bound %.4f)", seed, ratio, ratio_true, bound);
+	CHECK_MSG(fabs(ratio / ratio_true - 1.0) <= 0.0002, "robot %d: ratio %.5f, true %.5f", seed,
+	          ratio, ratio_true);
 	/* closer than the defaults */
 	CHECK(fabs(ratio / ratio_true - 1.0) < fabs(1.0 / ratio_true - 1.0));
 	double mean_true = 0.5 * (wheel[0] + wheel[1]), mean = 0.5 * (wl + wr);
