@@ -64,6 +64,8 @@ static const struct {
 	{ "test_scenario_corridor_posts", "ideal", MEGA_SLOW },
 	{ "test_scenario_demo", "real", MEGA_SLOW " (still driving at the 60 s limit)" },
 	{ "test_scenario_u_trap", "real", MEGA_SLOW " (still driving at 95 s for a 90 s limit)" },
+	{ "test_ir_scenario_rangers_failing_mid_run", "real",
+	  MEGA_SLOW " (clutter, two rangers failing; still driving at 120 s)" },
 #undef MEGA_SLOW
 #endif
 	{ NULL, NULL, NULL }
