@@ -368,7 +368,7 @@ $(EEPROM_IMAGE): $(FIRMWARE) $(SIM_DIR)/eeprom_image
 # ---------------------------------------------------------------- the calibrated robot
 # The simulated robot calibrated as a builder calibrates a real one (README "Calibrating";
 # sim/tools/calibrate.c): calibrate motors with the wheels lifted, a distance run, UMBmark
-# squares, saved. BUILD/calib/robot-SEED-PROFILE.eep is its EEPROM, .txt beside it the
+# squares, straight runs for the wheels' ratio, spins and arcs, saved. BUILD/calib/robot-SEED-PROFILE.eep is its EEPROM, .txt beside it the
 # figures, -logs/ each robotsim run. Built once per robot and profile (again when the
 # firmware or robotsim change); make demo, the tests and make bench use robot 1's.
 ROBOT_SEED ?= 1
