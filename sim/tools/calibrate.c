@@ -476,6 +476,10 @@ static double correct_ratio(calib_t *c, geometry_t *g, straight_t *before, strai
 	*before = step_straight(c, g, "straight");
 	double e_d = 1.0 + (before->drift_deg * M_PI / 180.0) * (ROBOT_TRACK_MM / 10.0) /
 	                           (c->straight_cm / before->scale);
+	if (fabs(e_d - 1.0) > 0.02)
+		fail("step %d: straight runs that turned %+.2f deg beyond the odometry's ask for a 2 %% "
+		     "change of the wheels' ratio after the squares: check the wheels and encoders",
+		     c->step, before->drift_deg);
 	double ratio = g->wheel_r / g->wheel_l * e_d;
 	wheels_for_ratio(ratio, 0.5 * (g->wheel_l + g->wheel_r), &g->wheel_l, &g->wheel_r);
 	printf("diameter ratio from the straight runs: x %.5f -> wheel_l %.2f wheel_r %.2f mm\n", e_d,
