@@ -183,7 +183,8 @@ int cpu_tasks_load(cpu_tasks_t *c, const char *path)
 		break;
 	}
 	if (rc != 0)
-		fprintf(stderr, "robotsim: --cpu-tasks: no symbol table in %s\n", path);
+		fprintf(stderr, "robotsim: --cpu-tasks: %s in %s\n",
+		        scn ? "cannot read the symbol table" : "no symbol table", path);
 	if (e)
 		elf_end(e);
 	close(fd);

@@ -403,6 +403,7 @@ static geometry_t step_motors(calib_t *c)
  * start of each run), both the runs' means. */
 typedef struct {
 	double scale;
+	double true_cm;   /* the distance truly driven */
 	double drift_deg; /* left positive */
 } straight_t;
 
@@ -421,7 +422,7 @@ static straight_t step_straight(calib_t *c, const geometry_t *g, const char *nam
 	rest_t p[RUNS_MAX + 1];
 	if (rests(c, &r, p, RUNS_MAX + 1) != c->runs + 1)
 		fail("step %d: %d runs asked, other status answers in %s", c->step, c->runs, r.log_path);
-	straight_t m = { 0.0, 0.0 };
+	straight_t m = { 0.0, 0.0, 0.0 };
 	printf("%s: %d runs of %.0f cm, true / odometry cm (heading gained beyond the odometry's):",
 	       name, c->runs, c->straight_cm);
 	for (int k = 0; k < c->runs; k++) {
@@ -435,6 +436,7 @@ static straight_t step_straight(calib_t *c, const geometry_t *g, const char *nam
 		               p[k + 1].odo.heading_deg;
 		printf(" %.1f/%.1f (%+.2f)", truth, odo, drift);
 		m.scale += truth / odo / c->runs;
+		m.true_cm += truth / c->runs;
 		m.drift_deg += drift / c->runs;
 	}
 	printf(": scale %.5f, %+.3f deg\n", m.scale, m.drift_deg);
@@ -474,8 +476,8 @@ static void wheels_for_ratio(double ratio, double mean_mm, double *wheel_l, doub
 static double correct_ratio(calib_t *c, geometry_t *g, straight_t *before, straight_t *after)
 {
 	*before = step_straight(c, g, "straight");
-	double e_d = 1.0 + (before->drift_deg * M_PI / 180.0) * (ROBOT_TRACK_MM / 10.0) /
-	                           (c->straight_cm / before->scale);
+	double e_d =
+			1.0 + (before->drift_deg * M_PI / 180.0) * (ROBOT_TRACK_MM / 10.0) / before->true_cm;
 	if (fabs(e_d - 1.0) > 0.02)
 		fail("step %d: straight runs that turned %+.2f deg beyond the odometry's ask for a 2 %% "
 		     "change of the wheels' ratio after the squares: check the wheels and encoders",
